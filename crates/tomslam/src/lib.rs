@@ -1,0 +1,20 @@
+//! # tomslam — time-optimal robot motion control in SLAM
+//!
+//! An implementation of Huang, Wang and Dissanayake, *Time Optimal Robot Motion Control in
+//! Simultaneous Localization and Map Building (SLAM) Problem*. A robot must reach a destination
+//! along a path as fast as possible while the EKF-SLAM error bound `p` (by default the largest
+//! diagonal entry of the robot-pose covariance `P_rr`) stays below `δ`.
+//!
+//! The modules follow the paper's pipeline:
+//!
+//! * [`geometry`], [`scenario`] — the world, the path, the robot, the sensor (Section IV-A);
+//! * [`sim`] — ground truth: true motion and noisy range-bearing scans;
+//! * [`ekf`] — EKF-SLAM, eqs. (1)–(7) of Section II-A;
+//! * [`metric`] — the error bound `p` (Remark 2.1);
+//! * [`action`] — the action set `U`, eqs. (8), (19)–(23);
+//! * [`report`] — results, figures and exporters.
+
+pub mod action;
+pub mod geometry;
+pub mod metric;
+pub mod report;
