@@ -15,6 +15,11 @@
 //! * [`report`] — results, figures and exporters.
 
 pub mod action;
+pub mod control;
+pub mod ekf;
 pub mod geometry;
 pub mod metric;
+pub mod mission;
 pub mod report;
+pub mod scenario;
+pub mod sim;

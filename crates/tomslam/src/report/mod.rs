@@ -1,3 +1,38 @@
 //! Reports: serialisable results and their exporters (CSV, JSON, Markdown, HTML, figures).
 
+pub mod mission;
 pub mod plot;
+
+use std::path::Path;
+
+/// An error writing a report.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A file could not be written.
+    #[error("cannot write {path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+    /// Data could not be formatted.
+    #[error("cannot format report data: {0}")]
+    Format(String),
+    /// A figure failed.
+    #[error(transparent)]
+    Plot(#[from] plot::PlotError),
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder that is renamed into
+/// place, so a reader never sees a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    let io = |e: std::io::Error| ReportError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    std::fs::write(&tmp, bytes).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}

@@ -21,3 +21,76 @@ pub fn ensure_fonts() {
         let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
     });
 }
+
+pub mod map;
+pub mod pose_error;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// A figure could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot draw figure {file}: {message}")]
+pub struct PlotError {
+    /// The file being written.
+    pub file: String,
+    /// What went wrong.
+    pub message: String,
+}
+
+/// A figure that can be drawn on any plotters backend.
+pub trait Figure {
+    /// Size in pixels (width, height).
+    fn size(&self) -> (u32, u32);
+    /// Draws the figure on `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+/// Writes `fig` as `<stem>.png` and `<stem>.svg`, each first to a temporary file that is
+/// renamed into place only once complete, so no half-drawn figure is left behind.
+pub fn save(fig: &impl Figure, stem: &Path) -> Result<[PathBuf; 2], PlotError> {
+    ensure_fonts();
+    let png = stem.with_extension("png");
+    let svg = stem.with_extension("svg");
+    let fail = |file: &Path, message: String| PlotError {
+        file: file.display().to_string(),
+        message,
+    };
+    let tmp_png = stem.with_extension("tmp.png");
+    {
+        let root = BitMapBackend::new(&tmp_png, fig.size()).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| fail(&png, e.to_string()))?;
+        fig.draw(&root).map_err(|e| fail(&png, e))?;
+        root.present().map_err(|e| fail(&png, e.to_string()))?;
+    }
+    std::fs::rename(&tmp_png, &png).map_err(|e| fail(&png, e.to_string()))?;
+    let tmp_svg = stem.with_extension("tmp.svg");
+    {
+        let root = SVGBackend::new(&tmp_svg, fig.size()).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| fail(&svg, e.to_string()))?;
+        fig.draw(&root).map_err(|e| fail(&svg, e))?;
+        root.present().map_err(|e| fail(&svg, e.to_string()))?;
+    }
+    std::fs::rename(&tmp_svg, &svg).map_err(|e| fail(&svg, e.to_string()))?;
+    Ok([png, svg])
+}
+
+/// Converts any displayable drawing error into the string [`Figure::draw`] returns.
+pub(crate) fn de<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// Pads a data range by a fraction of its width so curves do not sit on the frame; a
+/// degenerate range gets a unit width.
+pub(crate) fn padded(lo: f64, hi: f64, frac: f64) -> std::ops::Range<f64> {
+    let (lo, hi) = if lo.is_finite() && hi.is_finite() && hi > lo {
+        (lo, hi)
+    } else if lo.is_finite() {
+        (lo - 0.5, lo + 0.5)
+    } else {
+        (0.0, 1.0)
+    };
+    let pad = (hi - lo) * frac;
+    (lo - pad)..(hi + pad)
+}

@@ -1,0 +1,80 @@
+//! `tomslam bench`: speed of the EKF and of a whole default mission.
+
+use anyhow::Result;
+use clap::Args;
+use std::time::Instant;
+use tomslam::control::Hysteresis;
+use tomslam::ekf::EkfSlam;
+use tomslam::mission::{RunOptions, run_mission};
+use tomslam::scenario::Scenario;
+use tomslam::sim::robot::TrueRobot;
+use tomslam::sim::sensor::scan;
+
+/// Options of `tomslam bench`.
+#[derive(Args)]
+pub struct BenchArgs {
+    /// Repetitions of the default mission (the median is reported).
+    #[arg(long, default_value_t = 10)]
+    pub repeat: usize,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Runs `tomslam bench`.
+pub fn run(args: &BenchArgs) -> Result<()> {
+    use rand::SeedableRng;
+    let scenario = Scenario::corridor();
+    // EKF scans per second: one scan period (predictions + one update) with all landmarks
+    // mapped, driving slowly along the corridor.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let start = scenario.path.point_at(0.0);
+    let pose = tomslam::geometry::Pose2::new(start.x, start.y, 0.0);
+    let mut robot = TrueRobot { pose };
+    let mut ekf = EkfSlam::new(pose, nalgebra::Matrix3::zeros());
+    let dt = scenario.robot.dt_s;
+    let per_scan = (scenario.sensor.period_s / dt).round() as usize;
+    let n_scans = 3000;
+    let t0 = Instant::now();
+    for _ in 0..n_scans {
+        for _ in 0..per_scan {
+            robot.step(0.05, 0.0, dt, &scenario.robot.noise, &mut rng);
+            ekf.predict(0.05, 0.0, dt, &scenario.robot.noise);
+        }
+        let obs = scan(&scenario.world, &robot.pose, &scenario.sensor, &mut rng);
+        ekf.update(&obs, &scenario.sensor, scenario.association)?;
+    }
+    let scan_s = t0.elapsed().as_secs_f64();
+    println!(
+        "EKF: {:.0} scans/s ({} predictions + 1 update each, {} landmarks mapped)",
+        n_scans as f64 / scan_s,
+        per_scan,
+        ekf.landmark_count()
+    );
+    let mut times = Vec::new();
+    let mut sim_time = 0.0;
+    for seed in 0..args.repeat.max(1) as u64 {
+        let mut c = Hysteresis::paper(&scenario.actions)?;
+        let t0 = Instant::now();
+        let log = run_mission(
+            &scenario,
+            &mut c,
+            &RunOptions {
+                seed,
+                record_scans: true,
+                ..RunOptions::default()
+            },
+        )?;
+        times.push(t0.elapsed().as_secs_f64());
+        sim_time = log.summary.time_s;
+    }
+    println!(
+        "default mission (paper heuristic, {:.0} s simulated): median wall time {:.1} ms over {} runs",
+        sim_time,
+        median(times) * 1e3,
+        args.repeat.max(1)
+    );
+    Ok(())
+}

@@ -1,0 +1,68 @@
+//! Pieces shared by the subcommands: scenario loading, controller specs, output folders and
+//! progress bars.
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use tomslam::control::{Controller, Hysteresis, Script};
+use tomslam::scenario::Scenario;
+
+/// Loads `--scenario FILE`, or the embedded corridor when none is given.
+pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
+    match path {
+        Some(p) => Scenario::from_file(p).with_context(|| format!("scenario {}", p.display())),
+        None => Ok(Scenario::corridor()),
+    }
+}
+
+/// Builds a controller from a spec:
+/// `hysteresis` (the paper's heuristic: 15 cm/s, 0.015 / 0.009),
+/// `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, or `script:NAME*COUNT,NAME,...`.
+pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn Controller>> {
+    let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
+    match kind {
+        "hysteresis" if rest.is_empty() => Ok(Box::new(Hysteresis::paper(&scenario.actions)?)),
+        "hysteresis" => {
+            let parts: Vec<&str> = rest.split(',').map(str::trim).collect();
+            let nums: Vec<f64> = parts
+                .iter()
+                .map(|s| s.parse::<f64>())
+                .collect::<Result<_, _>>()
+                .with_context(|| format!("controller `{spec}`: expected hysteresis:SPEED,UPPER,LOWER"))?;
+            if nums.len() != 3 || nums.iter().any(|x| !x.is_finite() || *x <= 0.0) || nums[2] > nums[1] {
+                bail!(
+                    "controller `{spec}`: expected hysteresis:SPEED,UPPER,LOWER with positive numbers and LOWER ≤ UPPER"
+                );
+            }
+            Ok(Box::new(Hysteresis::new(&scenario.actions, nums[0], nums[1], nums[2])?))
+        }
+        "script" => Ok(Box::new(Script::parse(rest, &scenario.actions)?)),
+        _ => bail!("unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER or script:ACTIONS"),
+    }
+}
+
+/// Creates the output folder (and parents).
+pub fn make_out_dir(dir: &Path) -> Result<PathBuf> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create output folder {}", dir.display()))?;
+    Ok(dir.to_path_buf())
+}
+
+/// A progress bar drawn only when stdout is a terminal.
+pub fn progress(len: u64, what: &str) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(
+        Some(len),
+        if std::io::stdout().is_terminal() {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        },
+    );
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} {elapsed}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_owned());
+    bar
+}

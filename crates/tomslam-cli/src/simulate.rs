@@ -1,0 +1,62 @@
+//! `tomslam simulate`: one closed-loop mission with logs and figures.
+
+use crate::common::{controller_from_spec, load_scenario, make_out_dir, progress};
+use anyhow::{Context, Result};
+use clap::Args;
+use std::path::PathBuf;
+use tomslam::mission::{RunOptions, run_mission};
+
+/// Options of `tomslam simulate`.
+#[derive(Args)]
+pub struct SimulateArgs {
+    /// Scenario TOML file (default: the embedded corridor; see `tomslam scenario show`).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Controller: `hysteresis` (the paper's heuristic: 15 cm/s, rotate back above 0.015,
+    /// forward again at 0.009), `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, or
+    /// `script:fwd15*8,rotate,back15*4` (action names with repeat counts).
+    #[arg(long, default_value = "hysteresis")]
+    pub controller: String,
+    /// Seed of the motion and sensor noise; the same seed gives the same files.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder for steps.csv, scans.csv, summary.json, map.{png,svg} and
+    /// pose_error.{png,svg}.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// Runs `tomslam simulate`.
+pub fn run(args: &SimulateArgs) -> Result<()> {
+    let scenario = load_scenario(args.scenario.as_deref())?;
+    let mut controller = controller_from_spec(&args.controller, &scenario)?;
+    let bar = progress(1, "simulate");
+    let log = run_mission(
+        &scenario,
+        controller.as_mut(),
+        &RunOptions {
+            seed: args.seed,
+            ..RunOptions::default()
+        },
+    )
+    .context("mission failed")?;
+    bar.finish_and_clear();
+    let dir = make_out_dir(&args.out)?;
+    let files = tomslam::report::mission::write_run(&scenario, &log, &dir)?;
+    let s = &log.summary;
+    println!(
+        "{}: {} after {:.1} s, {} steps ({} rotations), max p = {:.5} (δ = {}), {} steps with p > δ",
+        s.controller,
+        if s.reached { "reached the destination" } else { "did NOT reach the destination" },
+        s.time_s,
+        s.steps,
+        s.rotations,
+        s.max_p,
+        s.delta,
+        s.steps_over_delta
+    );
+    for f in files {
+        println!("  wrote {}", f.display());
+    }
+    Ok(())
+}

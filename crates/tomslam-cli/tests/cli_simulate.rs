@@ -1,0 +1,134 @@
+//! End-to-end tests of `tomslam scenario` and `tomslam simulate`.
+
+use assert_cmd::Command;
+use std::path::Path;
+
+fn tomslam() -> Command {
+    Command::cargo_bin("tomslam").unwrap()
+}
+
+#[test]
+fn scenario_show_prints_a_valid_editable_file() {
+    let out = tomslam().args(["scenario", "show"]).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let s = tomslam::scenario::Scenario::from_toml_str(&text).unwrap();
+    assert_eq!(s, tomslam::scenario::Scenario::corridor());
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.toml");
+    std::fs::write(&f, &text).unwrap();
+    tomslam()
+        .args(["scenario", "check"])
+        .arg(&f)
+        .assert()
+        .success();
+}
+
+#[test]
+fn simulate_writes_logs_summary_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    tomslam()
+        .args(["simulate", "--controller", "hysteresis", "--seed", "3", "--out"])
+        .arg(dir.path())
+        .assert()
+        .success();
+    for f in [
+        "steps.csv",
+        "scans.csv",
+        "summary.json",
+        "map.png",
+        "map.svg",
+        "pose_error.png",
+        "pose_error.svg",
+    ] {
+        let p = dir.path().join(f);
+        assert!(p.metadata().map(|m| m.len() > 100).unwrap_or(false), "{f} missing or empty");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["reached"], true);
+    assert!(summary["time_s"].as_f64().unwrap() > 173.0);
+    // The per-scan CSV has the columns needed to recompute NEES.
+    let scans = std::fs::read_to_string(dir.path().join("scans.csv")).unwrap();
+    let header = scans.lines().next().unwrap();
+    for col in ["true_x_m", "est_heading_rad", "P_xx", "P_xphi", "P_phiphi", "mean_nis"] {
+        assert!(header.contains(col), "{col} not in {header}");
+    }
+    // SVG figures contain rendered text.
+    let svg = std::fs::read_to_string(dir.path().join("map.svg")).unwrap();
+    assert!(svg.contains("true beacons"));
+    // No temporary files are left behind.
+    for e in std::fs::read_dir(dir.path()).unwrap() {
+        let name = e.unwrap().file_name().into_string().unwrap();
+        assert!(!name.contains("tmp"), "left {name}");
+    }
+}
+
+#[test]
+fn same_seed_same_files() {
+    let a = tempfile::tempdir().unwrap();
+    let b = tempfile::tempdir().unwrap();
+    for d in [a.path(), b.path()] {
+        tomslam()
+            .args(["simulate", "--seed", "9", "--out"])
+            .arg(d)
+            .assert()
+            .success();
+    }
+    for f in ["steps.csv", "scans.csv", "summary.json"] {
+        assert_eq!(std::fs::read(a.path().join(f)).unwrap(), std::fs::read(b.path().join(f)).unwrap(), "{f}");
+    }
+}
+
+fn assert_rejected(toml: &str, needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bad.toml");
+    std::fs::write(&f, toml).unwrap();
+    let out_dir = dir.path().join("out");
+    let out = tomslam()
+        .args(["simulate", "--scenario"])
+        .arg(&f)
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "accepted: {toml}");
+    assert!(stderr.contains(needle), "stderr for {toml:?} lacks {needle:?}: {stderr}");
+    assert!(!stderr.contains("panicked at"), "{stderr}");
+    assert!(!Path::new(&out_dir).join("summary.json").exists());
+}
+
+#[test]
+fn bad_scenarios_are_rejected_with_the_field_named() {
+    assert_rejected("[sensor]\nsigma_range_m = nan\n", "sensor.sigma_range_m");
+    assert_rejected("[robot]\nsigma_v_floor_m_per_s = -0.01\n", "robot.sigma_v_floor_m_per_s");
+    assert_rejected("[sensor]\nperiod_s = 0.0\n", "sensor.period_s");
+    assert_rejected("[robot]\ndt_s = 0\n", "robot.dt_s");
+    assert_rejected("[sensor]\nrange_max = 20.0\n", "range_max");
+    assert_rejected("actions = []\n", "actions");
+    assert_rejected("[sensor]\nfov_deg = 0.0\n", "sensor.fov_deg");
+    assert_rejected("[path]\npoints = [[2.0, 0.0], [2.0, 0.0]]\n", "path.points");
+    assert_rejected("[path]\npoints = [[2.0, 0.0]]\n", "path.points");
+    assert_rejected("[mission]\ndelta = inf\n", "mission.delta");
+    assert_rejected("[world]\nbeacons = [[1.0]]\n", "beacons");
+    assert_rejected("[robot]\ndt_s = \"0.1\"\n", "dt_s");
+    assert_rejected("this is not toml", "TOML");
+}
+
+#[test]
+fn bad_controller_and_missing_file_fail_cleanly() {
+    for args in [
+        vec!["simulate", "--controller", "teleport"],
+        vec!["simulate", "--controller", "script:fwd15,fly"],
+        vec!["simulate", "--controller", "hysteresis:0.15,0.009,0.015"],
+        vec!["simulate", "--scenario", "/nonexistent/s.toml"],
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = tomslam().args(&args).arg("--out").arg(dir.path()).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(stderr.starts_with("error:"), "{stderr}");
+        assert!(!stderr.contains("panicked at"), "{stderr}");
+    }
+}

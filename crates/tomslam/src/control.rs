@@ -1,0 +1,230 @@
+//! Controllers: the rule that picks the next action at each decision step (Section II-C).
+//!
+//! The closed-loop runner ([`crate::mission`]) asks a [`Controller`] for an action whenever the
+//! previous one has finished, handing it a [`DecisionContext`] with the error bound `p_k`, the
+//! distance `d_k`, the heading, the time and read access to the filter. The controller answers
+//! with the index of an action in the scenario's action set; the runner rejects an action that
+//! the heading does not allow (eqs. 22–23) rather than silently replacing it.
+
+use crate::action::{Action, Heading, Motion};
+use crate::ekf::EkfSlam;
+use serde::Serialize;
+
+/// What a controller sees at a decision step.
+pub struct DecisionContext<'a> {
+    /// Decision-step index `k` (0-based).
+    pub step: usize,
+    /// Simulated time at the start of the step (s).
+    pub time_s: f64,
+    /// Error bound `p_k` from the filter.
+    pub p: f64,
+    /// Distance to the destination `d_k` (m).
+    pub d_m: f64,
+    /// Which way the robot faces.
+    pub heading: Heading,
+    /// The bound `δ` of the mission.
+    pub delta: f64,
+    /// The scenario's action set.
+    pub actions: &'a [Action],
+    /// The filter, for controllers that look at more than `p_k`.
+    pub filter: &'a EkfSlam,
+}
+
+impl DecisionContext<'_> {
+    /// Indices of the actions the heading allows.
+    pub fn allowed(&self) -> impl Iterator<Item = usize> + '_ {
+        self.actions
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| a.allowed(self.heading))
+            .map(|(i, _)| i)
+    }
+}
+
+/// Why a controller gave no action.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ControlError {
+    /// A scripted controller has run out of actions.
+    #[error("the action script ended after {steps} actions")]
+    ScriptExhausted {
+        /// Number of actions the script held.
+        steps: usize,
+    },
+    /// No action is admissible in this state.
+    #[error("no admissible action at p = {p}, d = {d_m} m, heading {heading:?}: {reason}")]
+    NoAdmissibleAction {
+        /// Error bound.
+        p: f64,
+        /// Distance (m).
+        d_m: f64,
+        /// Heading.
+        heading: Heading,
+        /// Why.
+        reason: String,
+    },
+    /// The controller was configured with an action name the scenario lacks.
+    #[error("unknown action `{name}`; the scenario's actions are: {known}")]
+    UnknownAction {
+        /// The name given.
+        name: String,
+        /// Comma-separated names of the scenario's actions.
+        known: String,
+    },
+}
+
+/// A decision rule for the closed loop.
+pub trait Controller {
+    /// Name used in logs and reports.
+    fn name(&self) -> String;
+    /// Picks the index of the next action in `ctx.actions`.
+    fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError>;
+    /// Resets any internal state before a new mission.
+    fn reset(&mut self) {}
+}
+
+fn find_action(actions: &[Action], name: &str) -> Result<usize, ControlError> {
+    actions
+        .iter()
+        .position(|a| a.name == name)
+        .ok_or_else(|| ControlError::UnknownAction {
+            name: name.to_owned(),
+            known: actions
+                .iter()
+                .map(|a| a.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+}
+
+/// A fixed sequence of actions, ignoring the state. Parsed from a spec like
+/// `fwd15*8,rotate,back15*4` (name, optionally `*count`).
+#[derive(Clone, Debug)]
+pub struct Script {
+    spec: String,
+    sequence: Vec<usize>,
+    next: usize,
+}
+
+impl Script {
+    /// Parses a script spec against an action set.
+    pub fn parse(spec: &str, actions: &[Action]) -> Result<Self, ControlError> {
+        let mut sequence = Vec::new();
+        for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            let (name, count) = match item.split_once('*') {
+                Some((n, c)) => {
+                    let count = c.trim().parse::<usize>().map_err(|_| ControlError::UnknownAction {
+                        name: item.to_owned(),
+                        known: "a repeat count must be a whole number, e.g. fwd15*8".to_owned(),
+                    })?;
+                    (n.trim(), count)
+                }
+                None => (item, 1),
+            };
+            let index = find_action(actions, name)?;
+            sequence.extend(std::iter::repeat_n(index, count));
+        }
+        Ok(Self {
+            spec: spec.to_owned(),
+            sequence,
+            next: 0,
+        })
+    }
+}
+
+impl Controller for Script {
+    fn name(&self) -> String {
+        format!("script:{}", self.spec)
+    }
+
+    fn choose(&mut self, _ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        let i = *self
+            .sequence
+            .get(self.next)
+            .ok_or(ControlError::ScriptExhausted {
+                steps: self.sequence.len(),
+            })?;
+        self.next += 1;
+        Ok(i)
+    }
+
+    fn reset(&mut self) {
+        self.next = 0;
+    }
+}
+
+/// The paper's heuristic (Section IV-C): drive at one fixed speed; facing the destination,
+/// rotate once `p` exceeds `upper`; facing the start, drive back until `p` has fallen to
+/// `lower`, then rotate and drive forward again. The paper uses 15 cm/s, 0.015 and 0.009.
+///
+/// The thresholds are checked at decision steps, so `p` can pass `upper` by up to one step's
+/// growth before the robot turns — the paper's heuristic has the same property.
+#[derive(Clone, Debug, Serialize)]
+pub struct Hysteresis {
+    /// Forward action used while advancing.
+    pub forward: usize,
+    /// Backward action used while retreating.
+    pub backward: usize,
+    /// The rotation.
+    pub rotate: usize,
+    /// Turn back once `p > upper`.
+    pub upper: f64,
+    /// Turn forward again once `p ≤ lower`.
+    pub lower: f64,
+}
+
+impl Hysteresis {
+    /// The heuristic at `speed_m_per_s`, using the forward and backward actions of that speed
+    /// and the first rotation of the action set.
+    pub fn new(
+        actions: &[Action],
+        speed_m_per_s: f64,
+        upper: f64,
+        lower: f64,
+    ) -> Result<Self, ControlError> {
+        let pick = |want_forward: bool| {
+            actions.iter().position(|a| match a.motion {
+                Motion::Forward { speed_m_per_s: s } => want_forward && (s - speed_m_per_s).abs() < 1e-9,
+                Motion::Backward { speed_m_per_s: s } => !want_forward && (s - speed_m_per_s).abs() < 1e-9,
+                Motion::Rotate { .. } => false,
+            })
+        };
+        let missing = |what: &str| ControlError::UnknownAction {
+            name: format!("{what} at {speed_m_per_s} m/s"),
+            known: actions
+                .iter()
+                .map(|a| a.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        };
+        Ok(Self {
+            forward: pick(true).ok_or_else(|| missing("forward"))?,
+            backward: pick(false).ok_or_else(|| missing("backward"))?,
+            rotate: actions
+                .iter()
+                .position(Action::is_rotation)
+                .ok_or_else(|| missing("rotation"))?,
+            upper,
+            lower,
+        })
+    }
+
+    /// The paper's setting: 15 cm/s, rotate back above 0.015, forward again at 0.009.
+    pub fn paper(actions: &[Action]) -> Result<Self, ControlError> {
+        Self::new(actions, 0.15, 0.015, 0.009)
+    }
+}
+
+impl Controller for Hysteresis {
+    fn name(&self) -> String {
+        format!("hysteresis(upper={}, lower={})", self.upper, self.lower)
+    }
+
+    fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        Ok(match ctx.heading {
+            Heading::TowardGoal if ctx.p > self.upper => self.rotate,
+            Heading::TowardGoal => self.forward,
+            Heading::TowardStart if ctx.p <= self.lower => self.rotate,
+            Heading::TowardStart => self.backward,
+        })
+    }
+}

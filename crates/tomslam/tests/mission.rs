@@ -1,0 +1,106 @@
+//! Closed-loop runner: outcomes, admissibility, determinism.
+
+use tomslam::action::Heading;
+use tomslam::control::{ControlError, Controller, DecisionContext, Hysteresis, Script};
+use tomslam::mission::{MissionError, Outcome, RunOptions, run_mission};
+use tomslam::report::mission::steps_csv;
+use tomslam::scenario::Scenario;
+
+fn opts(seed: u64) -> RunOptions {
+    RunOptions {
+        seed,
+        ..RunOptions::default()
+    }
+}
+
+#[test]
+fn paper_heuristic_reaches_the_destination() {
+    let s = Scenario::corridor();
+    for seed in 1..=3 {
+        let mut c = Hysteresis::paper(&s.actions).unwrap();
+        let log = run_mission(&s, &mut c, &opts(seed)).unwrap();
+        assert!(log.summary.reached, "seed {seed}: {:?}", log.summary);
+        assert_eq!(log.summary.outcome, Outcome::Reached);
+        assert!(log.summary.final_d_m <= 0.0);
+        assert!(log.summary.time_s < s.mission.time_limit_s);
+        // The log is consistent: times increase, d follows eq. (11).
+        for w in log.steps.windows(2) {
+            assert!(w[1].time_s > w[0].time_s);
+            let a = &s.actions[s.action_index(&w[0].action).unwrap()];
+            assert!((w[1].d_m - (w[0].d_m + a.delta_d_m())).abs() < 1e-9);
+            assert_eq!(w[1].heading, a.heading_after(w[0].heading));
+        }
+        assert!(log.scans.len() as f64 >= log.summary.time_s / s.sensor.period_s - 1.0);
+    }
+}
+
+#[test]
+fn same_seed_same_bytes_other_seed_other_bytes() {
+    let s = Scenario::corridor();
+    let run = |seed| {
+        let mut c = Hysteresis::paper(&s.actions).unwrap();
+        steps_csv(&run_mission(&s, &mut c, &opts(seed)).unwrap().steps).unwrap()
+    };
+    assert_eq!(run(5), run(5));
+    assert_ne!(run(5), run(6));
+}
+
+#[test]
+fn exhausted_script_is_a_failure_not_a_success() {
+    let s = Scenario::corridor();
+    let mut c = Script::parse("fwd15*2,rotate", &s.actions).unwrap();
+    let log = run_mission(&s, &mut c, &opts(1)).unwrap();
+    assert!(!log.summary.reached);
+    assert!(matches!(log.summary.outcome, Outcome::ControllerStopped { .. }));
+    assert_eq!(log.summary.steps, 3);
+    assert_eq!(log.summary.rotations, 1);
+    assert_eq!(log.steps.last().unwrap().heading, Heading::TowardStart);
+}
+
+#[test]
+fn time_limit_is_reported_as_failure() {
+    let mut s = Scenario::corridor();
+    s.mission.time_limit_s = 100.0;
+    let mut c = Hysteresis::paper(&s.actions).unwrap();
+    let log = run_mission(&s, &mut c, &opts(1)).unwrap();
+    assert_eq!(log.summary.outcome, Outcome::TimeLimit);
+    assert!(!log.summary.reached);
+}
+
+struct Stubborn;
+impl Controller for Stubborn {
+    fn name(&self) -> String {
+        "always back15".into()
+    }
+    fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        Ok(ctx.actions.iter().position(|a| a.name == "back15").unwrap())
+    }
+}
+
+#[test]
+fn inadmissible_action_is_an_error() {
+    let s = Scenario::corridor();
+    let err = run_mission(&s, &mut Stubborn, &opts(1)).unwrap_err();
+    assert!(matches!(err, MissionError::InadmissibleAction { step: 0, .. }), "{err}");
+}
+
+#[test]
+fn script_rejects_unknown_names() {
+    let s = Scenario::corridor();
+    let e = Script::parse("fwd15,jump", &s.actions).unwrap_err();
+    assert!(e.to_string().contains("jump"));
+    assert!(Script::parse("fwd15*x", &s.actions).is_err());
+}
+
+#[test]
+fn estimated_distance_option_tracks_the_filter() {
+    let mut s = Scenario::corridor();
+    s.mission.distance = tomslam::scenario::DistanceSource::Estimated;
+    let mut c = Hysteresis::paper(&s.actions).unwrap();
+    let log = run_mission(&s, &mut c, &opts(2)).unwrap();
+    assert!(log.summary.reached);
+    for r in &log.steps {
+        let d_est = s.d0_m() - s.path.project(r.estimate.position());
+        assert!((r.d_m - d_est).abs() < 1e-9);
+    }
+}
