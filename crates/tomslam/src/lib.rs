@@ -15,6 +15,10 @@
 //! * [`report`] — results, figures and exporters.
 
 pub mod action;
+/// EKF-SLAM: prediction, sequential Joseph-form update, landmark initialisation (Section II-A).
+pub mod ekf;
 pub mod geometry;
 pub mod metric;
 pub mod report;
+/// Ground truth: world, true robot motion and noisy range-bearing scans (Section IV-C).
+pub mod sim;

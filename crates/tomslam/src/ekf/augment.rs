@@ -1,0 +1,41 @@
+//! Landmark initialisation (state augmentation) with full cross-covariances.
+
+use super::EkfSlam;
+use super::models::{inverse_observation, inverse_observation_jacobians};
+use nalgebra::{DMatrix, Matrix2, Vector2};
+
+impl EkfSlam {
+    /// Appends the landmark `g(x_r, z)` to the state and grows `P` to
+    /// `A·blkdiag(P, R)·Aᵀ`, `A = [[I, 0], [G_v, G_z]]` (with `G_v` acting on the robot
+    /// columns only), computed blockwise in `O(n)` on top of the copy:
+    ///
+    /// `P_ll = G_v·P_rr·G_vᵀ + G_z·R·G_zᵀ`, `P_lx = G_v·P_{r,·}` (the new landmark's
+    /// correlation with the robot and with every mapped landmark — leaving it out would make
+    /// the map over-confident).
+    pub(super) fn augment(&mut self, z: &Vector2<f64>, r: &Matrix2<f64>, label: Option<usize>) {
+        let pose = self.pose();
+        let lm = inverse_observation(&pose, z);
+        let (g_v, g_z) = inverse_observation_jacobians(&pose, z);
+        let n = self.x.len();
+
+        let p_rx = self.p.rows(0, 3).into_owned(); // 3×n
+        let p_lx = g_v * p_rx; // 2×n
+        let p_rr = self.p.fixed_view::<3, 3>(0, 0).into_owned();
+        let p_ll = g_v * p_rr * g_v.transpose() + g_z * r * g_z.transpose();
+        let p_ll = 0.5 * (p_ll + p_ll.transpose());
+
+        let old = std::mem::replace(&mut self.p, DMatrix::zeros(0, 0));
+        let mut p = old.resize(n + 2, n + 2, 0.0);
+        p.view_mut((n, 0), (2, n)).copy_from(&p_lx);
+        p.view_mut((0, n), (n, 2)).copy_from(&p_lx.transpose());
+        p.fixed_view_mut::<2, 2>(n, n).copy_from(&p_ll);
+        self.p = p;
+
+        let old_x = std::mem::replace(&mut self.x, nalgebra::DVector::zeros(0));
+        let mut x = old_x.resize_vertically(n + 2, 0.0);
+        x[n] = lm.x;
+        x[n + 1] = lm.y;
+        self.x = x;
+        self.labels.push(label);
+    }
+}

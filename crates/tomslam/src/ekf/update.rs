@@ -1,0 +1,223 @@
+//! The update, eqs. (6)–(7): sequential per observation, Joseph form, symmetric by
+//! construction, with known-identity or nearest-neighbour data association.
+
+use super::models::{observation, observation_jacobians};
+use super::{Association, EkfError, EkfSlam, MIN_RANGE_M, ScanReport};
+use crate::geometry::wrap_angle;
+use crate::sim::{Observation, SensorParams};
+use nalgebra::{Matrix2, Matrix2x3, Point2, Vector2};
+
+/// Innovation of one observation against one mapped landmark.
+struct Innovation {
+    nu: Vector2<f64>,
+    h_p: Matrix2x3<f64>,
+    h_l: Matrix2<f64>,
+    s: Matrix2<f64>,
+}
+
+impl EkfSlam {
+    /// Update with one scan, eqs. (6)–(7).
+    ///
+    /// Observations are processed one at a time, in the order given, each against the state
+    /// left by the previous one. An observation of a landmark not yet in the map initialises it
+    /// ([`EkfSlam::landmarks`] gains an entry) instead of updating. A landmark is updated at
+    /// most once per scan; further observations associated with it are counted as `rejected`.
+    ///
+    /// * [`Association::KnownIdentity`]: `obs.beacon` names the landmark.
+    /// * [`Association::NearestNeighbour`]: `obs.beacon` is ignored for matching; the
+    ///   observation goes to the mapped landmark with the smallest Mahalanobis distance
+    ///   `d² = νᵀS⁻¹ν`, if `d² ≤ gate_chi2`; if `d²` exceeds the gate for every mapped
+    ///   landmark, it initialises a new one (labelled with `obs.beacon`, for evaluation only).
+    ///
+    /// The update uses the Joseph form `P ← (I−KH)·P·(I−KH)ᵀ + K·R·Kᵀ`, expanded for the sparse
+    /// `H` into `P − K·aᵀ − a·Kᵀ + K·S·Kᵀ` with `a = P·Hᵀ` (valid for any gain `K`, so errors in
+    /// `K` only enter to second order). Only the upper triangle is computed, then mirrored,
+    /// so `P` stays exactly symmetric; the cost is `O(n²)` per observation with no `n×n`
+    /// temporary. Bearing innovations are wrapped; `S` is factorised by Cholesky.
+    ///
+    /// # Errors
+    /// All observations are checked first, so these leave the filter untouched:
+    /// [`EkfError::NonFiniteMeasurement`], [`EkfError::RangeTooSmall`]. These can occur part
+    /// way through a scan, and then the observations before the failing one have been applied:
+    /// [`EkfError::PredictedRangeTooSmall`], [`EkfError::InnovationNotPositiveDefinite`].
+    pub fn update(
+        &mut self,
+        obs: &[Observation],
+        sensor: &SensorParams,
+        association: Association,
+    ) -> Result<ScanReport, EkfError> {
+        for o in obs {
+            if !o.range_m.is_finite() || !o.bearing_rad.is_finite() {
+                return Err(EkfError::NonFiniteMeasurement {
+                    beacon: o.beacon,
+                    range_m: o.range_m,
+                    bearing_rad: o.bearing_rad,
+                });
+            }
+            if o.range_m < MIN_RANGE_M {
+                return Err(EkfError::RangeTooSmall {
+                    beacon: o.beacon,
+                    range_m: o.range_m,
+                    min_range_m: MIN_RANGE_M,
+                });
+            }
+        }
+        let r = Matrix2::new(
+            sensor.sigma_range_m * sensor.sigma_range_m,
+            0.0,
+            0.0,
+            sensor.sigma_bearing_rad * sensor.sigma_bearing_rad,
+        );
+        let mut report = ScanReport {
+            observed: obs.len(),
+            initialised: 0,
+            rejected: 0,
+            mean_nis: None,
+        };
+        let mut used = vec![false; self.landmark_count()];
+        let mut nis_sum = 0.0;
+        let mut updates = 0usize;
+        for o in obs {
+            let z = Vector2::new(o.range_m, o.bearing_rad);
+            let target = match association {
+                Association::KnownIdentity => self.by_beacon.get(&o.beacon).copied(),
+                Association::NearestNeighbour { gate_chi2 } => {
+                    self.nearest(o.beacon, &z, &r, gate_chi2)?
+                }
+            };
+            match target {
+                None => {
+                    self.augment(&z, &r, Some(o.beacon));
+                    if association == Association::KnownIdentity {
+                        self.by_beacon.insert(o.beacon, self.landmark_count() - 1);
+                    }
+                    used.push(true);
+                    report.initialised += 1;
+                }
+                Some(j) if used[j] => report.rejected += 1,
+                Some(j) => {
+                    let inn = self.innovation(o.beacon, j, &z, &r)?;
+                    nis_sum += self.apply_update(o.beacon, j, &inn)?;
+                    updates += 1;
+                    used[j] = true;
+                }
+            }
+        }
+        if updates > 0 {
+            report.mean_nis = Some(nis_sum / updates as f64);
+        }
+        Ok(report)
+    }
+
+    /// The mapped landmark with the smallest Mahalanobis distance to `z`, if within the gate.
+    fn nearest(
+        &self,
+        beacon: usize,
+        z: &Vector2<f64>,
+        r: &Matrix2<f64>,
+        gate_chi2: f64,
+    ) -> Result<Option<usize>, EkfError> {
+        let mut best: Option<(usize, f64)> = None;
+        for j in 0..self.landmark_count() {
+            let inn = self.innovation(beacon, j, z, r)?;
+            let Some(chol) = inn.s.cholesky() else {
+                return Err(EkfError::InnovationNotPositiveDefinite {
+                    beacon,
+                    landmark: j,
+                });
+            };
+            let d2 = inn.nu.dot(&chol.solve(&inn.nu));
+            if d2 <= gate_chi2 && best.is_none_or(|(_, b)| d2 < b) {
+                best = Some((j, d2));
+            }
+        }
+        Ok(best.map(|(j, _)| j))
+    }
+
+    /// Innovation `ν = z − h(x̂)` (bearing wrapped), the Jacobian blocks and
+    /// `S = H·P·Hᵀ + R` for landmark `j`, using only the 5×5 block of `P` that `H` touches.
+    fn innovation(
+        &self,
+        beacon: usize,
+        j: usize,
+        z: &Vector2<f64>,
+        r: &Matrix2<f64>,
+    ) -> Result<Innovation, EkfError> {
+        let l = 3 + 2 * j;
+        let pose = self.pose();
+        let lm = Point2::new(self.x[l], self.x[l + 1]);
+        let zhat = observation(&pose, &lm);
+        if zhat[0].is_nan() || zhat[0] < MIN_RANGE_M {
+            return Err(EkfError::PredictedRangeTooSmall {
+                beacon,
+                landmark: j,
+                range_m: zhat[0],
+                min_range_m: MIN_RANGE_M,
+            });
+        }
+        let (h_p, h_l) = observation_jacobians(&pose, &lm);
+        let nu = Vector2::new(z[0] - zhat[0], wrap_angle(z[1] - zhat[1]));
+        let p_rr = self.p.fixed_view::<3, 3>(0, 0);
+        let p_rl = self.p.fixed_view::<3, 2>(0, l);
+        let p_ll = self.p.fixed_view::<2, 2>(l, l);
+        let hph = h_p * p_rr * h_p.transpose()
+            + h_p * p_rl * h_l.transpose()
+            + h_l * p_rl.transpose() * h_p.transpose()
+            + h_l * p_ll * h_l.transpose();
+        let s = 0.5 * (hph + hph.transpose()) + r;
+        Ok(Innovation { nu, h_p, h_l, s })
+    }
+
+    /// Applies one Joseph-form update for landmark `j`; returns the NIS `νᵀS⁻¹ν`.
+    fn apply_update(&mut self, beacon: usize, j: usize, inn: &Innovation) -> Result<f64, EkfError> {
+        let l = 3 + 2 * j;
+        let n = self.x.len();
+        let Some(chol) = inn.s.cholesky() else {
+            return Err(EkfError::InnovationNotPositiveDefinite {
+                beacon,
+                landmark: j,
+            });
+        };
+        let s_inv = chol.inverse();
+        let s = inn.s;
+
+        // a = P·Hᵀ (n×2), K = a·S⁻¹, c = K·S − a (zero for the optimal gain up to rounding).
+        let mut a = vec![[0.0; 2]; n];
+        let mut k = vec![[0.0; 2]; n];
+        let mut c = vec![[0.0; 2]; n];
+        let ht_p = inn.h_p.transpose();
+        let ht_l = inn.h_l.transpose();
+        for i in 0..n {
+            let pr = nalgebra::RowVector3::new(self.p[(i, 0)], self.p[(i, 1)], self.p[(i, 2)]);
+            let pl = nalgebra::RowVector2::new(self.p[(i, l)], self.p[(i, l + 1)]);
+            let ai = pr * ht_p + pl * ht_l;
+            let ki = ai * s_inv;
+            let ci = ki * s - ai;
+            a[i] = [ai[0], ai[1]];
+            k[i] = [ki[0], ki[1]];
+            c[i] = [ci[0], ci[1]];
+        }
+
+        for (i, ki) in k.iter().enumerate() {
+            self.x[i] += ki[0] * inn.nu[0] + ki[1] * inn.nu[1];
+        }
+        self.x[2] = wrap_angle(self.x[2]);
+
+        // Upper triangle, column by column (contiguous in column-major storage), then mirror.
+        let data = self.p.as_mut_slice();
+        for jj in 0..n {
+            let (kj, cj) = (k[jj], c[jj]);
+            let col = &mut data[jj * n..jj * n + jj + 1];
+            for (i, pij) in col.iter_mut().enumerate() {
+                let (ki, ai) = (k[i], a[i]);
+                *pij += ki[0] * cj[0] + ki[1] * cj[1] - ai[0] * kj[0] - ai[1] * kj[1];
+            }
+        }
+        for jj in 0..n {
+            for i in 0..jj {
+                data[i * n + jj] = data[jj * n + i];
+            }
+        }
+        Ok(inn.nu.dot(&(s_inv * inn.nu)))
+    }
+}

@@ -1,0 +1,124 @@
+//! The true robot: a unicycle driven by commanded speed and turn rate, corrupted by
+//! zero-mean Gaussian velocity noise whose standard deviation grows with the commands.
+
+use crate::geometry::Pose2;
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
+
+/// Velocity noise of the robot (the paper's `d_x` with covariance `Σ`, eq. 1).
+///
+/// The noise is applied to the commanded velocities, once per time step of `dt`, and held
+/// over that step:
+///
+/// * `σ_v = v_floor_m_per_s + v_per_speed·|v|` (m/s),
+/// * `σ_ω = w_floor_rad_per_s + w_per_speed_rad_per_m·|v| + w_per_rate·|ω|` (rad/s),
+///
+/// so `Σ = diag(σ_v², σ_ω²)`. Because a fresh sample is drawn every step, the values are tied
+/// to the step length; the defaults are tuned for `dt = 0.1 s`.
+///
+/// The defaults ([`MotionNoise::default`]) are those of a small differential-drive robot with
+/// worn wheel odometry: 10 % speed error plus 5 mm/s; heading-rate error of 3°/s per m/s of
+/// speed (wheel slip while driving) plus 0.1°/s (gyro-free odometry drift); and 5 % of the
+/// turn rate. With the default [`crate::sim::SensorParams`] in [`crate::sim::World::corridor`],
+/// the error bound then grows from 0 to the paper's `δ = 0.015` in about 12 actions of 15 s at
+/// 15 cm/s (180 s, 27 m), close to the paper's fitted model `f_4` (Section IV-A), and falls
+/// again when the robot turns and drives back over the mapped beacons;
+/// `tests/ekf_behaviour.rs` checks this.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MotionNoise {
+    /// Speed noise floor (m/s). Default `0.005`.
+    pub v_floor_m_per_s: f64,
+    /// Speed noise per unit speed (dimensionless). Default `0.1`.
+    pub v_per_speed: f64,
+    /// Turn-rate noise floor (rad/s). Default `0.1°/s`.
+    pub w_floor_rad_per_s: f64,
+    /// Turn-rate noise per unit speed (rad/m). Default `3°/m`.
+    pub w_per_speed_rad_per_m: f64,
+    /// Turn-rate noise per unit turn rate (dimensionless). Default `0.05`.
+    pub w_per_rate: f64,
+}
+
+impl Default for MotionNoise {
+    fn default() -> Self {
+        Self {
+            v_floor_m_per_s: 0.005,
+            v_per_speed: 0.1,
+            w_floor_rad_per_s: 0.1_f64.to_radians(),
+            w_per_speed_rad_per_m: 3.0_f64.to_radians(),
+            w_per_rate: 0.05,
+        }
+    }
+}
+
+impl MotionNoise {
+    /// Standard deviations `(σ_v, σ_ω)` (m/s, rad/s) for the commands `v`, `ω`.
+    pub fn sigmas(&self, v_m_per_s: f64, w_rad_per_s: f64) -> (f64, f64) {
+        let v = v_m_per_s.abs();
+        let sigma_v = self.v_floor_m_per_s + self.v_per_speed * v;
+        let sigma_w = self.w_floor_rad_per_s
+            + self.w_per_speed_rad_per_m * v
+            + self.w_per_rate * w_rad_per_s.abs();
+        (sigma_v, sigma_w)
+    }
+
+    /// The same model with every variance multiplied by `factor` (every standard-deviation
+    /// coefficient multiplied by `√factor`). Used to give a filter deliberately wrong process
+    /// noise in power checks.
+    pub fn scaled_variance(&self, factor: f64) -> MotionNoise {
+        let s = factor.sqrt();
+        MotionNoise {
+            v_floor_m_per_s: self.v_floor_m_per_s * s,
+            v_per_speed: self.v_per_speed * s,
+            w_floor_rad_per_s: self.w_floor_rad_per_s * s,
+            w_per_speed_rad_per_m: self.w_per_speed_rad_per_m * s,
+            w_per_rate: self.w_per_rate * s,
+        }
+    }
+}
+
+/// The discrete unicycle motion model `f` of eq. (1), used by both the simulator and the
+/// filter:
+///
+/// `x ← x + v·dt·cos φ`, `y ← y + v·dt·sin φ`, `φ ← wrap(φ + ω·dt)`.
+///
+/// The position moves along the heading held at the start of the step (explicit Euler).
+pub fn unicycle(pose: &Pose2, v_m_per_s: f64, w_rad_per_s: f64, dt_s: f64) -> Pose2 {
+    let (s, c) = pose.heading_rad.sin_cos();
+    Pose2::new(
+        pose.x_m + v_m_per_s * dt_s * c,
+        pose.y_m + v_m_per_s * dt_s * s,
+        pose.heading_rad + w_rad_per_s * dt_s,
+    )
+}
+
+/// The true robot of the simulation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrueRobot {
+    /// The true pose.
+    pub pose: Pose2,
+}
+
+impl TrueRobot {
+    /// Advances the true pose by one step: samples `n_v ~ N(0, σ_v²)` and `n_ω ~ N(0, σ_ω²)`
+    /// with `σ` from [`MotionNoise::sigmas`] of the commands, then applies [`unicycle`] with
+    /// `(v + n_v, ω + n_ω)`. Draws exactly two normal samples from `rng`, `n_v` first.
+    pub fn step<R: rand::Rng + ?Sized>(
+        &mut self,
+        v_m_per_s: f64,
+        w_rad_per_s: f64,
+        dt_s: f64,
+        noise: &MotionNoise,
+        rng: &mut R,
+    ) {
+        let (sigma_v, sigma_w) = noise.sigmas(v_m_per_s, w_rad_per_s);
+        let n_v: f64 = rng.sample(StandardNormal);
+        let n_w: f64 = rng.sample(StandardNormal);
+        self.pose = unicycle(
+            &self.pose,
+            v_m_per_s + sigma_v * n_v,
+            w_rad_per_s + sigma_w * n_w,
+            dt_s,
+        );
+    }
+}

@@ -1,0 +1,41 @@
+//! The world: wall segments that block line of sight and point beacons the sensor detects.
+
+use crate::geometry::Segment;
+use nalgebra::Point2;
+use serde::{Deserialize, Serialize};
+
+/// A planar world: walls (line-of-sight blockers) and beacons (landmarks), all in metres in
+/// the world frame. A beacon's index in [`World::beacons`] is its identity.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct World {
+    /// Wall segments.
+    pub walls: Vec<Segment>,
+    /// Beacon positions.
+    pub beacons: Vec<Point2<f64>>,
+}
+
+impl World {
+    /// The default corridor of the paper's example (Section IV-A): walls `y = ±1.5 m` from
+    /// `x = −3 m` to `x = 29 m`, and 21 beacons uniformly spaced at `x = −2 + 1.5·k m`
+    /// (`k = 0..20`), alternating `y = +1.2 m` (even `k`) and `y = −1.2 m` (odd `k`).
+    /// The robot starts at `(0, 0)` facing `+x`; the destination is `(26, 0)`.
+    pub fn corridor() -> Self {
+        let walls = vec![
+            Segment::new(Point2::new(-3.0, 1.5), Point2::new(29.0, 1.5)),
+            Segment::new(Point2::new(-3.0, -1.5), Point2::new(29.0, -1.5)),
+        ];
+        let beacons = (0..21)
+            .map(|k| {
+                let y = if k % 2 == 0 { 1.2 } else { -1.2 };
+                Point2::new(-2.0 + 1.5 * k as f64, y)
+            })
+            .collect();
+        Self { walls, beacons }
+    }
+
+    /// Whether the straight line from `from` to `to` properly crosses no wall
+    /// (see [`Segment::crosses`]: touching a wall's end point does not block).
+    pub fn visible(&self, from: Point2<f64>, to: Point2<f64>) -> bool {
+        !self.walls.iter().any(|w| w.crosses(from, to))
+    }
+}
