@@ -12,6 +12,8 @@
 //! * [`ekf`] — EKF-SLAM, eqs. (1)–(7) of Section II-A;
 //! * [`metric`] — the error bound `p` (Remark 2.1);
 //! * [`action`] — the action set `U`, eqs. (8), (19)–(23);
+//! * [`control`] — controllers: scripts, the paper's heuristic, and the DP control law;
+//! * [`mission`] — the closed loop of Section IV-C;
 //! * [`report`] — results, figures and exporters.
 
 pub mod action;
