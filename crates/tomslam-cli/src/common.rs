@@ -29,22 +29,35 @@ pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn C
                 .iter()
                 .map(|s| s.parse::<f64>())
                 .collect::<Result<_, _>>()
-                .with_context(|| format!("controller `{spec}`: expected hysteresis:SPEED,UPPER,LOWER"))?;
-            if nums.len() != 3 || nums.iter().any(|x| !x.is_finite() || *x <= 0.0) || nums[2] > nums[1] {
+                .with_context(|| {
+                    format!("controller `{spec}`: expected hysteresis:SPEED,UPPER,LOWER")
+                })?;
+            if nums.len() != 3
+                || nums.iter().any(|x| !x.is_finite() || *x <= 0.0)
+                || nums[2] > nums[1]
+            {
                 bail!(
                     "controller `{spec}`: expected hysteresis:SPEED,UPPER,LOWER with positive numbers and LOWER ≤ UPPER"
                 );
             }
-            Ok(Box::new(Hysteresis::new(&scenario.actions, nums[0], nums[1], nums[2])?))
+            Ok(Box::new(Hysteresis::new(
+                &scenario.actions,
+                nums[0],
+                nums[1],
+                nums[2],
+            )?))
         }
         "script" => Ok(Box::new(Script::parse(rest, &scenario.actions)?)),
-        _ => bail!("unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER or script:ACTIONS"),
+        _ => bail!(
+            "unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER or script:ACTIONS"
+        ),
     }
 }
 
 /// Creates the output folder (and parents).
 pub fn make_out_dir(dir: &Path) -> Result<PathBuf> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create output folder {}", dir.display()))?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create output folder {}", dir.display()))?;
     Ok(dir.to_path_buf())
 }
 

@@ -47,7 +47,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     println!(
         "{}: {} after {:.1} s, {} steps ({} rotations), max p = {:.5} (δ = {}), {} steps with p > δ",
         s.controller,
-        if s.reached { "reached the destination" } else { "did NOT reach the destination" },
+        if s.reached {
+            "reached the destination"
+        } else {
+            "did NOT reach the destination"
+        },
         s.time_s,
         s.steps,
         s.rotations,

@@ -28,7 +28,14 @@ fn scenario_show_prints_a_valid_editable_file() {
 fn simulate_writes_logs_summary_and_figures() {
     let dir = tempfile::tempdir().unwrap();
     tomslam()
-        .args(["simulate", "--controller", "hysteresis", "--seed", "3", "--out"])
+        .args([
+            "simulate",
+            "--controller",
+            "hysteresis",
+            "--seed",
+            "3",
+            "--out",
+        ])
         .arg(dir.path())
         .assert()
         .success();
@@ -42,7 +49,10 @@ fn simulate_writes_logs_summary_and_figures() {
         "pose_error.svg",
     ] {
         let p = dir.path().join(f);
-        assert!(p.metadata().map(|m| m.len() > 100).unwrap_or(false), "{f} missing or empty");
+        assert!(
+            p.metadata().map(|m| m.len() > 100).unwrap_or(false),
+            "{f} missing or empty"
+        );
     }
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("summary.json")).unwrap()).unwrap();
@@ -51,7 +61,14 @@ fn simulate_writes_logs_summary_and_figures() {
     // The per-scan CSV has the columns needed to recompute NEES.
     let scans = std::fs::read_to_string(dir.path().join("scans.csv")).unwrap();
     let header = scans.lines().next().unwrap();
-    for col in ["true_x_m", "est_heading_rad", "P_xx", "P_xphi", "P_phiphi", "mean_nis"] {
+    for col in [
+        "true_x_m",
+        "est_heading_rad",
+        "P_xx",
+        "P_xphi",
+        "P_phiphi",
+        "mean_nis",
+    ] {
         assert!(header.contains(col), "{col} not in {header}");
     }
     // SVG figures contain rendered text.
@@ -76,7 +93,11 @@ fn same_seed_same_files() {
             .success();
     }
     for f in ["steps.csv", "scans.csv", "summary.json"] {
-        assert_eq!(std::fs::read(a.path().join(f)).unwrap(), std::fs::read(b.path().join(f)).unwrap(), "{f}");
+        assert_eq!(
+            std::fs::read(a.path().join(f)).unwrap(),
+            std::fs::read(b.path().join(f)).unwrap(),
+            "{f}"
+        );
     }
 }
 
@@ -94,7 +115,10 @@ fn assert_rejected(toml: &str, needle: &str) {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "accepted: {toml}");
-    assert!(stderr.contains(needle), "stderr for {toml:?} lacks {needle:?}: {stderr}");
+    assert!(
+        stderr.contains(needle),
+        "stderr for {toml:?} lacks {needle:?}: {stderr}"
+    );
     assert!(!stderr.contains("panicked at"), "{stderr}");
     assert!(!Path::new(&out_dir).join("summary.json").exists());
 }
@@ -102,7 +126,10 @@ fn assert_rejected(toml: &str, needle: &str) {
 #[test]
 fn bad_scenarios_are_rejected_with_the_field_named() {
     assert_rejected("[sensor]\nsigma_range_m = nan\n", "sensor.sigma_range_m");
-    assert_rejected("[robot]\nsigma_v_floor_m_per_s = -0.01\n", "robot.sigma_v_floor_m_per_s");
+    assert_rejected(
+        "[robot]\nsigma_v_floor_m_per_s = -0.01\n",
+        "robot.sigma_v_floor_m_per_s",
+    );
     assert_rejected("[sensor]\nperiod_s = 0.0\n", "sensor.period_s");
     assert_rejected("[robot]\ndt_s = 0\n", "robot.dt_s");
     assert_rejected("[sensor]\nrange_max = 20.0\n", "range_max");
@@ -125,7 +152,12 @@ fn bad_controller_and_missing_file_fail_cleanly() {
         vec!["simulate", "--scenario", "/nonexistent/s.toml"],
     ] {
         let dir = tempfile::tempdir().unwrap();
-        let out = tomslam().args(&args).arg("--out").arg(dir.path()).output().unwrap();
+        let out = tomslam()
+            .args(&args)
+            .arg("--out")
+            .arg(dir.path())
+            .output()
+            .unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success(), "{args:?}");
         assert!(stderr.starts_with("error:"), "{stderr}");

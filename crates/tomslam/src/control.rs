@@ -112,10 +112,14 @@ impl Script {
         for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             let (name, count) = match item.split_once('*') {
                 Some((n, c)) => {
-                    let count = c.trim().parse::<usize>().map_err(|_| ControlError::UnknownAction {
-                        name: item.to_owned(),
-                        known: "a repeat count must be a whole number, e.g. fwd15*8".to_owned(),
-                    })?;
+                    let count =
+                        c.trim()
+                            .parse::<usize>()
+                            .map_err(|_| ControlError::UnknownAction {
+                                name: item.to_owned(),
+                                known: "a repeat count must be a whole number, e.g. fwd15*8"
+                                    .to_owned(),
+                            })?;
                     (n.trim(), count)
                 }
                 None => (item, 1),
@@ -183,8 +187,12 @@ impl Hysteresis {
     ) -> Result<Self, ControlError> {
         let pick = |want_forward: bool| {
             actions.iter().position(|a| match a.motion {
-                Motion::Forward { speed_m_per_s: s } => want_forward && (s - speed_m_per_s).abs() < 1e-9,
-                Motion::Backward { speed_m_per_s: s } => !want_forward && (s - speed_m_per_s).abs() < 1e-9,
+                Motion::Forward { speed_m_per_s: s } => {
+                    want_forward && (s - speed_m_per_s).abs() < 1e-9
+                }
+                Motion::Backward { speed_m_per_s: s } => {
+                    !want_forward && (s - speed_m_per_s).abs() < 1e-9
+                }
                 Motion::Rotate { .. } => false,
             })
         };

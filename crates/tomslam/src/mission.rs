@@ -55,7 +55,9 @@ pub enum Outcome {
 #[derive(Debug, thiserror::Error)]
 pub enum MissionError {
     /// The controller chose an action the heading does not allow.
-    #[error("step {step}: controller chose `{action}`, which is not allowed while facing {heading:?}")]
+    #[error(
+        "step {step}: controller chose `{action}`, which is not allowed while facing {heading:?}"
+    )]
     InadmissibleAction {
         /// Decision step.
         step: usize,
@@ -86,7 +88,14 @@ pub enum MissionError {
 
 /// The six distinct entries of the symmetric `P_rr`: `[xx, xy, xφ, yy, yφ, φφ]`.
 pub fn pose_cov_entries(p: &Matrix3<f64>) -> [f64; 6] {
-    [p[(0, 0)], p[(0, 1)], p[(0, 2)], p[(1, 1)], p[(1, 2)], p[(2, 2)]]
+    [
+        p[(0, 0)],
+        p[(0, 1)],
+        p[(0, 2)],
+        p[(1, 1)],
+        p[(1, 2)],
+        p[(2, 2)],
+    ]
 }
 
 /// The state at one decision step and the action chosen there.
@@ -211,7 +220,12 @@ pub fn run_mission(
                        max_p_scan: &mut f64|
      -> Result<(), MissionError> {
         let time_s = tick as f64 * dt;
-        let obs = scan(&scenario.world, &robot.pose, &scenario.sensor, &mut sensor_rng);
+        let obs = scan(
+            &scenario.world,
+            &robot.pose,
+            &scenario.sensor,
+            &mut sensor_rng,
+        );
         let report = ekf
             .update(&obs, &scenario.sensor, scenario.association)
             .map_err(|source| MissionError::Filter { time_s, source })?;
@@ -301,7 +315,7 @@ pub fn run_mission(
             robot.step(v, w, dt, &truth_noise, &mut motion_rng);
             ekf.predict(v, w, dt, &filter_noise);
             tick += 1;
-            if tick % scan_every == 0 {
+            if tick.is_multiple_of(scan_every) {
                 do_scan(&mut ekf, &robot, tick, &mut scans, &mut max_p_scan)?;
             }
         }

@@ -50,7 +50,11 @@ pub enum ScenarioError {
     },
 }
 
-fn invalid(field: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> ScenarioError {
+fn invalid(
+    field: impl Into<String>,
+    value: impl ToString,
+    reason: impl Into<String>,
+) -> ScenarioError {
     ScenarioError::Invalid {
         field: field.into(),
         value: value.to_string(),
@@ -82,7 +86,11 @@ fn non_negative(field: &str, x: f64) -> Result<f64, ScenarioError> {
 
 fn finite_point(field: &str, p: [f64; 2]) -> Result<Point2<f64>, ScenarioError> {
     if !(p[0].is_finite() && p[1].is_finite()) {
-        return Err(invalid(field, format!("{p:?}"), "coordinates must be finite numbers"));
+        return Err(invalid(
+            field,
+            format!("{p:?}"),
+            "coordinates must be finite numbers",
+        ));
     }
     Ok(Point2::new(p[0], p[1]))
 }
@@ -355,10 +363,18 @@ impl ActionConfig {
                     ));
                 }
                 let speed = self.speed_m_per_s.ok_or_else(|| {
-                    invalid(field("speed_m_per_s"), "missing", "forward/backward actions need a speed")
+                    invalid(
+                        field("speed_m_per_s"),
+                        "missing",
+                        "forward/backward actions need a speed",
+                    )
                 })?;
                 let duration = self.duration_s.ok_or_else(|| {
-                    invalid(field("duration_s"), "missing", "forward/backward actions need a duration")
+                    invalid(
+                        field("duration_s"),
+                        "missing",
+                        "forward/backward actions need a duration",
+                    )
                 })?;
                 let speed = positive(&field("speed_m_per_s"), speed)?;
                 let duration = positive(&field("duration_s"), duration)?;
@@ -377,7 +393,11 @@ impl ActionConfig {
                     ));
                 }
                 let rate = self.rate_deg_per_s.ok_or_else(|| {
-                    invalid(field("rate_deg_per_s"), "missing", "a rotation needs a turn rate")
+                    invalid(
+                        field("rate_deg_per_s"),
+                        "missing",
+                        "a rotation needs a turn rate",
+                    )
                 })?;
                 let rate = positive(&field("rate_deg_per_s"), rate)?;
                 Ok(Action::rotate(&self.name, rate.to_radians()))
@@ -455,7 +475,11 @@ impl ScenarioConfig {
             beacons.push(finite_point(&format!("world.beacons[{i}]"), *b)?);
         }
         if beacons.is_empty() {
-            return Err(invalid("world.beacons", "[]", "SLAM needs at least one beacon"));
+            return Err(invalid(
+                "world.beacons",
+                "[]",
+                "SLAM needs at least one beacon",
+            ));
         }
         // Path.
         if self.path.points.len() < 2 {
@@ -483,8 +507,11 @@ impl ScenarioConfig {
         let noise = MotionNoise {
             v_floor_m_per_s: non_negative("robot.sigma_v_floor_m_per_s", r.sigma_v_floor_m_per_s)?,
             v_per_speed: non_negative("robot.sigma_v_per_speed", r.sigma_v_per_speed)?,
-            w_floor_rad_per_s: non_negative("robot.sigma_w_floor_deg_per_s", r.sigma_w_floor_deg_per_s)?
-                .to_radians(),
+            w_floor_rad_per_s: non_negative(
+                "robot.sigma_w_floor_deg_per_s",
+                r.sigma_w_floor_deg_per_s,
+            )?
+            .to_radians(),
             w_per_speed_rad_per_m: non_negative(
                 "robot.sigma_w_per_speed_deg_per_m",
                 r.sigma_w_per_speed_deg_per_m,
@@ -509,7 +536,8 @@ impl ScenarioConfig {
             ));
         }
         let sigma_range_m = positive("sensor.sigma_range_m", s.sigma_range_m)?;
-        let sigma_bearing_rad = positive("sensor.sigma_bearing_deg", s.sigma_bearing_deg)?.to_radians();
+        let sigma_bearing_rad =
+            positive("sensor.sigma_bearing_deg", s.sigma_bearing_deg)?.to_radians();
         let association = match s.association {
             AssociationConfig::KnownIdentity => Association::KnownIdentity,
             AssociationConfig::NearestNeighbour => Association::NearestNeighbour {
@@ -525,7 +553,11 @@ impl ScenarioConfig {
         };
         // Actions.
         if self.actions.is_empty() {
-            return Err(invalid("actions", "[]", "the action set U must not be empty"));
+            return Err(invalid(
+                "actions",
+                "[]",
+                "the action set U must not be empty",
+            ));
         }
         let mut actions = Vec::with_capacity(self.actions.len());
         for (i, a) in self.actions.iter().enumerate() {
@@ -539,7 +571,10 @@ impl ScenarioConfig {
             }
             actions.push(action);
         }
-        if !actions.iter().any(|a| matches!(a.motion, Motion::Forward { .. })) {
+        if !actions
+            .iter()
+            .any(|a| matches!(a.motion, Motion::Forward { .. }))
+        {
             return Err(invalid(
                 "actions",
                 format!("{} actions", actions.len()),
@@ -611,7 +646,8 @@ mod tests {
     fn embedded_corridor_equals_the_defaults() {
         // Omitted fields default to the corridor, so the embedded file and an empty file
         // must describe the same scenario (up to degree/radian round-off).
-        let parsed = serde_json::to_value(ScenarioConfig::from_toml_str(CORRIDOR_TOML).unwrap()).unwrap();
+        let parsed =
+            serde_json::to_value(ScenarioConfig::from_toml_str(CORRIDOR_TOML).unwrap()).unwrap();
         let defaults = serde_json::to_value(ScenarioConfig::default()).unwrap();
         assert_close(&parsed, &defaults, "");
         let s = Scenario::corridor();
@@ -632,7 +668,10 @@ mod tests {
         match (a, b) {
             (Value::Number(x), Value::Number(y)) => {
                 let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
-                assert!((x - y).abs() <= 1e-12 * x.abs().max(1.0), "{at}: {x} vs {y}");
+                assert!(
+                    (x - y).abs() <= 1e-12 * x.abs().max(1.0),
+                    "{at}: {x} vs {y}"
+                );
             }
             (Value::Array(x), Value::Array(y)) => {
                 assert_eq!(x.len(), y.len(), "{at}: lengths differ");

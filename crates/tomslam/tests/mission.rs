@@ -51,7 +51,10 @@ fn exhausted_script_is_a_failure_not_a_success() {
     let mut c = Script::parse("fwd15*2,rotate", &s.actions).unwrap();
     let log = run_mission(&s, &mut c, &opts(1)).unwrap();
     assert!(!log.summary.reached);
-    assert!(matches!(log.summary.outcome, Outcome::ControllerStopped { .. }));
+    assert!(matches!(
+        log.summary.outcome,
+        Outcome::ControllerStopped { .. }
+    ));
     assert_eq!(log.summary.steps, 3);
     assert_eq!(log.summary.rotations, 1);
     assert_eq!(log.steps.last().unwrap().heading, Heading::TowardStart);
@@ -81,7 +84,10 @@ impl Controller for Stubborn {
 fn inadmissible_action_is_an_error() {
     let s = Scenario::corridor();
     let err = run_mission(&s, &mut Stubborn, &opts(1)).unwrap_err();
-    assert!(matches!(err, MissionError::InadmissibleAction { step: 0, .. }), "{err}");
+    assert!(
+        matches!(err, MissionError::InadmissibleAction { step: 0, .. }),
+        "{err}"
+    );
 }
 
 #[test]

@@ -12,15 +12,42 @@ use std::path::{Path, PathBuf};
 
 /// Header of the per-decision-step CSV.
 pub const STEPS_HEADER: [&str; 18] = [
-    "step", "time_s", "action", "d_m", "p", "heading", "true_x_m", "true_y_m", "true_heading_rad",
-    "est_x_m", "est_y_m", "est_heading_rad", "P_xx", "P_xy", "P_xphi", "P_yy", "P_yphi",
+    "step",
+    "time_s",
+    "action",
+    "d_m",
+    "p",
+    "heading",
+    "true_x_m",
+    "true_y_m",
+    "true_heading_rad",
+    "est_x_m",
+    "est_y_m",
+    "est_heading_rad",
+    "P_xx",
+    "P_xy",
+    "P_xphi",
+    "P_yy",
+    "P_yphi",
     "P_phiphi",
 ];
 
 /// Header of the per-scan CSV.
 pub const SCANS_HEADER: [&str; 15] = [
-    "time_s", "true_x_m", "true_y_m", "true_heading_rad", "est_x_m", "est_y_m",
-    "est_heading_rad", "P_xx", "P_xy", "P_xphi", "P_yy", "P_yphi", "P_phiphi", "observed",
+    "time_s",
+    "true_x_m",
+    "true_y_m",
+    "true_heading_rad",
+    "est_x_m",
+    "est_y_m",
+    "est_heading_rad",
+    "P_xx",
+    "P_xy",
+    "P_xphi",
+    "P_yy",
+    "P_yphi",
+    "P_phiphi",
+    "observed",
     "mean_nis",
 ];
 
@@ -34,7 +61,8 @@ where
     for i in 0..rows {
         w.write_record(row(i)).map_err(csv_err)?;
     }
-    w.into_inner().map_err(|e| ReportError::Format(e.to_string()))
+    w.into_inner()
+        .map_err(|e| ReportError::Format(e.to_string()))
 }
 
 /// The per-decision-step table as CSV.
@@ -128,7 +156,11 @@ pub fn pose_error_figure(log: &MissionLog, title: &str) -> PoseErrorFigure {
 
 /// Writes `steps.csv`, `scans.csv`, `summary.json`, `map.{png,svg}` and
 /// `pose_error.{png,svg}` into `dir`, which must exist. Returns the files written.
-pub fn write_run(scenario: &Scenario, log: &MissionLog, dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
+pub fn write_run(
+    scenario: &Scenario,
+    log: &MissionLog,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ReportError> {
     let mut files = Vec::new();
     let steps = dir.join("steps.csv");
     write_atomic(&steps, &steps_csv(&log.steps)?)?;
@@ -137,7 +169,8 @@ pub fn write_run(scenario: &Scenario, log: &MissionLog, dir: &Path) -> Result<Ve
     write_atomic(&scans, &scans_csv(&log.scans)?)?;
     files.push(scans);
     let summary = dir.join("summary.json");
-    let json = serde_json::to_vec_pretty(&log.summary).map_err(|e| ReportError::Format(e.to_string()))?;
+    let json =
+        serde_json::to_vec_pretty(&log.summary).map_err(|e| ReportError::Format(e.to_string()))?;
     write_atomic(&summary, &json)?;
     files.push(summary);
     let title = format!(
@@ -151,7 +184,10 @@ pub fn write_run(scenario: &Scenario, log: &MissionLog, dir: &Path) -> Result<Ve
             "destination not reached".to_owned()
         }
     );
-    files.extend(super::plot::save(&map_figure(scenario, log, &format!("Map: {title}")), &dir.join("map"))?);
+    files.extend(super::plot::save(
+        &map_figure(scenario, log, &format!("Map: {title}")),
+        &dir.join("map"),
+    )?);
     files.extend(super::plot::save(
         &pose_error_figure(log, &format!("Pose error with ±2σ bounds: {title}")),
         &dir.join("pose_error"),

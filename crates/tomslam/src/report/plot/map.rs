@@ -41,7 +41,10 @@ pub fn ellipse(mean: Point2<f64>, cov: &Matrix2<f64>, k: f64, n: usize) -> Vec<(
         .map(|i| {
             let t = i as f64 / n as f64 * std::f64::consts::TAU;
             let (c, s) = (t.cos() * a, t.sin() * b);
-            (mean.x + c * v0[0] + s * v1[0], mean.y + c * v0[1] + s * v1[1])
+            (
+                mean.x + c * v0[0] + s * v1[0],
+                mean.y + c * v0[1] + s * v1[1],
+            )
         })
         .collect()
 }
@@ -64,8 +67,12 @@ impl Figure for MapFigure {
             .flat_map(|(a, b)| [a.y, b.y])
             .chain(self.beacons.iter().map(|b| b.y))
             .chain(self.true_path.iter().map(|p| p.y));
-        let (x_lo, x_hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(x), h.max(x)));
-        let (y_lo, y_hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| (l.min(y), h.max(y)));
+        let (x_lo, x_hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+            (l.min(x), h.max(x))
+        });
+        let (y_lo, y_hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| {
+            (l.min(y), h.max(y))
+        });
         let xr = padded(x_lo, x_hi, 0.03);
         let yr = padded(y_lo, y_hi, 0.25);
         let mut chart = ChartBuilder::on(root)
@@ -115,12 +122,20 @@ impl Figure for MapFigure {
             .label("95 % ellipse of estimate")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], MAGENTA));
         chart
-            .draw_series(self.landmarks.iter().map(|(m, _)| Circle::new((m.x, m.y), 3, RED.filled())))
+            .draw_series(
+                self.landmarks
+                    .iter()
+                    .map(|(m, _)| Circle::new((m.x, m.y), 3, RED.filled())),
+            )
             .map_err(de)?
             .label("estimated beacons")
             .legend(|(x, y)| Circle::new((x + 10, y), 3, RED.filled()));
         chart
-            .draw_series(self.beacons.iter().map(|b| Cross::new((b.x, b.y), 6, BLACK.stroke_width(2))))
+            .draw_series(
+                self.beacons
+                    .iter()
+                    .map(|b| Cross::new((b.x, b.y), 6, BLACK.stroke_width(2))),
+            )
             .map_err(de)?
             .label("true beacons")
             .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(2)));

@@ -66,7 +66,10 @@ impl Figure for PoseErrorFigure {
                 .map_err(de)?;
             chart
                 .draw_series(LineSeries::new(
-                    self.time_s.iter().copied().zip(self.error[k].iter().copied()),
+                    self.time_s
+                        .iter()
+                        .copied()
+                        .zip(self.error[k].iter().copied()),
                     BLUE.stroke_width(1),
                 ))
                 .map_err(de)?
