@@ -4,6 +4,7 @@
 //! in the `tomslam` library crate.
 
 mod bench;
+mod collect;
 mod common;
 mod scenario_cmd;
 mod simulate;
@@ -31,6 +32,9 @@ enum Command {
     Scenario(scenario_cmd::ScenarioCommand),
     /// Run one closed-loop EKF-SLAM mission and write its logs and figures.
     Simulate(simulate::SimulateArgs),
+    /// Run SLAM with each action held long enough to cover 0 ≤ p ≤ δ and log the
+    /// transitions (action, p_k, p_k+1, d_k, heading) for model fitting.
+    Collect(collect::CollectArgs),
     /// Measure the speed of the filter and of a whole mission.
     Bench(bench::BenchArgs),
 }
@@ -40,6 +44,7 @@ fn run() -> anyhow::Result<()> {
     match cli.command {
         Command::Scenario(c) => scenario_cmd::run(&c),
         Command::Simulate(a) => simulate::run(&a),
+        Command::Collect(a) => collect::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }

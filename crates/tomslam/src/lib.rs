@@ -14,9 +14,11 @@
 //! * [`action`] — the action set `U`, eqs. (8), (19)–(23);
 //! * [`control`] — controllers: scripts, the paper's heuristic, and the DP control law;
 //! * [`mission`] — the closed loop of Section IV-C;
+//! * [`collect`] — SLAM runs that log error-bound transitions for model fitting (Section III-A);
 //! * [`report`] — results, figures and exporters.
 
 pub mod action;
+pub mod collect;
 pub mod control;
 pub mod ekf;
 pub mod geometry;

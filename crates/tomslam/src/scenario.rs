@@ -10,6 +10,7 @@
 //! scanning every 0.3 s, and the nine actions of eq. (19).
 
 use crate::action::{Action, Motion};
+use crate::collect::CollectConfig;
 use crate::ekf::Association;
 use crate::geometry::{Polyline, Segment};
 use crate::metric::ErrorMetric;
@@ -113,6 +114,8 @@ pub struct ScenarioConfig {
     pub actions: Vec<ActionConfig>,
     /// The error bound, its limit and the time limit.
     pub mission: MissionConfig,
+    /// The data-collection protocol of `tomslam collect` (see [`crate::collect`]).
+    pub collect: CollectConfig,
 }
 
 /// `[world]`: walls and beacons.
@@ -257,6 +260,7 @@ impl Default for ScenarioConfig {
                 .map(ActionConfig::from_action)
                 .collect(),
             mission: MissionConfig::default(),
+            collect: CollectConfig::default(),
         }
     }
 }
@@ -447,6 +451,8 @@ pub struct Scenario {
     pub actions: Vec<Action>,
     /// Mission limits.
     pub mission: Mission,
+    /// Data-collection protocol.
+    pub collect: CollectConfig,
 }
 
 impl ScenarioConfig {
@@ -592,6 +598,30 @@ impl ScenarioConfig {
         if self.name.trim().is_empty() {
             return Err(invalid("name", "\"\"", "give the scenario a name"));
         }
+        let c = &self.collect;
+        if c.seeds_per_pair == 0 || c.seeds_per_pair > 1000 {
+            return Err(invalid(
+                "collect.seeds_per_pair",
+                c.seeds_per_pair,
+                "must be between 1 and 1000",
+            ));
+        }
+        if c.steps_per_run < 2 || c.steps_per_run > 100_000 {
+            return Err(invalid(
+                "collect.steps_per_run",
+                c.steps_per_run,
+                "must be between 2 and 100000",
+            ));
+        }
+        let upper = positive("collect.upper_factor", c.upper_factor)?;
+        let lower = positive("collect.lower_factor", c.lower_factor)?;
+        if lower >= upper {
+            return Err(invalid(
+                "collect.lower_factor",
+                lower,
+                format!("must be below collect.upper_factor = {upper}"),
+            ));
+        }
         Ok(Scenario {
             name: self.name.clone(),
             world: World { walls, beacons },
@@ -601,6 +631,7 @@ impl ScenarioConfig {
             association,
             actions,
             mission,
+            collect: self.collect.clone(),
         })
     }
 }

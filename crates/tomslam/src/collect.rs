@@ -1,0 +1,244 @@
+//! Data collection for the error-bound models (paper Section III-A): SLAM runs that hold each
+//! action long enough to cover `0 ≤ p ≤ δ`, logging every decision-step transition
+//! `(action, p_k, p_{k+1}, d_k, heading)`.
+//!
+//! # Protocol
+//! Each run pairs one forward action `F` with one backward action `B` and drives a hysteresis
+//! between two error levels that bracket `δ`:
+//!
+//! * facing the destination, drive `F` until `p > upper_factor·δ`, then rotate — so forward
+//!   data start from `p = 0` and run past `δ`;
+//! * facing the start, drive `B` over the mapped beacons until `p < lower_factor·δ`, then
+//!   rotate — so backward data run from above `δ` down to small `p`;
+//! * rotations therefore happen at both high and low `p`;
+//! * near either end of the path the robot rotates early instead of leaving it (forward never
+//!   reaches the destination, backward never goes more than one action past the start).
+//!
+//! Every pair `(F, B)` of the scenario's forward and backward actions is run with
+//! `seeds_per_pair` noise seeds for `steps_per_run` decision steps. Runs are independent and
+//! run in parallel; each run's seed depends only on the base seed and the run index, so the
+//! data are identical for any number of threads.
+
+use crate::action::{Heading, Motion};
+use crate::control::{ControlError, Controller, DecisionContext};
+use crate::mission::{MissionError, RunOptions, run_mission};
+use crate::scenario::Scenario;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Settings of the collection protocol (scenario table `[collect]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollectConfig {
+    /// Noise seeds per (forward, backward) action pair. Default 2.
+    pub seeds_per_pair: usize,
+    /// Decision steps per run. Default 150.
+    pub steps_per_run: usize,
+    /// Rotate back once `p > upper_factor·δ`. Default 1.3.
+    pub upper_factor: f64,
+    /// Rotate forward again once `p < lower_factor·δ`. Default 0.15.
+    pub lower_factor: f64,
+}
+
+impl Default for CollectConfig {
+    fn default() -> Self {
+        Self {
+            seeds_per_pair: 2,
+            steps_per_run: 150,
+            upper_factor: 1.3,
+            lower_factor: 0.15,
+        }
+    }
+}
+
+/// One logged transition.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Transition {
+    /// Action name.
+    pub action: String,
+    /// `p_k` before the action.
+    pub p_k: f64,
+    /// `p_{k+1}` after it.
+    pub p_k1: f64,
+    /// Distance to the destination before the action (m).
+    pub d_k: f64,
+    /// Heading before the action.
+    pub heading: Heading,
+    /// Run index.
+    pub run: usize,
+    /// Noise seed of the run.
+    pub seed: u64,
+    /// Decision step within the run.
+    pub step: usize,
+}
+
+/// The protocol's controller for one (forward, backward) pair.
+#[derive(Clone, Debug)]
+pub struct ProtocolController {
+    forward: usize,
+    backward: usize,
+    rotate: usize,
+    upper: f64,
+    lower: f64,
+    d0_m: f64,
+    steps: usize,
+    taken: usize,
+}
+
+impl Controller for ProtocolController {
+    fn name(&self) -> String {
+        format!(
+            "collect(forward #{}, backward #{})",
+            self.forward, self.backward
+        )
+    }
+
+    fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        if self.taken >= self.steps {
+            return Err(ControlError::ScriptExhausted { steps: self.steps });
+        }
+        self.taken += 1;
+        let f = &ctx.actions[self.forward];
+        // The robot turns early at the ends of the path rather than leave it: forward never
+        // reaches the destination, backward never runs past the start by more than an action.
+        let near_goal = ctx.d_m + f.delta_d_m() <= 0.25 * f.delta_d_m().abs();
+        let past_start = ctx.d_m > self.d0_m;
+        Ok(match ctx.heading {
+            Heading::TowardGoal if (ctx.p > self.upper || near_goal) && !past_start => self.rotate,
+            Heading::TowardGoal => self.forward,
+            Heading::TowardStart if (ctx.p < self.lower || past_start) && !near_goal => self.rotate,
+            Heading::TowardStart => self.backward,
+        })
+    }
+
+    fn reset(&mut self) {
+        self.taken = 0;
+    }
+}
+
+/// An error in data collection.
+#[derive(Debug, thiserror::Error)]
+pub enum CollectError {
+    /// The scenario lacks a kind of action the protocol needs.
+    #[error(
+        "data collection needs at least one forward, one backward and one rotation action; the scenario has none of kind {0}"
+    )]
+    MissingAction(&'static str),
+    /// A run failed.
+    #[error("collection run {run} (seed {seed}) failed: {source}")]
+    Run {
+        /// Run index.
+        run: usize,
+        /// Seed.
+        seed: u64,
+        /// The failure.
+        source: MissionError,
+    },
+}
+
+/// Runs the protocol and returns all transitions, ordered by run and step.
+pub fn collect(
+    scenario: &Scenario,
+    config: &CollectConfig,
+    base_seed: u64,
+    on_run_done: &(dyn Fn() + Sync),
+) -> Result<Vec<Transition>, CollectError> {
+    let idx = |want: fn(&Motion) -> bool| -> Vec<usize> {
+        scenario
+            .actions
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| want(&a.motion))
+            .map(|(i, _)| i)
+            .collect()
+    };
+    let forwards = idx(|m| matches!(m, Motion::Forward { .. }));
+    let backwards = idx(|m| matches!(m, Motion::Backward { .. }));
+    let rotate = *idx(|m| matches!(m, Motion::Rotate { .. }))
+        .first()
+        .ok_or(CollectError::MissingAction("rotate"))?;
+    if forwards.is_empty() {
+        return Err(CollectError::MissingAction("forward"));
+    }
+    if backwards.is_empty() {
+        return Err(CollectError::MissingAction("backward"));
+    }
+    let mut plan = Vec::new();
+    for &f in &forwards {
+        for &b in &backwards {
+            for _ in 0..config.seeds_per_pair.max(1) {
+                plan.push((f, b));
+            }
+        }
+    }
+    let delta = scenario.mission.delta;
+    let runs: Vec<Result<Vec<Transition>, CollectError>> = plan
+        .par_iter()
+        .enumerate()
+        .map(|(run, &(forward, backward))| {
+            let seed = base_seed
+                .wrapping_mul(1_000_003)
+                .wrapping_add(run as u64 + 1);
+            let mut c = ProtocolController {
+                forward,
+                backward,
+                rotate,
+                upper: config.upper_factor * delta,
+                lower: config.lower_factor * delta,
+                d0_m: scenario.d0_m(),
+                steps: config.steps_per_run,
+                taken: 0,
+            };
+            let mut s = scenario.clone();
+            s.mission.time_limit_s = f64::INFINITY;
+            let log = run_mission(
+                &s,
+                &mut c,
+                &RunOptions {
+                    seed,
+                    record_scans: false,
+                    ..RunOptions::default()
+                },
+            )
+            .map_err(|source| CollectError::Run { run, seed, source })?;
+            on_run_done();
+            Ok(log
+                .steps
+                .windows(2)
+                .filter(|w| !w[0].action.is_empty())
+                .map(|w| Transition {
+                    action: w[0].action.clone(),
+                    p_k: w[0].p,
+                    p_k1: w[1].p,
+                    d_k: w[0].d_m,
+                    heading: w[0].heading,
+                    run,
+                    seed,
+                    step: w[0].step,
+                })
+                .collect())
+        })
+        .collect();
+    let mut all = Vec::new();
+    for r in runs {
+        all.extend(r?);
+    }
+    Ok(all)
+}
+
+/// Number of runs the protocol makes for a scenario.
+pub fn run_count(scenario: &Scenario, config: &CollectConfig) -> usize {
+    let count = |f: fn(&Motion) -> bool| scenario.actions.iter().filter(|a| f(&a.motion)).count();
+    count(|m| matches!(m, Motion::Forward { .. }))
+        * count(|m| matches!(m, Motion::Backward { .. }))
+        * config.seeds_per_pair.max(1)
+}
+
+/// The transitions as CSV with columns `action,p_k,p_k1,d_k,heading,run,seed,step`.
+pub fn transitions_csv(rows: &[Transition]) -> Result<Vec<u8>, csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r)?;
+    }
+    w.into_inner().map_err(|e| e.into_error().into())
+}
