@@ -353,3 +353,5 @@ pub fn run_mission(
         summary,
     })
 }
+
+pub mod monte_carlo;
