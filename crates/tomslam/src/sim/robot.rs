@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 /// to the step length; the defaults are tuned for `dt = 0.1 s`.
 ///
 /// The defaults ([`MotionNoise::default`]) are those of a small differential-drive robot with
-/// worn wheel odometry: 10 % speed error plus 5 mm/s; heading-rate error of 3°/s per m/s of
+/// worn wheel odometry: 10 % speed error plus 5 mm/s; heading-rate error of 5°/s per m/s of
 /// speed (wheel slip while driving) plus 0.1°/s (gyro-free odometry drift); and 5 % of the
 /// turn rate. With the default [`crate::sim::SensorParams`] in [`crate::sim::World::corridor`],
 /// the error bound then grows from 0 to the paper's `δ = 0.015` in about 12 actions of 15 s at
@@ -33,7 +33,7 @@ pub struct MotionNoise {
     pub v_per_speed: f64,
     /// Turn-rate noise floor (rad/s). Default `0.1°/s`.
     pub w_floor_rad_per_s: f64,
-    /// Turn-rate noise per unit speed (rad/m). Default `3°/m`.
+    /// Turn-rate noise per unit speed (rad/m). Default `5°/m`.
     pub w_per_speed_rad_per_m: f64,
     /// Turn-rate noise per unit turn rate (dimensionless). Default `0.05`.
     pub w_per_rate: f64,
@@ -45,7 +45,7 @@ impl Default for MotionNoise {
             v_floor_m_per_s: 0.005,
             v_per_speed: 0.1,
             w_floor_rad_per_s: 0.1_f64.to_radians(),
-            w_per_speed_rad_per_m: 3.0_f64.to_radians(),
+            w_per_speed_rad_per_m: 5.0_f64.to_radians(),
             w_per_rate: 0.05,
         }
     }

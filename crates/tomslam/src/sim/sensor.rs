@@ -9,11 +9,13 @@ use serde::{Deserialize, Serialize};
 
 /// Sensor parameters. The noise `R = diag(σ_r², σ_b²)` is the paper's `d_z` (eq. 3).
 ///
-/// Default noise: `σ_r = 0.1 m`, `σ_b = 3°` — a beacon detector on a laser scanner with 0.5°
+/// Default noise: `σ_r = 0.1 m`, `σ_b = 2°` — a beacon detector on a laser scanner with 0.5°
 /// resolution, where a beacon (a reflector of some centimetres) is located from a few
 /// returns, with errors from the beacon's size, mixed pixels and the robot's tilt. Chosen
 /// (with the default [`crate::sim::MotionNoise`]) so that the error bound grows like the
-/// paper's fitted model; the growth is driven by new beacons first seen up to 20 m ahead,
+/// paper's fitted model while the filter stays consistent (a larger bearing noise, e.g. 3°,
+/// makes landmarks first seen 20 m away so uncertain laterally that the linearisation makes
+/// the filter measurably over-confident); the growth is driven by new beacons first seen up to 20 m ahead,
 /// mostly through their bearing error, which makes the robot's lateral variance `P_yy` the
 /// largest entry of `P_rr`. See `tests/ekf_behaviour.rs`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -26,7 +28,7 @@ pub struct SensorParams {
     pub period_s: f64,
     /// Range noise standard deviation (m). Default `0.1`.
     pub sigma_range_m: f64,
-    /// Bearing noise standard deviation (rad). Default `3°`.
+    /// Bearing noise standard deviation (rad). Default `2°`.
     pub sigma_bearing_rad: f64,
 }
 
@@ -37,7 +39,7 @@ impl Default for SensorParams {
             fov_rad: std::f64::consts::PI,
             period_s: 0.3,
             sigma_range_m: 0.1,
-            sigma_bearing_rad: 3.0_f64.to_radians(),
+            sigma_bearing_rad: 2.0_f64.to_radians(),
         }
     }
 }
