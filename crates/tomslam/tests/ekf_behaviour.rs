@@ -54,7 +54,7 @@ impl Drive {
             self.truth.step(v, w, DT_S, &self.noise, &mut self.rng);
             self.ekf.predict(v, w, DT_S, &self.noise);
             self.step += 1;
-            if self.step % STEPS_PER_SCAN == 0 {
+            if self.step.is_multiple_of(STEPS_PER_SCAN) {
                 self.scan();
             }
         }

@@ -128,7 +128,7 @@ fn run(seed: u64, legs: &[Leg], filter_noise: &MotionNoise) -> (Vec<Nees>, Vec<f
             truth.step(v, w, DT_S, &noise, &mut rng);
             ekf.predict(v, w, DT_S, filter_noise);
             step += 1;
-            if step % STEPS_PER_SCAN == 0 {
+            if step.is_multiple_of(STEPS_PER_SCAN) {
                 do_scan(&mut ekf, &truth, &mut rng);
             }
         }

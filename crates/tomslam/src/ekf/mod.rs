@@ -33,6 +33,11 @@ use std::collections::BTreeMap;
 /// has `1/r` and `1/r²` terms, so a shorter range would give huge or NaN entries.
 pub const MIN_RANGE_M: f64 = 0.01;
 
+/// With [`Association::NearestNeighbour`], an observation starts a new landmark only when its
+/// smallest Mahalanobis distance exceeds this multiple of the gate (`4 × 9.21 ≈ 36.8`, a χ²₂
+/// tail probability of about 1e-8).
+pub const NEW_LANDMARK_GATE_FACTOR: f64 = 4.0;
+
 /// How observations are matched to mapped landmarks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -41,8 +46,11 @@ pub enum Association {
     #[default]
     KnownIdentity,
     /// Match each observation to the mapped landmark with the smallest Mahalanobis distance
-    /// `d²` if `d² ≤ gate_chi2` (e.g. `9.21`, the 99 % point of χ²₂); otherwise initialise a
-    /// new landmark.
+    /// `d²` if `d² ≤ gate_chi2` (e.g. `9.21`, the 99 % point of χ²₂). If `d²` exceeds
+    /// [`NEW_LANDMARK_GATE_FACTOR`]` · gate_chi2` for every mapped landmark, the observation
+    /// initialises a new landmark; in between it is ambiguous and rejected (without this
+    /// margin, the 1 % of correct matches that fall outside a 99 % gate would each create a
+    /// duplicate landmark).
     NearestNeighbour {
         /// Gate on `d²` (dimensionless, χ² with 2 degrees of freedom).
         gate_chi2: f64,
@@ -106,7 +114,8 @@ pub struct ScanReport {
     pub observed: usize,
     /// Observations that initialised a new landmark.
     pub initialised: usize,
-    /// Observations skipped because their landmark was already updated in this scan.
+    /// Observations skipped: their landmark was already updated in this scan, or (nearest
+    /// neighbour) they fell between the gate and the new-landmark threshold.
     pub rejected: usize,
     /// Mean normalised innovation squared `νᵀS⁻¹ν` over the updates of already-mapped
     /// landmarks in this scan; `None` if there were none.

@@ -2,7 +2,14 @@
 //! construction, with known-identity or nearest-neighbour data association.
 
 use super::models::{observation, observation_jacobians};
-use super::{Association, EkfError, EkfSlam, MIN_RANGE_M, ScanReport};
+use super::{Association, EkfError, EkfSlam, MIN_RANGE_M, NEW_LANDMARK_GATE_FACTOR, ScanReport};
+
+/// Where an observation goes.
+enum Target {
+    New,
+    Landmark(usize),
+    Ambiguous,
+}
 use crate::geometry::wrap_angle;
 use crate::sim::{Observation, SensorParams};
 use nalgebra::{Matrix2, Matrix2x3, Point2, Vector2};
@@ -26,8 +33,9 @@ impl EkfSlam {
     /// * [`Association::KnownIdentity`]: `obs.beacon` names the landmark.
     /// * [`Association::NearestNeighbour`]: `obs.beacon` is ignored for matching; the
     ///   observation goes to the mapped landmark with the smallest Mahalanobis distance
-    ///   `d² = νᵀS⁻¹ν`, if `d² ≤ gate_chi2`; if `d²` exceeds the gate for every mapped
-    ///   landmark, it initialises a new one (labelled with `obs.beacon`, for evaluation only).
+    ///   `d² = νᵀS⁻¹ν`, if `d² ≤ gate_chi2`; if `d²` exceeds
+    ///   [`NEW_LANDMARK_GATE_FACTOR`]` · gate_chi2` for every mapped landmark, it initialises a
+    ///   new one (labelled with `obs.beacon`, for evaluation only); otherwise it is rejected.
     ///
     /// The update uses the Joseph form `P ← (I−KH)·P·(I−KH)ᵀ + K·R·Kᵀ`, expanded for the sparse
     /// `H` into `P − K·aᵀ − a·Kᵀ + K·S·Kᵀ` with `a = P·Hᵀ` (valid for any gain `K`, so errors in
@@ -80,13 +88,17 @@ impl EkfSlam {
         for o in obs {
             let z = Vector2::new(o.range_m, o.bearing_rad);
             let target = match association {
-                Association::KnownIdentity => self.by_beacon.get(&o.beacon).copied(),
+                Association::KnownIdentity => match self.by_beacon.get(&o.beacon) {
+                    Some(&j) => Target::Landmark(j),
+                    None => Target::New,
+                },
                 Association::NearestNeighbour { gate_chi2 } => {
                     self.nearest(o.beacon, &z, &r, gate_chi2)?
                 }
             };
             match target {
-                None => {
+                Target::Ambiguous => report.rejected += 1,
+                Target::New => {
                     self.augment(&z, &r, Some(o.beacon));
                     if association == Association::KnownIdentity {
                         self.by_beacon.insert(o.beacon, self.landmark_count() - 1);
@@ -94,8 +106,8 @@ impl EkfSlam {
                     used.push(true);
                     report.initialised += 1;
                 }
-                Some(j) if used[j] => report.rejected += 1,
-                Some(j) => {
+                Target::Landmark(j) if used[j] => report.rejected += 1,
+                Target::Landmark(j) => {
                     let inn = self.innovation(o.beacon, j, &z, &r)?;
                     nis_sum += self.apply_update(o.beacon, j, &inn)?;
                     updates += 1;
@@ -109,14 +121,15 @@ impl EkfSlam {
         Ok(report)
     }
 
-    /// The mapped landmark with the smallest Mahalanobis distance to `z`, if within the gate.
+    /// The mapped landmark with the smallest Mahalanobis distance to `z` if within the gate,
+    /// a new landmark if far outside it, else ambiguous.
     fn nearest(
         &self,
         beacon: usize,
         z: &Vector2<f64>,
         r: &Matrix2<f64>,
         gate_chi2: f64,
-    ) -> Result<Option<usize>, EkfError> {
+    ) -> Result<Target, EkfError> {
         let mut best: Option<(usize, f64)> = None;
         for j in 0..self.landmark_count() {
             let inn = self.innovation(beacon, j, z, r)?;
@@ -127,11 +140,15 @@ impl EkfSlam {
                 });
             };
             let d2 = inn.nu.dot(&chol.solve(&inn.nu));
-            if d2 <= gate_chi2 && best.is_none_or(|(_, b)| d2 < b) {
+            if best.is_none_or(|(_, b)| d2 < b) {
                 best = Some((j, d2));
             }
         }
-        Ok(best.map(|(j, _)| j))
+        Ok(match best {
+            Some((j, d2)) if d2 <= gate_chi2 => Target::Landmark(j),
+            Some((_, d2)) if d2 <= NEW_LANDMARK_GATE_FACTOR * gate_chi2 => Target::Ambiguous,
+            _ => Target::New,
+        })
     }
 
     /// Innovation `ν = z − h(x̂)` (bearing wrapped), the Jacobian blocks and
