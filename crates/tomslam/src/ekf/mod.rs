@@ -142,6 +142,8 @@ pub struct EkfSlam {
     p: DMatrix<f64>,
     labels: Vec<Option<usize>>,
     by_beacon: BTreeMap<usize, usize>,
+    /// Reused work space of the update (six columns of length `n`).
+    scratch: Vec<f64>,
 }
 
 impl EkfSlam {
@@ -156,6 +158,7 @@ impl EkfSlam {
             p,
             labels: Vec::new(),
             by_beacon: BTreeMap::new(),
+            scratch: Vec::new(),
         }
     }
 

@@ -198,36 +198,61 @@ impl EkfSlam {
         let s_inv = chol.inverse();
         let s = inn.s;
 
-        // a = P·Hᵀ (n×2), K = a·S⁻¹, c = K·S − a (zero for the optimal gain up to rounding).
-        let mut a = vec![[0.0; 2]; n];
-        let mut k = vec![[0.0; 2]; n];
-        let mut c = vec![[0.0; 2]; n];
-        let ht_p = inn.h_p.transpose();
-        let ht_l = inn.h_l.transpose();
+        // a = P·Hᵀ (n×2), K = a·S⁻¹, c = K·S − a (zero for the optimal gain up to rounding),
+        // stored column-wise so that the loops below vectorise.
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.clear();
+        scratch.resize(6 * n, 0.0);
+        let (a0, rest) = scratch.split_at_mut(n);
+        let (a1, rest) = rest.split_at_mut(n);
+        let (k0, rest) = rest.split_at_mut(n);
+        let (k1, rest) = rest.split_at_mut(n);
+        let (c0, c1) = rest.split_at_mut(n);
+        {
+            let data = self.p.as_slice();
+            let col = |c: usize| &data[c * n..(c + 1) * n];
+            let (p0, p1, p2, pl0, pl1) = (col(0), col(1), col(2), col(l), col(l + 1));
+            let (hp, hl) = (&inn.h_p, &inn.h_l);
+            for i in 0..n {
+                a0[i] = p0[i] * hp[(0, 0)]
+                    + p1[i] * hp[(0, 1)]
+                    + p2[i] * hp[(0, 2)]
+                    + pl0[i] * hl[(0, 0)]
+                    + pl1[i] * hl[(0, 1)];
+                a1[i] = p0[i] * hp[(1, 0)]
+                    + p1[i] * hp[(1, 1)]
+                    + p2[i] * hp[(1, 2)]
+                    + pl0[i] * hl[(1, 0)]
+                    + pl1[i] * hl[(1, 1)];
+            }
+        }
         for i in 0..n {
-            let pr = nalgebra::RowVector3::new(self.p[(i, 0)], self.p[(i, 1)], self.p[(i, 2)]);
-            let pl = nalgebra::RowVector2::new(self.p[(i, l)], self.p[(i, l + 1)]);
-            let ai = pr * ht_p + pl * ht_l;
-            let ki = ai * s_inv;
-            let ci = ki * s - ai;
-            a[i] = [ai[0], ai[1]];
-            k[i] = [ki[0], ki[1]];
-            c[i] = [ci[0], ci[1]];
+            k0[i] = a0[i] * s_inv[(0, 0)] + a1[i] * s_inv[(1, 0)];
+            k1[i] = a0[i] * s_inv[(0, 1)] + a1[i] * s_inv[(1, 1)];
+            c0[i] = k0[i] * s[(0, 0)] + k1[i] * s[(1, 0)] - a0[i];
+            c1[i] = k0[i] * s[(0, 1)] + k1[i] * s[(1, 1)] - a1[i];
         }
 
-        for (i, ki) in k.iter().enumerate() {
-            self.x[i] += ki[0] * inn.nu[0] + ki[1] * inn.nu[1];
+        for i in 0..n {
+            self.x[i] += k0[i] * inn.nu[0] + k1[i] * inn.nu[1];
         }
         self.x[2] = wrap_angle(self.x[2]);
 
-        // Upper triangle, column by column (contiguous in column-major storage), then mirror.
+        // Upper triangle, column by column (contiguous in column-major storage):
+        // P_ij += K_i·c_j − a_i·K_j, which equals the Joseph form entry; then mirror.
         let data = self.p.as_mut_slice();
         for jj in 0..n {
-            let (kj, cj) = (k[jj], c[jj]);
+            let (k0j, k1j, c0j, c1j) = (k0[jj], k1[jj], c0[jj], c1[jj]);
             let col = &mut data[jj * n..jj * n + jj + 1];
-            for (i, pij) in col.iter_mut().enumerate() {
-                let (ki, ai) = (k[i], a[i]);
-                *pij += ki[0] * cj[0] + ki[1] * cj[1] - ai[0] * kj[0] - ai[1] * kj[1];
+            let m = col.len();
+            for ((((pij, &k0i), &k1i), &a0i), &a1i) in col
+                .iter_mut()
+                .zip(&k0[..m])
+                .zip(&k1[..m])
+                .zip(&a0[..m])
+                .zip(&a1[..m])
+            {
+                *pij += k0i * c0j + k1i * c1j - a0i * k0j - a1i * k1j;
             }
         }
         for jj in 0..n {
@@ -235,6 +260,7 @@ impl EkfSlam {
                 data[i * n + jj] = data[jj * n + i];
             }
         }
+        self.scratch = scratch;
         Ok(inn.nu.dot(&(s_inv * inn.nu)))
     }
 }
