@@ -2,6 +2,7 @@
 
 use super::EkfSlam;
 use super::models::{inverse_observation, inverse_observation_jacobians};
+use super::update::upper;
 use nalgebra::{DMatrix, Matrix2, Vector2};
 
 impl EkfSlam {
@@ -18,9 +19,10 @@ impl EkfSlam {
         let (g_v, g_z) = inverse_observation_jacobians(&pose, z);
         let n = self.x.len();
 
-        let p_rx = self.p.rows(0, 3).into_owned(); // 3×n
+        // Read through the upper triangle: during a scan the lower one is stale.
+        let p_rx = DMatrix::from_fn(3, n, |a, b| upper(&self.p, a, b)); // 3×n
         let p_lx = g_v * p_rx; // 2×n
-        let p_rr = self.p.fixed_view::<3, 3>(0, 0).into_owned();
+        let p_rr = nalgebra::Matrix3::from_fn(|a, b| upper(&self.p, a, b));
         let p_ll = g_v * p_rr * g_v.transpose() + g_z * r * g_z.transpose();
         let p_ll = 0.5 * (p_ll + p_ll.transpose());
 

@@ -12,7 +12,7 @@ enum Target {
 }
 use crate::geometry::wrap_angle;
 use crate::sim::{Observation, SensorParams};
-use nalgebra::{Matrix2, Matrix2x3, Point2, Vector2};
+use nalgebra::{DMatrix, Matrix2, Matrix2x3, Matrix3, Matrix3x2, Point2, Vector2};
 
 /// Innovation of one observation against one mapped landmark.
 struct Innovation {
@@ -39,8 +39,9 @@ impl EkfSlam {
     ///
     /// The update uses the Joseph form `P ← (I−KH)·P·(I−KH)ᵀ + K·R·Kᵀ`, expanded for the sparse
     /// `H` into `P − K·aᵀ − a·Kᵀ + K·S·Kᵀ` with `a = P·Hᵀ` (valid for any gain `K`, so errors in
-    /// `K` only enter to second order). Only the upper triangle is computed, then mirrored,
-    /// so `P` stays exactly symmetric; the cost is `O(n²)` per observation with no `n×n`
+    /// `K` only enter to second order). Only the upper triangle is updated, and it is mirrored
+    /// once at the end of the scan, so `P` is exactly symmetric whenever the caller sees it;
+    /// the cost is `O(n²/2)` per observation plus one `O(n²)` mirror per scan, with no `n×n`
     /// temporary. Bearing innovations are wrapped; `S` is factorised by Cholesky.
     ///
     /// # Errors
@@ -76,6 +77,21 @@ impl EkfSlam {
             0.0,
             sensor.sigma_bearing_rad * sensor.sigma_bearing_rad,
         );
+        // During the scan only the upper triangle of P is kept current (every read below goes
+        // through `upper`); it is mirrored once at the end, also when an error stops the scan.
+        let result = self.sequential(obs, &r, association);
+        mirror_upper(&mut self.p);
+        result
+    }
+
+    /// The sequential per-observation loop of [`EkfSlam::update`].
+    fn sequential(
+        &mut self,
+        obs: &[Observation],
+        r: &Matrix2<f64>,
+        association: Association,
+    ) -> Result<ScanReport, EkfError> {
+        let r = *r;
         let mut report = ScanReport {
             observed: obs.len(),
             initialised: 0,
@@ -174,9 +190,9 @@ impl EkfSlam {
         }
         let (h_p, h_l) = observation_jacobians(&pose, &lm);
         let nu = Vector2::new(z[0] - zhat[0], wrap_angle(z[1] - zhat[1]));
-        let p_rr = self.p.fixed_view::<3, 3>(0, 0);
-        let p_rl = self.p.fixed_view::<3, 2>(0, l);
-        let p_ll = self.p.fixed_view::<2, 2>(l, l);
+        let p_rr = Matrix3::from_fn(|a, b| upper(&self.p, a, b));
+        let p_rl = Matrix3x2::from_fn(|a, b| upper(&self.p, a, l + b));
+        let p_ll = Matrix2::from_fn(|a, b| upper(&self.p, l + a, l + b));
         let hph = h_p * p_rr * h_p.transpose()
             + h_p * p_rl * h_l.transpose()
             + h_l * p_rl.transpose() * h_p.transpose()
@@ -209,21 +225,21 @@ impl EkfSlam {
         let (k1, rest) = rest.split_at_mut(n);
         let (c0, c1) = rest.split_at_mut(n);
         {
-            let data = self.p.as_slice();
-            let col = |c: usize| &data[c * n..(c + 1) * n];
-            let (p0, p1, p2, pl0, pl1) = (col(0), col(1), col(2), col(l), col(l + 1));
+            let p = &self.p;
             let (hp, hl) = (&inn.h_p, &inn.h_l);
             for i in 0..n {
-                a0[i] = p0[i] * hp[(0, 0)]
-                    + p1[i] * hp[(0, 1)]
-                    + p2[i] * hp[(0, 2)]
-                    + pl0[i] * hl[(0, 0)]
-                    + pl1[i] * hl[(0, 1)];
-                a1[i] = p0[i] * hp[(1, 0)]
-                    + p1[i] * hp[(1, 1)]
-                    + p2[i] * hp[(1, 2)]
-                    + pl0[i] * hl[(1, 0)]
-                    + pl1[i] * hl[(1, 1)];
+                let (p0, p1, p2) = (upper(p, i, 0), upper(p, i, 1), upper(p, i, 2));
+                let (pl0, pl1) = (upper(p, i, l), upper(p, i, l + 1));
+                a0[i] = p0 * hp[(0, 0)]
+                    + p1 * hp[(0, 1)]
+                    + p2 * hp[(0, 2)]
+                    + pl0 * hl[(0, 0)]
+                    + pl1 * hl[(0, 1)];
+                a1[i] = p0 * hp[(1, 0)]
+                    + p1 * hp[(1, 1)]
+                    + p2 * hp[(1, 2)]
+                    + pl0 * hl[(1, 0)]
+                    + pl1 * hl[(1, 1)];
             }
         }
         for i in 0..n {
@@ -239,7 +255,8 @@ impl EkfSlam {
         self.x[2] = wrap_angle(self.x[2]);
 
         // Upper triangle, column by column (contiguous in column-major storage):
-        // P_ij += K_i·c_j − a_i·K_j, which equals the Joseph form entry; then mirror.
+        // P_ij += K_i·c_j − a_i·K_j, which equals the Joseph form entry. The lower triangle is
+        // mirrored once per scan by `update`.
         let data = self.p.as_mut_slice();
         for jj in 0..n {
             let (k0j, k1j, c0j, c1j) = (k0[jj], k1[jj], c0[jj], c1[jj]);
@@ -255,12 +272,24 @@ impl EkfSlam {
                 *pij += k0i * c0j + k1i * c1j - a0i * k0j - a1i * k1j;
             }
         }
-        for jj in 0..n {
-            for i in 0..jj {
-                data[i * n + jj] = data[jj * n + i];
-            }
-        }
         self.scratch = scratch;
         Ok(inn.nu.dot(&(s_inv * inn.nu)))
+    }
+}
+
+/// `P[i, j]` read from the upper triangle (valid while the lower one is stale).
+#[inline]
+pub(super) fn upper(p: &DMatrix<f64>, i: usize, j: usize) -> f64 {
+    if i <= j { p[(i, j)] } else { p[(j, i)] }
+}
+
+/// Copies the upper triangle of `p` onto the lower one.
+fn mirror_upper(p: &mut DMatrix<f64>) {
+    let n = p.nrows();
+    let data = p.as_mut_slice();
+    for j in 0..n {
+        for i in 0..j {
+            data[i * n + j] = data[j * n + i];
+        }
     }
 }
