@@ -4,10 +4,10 @@
 //! covariance `P` (eq. 4), stored as dynamic `DVector`/`DMatrix` because it grows as
 //! landmarks are mapped; the small blocks use fixed-size matrices.
 //!
-//! * [`EkfSlam::predict`] — eq. (5), robot rows and columns only.
-//! * [`EkfSlam::update`] — eqs. (6)–(7), one observation at a time, Joseph form; new
+//! * [`EkfSlam::predict`](crate::ekf::EkfSlam::predict) — eq. (5), robot rows and columns only.
+//! * [`EkfSlam::update`](crate::ekf::EkfSlam::update) — eqs. (6)–(7), one observation at a time, Joseph form; new
 //!   landmarks are initialised with full cross-covariances.
-//! * [`models`] — the motion and observation models and their Jacobians.
+//! * [`models`](crate::ekf::models) — the motion and observation models and their Jacobians.
 //!
 //! Known limitation: like every standard EKF-SLAM, the filter linearises at the current
 //! estimate, which makes it over-confident once the heading uncertainty is large

@@ -26,6 +26,7 @@ use serde::{Deserialize, Serialize};
 /// again when the robot turns and drives back over the mapped beacons;
 /// `tests/ekf_behaviour.rs` checks this.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MotionNoise {
     /// Speed noise floor (m/s). Default `0.005`.
     pub v_floor_m_per_s: f64,

@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 /// mostly through their bearing error, which makes the robot's lateral variance `P_yy` the
 /// largest entry of `P_rr`. See `tests/ekf_behaviour.rs`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SensorParams {
     /// Maximum detection range (m). Default `20`.
     pub max_range_m: f64,

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 /// A planar world: walls (line-of-sight blockers) and beacons (landmarks), all in metres in
 /// the world frame. A beacon's index in [`World::beacons`] is its identity.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct World {
     /// Wall segments.
     pub walls: Vec<Segment>,
