@@ -2,10 +2,17 @@
 //! construction, with known-identity or nearest-neighbour data association.
 
 use super::models::{observation, observation_jacobians};
-use super::{Association, EkfError, EkfSlam, MIN_RANGE_M, ScanReport};
+use super::{Association, EkfError, EkfSlam, MIN_RANGE_M, NEW_LANDMARK_GATE_FACTOR, ScanReport};
+
+/// Where an observation goes.
+enum Target {
+    New,
+    Landmark(usize),
+    Ambiguous,
+}
 use crate::geometry::wrap_angle;
 use crate::sim::{Observation, SensorParams};
-use nalgebra::{Matrix2, Matrix2x3, Point2, Vector2};
+use nalgebra::{DMatrix, Matrix2, Matrix2x3, Matrix3, Matrix3x2, Point2, Vector2};
 
 /// Innovation of one observation against one mapped landmark.
 struct Innovation {
@@ -26,13 +33,15 @@ impl EkfSlam {
     /// * [`Association::KnownIdentity`]: `obs.beacon` names the landmark.
     /// * [`Association::NearestNeighbour`]: `obs.beacon` is ignored for matching; the
     ///   observation goes to the mapped landmark with the smallest Mahalanobis distance
-    ///   `d² = νᵀS⁻¹ν`, if `d² ≤ gate_chi2`; if `d²` exceeds the gate for every mapped
-    ///   landmark, it initialises a new one (labelled with `obs.beacon`, for evaluation only).
+    ///   `d² = νᵀS⁻¹ν`, if `d² ≤ gate_chi2`; if `d²` exceeds
+    ///   [`NEW_LANDMARK_GATE_FACTOR`]` · gate_chi2` for every mapped landmark, it initialises a
+    ///   new one (labelled with `obs.beacon`, for evaluation only); otherwise it is rejected.
     ///
     /// The update uses the Joseph form `P ← (I−KH)·P·(I−KH)ᵀ + K·R·Kᵀ`, expanded for the sparse
     /// `H` into `P − K·aᵀ − a·Kᵀ + K·S·Kᵀ` with `a = P·Hᵀ` (valid for any gain `K`, so errors in
-    /// `K` only enter to second order). Only the upper triangle is computed, then mirrored,
-    /// so `P` stays exactly symmetric; the cost is `O(n²)` per observation with no `n×n`
+    /// `K` only enter to second order). Only the upper triangle is updated, and it is mirrored
+    /// once at the end of the scan, so `P` is exactly symmetric whenever the caller sees it;
+    /// the cost is `O(n²/2)` per observation plus one `O(n²)` mirror per scan, with no `n×n`
     /// temporary. Bearing innovations are wrapped; `S` is factorised by Cholesky.
     ///
     /// # Errors
@@ -68,6 +77,21 @@ impl EkfSlam {
             0.0,
             sensor.sigma_bearing_rad * sensor.sigma_bearing_rad,
         );
+        // During the scan only the upper triangle of P is kept current (every read below goes
+        // through `upper`); it is mirrored once at the end, also when an error stops the scan.
+        let result = self.sequential(obs, &r, association);
+        mirror_upper(&mut self.p);
+        result
+    }
+
+    /// The sequential per-observation loop of [`EkfSlam::update`].
+    fn sequential(
+        &mut self,
+        obs: &[Observation],
+        r: &Matrix2<f64>,
+        association: Association,
+    ) -> Result<ScanReport, EkfError> {
+        let r = *r;
         let mut report = ScanReport {
             observed: obs.len(),
             initialised: 0,
@@ -80,13 +104,17 @@ impl EkfSlam {
         for o in obs {
             let z = Vector2::new(o.range_m, o.bearing_rad);
             let target = match association {
-                Association::KnownIdentity => self.by_beacon.get(&o.beacon).copied(),
+                Association::KnownIdentity => match self.by_beacon.get(&o.beacon) {
+                    Some(&j) => Target::Landmark(j),
+                    None => Target::New,
+                },
                 Association::NearestNeighbour { gate_chi2 } => {
                     self.nearest(o.beacon, &z, &r, gate_chi2)?
                 }
             };
             match target {
-                None => {
+                Target::Ambiguous => report.rejected += 1,
+                Target::New => {
                     self.augment(&z, &r, Some(o.beacon));
                     if association == Association::KnownIdentity {
                         self.by_beacon.insert(o.beacon, self.landmark_count() - 1);
@@ -94,8 +122,8 @@ impl EkfSlam {
                     used.push(true);
                     report.initialised += 1;
                 }
-                Some(j) if used[j] => report.rejected += 1,
-                Some(j) => {
+                Target::Landmark(j) if used[j] => report.rejected += 1,
+                Target::Landmark(j) => {
                     let inn = self.innovation(o.beacon, j, &z, &r)?;
                     nis_sum += self.apply_update(o.beacon, j, &inn)?;
                     updates += 1;
@@ -109,14 +137,15 @@ impl EkfSlam {
         Ok(report)
     }
 
-    /// The mapped landmark with the smallest Mahalanobis distance to `z`, if within the gate.
+    /// The mapped landmark with the smallest Mahalanobis distance to `z` if within the gate,
+    /// a new landmark if far outside it, else ambiguous.
     fn nearest(
         &self,
         beacon: usize,
         z: &Vector2<f64>,
         r: &Matrix2<f64>,
         gate_chi2: f64,
-    ) -> Result<Option<usize>, EkfError> {
+    ) -> Result<Target, EkfError> {
         let mut best: Option<(usize, f64)> = None;
         for j in 0..self.landmark_count() {
             let inn = self.innovation(beacon, j, z, r)?;
@@ -127,11 +156,15 @@ impl EkfSlam {
                 });
             };
             let d2 = inn.nu.dot(&chol.solve(&inn.nu));
-            if d2 <= gate_chi2 && best.is_none_or(|(_, b)| d2 < b) {
+            if best.is_none_or(|(_, b)| d2 < b) {
                 best = Some((j, d2));
             }
         }
-        Ok(best.map(|(j, _)| j))
+        Ok(match best {
+            Some((j, d2)) if d2 <= gate_chi2 => Target::Landmark(j),
+            Some((_, d2)) if d2 <= NEW_LANDMARK_GATE_FACTOR * gate_chi2 => Target::Ambiguous,
+            _ => Target::New,
+        })
     }
 
     /// Innovation `ν = z − h(x̂)` (bearing wrapped), the Jacobian blocks and
@@ -157,9 +190,9 @@ impl EkfSlam {
         }
         let (h_p, h_l) = observation_jacobians(&pose, &lm);
         let nu = Vector2::new(z[0] - zhat[0], wrap_angle(z[1] - zhat[1]));
-        let p_rr = self.p.fixed_view::<3, 3>(0, 0);
-        let p_rl = self.p.fixed_view::<3, 2>(0, l);
-        let p_ll = self.p.fixed_view::<2, 2>(l, l);
+        let p_rr = Matrix3::from_fn(|a, b| upper(&self.p, a, b));
+        let p_rl = Matrix3x2::from_fn(|a, b| upper(&self.p, a, l + b));
+        let p_ll = Matrix2::from_fn(|a, b| upper(&self.p, l + a, l + b));
         let hph = h_p * p_rr * h_p.transpose()
             + h_p * p_rl * h_l.transpose()
             + h_l * p_rl.transpose() * h_p.transpose()
@@ -181,43 +214,82 @@ impl EkfSlam {
         let s_inv = chol.inverse();
         let s = inn.s;
 
-        // a = P·Hᵀ (n×2), K = a·S⁻¹, c = K·S − a (zero for the optimal gain up to rounding).
-        let mut a = vec![[0.0; 2]; n];
-        let mut k = vec![[0.0; 2]; n];
-        let mut c = vec![[0.0; 2]; n];
-        let ht_p = inn.h_p.transpose();
-        let ht_l = inn.h_l.transpose();
+        // a = P·Hᵀ (n×2), K = a·S⁻¹, c = K·S − a (zero for the optimal gain up to rounding),
+        // stored column-wise so that the loops below vectorise.
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.clear();
+        scratch.resize(6 * n, 0.0);
+        let (a0, rest) = scratch.split_at_mut(n);
+        let (a1, rest) = rest.split_at_mut(n);
+        let (k0, rest) = rest.split_at_mut(n);
+        let (k1, rest) = rest.split_at_mut(n);
+        let (c0, c1) = rest.split_at_mut(n);
+        {
+            let p = &self.p;
+            let (hp, hl) = (&inn.h_p, &inn.h_l);
+            for i in 0..n {
+                let (p0, p1, p2) = (upper(p, i, 0), upper(p, i, 1), upper(p, i, 2));
+                let (pl0, pl1) = (upper(p, i, l), upper(p, i, l + 1));
+                a0[i] = p0 * hp[(0, 0)]
+                    + p1 * hp[(0, 1)]
+                    + p2 * hp[(0, 2)]
+                    + pl0 * hl[(0, 0)]
+                    + pl1 * hl[(0, 1)];
+                a1[i] = p0 * hp[(1, 0)]
+                    + p1 * hp[(1, 1)]
+                    + p2 * hp[(1, 2)]
+                    + pl0 * hl[(1, 0)]
+                    + pl1 * hl[(1, 1)];
+            }
+        }
         for i in 0..n {
-            let pr = nalgebra::RowVector3::new(self.p[(i, 0)], self.p[(i, 1)], self.p[(i, 2)]);
-            let pl = nalgebra::RowVector2::new(self.p[(i, l)], self.p[(i, l + 1)]);
-            let ai = pr * ht_p + pl * ht_l;
-            let ki = ai * s_inv;
-            let ci = ki * s - ai;
-            a[i] = [ai[0], ai[1]];
-            k[i] = [ki[0], ki[1]];
-            c[i] = [ci[0], ci[1]];
+            k0[i] = a0[i] * s_inv[(0, 0)] + a1[i] * s_inv[(1, 0)];
+            k1[i] = a0[i] * s_inv[(0, 1)] + a1[i] * s_inv[(1, 1)];
+            c0[i] = k0[i] * s[(0, 0)] + k1[i] * s[(1, 0)] - a0[i];
+            c1[i] = k0[i] * s[(0, 1)] + k1[i] * s[(1, 1)] - a1[i];
         }
 
-        for (i, ki) in k.iter().enumerate() {
-            self.x[i] += ki[0] * inn.nu[0] + ki[1] * inn.nu[1];
+        for i in 0..n {
+            self.x[i] += k0[i] * inn.nu[0] + k1[i] * inn.nu[1];
         }
         self.x[2] = wrap_angle(self.x[2]);
 
-        // Upper triangle, column by column (contiguous in column-major storage), then mirror.
+        // Upper triangle, column by column (contiguous in column-major storage):
+        // P_ij += K_i·c_j − a_i·K_j, which equals the Joseph form entry. The lower triangle is
+        // mirrored once per scan by `update`.
         let data = self.p.as_mut_slice();
         for jj in 0..n {
-            let (kj, cj) = (k[jj], c[jj]);
+            let (k0j, k1j, c0j, c1j) = (k0[jj], k1[jj], c0[jj], c1[jj]);
             let col = &mut data[jj * n..jj * n + jj + 1];
-            for (i, pij) in col.iter_mut().enumerate() {
-                let (ki, ai) = (k[i], a[i]);
-                *pij += ki[0] * cj[0] + ki[1] * cj[1] - ai[0] * kj[0] - ai[1] * kj[1];
+            let m = col.len();
+            for ((((pij, &k0i), &k1i), &a0i), &a1i) in col
+                .iter_mut()
+                .zip(&k0[..m])
+                .zip(&k1[..m])
+                .zip(&a0[..m])
+                .zip(&a1[..m])
+            {
+                *pij += k0i * c0j + k1i * c1j - a0i * k0j - a1i * k1j;
             }
         }
-        for jj in 0..n {
-            for i in 0..jj {
-                data[i * n + jj] = data[jj * n + i];
-            }
-        }
+        self.scratch = scratch;
         Ok(inn.nu.dot(&(s_inv * inn.nu)))
+    }
+}
+
+/// `P[i, j]` read from the upper triangle (valid while the lower one is stale).
+#[inline]
+pub(super) fn upper(p: &DMatrix<f64>, i: usize, j: usize) -> f64 {
+    if i <= j { p[(i, j)] } else { p[(j, i)] }
+}
+
+/// Copies the upper triangle of `p` onto the lower one.
+fn mirror_upper(p: &mut DMatrix<f64>) {
+    let n = p.nrows();
+    let data = p.as_mut_slice();
+    for j in 0..n {
+        for i in 0..j {
+            data[i * n + j] = data[j * n + i];
+        }
     }
 }
