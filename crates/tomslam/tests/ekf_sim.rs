@@ -133,3 +133,18 @@ fn motion_noise_helpers() {
     assert!((p.x_m - 1.0).abs() < 1e-12 && (p.y_m - 3.0).abs() < 1e-12);
     assert!((p.heading_rad - (PI / 2.0 + 2.0 - 2.0 * PI)).abs() < 1e-12);
 }
+
+#[test]
+fn configs_round_trip_and_reject_unknown_fields() {
+    let world = World::corridor();
+    let json = serde_json::to_string(&world).unwrap();
+    assert_eq!(serde_json::from_str::<World>(&json).unwrap(), world);
+    let sensor = SensorParams::default();
+    let json = serde_json::to_string(&sensor).unwrap();
+    assert_eq!(serde_json::from_str::<SensorParams>(&json).unwrap(), sensor);
+    let typo = json.replace("max_range_m", "max_rang_m");
+    assert!(serde_json::from_str::<SensorParams>(&typo).is_err());
+    let noise = MotionNoise::default();
+    let json = serde_json::to_string(&noise).unwrap();
+    assert_eq!(serde_json::from_str::<MotionNoise>(&json).unwrap(), noise);
+}
