@@ -47,7 +47,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         ekf.update(&obs, &scenario.sensor, scenario.association)?;
     }
     let scan_s = t0.elapsed().as_secs_f64();
-    println!(
+    say!(
         "EKF: {:.0} scans/s ({} predictions + 1 update each, {} landmarks mapped)",
         n_scans as f64 / scan_s,
         per_scan,
@@ -70,7 +70,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         times.push(t0.elapsed().as_secs_f64());
         sim_time = log.summary.time_s;
     }
-    println!(
+    say!(
         "default mission (paper heuristic, {:.0} s simulated): median wall time {:.1} ms over {} runs",
         sim_time,
         median(times) * 1e3,

@@ -29,7 +29,7 @@ pub fn run(args: &CollectArgs) -> Result<()> {
     bar.finish_and_clear();
     let bytes = tomslam::collect::transitions_csv(&rows).context("formatting the data")?;
     tomslam::report::write_atomic(&args.out, &bytes)?;
-    println!(
+    say!(
         "{} transitions from {} runs written to {}",
         rows.len(),
         runs,

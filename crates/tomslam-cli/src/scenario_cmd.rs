@@ -21,12 +21,12 @@ pub enum ScenarioCommand {
 pub fn run(cmd: &ScenarioCommand) -> Result<()> {
     match cmd {
         ScenarioCommand::Show => {
-            print!("{}", tomslam::scenario::CORRIDOR_TOML);
+            say_raw!("{}", tomslam::scenario::CORRIDOR_TOML);
             Ok(())
         }
         ScenarioCommand::Check { file } => {
             let s = crate::common::load_scenario(Some(file))?;
-            println!(
+            say!(
                 "{}: valid — {} walls, {} beacons, path {:.2} m, {} actions, δ = {}",
                 file.display(),
                 s.world.walls.len(),

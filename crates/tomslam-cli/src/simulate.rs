@@ -44,7 +44,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let dir = make_out_dir(&args.out)?;
     let files = tomslam::report::mission::write_run(&scenario, &log, &dir)?;
     let s = &log.summary;
-    println!(
+    say!(
         "{}: {} after {:.1} s, {} steps ({} rotations), max p = {:.5} (δ = {}), {} steps with p > δ",
         s.controller,
         if s.reached {
@@ -60,7 +60,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         s.steps_over_delta
     );
     for f in files {
-        println!("  wrote {}", f.display());
+        say!("  wrote {}", f.display());
     }
     Ok(())
 }

@@ -159,7 +159,13 @@ impl Polyline {
 
     /// Arc length of the point on the path closest to `p`.
     pub fn project(&self, p: Point2<f64>) -> f64 {
-        let mut best = (f64::INFINITY, 0.0);
+        self.locate(p).0
+    }
+
+    /// Arc length of the closest point on the path and the signed lateral offset of `p` from
+    /// it (m, positive to the left of the direction of travel).
+    pub fn locate(&self, p: Point2<f64>) -> (f64, f64) {
+        let mut best = (f64::INFINITY, 0.0, 0.0);
         let mut s0 = 0.0;
         for w in self.points.windows(2) {
             let v = w[1] - w[0];
@@ -172,11 +178,12 @@ impl Polyline {
             let q = w[0] + v * t;
             let dist = (p - q).norm();
             if dist < best.0 {
-                best = (dist, s0 + t * len2.sqrt());
+                let side = if len2 > 0.0 { v.perp(&(p - w[0])).signum() } else { 1.0 };
+                best = (dist, s0 + t * len2.sqrt(), side * dist);
             }
             s0 += len2.sqrt();
         }
-        best.1
+        (best.1, best.2)
     }
 }
 
@@ -219,5 +226,9 @@ mod tests {
         assert_eq!(path.point_at(5.0), Point2::new(3.0, 2.0));
         assert!((path.project(Point2::new(3.5, 2.0)) - 5.0).abs() < 1e-12);
         assert!((path.heading_at(4.0) - PI / 2.0).abs() < 1e-12);
+        let (s, off) = path.locate(Point2::new(3.5, 2.0));
+        assert!((s - 5.0).abs() < 1e-12 && (off + 0.5).abs() < 1e-12);
+        let (_, off) = path.locate(Point2::new(1.0, 0.25));
+        assert!((off - 0.25).abs() < 1e-12);
     }
 }

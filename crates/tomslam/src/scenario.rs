@@ -156,6 +156,12 @@ pub struct RobotConfig {
     /// Angular-velocity noise standard deviation per unit turn rate (dimensionless):
     /// `σ_ω = floor + k_v·|v| + k_ω·|ω|`.
     pub sigma_w_per_rate: f64,
+    /// Path following while driving: turn-rate gain on the heading error (1/s). Default 1.0.
+    pub steering_gain_per_s: f64,
+    /// Path following: the lateral offset is corrected over this distance (m). Default 1.5.
+    pub steering_lookahead_m: f64,
+    /// Path following: largest steering turn rate (deg/s). Default 10.
+    pub max_steering_deg_per_s: f64,
 }
 
 /// `[sensor]`: the laser range-bearing sensor observing point beacons.
@@ -297,6 +303,9 @@ impl Default for RobotConfig {
             sigma_w_floor_deg_per_s: n.w_floor_rad_per_s.to_degrees(),
             sigma_w_per_speed_deg_per_m: n.w_per_speed_rad_per_m.to_degrees(),
             sigma_w_per_rate: n.w_per_rate,
+            steering_gain_per_s: 1.0,
+            steering_lookahead_m: 1.5,
+            max_steering_deg_per_s: 10.0,
         }
     }
 }
@@ -417,6 +426,22 @@ pub struct Robot {
     pub dt_s: f64,
     /// True process noise (the filter uses the same unless a test scales it).
     pub noise: MotionNoise,
+    /// Path-following controller used during forward and backward actions.
+    pub steering: Steering,
+}
+
+/// Path following during forward and backward actions (Section II-B: the path is planned,
+/// the controller chooses only direction and speed along it). The robot steers on its
+/// *estimated* pose towards the path: desired heading = path direction − atan(offset /
+/// lookahead), turn rate = gain × heading error, clamped.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Steering {
+    /// Gain on the heading error (1/s).
+    pub gain_per_s: f64,
+    /// Lookahead distance for the lateral offset (m).
+    pub lookahead_m: f64,
+    /// Largest steering turn rate (rad/s).
+    pub max_rate_rad_per_s: f64,
 }
 
 /// The mission part of a checked scenario.
@@ -622,11 +647,21 @@ impl ScenarioConfig {
                 format!("must be below collect.upper_factor = {upper}"),
             ));
         }
+        let steering = Steering {
+            gain_per_s: non_negative("robot.steering_gain_per_s", r.steering_gain_per_s)?,
+            lookahead_m: positive("robot.steering_lookahead_m", r.steering_lookahead_m)?,
+            max_rate_rad_per_s: non_negative("robot.max_steering_deg_per_s", r.max_steering_deg_per_s)?
+                .to_radians(),
+        };
         Ok(Scenario {
             name: self.name.clone(),
             world: World { walls, beacons },
             path,
-            robot: Robot { dt_s, noise },
+            robot: Robot {
+                dt_s,
+                noise,
+                steering,
+            },
             sensor,
             association,
             actions,

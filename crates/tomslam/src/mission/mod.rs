@@ -6,7 +6,7 @@
 use crate::action::Heading;
 use crate::control::{Controller, DecisionContext};
 use crate::ekf::{EkfError, EkfSlam, LandmarkEstimate};
-use crate::geometry::Pose2;
+use crate::geometry::{Pose2, wrap_angle};
 use crate::scenario::{DistanceSource, Scenario};
 use crate::sim::robot::{MotionNoise, TrueRobot};
 use crate::sim::sensor::scan;
@@ -180,6 +180,20 @@ pub struct MissionLog {
     pub summary: MissionSummary,
 }
 
+/// The path-following turn rate for a drive along the path while facing `heading`, computed
+/// from the estimated pose (see [`crate::scenario::Steering`]).
+pub fn steer(scenario: &Scenario, estimate: &Pose2, heading: Heading) -> f64 {
+    let st = &scenario.robot.steering;
+    let (s, offset) = scenario.path.locate(estimate.position());
+    let (dir, sign) = match heading {
+        Heading::TowardGoal => (scenario.path.heading_at(s), 1.0),
+        Heading::TowardStart => (scenario.path.heading_at(s) + std::f64::consts::PI, -1.0),
+    };
+    let desired = dir - (sign * offset / st.lookahead_m).atan();
+    (st.gain_per_s * wrap_angle(desired - estimate.heading_rad))
+        .clamp(-st.max_rate_rad_per_s, st.max_rate_rad_per_s)
+}
+
 /// Runs one mission of `controller` in `scenario`.
 pub fn run_mission(
     scenario: &Scenario,
@@ -309,9 +323,14 @@ pub fn run_mission(
         record.action = action.name.clone();
         steps.push(record);
 
-        let (v, w) = action.velocity();
+        let (v, w_nominal) = action.velocity();
         let n_ticks = (action.duration_s / dt).round().max(1.0) as u64;
         for _ in 0..n_ticks {
+            let w = if action.is_rotation() {
+                w_nominal
+            } else {
+                steer(scenario, &ekf.pose(), heading)
+            };
             robot.step(v, w, dt, &truth_noise, &mut motion_rng);
             ekf.predict(v, w, dt, &filter_noise);
             tick += 1;
