@@ -12,9 +12,14 @@
 //! * [`ekf`] — EKF-SLAM, eqs. (1)–(7) of Section II-A;
 //! * [`metric`] — the error bound `p` (Remark 2.1);
 //! * [`action`] — the action set `U`, eqs. (8), (19)–(23);
+//! * [`model`] — error-growth models `f_i`, `g_i`, `w_i0` and their fitting (Section III-A);
+//! * [`dp`] — grids, certified and paper DP solvers, exact oracle, rollout, control laws
+//!   (Section III-B/C, IV-B);
 //! * [`report`] — results, figures and exporters.
 
 pub mod action;
+pub mod dp;
 pub mod geometry;
 pub mod metric;
+pub mod model;
 pub mod report;

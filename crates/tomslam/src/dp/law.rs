@@ -1,0 +1,255 @@
+//! [`ControlLaw`]: the table `u*(h, p, d)` used in the closed loop (Section III-C, Step 5).
+//!
+//! The table file is CSV with the header `heading,p,d,action,value`, one row per node; an
+//! empty `action` and `value = inf` mark nodes without a law (the destination `d = 0`, or states
+//! that cannot reach it). Numbers are written in shortest round-trip form, so a table read back
+//! is identical.
+
+use super::DpError;
+use crate::action::Heading;
+use serde::{Deserialize, Serialize};
+
+/// How a continuous state is mapped to a table node.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Lookup {
+    /// First node at or above `p` and `d` — the rule that keeps the certificate of
+    /// [`super::certified`].
+    RoundUp,
+    /// Nearest node (the paper's reading; no guarantee).
+    Nearest,
+}
+
+/// A control law on a grid per heading.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ControlLaw {
+    action_names: Vec<String>,
+    p_nodes: [Vec<f64>; 2],
+    d_nodes: Vec<f64>,
+    lookup: Lookup,
+    table: Vec<u8>,
+    values: Vec<f64>,
+}
+
+const NO_ACTION: u8 = u8::MAX;
+
+impl ControlLaw {
+    /// Assembles a law; `table`/`values` are indexed heading-major, then p node, then d node.
+    pub fn from_parts(
+        action_names: Vec<String>,
+        p_nodes: [Vec<f64>; 2],
+        d_nodes: Vec<f64>,
+        lookup: Lookup,
+        table: Vec<u8>,
+        values: Vec<f64>,
+    ) -> Self {
+        Self {
+            action_names,
+            p_nodes,
+            d_nodes,
+            lookup,
+            table,
+            values,
+        }
+    }
+
+    fn offset(&self, h: Heading) -> usize {
+        if h == Heading::TowardGoal {
+            0
+        } else {
+            self.p_nodes[0].len() * self.d_nodes.len()
+        }
+    }
+
+    fn d_tol(&self) -> f64 {
+        super::grid::D_TOL_REL * (self.d_nodes[1] - self.d_nodes[0])
+    }
+
+    fn node(&self, h: Heading, p: f64, d_m: f64) -> Option<usize> {
+        let ps = &self.p_nodes[h.index()];
+        let (i, j) = match self.lookup {
+            Lookup::RoundUp => {
+                let i = ps.partition_point(|&n| n < p);
+                let j = self.d_nodes.partition_point(|&n| n < d_m - self.d_tol());
+                (i, j)
+            }
+            Lookup::Nearest => (nearest(ps, p), nearest(&self.d_nodes, d_m)),
+        };
+        (i < ps.len() && j < self.d_nodes.len())
+            .then(|| self.offset(h) + i * self.d_nodes.len() + j)
+    }
+
+    /// The action index at a continuous state; `None` at the destination, outside the table
+    /// (`p > δ` or `d > d0` under [`Lookup::RoundUp`]) or where no law exists.
+    pub fn action(&self, h: Heading, p: f64, d_m: f64) -> Option<usize> {
+        if d_m <= self.d_tol() {
+            return None;
+        }
+        let k = self.node(h, p, d_m)?;
+        let a = self.table[k];
+        (a != NO_ACTION).then_some(a as usize)
+    }
+
+    /// The table value at the node the state maps to: under [`Lookup::RoundUp`] for a
+    /// certified law, a guaranteed upper bound on the time the law takes from the state.
+    pub fn value(&self, h: Heading, p: f64, d_m: f64) -> f64 {
+        if d_m <= self.d_tol() {
+            return 0.0;
+        }
+        self.node(h, p, d_m)
+            .map_or(f64::INFINITY, |k| self.values[k])
+    }
+
+    /// Action names, by index.
+    pub fn action_names(&self) -> &[String] {
+        &self.action_names
+    }
+    /// p nodes for a heading.
+    pub fn p_nodes(&self, h: Heading) -> &[f64] {
+        &self.p_nodes[h.index()]
+    }
+    /// d nodes.
+    pub fn d_nodes(&self) -> &[f64] {
+        &self.d_nodes
+    }
+    /// The lookup rule.
+    pub fn lookup(&self) -> Lookup {
+        self.lookup
+    }
+    /// Node action (`None` where no law) at `(h, p node i, d node j)`.
+    pub fn node_action(&self, h: Heading, i: usize, j: usize) -> Option<usize> {
+        let a = self.table[self.offset(h) + i * self.d_nodes.len() + j];
+        (a != NO_ACTION).then_some(a as usize)
+    }
+    /// Node value at `(h, i, j)`.
+    pub fn node_value(&self, h: Heading, i: usize, j: usize) -> f64 {
+        self.values[self.offset(h) + i * self.d_nodes.len() + j]
+    }
+
+    /// Writes the CSV table (module docs).
+    pub fn write_csv<W: std::io::Write>(&self, w: W) -> Result<(), csv::Error> {
+        let mut wr = csv::Writer::from_writer(w);
+        wr.write_record(["heading", "p", "d", "action", "value"])?;
+        for h in Heading::ALL {
+            let hs = heading_str(h);
+            for (i, p) in self.p_nodes[h.index()].iter().enumerate() {
+                for (j, d) in self.d_nodes.iter().enumerate() {
+                    let a = self
+                        .node_action(h, i, j)
+                        .map_or("", |a| self.action_names[a].as_str());
+                    let v = self.node_value(h, i, j);
+                    wr.write_record([hs, &p.to_string(), &d.to_string(), a, &v.to_string()])?;
+                }
+            }
+        }
+        wr.flush()?;
+        Ok(())
+    }
+
+    /// Reads a CSV table written by [`ControlLaw::write_csv`]. `action_names` fixes the index
+    /// order (the model's); names in the file must be among them.
+    pub fn read_csv<R: std::io::Read>(
+        r: R,
+        action_names: Vec<String>,
+        lookup: Lookup,
+    ) -> Result<Self, DpError> {
+        let bad = |line: usize, reason: String| DpError::BadTable { line, reason };
+        let mut rd = csv::Reader::from_reader(r);
+        let mut rows: [Vec<(f64, f64, u8, f64)>; 2] = [Vec::new(), Vec::new()];
+        for (k, rec) in rd.records().enumerate() {
+            let line = k + 2;
+            let rec = rec.map_err(|e| bad(line, e.to_string()))?;
+            if rec.len() != 5 {
+                return Err(bad(line, format!("expected 5 fields, got {}", rec.len())));
+            }
+            let h = match &rec[0] {
+                "toward_goal" => 0,
+                "toward_start" => 1,
+                other => return Err(bad(line, format!("unknown heading `{other}`"))),
+            };
+            let num = |s: &str, f: &str| {
+                s.parse::<f64>()
+                    .map_err(|_| bad(line, format!("{f} = `{s}` is not a number")))
+            };
+            let (p, d, v) = (
+                num(&rec[1], "p")?,
+                num(&rec[2], "d")?,
+                num(&rec[4], "value")?,
+            );
+            let a = if rec[3].is_empty() {
+                NO_ACTION
+            } else {
+                action_names
+                    .iter()
+                    .position(|n| n == &rec[3])
+                    .ok_or_else(|| bad(line, format!("unknown action `{}`", &rec[3])))?
+                    as u8
+            };
+            rows[h].push((p, d, a, v));
+        }
+        let d_nodes: Vec<f64> = {
+            let mut d: Vec<f64> = rows[0].iter().map(|r| r.1).collect();
+            d.sort_by(f64::total_cmp);
+            d.dedup();
+            d
+        };
+        if d_nodes.len() < 2 {
+            return Err(bad(0, "needs at least 2 distinct d values".into()));
+        }
+        let mut p_nodes: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        let mut table = Vec::new();
+        let mut values = Vec::new();
+        for h in 0..2 {
+            let mut r = rows[h].clone();
+            r.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            let mut ps: Vec<f64> = r.iter().map(|x| x.0).collect();
+            ps.dedup();
+            if ps.is_empty() || r.len() != ps.len() * d_nodes.len() {
+                return Err(bad(
+                    0,
+                    format!("heading {h}: rows do not form a full p × d grid"),
+                ));
+            }
+            for (k, x) in r.iter().enumerate() {
+                if x.1 != d_nodes[k % d_nodes.len()] {
+                    return Err(bad(
+                        0,
+                        format!("heading {h}: rows do not form a full p × d grid"),
+                    ));
+                }
+                table.push(x.2);
+                values.push(x.3);
+            }
+            p_nodes[h] = ps;
+        }
+        Ok(Self::from_parts(
+            action_names,
+            p_nodes,
+            d_nodes,
+            lookup,
+            table,
+            values,
+        ))
+    }
+}
+
+/// The heading as written in tables.
+pub fn heading_str(h: Heading) -> &'static str {
+    match h {
+        Heading::TowardGoal => "toward_goal",
+        Heading::TowardStart => "toward_start",
+    }
+}
+
+fn nearest(nodes: &[f64], x: f64) -> usize {
+    let k = nodes.partition_point(|&n| n < x);
+    if k == 0 {
+        0
+    } else if k >= nodes.len() {
+        nodes.len() - 1
+    } else if (x - nodes[k - 1]) <= (nodes[k] - x) {
+        k - 1
+    } else {
+        k
+    }
+}

@@ -1,0 +1,267 @@
+//! Minimal-time dynamic programming under the error-bound constraint (paper Section III-B/C).
+//!
+//! State: heading (facing the destination or the start), error-bound magnitude
+//! `p ∈ [0, δ]` and distance `d ∈ [0, d0]`. The value `V(h, p, d)` is the least worst-case time
+//! to reach `d ≤ 0` with `p_k ≤ δ` at every step (eq. 12), and satisfies the DP equation (16)
+//!
+//! `V(h,p,d) = min_{i ∈ U(h,p,d)} max_{|w| ≤ w_i0} T_i + V(h_i(h), f_i(p) + w, g_i(d))`,
+//!
+//! with `U` the actions allowed by the heading (eqs. 22–23) whose every outcome keeps
+//! `p ≤ δ` (eq. 14) and `d ≤ d0` (the computation domain of Section III-C).
+//!
+//! * [`certified`] — upper and lower bounds on `V` by label-setting on rounded-up and
+//!   rounded-down grids; the default solver.
+//! * [`paper`] — the algorithm of Section III-C as written (signed p, bilinear interpolation,
+//!   Jacobi value iteration from `V0 = 0`); a baseline for Fig. 2.
+//! * [`oracle`] — exact minimum time over the continuous state for deterministic models.
+//! * [`rollout`] — runs a control law on the continuous model.
+//! * [`law`] — [`ControlLaw`], the lookup table used in the closed loop.
+
+pub mod certified;
+pub mod grid;
+pub mod law;
+pub mod oracle;
+pub mod paper;
+pub mod rollout;
+
+pub use certified::{CertifiedSolution, SolveOptions, solve_certified};
+pub use law::{ControlLaw, Lookup};
+
+use crate::action::Heading;
+use crate::model::{Model, ModelError, PMap};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Largest number of grid nodes (both headings) a solve accepts.
+pub const MAX_NODES: usize = 1 << 27;
+
+/// A continuous state.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    /// Which way the robot faces.
+    pub heading: Heading,
+    /// Error-bound magnitude.
+    pub p: f64,
+    /// Distance to the destination (m).
+    pub d_m: f64,
+}
+
+/// Why an iterative solve stopped (STYLE.md point 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    /// Converged: label-setting exhausted its queue (zero residual), or value iteration met
+    /// its tolerance.
+    Converged,
+    /// Stopped at the iteration limit.
+    MaxIterations,
+}
+
+/// Why a state has infinite value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Unreachable {
+    /// Every action would break `p ≤ δ` or leave `d ≤ d0`.
+    NoAdmissibleAction,
+    /// Some actions are admissible but none leads to the destination.
+    NoPathToDestination,
+}
+
+/// Errors of the DP layer.
+#[derive(Debug, Error)]
+pub enum DpError {
+    /// The model is invalid.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// A problem parameter is out of range.
+    #[error("{field} = {value}: {reason}")]
+    BadParameter {
+        /// Parameter.
+        field: &'static str,
+        /// Value.
+        value: f64,
+        /// What is required.
+        reason: String,
+    },
+    /// A grid dimension is below 2.
+    #[error("{field} = {value}: a grid needs at least 2 nodes per axis")]
+    GridTooSmall {
+        /// `n_p` or `n_d`.
+        field: &'static str,
+        /// Value.
+        value: usize,
+    },
+    /// A grid is too large to allocate.
+    #[error(
+        "grid n_p = {n_p} × n_d = {n_d} × 2 headings = {nodes} nodes exceeds the limit of {max}; use a coarser grid"
+    )]
+    GridTooLarge {
+        /// `n_p`.
+        n_p: usize,
+        /// `n_d`.
+        n_d: usize,
+        /// Nodes requested.
+        nodes: u128,
+        /// Limit.
+        max: usize,
+    },
+    /// The start cannot reach the destination on any law (rigorous lower bound is infinite).
+    #[error(
+        "start (heading {heading:?}, p0 = {p0}, d0 = {d0_m} m) cannot reach the destination with δ = {delta}: {reason:?}"
+    )]
+    UnreachableStart {
+        /// Start heading.
+        heading: Heading,
+        /// Start error bound.
+        p0: f64,
+        /// Start distance.
+        d0_m: f64,
+        /// δ.
+        delta: f64,
+        /// Why.
+        reason: Unreachable,
+    },
+    /// The start may be reachable, but not with a law certified on this grid.
+    #[error(
+        "start (p0 = {p0}, d0 = {d0_m} m, δ = {delta}) has no certified law on the {n_p}×{n_d} grid (lower bound {lower} s); refine --np"
+    )]
+    NotCertified {
+        /// Start error bound.
+        p0: f64,
+        /// Start distance.
+        d0_m: f64,
+        /// δ.
+        delta: f64,
+        /// Grid.
+        n_p: usize,
+        /// Grid.
+        n_d: usize,
+        /// The finite lower bound.
+        lower: f64,
+    },
+    /// The oracle needs `w_i0 = 0` for every action.
+    #[error("the exact oracle needs a deterministic model; action `{action}` has w0 = {w0}")]
+    NotDeterministic {
+        /// Action.
+        action: String,
+        /// Its `w0`.
+        w0: f64,
+    },
+    /// The oracle's label budget ran out.
+    #[error("exact search stopped after {labels} labels without reaching the destination")]
+    OracleBudget {
+        /// Labels settled.
+        labels: usize,
+    },
+    /// A control-law table could not be read.
+    #[error("control-law table, line {line}: {reason}")]
+    BadTable {
+        /// 1-based line (0 when not line-specific).
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// A validated problem: model, `δ`, `d0`, `p0` (eq. 24 for the paper).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    model: Model,
+    delta: f64,
+    d0_m: f64,
+    p0: f64,
+}
+
+impl Problem {
+    /// Validates the model and the parameters: `δ > 0`, `d0 > 0`, `0 ≤ p0 ≤ δ`, all finite,
+    /// tabulated maps covering `[0, δ]`.
+    pub fn new(model: Model, delta: f64, d0_m: f64, p0: f64) -> Result<Self, DpError> {
+        model.validate()?;
+        let bad = |field, value, reason: &str| DpError::BadParameter {
+            field,
+            value,
+            reason: reason.to_owned(),
+        };
+        if !(delta.is_finite() && delta > 0.0) {
+            return Err(bad("delta", delta, "must be finite and > 0"));
+        }
+        if !(d0_m.is_finite() && d0_m > 0.0) {
+            return Err(bad("d0", d0_m, "must be finite and > 0 (m)"));
+        }
+        if !(p0.is_finite() && p0 >= 0.0) {
+            return Err(bad("p0", p0, "must be finite and >= 0"));
+        }
+        if p0 > delta {
+            return Err(bad(
+                "p0",
+                p0,
+                &format!("exceeds delta = {delta}; the start already violates p <= delta"),
+            ));
+        }
+        for a in &model.actions {
+            if let PMap::Tabulated { points } = &a.p_map
+                && points.last().is_some_and(|q| q[0] < delta)
+            {
+                return Err(DpError::Model(ModelError::BadTable {
+                    action: a.action.name.clone(),
+                    reason: format!(
+                        "must cover [0, δ = {delta}]; last p is {}",
+                        points[points.len() - 1][0]
+                    ),
+                }));
+            }
+        }
+        Ok(Self {
+            model,
+            delta,
+            d0_m,
+            p0,
+        })
+    }
+
+    /// Uses the model's stored defaults, each overridable.
+    pub fn from_model(
+        model: Model,
+        delta: Option<f64>,
+        d0_m: Option<f64>,
+        p0: Option<f64>,
+    ) -> Result<Self, DpError> {
+        let def = model.problem;
+        let pick = |o: Option<f64>, f: fn(&crate::model::ProblemDefaults) -> f64, name| {
+            o.or(def.as_ref().map(f)).ok_or(DpError::BadParameter {
+                field: name,
+                value: f64::NAN,
+                reason: "not given and the model stores no default".into(),
+            })
+        };
+        let delta = pick(delta, |d| d.delta, "delta")?;
+        let d0 = pick(d0_m, |d| d.d0_m, "d0")?;
+        let p0 = pick(p0, |d| d.p0, "p0")?;
+        Self::new(model, delta, d0, p0)
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+    /// `δ`.
+    pub fn delta(&self) -> f64 {
+        self.delta
+    }
+    /// `d0` (m).
+    pub fn d0_m(&self) -> f64 {
+        self.d0_m
+    }
+    /// `p0`.
+    pub fn p0(&self) -> f64 {
+        self.p0
+    }
+    /// The start state: facing the destination, `p0`, `d0`.
+    pub fn start(&self) -> State {
+        State {
+            heading: Heading::TowardGoal,
+            p: self.p0,
+            d_m: self.d0_m,
+        }
+    }
+}

@@ -1,0 +1,263 @@
+//! The algorithm of Section III-C as written, on the signed encoding of Section IV-B.
+//!
+//! `p ∈ [−δ, δ]` (sign = heading; `p ≥ 0` faces the destination) and `d ∈ [0, d0]` are each
+//! discretised into `N` uniform nodes; `V_0 = 0`; each Jacobi sweep computes eq. (17) with
+//! bilinear interpolation of `V_n` at `(f_i(p), g_i(d))`, `V(·, d ≤ 0) = 0`, admissibility
+//! `|f_i(p)| + w_i0 ≤ δ`, `g_i(d) ≤ d0`, eqs. (22)–(23); it stops when
+//! `max |V_{n+1} − V_n| ≤ ε` (Step 4). The robust max is taken at `w = +w_i0`.
+//!
+//! Kept as a baseline and for Fig. 2: interpolation averages the values of better and worse
+//! nodes, and starting from `V_0 = 0` the iteration stops once the change per sweep is below
+//! `ε` although `V` is still far below the true minimum time, so the result is optimistic and
+//! its law carries no guarantee (see `tests/dp_paper.rs`).
+
+use super::grid::{check_size, uniform};
+use super::law::{ControlLaw, Lookup};
+use super::{DpError, Problem, Termination};
+use crate::action::Heading;
+use serde::{Deserialize, Serialize};
+
+/// Options of the paper's solver.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PaperOptions {
+    /// Nodes on `[−δ, δ]` (paper: 100).
+    pub n_p: usize,
+    /// Nodes on `[0, d0]` (paper: 100).
+    pub n_d: usize,
+    /// Tolerance `ε` of Step 4 (s; paper: 0.1).
+    pub epsilon: f64,
+    /// Iteration limit.
+    pub max_iterations: usize,
+}
+
+impl Default for PaperOptions {
+    fn default() -> Self {
+        Self {
+            n_p: 100,
+            n_d: 100,
+            epsilon: 0.1,
+            max_iterations: 10_000,
+        }
+    }
+}
+
+/// Report of the value iteration.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IterReport {
+    /// Sweeps of Step 3.
+    pub iterations: usize,
+    /// `max |V_{n+1} − V_n|` of the last sweep (finite entries).
+    pub residual: f64,
+    /// Why it stopped.
+    pub termination: Termination,
+}
+
+/// The paper solver's result on the signed grid.
+#[derive(Clone, Debug)]
+pub struct PaperSolution {
+    /// Signed p nodes.
+    pub p_signed: Vec<f64>,
+    /// d nodes.
+    pub d_nodes: Vec<f64>,
+    /// `V[ip * n_d + jd]`.
+    pub value: Vec<f64>,
+    /// Minimising action per node (`u8::MAX`: none).
+    pub policy: Vec<u8>,
+    /// Iteration report.
+    pub report: IterReport,
+}
+
+fn interp(xs: &[f64], x: f64) -> (usize, f64) {
+    let n = xs.len();
+    let x = x.clamp(xs[0], xs[n - 1]);
+    let k = xs.partition_point(|&v| v <= x).clamp(1, n - 1);
+    let t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
+    (k - 1, t)
+}
+
+/// Runs the algorithm of Section III-C.
+pub fn solve_paper(problem: &Problem, opts: &PaperOptions) -> Result<PaperSolution, DpError> {
+    check_size(opts.n_p, opts.n_d)?;
+    if !(opts.epsilon.is_finite() && opts.epsilon > 0.0) {
+        return Err(DpError::BadParameter {
+            field: "epsilon",
+            value: opts.epsilon,
+            reason: "must be finite and > 0".into(),
+        });
+    }
+    let delta = problem.delta();
+    let ps = uniform(-delta, delta, opts.n_p);
+    let ds = uniform(0.0, problem.d0_m(), opts.n_d);
+    let (np, nd) = (ps.len(), ds.len());
+    let tol = 1e-9 * (ds[1] - ds[0]);
+    // Precompute per (action, p node): interpolation cell in p, or None if inadmissible.
+    let acts = &problem.model().actions;
+    let p_succ: Vec<Vec<Option<(usize, f64)>>> = acts
+        .iter()
+        .map(|am| {
+            ps.iter()
+                .map(|&p| {
+                    let h = if p >= 0.0 {
+                        Heading::TowardGoal
+                    } else {
+                        Heading::TowardStart
+                    };
+                    if !am.action.allowed(h) {
+                        return None;
+                    }
+                    let mag = am.p_map.eval(p.abs()) + am.w0;
+                    if mag > delta {
+                        return None;
+                    }
+                    let signed = am.action.heading_after(h).sign() * mag;
+                    Some(interp(&ps, signed))
+                })
+                .collect()
+        })
+        .collect();
+    // Per (action, d node): Some(None) = reaches destination, Some(Some(cell)), None = leaves.
+    let d_succ: Vec<Vec<Option<Option<(usize, f64)>>>> = acts
+        .iter()
+        .map(|am| {
+            ds.iter()
+                .map(|&d| {
+                    let x = am.g(d);
+                    if x <= tol {
+                        Some(None)
+                    } else if x > ds[nd - 1] + tol {
+                        None
+                    } else {
+                        Some(Some(interp(&ds, x)))
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let mut v = vec![0.0f64; np * nd];
+    let mut next = v.clone();
+    let mut policy = vec![u8::MAX; np * nd];
+    let lerp = |a: f64, b: f64, t: f64| {
+        if t == 0.0 {
+            a
+        } else if t == 1.0 {
+            b
+        } else {
+            a + t * (b - a)
+        }
+    };
+    let mut report = IterReport {
+        iterations: 0,
+        residual: f64::INFINITY,
+        termination: Termination::MaxIterations,
+    };
+    while report.iterations < opts.max_iterations {
+        let mut change: f64 = 0.0;
+        for i in 0..np {
+            for j in 1..nd {
+                let mut best = f64::INFINITY;
+                let mut arg = u8::MAX;
+                for (a, am) in acts.iter().enumerate() {
+                    let (Some((pi, pt)), Some(dc)) = (p_succ[a][i], d_succ[a][j]) else {
+                        continue;
+                    };
+                    let succ = match dc {
+                        None => 0.0,
+                        Some((dj, dt)) => {
+                            let at = |ii: usize| lerp(v[ii * nd + dj], v[ii * nd + dj + 1], dt);
+                            let lo = at(pi);
+                            if pt == 0.0 {
+                                lo
+                            } else {
+                                lerp(lo, at(pi + 1), pt)
+                            }
+                        }
+                    };
+                    let c = am.action.duration_s + succ;
+                    if c < best {
+                        best = c;
+                        arg = a as u8;
+                    }
+                }
+                let k = i * nd + j;
+                next[k] = best;
+                policy[k] = arg;
+                let old = v[k];
+                if best.is_finite() || old.is_finite() {
+                    let dlt = if best.is_finite() && old.is_finite() {
+                        (best - old).abs()
+                    } else {
+                        f64::INFINITY
+                    };
+                    change = change.max(dlt);
+                }
+            }
+        }
+        std::mem::swap(&mut v, &mut next);
+        report.iterations += 1;
+        report.residual = change;
+        if change <= opts.epsilon {
+            report.termination = Termination::Converged;
+            break;
+        }
+    }
+    Ok(PaperSolution {
+        p_signed: ps,
+        d_nodes: ds,
+        value: v,
+        policy,
+        report,
+    })
+}
+
+impl PaperSolution {
+    /// The paper's law as a [`ControlLaw`] with nearest-node lookup: nodes with `p ≥ 0` serve
+    /// the heading towards the destination, nodes with `p < 0` (by magnitude) the other.
+    pub fn control_law(&self, problem: &Problem) -> ControlLaw {
+        let nd = self.d_nodes.len();
+        let mut p_nodes: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        let mut table = Vec::new();
+        let mut values = Vec::new();
+        let goal: Vec<usize> = (0..self.p_signed.len())
+            .filter(|&i| self.p_signed[i] >= 0.0)
+            .collect();
+        let mut back: Vec<usize> = (0..self.p_signed.len())
+            .filter(|&i| self.p_signed[i] < 0.0)
+            .collect();
+        back.reverse();
+        for (h, idx) in [goal, back].into_iter().enumerate() {
+            for i in idx {
+                p_nodes[h].push(self.p_signed[i].abs());
+                for j in 0..nd {
+                    table.push(self.policy[i * nd + j]);
+                    values.push(self.value[i * nd + j]);
+                }
+            }
+        }
+        ControlLaw::from_parts(
+            problem
+                .model()
+                .actions
+                .iter()
+                .map(|a| a.action.name.clone())
+                .collect(),
+            p_nodes,
+            self.d_nodes.clone(),
+            Lookup::Nearest,
+            table,
+            values,
+        )
+    }
+
+    /// Interpolated `V` at a signed p and d (for reports).
+    pub fn value_at(&self, p_signed: f64, d_m: f64) -> f64 {
+        let nd = self.d_nodes.len();
+        let (i, t) = interp(&self.p_signed, p_signed);
+        let (j, u) = interp(&self.d_nodes, d_m);
+        let at = |ii: usize| {
+            let a = self.value[ii * nd + j];
+            let b = self.value[ii * nd + j + 1];
+            a + u * (b - a)
+        };
+        at(i) + t * (at(i + 1) - at(i))
+    }
+}

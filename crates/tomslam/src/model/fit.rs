@@ -1,0 +1,396 @@
+//! Fitting the power law `p_{k+1} = p_k + α p_k^β` to logged error bounds (Section III-A).
+//!
+//! Per action, the increments `y = p_{k+1} − p_k` are regressed on `x = p_k` with the model
+//! `y = α x^β` by Levenberg–Marquardt (`levenberg-marquardt` crate), started from the
+//! log-linear least-squares fit `ln|y| = ln|α| + β ln x`. Standard errors come from
+//! `s² (JᵀJ)⁻¹` with `s² = SSR / (n − 2)`; 95 % intervals use Student's t with `n − 2` degrees
+//! of freedom. The model-error bound `w_i0` of eq. (10) is the largest absolute residual, or a
+//! chosen quantile of the absolute residuals. Rows with `p_k` below the floor are left to the
+//! floor rule and not fitted.
+
+use super::{ActionModel, Model, PMap};
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
+use nalgebra::{Dyn, Matrix2, OMatrix, OVector, U2, Vector2};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// One logged decision step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FitRow {
+    /// Action name.
+    pub action: String,
+    /// Error bound before the action.
+    pub p_k: f64,
+    /// Error bound after the action.
+    pub p_next: f64,
+}
+
+/// How `w_i0` is taken from the residuals.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum W0Rule {
+    /// The largest absolute residual (default).
+    MaxAbs,
+    /// The given quantile (0..1) of the absolute residuals.
+    Quantile(f64),
+}
+
+/// Errors of the regression.
+#[derive(Debug, Error)]
+pub enum FitError {
+    /// Too few rows for the two parameters plus an error estimate.
+    #[error("action `{action}`: {rows} usable rows; at least 3 are needed to fit α and β")]
+    TooFewRows {
+        /// Action.
+        action: String,
+        /// Usable rows.
+        rows: usize,
+    },
+    /// All `p_k` are equal, so `β` is not identifiable.
+    #[error("action `{action}`: all p_k equal {p}; vary p_k to identify β")]
+    ConstantP {
+        /// Action.
+        action: String,
+        /// The common value.
+        p: f64,
+    },
+    /// A non-finite or negative value.
+    #[error("row {row} (action `{action}`): {field} = {value} is not a finite non-negative number")]
+    BadRow {
+        /// 1-based data row.
+        row: usize,
+        /// Action.
+        action: String,
+        /// Column.
+        field: &'static str,
+        /// Value.
+        value: f64,
+    },
+    /// A data row names an action that is not in the model.
+    #[error("row {row}: unknown action `{action}`")]
+    UnknownAction {
+        /// 1-based data row.
+        row: usize,
+        /// Action.
+        action: String,
+    },
+    /// Increments of mixed sign that are all zero on one side, or zero everywhere.
+    #[error("action `{action}`: increments p_(k+1) − p_k are all zero; no power law to fit")]
+    ZeroIncrements {
+        /// Action.
+        action: String,
+    },
+    /// The regression did not converge.
+    #[error("action `{action}`: Levenberg–Marquardt stopped without converging ({status})")]
+    NoConvergence {
+        /// Action.
+        action: String,
+        /// The optimiser's status.
+        status: String,
+    },
+    /// Bad quantile.
+    #[error("w0 quantile {0} must lie in [0, 1]")]
+    BadQuantile(f64),
+}
+
+/// Result of fitting `y = α x^β`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PowerFit {
+    /// α.
+    pub alpha: f64,
+    /// β.
+    pub beta: f64,
+    /// Standard errors of (α, β).
+    pub std_err: [f64; 2],
+    /// 95 % confidence intervals of α and β.
+    pub ci95: [[f64; 2]; 2],
+    /// Number of rows fitted.
+    pub n: usize,
+    /// Sum of squared residuals.
+    pub ssr: f64,
+    /// Residual standard deviation `sqrt(SSR / (n − 2))`.
+    pub residual_sd: f64,
+    /// Largest absolute residual.
+    pub max_abs_residual: f64,
+    /// Residuals `α x^β − y`, in row order.
+    pub residuals: Vec<f64>,
+    /// Function evaluations used by LM.
+    pub evaluations: usize,
+    /// LM termination, as text.
+    pub termination: String,
+}
+
+struct PowerProblem<'a> {
+    x: &'a [f64],
+    y: &'a [f64],
+    p: Vector2<f64>,
+}
+
+impl LeastSquaresProblem<f64, Dyn, U2> for PowerProblem<'_> {
+    type ResidualStorage = nalgebra::VecStorage<f64, Dyn, nalgebra::U1>;
+    type JacobianStorage = nalgebra::VecStorage<f64, Dyn, U2>;
+    type ParameterStorage = nalgebra::ArrayStorage<f64, 2, 1>;
+
+    fn set_params(&mut self, p: &Vector2<f64>) {
+        self.p = *p;
+    }
+    fn params(&self) -> Vector2<f64> {
+        self.p
+    }
+    fn residuals(&self) -> Option<OVector<f64, Dyn>> {
+        let (a, b) = (self.p[0], self.p[1]);
+        Some(OVector::<f64, Dyn>::from_iterator(
+            self.x.len(),
+            self.x.iter().zip(self.y).map(|(x, y)| a * x.powf(b) - y),
+        ))
+    }
+    fn jacobian(&self) -> Option<OMatrix<f64, Dyn, U2>> {
+        let (a, b) = (self.p[0], self.p[1]);
+        let mut j = OMatrix::<f64, Dyn, U2>::zeros(self.x.len());
+        for (r, x) in self.x.iter().enumerate() {
+            let xb = x.powf(b);
+            j[(r, 0)] = xb;
+            j[(r, 1)] = a * xb * x.ln();
+        }
+        Some(j)
+    }
+}
+
+/// Two-sided 97.5 % quantile of Student's t with `nu` degrees of freedom (exact for 1 and 2,
+/// Cornish–Fisher expansion, A&S 26.7.5, otherwise; error < 1e-3 for `nu ≥ 3`).
+pub fn t_quantile_975(nu: usize) -> f64 {
+    match nu {
+        0 => f64::INFINITY,
+        1 => 12.706_204_736_174_7,
+        2 => 4.302_652_729_749_46,
+        _ => {
+            let z: f64 = 1.959_963_984_540_054;
+            let n = nu as f64;
+            let (z3, z5, z7, z9) = (z.powi(3), z.powi(5), z.powi(7), z.powi(9));
+            z + (z3 + z) / (4.0 * n)
+                + (5.0 * z5 + 16.0 * z3 + 3.0 * z) / (96.0 * n * n)
+                + (3.0 * z7 + 19.0 * z5 + 17.0 * z3 - 15.0 * z) / (384.0 * n.powi(3))
+                + (79.0 * z9 + 776.0 * z7 + 1482.0 * z5 - 1920.0 * z3 - 945.0 * z)
+                    / (92160.0 * n.powi(4))
+        }
+    }
+}
+
+/// Fits `y = α x^β` (all `x > 0`). `start` overrides the log-linear initial guess.
+pub fn fit_power_law(
+    action: &str,
+    x: &[f64],
+    y: &[f64],
+    start: Option<(f64, f64)>,
+) -> Result<PowerFit, FitError> {
+    let n = x.len();
+    if n < 3 {
+        return Err(FitError::TooFewRows {
+            action: action.to_owned(),
+            rows: n,
+        });
+    }
+    if x.iter().all(|v| *v == x[0]) {
+        return Err(FitError::ConstantP {
+            action: action.to_owned(),
+            p: x[0],
+        });
+    }
+    let start = match start {
+        Some(s) => s,
+        None => log_linear_start(action, x, y)?,
+    };
+    let problem = PowerProblem {
+        x,
+        y,
+        p: Vector2::new(start.0, start.1),
+    };
+    let (problem, report) = LevenbergMarquardt::new()
+        .with_ftol(1e-15)
+        .with_xtol(1e-15)
+        .with_patience(400)
+        .minimize(problem);
+    if !report.termination.was_successful() {
+        return Err(FitError::NoConvergence {
+            action: action.to_owned(),
+            status: format!("{:?}", report.termination),
+        });
+    }
+    let (alpha, beta) = (problem.p[0], problem.p[1]);
+    // Unwraps are of `Some` values returned by our own problem.
+    let residuals: Vec<f64> = problem
+        .residuals()
+        .map(|r| r.iter().copied().collect())
+        .unwrap_or_default();
+    let ssr: f64 = residuals.iter().map(|r| r * r).sum();
+    let dof = n - 2;
+    let s2 = ssr / dof as f64;
+    let jac = problem
+        .jacobian()
+        .unwrap_or_else(|| OMatrix::<f64, Dyn, U2>::zeros(n));
+    let jtj: Matrix2<f64> = jac.transpose() * &jac;
+    let cov = jtj.try_inverse().unwrap_or(Matrix2::from_element(f64::NAN)) * s2;
+    let std_err = [cov[(0, 0)].max(0.0).sqrt(), cov[(1, 1)].max(0.0).sqrt()];
+    let t = t_quantile_975(dof);
+    let termination = match report.termination {
+        TerminationReason::ResidualsZero => "residuals_zero".to_owned(),
+        other => format!("{other:?}"),
+    };
+    Ok(PowerFit {
+        alpha,
+        beta,
+        std_err,
+        ci95: [
+            [alpha - t * std_err[0], alpha + t * std_err[0]],
+            [beta - t * std_err[1], beta + t * std_err[1]],
+        ],
+        n,
+        ssr,
+        residual_sd: s2.sqrt(),
+        max_abs_residual: residuals.iter().fold(0.0, |m, r| m.max(r.abs())),
+        residuals,
+        evaluations: report.number_of_evaluations,
+        termination,
+    })
+}
+
+fn log_linear_start(action: &str, x: &[f64], y: &[f64]) -> Result<(f64, f64), FitError> {
+    let mean: f64 = y.iter().sum::<f64>() / y.len() as f64;
+    let sign = if mean >= 0.0 { 1.0 } else { -1.0 };
+    let pts: Vec<(f64, f64)> = x
+        .iter()
+        .zip(y)
+        .filter(|(_, y)| **y * sign > 0.0)
+        .map(|(x, y)| (x.ln(), (y * sign).ln()))
+        .collect();
+    if pts.is_empty() {
+        return Err(FitError::ZeroIncrements {
+            action: action.to_owned(),
+        });
+    }
+    let m = pts.len() as f64;
+    let (sx, sy) = pts.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1));
+    let (mx, my) = (sx / m, sy / m);
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let beta = if sxx > 0.0 { sxy / sxx } else { 0.5 };
+    let alpha = sign * (my - beta * mx).exp();
+    Ok((alpha, beta))
+}
+
+/// The fit of one action of a model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ActionFit {
+    /// Action name.
+    pub action: String,
+    /// Rows given for the action.
+    pub rows: usize,
+    /// Rows below the floor, not fitted.
+    pub rows_below_floor: usize,
+    /// The power-law fit, or `None` when the map was kept (identity for zero increments,
+    /// or the base model's map when there were no rows).
+    pub fit: Option<PowerFit>,
+    /// `w_i0` chosen from the residuals.
+    pub w0: f64,
+    /// The data `(p_k, p_{k+1})` used, for figures.
+    pub data: Vec<[f64; 2]>,
+}
+
+/// Report of [`fit_model`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FitReport {
+    /// Per action, in model order.
+    pub actions: Vec<ActionFit>,
+}
+
+/// Fits every action of `base` that has rows, keeping its kinematics. Actions without rows keep
+/// `base`'s map; actions whose increments are all exactly zero get [`PMap::Identity`].
+pub fn fit_model(
+    base: &Model,
+    rows: &[FitRow],
+    p_floor: f64,
+    w0_rule: W0Rule,
+) -> Result<(Model, FitReport), FitError> {
+    if let W0Rule::Quantile(q) = w0_rule
+        && !(0.0..=1.0).contains(&q)
+    {
+        return Err(FitError::BadQuantile(q));
+    }
+    let mut per: Vec<Vec<[f64; 2]>> = vec![Vec::new(); base.actions.len()];
+    for (k, r) in rows.iter().enumerate() {
+        let row = k + 1;
+        let Some(i) = base.action_index(&r.action) else {
+            return Err(FitError::UnknownAction {
+                row,
+                action: r.action.clone(),
+            });
+        };
+        for (field, value) in [("p_k", r.p_k), ("p_next", r.p_next)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(FitError::BadRow {
+                    row,
+                    action: r.action.clone(),
+                    field,
+                    value,
+                });
+            }
+        }
+        per[i].push([r.p_k, r.p_next]);
+    }
+    let mut model = base.clone();
+    let mut report = FitReport {
+        actions: Vec::new(),
+    };
+    for (i, data) in per.into_iter().enumerate() {
+        let name = base.actions[i].action.name.clone();
+        let used: Vec<[f64; 2]> = data.iter().copied().filter(|d| d[0] >= p_floor).collect();
+        let rows_below_floor = data.len() - used.len();
+        let x: Vec<f64> = used.iter().map(|d| d[0]).collect();
+        let y: Vec<f64> = used.iter().map(|d| d[1] - d[0]).collect();
+        let (fit, w0, map) = if data.is_empty() {
+            (None, base.actions[i].w0, base.actions[i].p_map.clone())
+        } else if !y.is_empty() && y.iter().all(|v| *v == 0.0) && x.len() >= 3 {
+            (None, 0.0, PMap::Identity)
+        } else {
+            let f = fit_power_law(&name, &x, &y, None)?;
+            let w0 = choose_w0(&f.residuals, w0_rule);
+            let map = PMap::PowerLaw {
+                alpha: f.alpha,
+                beta: f.beta,
+                p_floor,
+            };
+            (Some(f), w0, map)
+        };
+        model.actions[i] = ActionModel {
+            action: base.actions[i].action.clone(),
+            p_map: map,
+            w0,
+        };
+        report.actions.push(ActionFit {
+            action: name,
+            rows: data.len(),
+            rows_below_floor,
+            fit,
+            w0,
+            data,
+        });
+    }
+    model.description = format!(
+        "fitted from {} rows; base: {}",
+        rows.len(),
+        base.description
+    );
+    Ok((model, report))
+}
+
+fn choose_w0(residuals: &[f64], rule: W0Rule) -> f64 {
+    let mut a: Vec<f64> = residuals.iter().map(|r| r.abs()).collect();
+    a.sort_by(f64::total_cmp);
+    match rule {
+        W0Rule::MaxAbs => a.last().copied().unwrap_or(0.0),
+        W0Rule::Quantile(q) => {
+            let k = ((a.len() as f64 - 1.0) * q).ceil() as usize;
+            a.get(k).copied().unwrap_or(0.0)
+        }
+    }
+}
