@@ -1,36 +1,39 @@
 //! The certified solver: guaranteed upper and lower bounds on the minimum time.
 //!
 //! # Upper bound and its control law
-//! On grid nodes `p_0 = 0 < … < p_{N−1} = δ`, `d_0 = 0 < … < d_{M−1} = d0`, action `i` at node
-//! `(h, a, b)` leads to node `(h_i(h), ⌈F_a + w_i0⌉, ⌈d_b + Δd_i⌉)`, where
-//! `F_a = sup_{q ∈ [0, p_a]} f_i(q)` (exact, [`PMap::sup_on`](crate::model::PMap::sup_on))
-//! and `⌈·⌉` is the first node at or above. It is admissible iff `F_a + w_i0 ≤ δ` and
-//! `d_b + Δd_i ≤ d0`. Every successor index is nondecreasing in `(a, b)` and the admissible
-//! sets shrink, so the shortest-path value `U` of this graph is nondecreasing in `(a, b)`
-//! (apply the optimal action sequence of the larger node to the smaller one).
+//! On grid nodes `p_0 = 0 < … < p_{N−1} = δ` (uniform, plus a node at each map floor and one
+//! just below it) and `d_0 = 0 < … < d_{M−1} = d0`, node `a` stands for the p-cell
+//! `(p_{a−1}, p_a]`. Action `i` maps the cell into `I = [inf f_i − w_i0, sup f_i + w_i0]`
+//! (exact [`PMap::inf_on`](crate::model::PMap::inf_on)/`sup_on` over the cell); its successors
+//! are *all* nodes whose cells meet `I`, at `d`-node `⌈d_b + Δd_i⌉`. It is admissible iff
+//! `sup f_i + w_i0 ≤ δ` (eq. 14) and `d_b + Δd_i ≤ d0`. The upper value is the min–max
+//! `U(a) = min_i T_i + max_{b ∈ succ_i(a)} U(b)`.
 //!
 //! *Certificate.* Let the law at a continuous state `(h, p, d)` take the action stored at
-//! `(h, ⌈p⌉, ⌈d⌉)`. The true next error bound is `f_i(p) + w ≤ F_a + w_i0 ≤ δ`, so the action is
-//! admissible for every `w`, and the next state rounds up to a node at or below the graph
-//! successor; by monotonicity its `U` is at most `U(h, a, b) − T_i`. By induction the law
-//! reaches the destination, never violates `p ≤ δ`, and takes at most `U(h, ⌈p⌉, ⌈d⌉)` seconds
-//! against every admissible `w` sequence.
+//! `(h, ⌈p⌉, ⌈d⌉)`. For every admissible `w` the true next `p' = f_i(p) + w` lies in `I`, so
+//! `p' ≤ δ` and `⌈p'⌉` is one of the successors; `d' ≤ d_b + Δd_i` (exact in `d`, see
+//! [`super::grid::exact_n_d`], otherwise rounded up, safe because `U` at a fixed `p`-node only
+//! grows with `d` through the same argument on the monotone `g_i`). Hence `U(⌈p'⌉, ⌈d'⌉) ≤
+//! U − T_i`, and by induction the law reaches the destination, never violates `p ≤ δ` and takes
+//! at most `U(h, ⌈p⌉, ⌈d⌉)` seconds against every `w` sequence. No monotonicity of `f_i` is
+//! needed: the paper's floor makes the backward maps jump down, and the optimum uses it.
 //!
-//! *Robust max.* Because `U` is nondecreasing in `p`, `max_{|w| ≤ w_i0} U(⌈F_a + w⌉) =
-//! U(⌈F_a + w_i0⌉)`: the max of eq. (16) is taken at the upper end. The tests compare this
-//! with a brute-force max over sampled `w`.
+//! *Robust max.* The max over `w ∈ [−w_i0, w_i0]` of eq. (16) is taken exactly, as the max
+//! over every cell the outcomes can land in (no shortcut); tests compare with a brute-force
+//! max over sampled `w`.
 //!
 //! # Lower bound
-//! Node `(h, a, b)` stands for the cell `[p_a, p_{a+1}) × [d_b, d_{b+1})`. Action `i` leads to
-//! `(h_i(h), ⌊G_a + w_i0⌋, ⌊d_b + Δd_i⌋)` with `G_a = inf_{q ∈ [p_a, δ]} f_i(q)`, admissible iff
-//! `G_a + w_i0 ≤ δ` and `d_b + Δd_i ≤ d0`. Every true transition from the cell is admissible here
-//! and lands in a cell at or above this successor, and the one outcome `w = w_i0` bounds the
-//! max from below, so `L(h, a, b) ≤ V(h, p, d)` for every state of the cell. This holds for
-//! any `f_i`, monotone or not.
+//! Node `a` stands for the cell `[p_a, p_{a+1})`. Action `i` is admissible if
+//! `inf f_i + w_i0 ≤ δ` on the cell; its successors are the cells met by
+//! `[inf f_i + w_i0, sup f_i + w_i0] ∩ [0, δ]`, at `d`-node `⌊d_b + Δd_i⌋`, and
+//! `L(a) = min_i T_i + min_b L(b)`. Every true transition from the cell with `w = w_i0` is
+//! represented, and one outcome bounds the max of eq. (16) from below, so
+//! `L(h, a, b) ≤ V(h, p, d)` on the whole cell.
 //!
 //! # Algorithm
-//! Both graphs are solved by label-setting from the destination (Dijkstra on the reversed
-//! graph). The durations take few distinct values (two for the paper), so one FIFO queue per
+//! Both graphs are solved by label-setting from the destination on the reversed graph:
+//! Dijkstra for `L`, Knuth's generalisation for the min–max `U` (an action becomes available
+//! at a node when its last successor is settled, with that successor's value, the largest). The durations take few distinct values (two for the paper), so one FIFO queue per
 //! duration replaces the heap: labels enter each queue in nondecreasing order, and the
 //! smallest queue head is always the next label to settle. Each edge is relaxed once:
 //! `O(E)` time, no iteration count, zero Bellman residual by construction (checked after the
@@ -113,9 +116,9 @@ pub struct CertifiedSolution {
     pub upper_report: PassReport,
     /// Lower pass report.
     pub lower_report: PassReport,
-    /// Successor tables of the upper graph, per action: `(p successor per p node, d successor
-    /// per d node)`, [`NONE`] where inadmissible.
-    pub upper_edges: Vec<(Vec<u32>, Vec<u32>)>,
+    /// Successor tables of the upper graph, per action: `(first p successor, last p successor`
+    /// per p node, `d successor per d node)`, [`NONE`] where inadmissible.
+    pub upper_edges: Vec<(Vec<u32>, Vec<u32>, Vec<u32>)>,
 }
 
 impl CertifiedSolution {
@@ -149,7 +152,7 @@ impl CertifiedSolution {
         let any = problem.model().actions.iter().enumerate().any(|(a, am)| {
             am.action.allowed(h)
                 && self.upper_edges[a].0[i] != NONE
-                && self.upper_edges[a].1[j] != NONE
+                && self.upper_edges[a].2[j] != NONE
         });
         Some(if any {
             Unreachable::NoPathToDestination
@@ -175,12 +178,13 @@ impl CertifiedSolution {
     }
 }
 
-/// Per-action successor tables on a grid.
+/// Per-action successor tables on a grid: p successors are node ranges `lo..=hi`.
 struct Edges {
     duration_s: f64,
     allowed: [bool; 2],
     heading_after: [usize; 2],
-    succ_p: Vec<u32>,
+    succ_lo: Vec<u32>,
+    succ_hi: Vec<u32>,
     succ_d: Vec<u32>,
 }
 
@@ -201,31 +205,27 @@ fn d_successors(grid: &Grid, am: &ActionModel, up: bool) -> Vec<u32> {
         .collect()
 }
 
-/// Upper envelope `F_a = sup_{[0, p_a]} f` at every p node.
-pub fn upper_envelope(grid: &Grid, am: &ActionModel) -> Vec<f64> {
-    let mut out = Vec::with_capacity(grid.n_p());
-    let mut run = am.p_map.sup_on(0.0, 0.0);
-    for (a, &p) in grid.p_nodes.iter().enumerate() {
-        if a > 0 {
-            run = run.max(am.p_map.sup_on(grid.p_nodes[a - 1], p));
-        }
-        out.push(run);
-    }
-    out
+/// The image `[inf, sup]` of each upper cell `[p_{a−1}, p_a]` under `f` (node 0: `{0}`).
+pub fn upper_cell_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
+    (0..grid.n_p())
+        .map(|a| {
+            let lo = if a == 0 { 0.0 } else { grid.p_nodes[a - 1] };
+            let hi = grid.p_nodes[a];
+            (am.p_map.inf_on(lo, hi), am.p_map.sup_on(lo, hi))
+        })
+        .collect()
 }
 
-/// Lower envelope `G_a = inf_{[p_a, δ]} f` at every p node.
-pub fn lower_envelope(grid: &Grid, am: &ActionModel) -> Vec<f64> {
+/// The image of each lower cell `[p_a, p_{a+1}]` (last node: `{δ}`).
+pub fn lower_cell_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
     let n = grid.n_p();
-    let mut out = vec![0.0; n];
-    let mut run = am.p_map.inf_on(grid.p_nodes[n - 1], grid.p_nodes[n - 1]);
-    for a in (0..n).rev() {
-        if a + 1 < n {
-            run = run.min(am.p_map.inf_on(grid.p_nodes[a], grid.p_nodes[a + 1]));
-        }
-        out[a] = run;
-    }
-    out
+    (0..n)
+        .map(|a| {
+            let lo = grid.p_nodes[a];
+            let hi = grid.p_nodes[(a + 1).min(n - 1)];
+            (am.p_map.inf_on(lo, hi), am.p_map.sup_on(lo, hi))
+        })
+        .collect()
 }
 
 fn build_edges(problem: &Problem, grid: &Grid, up: bool) -> Vec<Edges> {
@@ -235,23 +235,36 @@ fn build_edges(problem: &Problem, grid: &Grid, up: bool) -> Vec<Edges> {
         .actions
         .iter()
         .map(|am| {
-            let env = if up {
-                upper_envelope(grid, am)
+            let images = if up {
+                upper_cell_images(grid, am)
             } else {
-                lower_envelope(grid, am)
+                lower_cell_images(grid, am)
             };
-            let succ_p = env
-                .iter()
-                .map(|&f| {
-                    let x = f + am.w0;
-                    if x > delta {
-                        NONE
+            let mut succ_lo = Vec::with_capacity(images.len());
+            let mut succ_hi = Vec::with_capacity(images.len());
+            for &(inf, sup) in &images {
+                let lo = (inf - am.w0).max(0.0);
+                let hi = sup + am.w0;
+                let range = if up {
+                    // Every outcome must keep p <= delta (eq. 14).
+                    if hi > delta {
+                        None
                     } else {
-                        let s = if up { grid.p_up(x) } else { grid.p_down(x) };
-                        s.map_or(NONE, |i| i as u32)
+                        grid.p_up(lo).zip(grid.p_up(hi))
                     }
-                })
-                .collect();
+                } else if inf + am.w0 > delta {
+                    // Not admissible anywhere in the cell.
+                    None
+                } else {
+                    // Outcomes with w = w0 that stay in the domain.
+                    let a = grid.p_down(inf + am.w0);
+                    let b = grid.p_down(hi.min(delta));
+                    a.zip(b)
+                };
+                let (l, h) = range.map_or((NONE, NONE), |(l, h)| (l as u32, h as u32));
+                succ_lo.push(l);
+                succ_hi.push(h);
+            }
             Edges {
                 duration_s: am.action.duration_s,
                 allowed: [
@@ -262,19 +275,23 @@ fn build_edges(problem: &Problem, grid: &Grid, up: bool) -> Vec<Edges> {
                     am.action.heading_after(Heading::TowardGoal).index(),
                     am.action.heading_after(Heading::TowardStart).index(),
                 ],
-                succ_p,
+                succ_lo,
+                succ_hi,
                 succ_d: d_successors(grid, am, up),
             }
         })
         .collect()
 }
 
-/// Inverse of a successor map as CSR `(offsets, items)`.
-fn invert(succ: &[u32], n: usize) -> (Vec<u32>, Vec<u32>) {
+/// Inverse of a range-valued successor map as CSR `(offsets, items)`: for each target `b`, the
+/// sources `a` with `lo(a) <= b <= hi(a)`.
+fn invert_ranges(lo: &[u32], hi: &[u32], n: usize) -> (Vec<u32>, Vec<u32>) {
     let mut off = vec![0u32; n + 1];
-    for &s in succ {
-        if s != NONE {
-            off[s as usize + 1] += 1;
+    for (&l, &h) in lo.iter().zip(hi) {
+        if l != NONE {
+            for b in l..=h {
+                off[b as usize + 1] += 1;
+            }
         }
     }
     for k in 0..n {
@@ -282,13 +299,28 @@ fn invert(succ: &[u32], n: usize) -> (Vec<u32>, Vec<u32>) {
     }
     let mut fill = off.clone();
     let mut items = vec![0u32; off[n] as usize];
-    for (i, &s) in succ.iter().enumerate() {
-        if s != NONE {
-            items[fill[s as usize] as usize] = i as u32;
-            fill[s as usize] += 1;
+    for (a, (&l, &h)) in lo.iter().zip(hi).enumerate() {
+        if l != NONE {
+            for b in l..=h {
+                items[fill[b as usize] as usize] = a as u32;
+                fill[b as usize] += 1;
+            }
         }
     }
     (off, items)
+}
+
+fn invert(succ: &[u32], n: usize) -> (Vec<u32>, Vec<u32>) {
+    invert_ranges(succ, succ, n)
+}
+
+/// How an action's several successors combine.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Combine {
+    /// Worst successor (upper bound, robust max): Knuth's generalisation of Dijkstra.
+    Max,
+    /// Best successor (lower bound).
+    Min,
 }
 
 /// Label-setting on the reversed graph; returns values, policy and report.
@@ -296,16 +328,42 @@ fn label_setting(
     n_p: usize,
     n_d: usize,
     edges: &[Edges],
+    combine: Combine,
     progress: &mut dyn FnMut(usize, usize),
 ) -> (Vec<f64>, Vec<u8>, PassReport) {
     let n = 2 * n_p * n_d;
+    let m = edges.len();
     let mut value = vec![f64::INFINITY; n];
     let mut policy = vec![NO_ACTION; n];
     let mut settled = vec![false; n];
     let inv: Vec<_> = edges
         .iter()
-        .map(|e| (invert(&e.succ_p, n_p), invert(&e.succ_d, n_d)))
+        .map(|e| {
+            (
+                invert_ranges(&e.succ_lo, &e.succ_hi, n_p),
+                invert(&e.succ_d, n_d),
+            )
+        })
         .collect();
+    let idx = |h: usize, i: usize, j: usize| (h * n_p + i) * n_d + j;
+    // Knuth: an action becomes available at a node once all its successors are settled; its
+    // value is then T plus the value of the last one settled (the largest).
+    let mut pending: Vec<u16> = Vec::new();
+    if combine == Combine::Max {
+        pending = vec![0; n * m];
+        for h in 0..2 {
+            for i in 0..n_p {
+                for j in 1..n_d {
+                    let u = idx(h, i, j);
+                    for (a, e) in edges.iter().enumerate() {
+                        if e.allowed[h] && e.succ_lo[i] != NONE && e.succ_d[j] != NONE {
+                            pending[u * m + a] = (e.succ_hi[i] - e.succ_lo[i] + 1) as u16;
+                        }
+                    }
+                }
+            }
+        }
+    }
     // One FIFO queue per distinct duration.
     let mut classes: Vec<f64> = Vec::new();
     let class_of: Vec<usize> = edges
@@ -323,13 +381,12 @@ fn label_setting(
     let mut queues: Vec<VecDeque<(u32, f64, u8)>> = vec![VecDeque::new(); classes.len()];
     let mut relaxed = 0u64;
     let mut finite = 0usize;
-    let idx = |h: usize, i: usize, j: usize| (h * n_p + i) * n_d + j;
 
-    let relax = |v: usize,
-                 value: &mut Vec<f64>,
-                 settled: &Vec<bool>,
-                 queues: &mut Vec<VecDeque<(u32, f64, u8)>>,
-                 relaxed: &mut u64| {
+    let mut relax = |v: usize,
+                     value: &mut Vec<f64>,
+                     settled: &Vec<bool>,
+                     queues: &mut Vec<VecDeque<(u32, f64, u8)>>,
+                     relaxed: &mut u64| {
         let hv = v / (n_p * n_d);
         let iv = (v / n_d) % n_p;
         let jv = v % n_d;
@@ -353,6 +410,13 @@ fn label_setting(
                         }
                         let u = idx(hp, ip as usize, jp as usize);
                         *relaxed += 1;
+                        if combine == Combine::Max {
+                            let c = &mut pending[u * m + a];
+                            *c -= 1;
+                            if *c > 0 {
+                                continue;
+                            }
+                        }
                         if !settled[u] && cand < value[u] {
                             value[u] = cand;
                             queues[class_of[a]].push_back((u as u32, cand, a as u8));
@@ -409,7 +473,7 @@ fn label_setting(
         relax(u, &mut value, &settled, &mut queues, &mut relaxed);
     }
     progress(n, n);
-    let residual = bellman_residual(n_p, n_d, edges, &value);
+    let residual = bellman_residual(n_p, n_d, edges, combine, &value);
     (
         value,
         policy,
@@ -422,9 +486,15 @@ fn label_setting(
     )
 }
 
-/// `max |V − min_i (T_i + V(succ_i))|` over nodes off the destination with finite `V`; `∞` if
-/// a node's `V` and the operator disagree on finiteness.
-fn bellman_residual(n_p: usize, n_d: usize, edges: &[Edges], value: &[f64]) -> f64 {
+/// `max |V − min_i (T_i + comb_{succ} V(succ))|` over nodes off the destination with finite
+/// `V`; `∞` if a node's `V` and the operator disagree on finiteness.
+fn bellman_residual(
+    n_p: usize,
+    n_d: usize,
+    edges: &[Edges],
+    combine: Combine,
+    value: &[f64],
+) -> f64 {
     let mut res: f64 = 0.0;
     for h in 0..2 {
         for i in 0..n_p {
@@ -435,12 +505,18 @@ fn bellman_residual(n_p: usize, n_d: usize, edges: &[Edges], value: &[f64]) -> f
                     if !e.allowed[h] {
                         continue;
                     }
-                    let (sp, sd) = (e.succ_p[i], e.succ_d[j]);
-                    if sp == NONE || sd == NONE {
+                    let (lo, hi, sd) = (e.succ_lo[i], e.succ_hi[i], e.succ_d[j]);
+                    if lo == NONE || sd == NONE {
                         continue;
                     }
-                    let s = (e.heading_after[h] * n_p + sp as usize) * n_d + sd as usize;
-                    best = best.min(e.duration_s + value[s]);
+                    let vals = (lo..=hi).map(|b| {
+                        value[(e.heading_after[h] * n_p + b as usize) * n_d + sd as usize]
+                    });
+                    let s = match combine {
+                        Combine::Max => vals.fold(f64::NEG_INFINITY, f64::max),
+                        Combine::Min => vals.fold(f64::INFINITY, f64::min),
+                    };
+                    best = best.min(e.duration_s + s);
                 }
                 if v.is_finite() != best.is_finite() {
                     return f64::INFINITY;
@@ -471,11 +547,29 @@ pub fn solve_certified_with_progress(
 ) -> Result<CertifiedSolution, DpError> {
     let n_d = resolve_n_d(problem, opts.n_d);
     check_size(opts.n_p, n_d)?;
-    let grid = Grid::new(problem.delta(), problem.d0_m(), opts.n_p, n_d)?;
+    let breaks: Vec<f64> = problem
+        .model()
+        .actions
+        .iter()
+        .filter_map(|a| match a.p_map {
+            crate::model::PMap::PowerLaw { p_floor, .. } => Some(p_floor),
+            _ => None,
+        })
+        .collect();
+    let grid = Grid::with_breakpoints(problem.delta(), problem.d0_m(), opts.n_p, n_d, &breaks)?;
+    let n_p = grid.n_p();
+    if n_p > u16::MAX as usize {
+        return Err(DpError::GridTooLarge {
+            n_p,
+            n_d,
+            nodes: 2 * n_p as u128 * n_d as u128,
+            max: crate::dp::MAX_NODES,
+        });
+    }
     let up_edges = build_edges(problem, &grid, true);
-    let (upper, policy, upper_report) = label_setting(opts.n_p, n_d, &up_edges, progress);
+    let (upper, policy, upper_report) = label_setting(n_p, n_d, &up_edges, Combine::Max, progress);
     let lo_edges = build_edges(problem, &grid, false);
-    let (lower, _, lower_report) = label_setting(opts.n_p, n_d, &lo_edges, progress);
+    let (lower, _, lower_report) = label_setting(n_p, n_d, &lo_edges, Combine::Min, progress);
     let sol = CertifiedSolution {
         grid,
         upper,
@@ -483,7 +577,10 @@ pub fn solve_certified_with_progress(
         policy,
         upper_report,
         lower_report,
-        upper_edges: up_edges.into_iter().map(|e| (e.succ_p, e.succ_d)).collect(),
+        upper_edges: up_edges
+            .into_iter()
+            .map(|e| (e.succ_lo, e.succ_hi, e.succ_d))
+            .collect(),
     };
     Ok(sol)
 }

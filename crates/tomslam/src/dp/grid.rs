@@ -36,9 +36,30 @@ pub const D_TOL_REL: f64 = 1e-9;
 impl Grid {
     /// A uniform grid, checking sizes.
     pub fn new(delta: f64, d0_m: f64, n_p: usize, n_d: usize) -> Result<Self, DpError> {
+        Self::with_breakpoints(delta, d0_m, n_p, n_d, &[])
+    }
+
+    /// A uniform grid plus extra p nodes at `breaks` inside `(0, δ)` — the discontinuities of
+    /// the maps (the floor), so that no cell straddles one and the lower bound stays tight.
+    pub fn with_breakpoints(
+        delta: f64,
+        d0_m: f64,
+        n_p: usize,
+        n_d: usize,
+        breaks: &[f64],
+    ) -> Result<Self, DpError> {
         check_size(n_p, n_d)?;
+        let mut p_nodes = uniform(0.0, delta, n_p);
+        // A node at the break and one just below it: the node below covers the values that
+        // the floor lifts, the node at it those that the smooth part moves.
+        for &b in breaks.iter().filter(|b| **b > 0.0 && **b < delta) {
+            p_nodes.push(b);
+            p_nodes.push(b.next_down());
+        }
+        p_nodes.sort_by(f64::total_cmp);
+        p_nodes.dedup();
         Ok(Self {
-            p_nodes: uniform(0.0, delta, n_p),
+            p_nodes,
             d_nodes: uniform(0.0, d0_m, n_d),
         })
     }

@@ -1,0 +1,85 @@
+//! The paper preset (Section IV-B): certified bracket, exact optimum, rollouts, paper baseline.
+
+use tomslam::dp::oracle::exact_min_time;
+use tomslam::dp::paper::{PaperOptions, solve_paper};
+use tomslam::dp::rollout::{Noise, rollout};
+use tomslam::dp::{Problem, SolveOptions, solve_certified};
+use tomslam::model::paper_model;
+
+fn paper() -> Problem {
+    Problem::from_model(paper_model(), None, None, None).unwrap()
+}
+
+#[test]
+fn certified_default_grid_within_two_percent_of_exact() {
+    let pb = paper();
+    let exact = exact_min_time(&pb, pb.start(), 50_000_000)
+        .unwrap()
+        .unwrap();
+    let sol = solve_certified(&pb, &SolveOptions::default()).unwrap();
+    let (lo, up) = sol.bracket(pb.start().heading, pb.p0(), pb.d0_m());
+    let law = sol.control_law(&pb);
+    let r = rollout(&pb, &law, pb.start(), Noise::Zero, 100_000);
+    let names: Vec<String> = pb
+        .model()
+        .actions
+        .iter()
+        .map(|a| a.action.name.clone())
+        .collect();
+    eprintln!(
+        "exact seq {}",
+        tomslam::dp::rollout::summarize(&names, &exact.actions)
+    );
+    eprintln!(
+        "rollout seq {}",
+        tomslam::dp::rollout::summarize(&names, &r.actions)
+    );
+    eprintln!(
+        "exact {} lo {lo} up {up} rollout {} labels {}",
+        exact.time_s, r.time_s, exact.labels_settled
+    );
+    assert!(r.succeeded());
+    assert!(lo <= exact.time_s + 1e-9 && exact.time_s <= up + 1e-9);
+    assert!(r.time_s <= up + 1e-9 && r.time_s >= exact.time_s - 1e-9);
+    assert!(
+        r.time_s <= 1.02 * exact.time_s,
+        "rollout {} vs exact {}",
+        r.time_s,
+        exact.time_s
+    );
+}
+
+#[test]
+fn bracket_narrows_with_refinement() {
+    let pb = paper();
+    let mut last = f64::INFINITY;
+    for n_p in [100, 400, 1600] {
+        let sol = solve_certified(&pb, &SolveOptions { n_p, n_d: None }).unwrap();
+        let (lo, up) = sol.bracket(pb.start().heading, pb.p0(), pb.d0_m());
+        let law = sol.control_law(&pb);
+        let r = rollout(&pb, &law, pb.start(), Noise::Zero, 100_000);
+        eprintln!(
+            "n_p {n_p}: [{lo}, {up}] rollout {} ok {}",
+            r.time_s,
+            r.succeeded()
+        );
+        assert!(up - lo <= last + 1e-9);
+        last = up - lo;
+    }
+}
+
+#[test]
+fn paper_solver_baseline() {
+    let pb = paper();
+    let sol = solve_paper(&pb, &PaperOptions::default()).unwrap();
+    let law = sol.control_law(&pb);
+    let r = rollout(&pb, &law, pb.start(), Noise::Zero, 10_000);
+    eprintln!(
+        "paper: iterations {} V(start) {} rollout {:?} {} steps {}",
+        sol.report.iterations,
+        sol.value_at(0.0, 26.0),
+        r.termination,
+        r.time_s,
+        r.actions.len()
+    );
+}
