@@ -21,7 +21,8 @@ pub struct FitRow {
     pub action: String,
     /// Error bound before the action.
     pub p_k: f64,
-    /// Error bound after the action.
+    /// Error bound after the action (CSV column `p_next`, alias `p_k1`).
+    #[serde(alias = "p_k1")]
     pub p_next: f64,
 }
 

@@ -3,6 +3,8 @@
 //! Text is rendered with the DejaVu Sans font embedded in the binary, so figures render on a
 //! headless machine without system fonts.
 
+pub mod heatmap;
+
 use std::sync::Once;
 
 /// Registers the embedded font under the family name `sans-serif`. Idempotent; every figure

@@ -1,0 +1,330 @@
+//! `tomslam solve`: compute a minimal-time control law (paper Section III) and its figures.
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+use tomslam::action::Heading;
+use tomslam::dp::certified::{DEFAULT_N_P, check_start, solve_certified_with_progress};
+use tomslam::dp::oracle::exact_min_time;
+use tomslam::dp::paper::{PaperOptions, solve_paper};
+use tomslam::dp::rollout::{Noise, RolloutTermination, rollout, summarize};
+use tomslam::dp::{ControlLaw, Problem, SolveOptions};
+use tomslam::model::Model;
+use tomslam::report::plot::heatmap::{HeatmapData, write_heatmap};
+
+/// Which solver to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverKind {
+    /// Certified upper/lower bounds by label-setting; its law never violates p ≤ δ and never
+    /// takes longer than the reported upper bound (default).
+    Certified,
+    /// The algorithm of Section III-C as written (signed p, bilinear interpolation, Jacobi
+    /// value iteration from V0 = 0, tolerance ε); a baseline without guarantees.
+    Paper,
+}
+
+/// Arguments of `tomslam solve`.
+#[derive(Args, Debug, Clone)]
+pub struct SolveArgs {
+    /// Error-growth model: the preset `paper` (Section IV-A) or a JSON model file.
+    #[arg(long, default_value = "paper")]
+    pub model: String,
+    /// Solver.
+    #[arg(long, value_enum, default_value_t = SolverKind::Certified)]
+    pub solver: SolverKind,
+    /// Grid nodes on p ∈ [0, δ] (certified; plus nodes at map floors) or on [−δ, δ] (paper).
+    /// Default: 2000 for certified (within 2 % of the optimum on the paper preset), 100 for
+    /// paper.
+    #[arg(long)]
+    pub np: Option<usize>,
+    /// Grid nodes on d ∈ [0, d0]. Default: certified picks the smallest n ≥ 100 whose spacing
+    /// divides every step (exact d; 209 for the paper preset); paper uses 100.
+    #[arg(long)]
+    pub nd: Option<usize>,
+    /// Error-bound limit δ (overrides the model's default; paper: 0.015).
+    #[arg(long)]
+    pub delta: Option<f64>,
+    /// Start distance d0 in metres (overrides the model's default; paper: 26).
+    #[arg(long)]
+    pub d0: Option<f64>,
+    /// Initial error bound p0 (overrides the model's default; paper: 0).
+    #[arg(long)]
+    pub p0: Option<f64>,
+    /// Tolerance ε of the paper solver's Step 4 (s).
+    #[arg(long, default_value_t = 0.1)]
+    pub epsilon: f64,
+    /// Also run the exact oracle from the start (deterministic models only).
+    #[arg(long)]
+    pub exact: bool,
+    /// Output directory (created): control_law.csv, summary.json, value.{png,svg},
+    /// policy.{png,svg}.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    solver: SolverKind,
+    model: String,
+    delta: f64,
+    d0_m: f64,
+    p0: f64,
+    n_p: usize,
+    n_d: usize,
+    v_start_upper_s: Option<f64>,
+    v_start_lower_s: Option<f64>,
+    v_start_paper_s: Option<f64>,
+    iterations: Option<usize>,
+    residual: f64,
+    termination: String,
+    solve_time_s: f64,
+    rollout_time_s: f64,
+    rollout_termination: RolloutTermination,
+    rollout_violations: usize,
+    rollout_actions: Vec<String>,
+    rollout_summary: String,
+    exact_time_s: Option<f64>,
+    exact_actions: Option<String>,
+}
+
+/// Loads `paper` or a JSON file.
+pub fn load_model(spec: &str) -> Result<Model> {
+    if spec == "paper" {
+        return Ok(Model::preset("paper")?);
+    }
+    let text =
+        std::fs::read_to_string(spec).with_context(|| format!("reading model file {spec}"))?;
+    Model::from_json(&text).with_context(|| format!("model file {spec}"))
+}
+
+fn sample(n: usize, max: usize) -> Vec<usize> {
+    if n <= max {
+        (0..n).collect()
+    } else {
+        (0..max).map(|k| k * (n - 1) / (max - 1)).collect()
+    }
+}
+
+fn heatmaps(law: &ControlLaw, out: &std::path::Path, title: &str) -> Result<()> {
+    let d = law.d_nodes();
+    let js = sample(d.len(), 160);
+    let mut cols: Vec<(f64, Heading, usize)> = Vec::new();
+    let pb = law.p_nodes(Heading::TowardStart);
+    for &i in sample(pb.len(), 120).iter().rev() {
+        cols.push((-pb[i], Heading::TowardStart, i));
+    }
+    let pg = law.p_nodes(Heading::TowardGoal);
+    for i in sample(pg.len(), 120) {
+        cols.push((pg[i], Heading::TowardGoal, i));
+    }
+    cols.dedup_by(|a, b| a.0 == b.0);
+    let mut val = Vec::new();
+    let mut act = Vec::new();
+    for &(_, h, i) in &cols {
+        for &j in &js {
+            val.push(law.node_value(h, i, j));
+            act.push(law.node_action(h, i, j).map_or(f64::NAN, |a| a as f64));
+        }
+    }
+    let base = HeatmapData {
+        title: format!("Value function V(p, d), {title}"),
+        p_signed: cols.iter().map(|c| c.0).collect(),
+        d_m: js.iter().map(|&j| d[j]).collect(),
+        cells: val,
+    };
+    write_heatmap(&out.join("value"), &base, None)?;
+    let pol = HeatmapData {
+        title: format!("Control law u*(p, d), {title}"),
+        cells: act,
+        ..base
+    };
+    write_heatmap(&out.join("policy"), &pol, Some(law.action_names()))?;
+    Ok(())
+}
+
+fn progress_bar(total: u64) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() || total < 2_000_000 {
+        return indicatif::ProgressBar::hidden();
+    }
+    indicatif::ProgressBar::new(total)
+}
+
+/// Runs `tomslam solve`.
+pub fn run(args: &SolveArgs) -> Result<()> {
+    let model = load_model(&args.model)?;
+    let problem = Problem::from_model(model, args.delta, args.d0, args.p0)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating output directory {}", args.out.display()))?;
+    let names: Vec<String> = problem
+        .model()
+        .actions
+        .iter()
+        .map(|a| a.action.name.clone())
+        .collect();
+    let start = problem.start();
+    let t0 = Instant::now();
+    let (law, mut summary) = match args.solver {
+        SolverKind::Certified => {
+            let opts = SolveOptions {
+                n_p: args.np.unwrap_or(DEFAULT_N_P),
+                n_d: args.nd,
+            };
+            let n_guess = 4 * opts.n_p as u64 * 300;
+            let bar = progress_bar(n_guess);
+            let sol = solve_certified_with_progress(&problem, &opts, &mut |k, _| {
+                bar.set_position(k as u64)
+            })?;
+            bar.finish_and_clear();
+            let (lo, up) = check_start(&problem, &sol)?;
+            let law = sol.control_law(&problem);
+            let s = Summary {
+                solver: args.solver,
+                model: args.model.clone(),
+                delta: problem.delta(),
+                d0_m: problem.d0_m(),
+                p0: problem.p0(),
+                n_p: sol.grid.n_p(),
+                n_d: sol.grid.n_d(),
+                v_start_upper_s: Some(up),
+                v_start_lower_s: Some(lo),
+                v_start_paper_s: None,
+                iterations: None,
+                residual: sol.upper_report.residual.max(sol.lower_report.residual),
+                termination: format!("{:?}", sol.upper_report.termination),
+                solve_time_s: 0.0,
+                rollout_time_s: 0.0,
+                rollout_termination: RolloutTermination::MaxSteps,
+                rollout_violations: 0,
+                rollout_actions: vec![],
+                rollout_summary: String::new(),
+                exact_time_s: None,
+                exact_actions: None,
+            };
+            (law, s)
+        }
+        SolverKind::Paper => {
+            let n_p = args.np.unwrap_or(100);
+            let n_d = args.nd.unwrap_or(100);
+            let sol = solve_paper(
+                &problem,
+                &PaperOptions {
+                    n_p,
+                    n_d,
+                    epsilon: args.epsilon,
+                    ..PaperOptions::default()
+                },
+            )?;
+            let law = sol.control_law(&problem);
+            let s = Summary {
+                solver: args.solver,
+                model: args.model.clone(),
+                delta: problem.delta(),
+                d0_m: problem.d0_m(),
+                p0: problem.p0(),
+                n_p,
+                n_d,
+                v_start_upper_s: None,
+                v_start_lower_s: None,
+                v_start_paper_s: Some(sol.value_at(start.p, start.d_m)),
+                iterations: Some(sol.report.iterations),
+                residual: sol.report.residual,
+                termination: format!("{:?}", sol.report.termination),
+                solve_time_s: 0.0,
+                rollout_time_s: 0.0,
+                rollout_termination: RolloutTermination::MaxSteps,
+                rollout_violations: 0,
+                rollout_actions: vec![],
+                rollout_summary: String::new(),
+                exact_time_s: None,
+                exact_actions: None,
+            };
+            (law, s)
+        }
+    };
+    summary.solve_time_s = t0.elapsed().as_secs_f64();
+    let r = rollout(&problem, &law, start, Noise::WorstCase, 100_000);
+    summary.rollout_time_s = r.time_s;
+    summary.rollout_termination = r.termination;
+    summary.rollout_violations = r.violations.len();
+    summary.rollout_actions = r.actions.iter().map(|&a| names[a].clone()).collect();
+    summary.rollout_summary = summarize(&names, &r.actions);
+    if args.exact {
+        let ex = exact_min_time(&problem, start, 50_000_000)?;
+        summary.exact_time_s = Some(ex.as_ref().map_or(f64::INFINITY, |e| e.time_s));
+        summary.exact_actions = ex.map(|e| summarize(&names, &e.actions));
+    }
+    let csv = std::fs::File::create(args.out.join("control_law.csv"))?;
+    law.write_csv(std::io::BufWriter::new(csv))?;
+    std::fs::write(
+        args.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?,
+    )?;
+    heatmaps(
+        &law,
+        &args.out,
+        &format!("{:?} solver", args.solver).to_lowercase(),
+    )?;
+
+    match (summary.v_start_lower_s, summary.v_start_upper_s) {
+        (Some(lo), Some(up)) => println!("V(start) ∈ [{lo}, {up}] s (certified bracket)"),
+        _ => println!(
+            "V(start) ≈ {:.1} s (paper solver, {} iterations, {:?}; no guarantee)",
+            summary.v_start_paper_s.unwrap_or(f64::NAN),
+            summary.iterations.unwrap_or(0),
+            summary.termination
+        ),
+    }
+    println!(
+        "rollout: {} s, {:?}, {} violations: {}",
+        r.time_s,
+        r.termination,
+        r.violations.len(),
+        summary.rollout_summary
+    );
+    if let Some(t) = summary.exact_time_s {
+        println!(
+            "exact optimum: {t} s: {}",
+            summary.exact_actions.clone().unwrap_or_default()
+        );
+    }
+    println!(
+        "solve time {:.3} s; wrote {}",
+        summary.solve_time_s,
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// `tomslam bench solve`: certified solve times for the paper preset.
+pub fn bench_solve() -> Result<()> {
+    let problem = Problem::from_model(Model::preset("paper")?, None, None, None)?;
+    for (n_p, n_d) in [(100, 100), (1000, 1000), (4000, 1000)] {
+        let opts = SolveOptions {
+            n_p,
+            n_d: Some(n_d),
+        };
+        let reps = if n_p * n_d <= 10_000 { 200 } else { 3 };
+        let mut best = f64::INFINITY;
+        let mut bracket = (0.0, 0.0);
+        for _ in 0..reps {
+            let t = Instant::now();
+            let sol = tomslam::dp::solve_certified(&problem, &opts)?;
+            best = best.min(t.elapsed().as_secs_f64());
+            bracket = sol.bracket(Heading::TowardGoal, 0.0, 26.0);
+        }
+        if !bracket.1.is_finite() && n_p >= 1000 {
+            bail!("no certified law at {n_p}x{n_d}");
+        }
+        println!(
+            "paper preset {n_p:>5} x {n_d:<5}: {:>10.3} ms (best of {reps}; upper+lower passes, residual check), V(start) in [{}, {}]",
+            best * 1e3,
+            bracket.0,
+            bracket.1
+        );
+    }
+    Ok(())
+}
