@@ -467,7 +467,7 @@ fn label_setting(
         settled[u] = true;
         policy[u] = a;
         finite += 1;
-        if finite % report_every == 0 {
+        if finite.is_multiple_of(report_every) {
             progress(finite, n);
         }
         relax(u, &mut value, &settled, &mut queues, &mut relaxed);

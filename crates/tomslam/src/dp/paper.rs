@@ -17,6 +17,9 @@ use super::{DpError, Problem, Termination};
 use crate::action::Heading;
 use serde::{Deserialize, Serialize};
 
+/// d successor: `Some(None)` reaches the destination, `Some(Some(cell))`, `None` leaves.
+type DSucc = Option<Option<(usize, f64)>>;
+
 /// Options of the paper's solver.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PaperOptions {
@@ -76,6 +79,7 @@ fn interp(xs: &[f64], x: f64) -> (usize, f64) {
 }
 
 /// Runs the algorithm of Section III-C.
+#[allow(clippy::needless_range_loop)] // i, j index V, next, policy and both tables.
 pub fn solve_paper(problem: &Problem, opts: &PaperOptions) -> Result<PaperSolution, DpError> {
     check_size(opts.n_p, opts.n_d)?;
     if !(opts.epsilon.is_finite() && opts.epsilon > 0.0) {
@@ -116,7 +120,7 @@ pub fn solve_paper(problem: &Problem, opts: &PaperOptions) -> Result<PaperSoluti
         })
         .collect();
     // Per (action, d node): Some(None) = reaches destination, Some(Some(cell)), None = leaves.
-    let d_succ: Vec<Vec<Option<Option<(usize, f64)>>>> = acts
+    let d_succ: Vec<Vec<DSucc>> = acts
         .iter()
         .map(|am| {
             ds.iter()

@@ -157,13 +157,16 @@ impl LeastSquaresProblem<f64, Dyn, U2> for PowerProblem<'_> {
     }
 }
 
-/// Two-sided 97.5 % quantile of Student's t with `nu` degrees of freedom (exact for 1 and 2,
-/// Cornish–Fisher expansion, A&S 26.7.5, otherwise; error < 1e-3 for `nu ≥ 3`).
+/// 97.5 % quantile of Student's t with `nu` degrees of freedom (tabulated for `nu ≤ 5`,
+/// Cornish–Fisher expansion, A&S 26.7.5, beyond; error < 2e-3, checked against statrs).
 pub fn t_quantile_975(nu: usize) -> f64 {
     match nu {
         0 => f64::INFINITY,
         1 => 12.706_204_736_174_7,
         2 => 4.302_652_729_749_46,
+        3 => 3.182_446_305_284_263,
+        4 => 2.776_445_105_197_793,
+        5 => 2.570_581_835_636_314,
         _ => {
             let z: f64 = 1.959_963_984_540_054;
             let n = nu as f64;

@@ -124,7 +124,7 @@ fn draw<DB: DrawingBackend>(
             let steps = 50;
             for k in 0..steps {
                 let t = 1.0 - k as f64 / (steps - 1) as f64;
-                let y = 20 + 8 * k as i32;
+                let y = 20 + 8 * k;
                 side.draw(&Rectangle::new(
                     [(0, y), (24, y + 8)],
                     ViridisRGB.get_color(t as f32).filled(),

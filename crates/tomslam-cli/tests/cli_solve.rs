@@ -1,0 +1,68 @@
+//! CLI: bad input exits non-zero without panicking; the paper preset solves.
+
+use assert_cmd::Command;
+
+fn tomslam() -> Command {
+    Command::cargo_bin("tomslam").unwrap()
+}
+
+#[test]
+fn bad_inputs_fail_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    for args in [
+        vec!["solve", "--delta", "0", "--out", out],
+        vec!["solve", "--p0", "0.5", "--out", out],
+        vec!["solve", "--np", "1", "--out", out],
+        vec![
+            "solve",
+            "--np",
+            "100000000",
+            "--nd",
+            "100000000",
+            "--out",
+            out,
+        ],
+        vec!["solve", "--model", "/nonexistent.json", "--out", out],
+        vec!["solve", "--delta", "nan", "--out", out],
+    ] {
+        let o = tomslam().args(&args).output().unwrap();
+        assert!(!o.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("panicked at"), "{args:?}: {err}");
+        assert!(err.contains("error"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn paper_preset_prints_bracket_and_rollout() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = tomslam()
+        .args([
+            "solve",
+            "--model",
+            "paper",
+            "--np",
+            "400",
+            "--out",
+            dir.path().to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        s.contains("certified bracket") && s.contains("rollout"),
+        "{s}"
+    );
+    for f in [
+        "control_law.csv",
+        "summary.json",
+        "value.png",
+        "value.svg",
+        "policy.png",
+        "policy.svg",
+    ] {
+        assert!(dir.path().join(f).exists(), "{f}");
+    }
+}
