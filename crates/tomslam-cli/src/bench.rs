@@ -13,9 +13,19 @@ use tomslam::sim::sensor::scan;
 /// Options of `tomslam bench`.
 #[derive(Args)]
 pub struct BenchArgs {
+    /// What to measure; without it, the EKF and one default mission.
+    #[command(subcommand)]
+    pub what: Option<BenchWhat>,
     /// Repetitions of the default mission (the median is reported).
     #[arg(long, default_value_t = 10)]
     pub repeat: usize,
+}
+
+/// Optional benchmark targets.
+#[derive(clap::Subcommand)]
+pub enum BenchWhat {
+    /// Certified solve times for the paper preset at 100×100, 1000×1000 and 4000×1000.
+    Solve,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -25,6 +35,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Runs `tomslam bench`.
 pub fn run(args: &BenchArgs) -> Result<()> {
+    if let Some(BenchWhat::Solve) = args.what {
+        return crate::solve::bench_solve();
+    }
     use rand::SeedableRng;
     let scenario = Scenario::corridor();
     // EKF scans per second: one scan period (predictions + one update) with all landmarks

@@ -23,8 +23,10 @@ macro_rules! say_raw {
 mod bench;
 mod collect;
 mod common;
+mod fit;
 mod scenario_cmd;
 mod simulate;
+mod solve;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -52,7 +54,13 @@ enum Command {
     /// Run SLAM with each action held long enough to cover 0 ≤ p ≤ δ and log the
     /// transitions (action, p_k, p_k+1, d_k, heading) for model fitting.
     Collect(collect::CollectArgs),
-    /// Measure the speed of the filter and of a whole mission.
+    /// Fit per-action error-growth models p_k+1 = p_k + α|p_k|^β to logged transitions
+    /// (Section III-A).
+    Fit(fit::FitArgs),
+    /// Compute a minimal-time control law for an error-growth model (Section III).
+    Solve(solve::SolveArgs),
+    /// Measure the speed of the filter and of a whole mission (`bench`), or of the DP solver
+    /// (`bench solve`).
     Bench(bench::BenchArgs),
 }
 
@@ -62,6 +70,8 @@ fn run() -> anyhow::Result<()> {
         Command::Scenario(c) => scenario_cmd::run(&c),
         Command::Simulate(a) => simulate::run(&a),
         Command::Collect(a) => collect::run(&a),
+        Command::Fit(a) => fit::run(&a),
+        Command::Solve(a) => solve::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }
@@ -70,8 +80,7 @@ fn main() -> ExitCode {
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e)
-            if e
-                .downcast_ref::<std::io::Error>()
+            if e.downcast_ref::<std::io::Error>()
                 .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) =>
         {
             // The reader went away (`tomslam ... | head`): not an error of ours.

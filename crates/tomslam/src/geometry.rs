@@ -178,7 +178,11 @@ impl Polyline {
             let q = w[0] + v * t;
             let dist = (p - q).norm();
             if dist < best.0 {
-                let side = if len2 > 0.0 { v.perp(&(p - w[0])).signum() } else { 1.0 };
+                let side = if len2 > 0.0 {
+                    v.perp(&(p - w[0])).signum()
+                } else {
+                    1.0
+                };
                 best = (dist, s0 + t * len2.sqrt(), side * dist);
             }
             s0 += len2.sqrt();

@@ -12,18 +12,23 @@
 //! * [`ekf`] — EKF-SLAM, eqs. (1)–(7) of Section II-A;
 //! * [`metric`] — the error bound `p` (Remark 2.1);
 //! * [`action`] — the action set `U`, eqs. (8), (19)–(23);
-//! * [`control`] — controllers: scripts, the paper's heuristic, and the DP control law;
-//! * [`mission`] — the closed loop of Section IV-C;
+//! * [`model`] — error-growth models `f_i`, `g_i`, `w_i0` and their fitting (Section III-A);
 //! * [`collect`] — SLAM runs that log error-bound transitions for model fitting (Section III-A);
+//! * [`dp`] — grids, certified and paper DP solvers, exact oracle, rollout, control laws
+//!   (Section III-B/C, IV-B);
+//! * [`control`] — controllers: scripts, the paper's heuristic, look-ahead, the DP control law;
+//! * [`mission`] — the closed loop of Section IV-C and its Monte Carlo evaluation;
 //! * [`report`] — results, figures and exporters.
 
 pub mod action;
 pub mod collect;
 pub mod control;
+pub mod dp;
 pub mod ekf;
 pub mod geometry;
 pub mod metric;
 pub mod mission;
+pub mod model;
 pub mod report;
 pub mod scenario;
 pub mod sim;

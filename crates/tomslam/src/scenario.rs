@@ -650,8 +650,11 @@ impl ScenarioConfig {
         let steering = Steering {
             gain_per_s: non_negative("robot.steering_gain_per_s", r.steering_gain_per_s)?,
             lookahead_m: positive("robot.steering_lookahead_m", r.steering_lookahead_m)?,
-            max_rate_rad_per_s: non_negative("robot.max_steering_deg_per_s", r.max_steering_deg_per_s)?
-                .to_radians(),
+            max_rate_rad_per_s: non_negative(
+                "robot.max_steering_deg_per_s",
+                r.max_steering_deg_per_s,
+            )?
+            .to_radians(),
         };
         Ok(Scenario {
             name: self.name.clone(),

@@ -78,9 +78,17 @@ where
 
 /// Statistics of a set of run summaries.
 pub fn stats(summaries: &[MissionSummary]) -> MonteCarloStats {
-    let times: Vec<f64> = summaries.iter().filter(|s| s.reached).map(|s| s.time_s).collect();
+    let times: Vec<f64> = summaries
+        .iter()
+        .filter(|s| s.reached)
+        .map(|s| s.time_s)
+        .collect();
     let n = times.len();
-    let mean = if n > 0 { times.iter().sum::<f64>() / n as f64 } else { f64::NAN };
+    let mean = if n > 0 {
+        times.iter().sum::<f64>() / n as f64
+    } else {
+        f64::NAN
+    };
     let std = if n > 1 {
         (times.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
     } else {
@@ -89,7 +97,10 @@ pub fn stats(summaries: &[MissionSummary]) -> MonteCarloStats {
     let steps: usize = summaries.iter().map(|s| s.steps + 1).sum();
     let over: usize = summaries.iter().map(|s| s.steps_over_delta).sum();
     MonteCarloStats {
-        controller: summaries.first().map(|s| s.controller.clone()).unwrap_or_default(),
+        controller: summaries
+            .first()
+            .map(|s| s.controller.clone())
+            .unwrap_or_default(),
         runs: summaries.len(),
         reached: n,
         failures: summaries.len() - n,
@@ -97,7 +108,11 @@ pub fn stats(summaries: &[MissionSummary]) -> MonteCarloStats {
         time_std_s: std,
         time_min_s: times.iter().copied().fold(f64::INFINITY, f64::min),
         time_max_s: times.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        share_steps_over_delta: if steps > 0 { over as f64 / steps as f64 } else { 0.0 },
+        share_steps_over_delta: if steps > 0 {
+            over as f64 / steps as f64
+        } else {
+            0.0
+        },
         max_p: summaries.iter().map(|s| s.max_p).fold(0.0, f64::max),
         max_p_scan: summaries.iter().map(|s| s.max_p_scan).fold(0.0, f64::max),
         rotations_mean: if summaries.is_empty() {

@@ -1,0 +1,617 @@
+//! The certified solver: guaranteed upper and lower bounds on the minimum time.
+//!
+//! # Upper bound and its control law
+//! On grid nodes `p_0 = 0 < … < p_{N−1} = δ` (uniform, plus a node at each map floor and one
+//! just below it) and `d_0 = 0 < … < d_{M−1} = d0`, node `a` stands for the p-cell
+//! `(p_{a−1}, p_a]`. Action `i` maps the cell into `I = [inf f_i − w_i0, sup f_i + w_i0]`
+//! (exact [`PMap::inf_on`](crate::model::PMap::inf_on)/`sup_on` over the cell); its successors
+//! are *all* nodes whose cells meet `I`, at `d`-node `⌈d_b + Δd_i⌉`. It is admissible iff
+//! `sup f_i + w_i0 ≤ δ` (eq. 14) and `d_b + Δd_i ≤ d0`. The upper value is the min–max
+//! `U(a) = min_i T_i + max_{b ∈ succ_i(a)} U(b)`.
+//!
+//! *Certificate.* Let the law at a continuous state `(h, p, d)` take the action stored at
+//! `(h, ⌈p⌉, ⌈d⌉)`. For every admissible `w` the true next `p' = f_i(p) + w` lies in `I`, so
+//! `p' ≤ δ` and `⌈p'⌉` is one of the successors; `d' ≤ d_b + Δd_i` (exact in `d`, see
+//! [`super::grid::exact_n_d`], otherwise rounded up, safe because `U` at a fixed `p`-node only
+//! grows with `d` through the same argument on the monotone `g_i`). Hence `U(⌈p'⌉, ⌈d'⌉) ≤
+//! U − T_i`, and by induction the law reaches the destination, never violates `p ≤ δ` and takes
+//! at most `U(h, ⌈p⌉, ⌈d⌉)` seconds against every `w` sequence. No monotonicity of `f_i` is
+//! needed: the paper's floor makes the backward maps jump down, and the optimum uses it.
+//!
+//! *Robust max.* The max over `w ∈ [−w_i0, w_i0]` of eq. (16) is taken exactly, as the max
+//! over every cell the outcomes can land in (no shortcut); tests compare with a brute-force
+//! max over sampled `w`.
+//!
+//! # Lower bound
+//! Node `a` stands for the cell `[p_a, p_{a+1})`. Action `i` is admissible if
+//! `inf f_i + w_i0 ≤ δ` on the cell; its successors are the cells met by
+//! `[inf f_i + w_i0, sup f_i + w_i0] ∩ [0, δ]`, at `d`-node `⌊d_b + Δd_i⌋`, and
+//! `L(a) = min_i T_i + min_b L(b)`. Every true transition from the cell with `w = w_i0` is
+//! represented, and one outcome bounds the max of eq. (16) from below, so
+//! `L(h, a, b) ≤ V(h, p, d)` on the whole cell.
+//!
+//! # Algorithm
+//! Both graphs are solved by label-setting from the destination on the reversed graph:
+//! Dijkstra for `L`, Knuth's generalisation for the min–max `U` (an action becomes available
+//! at a node when its last successor is settled, with that successor's value, the largest). The durations take few distinct values (two for the paper), so one FIFO queue per
+//! duration replaces the heap: labels enter each queue in nondecreasing order, and the
+//! smallest queue head is always the next label to settle. Each edge is relaxed once:
+//! `O(E)` time, no iteration count, zero Bellman residual by construction (checked after the
+//! solve). Rotation cycles cost time and so are never taken twice.
+
+use super::grid::{Grid, check_size, exact_n_d};
+use super::law::{ControlLaw, Lookup};
+use super::{DpError, Problem, Termination, Unreachable};
+use crate::action::Heading;
+use crate::model::ActionModel;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+
+/// No action / inadmissible successor.
+pub const NONE: u32 = u32::MAX;
+/// "No action" in a policy table.
+pub const NO_ACTION: u8 = u8::MAX;
+
+/// Grid sizes.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SolveOptions {
+    /// p nodes on `[0, δ]` (default [`DEFAULT_N_P`]).
+    pub n_p: usize,
+    /// d nodes on `[0, d0]`; `None` picks the smallest `n ≥ 100` that makes every step a
+    /// multiple of the spacing (exact `d`), or 100 if none up to 20 000 exists.
+    pub n_d: Option<usize>,
+}
+
+/// Default number of p nodes. With 2000 nodes the paper preset's certified rollout from
+/// `(0, 26 m)` lies within 2 % of the exact optimum (tested in `tests/dp_paper.rs`).
+pub const DEFAULT_N_P: usize = 2000;
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        Self {
+            n_p: DEFAULT_N_P,
+            n_d: None,
+        }
+    }
+}
+
+/// Resolves the d grid size for a problem (see [`SolveOptions::n_d`]).
+pub fn resolve_n_d(problem: &Problem, n_d: Option<usize>) -> usize {
+    n_d.unwrap_or_else(|| {
+        let steps: Vec<f64> = problem
+            .model()
+            .actions
+            .iter()
+            .map(|a| a.action.delta_d_m())
+            .collect();
+        exact_n_d(problem.d0_m(), &steps, 100, 20_000).unwrap_or(100)
+    })
+}
+
+/// Report of one label-setting pass.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PassReport {
+    /// Nodes with finite value.
+    pub finite_nodes: usize,
+    /// Edges relaxed.
+    pub edges_relaxed: u64,
+    /// Largest Bellman residual over finite nodes, recomputed after the solve.
+    pub residual: f64,
+    /// Label-setting always exhausts its queue: [`Termination::Converged`].
+    pub termination: Termination,
+}
+
+/// The certified solution.
+#[derive(Clone, Debug)]
+pub struct CertifiedSolution {
+    /// The grid.
+    pub grid: Grid,
+    /// Upper bound `U`, indexed by [`CertifiedSolution::index`].
+    pub upper: Vec<f64>,
+    /// Lower bound `L`.
+    pub lower: Vec<f64>,
+    /// Action of the certified law per node ([`NO_ACTION`] at the destination or where `U = ∞`).
+    pub policy: Vec<u8>,
+    /// Upper pass report.
+    pub upper_report: PassReport,
+    /// Lower pass report.
+    pub lower_report: PassReport,
+    /// Successor tables of the upper graph, per action: `(first p successor, last p successor`
+    /// per p node, `d successor per d node)`, [`NONE`] where inadmissible.
+    pub upper_edges: Vec<(Vec<u32>, Vec<u32>, Vec<u32>)>,
+}
+
+impl CertifiedSolution {
+    /// Node index of `(heading, p node, d node)`.
+    pub fn index(&self, h: Heading, i: usize, j: usize) -> usize {
+        (h.index() * self.grid.n_p() + i) * self.grid.n_d() + j
+    }
+    /// The bracket `[L, U]` at a continuous state (`L` uses rounded-down, `U` rounded-up
+    /// nodes); `(∞, ∞)` outside the domain.
+    pub fn bracket(&self, h: Heading, p: f64, d_m: f64) -> (f64, f64) {
+        let g = &self.grid;
+        if d_m <= g.d_tol() {
+            return (0.0, 0.0);
+        }
+        let lo = match (g.p_down(p), g.d_down(d_m)) {
+            (Some(i), Some(j)) => self.lower[self.index(h, i, j)],
+            _ => f64::INFINITY,
+        };
+        let up = match (g.p_up(p), g.d_up(d_m)) {
+            (Some(i), Some(j)) => self.upper[self.index(h, i, j)],
+            _ => f64::INFINITY,
+        };
+        (lo, up)
+    }
+    /// Why node `(h, i, j)` has `U = ∞` (`None` if finite).
+    pub fn reason(&self, problem: &Problem, h: Heading, i: usize, j: usize) -> Option<Unreachable> {
+        let k = self.index(h, i, j);
+        if self.upper[k].is_finite() {
+            return None;
+        }
+        let any = problem.model().actions.iter().enumerate().any(|(a, am)| {
+            am.action.allowed(h)
+                && self.upper_edges[a].0[i] != NONE
+                && self.upper_edges[a].2[j] != NONE
+        });
+        Some(if any {
+            Unreachable::NoPathToDestination
+        } else {
+            Unreachable::NoAdmissibleAction
+        })
+    }
+    /// The certified control law (rounding up).
+    pub fn control_law(&self, problem: &Problem) -> ControlLaw {
+        ControlLaw::from_parts(
+            problem
+                .model()
+                .actions
+                .iter()
+                .map(|a| a.action.name.clone())
+                .collect(),
+            [self.grid.p_nodes.clone(), self.grid.p_nodes.clone()],
+            self.grid.d_nodes.clone(),
+            Lookup::RoundUp,
+            self.policy.clone(),
+            self.upper.clone(),
+        )
+    }
+}
+
+/// Per-action successor tables on a grid: p successors are node ranges `lo..=hi`.
+struct Edges {
+    duration_s: f64,
+    allowed: [bool; 2],
+    heading_after: [usize; 2],
+    succ_lo: Vec<u32>,
+    succ_hi: Vec<u32>,
+    succ_d: Vec<u32>,
+}
+
+fn d_successors(grid: &Grid, am: &ActionModel, up: bool) -> Vec<u32> {
+    let tol = grid.d_tol();
+    let dd = am.action.delta_d_m();
+    grid.d_nodes
+        .iter()
+        .map(|&d| {
+            let x = d + dd;
+            if x <= tol {
+                0
+            } else {
+                let s = if up { grid.d_up(x) } else { grid.d_down(x) };
+                s.map_or(NONE, |j| j as u32)
+            }
+        })
+        .collect()
+}
+
+/// The image `[inf, sup]` of each upper cell `[p_{a−1}, p_a]` under `f` (node 0: `{0}`).
+pub fn upper_cell_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
+    (0..grid.n_p())
+        .map(|a| {
+            let lo = if a == 0 { 0.0 } else { grid.p_nodes[a - 1] };
+            let hi = grid.p_nodes[a];
+            (am.p_map.inf_on(lo, hi), am.p_map.sup_on(lo, hi))
+        })
+        .collect()
+}
+
+/// The image of each lower cell `[p_a, p_{a+1}]` (last node: `{δ}`).
+pub fn lower_cell_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
+    let n = grid.n_p();
+    (0..n)
+        .map(|a| {
+            let lo = grid.p_nodes[a];
+            let hi = grid.p_nodes[(a + 1).min(n - 1)];
+            (am.p_map.inf_on(lo, hi), am.p_map.sup_on(lo, hi))
+        })
+        .collect()
+}
+
+fn build_edges(problem: &Problem, grid: &Grid, up: bool) -> Vec<Edges> {
+    let delta = problem.delta();
+    problem
+        .model()
+        .actions
+        .iter()
+        .map(|am| {
+            let images = if up {
+                upper_cell_images(grid, am)
+            } else {
+                lower_cell_images(grid, am)
+            };
+            let mut succ_lo = Vec::with_capacity(images.len());
+            let mut succ_hi = Vec::with_capacity(images.len());
+            for &(inf, sup) in &images {
+                let lo = (inf - am.w0).max(0.0);
+                let hi = sup + am.w0;
+                let range = if up {
+                    // Every outcome must keep p <= delta (eq. 14).
+                    if hi > delta {
+                        None
+                    } else {
+                        grid.p_up(lo).zip(grid.p_up(hi))
+                    }
+                } else if inf + am.w0 > delta {
+                    // Not admissible anywhere in the cell.
+                    None
+                } else {
+                    // Outcomes with w = w0 that stay in the domain.
+                    let a = grid.p_down(inf + am.w0);
+                    let b = grid.p_down(hi.min(delta));
+                    a.zip(b)
+                };
+                let (l, h) = range.map_or((NONE, NONE), |(l, h)| (l as u32, h as u32));
+                succ_lo.push(l);
+                succ_hi.push(h);
+            }
+            Edges {
+                duration_s: am.action.duration_s,
+                allowed: [
+                    am.action.allowed(Heading::TowardGoal),
+                    am.action.allowed(Heading::TowardStart),
+                ],
+                heading_after: [
+                    am.action.heading_after(Heading::TowardGoal).index(),
+                    am.action.heading_after(Heading::TowardStart).index(),
+                ],
+                succ_lo,
+                succ_hi,
+                succ_d: d_successors(grid, am, up),
+            }
+        })
+        .collect()
+}
+
+/// Inverse of a range-valued successor map as CSR `(offsets, items)`: for each target `b`, the
+/// sources `a` with `lo(a) <= b <= hi(a)`.
+fn invert_ranges(lo: &[u32], hi: &[u32], n: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut off = vec![0u32; n + 1];
+    for (&l, &h) in lo.iter().zip(hi) {
+        if l != NONE {
+            for b in l..=h {
+                off[b as usize + 1] += 1;
+            }
+        }
+    }
+    for k in 0..n {
+        off[k + 1] += off[k];
+    }
+    let mut fill = off.clone();
+    let mut items = vec![0u32; off[n] as usize];
+    for (a, (&l, &h)) in lo.iter().zip(hi).enumerate() {
+        if l != NONE {
+            for b in l..=h {
+                items[fill[b as usize] as usize] = a as u32;
+                fill[b as usize] += 1;
+            }
+        }
+    }
+    (off, items)
+}
+
+fn invert(succ: &[u32], n: usize) -> (Vec<u32>, Vec<u32>) {
+    invert_ranges(succ, succ, n)
+}
+
+/// How an action's several successors combine.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Combine {
+    /// Worst successor (upper bound, robust max): Knuth's generalisation of Dijkstra.
+    Max,
+    /// Best successor (lower bound).
+    Min,
+}
+
+/// Label-setting on the reversed graph; returns values, policy and report.
+fn label_setting(
+    n_p: usize,
+    n_d: usize,
+    edges: &[Edges],
+    combine: Combine,
+    progress: &mut dyn FnMut(usize, usize),
+) -> (Vec<f64>, Vec<u8>, PassReport) {
+    let n = 2 * n_p * n_d;
+    let m = edges.len();
+    let mut value = vec![f64::INFINITY; n];
+    let mut policy = vec![NO_ACTION; n];
+    let mut settled = vec![false; n];
+    let inv: Vec<_> = edges
+        .iter()
+        .map(|e| {
+            (
+                invert_ranges(&e.succ_lo, &e.succ_hi, n_p),
+                invert(&e.succ_d, n_d),
+            )
+        })
+        .collect();
+    let idx = |h: usize, i: usize, j: usize| (h * n_p + i) * n_d + j;
+    // Knuth: an action becomes available at a node once all its successors are settled; its
+    // value is then T plus the value of the last one settled (the largest).
+    let mut pending: Vec<u16> = Vec::new();
+    if combine == Combine::Max {
+        pending = vec![0; n * m];
+        for h in 0..2 {
+            for i in 0..n_p {
+                for j in 1..n_d {
+                    let u = idx(h, i, j);
+                    for (a, e) in edges.iter().enumerate() {
+                        if e.allowed[h] && e.succ_lo[i] != NONE && e.succ_d[j] != NONE {
+                            pending[u * m + a] = (e.succ_hi[i] - e.succ_lo[i] + 1) as u16;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // One FIFO queue per distinct duration.
+    let mut classes: Vec<f64> = Vec::new();
+    let class_of: Vec<usize> = edges
+        .iter()
+        .map(|e| {
+            classes
+                .iter()
+                .position(|&c| c == e.duration_s)
+                .unwrap_or_else(|| {
+                    classes.push(e.duration_s);
+                    classes.len() - 1
+                })
+        })
+        .collect();
+    let mut queues: Vec<VecDeque<(u32, f64, u8)>> = vec![VecDeque::new(); classes.len()];
+    let mut relaxed = 0u64;
+    let mut finite = 0usize;
+
+    let mut relax = |v: usize,
+                     value: &mut Vec<f64>,
+                     settled: &Vec<bool>,
+                     queues: &mut Vec<VecDeque<(u32, f64, u8)>>,
+                     relaxed: &mut u64| {
+        let hv = v / (n_p * n_d);
+        let iv = (v / n_d) % n_p;
+        let jv = v % n_d;
+        let dv = value[v];
+        for (a, e) in edges.iter().enumerate() {
+            let ((po, pi), (d_off, d_items)) = &inv[a];
+            let preds_p = &pi[po[iv] as usize..po[iv + 1] as usize];
+            let preds_d = &d_items[d_off[jv] as usize..d_off[jv + 1] as usize];
+            if preds_p.is_empty() || preds_d.is_empty() {
+                continue;
+            }
+            let cand = dv + e.duration_s;
+            for hp in 0..2 {
+                if !e.allowed[hp] || e.heading_after[hp] != hv {
+                    continue;
+                }
+                for &ip in preds_p {
+                    for &jp in preds_d {
+                        if jp == 0 {
+                            continue;
+                        }
+                        let u = idx(hp, ip as usize, jp as usize);
+                        *relaxed += 1;
+                        if combine == Combine::Max {
+                            let c = &mut pending[u * m + a];
+                            *c -= 1;
+                            if *c > 0 {
+                                continue;
+                            }
+                        }
+                        if !settled[u] && cand < value[u] {
+                            value[u] = cand;
+                            queues[class_of[a]].push_back((u as u32, cand, a as u8));
+                        }
+                    }
+                }
+            }
+        }
+    };
+
+    for h in 0..2 {
+        for i in 0..n_p {
+            let v = idx(h, i, 0);
+            value[v] = 0.0;
+            settled[v] = true;
+            finite += 1;
+        }
+    }
+    for h in 0..2 {
+        for i in 0..n_p {
+            relax(
+                idx(h, i, 0),
+                &mut value,
+                &settled,
+                &mut queues,
+                &mut relaxed,
+            );
+        }
+    }
+    let report_every = (n / 100).max(1);
+    loop {
+        let mut best: Option<(usize, f64)> = None;
+        for (c, q) in queues.iter().enumerate() {
+            if let Some(&(_, t, _)) = q.front()
+                && best.is_none_or(|(_, bt)| t < bt)
+            {
+                best = Some((c, t));
+            }
+        }
+        let Some((c, _)) = best else { break };
+        let Some((u, t, a)) = queues[c].pop_front() else {
+            break;
+        };
+        let u = u as usize;
+        if settled[u] || t > value[u] {
+            continue;
+        }
+        settled[u] = true;
+        policy[u] = a;
+        finite += 1;
+        if finite.is_multiple_of(report_every) {
+            progress(finite, n);
+        }
+        relax(u, &mut value, &settled, &mut queues, &mut relaxed);
+    }
+    progress(n, n);
+    let residual = bellman_residual(n_p, n_d, edges, combine, &value);
+    (
+        value,
+        policy,
+        PassReport {
+            finite_nodes: finite,
+            edges_relaxed: relaxed,
+            residual,
+            termination: Termination::Converged,
+        },
+    )
+}
+
+/// `max |V − min_i (T_i + comb_{succ} V(succ))|` over nodes off the destination with finite
+/// `V`; `∞` if a node's `V` and the operator disagree on finiteness.
+fn bellman_residual(
+    n_p: usize,
+    n_d: usize,
+    edges: &[Edges],
+    combine: Combine,
+    value: &[f64],
+) -> f64 {
+    let mut res: f64 = 0.0;
+    for h in 0..2 {
+        for i in 0..n_p {
+            for j in 1..n_d {
+                let v = value[(h * n_p + i) * n_d + j];
+                let mut best = f64::INFINITY;
+                for e in edges {
+                    if !e.allowed[h] {
+                        continue;
+                    }
+                    let (lo, hi, sd) = (e.succ_lo[i], e.succ_hi[i], e.succ_d[j]);
+                    if lo == NONE || sd == NONE {
+                        continue;
+                    }
+                    let vals = (lo..=hi).map(|b| {
+                        value[(e.heading_after[h] * n_p + b as usize) * n_d + sd as usize]
+                    });
+                    let s = match combine {
+                        Combine::Max => vals.fold(f64::NEG_INFINITY, f64::max),
+                        Combine::Min => vals.fold(f64::INFINITY, f64::min),
+                    };
+                    best = best.min(e.duration_s + s);
+                }
+                if v.is_finite() != best.is_finite() {
+                    return f64::INFINITY;
+                }
+                if v.is_finite() {
+                    res = res.max((v - best).abs());
+                }
+            }
+        }
+    }
+    res
+}
+
+/// Solves for the certified upper bound, its law and the lower bound.
+pub fn solve_certified(
+    problem: &Problem,
+    opts: &SolveOptions,
+) -> Result<CertifiedSolution, DpError> {
+    solve_certified_with_progress(problem, opts, &mut |_, _| {})
+}
+
+/// As [`solve_certified`], calling `progress(settled, total)` now and then (upper pass, then
+/// lower pass).
+pub fn solve_certified_with_progress(
+    problem: &Problem,
+    opts: &SolveOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<CertifiedSolution, DpError> {
+    let n_d = resolve_n_d(problem, opts.n_d);
+    check_size(opts.n_p, n_d)?;
+    let breaks: Vec<f64> = problem
+        .model()
+        .actions
+        .iter()
+        .filter_map(|a| match a.p_map {
+            crate::model::PMap::PowerLaw { p_floor, .. } => Some(p_floor),
+            _ => None,
+        })
+        .collect();
+    let grid = Grid::with_breakpoints(problem.delta(), problem.d0_m(), opts.n_p, n_d, &breaks)?;
+    let n_p = grid.n_p();
+    if n_p > u16::MAX as usize {
+        return Err(DpError::GridTooLarge {
+            n_p,
+            n_d,
+            nodes: 2 * n_p as u128 * n_d as u128,
+            max: crate::dp::MAX_NODES,
+        });
+    }
+    let up_edges = build_edges(problem, &grid, true);
+    let (upper, policy, upper_report) = label_setting(n_p, n_d, &up_edges, Combine::Max, progress);
+    let lo_edges = build_edges(problem, &grid, false);
+    let (lower, _, lower_report) = label_setting(n_p, n_d, &lo_edges, Combine::Min, progress);
+    let sol = CertifiedSolution {
+        grid,
+        upper,
+        lower,
+        policy,
+        upper_report,
+        lower_report,
+        upper_edges: up_edges
+            .into_iter()
+            .map(|e| (e.succ_lo, e.succ_hi, e.succ_d))
+            .collect(),
+    };
+    Ok(sol)
+}
+
+/// Checks the start: an error if it is provably unreachable or has no certified law.
+pub fn check_start(problem: &Problem, sol: &CertifiedSolution) -> Result<(f64, f64), DpError> {
+    let s = problem.start();
+    let (lo, up) = sol.bracket(s.heading, s.p, s.d_m);
+    if lo.is_infinite() {
+        let g = &sol.grid;
+        let i = g.p_up(s.p).unwrap_or(g.n_p() - 1);
+        let j = g.d_up(s.d_m).unwrap_or(g.n_d() - 1);
+        return Err(DpError::UnreachableStart {
+            heading: s.heading,
+            p0: s.p,
+            d0_m: s.d_m,
+            delta: problem.delta(),
+            reason: sol
+                .reason(problem, s.heading, i, j)
+                .unwrap_or(Unreachable::NoPathToDestination),
+        });
+    }
+    if up.is_infinite() {
+        return Err(DpError::NotCertified {
+            p0: s.p,
+            d0_m: s.d_m,
+            delta: problem.delta(),
+            n_p: sol.grid.n_p(),
+            n_d: sol.grid.n_d(),
+            lower: lo,
+        });
+    }
+    Ok((lo, up))
+}
