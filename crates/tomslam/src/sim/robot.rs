@@ -18,23 +18,25 @@ use serde::{Deserialize, Serialize};
 /// to the step length; the defaults are tuned for `dt = 0.1 s`.
 ///
 /// The defaults ([`MotionNoise::default`]) are those of a small differential-drive robot with
-/// worn wheel odometry: 10 % speed error plus 5 mm/s; heading-rate error of 5°/s per m/s of
+/// worn wheel odometry: 20 % speed error plus 5 mm/s; heading-rate error of 6°/s per m/s of
 /// speed (wheel slip while driving) plus 0.1°/s (gyro-free odometry drift); and 5 % of the
-/// turn rate. With the default [`crate::sim::SensorParams`] in [`crate::sim::World::corridor`],
-/// the error bound then grows from 0 to the paper's `δ = 0.015` in about 12 actions of 15 s at
-/// 15 cm/s (180 s, 27 m), close to the paper's fitted model `f_4` (Section IV-A), and falls
-/// again when the robot turns and drives back over the mapped beacons;
-/// `tests/ekf_behaviour.rs` checks this.
+/// turn rate. With the default [`crate::sim::SensorParams`] in [`crate::sim::World::corridor`]
+/// and path following on the estimate, the error bound then grows from 0 to the paper's
+/// `δ = 0.015` in about 11 actions of 15 s at 15 cm/s (about 25 m), within the range of the
+/// paper's fitted model `f_4` (Section IV-A) — so the 26 m mission cannot be driven straight
+/// at full speed without passing `δ` — and falls again when the robot turns and drives back
+/// over the mapped beacons; `tests/behaviour.rs` checks this. The paper's heuristic then
+/// needs from zero to a dozen turns, depending on the noise draw.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MotionNoise {
     /// Speed noise floor (m/s). Default `0.005`.
     pub v_floor_m_per_s: f64,
-    /// Speed noise per unit speed (dimensionless). Default `0.1`.
+    /// Speed noise per unit speed (dimensionless). Default `0.2`.
     pub v_per_speed: f64,
     /// Turn-rate noise floor (rad/s). Default `0.1°/s`.
     pub w_floor_rad_per_s: f64,
-    /// Turn-rate noise per unit speed (rad/m). Default `5°/m`.
+    /// Turn-rate noise per unit speed (rad/m). Default `6°/m`.
     pub w_per_speed_rad_per_m: f64,
     /// Turn-rate noise per unit turn rate (dimensionless). Default `0.05`.
     pub w_per_rate: f64,
@@ -44,9 +46,9 @@ impl Default for MotionNoise {
     fn default() -> Self {
         Self {
             v_floor_m_per_s: 0.005,
-            v_per_speed: 0.1,
+            v_per_speed: 0.2,
             w_floor_rad_per_s: 0.1_f64.to_radians(),
-            w_per_speed_rad_per_m: 5.0_f64.to_radians(),
+            w_per_speed_rad_per_m: 6.0_f64.to_radians(),
             w_per_rate: 0.05,
         }
     }

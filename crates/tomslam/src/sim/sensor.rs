@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 /// makes landmarks first seen 20 m away so uncertain laterally that the linearisation makes
 /// the filter measurably over-confident); the growth is driven by new beacons first seen up to 20 m ahead,
 /// mostly through their bearing error, which makes the robot's lateral variance `P_yy` the
-/// largest entry of `P_rr`. See `tests/ekf_behaviour.rs`.
+/// largest entry of `P_rr`. See `tests/behaviour.rs`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorParams {
