@@ -24,6 +24,7 @@ mod bench;
 mod collect;
 mod common;
 mod fit;
+mod reproduce;
 mod scenario_cmd;
 mod simulate;
 mod solve;
@@ -46,6 +47,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Reproduce the paper end to end: collect SLAM data, fit the error models, solve the
+    /// DP, run the control law against the heuristic and baselines, write a report.
+    Reproduce(reproduce::ReproduceArgs),
     /// Print or check scenario files.
     #[command(subcommand)]
     Scenario(scenario_cmd::ScenarioCommand),
@@ -67,6 +71,7 @@ enum Command {
 fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Reproduce(a) => reproduce::run(&a),
         Command::Scenario(c) => scenario_cmd::run(&c),
         Command::Simulate(a) => simulate::run(&a),
         Command::Collect(a) => collect::run(&a),

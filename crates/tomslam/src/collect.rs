@@ -14,6 +14,11 @@
 //! * near either end of the path the robot rotates early instead of leaving it (forward never
 //!   reaches the destination, backward never goes more than one action past the start).
 //!
+//! Slow forward actions rarely reach a high `p` before the end of the path, so the `k`-th seed
+//! of a pair first *boosts* with the fastest forward action until `p ≥ boost_fractions[k]·δ`
+//! (cycling through the list) and only then switches to `F`: the data then cover slow
+//! actions at high `p` too, instead of leaving the fit to extrapolate there.
+//!
 //! Every pair `(F, B)` of the scenario's forward and backward actions is run with
 //! `seeds_per_pair` noise seeds for `steps_per_run` decision steps. Runs are independent and
 //! run in parallel; each run's seed depends only on the base seed and the run index, so the
@@ -30,7 +35,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CollectConfig {
-    /// Noise seeds per (forward, backward) action pair. Default 2.
+    /// Noise seeds per (forward, backward) action pair. Default 3.
     pub seeds_per_pair: usize,
     /// Decision steps per run. Default 150.
     pub steps_per_run: usize,
@@ -38,15 +43,19 @@ pub struct CollectConfig {
     pub upper_factor: f64,
     /// Rotate forward again once `p < lower_factor·δ`. Default 0.15.
     pub lower_factor: f64,
+    /// Boost levels, as fractions of `δ`, one per seed of a pair (cycled): forward legs drive
+    /// the fastest forward action until `p` reaches the level. Default `[0.0, 0.4, 0.7]`.
+    pub boost_fractions: Vec<f64>,
 }
 
 impl Default for CollectConfig {
     fn default() -> Self {
         Self {
-            seeds_per_pair: 2,
+            seeds_per_pair: 3,
             steps_per_run: 150,
             upper_factor: 1.3,
             lower_factor: 0.15,
+            boost_fractions: vec![0.0, 0.4, 0.7],
         }
     }
 }
@@ -76,6 +85,8 @@ pub struct Transition {
 #[derive(Clone, Debug)]
 pub struct ProtocolController {
     forward: usize,
+    boost: usize,
+    boost_until: f64,
     backward: usize,
     rotate: usize,
     upper: f64,
@@ -105,6 +116,7 @@ impl Controller for ProtocolController {
         let past_start = ctx.d_m > self.d0_m;
         Ok(match ctx.heading {
             Heading::TowardGoal if (ctx.p > self.upper || near_goal) && !past_start => self.rotate,
+            Heading::TowardGoal if ctx.p < self.boost_until => self.boost,
             Heading::TowardGoal => self.forward,
             Heading::TowardStart if (ctx.p < self.lower || past_start) && !near_goal => self.rotate,
             Heading::TowardStart => self.backward,
@@ -163,11 +175,23 @@ pub fn collect(
     if backwards.is_empty() {
         return Err(CollectError::MissingAction("backward"));
     }
+    let fastest = *forwards
+        .iter()
+        .max_by(|&&a, &&b| {
+            let speed = |i: usize| -scenario.actions[i].delta_d_m() / scenario.actions[i].duration_s;
+            speed(a).total_cmp(&speed(b))
+        })
+        .expect("checked non-empty");
     let mut plan = Vec::new();
     for &f in &forwards {
         for &b in &backwards {
-            for _ in 0..config.seeds_per_pair.max(1) {
-                plan.push((f, b));
+            for k in 0..config.seeds_per_pair.max(1) {
+                let level = if config.boost_fractions.is_empty() {
+                    0.0
+                } else {
+                    config.boost_fractions[k % config.boost_fractions.len()]
+                };
+                plan.push((f, b, level));
             }
         }
     }
@@ -175,12 +199,14 @@ pub fn collect(
     let runs: Vec<Result<Vec<Transition>, CollectError>> = plan
         .par_iter()
         .enumerate()
-        .map(|(run, &(forward, backward))| {
+        .map(|(run, &(forward, backward, level))| {
             let seed = base_seed
                 .wrapping_mul(1_000_003)
                 .wrapping_add(run as u64 + 1);
             let mut c = ProtocolController {
                 forward,
+                boost: fastest,
+                boost_until: level * delta,
                 backward,
                 rotate,
                 upper: config.upper_factor * delta,
@@ -202,21 +228,7 @@ pub fn collect(
             )
             .map_err(|source| CollectError::Run { run, seed, source })?;
             on_run_done();
-            Ok(log
-                .steps
-                .windows(2)
-                .filter(|w| !w[0].action.is_empty())
-                .map(|w| Transition {
-                    action: w[0].action.clone(),
-                    p_k: w[0].p,
-                    p_k1: w[1].p,
-                    d_k: w[0].d_m,
-                    heading: w[0].heading,
-                    run,
-                    seed,
-                    step: w[0].step,
-                })
-                .collect())
+            Ok(transitions_of(&log, run, seed))
         })
         .collect();
     let mut all = Vec::new();
@@ -224,6 +236,24 @@ pub fn collect(
         all.extend(r?);
     }
     Ok(all)
+}
+
+/// The decision-step transitions of a mission log.
+pub fn transitions_of(log: &crate::mission::MissionLog, run: usize, seed: u64) -> Vec<Transition> {
+    log.steps
+        .windows(2)
+        .filter(|w| !w[0].action.is_empty())
+        .map(|w| Transition {
+            action: w[0].action.clone(),
+            p_k: w[0].p,
+            p_k1: w[1].p,
+            d_k: w[0].d_m,
+            heading: w[0].heading,
+            run,
+            seed,
+            step: w[0].step,
+        })
+        .collect()
 }
 
 /// Number of runs the protocol makes for a scenario.

@@ -314,3 +314,82 @@ impl Controller for Lookahead {
         })
     }
 }
+
+/// The DP control law `u*(p, d)` of Section III-C run in closed loop (Section IV-C): at each
+/// decision step it looks up the law at the filter's `p_k`, the distance `d_k` and the heading.
+///
+/// The law is computed on an error-growth model; in SLAM, `p_k` can leave the region where the
+/// law has an admissible action (for example `p_k > δ` after the model under-predicted a
+/// step). There the controller falls back to recovery — facing the destination it rotates,
+/// facing the start it takes the backward action with the smallest predicted next `p` — and
+/// counts the step in [`LawController::recoveries`].
+#[derive(Clone)]
+pub struct LawController {
+    law: std::sync::Arc<crate::dp::law::ControlLaw>,
+    /// Scenario action index for each of the law's actions.
+    to_scenario: Vec<usize>,
+    recover: std::sync::Arc<dyn Fn(usize, f64) -> f64 + Send + Sync>,
+    recoveries: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+    label: String,
+}
+
+impl LawController {
+    /// A controller running `law`, whose action names must all exist in `actions`;
+    /// `predict` (on scenario action indices) ranks backward actions during recovery. Clones
+    /// share the law and the recovery counter.
+    pub fn new(
+        law: std::sync::Arc<crate::dp::law::ControlLaw>,
+        actions: &[Action],
+        predict: std::sync::Arc<dyn Fn(usize, f64) -> f64 + Send + Sync>,
+        label: &str,
+    ) -> Result<Self, ControlError> {
+        let to_scenario = law
+            .action_names()
+            .iter()
+            .map(|n| find_action(actions, n))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self {
+            law,
+            to_scenario,
+            recover: predict,
+            recoveries: Default::default(),
+            label: label.to_owned(),
+        })
+    }
+
+    /// A counter, shared by all clones, of the decision steps taken by recovery rather than
+    /// by the law.
+    pub fn recoveries(&self) -> std::sync::Arc<std::sync::atomic::AtomicUsize> {
+        self.recoveries.clone()
+    }
+}
+
+impl Controller for LawController {
+    fn name(&self) -> String {
+        self.label.clone()
+    }
+
+    fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        if let Some(a) = self.law.action(ctx.heading, ctx.p, ctx.d_m) {
+            let i = self.to_scenario[a];
+            if ctx.actions[i].allowed(ctx.heading) {
+                return Ok(i);
+            }
+        }
+        self.recoveries
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let pick = match ctx.heading {
+            Heading::TowardGoal => ctx.allowed().find(|&i| ctx.actions[i].is_rotation()),
+            Heading::TowardStart => ctx
+                .allowed()
+                .filter(|&i| matches!(ctx.actions[i].motion, Motion::Backward { .. }))
+                .min_by(|&a, &b| (self.recover)(a, ctx.p).total_cmp(&(self.recover)(b, ctx.p))),
+        };
+        pick.ok_or_else(|| ControlError::NoAdmissibleAction {
+            p: ctx.p,
+            d_m: ctx.d_m,
+            heading: ctx.heading,
+            reason: "the law has no action here and no recovery action exists".to_owned(),
+        })
+    }
+}

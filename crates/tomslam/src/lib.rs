@@ -18,6 +18,7 @@
 //!   (Section III-B/C, IV-B);
 //! * [`control`] — controllers: scripts, the paper's heuristic, look-ahead, the DP control law;
 //! * [`mission`] — the closed loop of Section IV-C and its Monte Carlo evaluation;
+//! * [`reproduce`] — the paper end to end: collect, fit, solve, closed loop, baselines;
 //! * [`report`] — results, figures and exporters.
 
 pub mod action;
@@ -30,5 +31,6 @@ pub mod metric;
 pub mod mission;
 pub mod model;
 pub mod report;
+pub mod reproduce;
 pub mod scenario;
 pub mod sim;

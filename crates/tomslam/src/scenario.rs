@@ -638,6 +638,11 @@ impl ScenarioConfig {
                 "must be between 2 and 100000",
             ));
         }
+        for (i, f) in c.boost_fractions.iter().enumerate() {
+            if !(f.is_finite() && (0.0..1.0).contains(f)) {
+                return Err(invalid(format!("collect.boost_fractions[{i}]"), f, "must be in [0, 1)"));
+            }
+        }
         let upper = positive("collect.upper_factor", c.upper_factor)?;
         let lower = positive("collect.lower_factor", c.lower_factor)?;
         if lower >= upper {

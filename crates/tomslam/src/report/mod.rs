@@ -2,6 +2,7 @@
 
 pub mod mission;
 pub mod plot;
+pub mod reproduce;
 
 use std::path::Path;
 

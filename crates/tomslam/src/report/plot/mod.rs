@@ -26,6 +26,7 @@ pub fn ensure_fonts() {
 
 pub mod map;
 pub mod pose_error;
+pub mod timeseries;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -1,0 +1,97 @@
+//! `tomslam reproduce`: the paper end to end on a scenario, with a report.
+
+use crate::common::{load_scenario, make_out_dir, progress};
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::ProgressBar;
+use std::path::PathBuf;
+use std::time::Instant;
+use tomslam::reproduce::{Progress, ReproduceConfig, reproduce};
+
+/// Options of `tomslam reproduce`.
+#[derive(Args)]
+pub struct ReproduceArgs {
+    /// Scenario TOML file (default: the embedded corridor of the paper).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Output folder: report.html, report.md, results.json, model.json, data.csv and the
+    /// figures (map, value, policy, pose_error, trajectory, fit) as PNG and SVG.
+    #[arg(long, default_value = "reproduce-out")]
+    pub out: PathBuf,
+    /// A small, fast version (less data, a coarser grid, 3 seeds), as used by the tests.
+    #[arg(long)]
+    pub quick: bool,
+    /// Monte Carlo seeds per controller (default 20, or 3 with --quick).
+    #[arg(long)]
+    pub runs: Option<usize>,
+    /// Base seed; the same seed gives a byte-identical results.json.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+struct Bar(ProgressBar);
+
+impl Progress for Bar {
+    fn stage(&self, name: &str, total: usize) {
+        self.0.set_length(total as u64);
+        self.0.set_position(0);
+        self.0.set_message(name.to_owned());
+    }
+    fn tick(&self) {
+        self.0.inc(1);
+    }
+}
+
+/// Runs `tomslam reproduce`.
+pub fn run(args: &ReproduceArgs) -> Result<()> {
+    let scenario = load_scenario(args.scenario.as_deref())?;
+    let mut config = if args.quick {
+        ReproduceConfig::quick(&scenario, args.seed)
+    } else {
+        ReproduceConfig::full(&scenario, args.seed)
+    };
+    if let Some(n) = args.runs {
+        anyhow::ensure!((1..=10_000).contains(&n), "--runs {n}: give between 1 and 10000 seeds");
+        config.runs = n;
+    }
+    let dir = make_out_dir(&args.out)?;
+    let t0 = Instant::now();
+    let bar = Bar(progress(1, "reproduce"));
+    let (results, artefacts) = reproduce(&scenario, &config, &bar).context("reproduction failed")?;
+    bar.0.finish_and_clear();
+    let files = tomslam::report::reproduce::write_report(&scenario, &results, &artefacts, &dir)?;
+    let elapsed = t0.elapsed().as_secs_f64();
+
+    say!("tomslam reproduce — scenario `{}`, {} seeds{}", results.scenario, config.runs, if config.quick { " (quick)" } else { "" });
+    say!(
+        "  data: {} transitions from {} SLAM runs; DP on {}×{} grid: V(0, {} m) ∈ [{:.0}, {:.0}] s",
+        results.transitions, results.collection_runs, results.dp.n_p, results.dp.n_d, results.d0_m, results.dp.v_lower_s, results.dp.v_upper_s
+    );
+    say!("  {:<52} {:>8} {:>14} {:>10} {:>8}", "controller", "reached", "time (s)", "p > δ", "max p");
+    for c in &results.controllers {
+        let s = &c.stats;
+        let time = if s.reached > 0 {
+            format!("{:.0} ± {:.0}", s.time_mean_s, s.time_std_s)
+        } else {
+            "—".to_owned()
+        };
+        let name: String = c.description.chars().take(52).collect();
+        say!(
+            "  {:<52} {:>8} {:>14} {:>9.1}% {:>8.4}",
+            name,
+            format!("{}/{}", s.reached, s.runs),
+            time,
+            100.0 * s.share_steps_over_delta,
+            s.max_p
+        );
+    }
+    say!(
+        "  DP / heuristic mean time: {:.3} (paper: 1220 s / 1409 s = {:.3})",
+        results.ratio_dp_to_heuristic, results.paper_ratio_dp_to_heuristic
+    );
+    for f in &results.findings {
+        say!("  • {f}");
+    }
+    say!("  {} files in {} ({:.1} s); open {}", files.len(), dir.display(), elapsed, dir.join("report.html").display());
+    Ok(())
+}

@@ -1,0 +1,413 @@
+//! The reproduction report: `results.json`, `report.md`, a self-contained `report.html`
+//! (figures inlined as SVG, no network) and the figures as PNG and SVG.
+//!
+//! Both text reports are rendered from one [`Block`] list, so they say the same thing.
+
+use super::mission::{map_figure, pose_error_figure};
+use super::plot::heatmap::{HeatmapData, write_heatmap};
+use super::plot::timeseries::{Panel, Series, TimeSeriesFigure};
+use super::{ReportError, write_atomic};
+use crate::action::Heading;
+use crate::dp::law::ControlLaw;
+use crate::mission::MissionLog;
+use crate::reproduce::{PAPER_DP_TIME_S, PAPER_HEURISTIC_TIME_S, ReproduceArtefacts, ReproduceResults};
+use crate::scenario::Scenario;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// A piece of a report.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Block {
+    /// A heading of level 1–3.
+    Heading(u8, String),
+    /// A paragraph.
+    Para(String),
+    /// A bulleted list.
+    List(Vec<String>),
+    /// A table: header and rows.
+    Table(Vec<String>, Vec<Vec<String>>),
+    /// A figure: file stem (PNG/SVG beside the report) and caption.
+    Figure(String, String),
+}
+
+fn every_nth(n: usize, max: usize) -> Vec<usize> {
+    if n <= max {
+        (0..n).collect()
+    } else {
+        (0..max).map(|k| k * (n - 1) / (max - 1)).collect()
+    }
+}
+
+/// The value-function and control-law heatmaps (paper Fig. 2) of a law, over the paper's
+/// signed `p` (negative: facing the start) and `d`, subsampled to at most 240 × 160 cells.
+pub fn law_heatmaps(law: &ControlLaw, title: &str) -> (HeatmapData, HeatmapData) {
+    let d = law.d_nodes();
+    let js = every_nth(d.len(), 160);
+    let mut cols: Vec<(f64, Heading, usize)> = Vec::new();
+    let pb = law.p_nodes(Heading::TowardStart);
+    for &i in every_nth(pb.len(), 120).iter().rev() {
+        cols.push((-pb[i], Heading::TowardStart, i));
+    }
+    let pg = law.p_nodes(Heading::TowardGoal);
+    for i in every_nth(pg.len(), 120) {
+        cols.push((pg[i], Heading::TowardGoal, i));
+    }
+    cols.dedup_by(|a, b| a.0 == b.0);
+    let mut value = Vec::new();
+    let mut action = Vec::new();
+    for &(_, h, i) in &cols {
+        for &j in &js {
+            value.push(law.node_value(h, i, j));
+            action.push(law.node_action(h, i, j).map_or(f64::NAN, |a| a as f64));
+        }
+    }
+    let v = HeatmapData {
+        title: format!("Value function V(p, d), {title}"),
+        p_signed: cols.iter().map(|c| c.0).collect(),
+        d_m: js.iter().map(|&j| d[j]).collect(),
+        cells: value,
+    };
+    let u = HeatmapData {
+        title: format!("Control law u*(p, d), {title}"),
+        cells: action,
+        ..v.clone()
+    };
+    (v, u)
+}
+
+/// `p_k` and `d_k` over time for the DP law and the heuristic on the same seed.
+pub fn trajectory_figure(dp: &MissionLog, heuristic: &MissionLog, delta: f64) -> TimeSeriesFigure {
+    let series = |log: &MissionLog, label: &str, f: fn(&crate::mission::StepRecord) -> f64| Series {
+        label: format!("{label} ({:.0} s)", log.summary.time_s),
+        points: log.steps.iter().map(|s| (s.time_s, f(s))).collect(),
+    };
+    TimeSeriesFigure {
+        title: format!("Error bound p_k and distance d_k at the decision steps (seed {})", dp.summary.seed),
+        x_label: "time (s)".to_owned(),
+        panels: vec![
+            Panel {
+                y_label: "p_k".to_owned(),
+                series: vec![series(dp, "DP law", |s| s.p), series(heuristic, "paper heuristic", |s| s.p)],
+                hlines: vec![(format!("δ = {delta}"), delta)],
+            },
+            Panel {
+                y_label: "d_k (m)".to_owned(),
+                series: vec![
+                    series(dp, "DP law", |s| s.d_m),
+                    series(heuristic, "paper heuristic", |s| s.d_m),
+                ],
+                hlines: vec![],
+            },
+        ],
+    }
+}
+
+fn s0(x: f64) -> String {
+    if x.is_finite() { format!("{x:.0}") } else { "—".to_owned() }
+}
+
+fn opt(x: Option<f64>, digits: usize) -> String {
+    x.map_or("—".to_owned(), |v| format!("{v:.digits$}"))
+}
+
+/// The report's content.
+pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
+    let mut b = Vec::new();
+    b.push(Block::Heading(1, format!("tomslam: time-optimal motion control in SLAM — scenario `{}`", r.scenario)));
+    b.push(Block::Para(format!(
+        "Huang, Wang & Dissanayake's method end to end: EKF-SLAM data → per-action error-growth models p_k+1 = p_k + α|p_k|^β → minimal-time dynamic program → the control law u*(p, d) inside SLAM, against the paper's heuristic and stronger baselines, over {} noise seeds (base seed {}){}.",
+        r.config.runs,
+        r.config.seed,
+        if r.config.quick { ", quick mode (small data, grid and seed count)" } else { "" }
+    )));
+    b.push(Block::Heading(2, "Results".to_owned()));
+    let mut rows = Vec::new();
+    for c in &r.controllers {
+        let s = &c.stats;
+        rows.push(vec![
+            c.description.clone(),
+            format!("{}/{}", s.reached, s.runs),
+            if s.reached > 0 { format!("{:.0} ± {:.0}", s.time_mean_s, s.time_std_s) } else { "—".into() },
+            s0(s.time_min_s),
+            s0(s.time_max_s),
+            format!("{:.1} %", 100.0 * s.share_steps_over_delta),
+            format!("{:.4}", s.max_p),
+            format!("{:.1}", s.rotations_mean),
+        ]);
+    }
+    rows.push(vec![
+        "paper (Section IV-C): DP law / heuristic".to_owned(),
+        "1/1".to_owned(),
+        format!("{PAPER_DP_TIME_S:.0} / {PAPER_HEURISTIC_TIME_S:.0}"),
+        "—".into(),
+        "—".into(),
+        "—".into(),
+        "—".into(),
+        "—".into(),
+    ]);
+    b.push(Block::Table(
+        ["controller", "reached", "time mean ± sd (s)", "min (s)", "max (s)", "steps with p > δ", "largest p_k", "rotations / run"]
+            .map(String::from)
+            .to_vec(),
+        rows,
+    ));
+    b.push(Block::Para(format!(
+        "Ratio of mean times, DP law / paper heuristic: **{:.3}** here, {:.3} in the paper (1220 s / 1409 s). The model's certified bracket for the DP law from (p0 = 0, d0 = {} m) is V ∈ [{:.0}, {:.0}] s; run on the model itself the law takes {:.0} s ({:.0} s with the model error at its worst every step).",
+        r.ratio_dp_to_heuristic, r.paper_ratio_dp_to_heuristic, r.d0_m, r.dp.v_lower_s, r.dp.v_upper_s, r.dp.rollout_time_s, r.dp.rollout_worst_case_s
+    )));
+    if let Some(dp) = r.controllers.iter().find(|c| c.key == "dp")
+        && let Some(n) = dp.recoveries
+    {
+        b.push(Block::Para(format!(
+            "Decision steps where SLAM's p_k left the law's admissible region and recovery (rotate, then back up) acted instead of the law: {n} over {} runs.",
+            dp.stats.runs
+        )));
+    }
+    b.push(Block::Heading(3, "Findings".to_owned()));
+    b.push(Block::List(r.findings.clone()));
+
+    b.push(Block::Heading(2, "Figures".to_owned()));
+    b.push(Block::Figure("map".into(), "Map built by EKF-SLAM under the DP law (paper Fig. 1b): walls, true beacons (crosses), estimated beacons with 95 % ellipses, true (blue) and estimated (red) path.".into()));
+    b.push(Block::Figure("value".into(), "Value function V(p, d) of the fitted model (paper Fig. 2, left): the minimal time to the destination; p < 0 means facing the start. It grows with |p| and with d.".into()));
+    b.push(Block::Figure("policy".into(), "Control law u*(p, d) (paper Fig. 2, right): the action chosen in each state; grey cells have no admissible action.".into()));
+    b.push(Block::Figure("pose_error".into(), "Estimation error of the robot pose in x, y and φ under the DP law with the filter's ±2σ (95 %) bounds (paper Fig. 3).".into()));
+    b.push(Block::Figure("trajectory".into(), "p_k and d_k at the decision steps for the DP law and the paper's heuristic on the same seed.".into()));
+    b.push(Block::Figure("fit".into(), "Collected transitions (p_k, p_k+1) per action and the fitted curves.".into()));
+
+    b.push(Block::Heading(2, "Fitted error-growth models".to_owned()));
+    b.push(Block::Para(format!(
+        "{} transitions from {} SLAM runs (protocol: every forward/backward speed pair, {} seed(s) each, {} decision steps per run, turning back above {}·δ and forward again below {}·δ). α is in magnitude form: negative where an action shrinks |p| — the paper's backward coefficients are shown negated for comparison. Rotations keep |p| (the paper's f_9(p) = −p) with w_0 the largest change seen.",
+        r.transitions, r.collection_runs, r.config.collect.seeds_per_pair, r.config.collect.steps_per_run, r.config.collect.upper_factor, r.config.collect.lower_factor
+    )));
+    b.push(Block::Table(
+        ["action", "rows", "α (95 % CI)", "β (95 % CI)", "w_0", "paper α", "paper β"].map(String::from).to_vec(),
+        r.fit
+            .iter()
+            .map(|f| {
+                vec![
+                    f.action.clone(),
+                    f.rows.to_string(),
+                    match (f.alpha, f.alpha_ci95) {
+                        (Some(a), Some(ci)) => format!("{a:.5} [{:.5}, {:.5}]", ci[0], ci[1]),
+                        _ => f.kind.clone(),
+                    },
+                    match (f.beta, f.beta_ci95) {
+                        (Some(a), Some(ci)) => format!("{a:.3} [{:.3}, {:.3}]", ci[0], ci[1]),
+                        _ => "—".into(),
+                    },
+                    format!("{:.2e}", f.w0),
+                    opt(f.paper_alpha, 5),
+                    opt(f.paper_beta, 2),
+                ]
+            })
+            .collect(),
+    ));
+    b.push(Block::Heading(2, "Dynamic programming".to_owned()));
+    b.push(Block::Para(format!(
+        "Certified label-setting solver on {} p-nodes per heading × {} d-nodes, robust to the fitted w_0 (min over admissible actions, max over the model error, eq. 16). Bracket V(0, {} m) ∈ [{:.0}, {:.0}] s. The law's actions on the model from the start: {}.",
+        r.dp.n_p, r.dp.n_d, r.d0_m, r.dp.v_lower_s, r.dp.v_upper_s, r.dp.rollout_actions
+    )));
+    b.push(Block::Heading(2, "Baseline sweep: fixed-speed hysteresis".to_owned()));
+    b.push(Block::Table(
+        ["speed (cm/s)", "rotate back above", "forward again at", "mean time (s)", "failures", "steps with p > δ"].map(String::from).to_vec(),
+        r.sweep
+            .iter()
+            .map(|e| {
+                vec![
+                    format!("{}", e.speed_m_per_s * 100.0),
+                    format!("{}", e.upper),
+                    format!("{:.4}", e.lower),
+                    s0(e.time_mean_s),
+                    e.failures.to_string(),
+                    format!("{:.1} %", 100.0 * e.share_steps_over_delta),
+                ]
+            })
+            .collect(),
+    ));
+    b.push(Block::Heading(2, "Scenario".to_owned()));
+    b.push(Block::Table(
+        vec!["parameter".into(), "value".into()],
+        vec![
+            vec!["walls / beacons".into(), format!("{} / {}", scenario.world.walls.len(), scenario.world.beacons.len())],
+            vec!["path length d0".into(), format!("{:.2} m", scenario.d0_m())],
+            vec!["sensor".into(), format!("{} m range, {:.0}° field of view, scan every {} s, σ_r = {} m, σ_b = {:.2}°", scenario.sensor.max_range_m, scenario.sensor.fov_rad.to_degrees(), scenario.sensor.period_s, scenario.sensor.sigma_range_m, scenario.sensor.sigma_bearing_rad.to_degrees())],
+            vec!["odometry noise".into(), format!("σ_v = {} m/s + {}·|v|; σ_ω = {:.2}°/s + {:.1}°/m·|v| + {}·|ω|", scenario.robot.noise.v_floor_m_per_s, scenario.robot.noise.v_per_speed, scenario.robot.noise.w_floor_rad_per_s.to_degrees(), scenario.robot.noise.w_per_speed_rad_per_m.to_degrees(), scenario.robot.noise.w_per_rate)],
+            vec!["actions".into(), scenario.actions.iter().map(|a| a.name.clone()).collect::<Vec<_>>().join(", ")],
+            vec!["error bound".into(), format!("{:?}, δ = {}", scenario.mission.metric, scenario.mission.delta)],
+            vec!["time limit".into(), format!("{} s", scenario.mission.time_limit_s)],
+        ],
+    ));
+    b.push(Block::Heading(2, "Where this differs from the paper, and why".to_owned()));
+    b.push(Block::List(vec![
+        "The paper's SLAM ran in player/stage on a real building's corridor with unpublished noise levels; ours is a simulated straight corridor whose odometry noise was chosen so that p grows to δ on the way down the corridor. The fitted coefficients can therefore only be compared in kind (forward α rising with speed, β near 0.5, backward laws shrinking |p| faster), not matched digit for digit — a later calibration step fits the noise to the published coefficients.".into(),
+        "Absolute times differ from the paper's 1220 s and 1409 s because they depend on that noise: in our corridor the heuristic needs between zero and a dozen turns, in the paper's about seven. The ratio of the two controllers is the comparable quantity.".into(),
+        "The paper solves the dynamic program by value iteration on a 100 × 100 signed-p grid with interpolation; run as written on its own model that iteration does not converge and its law can rotate back and forth for thousands of seconds. tomslam's default solver is certified: its V is an upper bound that the law achieves on the model, with a lower bound beside it.".into(),
+        "The paper's heuristic checks p only when an action ends, so it passes δ before turning back; its share of steps with p > δ is in the table. The DP law keeps p ≤ δ on the model, and in SLAM up to the model's error.".into(),
+        "The figures are drawn from one seed (the base seed); the table is over all seeds.".into(),
+    ]));
+    b
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+fn md_inline_to_html(s: &str) -> String {
+    // Only **bold** is used in the blocks.
+    let e = escape(s);
+    let mut out = String::new();
+    for (i, part) in e.split("**").enumerate() {
+        if i % 2 == 1 {
+            let _ = write!(out, "<strong>{part}</strong>");
+        } else {
+            out.push_str(part);
+        }
+    }
+    out
+}
+
+/// Renders the blocks as Markdown; figures link to `<stem>.png`.
+pub fn to_markdown(blocks: &[Block]) -> String {
+    let mut s = String::new();
+    for b in blocks {
+        match b {
+            Block::Heading(l, t) => {
+                let _ = writeln!(s, "{} {t}\n", "#".repeat(*l as usize));
+            }
+            Block::Para(t) => {
+                let _ = writeln!(s, "{t}\n");
+            }
+            Block::List(items) => {
+                for i in items {
+                    let _ = writeln!(s, "- {i}");
+                }
+                s.push('\n');
+            }
+            Block::Table(h, rows) => {
+                let _ = writeln!(s, "| {} |", h.join(" | "));
+                let _ = writeln!(s, "|{}|", vec!["---"; h.len()].join("|"));
+                for r in rows {
+                    let _ = writeln!(s, "| {} |", r.join(" | ").replace('\n', " "));
+                }
+                s.push('\n');
+            }
+            Block::Figure(stem, caption) => {
+                let _ = writeln!(s, "![{stem}]({stem}.png)\n\n*{caption}*\n");
+            }
+        }
+    }
+    s
+}
+
+/// Renders the blocks as one self-contained HTML page; `svg(stem)` gives each figure's SVG
+/// text, inlined so the page needs no other file and no network.
+pub fn to_html(blocks: &[Block], title: &str, svg: &dyn Fn(&str) -> Option<String>) -> String {
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title>\n<style>\nbody{{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}}\ntable{{border-collapse:collapse;margin:1em 0;font-size:0.9em}}\nth,td{{border:1px solid #bbb;padding:4px 8px;text-align:left}}\nth{{background:#eee}}\nfigure{{margin:1.5em 0}} figure svg{{max-width:100%;height:auto}}\nfigcaption{{font-style:italic;color:#444}}\n</style></head><body>\n",
+        escape(title)
+    );
+    for b in blocks {
+        match b {
+            Block::Heading(l, t) => {
+                let _ = writeln!(s, "<h{l}>{}</h{l}>", md_inline_to_html(t));
+            }
+            Block::Para(t) => {
+                let _ = writeln!(s, "<p>{}</p>", md_inline_to_html(t));
+            }
+            Block::List(items) => {
+                s.push_str("<ul>\n");
+                for i in items {
+                    let _ = writeln!(s, "<li>{}</li>", md_inline_to_html(i));
+                }
+                s.push_str("</ul>\n");
+            }
+            Block::Table(h, rows) => {
+                s.push_str("<table><thead><tr>");
+                for c in h {
+                    let _ = write!(s, "<th>{}</th>", md_inline_to_html(c));
+                }
+                s.push_str("</tr></thead><tbody>\n");
+                for r in rows {
+                    s.push_str("<tr>");
+                    for c in r {
+                        let _ = write!(s, "<td>{}</td>", md_inline_to_html(c));
+                    }
+                    s.push_str("</tr>\n");
+                }
+                s.push_str("</tbody></table>\n");
+            }
+            Block::Figure(stem, caption) => {
+                let body = svg(stem).unwrap_or_else(|| format!("<p>(figure {stem} missing)</p>"));
+                let _ = writeln!(s, "<figure>{body}<figcaption>{}</figcaption></figure>", md_inline_to_html(caption));
+            }
+        }
+    }
+    s.push_str("</body></html>\n");
+    s
+}
+
+/// Writes every figure and report into `dir` (which must exist). Returns the files written.
+pub fn write_report(
+    scenario: &Scenario,
+    results: &ReproduceResults,
+    artefacts: &ReproduceArtefacts,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let mut files = Vec::new();
+    let json = serde_json::to_vec_pretty(results).map_err(|e| ReportError::Format(e.to_string()))?;
+    let results_path = dir.join("results.json");
+    write_atomic(&results_path, &json)?;
+    files.push(results_path);
+    let model_path = dir.join("model.json");
+    write_atomic(&model_path, artefacts.model.to_json().as_bytes())?;
+    files.push(model_path);
+    let data_path = dir.join("data.csv");
+    let data = crate::collect::transitions_csv(&artefacts.data).map_err(|e| ReportError::Format(e.to_string()))?;
+    write_atomic(&data_path, &data)?;
+    files.push(data_path);
+
+    for (name, log) in [("dp_steps.csv", &artefacts.dp_run), ("heuristic_steps.csv", &artefacts.heuristic_run)] {
+        let path = dir.join(name);
+        write_atomic(&path, &super::mission::steps_csv(&log.steps)?)?;
+        files.push(path);
+    }
+    let dp = &artefacts.dp_run;
+    files.extend(super::plot::save(
+        &map_figure(scenario, dp, &format!("Map under the DP law (seed {}, {:.0} s)", dp.summary.seed, dp.summary.time_s)),
+        &dir.join("map"),
+    )?);
+    files.extend(super::plot::save(
+        &pose_error_figure(dp, &format!("Pose error under the DP law with ±2σ bounds (seed {})", dp.summary.seed)),
+        &dir.join("pose_error"),
+    )?);
+    files.extend(super::plot::save(
+        &trajectory_figure(dp, &artefacts.heuristic_run, results.delta),
+        &dir.join("trajectory"),
+    )?);
+    files.extend(super::plot::save(
+        &super::plot::fit_curves::fit_figure(&artefacts.fit_report, &artefacts.model, "Fitted error-growth models"),
+        &dir.join("fit"),
+    )?);
+    let (v, u) = law_heatmaps(&artefacts.law, "fitted model, certified solver");
+    write_heatmap(&dir.join("value"), &v, None).map_err(|e| ReportError::Format(e.to_string()))?;
+    write_heatmap(&dir.join("policy"), &u, Some(artefacts.law.action_names()))
+        .map_err(|e| ReportError::Format(e.to_string()))?;
+    for stem in ["value", "policy"] {
+        files.push(dir.join(format!("{stem}.png")));
+        files.push(dir.join(format!("{stem}.svg")));
+    }
+
+    let blocks = blocks(scenario, results);
+    let md_path = dir.join("report.md");
+    write_atomic(&md_path, to_markdown(&blocks).as_bytes())?;
+    files.push(md_path);
+    let html = to_html(&blocks, &format!("tomslam reproduction — {}", results.scenario), &|stem| {
+        std::fs::read_to_string(dir.join(format!("{stem}.svg"))).ok()
+    });
+    let html_path = dir.join("report.html");
+    write_atomic(&html_path, html.as_bytes())?;
+    files.push(html_path);
+    Ok(files)
+}

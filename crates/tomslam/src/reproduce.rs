@@ -1,0 +1,743 @@
+//! The paper end to end (Sections III and IV): collect SLAM data, fit the per-action
+//! error-growth models, solve the minimal-time dynamic program, and run the control law in the
+//! closed loop against the paper's heuristic and stronger baselines, over many seeds.
+//!
+//! Everything here is deterministic for a given scenario, configuration and seed: the results
+//! ([`ReproduceResults`]) hold no wall-clock times, so the same seed gives the same bytes.
+
+use crate::action::{Action, Motion};
+use crate::collect::{CollectConfig, CollectError, Transition, collect};
+use crate::control::{Controller, Hysteresis, LawController, Lookahead, LookaheadRule};
+use crate::dp::certified::{SolveOptions, check_start, solve_certified};
+use crate::dp::law::ControlLaw;
+use crate::dp::rollout::{Noise, rollout, summarize};
+use crate::dp::{DpError, Problem};
+use crate::mission::monte_carlo::{MonteCarloStats, monte_carlo};
+use crate::mission::{MissionError, MissionLog, RunOptions, run_mission};
+use crate::model::fit::{FitError, FitReport, FitRow, W0Rule, fit_model};
+use crate::model::{ActionModel, Model, PAPER_P_FLOOR, PMap, ProblemDefaults, paper_model};
+use crate::scenario::Scenario;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::sync::Arc;
+
+/// The paper's reported closed-loop times (Section IV-C).
+pub const PAPER_DP_TIME_S: f64 = 1220.0;
+/// The paper's heuristic time (Section IV-C).
+pub const PAPER_HEURISTIC_TIME_S: f64 = 1409.0;
+
+/// Settings of a reproduction run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ReproduceConfig {
+    /// A small version for tests.
+    pub quick: bool,
+    /// Monte Carlo seeds per controller.
+    pub runs: usize,
+    /// Base seed of everything random.
+    pub seed: u64,
+    /// Data-collection protocol.
+    pub collect: CollectConfig,
+    /// DP grid nodes on `p`.
+    pub n_p: usize,
+    /// DP grid nodes on `d` (`None`: exact spacing chosen by the solver).
+    pub n_d: Option<usize>,
+    /// Lower thresholds of the hysteresis sweep, as fractions of `δ`.
+    pub sweep_lower_fractions: Vec<f64>,
+    /// How `w_i0` is taken from the fit residuals.
+    pub w0_rule: W0Rule,
+    /// Rounds of refinement: run the law in SLAM, add its transitions to the data, refit and
+    /// solve again.
+    pub refine_iterations: usize,
+    /// SLAM runs per refinement round (seeds disjoint from the evaluation seeds).
+    pub refine_runs: usize,
+}
+
+/// Seed of run `i` of refinement round `iteration`: far from the evaluation seeds
+/// `seed, seed + 1, …`.
+pub fn refine_seed(seed: u64, iteration: usize, i: usize) -> u64 {
+    seed.wrapping_add(1_000_000 + 1000 * iteration as u64 + i as u64)
+}
+
+/// One round of model refinement.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RefinementStep {
+    /// Round (0 = the model fitted to the protocol's data alone).
+    pub iteration: usize,
+    /// Certified upper bound of that round's law (s).
+    pub v_upper_s: f64,
+    /// Lower bound (s).
+    pub v_lower_s: f64,
+    /// SLAM runs of the law.
+    pub runs: usize,
+    /// How many reached the destination.
+    pub reached: usize,
+    /// Their mean time (s).
+    pub time_mean_s: f64,
+    /// Transitions added to the data.
+    pub transitions_added: usize,
+}
+
+impl ReproduceConfig {
+    /// The full default run for a scenario (20 seeds).
+    pub fn full(scenario: &Scenario, seed: u64) -> Self {
+        Self {
+            quick: false,
+            runs: 20,
+            seed,
+            collect: scenario.collect.clone(),
+            n_p: 2000,
+            n_d: None,
+            sweep_lower_fractions: vec![0.2, 0.4, 0.6, 0.8],
+            w0_rule: W0Rule::Quantile(0.5),
+            refine_iterations: 3,
+            refine_runs: 8,
+        }
+    }
+
+    /// The quick run used by the tests: fewer data, seeds and grid nodes.
+    pub fn quick(scenario: &Scenario, seed: u64) -> Self {
+        Self {
+            quick: true,
+            runs: 3,
+            collect: CollectConfig {
+                seeds_per_pair: 2,
+                steps_per_run: 60,
+                ..scenario.collect.clone()
+            },
+            n_p: 400,
+            sweep_lower_fractions: vec![0.3, 0.6],
+            refine_iterations: 1,
+            refine_runs: 2,
+            ..Self::full(scenario, seed)
+        }
+    }
+}
+
+/// What can stop a reproduction.
+#[derive(Debug, thiserror::Error)]
+pub enum ReproduceError {
+    /// Data collection failed.
+    #[error("data collection: {0}")]
+    Collect(#[from] CollectError),
+    /// Fitting failed.
+    #[error("model fitting: {0}")]
+    Fit(#[from] FitError),
+    /// The DP failed or the start is unreachable.
+    #[error("dynamic programming: {0}")]
+    Dp(#[from] DpError),
+    /// A closed-loop run failed.
+    #[error("closed loop: {0}")]
+    Mission(#[from] MissionError),
+    /// A controller could not be built.
+    #[error("controller: {0}")]
+    Control(#[from] crate::control::ControlError),
+    /// The scenario cannot be reproduced.
+    #[error("{0}")]
+    Scenario(String),
+}
+
+/// One fitted action beside the paper's published coefficients.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FittedAction {
+    /// Action name.
+    pub action: String,
+    /// `"power_law"` or `"identity"`.
+    pub kind: String,
+    /// Rows of data.
+    pub rows: usize,
+    /// α in magnitude form (negative for actions that shrink `p`).
+    pub alpha: Option<f64>,
+    /// 95 % interval of α.
+    pub alpha_ci95: Option<[f64; 2]>,
+    /// β.
+    pub beta: Option<f64>,
+    /// 95 % interval of β.
+    pub beta_ci95: Option<[f64; 2]>,
+    /// Residual standard deviation.
+    pub residual_sd: Option<f64>,
+    /// `w_i0`.
+    pub w0: f64,
+    /// The paper's α for the action of the same name (magnitude form), if any.
+    pub paper_alpha: Option<f64>,
+    /// The paper's β.
+    pub paper_beta: Option<f64>,
+}
+
+/// The DP solution from the start state.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DpSummary {
+    /// Grid nodes on `p` (per heading, before floor nodes).
+    pub n_p: usize,
+    /// Grid nodes on `d`.
+    pub n_d: usize,
+    /// Certified upper bound on `V(p0, d0)` (s), worst case over the model error.
+    pub v_upper_s: f64,
+    /// Lower bound on `V(p0, d0)` (s).
+    pub v_lower_s: f64,
+    /// The law's time on the model with `w = 0` (s).
+    pub rollout_time_s: f64,
+    /// The law's time on the model with `w = +w_i0` at every step (s).
+    pub rollout_worst_case_s: f64,
+    /// The law's actions from the start on the model (`w = 0`), run-length encoded.
+    pub rollout_actions: String,
+}
+
+/// One controller's Monte Carlo results.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ControllerResult {
+    /// Short key: `dp`, `heuristic`, `best_hysteresis`, `lookahead_progress`,
+    /// `lookahead_min_error`.
+    pub key: String,
+    /// What the controller is.
+    pub description: String,
+    /// The statistics.
+    pub stats: MonteCarloStats,
+    /// For the DP law: decision steps (over all runs) where the law had no admissible action
+    /// and recovery acted instead.
+    pub recoveries: Option<usize>,
+}
+
+/// One configuration of the hysteresis sweep.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SweepEntry {
+    /// Driving speed (m/s).
+    pub speed_m_per_s: f64,
+    /// Turn back above this `p`.
+    pub upper: f64,
+    /// Turn forward again at this `p`.
+    pub lower: f64,
+    /// Mean time over the runs that reached (s).
+    pub time_mean_s: f64,
+    /// Runs that did not reach.
+    pub failures: usize,
+    /// Share of decision steps with `p > δ`.
+    pub share_steps_over_delta: f64,
+}
+
+/// Everything a reproduction produced, as written to `results.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReproduceResults {
+    /// Scenario name.
+    pub scenario: String,
+    /// The configuration.
+    pub config: ReproduceConfig,
+    /// `δ`.
+    pub delta: f64,
+    /// `d0` (m).
+    pub d0_m: f64,
+    /// Transitions collected.
+    pub transitions: usize,
+    /// Collection runs.
+    pub collection_runs: usize,
+    /// The fitted model per action.
+    pub fit: Vec<FittedAction>,
+    /// The DP solution.
+    pub dp: DpSummary,
+    /// The refinement rounds before the final model.
+    pub refinement: Vec<RefinementStep>,
+    /// Monte Carlo results, DP law first, then the heuristic and the baselines.
+    pub controllers: Vec<ControllerResult>,
+    /// The hysteresis sweep.
+    pub sweep: Vec<SweepEntry>,
+    /// Mean DP time / mean heuristic time in our runs.
+    pub ratio_dp_to_heuristic: f64,
+    /// The paper's 1220 s / 1409 s.
+    pub paper_ratio_dp_to_heuristic: f64,
+    /// Plain-language findings, including why the DP law loses where it does.
+    pub findings: Vec<String>,
+}
+
+/// The artefacts of a reproduction besides the results: the model, the law, the fit report
+/// and one recorded mission per headline controller, for figures.
+pub struct ReproduceArtefacts {
+    /// The fitted model.
+    pub model: Model,
+    /// The fit report (data and residuals per action).
+    pub fit_report: FitReport,
+    /// The certified control law.
+    pub law: Arc<ControlLaw>,
+    /// The collected transitions.
+    pub data: Vec<Transition>,
+    /// A recorded run of the DP law (base seed).
+    pub dp_run: MissionLog,
+    /// A recorded run of the paper's heuristic (same seed).
+    pub heuristic_run: MissionLog,
+}
+
+/// Progress of a reproduction, reported between stages.
+pub trait Progress: Sync {
+    /// A stage with `total` units of work starts.
+    fn stage(&self, name: &str, total: usize);
+    /// One unit of the current stage is done.
+    fn tick(&self);
+}
+
+/// A [`Progress`] that reports nothing.
+pub struct Silent;
+
+impl Progress for Silent {
+    fn stage(&self, _: &str, _: usize) {}
+    fn tick(&self) {}
+}
+
+/// The base model of a scenario: its actions with identity maps, to be fitted.
+pub fn base_model(scenario: &Scenario) -> Model {
+    Model {
+        description: format!("actions of scenario `{}`", scenario.name),
+        problem: Some(ProblemDefaults {
+            delta: scenario.mission.delta,
+            d0_m: scenario.d0_m(),
+            p0: 0.0,
+        }),
+        actions: scenario
+            .actions
+            .iter()
+            .map(|a| ActionModel {
+                action: a.clone(),
+                p_map: PMap::Identity,
+                w0: 0.0,
+            })
+            .collect(),
+    }
+}
+
+/// Fits the drive actions' power laws and models each rotation as the identity with `w_i0`
+/// the largest observed change: the paper's `f_9(p) = −p` (Section IV-A) keeps `|p|`, and a
+/// power law through increments of both signs around zero is not identifiable.
+pub fn fit_scenario_model(
+    scenario: &Scenario,
+    data: &[Transition],
+    w0_rule: W0Rule,
+) -> Result<(Model, FitReport), FitError> {
+    let base = base_model(scenario);
+    let is_rotation = |name: &str| {
+        scenario
+            .action_index(name)
+            .is_some_and(|i| scenario.actions[i].is_rotation())
+    };
+    let rows: Vec<FitRow> = data
+        .iter()
+        .filter(|t| !is_rotation(&t.action))
+        .map(|t| FitRow {
+            action: t.action.clone(),
+            p_k: t.p_k,
+            p_next: t.p_k1,
+        })
+        .collect();
+    let (mut model, mut report) = fit_model(&base, &rows, PAPER_P_FLOOR, w0_rule)?;
+    for (i, am) in model.actions.iter_mut().enumerate() {
+        if am.action.is_rotation() {
+            let pts: Vec<[f64; 2]> = data
+                .iter()
+                .filter(|t| t.action == am.action.name)
+                .map(|t| [t.p_k, t.p_k1])
+                .collect();
+            am.p_map = PMap::Identity;
+            am.w0 = pts.iter().map(|d| (d[1] - d[0]).abs()).fold(0.0, f64::max);
+            report.actions[i].rows = pts.len();
+            report.actions[i].w0 = am.w0;
+            report.actions[i].data = pts;
+        }
+    }
+    model.description = format!(
+        "fitted to {} transitions of scenario `{}`",
+        data.len(),
+        scenario.name
+    );
+    Ok((model, report))
+}
+
+/// The paper's coefficients for an action of the same name, in magnitude form.
+fn paper_coefficients(name: &str) -> Option<(f64, f64)> {
+    paper_model()
+        .actions
+        .into_iter()
+        .find(|a| a.action.name == name)
+        .and_then(|a| match a.p_map {
+            PMap::PowerLaw { alpha, beta, .. } => Some((alpha, beta)),
+            _ => None,
+        })
+}
+
+/// A predictor of `p_{k+1}` on scenario action indices from a model whose actions carry the
+/// scenario's names.
+pub fn model_predictor(
+    scenario: &Scenario,
+    model: &Model,
+) -> Arc<dyn Fn(usize, f64) -> f64 + Send + Sync> {
+    let maps: Vec<Option<PMap>> = scenario
+        .actions
+        .iter()
+        .map(|a| model.action_index(&a.name).map(|i| model.actions[i].p_map.clone()))
+        .collect();
+    Arc::new(move |i, p| maps[i].as_ref().map_or(f64::INFINITY, |m| m.eval(p)))
+}
+
+fn sweep_speeds(actions: &[Action]) -> Vec<f64> {
+    let mut v: Vec<f64> = actions
+        .iter()
+        .filter_map(|a| match a.motion {
+            Motion::Forward { speed_m_per_s } => Some(speed_m_per_s),
+            _ => None,
+        })
+        .filter(|s| {
+            actions.iter().any(|b| {
+                matches!(b.motion, Motion::Backward { speed_m_per_s } if (speed_m_per_s - s).abs() < 1e-9)
+            })
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v
+}
+
+/// Runs the whole pipeline.
+pub fn reproduce(
+    scenario: &Scenario,
+    config: &ReproduceConfig,
+    progress: &dyn Progress,
+) -> Result<(ReproduceResults, ReproduceArtefacts), ReproduceError> {
+    let delta = scenario.mission.delta;
+    let d0 = scenario.d0_m();
+
+    // 1. Data (Section III-A).
+    let runs = crate::collect::run_count(scenario, &config.collect);
+    progress.stage("collect", runs);
+    let data = collect(scenario, &config.collect, config.seed, &|| progress.tick())?;
+
+    // 2–3. Fit and solve; then refine on the law's own closed-loop data.
+    let mut data = data;
+    let mut refinement = Vec::new();
+    let mut iteration = 0;
+    let (model, fit_report, problem, law, v_lower_s, v_upper_s) = loop {
+        progress.stage(&format!("fit+solve {iteration}"), 1);
+        let (model, fit_report) = fit_scenario_model(scenario, &data, config.w0_rule)?;
+        let problem = Problem::from_model(model.clone(), Some(delta), Some(d0), Some(0.0))?;
+        let solution = solve_certified(
+            &problem,
+            &SolveOptions {
+                n_p: config.n_p,
+                n_d: config.n_d,
+            },
+        )?;
+        let (v_lower_s, v_upper_s) = check_start(&problem, &solution)?;
+        let law = Arc::new(solution.control_law(&problem));
+        progress.tick();
+        if iteration == config.refine_iterations {
+            break (model, fit_report, problem, law, v_lower_s, v_upper_s);
+        }
+        // Run the law in SLAM on seeds disjoint from the evaluation seeds and add what it
+        // saw to the data: the model is then refitted where the law actually drives.
+        progress.stage(&format!("refine {}", iteration + 1), config.refine_runs);
+        let controller = LawController::new(
+            law.clone(),
+            &scenario.actions,
+            model_predictor(scenario, &model),
+            "DP law (refinement)",
+        )?;
+        let logs: Vec<Result<MissionLog, MissionError>> = (0..config.refine_runs)
+            .into_par_iter()
+            .map(|i| {
+                let seed = refine_seed(config.seed, iteration, i);
+                let log = run_mission(
+                    scenario,
+                    &mut controller.clone(),
+                    &RunOptions {
+                        seed,
+                        record_scans: false,
+                        ..RunOptions::default()
+                    },
+                );
+                progress.tick();
+                log
+            })
+            .collect();
+        let logs: Vec<MissionLog> = logs.into_iter().collect::<Result<_, _>>()?;
+        let stats = crate::mission::monte_carlo::stats(&logs.iter().map(|l| l.summary.clone()).collect::<Vec<_>>());
+        let mut added = 0;
+        for (i, log) in logs.iter().enumerate() {
+            let t = crate::collect::transitions_of(log, usize::MAX - i, log.summary.seed);
+            added += t.len();
+            data.extend(t);
+        }
+        refinement.push(RefinementStep {
+            iteration,
+            v_upper_s,
+            v_lower_s,
+            runs: stats.runs,
+            reached: stats.reached,
+            time_mean_s: stats.time_mean_s,
+            transitions_added: added,
+        });
+        iteration += 1;
+    };
+    let fit = fit_report
+        .actions
+        .iter()
+        .zip(&model.actions)
+        .map(|(r, am)| {
+            let paper = paper_coefficients(&r.action);
+            FittedAction {
+                action: r.action.clone(),
+                kind: match am.p_map {
+                    PMap::PowerLaw { .. } => "power_law".to_owned(),
+                    PMap::Identity => "identity".to_owned(),
+                    PMap::Tabulated { .. } => "tabulated".to_owned(),
+                },
+                rows: r.rows,
+                alpha: r.fit.as_ref().map(|f| f.alpha),
+                alpha_ci95: r.fit.as_ref().map(|f| f.ci95[0]),
+                beta: r.fit.as_ref().map(|f| f.beta),
+                beta_ci95: r.fit.as_ref().map(|f| f.ci95[1]),
+                residual_sd: r.fit.as_ref().map(|f| f.residual_sd),
+                w0: am.w0,
+                paper_alpha: paper.map(|p| p.0),
+                paper_beta: paper.map(|p| p.1),
+            }
+        })
+        .collect();
+    let zero = rollout(&problem, &law, problem.start(), Noise::Zero, 10_000);
+    let worst = rollout(&problem, &law, problem.start(), Noise::WorstCase, 10_000);
+    let dp = DpSummary {
+        n_p: config.n_p,
+        n_d: law.d_nodes().len(),
+        v_upper_s,
+        v_lower_s,
+        rollout_time_s: zero.time_s,
+        rollout_worst_case_s: worst.time_s,
+        rollout_actions: summarize(law.action_names(), &zero.actions),
+    };
+
+    // 4. Baseline sweep: fixed-speed hysteresis over speed × lower threshold.
+    let predictor = model_predictor(scenario, &model);
+    let speeds = sweep_speeds(&scenario.actions);
+    if speeds.is_empty() {
+        return Err(ReproduceError::Scenario(
+            "the scenario has no forward/backward action pair of equal speed for the heuristic"
+                .to_owned(),
+        ));
+    }
+    let sweep_configs: Vec<(f64, f64)> = speeds
+        .iter()
+        .flat_map(|&v| config.sweep_lower_fractions.iter().map(move |&f| (v, f * delta)))
+        .collect();
+    progress.stage("sweep", sweep_configs.len() * config.runs);
+    let mut sweep = Vec::new();
+    for &(v, lower) in &sweep_configs {
+        let actions = scenario.actions.clone();
+        let stats = monte_carlo(
+            scenario,
+            || Box::new(Hysteresis::new(&actions, v, delta, lower).expect("speed has actions")) as Box<dyn Controller>,
+            config.runs,
+            config.seed,
+            &|| progress.tick(),
+        )?;
+        sweep.push(SweepEntry {
+            speed_m_per_s: v,
+            upper: delta,
+            lower,
+            time_mean_s: stats.time_mean_s,
+            failures: stats.failures,
+            share_steps_over_delta: stats.share_steps_over_delta,
+        });
+    }
+    let best = sweep
+        .iter()
+        .min_by(|a, b| {
+            a.failures
+                .cmp(&b.failures)
+                .then(a.time_mean_s.total_cmp(&b.time_mean_s))
+        })
+        .cloned()
+        .expect("the sweep is not empty");
+
+    // 5. Monte Carlo of the headline controllers, same seeds.
+    progress.stage("monte carlo", 5 * config.runs);
+    let tick = || progress.tick();
+    let mut controllers = Vec::new();
+    let dp_controller = LawController::new(
+        law.clone(),
+        &scenario.actions,
+        predictor.clone(),
+        "DP control law (certified, robust to w_i0)",
+    )?;
+    let recoveries = dp_controller.recoveries();
+    let stats = monte_carlo(scenario, || Box::new(dp_controller.clone()), config.runs, config.seed, &tick)?;
+    controllers.push(ControllerResult {
+        key: "dp".into(),
+        description: "minimal-time DP law u*(p, d) on the fitted model (Section III)".into(),
+        stats,
+        recoveries: Some(recoveries.load(std::sync::atomic::Ordering::Relaxed)),
+    });
+    let actions = scenario.actions.clone();
+    let stats = monte_carlo(
+        scenario,
+        || Box::new(Hysteresis::paper(&actions).expect("checked by the sweep")),
+        config.runs,
+        config.seed,
+        &tick,
+    )?;
+    controllers.push(ControllerResult {
+        key: "heuristic".into(),
+        description: "the paper's heuristic: 15 cm/s, rotate back above 0.015, forward again at 0.009"
+            .into(),
+        stats,
+        recoveries: None,
+    });
+    let stats = monte_carlo(
+        scenario,
+        || Box::new(Hysteresis::new(&actions, best.speed_m_per_s, best.upper, best.lower).expect("in sweep")),
+        config.runs,
+        config.seed,
+        &tick,
+    )?;
+    controllers.push(ControllerResult {
+        key: "best_hysteresis".into(),
+        description: format!(
+            "best of the hysteresis sweep: {} cm/s, rotate back above {}, forward again at {:.4}",
+            best.speed_m_per_s * 100.0,
+            best.upper,
+            best.lower
+        ),
+        stats,
+        recoveries: None,
+    });
+    for (key, rule, text) in [
+        (
+            "lookahead_progress",
+            LookaheadRule::MaxProgress,
+            "one-step look-ahead: most progress whose predicted next p stays ≤ δ",
+        ),
+        (
+            "lookahead_min_error",
+            LookaheadRule::MinError,
+            "one-step look-ahead (Feder et al.): smallest predicted next p",
+        ),
+    ] {
+        let pred = predictor.clone();
+        let stats = monte_carlo(
+            scenario,
+            || {
+                let pred = pred.clone();
+                Box::new(Lookahead::new(rule, Box::new(move |i, p| pred(i, p))))
+            },
+            config.runs,
+            config.seed,
+            &tick,
+        )?;
+        controllers.push(ControllerResult {
+            key: key.into(),
+            description: text.into(),
+            stats,
+            recoveries: None,
+        });
+    }
+
+    // 6. One recorded run of each headline controller for the figures.
+    progress.stage("figures", 2);
+    let opts = RunOptions {
+        seed: config.seed,
+        record_scans: true,
+        ..RunOptions::default()
+    };
+    let dp_run = run_mission(scenario, &mut dp_controller.clone(), &opts)?;
+    progress.tick();
+    let heuristic_run = run_mission(scenario, &mut Hysteresis::paper(&scenario.actions)?, &opts)?;
+    progress.tick();
+
+    let dp_mean = controllers[0].stats.time_mean_s;
+    let heur_mean = controllers[1].stats.time_mean_s;
+    let findings = findings(&controllers, &dp, delta);
+    let results = ReproduceResults {
+        scenario: scenario.name.clone(),
+        config: config.clone(),
+        delta,
+        d0_m: d0,
+        transitions: data.len(),
+        collection_runs: runs,
+        fit,
+        dp,
+        refinement,
+        controllers,
+        sweep,
+        ratio_dp_to_heuristic: dp_mean / heur_mean,
+        paper_ratio_dp_to_heuristic: PAPER_DP_TIME_S / PAPER_HEURISTIC_TIME_S,
+        findings,
+    };
+    Ok((
+        results,
+        ReproduceArtefacts {
+            model,
+            fit_report,
+            law,
+            data,
+            dp_run,
+            heuristic_run,
+        },
+    ))
+}
+
+/// Plain-language findings drawn from the numbers.
+fn findings(c: &[ControllerResult], dp: &DpSummary, delta: f64) -> Vec<String> {
+    let mut out = Vec::new();
+    let get = |k: &str| c.iter().find(|r| r.key == k).map(|r| &r.stats);
+    let (Some(d), Some(h), Some(b)) = (get("dp"), get("heuristic"), get("best_hysteresis")) else {
+        return out;
+    };
+    let fmt = |s: &MonteCarloStats| {
+        if s.reached == 0 {
+            "never reached".to_owned()
+        } else {
+            format!("{:.0} s mean", s.time_mean_s)
+        }
+    };
+    out.push(format!(
+        "DP law {} ({} of {} runs reached, {:.1} % of decision steps with p > δ); paper's heuristic {} ({} of {} reached, {:.1} % over δ).",
+        fmt(d), d.reached, d.runs, 100.0 * d.share_steps_over_delta,
+        fmt(h), h.reached, h.runs, 100.0 * h.share_steps_over_delta
+    ));
+    if d.reached > 0 && h.reached > 0 {
+        if d.time_mean_s <= h.time_mean_s {
+            out.push(format!(
+                "The DP law is faster than the paper's heuristic on average ({:.2}× its time; the paper reports {:.2}×).",
+                d.time_mean_s / h.time_mean_s,
+                PAPER_DP_TIME_S / PAPER_HEURISTIC_TIME_S
+            ));
+        } else {
+            out.push(format!(
+                "The DP law is SLOWER than the paper's heuristic on average ({:.2}× its time). The heuristic only checks p at decision steps and drives on until p has already passed δ, so it buys speed with violations of the bound, which the DP law does not allow itself.",
+                d.time_mean_s / h.time_mean_s
+            ));
+        }
+    }
+    if b.reached > 0 && d.reached > 0 && b.time_mean_s < d.time_mean_s {
+        out.push(format!(
+            "The best fixed-speed hysteresis ({:.0} s mean, {:.1} % of steps over δ) beats the DP law. The DP law is optimal only for the fitted model, in which the growth of p depends on p alone; in the corridor it depends mostly on how far the robot is from where its beacons were first mapped, so the model over-predicts growth near the start (where every visible beacon was mapped from the exactly known start pose) and the law drives more slowly there than it needs to.",
+            b.time_mean_s,
+            100.0 * b.share_steps_over_delta
+        ));
+    }
+    if d.reached > 0 {
+        out.push(format!(
+            "The model predicted V(p0, d0) ∈ [{:.0}, {:.0}] s (rollout on the model: {:.0} s); in SLAM the law took {:.0} s on average, largest p {:.4} against δ = {}.",
+            dp.v_lower_s, dp.v_upper_s, dp.rollout_time_s, d.time_mean_s, d.max_p, delta
+        ));
+    }
+    if let Some(l) = get("lookahead_min_error")
+        && l.reached < l.runs
+    {
+        out.push(format!(
+            "The one-step look-ahead that minimises the next error bound reached the destination in {} of {} runs: backing up or turning always lowers p more than driving on, the failure the paper's introduction predicts for local rules.",
+            l.reached, l.runs
+        ));
+    }
+    if let Some(l) = get("lookahead_progress")
+        && l.reached < l.runs
+    {
+        out.push(format!(
+            "The greedy-progress look-ahead reached the destination in {} of {} runs: with no plan for when to turn back, it drives until no forward action is admissible and then spins in place.",
+            l.reached, l.runs
+        ));
+    }
+    out
+}
