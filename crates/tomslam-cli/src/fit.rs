@@ -3,12 +3,17 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
-use tomslam::model::fit::{FitRow, W0Rule, fit_model};
+use tomslam::model::fit::{W0Rule, fit_model, read_fit_rows};
+use tomslam::report::plot::fit_curves::fit_figure;
+use tomslam::report::{plot, write_atomic};
 
 /// Arguments of `tomslam fit`.
 #[derive(Args, Debug, Clone)]
 pub struct FitArgs {
-    /// CSV with columns action, p_k, p_next (header required).
+    /// CSV of logged transitions, layout detected from the header: columns
+    /// action,p_k,p_next (or p_k1, as written by `tomslam collect`; extra columns ignored), or
+    /// a `steps.csv` from `tomslam simulate` (step,time_s,action,d_m,p,…; consecutive rows
+    /// give the transitions).
     pub data: PathBuf,
     /// Model whose kinematics (action names, speeds, durations) are kept: `paper` or a JSON
     /// file. Actions without rows keep its maps.
@@ -20,7 +25,9 @@ pub struct FitArgs {
     /// w_i0 as this quantile (0..1) of |residual| instead of the largest |residual|.
     #[arg(long)]
     pub w0_quantile: Option<f64>,
-    /// Output model JSON; the fit report goes next to it as `<stem>.fit.json`.
+    /// Output model JSON. Written beside it: the fit report `<stem>.fit.json` and the figure
+    /// `<stem>.fit.png` / `<stem>.fit.svg` (data and fitted curve per action). All files are
+    /// written atomically.
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -28,19 +35,32 @@ pub struct FitArgs {
 /// Runs `tomslam fit`.
 pub fn run(args: &FitArgs) -> Result<()> {
     let base = crate::solve::load_model(&args.base)?;
-    let mut rd = csv::Reader::from_path(&args.data)
+    let file = std::fs::File::open(&args.data)
         .with_context(|| format!("reading {}", args.data.display()))?;
-    let mut rows = Vec::new();
-    for (k, rec) in rd.deserialize::<FitRow>().enumerate() {
-        rows.push(rec.with_context(|| format!("{}: data row {}", args.data.display(), k + 1))?);
-    }
+    let (rows, format) = read_fit_rows(std::io::BufReader::new(file))
+        .with_context(|| format!("{}", args.data.display()))?;
     let rule = args.w0_quantile.map_or(W0Rule::MaxAbs, W0Rule::Quantile);
-    let (model, report) = fit_model(&base, &rows, args.p_floor, rule)?;
-    std::fs::write(&args.out, model.to_json())?;
-    std::fs::write(
-        args.out.with_extension("fit.json"),
-        serde_json::to_string_pretty(&report)?,
+    let (model, report) = fit_model(&base, &rows, args.p_floor, rule)
+        .with_context(|| format!("fitting {}", args.data.display()))?;
+    write_atomic(&args.out, model.to_json().as_bytes())?;
+    let report_path = args.out.with_extension("fit.json");
+    write_atomic(
+        &report_path,
+        serde_json::to_string_pretty(&report)?.as_bytes(),
     )?;
+    let title = format!(
+        "Error-growth fit: {} ({} transitions)",
+        args.data
+            .file_name()
+            .map_or_else(String::new, |f| f.to_string_lossy().into_owned()),
+        rows.len()
+    );
+    // `save` replaces the extension of its stem, so `x.fit.png` becomes `x.fit.{png,svg}`.
+    let [png, svg] = plot::save(
+        &fit_figure(&report, &model, &title),
+        &args.out.with_extension("fit.png"),
+    )?;
+    say!("read {} transitions ({format:?} layout)", rows.len());
     for a in &report.actions {
         match &a.fit {
             Some(f) => say!(
@@ -57,6 +77,12 @@ pub fn run(args: &FitArgs) -> Result<()> {
             None => say!("{}: {} rows, map kept", a.action, a.rows),
         }
     }
-    say!("wrote {}", args.out.display());
+    say!(
+        "wrote {}, {}, {}, {}",
+        args.out.display(),
+        report_path.display(),
+        png.display(),
+        svg.display()
+    );
     Ok(())
 }

@@ -323,7 +323,97 @@ enum Combine {
     Min,
 }
 
-/// Label-setting on the reversed graph; returns values, policy and report.
+/// Per-action data of the reversed graph.
+struct Reverse {
+    /// Duration class (index into the FIFO queues).
+    class: usize,
+    duration_s: f64,
+    /// CSR: for each p node `b`, the p nodes `a` with `lo(a) ≤ b ≤ hi(a)`.
+    p_off: Vec<u32>,
+    p_items: Vec<u32>,
+    /// CSR: for each d node, the d nodes (≥ 1) whose successor it is.
+    d_off: Vec<u32>,
+    d_items: Vec<u32>,
+    /// For each heading after the action, the headings it can be taken from.
+    from: [Vec<usize>; 2],
+    /// Whether the p successor range of a node has more than one node (needs a counter).
+    multi: Vec<bool>,
+}
+
+/// State of one label-setting pass. Nodes are numbered p-fastest internally,
+/// `k = (h · n_d + j) · n_p + i`, so that the predecessors of a node under one action — a
+/// run of consecutive p nodes at one d node — are contiguous in memory.
+struct Pass<'a> {
+    n_p: usize,
+    n_d: usize,
+    n: usize,
+    rev: &'a [Reverse],
+    combine: Combine,
+    value: Vec<f64>,
+    policy: Vec<u8>,
+    /// Knuth's counters (`Max` only), `[action][node]`: successors not yet settled.
+    pending: Vec<u16>,
+    queues: Vec<VecDeque<(u32, f64)>>,
+    relaxed: u64,
+    /// CSR over d nodes of `(action, predecessor d node)` pairs, all actions together, so a
+    /// settled node visits only the actions that can lead to its d node.
+    d_pair_off: Vec<u32>,
+    d_pairs: Vec<(u8, u32)>,
+}
+
+impl Pass<'_> {
+    /// Relaxes every edge into the just-settled node `v`.
+    #[inline]
+    fn relax(&mut self, v: usize) {
+        let (n_p, n_d, n) = (self.n_p, self.n_d, self.n);
+        let iv = v % n_p;
+        let jv = (v / n_p) % n_d;
+        let hv = v / (n_p * n_d);
+        let dv = self.value[v];
+        let pairs = &self.d_pairs[self.d_pair_off[jv] as usize..self.d_pair_off[jv + 1] as usize];
+        for &(a, jp) in pairs {
+            let a = a as usize;
+            let r = &self.rev[a];
+            let preds_p = &r.p_items[r.p_off[iv] as usize..r.p_off[iv + 1] as usize];
+            if preds_p.is_empty() {
+                continue;
+            }
+            let cand = dv + r.duration_s;
+            let counters = if self.combine == Combine::Max {
+                &mut self.pending[a * n..(a + 1) * n]
+            } else {
+                &mut [][..]
+            };
+            for &hp in &r.from[hv] {
+                {
+                    let base = (hp * n_d + jp as usize) * n_p;
+                    self.relaxed += preds_p.len() as u64;
+                    for &ip in preds_p {
+                        let u = base + ip as usize;
+                        if self.combine == Combine::Max && r.multi[ip as usize] {
+                            // Available only once its last (largest) successor is settled.
+                            let c = &mut counters[u];
+                            *c -= 1;
+                            if *c > 0 {
+                                continue;
+                            }
+                        }
+                        // A settled node has value ≤ dv < cand (durations are > 0), so the
+                        // test also skips settled nodes.
+                        if cand < self.value[u] {
+                            self.value[u] = cand;
+                            self.policy[u] = a as u8;
+                            self.queues[r.class].push_back((u as u32, cand));
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Label-setting on the reversed graph; returns values, policy (in the public layout of
+/// [`CertifiedSolution::index`]) and report.
 fn label_setting(
     n_p: usize,
     n_d: usize,
@@ -333,150 +423,142 @@ fn label_setting(
 ) -> (Vec<f64>, Vec<u8>, PassReport) {
     let n = 2 * n_p * n_d;
     let m = edges.len();
-    let mut value = vec![f64::INFINITY; n];
-    let mut policy = vec![NO_ACTION; n];
-    let mut settled = vec![false; n];
-    let inv: Vec<_> = edges
-        .iter()
-        .map(|e| {
-            (
-                invert_ranges(&e.succ_lo, &e.succ_hi, n_p),
-                invert(&e.succ_d, n_d),
-            )
-        })
-        .collect();
-    let idx = |h: usize, i: usize, j: usize| (h * n_p + i) * n_d + j;
-    // Knuth: an action becomes available at a node once all its successors are settled; its
-    // value is then T plus the value of the last one settled (the largest).
-    let mut pending: Vec<u16> = Vec::new();
-    if combine == Combine::Max {
-        pending = vec![0; n * m];
-        for h in 0..2 {
-            for i in 0..n_p {
-                for j in 1..n_d {
-                    let u = idx(h, i, j);
-                    for (a, e) in edges.iter().enumerate() {
-                        if e.allowed[h] && e.succ_lo[i] != NONE && e.succ_d[j] != NONE {
-                            pending[u * m + a] = (e.succ_hi[i] - e.succ_lo[i] + 1) as u16;
-                        }
-                    }
-                }
-            }
-        }
-    }
-    // One FIFO queue per distinct duration.
+    // One FIFO queue per distinct duration: labels of one class enter in nondecreasing order.
     let mut classes: Vec<f64> = Vec::new();
-    let class_of: Vec<usize> = edges
+    let rev: Vec<Reverse> = edges
         .iter()
         .map(|e| {
-            classes
+            let class = classes
                 .iter()
                 .position(|&c| c == e.duration_s)
                 .unwrap_or_else(|| {
                     classes.push(e.duration_s);
                     classes.len() - 1
-                })
+                });
+            let (p_off, p_items) = invert_ranges(&e.succ_lo, &e.succ_hi, n_p);
+            let mut succ_d = e.succ_d.clone();
+            // d node 0 is the destination: never a source.
+            succ_d[0] = NONE;
+            let (d_off, d_items) = invert(&succ_d, n_d);
+            let mut from: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
+            for hp in 0..2 {
+                if e.allowed[hp] {
+                    from[e.heading_after[hp]].push(hp);
+                }
+            }
+            Reverse {
+                class,
+                duration_s: e.duration_s,
+                p_off,
+                p_items,
+                d_off,
+                d_items,
+                from,
+                multi: e
+                    .succ_lo
+                    .iter()
+                    .zip(&e.succ_hi)
+                    .map(|(l, h)| *l != NONE && h > l)
+                    .collect(),
+            }
         })
         .collect();
-    let mut queues: Vec<VecDeque<(u32, f64, u8)>> = vec![VecDeque::new(); classes.len()];
-    let mut relaxed = 0u64;
-    let mut finite = 0usize;
-
-    let mut relax = |v: usize,
-                     value: &mut Vec<f64>,
-                     settled: &Vec<bool>,
-                     queues: &mut Vec<VecDeque<(u32, f64, u8)>>,
-                     relaxed: &mut u64| {
-        let hv = v / (n_p * n_d);
-        let iv = (v / n_d) % n_p;
-        let jv = v % n_d;
-        let dv = value[v];
+    let mut pending: Vec<u16> = Vec::new();
+    if combine == Combine::Max {
+        pending = vec![0; n * m];
         for (a, e) in edges.iter().enumerate() {
-            let ((po, pi), (d_off, d_items)) = &inv[a];
-            let preds_p = &pi[po[iv] as usize..po[iv + 1] as usize];
-            let preds_d = &d_items[d_off[jv] as usize..d_off[jv + 1] as usize];
-            if preds_p.is_empty() || preds_d.is_empty() {
-                continue;
-            }
-            let cand = dv + e.duration_s;
-            for hp in 0..2 {
-                if !e.allowed[hp] || e.heading_after[hp] != hv {
-                    continue;
-                }
-                for &ip in preds_p {
-                    for &jp in preds_d {
-                        if jp == 0 {
-                            continue;
-                        }
-                        let u = idx(hp, ip as usize, jp as usize);
-                        *relaxed += 1;
-                        if combine == Combine::Max {
-                            let c = &mut pending[u * m + a];
-                            *c -= 1;
-                            if *c > 0 {
-                                continue;
-                            }
-                        }
-                        if !settled[u] && cand < value[u] {
-                            value[u] = cand;
-                            queues[class_of[a]].push_back((u as u32, cand, a as u8));
-                        }
-                    }
+            let row: Vec<u16> = e
+                .succ_lo
+                .iter()
+                .zip(&e.succ_hi)
+                .map(|(&l, &h)| if l == NONE { 0 } else { (h - l + 1) as u16 })
+                .collect();
+            for h in (0..2).filter(|&h| e.allowed[h]) {
+                for j in (1..n_d).filter(|&j| e.succ_d[j] != NONE) {
+                    let k = a * n + (h * n_d + j) * n_p;
+                    pending[k..k + n_p].copy_from_slice(&row);
                 }
             }
         }
+    }
+    let mut d_pair_off = vec![0u32; n_d + 1];
+    let mut d_pairs = Vec::new();
+    for jv in 0..n_d {
+        for (a, r) in rev.iter().enumerate() {
+            for &jp in &r.d_items[r.d_off[jv] as usize..r.d_off[jv + 1] as usize] {
+                d_pairs.push((a as u8, jp));
+            }
+        }
+        d_pair_off[jv + 1] = d_pairs.len() as u32;
+    }
+    let mut pass = Pass {
+        d_pair_off,
+        d_pairs,
+        n_p,
+        n_d,
+        n,
+        rev: &rev,
+        combine,
+        value: vec![f64::INFINITY; n],
+        policy: vec![NO_ACTION; n],
+        pending,
+        queues: vec![VecDeque::new(); classes.len()],
+        relaxed: 0,
     };
-
+    let mut finite = 0usize;
     for h in 0..2 {
         for i in 0..n_p {
-            let v = idx(h, i, 0);
-            value[v] = 0.0;
-            settled[v] = true;
-            finite += 1;
+            pass.value[h * n_d * n_p + i] = 0.0;
         }
     }
     for h in 0..2 {
         for i in 0..n_p {
-            relax(
-                idx(h, i, 0),
-                &mut value,
-                &settled,
-                &mut queues,
-                &mut relaxed,
-            );
+            finite += 1;
+            pass.relax(h * n_d * n_p + i);
         }
     }
     let report_every = (n / 100).max(1);
     loop {
         let mut best: Option<(usize, f64)> = None;
-        for (c, q) in queues.iter().enumerate() {
-            if let Some(&(_, t, _)) = q.front()
+        for (c, q) in pass.queues.iter().enumerate() {
+            if let Some(&(_, t)) = q.front()
                 && best.is_none_or(|(_, bt)| t < bt)
             {
                 best = Some((c, t));
             }
         }
         let Some((c, _)) = best else { break };
-        let Some((u, t, a)) = queues[c].pop_front() else {
+        let Some((u, t)) = pass.queues[c].pop_front() else {
             break;
         };
         let u = u as usize;
-        if settled[u] || t > value[u] {
+        // Each strict improvement pushes once, so the entry is current iff its label is the
+        // node's value; stale entries carry a larger label.
+        if t > pass.value[u] {
             continue;
         }
-        settled[u] = true;
-        policy[u] = a;
         finite += 1;
         if finite.is_multiple_of(report_every) {
             progress(finite, n);
         }
-        relax(u, &mut value, &settled, &mut queues, &mut relaxed);
+        pass.relax(u);
     }
     progress(n, n);
-    let residual = bellman_residual(n_p, n_d, edges, combine, &value);
-    (
+    let Pass {
         value,
-        policy,
+        mut policy,
+        relaxed,
+        ..
+    } = pass;
+    let residual = bellman_residual(n_p, n_d, edges, combine, &value);
+    for k in 0..n_p {
+        // Destination nodes and unreachable nodes carry no action.
+        policy[k] = NO_ACTION;
+        policy[n_d * n_p + k] = NO_ACTION;
+    }
+    (
+        to_public(&value, n_p, n_d),
+        to_public(&policy, n_p, n_d),
         PassReport {
             finite_nodes: finite,
             edges_relaxed: relaxed,
@@ -486,8 +568,26 @@ fn label_setting(
     )
 }
 
+/// From the internal p-fastest layout to `(h · n_p + i) · n_d + j`.
+fn to_public<T: Copy + Default>(x: &[T], n_p: usize, n_d: usize) -> Vec<T> {
+    let mut out = vec![T::default(); x.len()];
+    for h in 0..2 {
+        // Blocks of 64 p nodes keep both the reads and the writes in cache.
+        for i0 in (0..n_p).step_by(64) {
+            let i1 = (i0 + 64).min(n_p);
+            for j in 0..n_d {
+                let src = &x[(h * n_d + j) * n_p..][..n_p];
+                for i in i0..i1 {
+                    out[(h * n_p + i) * n_d + j] = src[i];
+                }
+            }
+        }
+    }
+    out
+}
+
 /// `max |V − min_i (T_i + comb_{succ} V(succ))|` over nodes off the destination with finite
-/// `V`; `∞` if a node's `V` and the operator disagree on finiteness.
+/// `V` (internal layout); `∞` if a node's `V` and the operator disagree on finiteness.
 fn bellman_residual(
     n_p: usize,
     n_d: usize,
@@ -496,40 +596,42 @@ fn bellman_residual(
     value: &[f64],
 ) -> f64 {
     let mut res: f64 = 0.0;
+    let mut best = vec![f64::INFINITY; n_p];
     for h in 0..2 {
-        for i in 0..n_p {
-            for j in 1..n_d {
-                let v = value[(h * n_p + i) * n_d + j];
-                let mut best = f64::INFINITY;
-                for e in edges {
-                    if !e.allowed[h] {
+        for j in 1..n_d {
+            best.fill(f64::INFINITY);
+            for e in edges {
+                let sd = e.succ_d[j];
+                if !e.allowed[h] || sd == NONE {
+                    continue;
+                }
+                let row = &value[(e.heading_after[h] * n_d + sd as usize) * n_p..][..n_p];
+                for (i, b) in best.iter_mut().enumerate() {
+                    let (lo, hi) = (e.succ_lo[i], e.succ_hi[i]);
+                    if lo == NONE {
                         continue;
                     }
-                    let (lo, hi, sd) = (e.succ_lo[i], e.succ_hi[i], e.succ_d[j]);
-                    if lo == NONE || sd == NONE {
-                        continue;
-                    }
-                    let vals = (lo..=hi).map(|b| {
-                        value[(e.heading_after[h] * n_p + b as usize) * n_d + sd as usize]
-                    });
+                    let vals = row[lo as usize..=hi as usize].iter().copied();
                     let s = match combine {
                         Combine::Max => vals.fold(f64::NEG_INFINITY, f64::max),
                         Combine::Min => vals.fold(f64::INFINITY, f64::min),
                     };
-                    best = best.min(e.duration_s + s);
+                    *b = b.min(e.duration_s + s);
                 }
-                if v.is_finite() != best.is_finite() {
+            }
+            let vrow = &value[(h * n_d + j) * n_p..][..n_p];
+            for (v, b) in vrow.iter().zip(&best) {
+                if v.is_finite() != b.is_finite() {
                     return f64::INFINITY;
                 }
                 if v.is_finite() {
-                    res = res.max((v - best).abs());
+                    res = res.max((v - b).abs());
                 }
             }
         }
     }
     res
 }
-
 /// Solves for the certified upper bound, its law and the lower bound.
 pub fn solve_certified(
     problem: &Problem,
