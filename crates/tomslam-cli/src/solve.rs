@@ -13,6 +13,7 @@ use tomslam::dp::rollout::{Noise, RolloutTermination, rollout, summarize};
 use tomslam::dp::{ControlLaw, Problem, SolveOptions};
 use tomslam::model::Model;
 use tomslam::report::plot::heatmap::{HeatmapData, write_heatmap};
+use tomslam::report::write_atomic;
 
 /// Which solver to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize)]
@@ -44,7 +45,8 @@ pub struct SolveArgs {
     /// divides every step (exact d; 209 for the paper preset); paper uses 100.
     #[arg(long)]
     pub nd: Option<usize>,
-    /// Error-bound limit δ (overrides the model's default; paper: 0.015).
+    /// Error-bound limit δ: the constraint p_k ≤ δ at every step (overrides the model's
+    /// default; paper: 0.015).
     #[arg(long)]
     pub delta: Option<f64>,
     /// Start distance d0 in metres (overrides the model's default; paper: 26).
@@ -53,14 +55,19 @@ pub struct SolveArgs {
     /// Initial error bound p0 (overrides the model's default; paper: 0).
     #[arg(long)]
     pub p0: Option<f64>,
-    /// Tolerance ε of the paper solver's Step 4 (s).
+    /// Tolerance ε of the paper solver's Step 4 (s): value iteration stops when no value
+    /// changes by more than ε between sweeps. Ignored by the certified solver.
     #[arg(long, default_value_t = 0.1)]
     pub epsilon: f64,
-    /// Also run the exact oracle from the start (deterministic models only).
+    /// Also run the exact oracle from the start (exact minimum time over the continuous
+    /// state by label-setting; deterministic models, w0 = 0, only) and print its action
+    /// sequence.
     #[arg(long)]
     pub exact: bool,
-    /// Output directory (created): control_law.csv, summary.json, value.{png,svg},
-    /// policy.{png,svg}.
+    /// Output directory (created if missing). Written atomically: control_law.csv (columns
+    /// heading,p,d,action,value per node), summary.json (bracket or paper value, rollout,
+    /// timings), value.{png,svg} and policy.{png,svg} (heatmaps over signed p and d). The
+    /// rollout's action sequence is printed run-length encoded (e.g. `fwd15×10`).
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -257,11 +264,12 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         summary.exact_time_s = Some(ex.as_ref().map_or(f64::INFINITY, |e| e.time_s));
         summary.exact_actions = ex.map(|e| summarize(&names, &e.actions));
     }
-    let csv = std::fs::File::create(args.out.join("control_law.csv"))?;
-    law.write_csv(std::io::BufWriter::new(csv))?;
-    std::fs::write(
-        args.out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?,
+    let mut csv = Vec::new();
+    law.write_csv(&mut csv)?;
+    write_atomic(&args.out.join("control_law.csv"), &csv)?;
+    write_atomic(
+        &args.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
     heatmaps(
         &law,
@@ -279,7 +287,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         ),
     }
     say!(
-        "rollout: {} s, {:?}, {} violations: {}",
+        "rollout (worst-case w): {} s, {:?}, {} violations: {}",
         r.time_s,
         r.termination,
         r.violations.len(),

@@ -160,25 +160,28 @@ pub fn write_heatmap(
     let size = (900, 640);
     for ext in ["png", "svg"] {
         let path = stem.with_extension(ext);
+        // Drawn to a temporary file renamed into place, so no half-drawn figure is left.
+        let tmp = stem.with_extension(format!("tmp.{ext}"));
         let err = |message: String| PlotError {
             path: path.display().to_string(),
             message,
         };
         if ext == "png" {
             draw(
-                BitMapBackend::new(&path, size).into_drawing_area(),
+                BitMapBackend::new(&tmp, size).into_drawing_area(),
                 data,
                 legend,
             )
             .map_err(err)?;
         } else {
             draw(
-                SVGBackend::new(&path, size).into_drawing_area(),
+                SVGBackend::new(&tmp, size).into_drawing_area(),
                 data,
                 legend,
             )
             .map_err(err)?;
         }
+        std::fs::rename(&tmp, &path).map_err(|e| err(e.to_string()))?;
     }
     Ok(())
 }
