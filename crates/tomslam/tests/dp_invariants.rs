@@ -174,7 +174,7 @@ fn exact_value_monotone_in_p_and_d_on_random_models() {
             ],
         };
         let pb = Problem::new(m, 0.5, 4.0, 0.0).unwrap();
-        let mut last = vec![0.0f64; 5];
+        let mut last = [0.0f64; 5];
         for (kp, p) in [0.0, 0.1, 0.2, 0.3].into_iter().enumerate() {
             for (kd, d) in [1.0, 2.0, 3.0, 4.0, 5.0].into_iter().enumerate() {
                 let s = State {
