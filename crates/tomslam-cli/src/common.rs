@@ -18,7 +18,8 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
 
 /// Builds a controller from a spec:
 /// `hysteresis` (the paper's heuristic: 15 cm/s, 0.015 / 0.009),
-/// `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, or `script:NAME*COUNT,NAME,...`.
+/// `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, `script:NAME*COUNT,NAME,...`, or
+/// `law:CONTROL_LAW.csv` (a table written by `tomslam solve`).
 pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn Controller>> {
     let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
     match kind {
@@ -48,8 +49,27 @@ pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn C
             )?))
         }
         "script" => Ok(Box::new(Script::parse(rest, &scenario.actions)?)),
+        "law" if !rest.is_empty() => {
+            let names: Vec<String> = scenario.actions.iter().map(|a| a.name.clone()).collect();
+            let file = std::fs::File::open(rest).with_context(|| format!("control law {rest}"))?;
+            let law = tomslam::dp::law::ControlLaw::read_csv(
+                std::io::BufReader::new(file),
+                names,
+                tomslam::dp::law::Lookup::RoundUp,
+            )
+            .with_context(|| format!("control law {rest}"))?;
+            // Recovery ranks backward actions by speed: faster backing up lowers p faster.
+            let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
+            let rank = std::sync::Arc::new(move |i: usize, _p: f64| -speeds[i]);
+            Ok(Box::new(tomslam::control::LawController::new(
+                std::sync::Arc::new(law),
+                &scenario.actions,
+                rank,
+                &format!("DP law {rest}"),
+            )?))
+        }
         _ => bail!(
-            "unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER or script:ACTIONS"
+            "unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS or law:CONTROL_LAW.csv"
         ),
     }
 }

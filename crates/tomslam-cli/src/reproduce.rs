@@ -51,23 +51,68 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         ReproduceConfig::full(&scenario, args.seed)
     };
     if let Some(n) = args.runs {
-        anyhow::ensure!((1..=10_000).contains(&n), "--runs {n}: give between 1 and 10000 seeds");
+        anyhow::ensure!(
+            (1..=10_000).contains(&n),
+            "--runs {n}: give between 1 and 10000 seeds"
+        );
         config.runs = n;
     }
     let dir = make_out_dir(&args.out)?;
     let t0 = Instant::now();
     let bar = Bar(progress(1, "reproduce"));
-    let (results, artefacts) = reproduce(&scenario, &config, &bar).context("reproduction failed")?;
+    let (results, artefacts) =
+        reproduce(&scenario, &config, &bar).context("reproduction failed")?;
     bar.0.finish_and_clear();
     let files = tomslam::report::reproduce::write_report(&scenario, &results, &artefacts, &dir)?;
     let elapsed = t0.elapsed().as_secs_f64();
 
-    say!("tomslam reproduce — scenario `{}`, {} seeds{}", results.scenario, config.runs, if config.quick { " (quick)" } else { "" });
     say!(
-        "  data: {} transitions from {} SLAM runs; DP on {}×{} grid: V(0, {} m) ∈ [{:.0}, {:.0}] s",
-        results.transitions, results.collection_runs, results.dp.n_p, results.dp.n_d, results.d0_m, results.dp.v_lower_s, results.dp.v_upper_s
+        "tomslam reproduce — scenario `{}`, {} seeds{}",
+        results.scenario,
+        config.runs,
+        if config.quick { " (quick)" } else { "" }
     );
-    say!("  {:<52} {:>8} {:>14} {:>10} {:>8}", "controller", "reached", "time (s)", "p > δ", "max p");
+    say!(
+        "  data: {} transitions from {} SLAM runs",
+        results.transitions,
+        results.collection_runs
+    );
+    for (name, dp, why) in [
+        (
+            "DP on the fitted model",
+            &results.dp,
+            &results.dp_infeasible,
+        ),
+        (
+            "DP on the paper's model",
+            &results.dp_paper_model,
+            &results.dp_paper_model_infeasible,
+        ),
+    ] {
+        match (dp, why) {
+            (Some(d), _) => say!(
+                "  {name} on {}×{} grid: V(0, {} m) ∈ [{:.0}, {:.0}] s; on the model: {}",
+                d.n_p,
+                d.n_d,
+                results.d0_m,
+                d.v_lower_s,
+                d.v_upper_s,
+                d.rollout_actions
+            ),
+            (None, w) => say!(
+                "  {name}: no law from the start ({})",
+                w.as_deref().unwrap_or("not solved")
+            ),
+        }
+    }
+    say!(
+        "  {:<52} {:>8} {:>14} {:>10} {:>8}",
+        "controller",
+        "reached",
+        "time (s)",
+        "p > δ",
+        "max p"
+    );
     for c in &results.controllers {
         let s = &c.stats;
         let time = if s.reached > 0 {
@@ -87,11 +132,18 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     }
     say!(
         "  DP / heuristic mean time: {:.3} (paper: 1220 s / 1409 s = {:.3})",
-        results.ratio_dp_to_heuristic, results.paper_ratio_dp_to_heuristic
+        results.ratio_dp_to_heuristic,
+        results.paper_ratio_dp_to_heuristic
     );
     for f in &results.findings {
         say!("  • {f}");
     }
-    say!("  {} files in {} ({:.1} s); open {}", files.len(), dir.display(), elapsed, dir.join("report.html").display());
+    say!(
+        "  {} files in {} ({:.1} s); open {}",
+        files.len(),
+        dir.display(),
+        elapsed,
+        dir.join("report.html").display()
+    );
     Ok(())
 }

@@ -14,7 +14,9 @@ pub struct SimulateArgs {
     pub scenario: Option<PathBuf>,
     /// Controller: `hysteresis` (the paper's heuristic: 15 cm/s, rotate back above 0.015,
     /// forward again at 0.009), `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, or
-    /// `script:fwd15*8,rotate,back15*4` (action names with repeat counts).
+    /// `script:fwd15*8,rotate,back15*4` (action names with repeat counts), or
+    /// `law:DIR/control_law.csv` (a DP control law written by `tomslam solve`; its action
+    /// names must be the scenario's).
     #[arg(long, default_value = "hysteresis")]
     pub controller: String,
     /// Seed of the motion and sensor noise; the same seed gives the same files.

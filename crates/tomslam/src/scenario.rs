@@ -640,7 +640,11 @@ impl ScenarioConfig {
         }
         for (i, f) in c.boost_fractions.iter().enumerate() {
             if !(f.is_finite() && (0.0..1.0).contains(f)) {
-                return Err(invalid(format!("collect.boost_fractions[{i}]"), f, "must be in [0, 1)"));
+                return Err(invalid(
+                    format!("collect.boost_fractions[{i}]"),
+                    f,
+                    "must be in [0, 1)",
+                ));
             }
         }
         let upper = positive("collect.upper_factor", c.upper_factor)?;

@@ -10,7 +10,9 @@ use super::{ReportError, write_atomic};
 use crate::action::Heading;
 use crate::dp::law::ControlLaw;
 use crate::mission::MissionLog;
-use crate::reproduce::{PAPER_DP_TIME_S, PAPER_HEURISTIC_TIME_S, ReproduceArtefacts, ReproduceResults};
+use crate::reproduce::{
+    PAPER_DP_TIME_S, PAPER_HEURISTIC_TIME_S, ReproduceArtefacts, ReproduceResults,
+};
 use crate::scenario::Scenario;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -77,17 +79,24 @@ pub fn law_heatmaps(law: &ControlLaw, title: &str) -> (HeatmapData, HeatmapData)
 
 /// `p_k` and `d_k` over time for the DP law and the heuristic on the same seed.
 pub fn trajectory_figure(dp: &MissionLog, heuristic: &MissionLog, delta: f64) -> TimeSeriesFigure {
-    let series = |log: &MissionLog, label: &str, f: fn(&crate::mission::StepRecord) -> f64| Series {
-        label: format!("{label} ({:.0} s)", log.summary.time_s),
-        points: log.steps.iter().map(|s| (s.time_s, f(s))).collect(),
-    };
+    let series =
+        |log: &MissionLog, label: &str, f: fn(&crate::mission::StepRecord) -> f64| Series {
+            label: format!("{label} ({:.0} s)", log.summary.time_s),
+            points: log.steps.iter().map(|s| (s.time_s, f(s))).collect(),
+        };
     TimeSeriesFigure {
-        title: format!("Error bound p_k and distance d_k at the decision steps (seed {})", dp.summary.seed),
+        title: format!(
+            "Error bound p_k and distance d_k at the decision steps (seed {})",
+            dp.summary.seed
+        ),
         x_label: "time (s)".to_owned(),
         panels: vec![
             Panel {
                 y_label: "p_k".to_owned(),
-                series: vec![series(dp, "DP law", |s| s.p), series(heuristic, "paper heuristic", |s| s.p)],
+                series: vec![
+                    series(dp, "DP law", |s| s.p),
+                    series(heuristic, "paper heuristic", |s| s.p),
+                ],
                 hlines: vec![(format!("δ = {delta}"), delta)],
             },
             Panel {
@@ -103,86 +112,31 @@ pub fn trajectory_figure(dp: &MissionLog, heuristic: &MissionLog, delta: f64) ->
 }
 
 fn s0(x: f64) -> String {
-    if x.is_finite() { format!("{x:.0}") } else { "—".to_owned() }
+    if x.is_finite() {
+        format!("{x:.0}")
+    } else {
+        "—".to_owned()
+    }
 }
 
 fn opt(x: Option<f64>, digits: usize) -> String {
     x.map_or("—".to_owned(), |v| format!("{v:.digits$}"))
 }
 
-/// The report's content.
-pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
-    let mut b = Vec::new();
-    b.push(Block::Heading(1, format!("tomslam: time-optimal motion control in SLAM — scenario `{}`", r.scenario)));
-    b.push(Block::Para(format!(
-        "Huang, Wang & Dissanayake's method end to end: EKF-SLAM data → per-action error-growth models p_k+1 = p_k + α|p_k|^β → minimal-time dynamic program → the control law u*(p, d) inside SLAM, against the paper's heuristic and stronger baselines, over {} noise seeds (base seed {}){}.",
-        r.config.runs,
-        r.config.seed,
-        if r.config.quick { ", quick mode (small data, grid and seed count)" } else { "" }
-    )));
-    b.push(Block::Heading(2, "Results".to_owned()));
-    let mut rows = Vec::new();
-    for c in &r.controllers {
-        let s = &c.stats;
-        rows.push(vec![
-            c.description.clone(),
-            format!("{}/{}", s.reached, s.runs),
-            if s.reached > 0 { format!("{:.0} ± {:.0}", s.time_mean_s, s.time_std_s) } else { "—".into() },
-            s0(s.time_min_s),
-            s0(s.time_max_s),
-            format!("{:.1} %", 100.0 * s.share_steps_over_delta),
-            format!("{:.4}", s.max_p),
-            format!("{:.1}", s.rotations_mean),
-        ]);
-    }
-    rows.push(vec![
-        "paper (Section IV-C): DP law / heuristic".to_owned(),
-        "1/1".to_owned(),
-        format!("{PAPER_DP_TIME_S:.0} / {PAPER_HEURISTIC_TIME_S:.0}"),
-        "—".into(),
-        "—".into(),
-        "—".into(),
-        "—".into(),
-        "—".into(),
-    ]);
-    b.push(Block::Table(
-        ["controller", "reached", "time mean ± sd (s)", "min (s)", "max (s)", "steps with p > δ", "largest p_k", "rotations / run"]
-            .map(String::from)
-            .to_vec(),
-        rows,
-    ));
-    b.push(Block::Para(format!(
-        "Ratio of mean times, DP law / paper heuristic: **{:.3}** here, {:.3} in the paper (1220 s / 1409 s). The model's certified bracket for the DP law from (p0 = 0, d0 = {} m) is V ∈ [{:.0}, {:.0}] s; run on the model itself the law takes {:.0} s ({:.0} s with the model error at its worst every step).",
-        r.ratio_dp_to_heuristic, r.paper_ratio_dp_to_heuristic, r.d0_m, r.dp.v_lower_s, r.dp.v_upper_s, r.dp.rollout_time_s, r.dp.rollout_worst_case_s
-    )));
-    if let Some(dp) = r.controllers.iter().find(|c| c.key == "dp")
-        && let Some(n) = dp.recoveries
-    {
-        b.push(Block::Para(format!(
-            "Decision steps where SLAM's p_k left the law's admissible region and recovery (rotate, then back up) acted instead of the law: {n} over {} runs.",
-            dp.stats.runs
-        )));
-    }
-    b.push(Block::Heading(3, "Findings".to_owned()));
-    b.push(Block::List(r.findings.clone()));
-
-    b.push(Block::Heading(2, "Figures".to_owned()));
-    b.push(Block::Figure("map".into(), "Map built by EKF-SLAM under the DP law (paper Fig. 1b): walls, true beacons (crosses), estimated beacons with 95 % ellipses, true (blue) and estimated (red) path.".into()));
-    b.push(Block::Figure("value".into(), "Value function V(p, d) of the fitted model (paper Fig. 2, left): the minimal time to the destination; p < 0 means facing the start. It grows with |p| and with d.".into()));
-    b.push(Block::Figure("policy".into(), "Control law u*(p, d) (paper Fig. 2, right): the action chosen in each state; grey cells have no admissible action.".into()));
-    b.push(Block::Figure("pose_error".into(), "Estimation error of the robot pose in x, y and φ under the DP law with the filter's ±2σ (95 %) bounds (paper Fig. 3).".into()));
-    b.push(Block::Figure("trajectory".into(), "p_k and d_k at the decision steps for the DP law and the paper's heuristic on the same seed.".into()));
-    b.push(Block::Figure("fit".into(), "Collected transitions (p_k, p_k+1) per action and the fitted curves.".into()));
-
-    b.push(Block::Heading(2, "Fitted error-growth models".to_owned()));
-    b.push(Block::Para(format!(
-        "{} transitions from {} SLAM runs (protocol: every forward/backward speed pair, {} seed(s) each, {} decision steps per run, turning back above {}·δ and forward again below {}·δ). α is in magnitude form: negative where an action shrinks |p| — the paper's backward coefficients are shown negated for comparison. Rotations keep |p| (the paper's f_9(p) = −p) with w_0 the largest change seen.",
-        r.transitions, r.collection_runs, r.config.collect.seeds_per_pair, r.config.collect.steps_per_run, r.config.collect.upper_factor, r.config.collect.lower_factor
-    )));
-    b.push(Block::Table(
-        ["action", "rows", "α (95 % CI)", "β (95 % CI)", "w_0", "paper α", "paper β"].map(String::from).to_vec(),
-        r.fit
-            .iter()
+fn fit_table(fit: &[crate::reproduce::FittedAction]) -> Block {
+    Block::Table(
+        [
+            "action",
+            "rows",
+            "α (95 % CI)",
+            "β (95 % CI)",
+            "w_0",
+            "paper α",
+            "paper β",
+        ]
+        .map(String::from)
+        .to_vec(),
+        fit.iter()
             .map(|f| {
                 vec![
                     f.action.clone(),
@@ -201,15 +155,151 @@ pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
                 ]
             })
             .collect(),
+    )
+}
+
+/// The report's content.
+pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
+    let mut b = Vec::new();
+    b.push(Block::Heading(
+        1,
+        format!(
+            "tomslam: time-optimal motion control in SLAM — scenario `{}`",
+            r.scenario
+        ),
     ));
-    b.push(Block::Heading(2, "Dynamic programming".to_owned()));
     b.push(Block::Para(format!(
-        "Certified label-setting solver on {} p-nodes per heading × {} d-nodes, robust to the fitted w_0 (min over admissible actions, max over the model error, eq. 16). Bracket V(0, {} m) ∈ [{:.0}, {:.0}] s. The law's actions on the model from the start: {}.",
-        r.dp.n_p, r.dp.n_d, r.d0_m, r.dp.v_lower_s, r.dp.v_upper_s, r.dp.rollout_actions
+        "Huang, Wang & Dissanayake's method end to end: EKF-SLAM data → per-action error-growth models p_k+1 = p_k + α|p_k|^β → minimal-time dynamic program → the control law u*(p, d) inside SLAM, against the paper's heuristic and stronger baselines, over {} noise seeds (base seed {}){}.",
+        r.config.runs,
+        r.config.seed,
+        if r.config.quick { ", quick mode (small data, grid and seed count)" } else { "" }
     )));
-    b.push(Block::Heading(2, "Baseline sweep: fixed-speed hysteresis".to_owned()));
+    b.push(Block::Heading(2, "Results".to_owned()));
+    let mut rows = Vec::new();
+    for c in &r.controllers {
+        let s = &c.stats;
+        rows.push(vec![
+            c.description.clone(),
+            format!("{}/{}", s.reached, s.runs),
+            if s.reached > 0 {
+                format!("{:.0} ± {:.0}", s.time_mean_s, s.time_std_s)
+            } else {
+                "—".into()
+            },
+            s0(s.time_min_s),
+            s0(s.time_max_s),
+            format!("{:.1} %", 100.0 * s.share_steps_over_delta),
+            format!("{:.4}", s.max_p),
+            format!("{:.1}", s.rotations_mean),
+        ]);
+    }
+    rows.push(vec![
+        "paper (Section IV-C): DP law / heuristic".to_owned(),
+        "1/1".to_owned(),
+        format!("{PAPER_DP_TIME_S:.0} / {PAPER_HEURISTIC_TIME_S:.0}"),
+        "—".into(),
+        "—".into(),
+        "—".into(),
+        "—".into(),
+        "—".into(),
+    ]);
     b.push(Block::Table(
-        ["speed (cm/s)", "rotate back above", "forward again at", "mean time (s)", "failures", "steps with p > δ"].map(String::from).to_vec(),
+        [
+            "controller",
+            "reached",
+            "time mean ± sd (s)",
+            "min (s)",
+            "max (s)",
+            "steps with p > δ",
+            "largest p_k",
+            "rotations / run",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows,
+    ));
+    let best = r
+        .controllers
+        .iter()
+        .find(|c| c.key == r.best_dp)
+        .map_or(String::new(), |c| c.description.clone());
+    b.push(Block::Para(format!(
+        "Ratio of mean times, best DP law ({best}) / paper heuristic: **{:.3}** here; {:.3} in the paper (1220 s / 1409 s).",
+        r.ratio_dp_to_heuristic, r.paper_ratio_dp_to_heuristic
+    )));
+    for c in r.controllers.iter().filter(|c| c.recoveries.is_some()) {
+        b.push(Block::Para(format!(
+            "{}: {} decision steps over {} runs where SLAM's p_k left the law's admissible region and recovery (rotate, then back up) acted instead of the law.",
+            c.description,
+            c.recoveries.unwrap_or(0),
+            c.stats.runs
+        )));
+    }
+    b.push(Block::Heading(3, "Findings".to_owned()));
+    b.push(Block::List(r.findings.clone()));
+
+    b.push(Block::Heading(2, "Figures".to_owned()));
+    b.push(Block::Figure("map".into(), "Map built by EKF-SLAM under the best DP law (paper Fig. 1b): walls, true beacons (crosses), estimated beacons with 95 % ellipses, true (blue) and estimated (red) path.".into()));
+    if r.dp.is_some() {
+        b.push(Block::Figure("value".into(), "Value function V(p, d) of the fitted model (paper Fig. 2, left): the minimal time to the destination; p < 0 means facing the start. It grows with |p| and with d.".into()));
+        b.push(Block::Figure("policy".into(), "Control law u*(p, d) of the fitted model (paper Fig. 2, right): the action chosen in each state; grey cells have no admissible action.".into()));
+    }
+    if r.dp_paper_model.is_some() {
+        b.push(Block::Figure(
+            "value_paper_model".into(),
+            "Value function of the paper's published model, for comparison.".into(),
+        ));
+        b.push(Block::Figure(
+            "policy_paper_model".into(),
+            "Control law of the paper's published model, for comparison.".into(),
+        ));
+    }
+    b.push(Block::Figure("pose_error".into(), format!("Estimation error of the robot pose in x, y and φ under the best DP law ({}) with the filter's ±2σ (95 %) bounds (paper Fig. 3).", r.best_dp)));
+    b.push(Block::Figure("trajectory".into(), format!("p_k and d_k at the decision steps for the best DP law ({}) and the paper's heuristic on the same seed.", r.best_dp)));
+    b.push(Block::Figure(
+        "fit".into(),
+        "Collected transitions (p_k, p_k+1) per action and the fitted curves.".into(),
+    ));
+
+    b.push(Block::Heading(2, "Fitted error-growth models".to_owned()));
+    b.push(Block::Para(format!(
+        "{} transitions from {} SLAM runs (protocol: every forward/backward speed pair, {} seed(s) each, {} decision steps per run, turning back above {}·δ and forward again below {}·δ). α is in magnitude form: negative where an action shrinks |p| — the paper's backward coefficients are shown negated for comparison. Rotations keep |p| (the paper's f_9(p) = −p) with w_0 the largest change seen.",
+        r.transitions, r.collection_runs, r.config.collect.seeds_per_pair, r.config.collect.steps_per_run, r.config.collect.upper_factor, r.config.collect.lower_factor
+    )));
+    b.push(fit_table(&r.fit));
+    b.push(Block::Heading(2, "Dynamic programming".to_owned()));
+    for (name, dp, why) in [
+        ("Fitted model", &r.dp, &r.dp_infeasible),
+        (
+            "The paper's published model (Section IV-A)",
+            &r.dp_paper_model,
+            &r.dp_paper_model_infeasible,
+        ),
+    ] {
+        b.push(Block::Para(match (dp, why) {
+            (Some(d), _) => format!(
+                "{name}: certified label-setting solver on {} p-nodes per heading × {} d-nodes, min over admissible actions and max over the model error |w| ≤ w_0 (eq. 16). V(0, {} m) ∈ [{:.0}, {:.0}] s. On the model the law takes {:.0} s ({:.0} s with the model error at its worst every step): {}.",
+                d.n_p, d.n_d, r.d0_m, d.v_lower_s, d.v_upper_s, d.rollout_time_s, d.rollout_worst_case_s, d.rollout_actions
+            ),
+            (None, Some(w)) => format!("{name}: no law from the start — {w}."),
+            (None, None) => format!("{name}: not solved."),
+        }));
+    }
+    b.push(Block::Heading(
+        2,
+        "Baseline sweep: fixed-speed hysteresis".to_owned(),
+    ));
+    b.push(Block::Table(
+        [
+            "speed (cm/s)",
+            "rotate back above",
+            "forward again at",
+            "mean time (s)",
+            "failures",
+            "steps with p > δ",
+        ]
+        .map(String::from)
+        .to_vec(),
         r.sweep
             .iter()
             .map(|e| {
@@ -228,16 +318,63 @@ pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
     b.push(Block::Table(
         vec!["parameter".into(), "value".into()],
         vec![
-            vec!["walls / beacons".into(), format!("{} / {}", scenario.world.walls.len(), scenario.world.beacons.len())],
+            vec![
+                "walls / beacons".into(),
+                format!(
+                    "{} / {}",
+                    scenario.world.walls.len(),
+                    scenario.world.beacons.len()
+                ),
+            ],
             vec!["path length d0".into(), format!("{:.2} m", scenario.d0_m())],
-            vec!["sensor".into(), format!("{} m range, {:.0}° field of view, scan every {} s, σ_r = {} m, σ_b = {:.2}°", scenario.sensor.max_range_m, scenario.sensor.fov_rad.to_degrees(), scenario.sensor.period_s, scenario.sensor.sigma_range_m, scenario.sensor.sigma_bearing_rad.to_degrees())],
-            vec!["odometry noise".into(), format!("σ_v = {} m/s + {}·|v|; σ_ω = {:.2}°/s + {:.1}°/m·|v| + {}·|ω|", scenario.robot.noise.v_floor_m_per_s, scenario.robot.noise.v_per_speed, scenario.robot.noise.w_floor_rad_per_s.to_degrees(), scenario.robot.noise.w_per_speed_rad_per_m.to_degrees(), scenario.robot.noise.w_per_rate)],
-            vec!["actions".into(), scenario.actions.iter().map(|a| a.name.clone()).collect::<Vec<_>>().join(", ")],
-            vec!["error bound".into(), format!("{:?}, δ = {}", scenario.mission.metric, scenario.mission.delta)],
-            vec!["time limit".into(), format!("{} s", scenario.mission.time_limit_s)],
+            vec![
+                "sensor".into(),
+                format!(
+                    "{} m range, {:.0}° field of view, scan every {} s, σ_r = {} m, σ_b = {:.2}°",
+                    scenario.sensor.max_range_m,
+                    scenario.sensor.fov_rad.to_degrees(),
+                    scenario.sensor.period_s,
+                    scenario.sensor.sigma_range_m,
+                    scenario.sensor.sigma_bearing_rad.to_degrees()
+                ),
+            ],
+            vec![
+                "odometry noise".into(),
+                format!(
+                    "σ_v = {} m/s + {}·|v|; σ_ω = {:.2}°/s + {:.1}°/m·|v| + {}·|ω|",
+                    scenario.robot.noise.v_floor_m_per_s,
+                    scenario.robot.noise.v_per_speed,
+                    scenario.robot.noise.w_floor_rad_per_s.to_degrees(),
+                    scenario.robot.noise.w_per_speed_rad_per_m.to_degrees(),
+                    scenario.robot.noise.w_per_rate
+                ),
+            ],
+            vec![
+                "actions".into(),
+                scenario
+                    .actions
+                    .iter()
+                    .map(|a| a.name.clone())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            ],
+            vec![
+                "error bound".into(),
+                format!(
+                    "{:?}, δ = {}",
+                    scenario.mission.metric, scenario.mission.delta
+                ),
+            ],
+            vec![
+                "time limit".into(),
+                format!("{} s", scenario.mission.time_limit_s),
+            ],
         ],
     ));
-    b.push(Block::Heading(2, "Where this differs from the paper, and why".to_owned()));
+    b.push(Block::Heading(
+        2,
+        "Where this differs from the paper, and why".to_owned(),
+    ));
     b.push(Block::List(vec![
         "The paper's SLAM ran in player/stage on a real building's corridor with unpublished noise levels; ours is a simulated straight corridor whose odometry noise was chosen so that p grows to δ on the way down the corridor. The fitted coefficients can therefore only be compared in kind (forward α rising with speed, β near 0.5, backward laws shrinking |p| faster), not matched digit for digit — a later calibration step fits the noise to the published coefficients.".into(),
         "Absolute times differ from the paper's 1220 s and 1409 s because they depend on that noise: in our corridor the heuristic needs between zero and a dozen turns, in the paper's about seven. The ratio of the two controllers is the comparable quantity.".into(),
@@ -249,7 +386,9 @@ pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 fn md_inline_to_html(s: &str) -> String {
@@ -340,7 +479,11 @@ pub fn to_html(blocks: &[Block], title: &str, svg: &dyn Fn(&str) -> Option<Strin
             }
             Block::Figure(stem, caption) => {
                 let body = svg(stem).unwrap_or_else(|| format!("<p>(figure {stem} missing)</p>"));
-                let _ = writeln!(s, "<figure>{body}<figcaption>{}</figcaption></figure>", md_inline_to_html(caption));
+                let _ = writeln!(
+                    s,
+                    "<figure>{body}<figcaption>{}</figcaption></figure>",
+                    md_inline_to_html(caption)
+                );
             }
         }
     }
@@ -356,7 +499,8 @@ pub fn write_report(
     dir: &Path,
 ) -> Result<Vec<PathBuf>, ReportError> {
     let mut files = Vec::new();
-    let json = serde_json::to_vec_pretty(results).map_err(|e| ReportError::Format(e.to_string()))?;
+    let json =
+        serde_json::to_vec_pretty(results).map_err(|e| ReportError::Format(e.to_string()))?;
     let results_path = dir.join("results.json");
     write_atomic(&results_path, &json)?;
     files.push(results_path);
@@ -364,22 +508,39 @@ pub fn write_report(
     write_atomic(&model_path, artefacts.model.to_json().as_bytes())?;
     files.push(model_path);
     let data_path = dir.join("data.csv");
-    let data = crate::collect::transitions_csv(&artefacts.data).map_err(|e| ReportError::Format(e.to_string()))?;
+    let data = crate::collect::transitions_csv(&artefacts.data)
+        .map_err(|e| ReportError::Format(e.to_string()))?;
     write_atomic(&data_path, &data)?;
     files.push(data_path);
 
-    for (name, log) in [("dp_steps.csv", &artefacts.dp_run), ("heuristic_steps.csv", &artefacts.heuristic_run)] {
+    for (name, log) in [
+        ("dp_steps.csv", &artefacts.dp_run),
+        ("heuristic_steps.csv", &artefacts.heuristic_run),
+    ] {
         let path = dir.join(name);
         write_atomic(&path, &super::mission::steps_csv(&log.steps)?)?;
         files.push(path);
     }
     let dp = &artefacts.dp_run;
     files.extend(super::plot::save(
-        &map_figure(scenario, dp, &format!("Map under the DP law (seed {}, {:.0} s)", dp.summary.seed, dp.summary.time_s)),
+        &map_figure(
+            scenario,
+            dp,
+            &format!(
+                "Map under the DP law (seed {}, {:.0} s)",
+                dp.summary.seed, dp.summary.time_s
+            ),
+        ),
         &dir.join("map"),
     )?);
     files.extend(super::plot::save(
-        &pose_error_figure(dp, &format!("Pose error under the DP law with ±2σ bounds (seed {})", dp.summary.seed)),
+        &pose_error_figure(
+            dp,
+            &format!(
+                "Pose error under the DP law with ±2σ bounds (seed {})",
+                dp.summary.seed
+            ),
+        ),
         &dir.join("pose_error"),
     )?);
     files.extend(super::plot::save(
@@ -387,25 +548,44 @@ pub fn write_report(
         &dir.join("trajectory"),
     )?);
     files.extend(super::plot::save(
-        &super::plot::fit_curves::fit_figure(&artefacts.fit_report, &artefacts.model, "Fitted error-growth models"),
+        &super::plot::fit_curves::fit_figure(
+            &artefacts.fit_report,
+            &artefacts.model,
+            "Fitted error-growth models",
+        ),
         &dir.join("fit"),
     )?);
-    let (v, u) = law_heatmaps(&artefacts.law, "fitted model, certified solver");
-    write_heatmap(&dir.join("value"), &v, None).map_err(|e| ReportError::Format(e.to_string()))?;
-    write_heatmap(&dir.join("policy"), &u, Some(artefacts.law.action_names()))
-        .map_err(|e| ReportError::Format(e.to_string()))?;
-    for stem in ["value", "policy"] {
-        files.push(dir.join(format!("{stem}.png")));
-        files.push(dir.join(format!("{stem}.svg")));
+    for (key, variant) in &artefacts.variants {
+        let (suffix, what) = if key == "dp" {
+            ("", "fitted model")
+        } else {
+            ("_paper_model", "paper's published model")
+        };
+        let (v, u) = law_heatmaps(&variant.law, &format!("{what}, certified solver"));
+        for (stem, data, legend) in [
+            (format!("value{suffix}"), &v, None),
+            (
+                format!("policy{suffix}"),
+                &u,
+                Some(variant.law.action_names()),
+            ),
+        ] {
+            write_heatmap(&dir.join(&stem), data, legend)
+                .map_err(|e| ReportError::Format(e.to_string()))?;
+            files.push(dir.join(format!("{stem}.png")));
+            files.push(dir.join(format!("{stem}.svg")));
+        }
     }
 
     let blocks = blocks(scenario, results);
     let md_path = dir.join("report.md");
     write_atomic(&md_path, to_markdown(&blocks).as_bytes())?;
     files.push(md_path);
-    let html = to_html(&blocks, &format!("tomslam reproduction — {}", results.scenario), &|stem| {
-        std::fs::read_to_string(dir.join(format!("{stem}.svg"))).ok()
-    });
+    let html = to_html(
+        &blocks,
+        &format!("tomslam reproduction — {}", results.scenario),
+        &|stem| std::fs::read_to_string(dir.join(format!("{stem}.svg"))).ok(),
+    );
     let html_path = dir.join("report.html");
     write_atomic(&html_path, html.as_bytes())?;
     files.push(html_path);

@@ -36,7 +36,13 @@ pub struct TimeSeriesFigure {
     pub panels: Vec<Panel>,
 }
 
-const COLOURS: [RGBColor; 5] = [BLUE, RED, RGBColor(0, 140, 0), MAGENTA, RGBColor(230, 140, 0)];
+const COLOURS: [RGBColor; 5] = [
+    BLUE,
+    RED,
+    RGBColor(0, 140, 0),
+    MAGENTA,
+    RGBColor(230, 140, 0),
+];
 
 impl Figure for TimeSeriesFigure {
     fn size(&self) -> (u32, u32) {
@@ -45,7 +51,9 @@ impl Figure for TimeSeriesFigure {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (title_area, body) = root.split_vertically(40);
-        title_area.titled(&self.title, ("sans-serif", 24)).map_err(de)?;
+        title_area
+            .titled(&self.title, ("sans-serif", 24))
+            .map_err(de)?;
         let areas = body.split_evenly((self.panels.len().max(1), 1));
         let t_hi = self
             .panels
@@ -58,7 +66,9 @@ impl Figure for TimeSeriesFigure {
                 .iter()
                 .flat_map(|s| s.points.iter().map(|q| q.1))
                 .chain(panel.hlines.iter().map(|h| h.1));
-            let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| (l.min(y), h.max(y)));
+            let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| {
+                (l.min(y), h.max(y))
+            });
             let last = k + 1 == self.panels.len();
             let mut chart = ChartBuilder::on(area)
                 .margin(8)
@@ -74,7 +84,10 @@ impl Figure for TimeSeriesFigure {
             mesh.draw().map_err(de)?;
             for (label, y) in &panel.hlines {
                 chart
-                    .draw_series(LineSeries::new([(0.0, *y), (t_hi, *y)], BLACK.stroke_width(1)))
+                    .draw_series(LineSeries::new(
+                        [(0.0, *y), (t_hi, *y)],
+                        BLACK.stroke_width(1),
+                    ))
                     .map_err(de)?
                     .label(label.as_str())
                     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
@@ -85,7 +98,9 @@ impl Figure for TimeSeriesFigure {
                     .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(2)))
                     .map_err(de)?
                     .label(s.label.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
             }
             chart
                 .configure_series_labels()
