@@ -12,7 +12,7 @@ use tomslam::dp::paper::{PaperOptions, solve_paper};
 use tomslam::dp::rollout::{Noise, RolloutTermination, rollout, summarize};
 use tomslam::dp::{ControlLaw, Problem, SolveOptions};
 use tomslam::model::Model;
-use tomslam::report::plot::heatmap::{HeatmapData, write_heatmap};
+use tomslam::report::plot::heatmap::{law_heatmaps, write_heatmap};
 use tomslam::report::write_atomic;
 
 /// Which solver to run.
@@ -107,48 +107,10 @@ pub fn load_model(spec: &str) -> Result<Model> {
     Model::from_json(&text).with_context(|| format!("model file {spec}"))
 }
 
-fn sample(n: usize, max: usize) -> Vec<usize> {
-    if n <= max {
-        (0..n).collect()
-    } else {
-        (0..max).map(|k| k * (n - 1) / (max - 1)).collect()
-    }
-}
-
 fn heatmaps(law: &ControlLaw, out: &std::path::Path, title: &str) -> Result<()> {
-    let d = law.d_nodes();
-    let js = sample(d.len(), 160);
-    let mut cols: Vec<(f64, Heading, usize)> = Vec::new();
-    let pb = law.p_nodes(Heading::TowardStart);
-    for &i in sample(pb.len(), 120).iter().rev() {
-        cols.push((-pb[i], Heading::TowardStart, i));
-    }
-    let pg = law.p_nodes(Heading::TowardGoal);
-    for i in sample(pg.len(), 120) {
-        cols.push((pg[i], Heading::TowardGoal, i));
-    }
-    cols.dedup_by(|a, b| a.0 == b.0);
-    let mut val = Vec::new();
-    let mut act = Vec::new();
-    for &(_, h, i) in &cols {
-        for &j in &js {
-            val.push(law.node_value(h, i, j));
-            act.push(law.node_action(h, i, j).map_or(f64::NAN, |a| a as f64));
-        }
-    }
-    let base = HeatmapData {
-        title: format!("Value function V(p, d), {title}"),
-        p_signed: cols.iter().map(|c| c.0).collect(),
-        d_m: js.iter().map(|&j| d[j]).collect(),
-        cells: val,
-    };
-    write_heatmap(&out.join("value"), &base, None)?;
-    let pol = HeatmapData {
-        title: format!("Control law u*(p, d), {title}"),
-        cells: act,
-        ..base
-    };
-    write_heatmap(&out.join("policy"), &pol, Some(law.action_names()))?;
+    let (value, policy) = law_heatmaps(law, title);
+    write_heatmap(&out.join("value"), &value, None)?;
+    write_heatmap(&out.join("policy"), &policy, Some(law.action_names()))?;
     Ok(())
 }
 

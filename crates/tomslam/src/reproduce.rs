@@ -71,7 +71,7 @@ impl ReproduceConfig {
                 steps_per_run: 60,
                 ..scenario.collect.clone()
             },
-            n_p: 400,
+            n_p: 1200,
             sweep_lower_fractions: vec![0.3, 0.6],
             ..Self::full(scenario, seed)
         }

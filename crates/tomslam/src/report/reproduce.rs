@@ -4,11 +4,9 @@
 //! Both text reports are rendered from one [`Block`] list, so they say the same thing.
 
 use super::mission::{map_figure, pose_error_figure};
-use super::plot::heatmap::{HeatmapData, write_heatmap};
+use super::plot::heatmap::{law_heatmaps, write_heatmap};
 use super::plot::timeseries::{Panel, Series, TimeSeriesFigure};
 use super::{ReportError, write_atomic};
-use crate::action::Heading;
-use crate::dp::law::ControlLaw;
 use crate::mission::MissionLog;
 use crate::reproduce::{
     PAPER_DP_TIME_S, PAPER_HEURISTIC_TIME_S, ReproduceArtefacts, ReproduceResults,
@@ -30,51 +28,6 @@ pub enum Block {
     Table(Vec<String>, Vec<Vec<String>>),
     /// A figure: file stem (PNG/SVG beside the report) and caption.
     Figure(String, String),
-}
-
-fn every_nth(n: usize, max: usize) -> Vec<usize> {
-    if n <= max {
-        (0..n).collect()
-    } else {
-        (0..max).map(|k| k * (n - 1) / (max - 1)).collect()
-    }
-}
-
-/// The value-function and control-law heatmaps (paper Fig. 2) of a law, over the paper's
-/// signed `p` (negative: facing the start) and `d`, subsampled to at most 240 × 160 cells.
-pub fn law_heatmaps(law: &ControlLaw, title: &str) -> (HeatmapData, HeatmapData) {
-    let d = law.d_nodes();
-    let js = every_nth(d.len(), 160);
-    let mut cols: Vec<(f64, Heading, usize)> = Vec::new();
-    let pb = law.p_nodes(Heading::TowardStart);
-    for &i in every_nth(pb.len(), 120).iter().rev() {
-        cols.push((-pb[i], Heading::TowardStart, i));
-    }
-    let pg = law.p_nodes(Heading::TowardGoal);
-    for i in every_nth(pg.len(), 120) {
-        cols.push((pg[i], Heading::TowardGoal, i));
-    }
-    cols.dedup_by(|a, b| a.0 == b.0);
-    let mut value = Vec::new();
-    let mut action = Vec::new();
-    for &(_, h, i) in &cols {
-        for &j in &js {
-            value.push(law.node_value(h, i, j));
-            action.push(law.node_action(h, i, j).map_or(f64::NAN, |a| a as f64));
-        }
-    }
-    let v = HeatmapData {
-        title: format!("Value function V(p, d), {title}"),
-        p_signed: cols.iter().map(|c| c.0).collect(),
-        d_m: js.iter().map(|&j| d[j]).collect(),
-        cells: value,
-    };
-    let u = HeatmapData {
-        title: format!("Control law u*(p, d), {title}"),
-        cells: action,
-        ..v.clone()
-    };
-    (v, u)
 }
 
 /// `p_k` and `d_k` over time for the DP law and the heuristic on the same seed.

@@ -2,6 +2,7 @@
 //!
 //! The signed view is the paper's: `p ≥ 0` faces the destination, `p < 0` the start.
 
+use crate::action::Heading;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
@@ -184,4 +185,49 @@ pub fn write_heatmap(
         std::fs::rename(&tmp, &path).map_err(|e| err(e.to_string()))?;
     }
     Ok(())
+}
+
+fn every_nth(n: usize, max: usize) -> Vec<usize> {
+    if n <= max {
+        (0..n).collect()
+    } else {
+        (0..max).map(|k| k * (n - 1) / (max - 1)).collect()
+    }
+}
+
+/// The value-function and control-law heatmaps (paper Fig. 2) of a law, over the paper's
+/// signed `p` (negative: facing the start) and `d`, subsampled to at most 240 × 160 cells.
+pub fn law_heatmaps(law: &crate::dp::law::ControlLaw, title: &str) -> (HeatmapData, HeatmapData) {
+    let d = law.d_nodes();
+    let js = every_nth(d.len(), 160);
+    let mut cols: Vec<(f64, Heading, usize)> = Vec::new();
+    let pb = law.p_nodes(Heading::TowardStart);
+    for &i in every_nth(pb.len(), 120).iter().rev() {
+        cols.push((-pb[i], Heading::TowardStart, i));
+    }
+    let pg = law.p_nodes(Heading::TowardGoal);
+    for i in every_nth(pg.len(), 120) {
+        cols.push((pg[i], Heading::TowardGoal, i));
+    }
+    cols.dedup_by(|a, b| a.0 == b.0);
+    let mut value = Vec::new();
+    let mut action = Vec::new();
+    for &(_, h, i) in &cols {
+        for &j in &js {
+            value.push(law.node_value(h, i, j));
+            action.push(law.node_action(h, i, j).map_or(f64::NAN, |a| a as f64));
+        }
+    }
+    let v = HeatmapData {
+        title: format!("Value function V(p, d), {title}"),
+        p_signed: cols.iter().map(|c| c.0).collect(),
+        d_m: js.iter().map(|&j| d[j]).collect(),
+        cells: value,
+    };
+    let u = HeatmapData {
+        title: format!("Control law u*(p, d), {title}"),
+        cells: action,
+        ..v.clone()
+    };
+    (v, u)
 }
