@@ -89,5 +89,34 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         median(times) * 1e3,
         args.repeat.max(1)
     );
+    // A fixed 1422 s mission (forward, back, forward at 5 cm/s), the length of the paper's
+    // heuristic run, so the figure does not depend on how quickly a controller finishes.
+    let mut times = Vec::new();
+    let mut sim_time = 0.0;
+    for seed in 0..args.repeat.max(1) as u64 {
+        let mut c = tomslam::control::Script::parse(
+            "fwd5*30,rotate,back5*30,rotate,fwd5*30",
+            &scenario.actions,
+        )?;
+        let t0 = Instant::now();
+        let log = run_mission(
+            &scenario,
+            &mut c,
+            &RunOptions {
+                seed,
+                record_scans: true,
+                ..RunOptions::default()
+            },
+        )?;
+        times.push(t0.elapsed().as_secs_f64());
+        sim_time = log.steps.last().map_or(0.0, |s| s.time_s);
+    }
+    let wall = median(times);
+    say!(
+        "fixed mission ({:.0} s simulated, all scans recorded): median wall time {:.1} ms, {:.0}× faster than real time",
+        sim_time,
+        wall * 1e3,
+        sim_time / wall
+    );
     Ok(())
 }
