@@ -1,0 +1,98 @@
+//! The DP control law as a closed-loop controller: it only ever answers with an action the
+//! heading allows, over the whole state space, including states outside the law's table.
+
+use proptest::prelude::*;
+use std::sync::{Arc, OnceLock};
+use tomslam::action::Heading;
+use tomslam::control::{Controller, DecisionContext, LawController};
+use tomslam::dp::Problem;
+use tomslam::dp::certified::{SolveOptions, solve_certified};
+use tomslam::dp::law::ControlLaw;
+use tomslam::ekf::EkfSlam;
+use tomslam::geometry::Pose2;
+use tomslam::model::Model;
+use tomslam::scenario::Scenario;
+
+/// The paper preset's certified law, solved once for all cases.
+fn law() -> Arc<ControlLaw> {
+    static LAW: OnceLock<Arc<ControlLaw>> = OnceLock::new();
+    LAW.get_or_init(|| {
+        let problem =
+            Problem::from_model(Model::preset("paper").unwrap(), None, None, None).unwrap();
+        let sol = solve_certified(
+            &problem,
+            &SolveOptions {
+                n_p: 300,
+                n_d: None,
+            },
+        )
+        .unwrap();
+        Arc::new(sol.control_law(&problem))
+    })
+    .clone()
+}
+
+fn controller(scenario: &Scenario) -> LawController {
+    let law = law();
+    let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
+    LawController::new(
+        law,
+        &scenario.actions,
+        Arc::new(move |i, _| -speeds[i]),
+        "paper law",
+    )
+    .unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(500))]
+    #[test]
+    fn law_controller_answers_only_with_allowed_actions(
+        facing_goal in any::<bool>(),
+        p in -0.001f64..0.05,
+        d in -1.0f64..40.0,
+    ) {
+        let scenario = Scenario::corridor();
+        let mut c = controller(&scenario);
+        let filter = EkfSlam::new(Pose2::new(0.0, 0.0, 0.0), nalgebra::Matrix3::zeros());
+        let heading = if facing_goal { Heading::TowardGoal } else { Heading::TowardStart };
+        let ctx = DecisionContext {
+            step: 0,
+            time_s: 0.0,
+            p,
+            d_m: d,
+            heading,
+            delta: 0.015,
+            actions: &scenario.actions,
+            filter: &filter,
+        };
+        let i = c.choose(&ctx).unwrap();
+        prop_assert!(scenario.actions[i].allowed(heading), "{} while {heading:?}", scenario.actions[i].name);
+    }
+}
+
+#[test]
+fn law_controller_follows_the_law_where_it_has_an_action() {
+    let scenario = Scenario::corridor();
+    let mut c = controller(&scenario);
+    let filter = EkfSlam::new(Pose2::new(0.0, 0.0, 0.0), nalgebra::Matrix3::zeros());
+    let ctx = DecisionContext {
+        step: 0,
+        time_s: 0.0,
+        p: 0.0,
+        d_m: 26.0,
+        heading: Heading::TowardGoal,
+        delta: 0.015,
+        actions: &scenario.actions,
+        filter: &filter,
+    };
+    // The paper preset's optimal plan from the start begins with fwd15 (see tests/dp_paper.rs).
+    let i = c.choose(&ctx).unwrap();
+    assert_eq!(scenario.actions[i].name, "fwd15");
+    assert_eq!(c.recoveries().load(std::sync::atomic::Ordering::Relaxed), 0);
+    // Beyond δ the law has no action: recovery turns the robot back, and is counted.
+    let ctx = DecisionContext { p: 0.02, ..ctx };
+    let i = c.choose(&ctx).unwrap();
+    assert!(scenario.actions[i].is_rotation());
+    assert_eq!(c.recoveries().load(std::sync::atomic::Ordering::Relaxed), 1);
+}
