@@ -33,6 +33,33 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// Median wall time (s) of `repeat` missions over seeds `0..repeat`, and the simulated time
+/// of the last one (s).
+fn time_mission(
+    scenario: &Scenario,
+    repeat: usize,
+    make: impl Fn() -> Result<Box<dyn tomslam::control::Controller>>,
+) -> Result<(f64, f64)> {
+    let mut times = Vec::new();
+    let mut sim_time = 0.0;
+    for seed in 0..repeat as u64 {
+        let mut c = make()?;
+        let t0 = Instant::now();
+        let log = run_mission(
+            scenario,
+            c.as_mut(),
+            &RunOptions {
+                seed,
+                record_scans: true,
+                ..RunOptions::default()
+            },
+        )?;
+        times.push(t0.elapsed().as_secs_f64());
+        sim_time = log.steps.last().map_or(0.0, |s| s.time_s);
+    }
+    Ok((median(times), sim_time))
+}
+
 /// Runs `tomslam bench`.
 pub fn run(args: &BenchArgs) -> Result<()> {
     if let Some(BenchWhat::Solve) = args.what {
@@ -66,55 +93,24 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         per_scan,
         ekf.landmark_count()
     );
-    let mut times = Vec::new();
-    let mut sim_time = 0.0;
-    for seed in 0..args.repeat.max(1) as u64 {
-        let mut c = Hysteresis::paper(&scenario.actions)?;
-        let t0 = Instant::now();
-        let log = run_mission(
-            &scenario,
-            &mut c,
-            &RunOptions {
-                seed,
-                record_scans: true,
-                ..RunOptions::default()
-            },
-        )?;
-        times.push(t0.elapsed().as_secs_f64());
-        sim_time = log.summary.time_s;
-    }
+    let repeat = args.repeat.max(1);
+    let (wall, sim_time) = time_mission(&scenario, repeat, || {
+        Ok(Box::new(Hysteresis::paper(&scenario.actions)?))
+    })?;
     say!(
-        "default mission (paper heuristic, {:.0} s simulated): median wall time {:.1} ms over {} runs",
-        sim_time,
-        median(times) * 1e3,
-        args.repeat.max(1)
+        "default mission (paper heuristic, {sim_time:.0} s simulated): median wall time {:.1} ms over {repeat} runs",
+        wall * 1e3
     );
     // A fixed 1422 s mission (forward, back, forward at 5 cm/s), the length of the paper's
     // heuristic run, so the figure does not depend on how quickly a controller finishes.
-    let mut times = Vec::new();
-    let mut sim_time = 0.0;
-    for seed in 0..args.repeat.max(1) as u64 {
-        let mut c = tomslam::control::Script::parse(
+    let (wall, sim_time) = time_mission(&scenario, repeat, || {
+        Ok(Box::new(tomslam::control::Script::parse(
             "fwd5*30,rotate,back5*30,rotate,fwd5*30",
             &scenario.actions,
-        )?;
-        let t0 = Instant::now();
-        let log = run_mission(
-            &scenario,
-            &mut c,
-            &RunOptions {
-                seed,
-                record_scans: true,
-                ..RunOptions::default()
-            },
-        )?;
-        times.push(t0.elapsed().as_secs_f64());
-        sim_time = log.steps.last().map_or(0.0, |s| s.time_s);
-    }
-    let wall = median(times);
+        )?))
+    })?;
     say!(
-        "fixed mission ({:.0} s simulated, all scans recorded): median wall time {:.1} ms, {:.0}× faster than real time",
-        sim_time,
+        "fixed mission ({sim_time:.0} s simulated, all scans recorded): median wall time {:.1} ms, {:.0}× faster than real time",
         wall * 1e3,
         sim_time / wall
     );
