@@ -61,16 +61,12 @@ impl ReproduceConfig {
         }
     }
 
-    /// The quick run used by the tests: fewer data, seeds and grid nodes.
+    /// The quick run used by the tests: the same data, fewer seeds and grid nodes and a
+    /// smaller sweep.
     pub fn quick(scenario: &Scenario, seed: u64) -> Self {
         Self {
             quick: true,
             runs: 3,
-            collect: CollectConfig {
-                seeds_per_pair: 2,
-                steps_per_run: 60,
-                ..scenario.collect.clone()
-            },
             n_p: 1200,
             sweep_lower_fractions: vec![0.3, 0.6],
             ..Self::full(scenario, seed)
@@ -674,7 +670,7 @@ pub fn reproduce(
     };
     let dp_mean = mean(&best_dp);
     let heur_mean = mean("heuristic");
-    let findings = findings(&controllers, fitted.as_ref().ok(), delta);
+    let findings = findings(&controllers, &sweep, fitted.as_ref().ok(), delta);
     let results = ReproduceResults {
         scenario: scenario.name.clone(),
         config: config.clone(),
@@ -711,7 +707,12 @@ pub fn reproduce(
 }
 
 /// Plain-language findings drawn from the numbers.
-fn findings(c: &[ControllerResult], fitted: Option<&Variant>, delta: f64) -> Vec<String> {
+fn findings(
+    c: &[ControllerResult],
+    sweep: &[SweepEntry],
+    fitted: Option<&Variant>,
+    delta: f64,
+) -> Vec<String> {
     let mut out = Vec::new();
     let get = |k: &str| c.iter().find(|r| r.key == k).map(|r| &r.stats);
     let fmt = |s: &MonteCarloStats| {
@@ -752,14 +753,33 @@ fn findings(c: &[ControllerResult], fitted: Option<&Variant>, delta: f64) -> Vec
         ),
         _ => {}
     }
-    if let Some(b) = get("best_hysteresis")
+    if let (Some(b), Some(d)) = (get("best_hysteresis"), get("dp"))
         && b.reached > 0
     {
+        let verdict = if d.reached == d.runs && b.time_mean_s < d.time_mean_s {
+            "faster than the DP law"
+        } else {
+            "no faster than the DP law"
+        };
         out.push(format!(
-            "The best fixed-speed hysteresis of the sweep: {} ({:.1} % of steps over δ). A slower first pass maps the beacons ahead better, so driving slowly all the way is the fastest safe plan in this corridor — an effect of the speed *history* that no p-only model can represent.",
+            "The fastest fixed-speed hysteresis of the sweep: {} — {verdict} — with {:.1} % of its decision steps over δ (largest p {:.4}): a slow first pass maps the beacons ahead better, an effect of the speed history that a p-only model cannot represent, so the DP cannot plan for it.",
             fmt(b),
-            100.0 * b.share_steps_over_delta
+            100.0 * b.share_steps_over_delta,
+            b.max_p
         ));
+        let safe = sweep
+            .iter()
+            .filter(|e| e.failures == 0 && e.share_steps_over_delta == 0.0)
+            .min_by(|x, y| x.time_mean_s.total_cmp(&y.time_mean_s));
+        out.push(match safe {
+            Some(e) => format!(
+                "Among sweep settings that never exceeded δ at a decision step, the fastest ({} cm/s, forward again at {:.4}) took {:.0} s on average.",
+                e.speed_m_per_s * 100.0,
+                e.lower,
+                e.time_mean_s
+            ),
+            None => "No setting of the hysteresis sweep reached the destination on every seed without exceeding δ at some decision step.".to_owned(),
+        });
     }
     if let Some(l) = get("lookahead_min_error")
         && l.reached < l.runs

@@ -71,9 +71,20 @@ fn corridor_layout() {
     assert_eq!(world.beacons[0], Point2::new(-2.0, 1.2));
     assert_eq!(world.beacons[1], Point2::new(-0.5, -1.2));
     assert_eq!(world.beacons[20], Point2::new(28.0, 1.2));
-    // From the start facing +x: beacons with x > 0 within 20 m (x = 20.5 is 20.04 m away).
+    // From the start facing +x the fins before each beacon hide all but the nearest two
+    // beacons ahead (x = 1.0 and 2.5); without the fins, every beacon with x > 0 within 20 m
+    // (x = 20.5 is 20.04 m away) would be seen.
     let seen = ids(&world, &Pose2::new(0.0, 0.0, 0.0), &SensorParams::default());
+    assert_eq!(seen, vec![2, 3]);
+    let open = World {
+        walls: world.walls[..2].to_vec(),
+        beacons: world.beacons.clone(),
+    };
+    let seen = ids(&open, &Pose2::new(0.0, 0.0, 0.0), &SensorParams::default());
     assert_eq!(seen, (2..=14).collect::<Vec<_>>());
+    // Facing the start from the middle, the shallower fins let the robot see farther back.
+    let back = ids(&world, &Pose2::new(13.0, 0.0, PI), &SensorParams::default());
+    assert!(back.len() > 2, "{back:?}");
 }
 
 #[test]

@@ -18,38 +18,40 @@ use serde::{Deserialize, Serialize};
 /// to the step length; the defaults are tuned for `dt = 0.1 s`.
 ///
 /// The defaults ([`MotionNoise::default`]) are those of a small differential-drive robot with
-/// worn wheel odometry: 20 % speed error plus 5 mm/s; heading-rate error of 6°/s per m/s of
-/// speed (wheel slip while driving) plus 0.1°/s (gyro-free odometry drift); and 5 % of the
-/// turn rate. With the default [`crate::sim::SensorParams`] in [`crate::sim::World::corridor`]
-/// and path following on the estimate, the error bound then grows from 0 to the paper's
-/// `δ = 0.015` in about 11 actions of 15 s at 15 cm/s (about 25 m), within the range of the
-/// paper's fitted model `f_4` (Section IV-A) — so the 26 m mission cannot be driven straight
-/// at full speed without passing `δ` — and falls again when the robot turns and drives back
-/// over the mapped beacons; `tests/behaviour.rs` checks this. The paper's heuristic then
-/// needs from zero to a dozen turns, depending on the noise draw.
+/// wheel odometry: 13 % speed error plus 3.25 mm/s; heading-rate error of 3.9°/s per m/s of
+/// speed (wheel slip while driving) plus 0.065°/s (drift); and 3.25 % of the turn rate. With
+/// the default [`crate::sim::SensorParams`] in [`crate::sim::World::corridor`] and path
+/// following on the estimate, the error bound then grows from 0 to the paper's `δ = 0.015` in
+/// about 10–11 actions of 15 s at 15 cm/s (about 24 m: the 26 m mission cannot be driven
+/// straight at full speed without passing `δ`), falls again when the robot turns and drives
+/// back over the mapped beacons, and stays lower on the next advance; the paper's heuristic
+/// then needs about ten turns. `tests/behaviour.rs` checks this. The values were found by a
+/// search over noise levels and corridor layouts (see the README's reproduction notes): the
+/// working region is narrow, and noise 20 % higher already leaves the fitted model without a
+/// certified law from the start.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MotionNoise {
-    /// Speed noise floor (m/s). Default `0.005`.
+    /// Speed noise floor (m/s). Default `0.00325`.
     pub v_floor_m_per_s: f64,
-    /// Speed noise per unit speed (dimensionless). Default `0.2`.
+    /// Speed noise per unit speed (dimensionless). Default `0.13`.
     pub v_per_speed: f64,
-    /// Turn-rate noise floor (rad/s). Default `0.1°/s`.
+    /// Turn-rate noise floor (rad/s). Default `0.065°/s`.
     pub w_floor_rad_per_s: f64,
-    /// Turn-rate noise per unit speed (rad/m). Default `6°/m`.
+    /// Turn-rate noise per unit speed (rad/m). Default `3.9°/m`.
     pub w_per_speed_rad_per_m: f64,
-    /// Turn-rate noise per unit turn rate (dimensionless). Default `0.05`.
+    /// Turn-rate noise per unit turn rate (dimensionless). Default `0.0325`.
     pub w_per_rate: f64,
 }
 
 impl Default for MotionNoise {
     fn default() -> Self {
         Self {
-            v_floor_m_per_s: 0.005,
-            v_per_speed: 0.2,
-            w_floor_rad_per_s: 0.1_f64.to_radians(),
-            w_per_speed_rad_per_m: 6.0_f64.to_radians(),
-            w_per_rate: 0.05,
+            v_floor_m_per_s: 0.00325,
+            v_per_speed: 0.13,
+            w_floor_rad_per_s: 0.065_f64.to_radians(),
+            w_per_speed_rad_per_m: 3.9_f64.to_radians(),
+            w_per_rate: 0.0325,
         }
     }
 }

@@ -9,15 +9,14 @@ use serde::{Deserialize, Serialize};
 
 /// Sensor parameters. The noise `R = diag(σ_r², σ_b²)` is the paper's `d_z` (eq. 3).
 ///
-/// Default noise: `σ_r = 0.1 m`, `σ_b = 2°` — a beacon detector on a laser scanner with 0.5°
-/// resolution, where a beacon (a reflector of some centimetres) is located from a few
-/// returns, with errors from the beacon's size, mixed pixels and the robot's tilt. Chosen
-/// (with the default [`crate::sim::MotionNoise`]) so that the error bound grows like the
-/// paper's fitted model while the filter stays consistent (a larger bearing noise, e.g. 3°,
-/// makes landmarks first seen 20 m away so uncertain laterally that the linearisation makes
-/// the filter measurably over-confident); the growth is driven by new beacons first seen up to 20 m ahead,
-/// mostly through their bearing error, which makes the robot's lateral variance `P_yy` the
-/// largest entry of `P_rr`. See `tests/behaviour.rs`.
+/// Default noise: `σ_r = 0.03 m`, `σ_b = 0.5°` — a laser scanner with 0.5° resolution
+/// locating a beacon from its returns. With this precision the error of a landmark comes
+/// mostly from the robot's pose error when it was first seen, not from the sensor, so a
+/// revisit that corrects the robot corrects the landmarks ahead too (through the filter's
+/// correlations); with a coarser sensor (2°) landmarks first seen far away stay uncertain
+/// laterally whatever the robot does, and the filter drifts towards over-confidence (see
+/// `tests/ekf_consistency.rs`). The largest entry of `P_rr` is the robot's lateral variance
+/// `P_yy`. See `tests/behaviour.rs`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorParams {
@@ -27,9 +26,9 @@ pub struct SensorParams {
     pub fov_rad: f64,
     /// Time between scans (s). Default `0.3`.
     pub period_s: f64,
-    /// Range noise standard deviation (m). Default `0.1`.
+    /// Range noise standard deviation (m). Default `0.03`.
     pub sigma_range_m: f64,
-    /// Bearing noise standard deviation (rad). Default `2°`.
+    /// Bearing noise standard deviation (rad). Default `0.5°`.
     pub sigma_bearing_rad: f64,
 }
 
@@ -39,8 +38,8 @@ impl Default for SensorParams {
             max_range_m: 20.0,
             fov_rad: std::f64::consts::PI,
             period_s: 0.3,
-            sigma_range_m: 0.1,
-            sigma_bearing_rad: 2.0_f64.to_radians(),
+            sigma_range_m: 0.03,
+            sigma_bearing_rad: 0.5_f64.to_radians(),
         }
     }
 }

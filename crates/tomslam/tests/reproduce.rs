@@ -1,0 +1,35 @@
+//! The paper's claim on the embedded corridor: the DP law reaches the destination on every
+//! seed, keeps p ≤ δ (up to the model's error), and is on average not slower than the paper's
+//! heuristic — here it is faster, as in the paper (1220 s against 1409 s).
+
+use tomslam::reproduce::{ReproduceConfig, Silent, reproduce};
+use tomslam::scenario::Scenario;
+
+#[test]
+fn dp_law_beats_the_paper_heuristic_on_the_default_corridor() {
+    let s = Scenario::corridor();
+    let (r, _) = reproduce(&s, &ReproduceConfig::full(&s, 1), &Silent).unwrap();
+    let get = |k: &str| &r.controllers.iter().find(|c| c.key == k).unwrap().stats;
+    let (dp, heuristic) = (get("dp"), get("heuristic"));
+    eprintln!(
+        "DP {:.0} s ({}/{}), heuristic {:.0} s ({}/{}), ratio {:.3}",
+        dp.time_mean_s,
+        dp.reached,
+        dp.runs,
+        heuristic.time_mean_s,
+        heuristic.reached,
+        heuristic.runs,
+        r.ratio_dp_to_heuristic
+    );
+    assert_eq!(dp.failures, 0);
+    assert_eq!(heuristic.failures, 0);
+    assert!(dp.time_mean_s <= heuristic.time_mean_s);
+    assert_eq!(r.best_dp, "dp");
+    // The law respects the bound far better than the heuristic, which turns back only after
+    // passing it.
+    assert!(dp.share_steps_over_delta < 0.02);
+    assert!(heuristic.share_steps_over_delta > dp.share_steps_over_delta);
+    assert!(dp.max_p < 1.05 * r.delta);
+    // The local rules fail, as the paper's introduction argues.
+    assert_eq!(get("lookahead_min_error").reached, 0);
+}
