@@ -321,12 +321,11 @@ impl Controller for Lookahead {
 /// The law is computed on an error-growth model; in SLAM, `p_k` can leave the region where the
 /// law has an admissible action (for example `p_k > δ` after the model under-predicted a
 /// step, so that the model says no action sequence keeps `p ≤ δ` to the end). There the
-/// controller falls back to recovery and counts the step in [`LawController::recoveries`]:
-/// facing the destination it takes the fastest forward action whose predicted next `p` is
-/// still within `δ` (one-step admissibility, eq. 14), or rotates if there is none; facing the
-/// start it rotates back once the law has an action facing the destination again (or the
-/// robot is back at the start), and otherwise takes the backward action with the smallest
-/// predicted next `p`.
+/// controller falls back to recovery — getting back into the law's domain by lowering `p` —
+/// and counts the step in [`LawController::recoveries`]: facing the destination it rotates;
+/// facing the start it rotates back once the law has an action facing the destination again
+/// (or the robot is back at the start), and otherwise takes the backward action with the
+/// smallest predicted next `p`.
 #[derive(Clone)]
 pub struct LawController {
     law: std::sync::Arc<crate::dp::law::ControlLaw>,
@@ -391,19 +390,8 @@ impl Controller for LawController {
                 .action(Heading::TowardGoal, ctx.p, ctx.d_m)
                 .is_some()
                 || ctx.d_m >= self.law.d_nodes().last().copied().unwrap_or(f64::INFINITY));
-        // Facing the destination with no finite value, keep going with the fastest forward
-        // action that is still one-step admissible (eq. 14 on the model), else turn back.
-        let onward = ctx
-            .allowed()
-            .filter(|&i| matches!(ctx.actions[i].motion, Motion::Forward { .. }))
-            .filter(|&i| (self.recover)(i, ctx.p) <= ctx.delta)
-            .min_by(|&a, &b| {
-                ctx.actions[a]
-                    .delta_d_m()
-                    .total_cmp(&ctx.actions[b].delta_d_m())
-            });
         let pick = match ctx.heading {
-            Heading::TowardGoal => onward.or(rotation),
+            Heading::TowardGoal => rotation,
             Heading::TowardStart if resume => rotation,
             Heading::TowardStart => ctx
                 .allowed()

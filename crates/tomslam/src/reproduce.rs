@@ -744,6 +744,13 @@ fn findings(
                 v.summary.v_upper_s,
                 v.summary.rollout_actions
             ));
+            if let Some(n) = c.iter().find(|r| r.key == "dp").and_then(|r| r.recoveries) {
+                let steps: usize = d.summaries.iter().map(|s| s.steps).sum();
+                out.push(format!(
+                    "{n} of the DP law's {steps} decision steps ({:.0} %) were recovery: SLAM's p had left the region where the fitted model still sees a way to the destination within δ, and the controller backed up until the law had an action again.",
+                    100.0 * n as f64 / steps.max(1) as f64
+                ));
+            }
             if d.failures > 0 || (h.reached > 0 && d.time_mean_s > h.time_mean_s) {
                 out.push("Why the DP law does worse than the heuristic here: the paper's model says p_k+1 depends on p_k alone, so backing up over mapped beacons lowers p and 'recharges' the error budget for the next advance. In this simulated corridor that is false. Driving back does lower p, but on the next advance p climbs back to almost the value it had at the same place (see the trajectory figure): the error at a place is set by how well the beacons ahead of it were mapped, and a revisit barely improves them. The law, optimal for its model, therefore turns back and forth where the model promises progress that SLAM does not deliver; the heuristic ignores the model, drives on past δ and gets through. The DP law on the paper's own published coefficients fails the same way, so this is a limit of the p-only model, not of our fit.".to_owned());
             }
