@@ -266,7 +266,7 @@ pub enum LookaheadRule {
     MaxProgress,
 }
 
-/// A one-step look-ahead controller in the spirit of Feder et al. (the paper's ref. [4]): it
+/// A one-step look-ahead controller in the spirit of Feder et al. (the paper's ref. \[4\]): it
 /// evaluates each allowed action by the error-bound model's prediction for the next step only.
 pub struct Lookahead {
     rule: LookaheadRule,

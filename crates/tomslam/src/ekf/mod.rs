@@ -7,7 +7,7 @@
 //! * [`EkfSlam::predict`](crate::ekf::EkfSlam::predict) — eq. (5), robot rows and columns only.
 //! * [`EkfSlam::update`](crate::ekf::EkfSlam::update) — eqs. (6)–(7), one observation at a time, Joseph form; new
 //!   landmarks are initialised with full cross-covariances.
-//! * [`models`](crate::ekf::models) — the motion and observation models and their Jacobians.
+//! * [`models`] — the motion and observation models and their Jacobians.
 //!
 //! Known limitation: like every standard EKF-SLAM, the filter linearises at the current
 //! estimate, which makes it over-confident once the heading uncertainty is large
