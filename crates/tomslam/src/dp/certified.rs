@@ -228,6 +228,7 @@ pub fn lower_cell_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
         .collect()
 }
 
+#[inline(never)]
 fn build_edges(problem: &Problem, grid: &Grid, up: bool) -> Vec<Edges> {
     let delta = problem.delta();
     problem
@@ -323,89 +324,86 @@ enum Combine {
     Min,
 }
 
-/// Per-action data of the reversed graph.
-struct Reverse {
+/// One way a settled node can be the successor of other nodes: under action `action`, from
+/// heading `hp` at d node `jp` (all p predecessors of the settled node there at once).
+#[derive(Clone, Copy)]
+struct Trigger {
+    /// Internal index of `(hp, p node 0, jp)`.
+    base: u32,
+    /// Start of this `(action, hp, jp)` row in the counters (`Max` only).
+    counter_base: u32,
+    /// Offset of the action's p-predecessor CSR in [`Pass::p_off`].
+    p_off_base: u32,
+    action: u8,
     /// Duration class (index into the FIFO queues).
-    class: usize,
-    duration_s: f64,
-    /// CSR: for each p node `b`, the p nodes `a` with `lo(a) ≤ b ≤ hi(a)`.
-    p_off: Vec<u32>,
-    p_items: Vec<u32>,
-    /// CSR: for each d node, the d nodes (≥ 1) whose successor it is.
-    d_off: Vec<u32>,
-    d_items: Vec<u32>,
-    /// For each heading after the action, the headings it can be taken from.
-    from: [Vec<usize>; 2],
-    /// Whether the p successor range of a node has more than one node (needs a counter).
-    multi: Vec<bool>,
+    class: u8,
 }
 
 /// State of one label-setting pass. Nodes are numbered p-fastest internally,
 /// `k = (h · n_d + j) · n_p + i`, so that the predecessors of a node under one action — a
 /// run of consecutive p nodes at one d node — are contiguous in memory.
-struct Pass<'a> {
+struct Pass {
     n_p: usize,
-    n_d: usize,
-    n: usize,
-    rev: &'a [Reverse],
+    n_pd: usize,
     combine: Combine,
+    durations: Vec<f64>,
     value: Vec<f64>,
     policy: Vec<u8>,
-    /// Knuth's counters (`Max` only), `[action][node]`: successors not yet settled.
-    pending: Vec<u16>,
+    /// Knuth's counters (`Max` only), one row of `n_p` per `(action, allowed heading, d node)`:
+    /// successors settled so far. Zero-initialised, so untouched rows cost nothing.
+    settled: Vec<u16>,
     queues: Vec<VecDeque<(u32, f64)>>,
     relaxed: u64,
-    /// CSR over d nodes of `(action, predecessor d node)` pairs, all actions together, so a
-    /// settled node visits only the actions that can lead to its d node.
-    d_pair_off: Vec<u32>,
-    d_pairs: Vec<(u8, u32)>,
+    /// CSR over `(heading, d node)` of the triggers of a settled node, in the order
+    /// (action, predecessor d node, predecessor heading) — the order of the edges of the
+    /// reversed graph, which fixes how ties between equal labels are broken.
+    trig_off: Vec<u32>,
+    trigs: Vec<Trigger>,
+    /// Per action, CSR over p nodes `b` of the p nodes `a` with `lo(a) ≤ b ≤ hi(a)`, each packed
+    /// as `a | len(a) << 16` with `len` the size of `a`'s successor range.
+    p_off: Vec<u32>,
+    p_items: Vec<u32>,
 }
 
-impl Pass<'_> {
+impl Pass {
     /// Relaxes every edge into the just-settled node `v`.
-    #[inline]
+    #[inline(always)]
     fn relax(&mut self, v: usize) {
-        let (n_p, n_d, n) = (self.n_p, self.n_d, self.n);
+        let n_p = self.n_p;
         let iv = v % n_p;
-        let jv = (v / n_p) % n_d;
-        let hv = v / (n_p * n_d);
+        let hj = v / n_p;
         let dv = self.value[v];
-        let pairs = &self.d_pairs[self.d_pair_off[jv] as usize..self.d_pair_off[jv + 1] as usize];
-        for &(a, jp) in pairs {
-            let a = a as usize;
-            let r = &self.rev[a];
-            let preds_p = &r.p_items[r.p_off[iv] as usize..r.p_off[iv + 1] as usize];
-            if preds_p.is_empty() {
+        let (t0, t1) = (self.trig_off[hj] as usize, self.trig_off[hj + 1] as usize);
+        for t in t0..t1 {
+            let tr = self.trigs[t];
+            let o = tr.p_off_base as usize + iv;
+            let (q0, q1) = (self.p_off[o] as usize, self.p_off[o + 1] as usize);
+            if q0 == q1 {
                 continue;
             }
-            let cand = dv + r.duration_s;
-            let counters = if self.combine == Combine::Max {
-                &mut self.pending[a * n..(a + 1) * n]
-            } else {
-                &mut [][..]
-            };
-            for &hp in &r.from[hv] {
-                {
-                    let base = (hp * n_d + jp as usize) * n_p;
-                    self.relaxed += preds_p.len() as u64;
-                    for &ip in preds_p {
-                        let u = base + ip as usize;
-                        if self.combine == Combine::Max && r.multi[ip as usize] {
-                            // Available only once its last (largest) successor is settled.
-                            let c = &mut counters[u];
-                            *c -= 1;
-                            if *c > 0 {
-                                continue;
-                            }
-                        }
-                        // A settled node has value ≤ dv < cand (durations are > 0), so the
-                        // test also skips settled nodes.
-                        if cand < self.value[u] {
-                            self.value[u] = cand;
-                            self.policy[u] = a as u8;
-                            self.queues[r.class].push_back((u as u32, cand));
-                        }
+            self.relaxed += (q1 - q0) as u64;
+            let cand = dv + self.durations[tr.class as usize];
+            let base = tr.base as usize;
+            let cbase = tr.counter_base as usize;
+            for q in q0..q1 {
+                let item = self.p_items[q];
+                let ip = (item & 0xffff) as usize;
+                let len = (item >> 16) as u16;
+                let u = base + ip;
+                if self.combine == Combine::Max && len > 1 {
+                    // Available only once its last (largest) successor is settled.
+                    let c = &mut self.settled[cbase + ip];
+                    *c += 1;
+                    if *c < len {
+                        continue;
                     }
+                }
+                // A settled node has value ≤ dv < cand (durations are > 0), so the
+                // test also skips settled nodes.
+                if cand < self.value[u] {
+                    self.value[u] = cand;
+                    self.policy[u] = tr.action;
+                    self.queues[tr.class as usize].push_back((u as u32, cand));
                 }
             }
         }
@@ -421,103 +419,106 @@ fn label_setting(
     combine: Combine,
     progress: &mut dyn FnMut(usize, usize),
 ) -> (Vec<f64>, Vec<u8>, PassReport) {
-    let n = 2 * n_p * n_d;
-    let m = edges.len();
+    let n_pd = n_p * n_d;
+    let n = 2 * n_pd;
     // One FIFO queue per distinct duration: labels of one class enter in nondecreasing order.
-    let mut classes: Vec<f64> = Vec::new();
-    let rev: Vec<Reverse> = edges
-        .iter()
-        .map(|e| {
-            let class = classes
-                .iter()
-                .position(|&c| c == e.duration_s)
-                .unwrap_or_else(|| {
-                    classes.push(e.duration_s);
-                    classes.len() - 1
-                });
-            let (p_off, p_items) = invert_ranges(&e.succ_lo, &e.succ_hi, n_p);
-            let mut succ_d = e.succ_d.clone();
-            // d node 0 is the destination: never a source.
-            succ_d[0] = NONE;
-            let (d_off, d_items) = invert(&succ_d, n_d);
-            let mut from: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
-            for hp in 0..2 {
-                if e.allowed[hp] {
-                    from[e.heading_after[hp]].push(hp);
-                }
-            }
-            Reverse {
-                class,
-                duration_s: e.duration_s,
-                p_off,
-                p_items,
-                d_off,
-                d_items,
-                from,
-                multi: e
-                    .succ_lo
-                    .iter()
-                    .zip(&e.succ_hi)
-                    .map(|(l, h)| *l != NONE && h > l)
-                    .collect(),
-            }
-        })
-        .collect();
-    let mut pending: Vec<u16> = Vec::new();
-    if combine == Combine::Max {
-        pending = vec![0; n * m];
-        for (a, e) in edges.iter().enumerate() {
-            let row: Vec<u16> = e
-                .succ_lo
-                .iter()
-                .zip(&e.succ_hi)
-                .map(|(&l, &h)| if l == NONE { 0 } else { (h - l + 1) as u16 })
-                .collect();
-            for h in (0..2).filter(|&h| e.allowed[h]) {
-                for j in (1..n_d).filter(|&j| e.succ_d[j] != NONE) {
-                    let k = a * n + (h * n_d + j) * n_p;
-                    pending[k..k + n_p].copy_from_slice(&row);
-                }
-            }
+    let mut durations: Vec<f64> = Vec::new();
+    let mut class = Vec::with_capacity(edges.len());
+    let mut p_off: Vec<u32> = Vec::with_capacity(edges.len() * (n_p + 1));
+    let mut p_items: Vec<u32> = Vec::new();
+    let mut p_off_base = Vec::with_capacity(edges.len());
+    // Per action, for each d node, the d nodes (≥ 1) whose successor it is.
+    let mut d_inv = Vec::with_capacity(edges.len());
+    for e in edges {
+        let c = durations
+            .iter()
+            .position(|&c| c == e.duration_s)
+            .unwrap_or_else(|| {
+                durations.push(e.duration_s);
+                durations.len() - 1
+            });
+        class.push(c as u8);
+        let (off, items) = invert_ranges(&e.succ_lo, &e.succ_hi, n_p);
+        p_off_base.push(p_off.len() as u32);
+        let shift = p_items.len() as u32;
+        p_off.extend(off.iter().map(|&o| o + shift));
+        p_items.extend(items.iter().map(|&a| {
+            let len = e.succ_hi[a as usize] - e.succ_lo[a as usize] + 1;
+            a | len << 16
+        }));
+        let mut succ_d = e.succ_d.clone();
+        // d node 0 is the destination: never a source.
+        succ_d[0] = NONE;
+        d_inv.push(invert(&succ_d, n_d));
+    }
+    // Counter rows: one block of n_pd per (action, allowed heading).
+    let mut slot = vec![[u32::MAX; 2]; edges.len()];
+    let mut n_slots = 0u32;
+    for (s, e) in slot.iter_mut().zip(edges) {
+        for (sh, _) in s.iter_mut().zip(e.allowed).filter(|(_, ok)| *ok) {
+            *sh = n_slots;
+            n_slots += 1;
         }
     }
-    let mut d_pair_off = vec![0u32; n_d + 1];
-    let mut d_pairs = Vec::new();
-    for jv in 0..n_d {
-        for (a, r) in rev.iter().enumerate() {
-            for &jp in &r.d_items[r.d_off[jv] as usize..r.d_off[jv + 1] as usize] {
-                d_pairs.push((a as u8, jp));
+    let mut trig_off = vec![0u32; 2 * n_d + 1];
+    let mut trigs = Vec::new();
+    for hv in 0..2 {
+        for jv in 0..n_d {
+            for (a, e) in edges.iter().enumerate() {
+                let (d_off, d_items) = &d_inv[a];
+                for &jp in &d_items[d_off[jv] as usize..d_off[jv + 1] as usize] {
+                    for hp in (0..2).filter(|&hp| e.allowed[hp] && e.heading_after[hp] == hv) {
+                        trigs.push(Trigger {
+                            base: ((hp * n_d + jp as usize) * n_p) as u32,
+                            counter_base: if combine == Combine::Max {
+                                (slot[a][hp] as usize * n_pd + jp as usize * n_p) as u32
+                            } else {
+                                0
+                            },
+                            p_off_base: p_off_base[a],
+                            action: a as u8,
+                            class: class[a],
+                        });
+                    }
+                }
             }
+            trig_off[hv * n_d + jv + 1] = trigs.len() as u32;
         }
-        d_pair_off[jv + 1] = d_pairs.len() as u32;
     }
+    let settled = if combine == Combine::Max {
+        vec![0u16; n_slots as usize * n_pd]
+    } else {
+        Vec::new()
+    };
     let mut pass = Pass {
-        d_pair_off,
-        d_pairs,
         n_p,
-        n_d,
-        n,
-        rev: &rev,
+        n_pd,
         combine,
         value: vec![f64::INFINITY; n],
         policy: vec![NO_ACTION; n],
-        pending,
-        queues: vec![VecDeque::new(); classes.len()],
+        settled,
+        queues: vec![VecDeque::new(); durations.len()],
+        durations,
         relaxed: 0,
+        trig_off,
+        trigs,
+        p_off,
+        p_items,
     };
     let mut finite = 0usize;
     for h in 0..2 {
         for i in 0..n_p {
-            pass.value[h * n_d * n_p + i] = 0.0;
+            pass.value[h * pass.n_pd + i] = 0.0;
         }
     }
     for h in 0..2 {
         for i in 0..n_p {
             finite += 1;
-            pass.relax(h * n_d * n_p + i);
+            pass.relax(h * pass.n_pd + i);
         }
     }
     let report_every = (n / 100).max(1);
+    let mut next_report = (finite / report_every + 1) * report_every;
     loop {
         let mut best: Option<(usize, f64)> = None;
         for (c, q) in pass.queues.iter().enumerate() {
@@ -538,7 +539,8 @@ fn label_setting(
             continue;
         }
         finite += 1;
-        if finite.is_multiple_of(report_every) {
+        if finite == next_report {
+            next_report += report_every;
             progress(finite, n);
         }
         pass.relax(u);
@@ -569,6 +571,7 @@ fn label_setting(
 }
 
 /// From the internal p-fastest layout to `(h · n_p + i) · n_d + j`.
+#[inline(never)]
 fn to_public<T: Copy + Default>(x: &[T], n_p: usize, n_d: usize) -> Vec<T> {
     let mut out = vec![T::default(); x.len()];
     for h in 0..2 {
@@ -588,6 +591,7 @@ fn to_public<T: Copy + Default>(x: &[T], n_p: usize, n_d: usize) -> Vec<T> {
 
 /// `max |V − min_i (T_i + comb_{succ} V(succ))|` over nodes off the destination with finite
 /// `V` (internal layout); `∞` if a node's `V` and the operator disagree on finiteness.
+#[inline(never)]
 fn bellman_residual(
     n_p: usize,
     n_d: usize,
@@ -611,10 +615,13 @@ fn bellman_residual(
                     if lo == NONE {
                         continue;
                     }
-                    let vals = row[lo as usize..=hi as usize].iter().copied();
+                    // Both ends first: most ranges have one or two nodes.
+                    let (lo, hi) = (lo as usize, hi as usize);
+                    let ends = (row[lo], row[hi]);
+                    let inner = row[lo + 1..hi.max(lo + 1)].iter().copied();
                     let s = match combine {
-                        Combine::Max => vals.fold(f64::NEG_INFINITY, f64::max),
-                        Combine::Min => vals.fold(f64::INFINITY, f64::min),
+                        Combine::Max => inner.fold(ends.0.max(ends.1), f64::max),
+                        Combine::Min => inner.fold(ends.0.min(ends.1), f64::min),
                     };
                     *b = b.min(e.duration_s + s);
                 }
