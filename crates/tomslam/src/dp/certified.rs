@@ -46,6 +46,7 @@ use crate::action::Heading;
 use crate::model::ActionModel;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// No action / inadmissible successor.
 pub const NONE: u32 = u32::MAX;
@@ -675,10 +676,43 @@ pub fn solve_certified_with_progress(
             max: crate::dp::MAX_NODES,
         });
     }
-    let up_edges = build_edges(problem, &grid, true);
-    let (upper, policy, upper_report) = label_setting(n_p, n_d, &up_edges, Combine::Max, progress);
-    let lo_edges = build_edges(problem, &grid, false);
-    let (lower, _, lower_report) = label_setting(n_p, n_d, &lo_edges, Combine::Min, progress);
+    // The two passes are independent: the lower one runs on a second thread (the machines
+    // have two cores) and reports its progress through an atomic, which this thread forwards
+    // once the upper pass is done, so `progress` still sees the upper pass, then the lower.
+    let lower_settled = AtomicUsize::new(0);
+    let main_thread = std::thread::current();
+    let (up_edges, (upper, policy, upper_report), (lower, _, lower_report)) =
+        std::thread::scope(|scope| {
+            let lower_pass = scope.spawn(|| {
+                let lo_edges = build_edges(problem, &grid, false);
+                let out = label_setting(n_p, n_d, &lo_edges, Combine::Min, &mut |k, _| {
+                    lower_settled.store(k, Ordering::Relaxed);
+                    main_thread.unpark();
+                });
+                // An unpark sent before the main thread parks leaves a token, so none is lost.
+                lower_settled.store(usize::MAX, Ordering::Release);
+                main_thread.unpark();
+                out
+            });
+            let up_edges = build_edges(problem, &grid, true);
+            let up = label_setting(n_p, n_d, &up_edges, Combine::Max, progress);
+            let n = 2 * n_p * n_d;
+            let mut seen = 0;
+            loop {
+                let k = lower_settled.load(Ordering::Acquire);
+                if k == usize::MAX {
+                    break;
+                }
+                if k != seen {
+                    seen = k;
+                    progress(k, n);
+                }
+                std::thread::park_timeout(std::time::Duration::from_millis(10));
+            }
+            let lo = lower_pass.join().expect("lower pass panicked");
+            progress(n, n);
+            (up_edges, up, lo)
+        });
     let sol = CertifiedSolution {
         grid,
         upper,
