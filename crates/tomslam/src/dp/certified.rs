@@ -46,6 +46,7 @@ use crate::action::Heading;
 use crate::model::ActionModel;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// No action / inadmissible successor.
@@ -420,6 +421,42 @@ fn label_setting(
     combine: Combine,
     progress: &mut dyn FnMut(usize, usize),
 ) -> (Vec<f64>, Vec<u8>, PassReport) {
+    let s = settle(n_p, n_d, edges, combine, progress);
+    let residual = bellman_residual(n_p, n_d, edges, combine, &s.value, 0..2);
+    (
+        to_public(&s.value, n_p, n_d),
+        to_public(&s.policy, n_p, n_d),
+        s.report(residual),
+    )
+}
+
+/// Values and policy of one pass in the internal layout, before the residual check.
+struct Settled {
+    value: Vec<f64>,
+    policy: Vec<u8>,
+    finite: usize,
+    relaxed: u64,
+}
+
+impl Settled {
+    fn report(&self, residual: f64) -> PassReport {
+        PassReport {
+            finite_nodes: self.finite,
+            edges_relaxed: self.relaxed,
+            residual,
+            termination: Termination::Converged,
+        }
+    }
+}
+
+/// The label-setting itself (see [`label_setting`]).
+fn settle(
+    n_p: usize,
+    n_d: usize,
+    edges: &[Edges],
+    combine: Combine,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Settled {
     let n_pd = n_p * n_d;
     let n = 2 * n_pd;
     // One FIFO queue per distinct duration: labels of one class enter in nondecreasing order.
@@ -553,22 +590,17 @@ fn label_setting(
         relaxed,
         ..
     } = pass;
-    let residual = bellman_residual(n_p, n_d, edges, combine, &value);
     for k in 0..n_p {
         // Destination nodes and unreachable nodes carry no action.
         policy[k] = NO_ACTION;
         policy[n_d * n_p + k] = NO_ACTION;
     }
-    (
-        to_public(&value, n_p, n_d),
-        to_public(&policy, n_p, n_d),
-        PassReport {
-            finite_nodes: finite,
-            edges_relaxed: relaxed,
-            residual,
-            termination: Termination::Converged,
-        },
-    )
+    Settled {
+        value,
+        policy,
+        finite,
+        relaxed,
+    }
 }
 
 /// From the internal p-fastest layout to `(h · n_p + i) · n_d + j`.
@@ -591,7 +623,7 @@ fn to_public<T: Copy + Default>(x: &[T], n_p: usize, n_d: usize) -> Vec<T> {
 }
 
 /// `max |V − min_i (T_i + comb_{succ} V(succ))|` over nodes off the destination with finite
-/// `V` (internal layout); `∞` if a node's `V` and the operator disagree on finiteness.
+/// `V` and heading in `headings` (internal layout); `∞` if a node's `V` and the operator disagree on finiteness.
 #[inline(never)]
 fn bellman_residual(
     n_p: usize,
@@ -599,10 +631,11 @@ fn bellman_residual(
     edges: &[Edges],
     combine: Combine,
     value: &[f64],
+    headings: std::ops::Range<usize>,
 ) -> f64 {
     let mut res: f64 = 0.0;
     let mut best = vec![f64::INFINITY; n_p];
-    for h in 0..2 {
+    for h in headings {
         for j in 1..n_d {
             best.fill(f64::INFINITY);
             for e in edges {
@@ -679,39 +712,44 @@ pub fn solve_certified_with_progress(
     // The two passes are independent: the lower one runs on a second thread (the machines
     // have two cores) and reports its progress through an atomic, which this thread forwards
     // once the upper pass is done, so `progress` still sees the upper pass, then the lower.
+    // The upper pass is the lighter one, so this thread then checks the lower residual on
+    // one heading while the second thread checks the other.
     let lower_settled = AtomicUsize::new(0);
+    let lower_pass: OnceLock<(Vec<Edges>, Settled)> = OnceLock::new();
     let main_thread = std::thread::current();
-    let (up_edges, (upper, policy, upper_report), (lower, _, lower_report)) =
+    let (up_edges, (upper, policy, upper_report), lower, lower_report) =
         std::thread::scope(|scope| {
-            let lower_pass = scope.spawn(|| {
+            let second = scope.spawn(|| {
                 let lo_edges = build_edges(problem, &grid, false);
-                let out = label_setting(n_p, n_d, &lo_edges, Combine::Min, &mut |k, _| {
+                // Waking the main thread costs a system call: it polls instead, and is woken
+                // only at the end (an unpark before it parks leaves a token, so none is lost).
+                let s = settle(n_p, n_d, &lo_edges, Combine::Min, &mut |k, _| {
                     lower_settled.store(k, Ordering::Relaxed);
-                    main_thread.unpark();
                 });
-                // An unpark sent before the main thread parks leaves a token, so none is lost.
-                lower_settled.store(usize::MAX, Ordering::Release);
+                let (lo_edges, s) = lower_pass.get_or_init(|| (lo_edges, s));
                 main_thread.unpark();
-                out
+                bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 0..1)
             });
             let up_edges = build_edges(problem, &grid, true);
             let up = label_setting(n_p, n_d, &up_edges, Combine::Max, progress);
             let n = 2 * n_p * n_d;
             let mut seen = 0;
-            loop {
-                let k = lower_settled.load(Ordering::Acquire);
-                if k == usize::MAX {
-                    break;
+            let (lo_edges, s) = loop {
+                if let Some(done) = lower_pass.get() {
+                    break done;
                 }
+                let k = lower_settled.load(Ordering::Relaxed);
                 if k != seen {
                     seen = k;
                     progress(k, n);
                 }
                 std::thread::park_timeout(std::time::Duration::from_millis(10));
-            }
-            let lo = lower_pass.join().expect("lower pass panicked");
+            };
             progress(n, n);
-            (up_edges, up, lo)
+            let r1 = bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 1..2);
+            let lower = to_public(&s.value, n_p, n_d);
+            let r0 = second.join().expect("lower pass panicked");
+            (up_edges, up, lower, s.report(r0.max(r1)))
         });
     let sol = CertifiedSolution {
         grid,
