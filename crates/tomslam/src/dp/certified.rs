@@ -231,21 +231,18 @@ pub fn lower_cell_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
 }
 
 #[inline(never)]
-fn build_edges(problem: &Problem, grid: &Grid, up: bool) -> Vec<Edges> {
+/// `images[a]` are action `a`'s [`upper_cell_images`] or [`lower_cell_images`] (per `up`).
+fn build_edges(problem: &Problem, grid: &Grid, up: bool, images: &[Vec<(f64, f64)>]) -> Vec<Edges> {
     let delta = problem.delta();
     problem
         .model()
         .actions
         .iter()
-        .map(|am| {
-            let images = if up {
-                upper_cell_images(grid, am)
-            } else {
-                lower_cell_images(grid, am)
-            };
+        .zip(images)
+        .map(|(am, images)| {
             let mut succ_lo = Vec::with_capacity(images.len());
             let mut succ_hi = Vec::with_capacity(images.len());
-            for &(inf, sup) in &images {
+            for &(inf, sup) in images {
                 let lo = (inf - am.w0).max(0.0);
                 let hi = sup + am.w0;
                 let range = if up {
@@ -635,29 +632,61 @@ fn bellman_residual(
 ) -> f64 {
     let mut res: f64 = 0.0;
     let mut best = vec![f64::INFINITY; n_p];
+    // Successor ranges as end pairs, inadmissible ones pointing at a padding `∞` after the
+    // row; `short` if no range has inner nodes, so the loop below needs no branch.
+    let ends: Vec<(Vec<(u32, u32)>, bool)> = edges
+        .iter()
+        .map(|e| {
+            let v: Vec<(u32, u32)> = e
+                .succ_lo
+                .iter()
+                .zip(&e.succ_hi)
+                .map(|(&l, &h)| {
+                    if l == NONE {
+                        (n_p as u32, n_p as u32)
+                    } else {
+                        (l, h)
+                    }
+                })
+                .collect();
+            let short = v.iter().all(|&(l, h)| h <= l + 1);
+            (v, short)
+        })
+        .collect();
+    let mut row = vec![f64::INFINITY; n_p + 1];
     for h in headings {
         for j in 1..n_d {
             best.fill(f64::INFINITY);
-            for e in edges {
+            for (e, (ends, short)) in edges.iter().zip(&ends) {
                 let sd = e.succ_d[j];
                 if !e.allowed[h] || sd == NONE {
                     continue;
                 }
-                let row = &value[(e.heading_after[h] * n_d + sd as usize) * n_p..][..n_p];
-                for (i, b) in best.iter_mut().enumerate() {
-                    let (lo, hi) = (e.succ_lo[i], e.succ_hi[i]);
-                    if lo == NONE {
-                        continue;
+                row[..n_p].copy_from_slice(
+                    &value[(e.heading_after[h] * n_d + sd as usize) * n_p..][..n_p],
+                );
+                let t = e.duration_s;
+                match (combine, *short) {
+                    (Combine::Max, true) => {
+                        for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
+                            *b = b.min(t + row[lo as usize].max(row[hi as usize]));
+                        }
                     }
-                    // Both ends first: most ranges have one or two nodes.
-                    let (lo, hi) = (lo as usize, hi as usize);
-                    let ends = (row[lo], row[hi]);
-                    let inner = row[lo + 1..hi.max(lo + 1)].iter().copied();
-                    let s = match combine {
-                        Combine::Max => inner.fold(ends.0.max(ends.1), f64::max),
-                        Combine::Min => inner.fold(ends.0.min(ends.1), f64::min),
-                    };
-                    *b = b.min(e.duration_s + s);
+                    (Combine::Min, true) => {
+                        for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
+                            *b = b.min(t + row[lo as usize].min(row[hi as usize]));
+                        }
+                    }
+                    _ => {
+                        for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
+                            let vals = row[lo as usize..=hi as usize].iter().copied();
+                            let s = match combine {
+                                Combine::Max => vals.fold(f64::NEG_INFINITY, f64::max),
+                                Combine::Min => vals.fold(f64::INFINITY, f64::min),
+                            };
+                            *b = b.min(t + s);
+                        }
+                    }
                 }
             }
             let vrow = &value[(h * n_d + j) * n_p..][..n_p];
@@ -714,13 +743,33 @@ pub fn solve_certified_with_progress(
     // once the upper pass is done, so `progress` still sees the upper pass, then the lower.
     // The upper pass is the lighter one, so this thread then checks the lower residual on
     // one heading while the second thread checks the other.
+    // Lower cell `a`, `[p_a, p_{a+1}]`, is upper cell `a + 1`: the images (the costly part of
+    // the setup) are computed once for both passes.
+    let up_images: Vec<Vec<(f64, f64)>> = problem
+        .model()
+        .actions
+        .iter()
+        .map(|am| upper_cell_images(&grid, am))
+        .collect();
+    let lo_images: Vec<Vec<(f64, f64)>> = problem
+        .model()
+        .actions
+        .iter()
+        .zip(&up_images)
+        .map(|(am, up)| {
+            let last = grid.p_nodes[n_p - 1];
+            let mut lo = up[1..].to_vec();
+            lo.push((am.p_map.inf_on(last, last), am.p_map.sup_on(last, last)));
+            lo
+        })
+        .collect();
     let lower_settled = AtomicUsize::new(0);
     let lower_pass: OnceLock<(Vec<Edges>, Settled)> = OnceLock::new();
     let main_thread = std::thread::current();
     let (up_edges, (upper, policy, upper_report), lower, lower_report) =
         std::thread::scope(|scope| {
             let second = scope.spawn(|| {
-                let lo_edges = build_edges(problem, &grid, false);
+                let lo_edges = build_edges(problem, &grid, false, &lo_images);
                 // Waking the main thread costs a system call: it polls instead, and is woken
                 // only at the end (an unpark before it parks leaves a token, so none is lost).
                 let s = settle(n_p, n_d, &lo_edges, Combine::Min, &mut |k, _| {
@@ -730,7 +779,7 @@ pub fn solve_certified_with_progress(
                 main_thread.unpark();
                 bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 0..1)
             });
-            let up_edges = build_edges(problem, &grid, true);
+            let up_edges = build_edges(problem, &grid, true, &up_images);
             let up = label_setting(n_p, n_d, &up_edges, Combine::Max, progress);
             let n = 2 * n_p * n_d;
             let mut seen = 0;
