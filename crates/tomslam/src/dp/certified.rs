@@ -702,6 +702,10 @@ fn bellman_residual(
     }
     res
 }
+/// Below this many nodes the passes run one after the other: starting a thread costs about as
+/// much as solving a grid this small.
+const PARALLEL_MIN_NODES: usize = 2000;
+
 /// Solves for the certified upper bound, its law and the lower bound.
 pub fn solve_certified(
     problem: &Problem,
@@ -766,7 +770,15 @@ pub fn solve_certified_with_progress(
     let lower_settled = AtomicUsize::new(0);
     let lower_pass: OnceLock<(Vec<Edges>, Settled)> = OnceLock::new();
     let main_thread = std::thread::current();
-    let (up_edges, (upper, policy, upper_report), lower, lower_report) =
+    let (up_edges, (upper, policy, upper_report), lower, lower_report) = if 2 * n_p * n_d
+        < PARALLEL_MIN_NODES
+    {
+        let up_edges = build_edges(problem, &grid, true, &up_images);
+        let up = label_setting(n_p, n_d, &up_edges, Combine::Max, progress);
+        let lo_edges = build_edges(problem, &grid, false, &lo_images);
+        let (lower, _, lower_report) = label_setting(n_p, n_d, &lo_edges, Combine::Min, progress);
+        (up_edges, up, lower, lower_report)
+    } else {
         std::thread::scope(|scope| {
             let second = scope.spawn(|| {
                 let lo_edges = build_edges(problem, &grid, false, &lo_images);
@@ -799,7 +811,8 @@ pub fn solve_certified_with_progress(
             let lower = to_public(&s.value, n_p, n_d);
             let r0 = second.join().expect("lower pass panicked");
             (up_edges, up, lower, s.report(r0.max(r1)))
-        });
+        })
+    };
     let sol = CertifiedSolution {
         grid,
         upper,
