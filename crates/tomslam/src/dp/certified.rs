@@ -37,7 +37,9 @@
 //! duration replaces the heap: labels enter each queue in nondecreasing order, and the
 //! smallest queue head is always the next label to settle. Each edge is relaxed once:
 //! `O(E)` time, no iteration count, zero Bellman residual by construction (checked after the
-//! solve). Rotation cycles cost time and so are never taken twice.
+//! solve). Rotation cycles cost time and so are never taken twice. The two passes are
+//! independent and run on two threads (above 2000 nodes); each is sequential, so the result
+//! does not depend on the thread count.
 
 use super::grid::{Grid, check_size, exact_n_d};
 use super::law::{ControlLaw, Lookup};
