@@ -37,7 +37,9 @@
 //! duration replaces the heap: labels enter each queue in nondecreasing order, and the
 //! smallest queue head is always the next label to settle. Each edge is relaxed once:
 //! `O(E)` time, no iteration count, zero Bellman residual by construction (checked after the
-//! solve). Rotation cycles cost time and so are never taken twice.
+//! solve). Rotation cycles cost time and so are never taken twice. The two passes are
+//! independent and run on two threads (above 2000 nodes); each is sequential, so the result
+//! does not depend on the thread count.
 
 use super::grid::{Grid, check_size, exact_n_d};
 use super::law::{ControlLaw, Lookup};
@@ -46,6 +48,8 @@ use crate::action::Heading;
 use crate::model::ActionModel;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// No action / inadmissible successor.
 pub const NONE: u32 = u32::MAX;
@@ -228,21 +232,19 @@ pub fn lower_cell_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn build_edges(problem: &Problem, grid: &Grid, up: bool) -> Vec<Edges> {
+#[inline(never)]
+/// `images[a]` are action `a`'s [`upper_cell_images`] or [`lower_cell_images`] (per `up`).
+fn build_edges(problem: &Problem, grid: &Grid, up: bool, images: &[Vec<(f64, f64)>]) -> Vec<Edges> {
     let delta = problem.delta();
     problem
         .model()
         .actions
         .iter()
-        .map(|am| {
-            let images = if up {
-                upper_cell_images(grid, am)
-            } else {
-                lower_cell_images(grid, am)
-            };
+        .zip(images)
+        .map(|(am, images)| {
             let mut succ_lo = Vec::with_capacity(images.len());
             let mut succ_hi = Vec::with_capacity(images.len());
-            for &(inf, sup) in &images {
+            for &(inf, sup) in images {
                 let lo = (inf - am.w0).max(0.0);
                 let hi = sup + am.w0;
                 let range = if up {
@@ -323,89 +325,86 @@ enum Combine {
     Min,
 }
 
-/// Per-action data of the reversed graph.
-struct Reverse {
+/// One way a settled node can be the successor of other nodes: under action `action`, from
+/// heading `hp` at d node `jp` (all p predecessors of the settled node there at once).
+#[derive(Clone, Copy)]
+struct Trigger {
+    /// Internal index of `(hp, p node 0, jp)`.
+    base: u32,
+    /// Start of this `(action, hp, jp)` row in the counters (`Max` only).
+    counter_base: u32,
+    /// Offset of the action's p-predecessor CSR in [`Pass::p_off`].
+    p_off_base: u32,
+    action: u8,
     /// Duration class (index into the FIFO queues).
-    class: usize,
-    duration_s: f64,
-    /// CSR: for each p node `b`, the p nodes `a` with `lo(a) ≤ b ≤ hi(a)`.
-    p_off: Vec<u32>,
-    p_items: Vec<u32>,
-    /// CSR: for each d node, the d nodes (≥ 1) whose successor it is.
-    d_off: Vec<u32>,
-    d_items: Vec<u32>,
-    /// For each heading after the action, the headings it can be taken from.
-    from: [Vec<usize>; 2],
-    /// Whether the p successor range of a node has more than one node (needs a counter).
-    multi: Vec<bool>,
+    class: u8,
 }
 
 /// State of one label-setting pass. Nodes are numbered p-fastest internally,
 /// `k = (h · n_d + j) · n_p + i`, so that the predecessors of a node under one action — a
 /// run of consecutive p nodes at one d node — are contiguous in memory.
-struct Pass<'a> {
+struct Pass {
     n_p: usize,
-    n_d: usize,
-    n: usize,
-    rev: &'a [Reverse],
+    n_pd: usize,
     combine: Combine,
+    durations: Vec<f64>,
     value: Vec<f64>,
     policy: Vec<u8>,
-    /// Knuth's counters (`Max` only), `[action][node]`: successors not yet settled.
-    pending: Vec<u16>,
+    /// Knuth's counters (`Max` only), one row of `n_p` per `(action, allowed heading, d node)`:
+    /// successors settled so far. Zero-initialised, so untouched rows cost nothing.
+    settled: Vec<u16>,
     queues: Vec<VecDeque<(u32, f64)>>,
     relaxed: u64,
-    /// CSR over d nodes of `(action, predecessor d node)` pairs, all actions together, so a
-    /// settled node visits only the actions that can lead to its d node.
-    d_pair_off: Vec<u32>,
-    d_pairs: Vec<(u8, u32)>,
+    /// CSR over `(heading, d node)` of the triggers of a settled node, in the order
+    /// (action, predecessor d node, predecessor heading) — the order of the edges of the
+    /// reversed graph, which fixes how ties between equal labels are broken.
+    trig_off: Vec<u32>,
+    trigs: Vec<Trigger>,
+    /// Per action, CSR over p nodes `b` of the p nodes `a` with `lo(a) ≤ b ≤ hi(a)`, each packed
+    /// as `a | len(a) << 16` with `len` the size of `a`'s successor range.
+    p_off: Vec<u32>,
+    p_items: Vec<u32>,
 }
 
-impl Pass<'_> {
+impl Pass {
     /// Relaxes every edge into the just-settled node `v`.
-    #[inline]
+    #[inline(always)]
     fn relax(&mut self, v: usize) {
-        let (n_p, n_d, n) = (self.n_p, self.n_d, self.n);
+        let n_p = self.n_p;
         let iv = v % n_p;
-        let jv = (v / n_p) % n_d;
-        let hv = v / (n_p * n_d);
+        let hj = v / n_p;
         let dv = self.value[v];
-        let pairs = &self.d_pairs[self.d_pair_off[jv] as usize..self.d_pair_off[jv + 1] as usize];
-        for &(a, jp) in pairs {
-            let a = a as usize;
-            let r = &self.rev[a];
-            let preds_p = &r.p_items[r.p_off[iv] as usize..r.p_off[iv + 1] as usize];
-            if preds_p.is_empty() {
+        let (t0, t1) = (self.trig_off[hj] as usize, self.trig_off[hj + 1] as usize);
+        for t in t0..t1 {
+            let tr = self.trigs[t];
+            let o = tr.p_off_base as usize + iv;
+            let (q0, q1) = (self.p_off[o] as usize, self.p_off[o + 1] as usize);
+            if q0 == q1 {
                 continue;
             }
-            let cand = dv + r.duration_s;
-            let counters = if self.combine == Combine::Max {
-                &mut self.pending[a * n..(a + 1) * n]
-            } else {
-                &mut [][..]
-            };
-            for &hp in &r.from[hv] {
-                {
-                    let base = (hp * n_d + jp as usize) * n_p;
-                    self.relaxed += preds_p.len() as u64;
-                    for &ip in preds_p {
-                        let u = base + ip as usize;
-                        if self.combine == Combine::Max && r.multi[ip as usize] {
-                            // Available only once its last (largest) successor is settled.
-                            let c = &mut counters[u];
-                            *c -= 1;
-                            if *c > 0 {
-                                continue;
-                            }
-                        }
-                        // A settled node has value ≤ dv < cand (durations are > 0), so the
-                        // test also skips settled nodes.
-                        if cand < self.value[u] {
-                            self.value[u] = cand;
-                            self.policy[u] = a as u8;
-                            self.queues[r.class].push_back((u as u32, cand));
-                        }
+            self.relaxed += (q1 - q0) as u64;
+            let cand = dv + self.durations[tr.class as usize];
+            let base = tr.base as usize;
+            let cbase = tr.counter_base as usize;
+            for q in q0..q1 {
+                let item = self.p_items[q];
+                let ip = (item & 0xffff) as usize;
+                let len = (item >> 16) as u16;
+                let u = base + ip;
+                if self.combine == Combine::Max && len > 1 {
+                    // Available only once its last (largest) successor is settled.
+                    let c = &mut self.settled[cbase + ip];
+                    *c += 1;
+                    if *c < len {
+                        continue;
                     }
+                }
+                // A settled node has value ≤ dv < cand (durations are > 0), so the
+                // test also skips settled nodes.
+                if cand < self.value[u] {
+                    self.value[u] = cand;
+                    self.policy[u] = tr.action;
+                    self.queues[tr.class as usize].push_back((u as u32, cand));
                 }
             }
         }
@@ -421,103 +420,142 @@ fn label_setting(
     combine: Combine,
     progress: &mut dyn FnMut(usize, usize),
 ) -> (Vec<f64>, Vec<u8>, PassReport) {
-    let n = 2 * n_p * n_d;
-    let m = edges.len();
+    let s = settle(n_p, n_d, edges, combine, progress);
+    let residual = bellman_residual(n_p, n_d, edges, combine, &s.value, 0..2);
+    (
+        to_public(&s.value, n_p, n_d),
+        to_public(&s.policy, n_p, n_d),
+        s.report(residual),
+    )
+}
+
+/// Values and policy of one pass in the internal layout, before the residual check.
+struct Settled {
+    value: Vec<f64>,
+    policy: Vec<u8>,
+    finite: usize,
+    relaxed: u64,
+}
+
+impl Settled {
+    fn report(&self, residual: f64) -> PassReport {
+        PassReport {
+            finite_nodes: self.finite,
+            edges_relaxed: self.relaxed,
+            residual,
+            termination: Termination::Converged,
+        }
+    }
+}
+
+/// The label-setting itself (see [`label_setting`]).
+fn settle(
+    n_p: usize,
+    n_d: usize,
+    edges: &[Edges],
+    combine: Combine,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Settled {
+    let n_pd = n_p * n_d;
+    let n = 2 * n_pd;
     // One FIFO queue per distinct duration: labels of one class enter in nondecreasing order.
-    let mut classes: Vec<f64> = Vec::new();
-    let rev: Vec<Reverse> = edges
-        .iter()
-        .map(|e| {
-            let class = classes
-                .iter()
-                .position(|&c| c == e.duration_s)
-                .unwrap_or_else(|| {
-                    classes.push(e.duration_s);
-                    classes.len() - 1
-                });
-            let (p_off, p_items) = invert_ranges(&e.succ_lo, &e.succ_hi, n_p);
-            let mut succ_d = e.succ_d.clone();
-            // d node 0 is the destination: never a source.
-            succ_d[0] = NONE;
-            let (d_off, d_items) = invert(&succ_d, n_d);
-            let mut from: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
-            for hp in 0..2 {
-                if e.allowed[hp] {
-                    from[e.heading_after[hp]].push(hp);
-                }
-            }
-            Reverse {
-                class,
-                duration_s: e.duration_s,
-                p_off,
-                p_items,
-                d_off,
-                d_items,
-                from,
-                multi: e
-                    .succ_lo
-                    .iter()
-                    .zip(&e.succ_hi)
-                    .map(|(l, h)| *l != NONE && h > l)
-                    .collect(),
-            }
-        })
-        .collect();
-    let mut pending: Vec<u16> = Vec::new();
-    if combine == Combine::Max {
-        pending = vec![0; n * m];
-        for (a, e) in edges.iter().enumerate() {
-            let row: Vec<u16> = e
-                .succ_lo
-                .iter()
-                .zip(&e.succ_hi)
-                .map(|(&l, &h)| if l == NONE { 0 } else { (h - l + 1) as u16 })
-                .collect();
-            for h in (0..2).filter(|&h| e.allowed[h]) {
-                for j in (1..n_d).filter(|&j| e.succ_d[j] != NONE) {
-                    let k = a * n + (h * n_d + j) * n_p;
-                    pending[k..k + n_p].copy_from_slice(&row);
-                }
-            }
+    let mut durations: Vec<f64> = Vec::new();
+    let mut class = Vec::with_capacity(edges.len());
+    let mut p_off: Vec<u32> = Vec::with_capacity(edges.len() * (n_p + 1));
+    let mut p_items: Vec<u32> = Vec::new();
+    let mut p_off_base = Vec::with_capacity(edges.len());
+    // Per action, for each d node, the d nodes (≥ 1) whose successor it is.
+    let mut d_inv = Vec::with_capacity(edges.len());
+    for e in edges {
+        let c = durations
+            .iter()
+            .position(|&c| c == e.duration_s)
+            .unwrap_or_else(|| {
+                durations.push(e.duration_s);
+                durations.len() - 1
+            });
+        class.push(c as u8);
+        let (off, items) = invert_ranges(&e.succ_lo, &e.succ_hi, n_p);
+        p_off_base.push(p_off.len() as u32);
+        let shift = p_items.len() as u32;
+        p_off.extend(off.iter().map(|&o| o + shift));
+        p_items.extend(items.iter().map(|&a| {
+            let len = e.succ_hi[a as usize] - e.succ_lo[a as usize] + 1;
+            a | len << 16
+        }));
+        let mut succ_d = e.succ_d.clone();
+        // d node 0 is the destination: never a source.
+        succ_d[0] = NONE;
+        d_inv.push(invert(&succ_d, n_d));
+    }
+    // Counter rows: one block of n_pd per (action, allowed heading).
+    let mut slot = vec![[u32::MAX; 2]; edges.len()];
+    let mut n_slots = 0u32;
+    for (s, e) in slot.iter_mut().zip(edges) {
+        for (sh, _) in s.iter_mut().zip(e.allowed).filter(|(_, ok)| *ok) {
+            *sh = n_slots;
+            n_slots += 1;
         }
     }
-    let mut d_pair_off = vec![0u32; n_d + 1];
-    let mut d_pairs = Vec::new();
-    for jv in 0..n_d {
-        for (a, r) in rev.iter().enumerate() {
-            for &jp in &r.d_items[r.d_off[jv] as usize..r.d_off[jv + 1] as usize] {
-                d_pairs.push((a as u8, jp));
+    let mut trig_off = vec![0u32; 2 * n_d + 1];
+    let mut trigs = Vec::new();
+    for hv in 0..2 {
+        for jv in 0..n_d {
+            for (a, e) in edges.iter().enumerate() {
+                let (d_off, d_items) = &d_inv[a];
+                for &jp in &d_items[d_off[jv] as usize..d_off[jv + 1] as usize] {
+                    for hp in (0..2).filter(|&hp| e.allowed[hp] && e.heading_after[hp] == hv) {
+                        trigs.push(Trigger {
+                            base: ((hp * n_d + jp as usize) * n_p) as u32,
+                            counter_base: if combine == Combine::Max {
+                                (slot[a][hp] as usize * n_pd + jp as usize * n_p) as u32
+                            } else {
+                                0
+                            },
+                            p_off_base: p_off_base[a],
+                            action: a as u8,
+                            class: class[a],
+                        });
+                    }
+                }
             }
+            trig_off[hv * n_d + jv + 1] = trigs.len() as u32;
         }
-        d_pair_off[jv + 1] = d_pairs.len() as u32;
     }
+    let settled = if combine == Combine::Max {
+        vec![0u16; n_slots as usize * n_pd]
+    } else {
+        Vec::new()
+    };
     let mut pass = Pass {
-        d_pair_off,
-        d_pairs,
         n_p,
-        n_d,
-        n,
-        rev: &rev,
+        n_pd,
         combine,
         value: vec![f64::INFINITY; n],
         policy: vec![NO_ACTION; n],
-        pending,
-        queues: vec![VecDeque::new(); classes.len()],
+        settled,
+        queues: vec![VecDeque::new(); durations.len()],
+        durations,
         relaxed: 0,
+        trig_off,
+        trigs,
+        p_off,
+        p_items,
     };
     let mut finite = 0usize;
     for h in 0..2 {
         for i in 0..n_p {
-            pass.value[h * n_d * n_p + i] = 0.0;
+            pass.value[h * pass.n_pd + i] = 0.0;
         }
     }
     for h in 0..2 {
         for i in 0..n_p {
             finite += 1;
-            pass.relax(h * n_d * n_p + i);
+            pass.relax(h * pass.n_pd + i);
         }
     }
     let report_every = (n / 100).max(1);
+    let mut next_report = (finite / report_every + 1) * report_every;
     loop {
         let mut best: Option<(usize, f64)> = None;
         for (c, q) in pass.queues.iter().enumerate() {
@@ -538,7 +576,8 @@ fn label_setting(
             continue;
         }
         finite += 1;
-        if finite.is_multiple_of(report_every) {
+        if finite == next_report {
+            next_report += report_every;
             progress(finite, n);
         }
         pass.relax(u);
@@ -550,25 +589,21 @@ fn label_setting(
         relaxed,
         ..
     } = pass;
-    let residual = bellman_residual(n_p, n_d, edges, combine, &value);
     for k in 0..n_p {
         // Destination nodes and unreachable nodes carry no action.
         policy[k] = NO_ACTION;
         policy[n_d * n_p + k] = NO_ACTION;
     }
-    (
-        to_public(&value, n_p, n_d),
-        to_public(&policy, n_p, n_d),
-        PassReport {
-            finite_nodes: finite,
-            edges_relaxed: relaxed,
-            residual,
-            termination: Termination::Converged,
-        },
-    )
+    Settled {
+        value,
+        policy,
+        finite,
+        relaxed,
+    }
 }
 
 /// From the internal p-fastest layout to `(h · n_p + i) · n_d + j`.
+#[inline(never)]
 fn to_public<T: Copy + Default>(x: &[T], n_p: usize, n_d: usize) -> Vec<T> {
     let mut out = vec![T::default(); x.len()];
     for h in 0..2 {
@@ -587,36 +622,73 @@ fn to_public<T: Copy + Default>(x: &[T], n_p: usize, n_d: usize) -> Vec<T> {
 }
 
 /// `max |V − min_i (T_i + comb_{succ} V(succ))|` over nodes off the destination with finite
-/// `V` (internal layout); `∞` if a node's `V` and the operator disagree on finiteness.
+/// `V` and heading in `headings` (internal layout); `∞` if a node's `V` and the operator disagree on finiteness.
+#[inline(never)]
 fn bellman_residual(
     n_p: usize,
     n_d: usize,
     edges: &[Edges],
     combine: Combine,
     value: &[f64],
+    headings: std::ops::Range<usize>,
 ) -> f64 {
     let mut res: f64 = 0.0;
     let mut best = vec![f64::INFINITY; n_p];
-    for h in 0..2 {
+    // Successor ranges as end pairs, inadmissible ones pointing at a padding `∞` after the
+    // row; `short` if no range has inner nodes, so the loop below needs no branch.
+    let ends: Vec<(Vec<(u32, u32)>, bool)> = edges
+        .iter()
+        .map(|e| {
+            let v: Vec<(u32, u32)> = e
+                .succ_lo
+                .iter()
+                .zip(&e.succ_hi)
+                .map(|(&l, &h)| {
+                    if l == NONE {
+                        (n_p as u32, n_p as u32)
+                    } else {
+                        (l, h)
+                    }
+                })
+                .collect();
+            let short = v.iter().all(|&(l, h)| h <= l + 1);
+            (v, short)
+        })
+        .collect();
+    let mut row = vec![f64::INFINITY; n_p + 1];
+    for h in headings {
         for j in 1..n_d {
             best.fill(f64::INFINITY);
-            for e in edges {
+            for (e, (ends, short)) in edges.iter().zip(&ends) {
                 let sd = e.succ_d[j];
                 if !e.allowed[h] || sd == NONE {
                     continue;
                 }
-                let row = &value[(e.heading_after[h] * n_d + sd as usize) * n_p..][..n_p];
-                for (i, b) in best.iter_mut().enumerate() {
-                    let (lo, hi) = (e.succ_lo[i], e.succ_hi[i]);
-                    if lo == NONE {
-                        continue;
+                row[..n_p].copy_from_slice(
+                    &value[(e.heading_after[h] * n_d + sd as usize) * n_p..][..n_p],
+                );
+                let t = e.duration_s;
+                match (combine, *short) {
+                    (Combine::Max, true) => {
+                        for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
+                            *b = b.min(t + row[lo as usize].max(row[hi as usize]));
+                        }
                     }
-                    let vals = row[lo as usize..=hi as usize].iter().copied();
-                    let s = match combine {
-                        Combine::Max => vals.fold(f64::NEG_INFINITY, f64::max),
-                        Combine::Min => vals.fold(f64::INFINITY, f64::min),
-                    };
-                    *b = b.min(e.duration_s + s);
+                    (Combine::Min, true) => {
+                        for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
+                            *b = b.min(t + row[lo as usize].min(row[hi as usize]));
+                        }
+                    }
+                    _ => {
+                        for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
+                            let vals = row[lo as usize..=hi as usize].iter().copied();
+                            let s = match combine {
+                                Combine::Max => vals.fold(f64::NEG_INFINITY, f64::max),
+                                Combine::Min => vals.fold(f64::INFINITY, f64::min),
+                            };
+                            *b = b.min(t + s);
+                        }
+                    }
                 }
             }
             let vrow = &value[(h * n_d + j) * n_p..][..n_p];
@@ -632,6 +704,10 @@ fn bellman_residual(
     }
     res
 }
+/// Below this many nodes the passes run one after the other: starting a thread costs about as
+/// much as solving a grid this small.
+const PARALLEL_MIN_NODES: usize = 2000;
+
 /// Solves for the certified upper bound, its law and the lower bound.
 pub fn solve_certified(
     problem: &Problem,
@@ -668,10 +744,77 @@ pub fn solve_certified_with_progress(
             max: crate::dp::MAX_NODES,
         });
     }
-    let up_edges = build_edges(problem, &grid, true);
-    let (upper, policy, upper_report) = label_setting(n_p, n_d, &up_edges, Combine::Max, progress);
-    let lo_edges = build_edges(problem, &grid, false);
-    let (lower, _, lower_report) = label_setting(n_p, n_d, &lo_edges, Combine::Min, progress);
+    // The two passes are independent: the lower one runs on a second thread (the machines
+    // have two cores) and reports its progress through an atomic, which this thread forwards
+    // once the upper pass is done, so `progress` still sees the upper pass, then the lower.
+    // The upper pass is the lighter one, so this thread then checks the lower residual on
+    // one heading while the second thread checks the other.
+    // Lower cell `a`, `[p_a, p_{a+1}]`, is upper cell `a + 1`: the images (the costly part of
+    // the setup) are computed once for both passes.
+    let up_images: Vec<Vec<(f64, f64)>> = problem
+        .model()
+        .actions
+        .iter()
+        .map(|am| upper_cell_images(&grid, am))
+        .collect();
+    let lo_images: Vec<Vec<(f64, f64)>> = problem
+        .model()
+        .actions
+        .iter()
+        .zip(&up_images)
+        .map(|(am, up)| {
+            let last = grid.p_nodes[n_p - 1];
+            let mut lo = up[1..].to_vec();
+            lo.push((am.p_map.inf_on(last, last), am.p_map.sup_on(last, last)));
+            lo
+        })
+        .collect();
+    let lower_settled = AtomicUsize::new(0);
+    let lower_pass: OnceLock<(Vec<Edges>, Settled)> = OnceLock::new();
+    let main_thread = std::thread::current();
+    let (up_edges, (upper, policy, upper_report), lower, lower_report) = if 2 * n_p * n_d
+        < PARALLEL_MIN_NODES
+    {
+        let up_edges = build_edges(problem, &grid, true, &up_images);
+        let up = label_setting(n_p, n_d, &up_edges, Combine::Max, progress);
+        let lo_edges = build_edges(problem, &grid, false, &lo_images);
+        let (lower, _, lower_report) = label_setting(n_p, n_d, &lo_edges, Combine::Min, progress);
+        (up_edges, up, lower, lower_report)
+    } else {
+        std::thread::scope(|scope| {
+            let second = scope.spawn(|| {
+                let lo_edges = build_edges(problem, &grid, false, &lo_images);
+                // Waking the main thread costs a system call: it polls instead, and is woken
+                // only at the end (an unpark before it parks leaves a token, so none is lost).
+                let s = settle(n_p, n_d, &lo_edges, Combine::Min, &mut |k, _| {
+                    lower_settled.store(k, Ordering::Relaxed);
+                });
+                let (lo_edges, s) = lower_pass.get_or_init(|| (lo_edges, s));
+                main_thread.unpark();
+                bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 0..1)
+            });
+            let up_edges = build_edges(problem, &grid, true, &up_images);
+            let up = label_setting(n_p, n_d, &up_edges, Combine::Max, progress);
+            let n = 2 * n_p * n_d;
+            let mut seen = 0;
+            let (lo_edges, s) = loop {
+                if let Some(done) = lower_pass.get() {
+                    break done;
+                }
+                let k = lower_settled.load(Ordering::Relaxed);
+                if k != seen {
+                    seen = k;
+                    progress(k, n);
+                }
+                std::thread::park_timeout(std::time::Duration::from_millis(10));
+            };
+            progress(n, n);
+            let r1 = bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 1..2);
+            let lower = to_public(&s.value, n_p, n_d);
+            let r0 = second.join().expect("lower pass panicked");
+            (up_edges, up, lower, s.report(r0.max(r1)))
+        })
+    };
     let sol = CertifiedSolution {
         grid,
         upper,
