@@ -136,6 +136,30 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         .collect();
     let start = problem.start();
     let t0 = Instant::now();
+    // Fields both solvers share; each arm fills in its own.
+    let base = |n_p: usize, n_d: usize, residual: f64, termination: String| Summary {
+        solver: args.solver,
+        model: args.model.clone(),
+        delta: problem.delta(),
+        d0_m: problem.d0_m(),
+        p0: problem.p0(),
+        n_p,
+        n_d,
+        v_start_upper_s: None,
+        v_start_lower_s: None,
+        v_start_paper_s: None,
+        iterations: None,
+        residual,
+        termination,
+        solve_time_s: 0.0,
+        rollout_time_s: 0.0,
+        rollout_termination: RolloutTermination::MaxSteps,
+        rollout_violations: 0,
+        rollout_actions: vec![],
+        rollout_summary: String::new(),
+        exact_time_s: None,
+        exact_actions: None,
+    };
     let (law, mut summary) = match args.solver {
         SolverKind::Certified => {
             let opts = SolveOptions {
@@ -151,27 +175,14 @@ pub fn run(args: &SolveArgs) -> Result<()> {
             let (lo, up) = check_start(&problem, &sol)?;
             let law = sol.control_law(&problem);
             let s = Summary {
-                solver: args.solver,
-                model: args.model.clone(),
-                delta: problem.delta(),
-                d0_m: problem.d0_m(),
-                p0: problem.p0(),
-                n_p: sol.grid.n_p(),
-                n_d: sol.grid.n_d(),
                 v_start_upper_s: Some(up),
                 v_start_lower_s: Some(lo),
-                v_start_paper_s: None,
-                iterations: None,
-                residual: sol.upper_report.residual.max(sol.lower_report.residual),
-                termination: format!("{:?}", sol.upper_report.termination),
-                solve_time_s: 0.0,
-                rollout_time_s: 0.0,
-                rollout_termination: RolloutTermination::MaxSteps,
-                rollout_violations: 0,
-                rollout_actions: vec![],
-                rollout_summary: String::new(),
-                exact_time_s: None,
-                exact_actions: None,
+                ..base(
+                    sol.grid.n_p(),
+                    sol.grid.n_d(),
+                    sol.upper_report.residual.max(sol.lower_report.residual),
+                    format!("{:?}", sol.upper_report.termination),
+                )
             };
             (law, s)
         }
@@ -189,27 +200,14 @@ pub fn run(args: &SolveArgs) -> Result<()> {
             )?;
             let law = sol.control_law(&problem);
             let s = Summary {
-                solver: args.solver,
-                model: args.model.clone(),
-                delta: problem.delta(),
-                d0_m: problem.d0_m(),
-                p0: problem.p0(),
-                n_p,
-                n_d,
-                v_start_upper_s: None,
-                v_start_lower_s: None,
                 v_start_paper_s: Some(sol.value_at(start.p, start.d_m)),
                 iterations: Some(sol.report.iterations),
-                residual: sol.report.residual,
-                termination: format!("{:?}", sol.report.termination),
-                solve_time_s: 0.0,
-                rollout_time_s: 0.0,
-                rollout_termination: RolloutTermination::MaxSteps,
-                rollout_violations: 0,
-                rollout_actions: vec![],
-                rollout_summary: String::new(),
-                exact_time_s: None,
-                exact_actions: None,
+                ..base(
+                    n_p,
+                    n_d,
+                    sol.report.residual,
+                    format!("{:?}", sol.report.termination),
+                )
             };
             (law, s)
         }

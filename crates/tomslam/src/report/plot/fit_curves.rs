@@ -159,14 +159,7 @@ impl Figure for FitCurvesFigure {
                 .map_err(de)?
                 .label("data")
                 .legend(|(x, y)| Circle::new((x + 10, y), 3, BLUE.filled()));
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .label_font(("sans-serif", 12))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()
-                .map_err(de)?;
+            super::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 12)?;
         }
         Ok(())
     }

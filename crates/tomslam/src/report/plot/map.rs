@@ -147,14 +147,7 @@ impl Figure for MapFigure {
             .map_err(de)?
             .label("start / destination")
             .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, GREEN.filled()));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(de)?;
+        super::draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 14)?;
         Ok(())
     }
 }

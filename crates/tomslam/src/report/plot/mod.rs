@@ -98,3 +98,24 @@ pub(crate) fn padded(lo: f64, hi: f64, frac: f64) -> std::ops::Range<f64> {
     let pad = (hi - lo) * frac;
     (lo - pad)..(hi + pad)
 }
+
+/// Draws the series legend of a chart in the house style: a white, framed box at `position`
+/// with `font_px` text.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    position: SeriesLabelPosition,
+    font_px: u32,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font(("sans-serif", font_px))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(de)
+}
