@@ -128,12 +128,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
     let problem = Problem::from_model(model, args.delta, args.d0, args.p0)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating output directory {}", args.out.display()))?;
-    let names: Vec<String> = problem
-        .model()
-        .actions
-        .iter()
-        .map(|a| a.action.name.clone())
-        .collect();
+    let names: Vec<String> = problem.model().action_names();
     let start = problem.start();
     let t0 = Instant::now();
     // Fields both solvers share; each arm fills in its own.

@@ -20,12 +20,7 @@ fn certified_default_grid_within_two_percent_of_exact() {
     let (lo, up) = sol.bracket(pb.start().heading, pb.p0(), pb.d0_m());
     let law = sol.control_law(&pb);
     let r = rollout(&pb, &law, pb.start(), Noise::Zero, 100_000);
-    let names: Vec<String> = pb
-        .model()
-        .actions
-        .iter()
-        .map(|a| a.action.name.clone())
-        .collect();
+    let names = pb.model().action_names();
     eprintln!(
         "exact seq {}",
         tomslam::dp::rollout::summarize(&names, &exact.actions)

@@ -167,12 +167,7 @@ impl CertifiedSolution {
     /// The certified control law (rounding up).
     pub fn control_law(&self, problem: &Problem) -> ControlLaw {
         ControlLaw::from_parts(
-            problem
-                .model()
-                .actions
-                .iter()
-                .map(|a| a.action.name.clone())
-                .collect(),
+            problem.model().action_names(),
             [self.grid.p_nodes.clone(), self.grid.p_nodes.clone()],
             self.grid.d_nodes.clone(),
             Lookup::RoundUp,

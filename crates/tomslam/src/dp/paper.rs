@@ -238,12 +238,7 @@ impl PaperSolution {
             }
         }
         ControlLaw::from_parts(
-            problem
-                .model()
-                .actions
-                .iter()
-                .map(|a| a.action.name.clone())
-                .collect(),
+            problem.model().action_names(),
             p_nodes,
             self.d_nodes.clone(),
             Lookup::Nearest,

@@ -422,6 +422,11 @@ impl Model {
         }
     }
 
+    /// The action names, in model order.
+    pub fn action_names(&self) -> Vec<String> {
+        self.actions.iter().map(|a| a.action.name.clone()).collect()
+    }
+
     /// Index of the action named `name`.
     pub fn action_index(&self, name: &str) -> Option<usize> {
         self.actions.iter().position(|a| a.action.name == name)
