@@ -18,7 +18,8 @@ pub struct ReproduceArgs {
     /// figures (map, value, policy, pose_error, trajectory, fit) as PNG and SVG.
     #[arg(long, default_value = "reproduce-out")]
     pub out: PathBuf,
-    /// A small, fast version (less data, a coarser grid, 3 seeds), as used by the tests.
+    /// A small, fast version (3 seeds, a coarser DP grid, a smaller sweep), as used by the
+    /// tests.
     #[arg(long)]
     pub quick: bool,
     /// Monte Carlo seeds per controller (default 20, or 3 with --quick).
