@@ -15,7 +15,7 @@ pub struct CollectArgs {
     /// Base seed; run i uses a seed derived from it and i.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Output CSV with columns action,p_k,p_k1,d_k,heading,run,seed,step,new_ground.
+    /// Output CSV with columns action,p_k,p_k1,d_k,heading,run,seed,step.
     #[arg(long, default_value = "data.csv")]
     pub out: PathBuf,
 }

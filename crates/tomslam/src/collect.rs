@@ -79,9 +79,6 @@ pub struct Transition {
     pub seed: u64,
     /// Decision step within the run.
     pub step: usize,
-    /// Whether this is a forward action started at the farthest point reached so far, so
-    /// that it drives over ground the robot has not mapped from closer before.
-    pub new_ground: bool,
 }
 
 /// The protocol's controller for one (forward, backward) pair.
@@ -244,24 +241,18 @@ pub fn collect(
 
 /// The decision-step transitions of a mission log.
 pub fn transitions_of(log: &crate::mission::MissionLog, run: usize, seed: u64) -> Vec<Transition> {
-    let mut frontier = f64::INFINITY;
     log.steps
         .windows(2)
         .filter(|w| !w[0].action.is_empty())
-        .map(|w| {
-            let new_ground = w[1].d_m < w[0].d_m && w[0].d_m <= frontier + 1e-9;
-            frontier = frontier.min(w[0].d_m);
-            Transition {
-                action: w[0].action.clone(),
-                p_k: w[0].p,
-                p_k1: w[1].p,
-                d_k: w[0].d_m,
-                heading: w[0].heading,
-                run,
-                seed,
-                step: w[0].step,
-                new_ground,
-            }
+        .map(|w| Transition {
+            action: w[0].action.clone(),
+            p_k: w[0].p,
+            p_k1: w[1].p,
+            d_k: w[0].d_m,
+            heading: w[0].heading,
+            run,
+            seed,
+            step: w[0].step,
         })
         .collect()
 }
@@ -274,7 +265,7 @@ pub fn run_count(scenario: &Scenario, config: &CollectConfig) -> usize {
         * config.seeds_per_pair.max(1)
 }
 
-/// The transitions as CSV with columns `action,p_k,p_k1,d_k,heading,run,seed,step,new_ground`.
+/// The transitions as CSV with columns `action,p_k,p_k1,d_k,heading,run,seed,step`.
 pub fn transitions_csv(rows: &[Transition]) -> Result<Vec<u8>, csv::Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {

@@ -246,7 +246,7 @@ impl Controller for Hysteresis {
 }
 
 /// Predicts the next error bound `p_{k+1}` for an action index and the current `p_k`.
-pub type Predictor = Box<dyn Fn(usize, f64) -> f64 + Send + Sync>;
+pub type Predictor = std::sync::Arc<dyn Fn(usize, f64) -> f64 + Send + Sync>;
 
 /// Which one-step rule a [`Lookahead`] controller follows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -331,7 +331,7 @@ pub struct LawController {
     law: std::sync::Arc<crate::dp::law::ControlLaw>,
     /// Scenario action index for each of the law's actions.
     to_scenario: Vec<usize>,
-    recover: std::sync::Arc<dyn Fn(usize, f64) -> f64 + Send + Sync>,
+    recover: Predictor,
     recoveries: std::sync::Arc<std::sync::atomic::AtomicUsize>,
     label: String,
 }
@@ -343,7 +343,7 @@ impl LawController {
     pub fn new(
         law: std::sync::Arc<crate::dp::law::ControlLaw>,
         actions: &[Action],
-        predict: std::sync::Arc<dyn Fn(usize, f64) -> f64 + Send + Sync>,
+        predict: Predictor,
         label: &str,
     ) -> Result<Self, ControlError> {
         let to_scenario = law

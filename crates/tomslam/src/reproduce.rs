@@ -7,7 +7,7 @@
 
 use crate::action::{Action, Motion};
 use crate::collect::{CollectConfig, CollectError, Transition, collect};
-use crate::control::{Controller, Hysteresis, LawController, Lookahead, LookaheadRule};
+use crate::control::{Controller, Hysteresis, LawController, Lookahead, LookaheadRule, Predictor};
 use crate::dp::certified::{SolveOptions, check_start, solve_certified};
 use crate::dp::law::ControlLaw;
 use crate::dp::rollout::{Noise, rollout, summarize};
@@ -328,10 +328,7 @@ fn paper_coefficients(name: &str) -> Option<(f64, f64)> {
 
 /// A predictor of `p_{k+1}` on scenario action indices from a model whose actions carry the
 /// scenario's names.
-pub fn model_predictor(
-    scenario: &Scenario,
-    model: &Model,
-) -> Arc<dyn Fn(usize, f64) -> f64 + Send + Sync> {
+pub fn model_predictor(scenario: &Scenario, model: &Model) -> Predictor {
     let maps: Vec<Option<PMap>> = scenario
         .actions
         .iter()
@@ -365,8 +362,6 @@ fn sweep_speeds(actions: &[Action]) -> Vec<f64> {
 /// A solved DP variant.
 #[derive(Clone)]
 pub struct Variant {
-    /// The model it was solved on.
-    pub model: Model,
     /// Its law.
     pub law: Arc<ControlLaw>,
     /// Numbers from the start state.
@@ -425,7 +420,6 @@ pub fn solve_variant(
     let zero = rollout(&problem, &law, problem.start(), Noise::Zero, 10_000);
     let worst = rollout(&problem, &law, problem.start(), Noise::WorstCase, 10_000);
     Ok(Variant {
-        model: model.clone(),
         summary: DpSummary {
             n_p: config.n_p,
             n_d: law.d_nodes().len(),
@@ -615,13 +609,9 @@ pub fn reproduce(
             "one-step look-ahead (Feder et al.): smallest predicted next p",
         ),
     ] {
-        let pred = predictor.clone();
         let stats = monte_carlo(
             scenario,
-            || {
-                let pred = pred.clone();
-                Box::new(Lookahead::new(rule, Box::new(move |i, p| pred(i, p))))
-            },
+            || Box::new(Lookahead::new(rule, predictor.clone())),
             config.runs,
             config.seed,
             &tick,
