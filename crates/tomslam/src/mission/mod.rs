@@ -22,6 +22,11 @@ pub struct RunOptions {
     pub seed: u64,
     /// Factor on the process-noise variance the *filter* assumes (1 = matched to the truth).
     pub filter_noise_scale: f64,
+    /// Factor on the variance of the *true* motion and sensor noise (1 = the scenario's noise,
+    /// 0 = a noise-free world in which the filter still assumes the scenario's noise). With 0
+    /// the estimate follows the truth exactly and the filter's covariance is the one a planner
+    /// predicts for the same actions.
+    pub truth_noise_scale: f64,
     /// Keep a record of every scan (needed for the pose-error figure; costs memory).
     pub record_scans: bool,
 }
@@ -31,6 +36,7 @@ impl Default for RunOptions {
         Self {
             seed: 1,
             filter_noise_scale: 1.0,
+            truth_noise_scale: 1.0,
             record_scans: true,
         }
     }
@@ -203,11 +209,28 @@ pub fn run_mission(
     controller.reset();
     let dt = scenario.robot.dt_s;
     let scan_every = (scenario.sensor.period_s / dt).round().max(1.0) as u64;
-    let truth_noise = scenario.robot.noise;
-    let filter_noise: MotionNoise = if options.filter_noise_scale == 1.0 {
-        truth_noise
+    let (truth_noise, truth_sensor) = if options.truth_noise_scale == 1.0 {
+        (scenario.robot.noise, scenario.sensor)
     } else {
-        truth_noise.scaled_variance(options.filter_noise_scale)
+        let s = options.truth_noise_scale.max(0.0).sqrt();
+        let mut sensor = scenario.sensor;
+        sensor.sigma_range_m *= s;
+        sensor.sigma_bearing_rad *= s;
+        (
+            scenario
+                .robot
+                .noise
+                .scaled_variance(options.truth_noise_scale.max(0.0)),
+            sensor,
+        )
+    };
+    let filter_noise: MotionNoise = if options.filter_noise_scale == 1.0 {
+        scenario.robot.noise
+    } else {
+        scenario
+            .robot
+            .noise
+            .scaled_variance(options.filter_noise_scale)
     };
     let mut motion_rng = ChaCha8Rng::seed_from_u64(options.seed);
     motion_rng.set_stream(1);
@@ -234,12 +257,7 @@ pub fn run_mission(
                        max_p_scan: &mut f64|
      -> Result<(), MissionError> {
         let time_s = tick as f64 * dt;
-        let obs = scan(
-            &scenario.world,
-            &robot.pose,
-            &scenario.sensor,
-            &mut sensor_rng,
-        );
+        let obs = scan(&scenario.world, &robot.pose, &truth_sensor, &mut sensor_rng);
         let report = ekf
             .update(&obs, &scenario.sensor, scenario.association)
             .map_err(|source| MissionError::Filter { time_s, source })?;
