@@ -1,11 +1,7 @@
 //! End-to-end tests of `tomslam scenario` and `tomslam simulate`.
 
-use assert_cmd::Command;
+use crate::common::tomslam;
 use std::path::Path;
-
-fn tomslam() -> Command {
-    Command::cargo_bin("tomslam").unwrap()
-}
 
 #[test]
 fn scenario_show_prints_a_valid_editable_file() {

@@ -1,12 +1,8 @@
 //! CLI: `tomslam fit` reads a `tomslam collect` CSV, writes the model, report and figure; bad
 //! rows fail with the row named and no panic.
 
-use assert_cmd::Command;
+use crate::common::tomslam;
 use std::fmt::Write as _;
-
-fn tomslam() -> Command {
-    Command::cargo_bin("tomslam").unwrap()
-}
 
 #[test]
 fn fits_a_collect_csv_and_writes_figure() {

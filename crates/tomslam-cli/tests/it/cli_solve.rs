@@ -1,10 +1,6 @@
 //! CLI: bad input exits non-zero without panicking; the paper preset solves.
 
-use assert_cmd::Command;
-
-fn tomslam() -> Command {
-    Command::cargo_bin("tomslam").unwrap()
-}
+use crate::common::tomslam;
 
 #[test]
 fn bad_inputs_fail_cleanly() {

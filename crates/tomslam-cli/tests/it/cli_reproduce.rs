@@ -1,11 +1,10 @@
 //! End-to-end tests of `tomslam reproduce --quick`.
 
-use assert_cmd::Command;
+use crate::common::tomslam;
 use std::path::Path;
 
 fn reproduce(dir: &Path, threads: &str) {
-    Command::cargo_bin("tomslam")
-        .unwrap()
+    tomslam()
         .env("RAYON_NUM_THREADS", threads)
         .args(["reproduce", "--quick", "--seed", "3", "--out"])
         .arg(dir)
@@ -136,8 +135,7 @@ fn bad_reproduce_options_fail_cleanly() {
         vec!["reproduce", "--runs", "0"],
         vec!["reproduce", "--scenario", "/nonexistent.toml"],
     ] {
-        let out = Command::cargo_bin("tomslam")
-            .unwrap()
+        let out = tomslam()
             .args(&args)
             .arg("--out")
             .arg(dir.path().join("o"))

@@ -1,0 +1,8 @@
+//! End-to-end tests of the `tomslam` binary, in one test binary.
+
+mod common;
+
+mod cli_fit;
+mod cli_reproduce;
+mod cli_simulate;
+mod cli_solve;

@@ -1,0 +1,23 @@
+//! The integration tests of the `tomslam` library, in one test binary (one link instead of one
+//! per file), grouped by pipeline step.
+
+// Simulation and EKF-SLAM.
+mod ekf_consistency;
+mod ekf_jacobians;
+mod ekf_sim;
+mod ekf_update;
+// Closed loop and behaviour of the default scenario.
+mod behaviour;
+mod mission;
+// Error-growth models and their fit.
+mod fit_nist;
+mod fit_synthetic;
+mod model_errors;
+// Dynamic programming and the control law.
+mod control_law;
+mod dp_invariants;
+mod dp_oracle;
+mod dp_paper;
+// The pipeline end to end and the report.
+mod reproduce;
+mod snapshots;
