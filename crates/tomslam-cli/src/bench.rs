@@ -7,8 +7,7 @@ use tomslam::control::Hysteresis;
 use tomslam::ekf::EkfSlam;
 use tomslam::mission::{RunOptions, run_mission};
 use tomslam::scenario::Scenario;
-use tomslam::sim::robot::TrueRobot;
-use tomslam::sim::sensor::scan;
+use tomslam::sim::{TrueRobot, scan};
 
 /// Options of `tomslam bench`.
 #[derive(Args)]

@@ -1,6 +1,6 @@
 //! `tomslam collect`: SLAM runs that log error-bound transitions for model fitting.
 
-use crate::common::{load_scenario, progress};
+use crate::common::{Bar, load_scenario, progress};
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -24,9 +24,9 @@ pub struct CollectArgs {
 pub fn run(args: &CollectArgs) -> Result<()> {
     let scenario = load_scenario(args.scenario.as_deref())?;
     let runs = tomslam::collect::run_count(&scenario, &scenario.collect);
-    let bar = progress(runs as u64, "collect");
-    let rows = tomslam::collect::collect(&scenario, &scenario.collect, args.seed, &|| bar.inc(1))?;
-    bar.finish_and_clear();
+    let bar = Bar(progress(runs as u64, "collect"));
+    let rows = tomslam::collect::collect(&scenario, &scenario.collect, args.seed, &bar)?;
+    bar.0.finish_and_clear();
     let bytes = tomslam::collect::transitions_csv(&rows).context("formatting the data")?;
     tomslam::report::write_atomic(&args.out, &bytes)?;
     say!(

@@ -6,6 +6,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use tomslam::control::{Controller, Hysteresis, Script};
+use tomslam::progress::Progress;
 use tomslam::scenario::Scenario;
 
 /// Loads `--scenario FILE`, or the embedded corridor when none is given.
@@ -79,6 +80,20 @@ pub fn make_out_dir(dir: &Path) -> Result<PathBuf> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output folder {}", dir.display()))?;
     Ok(dir.to_path_buf())
+}
+
+/// A progress bar as the library's [`Progress`] sink.
+pub struct Bar(pub ProgressBar);
+
+impl Progress for Bar {
+    fn stage(&self, name: &str, total: u64) {
+        self.0.set_length(total);
+        self.0.set_position(0);
+        self.0.set_message(name.to_owned());
+    }
+    fn advance(&self, units: u64) {
+        self.0.inc(units);
+    }
 }
 
 /// A progress bar drawn only when stdout is a terminal.

@@ -1,12 +1,11 @@
 //! `tomslam reproduce`: the paper end to end on a scenario, with a report.
 
-use crate::common::{load_scenario, make_out_dir, progress};
+use crate::common::{Bar, load_scenario, make_out_dir, progress};
 use anyhow::{Context, Result};
 use clap::Args;
-use indicatif::ProgressBar;
 use std::path::PathBuf;
 use std::time::Instant;
-use tomslam::reproduce::{Progress, ReproduceConfig, reproduce};
+use tomslam::pipeline::{ReproduceConfig, reproduce};
 
 /// Options of `tomslam reproduce`.
 #[derive(Args)]
@@ -30,19 +29,6 @@ pub struct ReproduceArgs {
     pub seed: u64,
 }
 
-struct Bar(ProgressBar);
-
-impl Progress for Bar {
-    fn stage(&self, name: &str, total: usize) {
-        self.0.set_length(total as u64);
-        self.0.set_position(0);
-        self.0.set_message(name.to_owned());
-    }
-    fn tick(&self) {
-        self.0.inc(1);
-    }
-}
-
 /// Runs `tomslam reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let scenario = load_scenario(args.scenario.as_deref())?;
@@ -64,7 +50,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let (results, artefacts) =
         reproduce(&scenario, &config, &bar).context("reproduction failed")?;
     bar.0.finish_and_clear();
-    let files = tomslam::report::reproduce::write_report(&scenario, &results, &artefacts, &dir)?;
+    let files = tomslam::report::reproduction::write_report(&scenario, &results, &artefacts, &dir)?;
     let elapsed = t0.elapsed().as_secs_f64();
 
     say!(
@@ -131,11 +117,16 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             s.max_p
         );
     }
-    say!(
-        "  DP / heuristic mean time: {:.3} (paper: 1220 s / 1409 s = {:.3})",
-        results.ratio_dp_to_heuristic,
-        results.paper_ratio_dp_to_heuristic
-    );
+    match results.ratio_dp_to_heuristic {
+        Some(ratio) => say!(
+            "  DP / heuristic mean time: {ratio:.3} (paper: 1220 s / 1409 s = {:.3})",
+            results.paper_ratio_dp_to_heuristic
+        ),
+        None => say!("  the paper's heuristic could not run on this scenario: no DP / heuristic ratio"),
+    }
+    for s in &results.skipped {
+        say!("  skipped {}: {}", s.key, s.reason);
+    }
     for f in &results.findings {
         say!("  • {f}");
     }

@@ -33,7 +33,7 @@ pub fn run(cmd: &ScenarioCommand) -> Result<()> {
                 s.world.beacons.len(),
                 s.d0_m(),
                 s.actions.len(),
-                s.mission.delta
+                s.task.delta
             );
             Ok(())
         }

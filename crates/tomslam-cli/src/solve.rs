@@ -1,5 +1,6 @@
 //! `tomslam solve`: compute a minimal-time control law (paper Section III) and its figures.
 
+use crate::common::Bar;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
@@ -114,12 +115,13 @@ fn heatmaps(law: &ControlLaw, out: &std::path::Path, title: &str) -> Result<()> 
     Ok(())
 }
 
-fn progress_bar(total: u64) -> indicatif::ProgressBar {
+/// A bar for solves large enough to take a while (shown only on a terminal).
+fn progress_bar(total: u64) -> Bar {
     use std::io::IsTerminal;
     if !std::io::stderr().is_terminal() || total < 2_000_000 {
-        return indicatif::ProgressBar::hidden();
+        return Bar(indicatif::ProgressBar::hidden());
     }
-    indicatif::ProgressBar::new(total)
+    Bar(indicatif::ProgressBar::new(total))
 }
 
 /// Runs `tomslam solve`.
@@ -163,10 +165,8 @@ pub fn run(args: &SolveArgs) -> Result<()> {
             };
             let n_guess = 4 * opts.n_p as u64 * 300;
             let bar = progress_bar(n_guess);
-            let sol = solve_certified_with_progress(&problem, &opts, &mut |k, _| {
-                bar.set_position(k as u64)
-            })?;
-            bar.finish_and_clear();
+            let sol = solve_certified_with_progress(&problem, &opts, &bar)?;
+            bar.0.finish_and_clear();
             let (lo, up) = check_start(&problem, &sol)?;
             let law = sol.control_law(&problem);
             let s = Summary {

@@ -6,9 +6,10 @@ use nalgebra::Matrix3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
-use tomslam::ekf::{Association, EkfSlam, observation};
+use tomslam::ekf::EkfSlam;
 use tomslam::geometry::Pose2;
-use tomslam::sim::{MotionNoise, Observation, SensorParams, TrueRobot, World, scan};
+use tomslam::sim::{TrueRobot, scan};
+use tomslam::world::{Association, MotionNoise, Observation, SensorParams, World, observation};
 
 /// A filter with `m` mapped, correlated landmarks on a ring around the robot.
 fn filter_with(m: usize) -> EkfSlam {

@@ -27,38 +27,10 @@
 use crate::action::{Heading, Motion};
 use crate::control::{ControlError, Controller, DecisionContext};
 use crate::mission::{MissionError, RunOptions, run_mission};
-use crate::scenario::Scenario;
+use crate::progress::Progress;
+use crate::scenario::{CollectConfig, Scenario};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-
-/// Settings of the collection protocol (scenario table `[collect]`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct CollectConfig {
-    /// Noise seeds per (forward, backward) action pair. Default 3.
-    pub seeds_per_pair: usize,
-    /// Decision steps per run. Default 150.
-    pub steps_per_run: usize,
-    /// Rotate back once `p > upper_factor·δ`. Default 1.3.
-    pub upper_factor: f64,
-    /// Rotate forward again once `p < lower_factor·δ`. Default 0.15.
-    pub lower_factor: f64,
-    /// Boost levels, as fractions of `δ`, one per seed of a pair (cycled): forward legs drive
-    /// the fastest forward action until `p` reaches the level. Default `[0.0, 0.4, 0.7]`.
-    pub boost_fractions: Vec<f64>,
-}
-
-impl Default for CollectConfig {
-    fn default() -> Self {
-        Self {
-            seeds_per_pair: 3,
-            steps_per_run: 150,
-            upper_factor: 1.3,
-            lower_factor: 0.15,
-            boost_fractions: vec![0.0, 0.4, 0.7],
-        }
-    }
-}
 
 /// One logged transition.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -148,12 +120,13 @@ pub enum CollectError {
     },
 }
 
-/// Runs the protocol and returns all transitions, ordered by run and step.
+/// Runs the protocol and returns all transitions, ordered by run and step; `progress` ticks
+/// once per finished run ([`run_count`] runs).
 pub fn collect(
     scenario: &Scenario,
     config: &CollectConfig,
     base_seed: u64,
-    on_run_done: &(dyn Fn() + Sync),
+    progress: &dyn Progress,
 ) -> Result<Vec<Transition>, CollectError> {
     let idx = |want: fn(&Motion) -> bool| -> Vec<usize> {
         scenario
@@ -196,7 +169,7 @@ pub fn collect(
             }
         }
     }
-    let delta = scenario.mission.delta;
+    let delta = scenario.task.delta;
     let runs: Vec<Result<Vec<Transition>, CollectError>> = plan
         .par_iter()
         .enumerate()
@@ -217,7 +190,7 @@ pub fn collect(
                 taken: 0,
             };
             let mut s = scenario.clone();
-            s.mission.time_limit_s = f64::INFINITY;
+            s.task.time_limit_s = f64::INFINITY;
             let log = run_mission(
                 &s,
                 &mut c,
@@ -228,7 +201,7 @@ pub fn collect(
                 },
             )
             .map_err(|source| CollectError::Run { run, seed, source })?;
-            on_run_done();
+            progress.tick();
             Ok(transitions_of(&log, run, seed))
         })
         .collect();

@@ -156,9 +156,41 @@ impl Controller for Script {
     }
 }
 
+/// A setting of the [`Hysteresis`] heuristic: drive at `speed_m_per_s`, turn back once
+/// `p > upper`, forward again once `p ≤ lower`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct HysteresisSetting {
+    /// Driving speed (m/s).
+    pub speed_m_per_s: f64,
+    /// Turn back once `p > upper`.
+    pub upper: f64,
+    /// Turn forward again once `p ≤ lower`.
+    pub lower: f64,
+}
+
+/// The paper's heuristic (Section IV-C): 15 cm/s, rotate back above 0.015, forward again at
+/// 0.009.
+pub const PAPER_HEURISTIC: HysteresisSetting = HysteresisSetting {
+    speed_m_per_s: 0.15,
+    upper: 0.015,
+    lower: 0.009,
+};
+
+impl std::fmt::Display for HysteresisSetting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // Rounded to 1e-9 cm/s so that 0.15 m/s prints as 15, not 15.000000000000002.
+        let cm_per_s = (self.speed_m_per_s * 1e11).round() / 1e9;
+        write!(
+            f,
+            "{cm_per_s} cm/s, rotate back above {}, forward again at {}",
+            self.upper, self.lower
+        )
+    }
+}
+
 /// The paper's heuristic (Section IV-C): drive at one fixed speed; facing the destination,
 /// rotate once `p` exceeds `upper`; facing the start, drive back until `p` has fallen to
-/// `lower`, then rotate and drive forward again. The paper uses 15 cm/s, 0.015 and 0.009.
+/// `lower`, then rotate and drive forward again. The paper's setting is [`PAPER_HEURISTIC`].
 ///
 /// The thresholds are checked at decision steps, so `p` can pass `upper` by up to one step's
 /// growth before the robot turns — the paper's heuristic has the same property.
@@ -219,9 +251,10 @@ impl Hysteresis {
         })
     }
 
-    /// The paper's setting: 15 cm/s, rotate back above 0.015, forward again at 0.009.
+    /// The paper's setting, [`PAPER_HEURISTIC`].
     pub fn paper(actions: &[Action]) -> Result<Self, ControlError> {
-        Self::new(actions, 0.15, 0.015, 0.009)
+        let h = PAPER_HEURISTIC;
+        Self::new(actions, h.speed_m_per_s, h.upper, h.lower)
     }
 }
 

@@ -5,32 +5,49 @@
 //! along a path as fast as possible while the EKF-SLAM error bound `p` (by default the largest
 //! diagonal entry of the robot-pose covariance `P_rr`) stays below `δ`.
 //!
-//! The modules follow the paper's pipeline:
+//! The modules follow the paper's pipeline, each layer using only the ones above it in this
+//! list (checked by `tests/it/layers.rs`):
 //!
-//! * [`geometry`], [`scenario`] — the world, the path, the robot, the sensor (Section IV-A);
-//! * [`sim`] — ground truth: true motion and noisy range-bearing scans;
+//! * [`geometry`], [`progress`] — planar geometry; progress reporting;
+//! * [`action`], [`metric`] — the action set `U`, eqs. (8), (19)–(23); the error bound `p`
+//!   (Remark 2.1);
+//! * [`world`] — the map, the motion model and the sensor model shared by the simulator and the
+//!   filter (Sections II-A, IV);
+//! * [`scenario`] — scenario files: parsed, validated once into a checked [`scenario::Scenario`];
+//! * [`sim`] — ground truth: true motion and noisy range-bearing scans (Section IV-C);
 //! * [`ekf`] — EKF-SLAM, eqs. (1)–(7) of Section II-A;
-//! * [`metric`] — the error bound `p` (Remark 2.1);
-//! * [`action`] — the action set `U`, eqs. (8), (19)–(23);
 //! * [`model`] — error-growth models `f_i`, `g_i`, `w_i0` and their fitting (Section III-A);
-//! * [`collect`] — SLAM runs that log error-bound transitions for model fitting (Section III-A);
 //! * [`dp`] — grids, certified and paper DP solvers, exact oracle, rollout, control laws
 //!   (Section III-B/C, IV-B);
 //! * [`control`] — controllers: scripts, the paper's heuristic, look-ahead, the DP control law;
 //! * [`mission`] — the closed loop of Section IV-C and its Monte Carlo evaluation;
-//! * [`reproduce`] — the paper end to end: collect, fit, solve, closed loop, baselines;
+//! * [`collect`] — SLAM runs that log error-bound transitions for model fitting (Section III-A);
+//! * [`pipeline`] — the paper end to end as stages: collect, fit, solve, evaluate;
 //! * [`report`] — results, figures and exporters.
 
-pub mod action;
-pub mod collect;
-pub mod control;
-pub mod dp;
-pub mod ekf;
 pub mod geometry;
+pub mod progress;
+
+pub mod action;
 pub mod metric;
-pub mod mission;
-pub mod model;
-pub mod report;
-pub mod reproduce;
+
+pub mod world;
+
 pub mod scenario;
+
+pub mod ekf;
 pub mod sim;
+
+pub mod model;
+
+pub mod dp;
+
+pub mod control;
+
+pub mod mission;
+
+pub mod collect;
+
+pub mod pipeline;
+
+pub mod report;

@@ -22,6 +22,17 @@ pub enum ErrorMetric {
     DetPoseCov,
 }
 
+impl std::fmt::Display for ErrorMetric {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ErrorMetric::MaxDiagPoseCov => "largest diagonal entry of P_rr",
+            ErrorMetric::TracePoseCov => "trace of P_rr",
+            ErrorMetric::MaxDiagFullCov => "largest diagonal entry of P",
+            ErrorMetric::DetPoseCov => "determinant of P_rr",
+        })
+    }
+}
+
 impl ErrorMetric {
     /// Evaluates the metric on the full SLAM covariance (robot pose in the first three rows).
     pub fn eval(self, p_full: &DMatrix<f64>) -> f64 {

@@ -10,13 +10,9 @@
 //! scanning every 0.3 s, and the nine actions of eq. (19).
 
 use crate::action::{Action, Motion};
-use crate::collect::CollectConfig;
-use crate::ekf::Association;
 use crate::geometry::{Polyline, Segment};
 use crate::metric::ErrorMetric;
-use crate::sim::robot::MotionNoise;
-use crate::sim::sensor::SensorParams;
-use crate::sim::world::World;
+use crate::world::{Association, MotionNoise, SensorParams, World};
 use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -242,6 +238,35 @@ pub struct MissionConfig {
     pub distance: DistanceSource,
 }
 
+/// Settings of the collection protocol (scenario table `[collect]`; the protocol is described in [`crate::collect`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollectConfig {
+    /// Noise seeds per (forward, backward) action pair. Default 3.
+    pub seeds_per_pair: usize,
+    /// Decision steps per run. Default 150.
+    pub steps_per_run: usize,
+    /// Rotate back once `p > upper_factor·δ`. Default 1.3.
+    pub upper_factor: f64,
+    /// Rotate forward again once `p < lower_factor·δ`. Default 0.15.
+    pub lower_factor: f64,
+    /// Boost levels, as fractions of `δ`, one per seed of a pair (cycled): forward legs drive
+    /// the fastest forward action until `p` reaches the level. Default `[0.0, 0.4, 0.7]`.
+    pub boost_fractions: Vec<f64>,
+}
+
+impl Default for CollectConfig {
+    fn default() -> Self {
+        Self {
+            seeds_per_pair: 3,
+            steps_per_run: 150,
+            upper_factor: 1.3,
+            lower_factor: 0.15,
+            boost_fractions: vec![0.0, 0.4, 0.7],
+        }
+    }
+}
+
 /// Where the closed loop takes the distance to the destination from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -444,9 +469,10 @@ pub struct Steering {
     pub max_rate_rad_per_s: f64,
 }
 
-/// The mission part of a checked scenario.
+/// The task of a checked scenario (TOML table `[mission]`): the error bound, its limit `δ`,
+/// the time limit and where `d_k` comes from.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Mission {
+pub struct Task {
     /// The error-bound metric.
     pub metric: ErrorMetric,
     /// The bound `δ`.
@@ -474,8 +500,8 @@ pub struct Scenario {
     pub association: Association,
     /// Non-empty action set with unique names, containing at least one forward action.
     pub actions: Vec<Action>,
-    /// Mission limits.
-    pub mission: Mission,
+    /// The task: error bound, `δ`, time limit, source of `d_k`.
+    pub task: Task,
     /// Data-collection protocol.
     pub collect: CollectConfig,
 }
@@ -614,7 +640,7 @@ impl ScenarioConfig {
         }
         // Mission.
         let m = &self.mission;
-        let mission = Mission {
+        let task = Task {
             metric: m.metric,
             delta: positive("mission.delta", m.delta)?,
             time_limit_s: positive("mission.time_limit_s", m.time_limit_s)?,
@@ -677,7 +703,7 @@ impl ScenarioConfig {
             sensor,
             association,
             actions,
-            mission,
+            task,
             collect: self.collect.clone(),
         })
     }

@@ -46,6 +46,7 @@ use super::law::{ControlLaw, Lookup};
 use super::{DpError, Problem, Termination, Unreachable};
 use crate::action::Heading;
 use crate::model::ActionModel;
+use crate::progress::{Progress, Silent};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::sync::OnceLock;
@@ -708,16 +709,35 @@ pub fn solve_certified(
     problem: &Problem,
     opts: &SolveOptions,
 ) -> Result<CertifiedSolution, DpError> {
-    solve_certified_with_progress(problem, opts, &mut |_, _| {})
+    solve_certified_with_progress(problem, opts, &Silent)
 }
 
-/// As [`solve_certified`], calling `progress(settled, total)` now and then (upper pass, then
-/// lower pass).
+/// As [`solve_certified`], reporting the nodes settled by the upper and then the lower pass as
+/// one stage of `2 · nodes` units.
 pub fn solve_certified_with_progress(
     problem: &Problem,
     opts: &SolveOptions,
-    progress: &mut dyn FnMut(usize, usize),
+    progress: &dyn Progress,
 ) -> Result<CertifiedSolution, DpError> {
+    let mut done = 0u64;
+    let mut offset = 0u64;
+    let mut last_total = 0u64;
+    progress.stage("solve", 0);
+    let mut progress = |k: usize, n: usize| {
+        // Each pass reports (settled, total) from zero; the stage counts both passes.
+        let (k, n) = (k as u64, n as u64);
+        if last_total == 0 {
+            last_total = n;
+            progress.stage("solve", 2 * n);
+        }
+        if k + offset < done {
+            offset = done;
+        }
+        let now = (k + offset).min(2 * last_total);
+        progress.advance(now - done);
+        done = now;
+    };
+    let progress = &mut progress;
     let n_d = resolve_n_d(problem, opts.n_d);
     check_size(opts.n_p, n_d)?;
     let breaks: Vec<f64> = problem

@@ -1,7 +1,7 @@
 //! Landmark initialisation (state augmentation) with full cross-covariances.
 
 use super::EkfSlam;
-use super::models::{inverse_observation, inverse_observation_jacobians};
+use crate::world::{inverse_observation, inverse_observation_jacobians};
 use super::update::upper;
 use nalgebra::{DMatrix, Matrix2, Vector2};
 

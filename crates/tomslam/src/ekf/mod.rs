@@ -7,7 +7,9 @@
 //! * [`EkfSlam::predict`](crate::ekf::EkfSlam::predict) — eq. (5), robot rows and columns only.
 //! * [`EkfSlam::update`](crate::ekf::EkfSlam::update) — eqs. (6)–(7), one observation at a time, Joseph form; new
 //!   landmarks are initialised with full cross-covariances.
-//! * [`models`] — the motion and observation models and their Jacobians.
+//!
+//! The motion and observation models and their Jacobians are [`crate::world`]'s, shared with
+//! the simulator.
 //!
 //! Known limitation: like every standard EKF-SLAM, the filter linearises at the current
 //! estimate, which makes it over-confident once the heading uncertainty is large
@@ -15,14 +17,8 @@
 //! characterisation test of this.
 
 mod augment;
-pub mod models;
 mod predict;
 mod update;
-
-pub use models::{
-    inverse_observation, inverse_observation_jacobians, motion_jacobians, observation,
-    observation_jacobians,
-};
 
 use crate::geometry::Pose2;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Point2, Vector3};
@@ -33,29 +29,10 @@ use std::collections::BTreeMap;
 /// has `1/r` and `1/r²` terms, so a shorter range would give huge or NaN entries.
 pub const MIN_RANGE_M: f64 = 0.01;
 
-/// With [`Association::NearestNeighbour`], an observation starts a new landmark only when its
+/// With [`crate::world::Association::NearestNeighbour`], an observation starts a new landmark only when its
 /// smallest Mahalanobis distance exceeds this multiple of the gate (`4 × 9.21 ≈ 36.8`, a χ²₂
 /// tail probability of about 1e-8).
 pub const NEW_LANDMARK_GATE_FACTOR: f64 = 4.0;
-
-/// How observations are matched to mapped landmarks.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Association {
-    /// The beacon index of each observation names its landmark (default).
-    #[default]
-    KnownIdentity,
-    /// Match each observation to the mapped landmark with the smallest Mahalanobis distance
-    /// `d²` if `d² ≤ gate_chi2` (e.g. `9.21`, the 99 % point of χ²₂). If `d²` exceeds
-    /// [`NEW_LANDMARK_GATE_FACTOR`]` · gate_chi2` for every mapped landmark, the observation
-    /// initialises a new landmark; in between it is ambiguous and rejected (without this
-    /// margin, the 1 % of correct matches that fall outside a 99 % gate would each create a
-    /// duplicate landmark).
-    NearestNeighbour {
-        /// Gate on `d²` (dimensionless, χ² with 2 degrees of freedom).
-        gate_chi2: f64,
-    },
-}
 
 /// Errors of the filter update.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -125,8 +102,8 @@ pub struct ScanReport {
 /// One mapped landmark.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LandmarkEstimate {
-    /// Beacon index: with [`Association::KnownIdentity`] the identity; with
-    /// [`Association::NearestNeighbour`] the beacon index of the observation that initialised
+    /// Beacon index: with [`crate::world::Association::KnownIdentity`] the identity; with
+    /// [`crate::world::Association::NearestNeighbour`] the beacon index of the observation that initialised
     /// it (a label for evaluation, never used for matching).
     pub beacon: Option<usize>,
     /// Estimated position (m).

@@ -1,7 +1,7 @@
 //! Prediction, eq. (5), touching only the robot rows and columns of `P`.
 
-use super::{EkfSlam, models::motion_jacobians};
-use crate::sim::{MotionNoise, unicycle};
+use super::EkfSlam;
+use crate::world::{MotionNoise, motion_jacobians, unicycle};
 use nalgebra::{Matrix2, Vector3};
 
 impl EkfSlam {

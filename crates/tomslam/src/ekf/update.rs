@@ -1,8 +1,13 @@
 //! The update, eqs. (6)–(7): sequential per observation, Joseph form, symmetric by
 //! construction, with known-identity or nearest-neighbour data association.
 
-use super::models::{observation, observation_jacobians};
-use super::{Association, EkfError, EkfSlam, MIN_RANGE_M, NEW_LANDMARK_GATE_FACTOR, ScanReport};
+use super::{EkfError, EkfSlam, MIN_RANGE_M, NEW_LANDMARK_GATE_FACTOR, ScanReport};
+
+use crate::geometry::wrap_angle;
+use crate::world::{
+    Association, Observation, SensorParams, observation, observation_jacobians,
+};
+use nalgebra::{DMatrix, Matrix2, Matrix2x3, Matrix3, Matrix3x2, Point2, Vector2};
 
 /// Where an observation goes.
 enum Target {
@@ -10,9 +15,6 @@ enum Target {
     Landmark(usize),
     Ambiguous,
 }
-use crate::geometry::wrap_angle;
-use crate::sim::{Observation, SensorParams};
-use nalgebra::{DMatrix, Matrix2, Matrix2x3, Matrix3, Matrix3x2, Point2, Vector2};
 
 /// Innovation of one observation against one mapped landmark.
 struct Innovation {

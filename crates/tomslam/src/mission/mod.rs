@@ -8,8 +8,8 @@ use crate::control::{Controller, DecisionContext};
 use crate::ekf::{EkfError, EkfSlam, LandmarkEstimate};
 use crate::geometry::{Pose2, wrap_angle};
 use crate::scenario::{DistanceSource, Scenario};
-use crate::sim::robot::{MotionNoise, TrueRobot};
-use crate::sim::sensor::scan;
+use crate::sim::{TrueRobot, scan};
+use crate::world::MotionNoise;
 use nalgebra::Matrix3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -241,8 +241,8 @@ pub fn run_mission(
     let start_pose = Pose2::new(start.x, start.y, scenario.path.heading_at(0.0));
     let mut robot = TrueRobot { pose: start_pose };
     let mut ekf = EkfSlam::new(start_pose, Matrix3::zeros());
-    let metric = scenario.mission.metric;
-    let delta = scenario.mission.delta;
+    let metric = scenario.task.metric;
+    let delta = scenario.task.delta;
     let d0 = scenario.d0_m();
 
     let mut steps = Vec::new();
@@ -281,7 +281,7 @@ pub fn run_mission(
     let outcome = loop {
         let time_s = tick as f64 * dt;
         let p = metric.eval(ekf.covariance());
-        let d_m = match scenario.mission.distance {
+        let d_m = match scenario.task.distance {
             DistanceSource::Commanded => d_commanded,
             DistanceSource::Estimated => d0 - scenario.path.project(ekf.pose().position()),
         };
@@ -300,7 +300,7 @@ pub fn run_mission(
             steps.push(record);
             break Outcome::Reached;
         }
-        if time_s >= scenario.mission.time_limit_s {
+        if time_s >= scenario.task.time_limit_s {
             steps.push(record);
             break Outcome::TimeLimit;
         }

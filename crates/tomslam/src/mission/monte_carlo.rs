@@ -4,6 +4,7 @@
 
 use super::{MissionError, MissionSummary, RunOptions, run_mission};
 use crate::control::Controller;
+use crate::progress::Progress;
 use crate::scenario::Scenario;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -44,13 +45,14 @@ pub fn seed_of(base: u64, i: usize) -> u64 {
     base.wrapping_add(i as u64)
 }
 
-/// Runs `make()`'s controller over `runs` seeds `seed_of(base_seed, i)`.
+/// Runs `make()`'s controller over `runs` seeds `seed_of(base_seed, i)`; `progress` ticks once
+/// per finished run.
 pub fn monte_carlo<F>(
     scenario: &Scenario,
     make: F,
     runs: usize,
     base_seed: u64,
-    on_run_done: &(dyn Fn() + Sync),
+    progress: &dyn Progress,
 ) -> Result<MonteCarloStats, MissionError>
 where
     F: Fn() -> Box<dyn Controller> + Sync,
@@ -68,7 +70,7 @@ where
                     ..RunOptions::default()
                 },
             )?;
-            on_run_done();
+            progress.tick();
             Ok(log.summary)
         })
         .collect();

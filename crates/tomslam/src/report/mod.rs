@@ -2,7 +2,7 @@
 
 pub mod mission;
 pub mod plot;
-pub mod reproduce;
+pub mod reproduction;
 
 use std::path::Path;
 

@@ -1,101 +1,12 @@
-//! The true robot: a unicycle driven by commanded speed and turn rate, corrupted by
-//! zero-mean Gaussian velocity noise whose standard deviation grows with the commands.
+//! The true robot: the unicycle of [`crate::world::unicycle`] driven by commanded speed and
+//! turn rate, corrupted by zero-mean Gaussian velocity noise whose standard deviation grows with
+//! the commands ([`MotionNoise`]).
 
 use crate::geometry::Pose2;
+use crate::world::{MotionNoise, unicycle};
 use rand::RngExt;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
-
-/// Velocity noise of the robot (the paper's `d_x` with covariance `Σ`, eq. 1).
-///
-/// The noise is applied to the commanded velocities, once per time step of `dt`, and held
-/// over that step:
-///
-/// * `σ_v = v_floor_m_per_s + v_per_speed·|v|` (m/s),
-/// * `σ_ω = w_floor_rad_per_s + w_per_speed_rad_per_m·|v| + w_per_rate·|ω|` (rad/s),
-///
-/// so `Σ = diag(σ_v², σ_ω²)`. Because a fresh sample is drawn every step, the values are tied
-/// to the step length; the defaults are tuned for `dt = 0.1 s`.
-///
-/// The defaults ([`MotionNoise::default`]) are those of a small differential-drive robot with
-/// wheel odometry: 13 % speed error plus 3.25 mm/s; heading-rate error of 3.9°/s per m/s of
-/// speed (wheel slip while driving) plus 0.065°/s (drift); and 3.25 % of the turn rate. With
-/// the default [`crate::sim::SensorParams`] in [`crate::sim::World::corridor`] and path
-/// following on the estimate, the error bound then grows from 0 to the paper's `δ = 0.015` in
-/// about 10–11 actions of 15 s at 15 cm/s (about 24 m: the 26 m mission cannot be driven
-/// straight at full speed without passing `δ`), falls again when the robot turns and drives
-/// back over the mapped beacons, and stays lower on the next advance; the paper's heuristic
-/// then needs about ten turns. `tests/behaviour.rs` checks this. The values were found by a
-/// search over noise levels and corridor layouts (see the README's reproduction notes): the
-/// working region is narrow, and noise 20 % higher already leaves the fitted model without a
-/// certified law from the start.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MotionNoise {
-    /// Speed noise floor (m/s). Default `0.00325`.
-    pub v_floor_m_per_s: f64,
-    /// Speed noise per unit speed (dimensionless). Default `0.13`.
-    pub v_per_speed: f64,
-    /// Turn-rate noise floor (rad/s). Default `0.065°/s`.
-    pub w_floor_rad_per_s: f64,
-    /// Turn-rate noise per unit speed (rad/m). Default `3.9°/m`.
-    pub w_per_speed_rad_per_m: f64,
-    /// Turn-rate noise per unit turn rate (dimensionless). Default `0.0325`.
-    pub w_per_rate: f64,
-}
-
-impl Default for MotionNoise {
-    fn default() -> Self {
-        Self {
-            v_floor_m_per_s: 0.00325,
-            v_per_speed: 0.13,
-            w_floor_rad_per_s: 0.065_f64.to_radians(),
-            w_per_speed_rad_per_m: 3.9_f64.to_radians(),
-            w_per_rate: 0.0325,
-        }
-    }
-}
-
-impl MotionNoise {
-    /// Standard deviations `(σ_v, σ_ω)` (m/s, rad/s) for the commands `v`, `ω`.
-    pub fn sigmas(&self, v_m_per_s: f64, w_rad_per_s: f64) -> (f64, f64) {
-        let v = v_m_per_s.abs();
-        let sigma_v = self.v_floor_m_per_s + self.v_per_speed * v;
-        let sigma_w = self.w_floor_rad_per_s
-            + self.w_per_speed_rad_per_m * v
-            + self.w_per_rate * w_rad_per_s.abs();
-        (sigma_v, sigma_w)
-    }
-
-    /// The same model with every variance multiplied by `factor` (every standard-deviation
-    /// coefficient multiplied by `√factor`). Used to give a filter deliberately wrong process
-    /// noise in power checks.
-    pub fn scaled_variance(&self, factor: f64) -> MotionNoise {
-        let s = factor.sqrt();
-        MotionNoise {
-            v_floor_m_per_s: self.v_floor_m_per_s * s,
-            v_per_speed: self.v_per_speed * s,
-            w_floor_rad_per_s: self.w_floor_rad_per_s * s,
-            w_per_speed_rad_per_m: self.w_per_speed_rad_per_m * s,
-            w_per_rate: self.w_per_rate * s,
-        }
-    }
-}
-
-/// The discrete unicycle motion model `f` of eq. (1), used by both the simulator and the
-/// filter:
-///
-/// `x ← x + v·dt·cos φ`, `y ← y + v·dt·sin φ`, `φ ← wrap(φ + ω·dt)`.
-///
-/// The position moves along the heading held at the start of the step (explicit Euler).
-pub fn unicycle(pose: &Pose2, v_m_per_s: f64, w_rad_per_s: f64, dt_s: f64) -> Pose2 {
-    let (s, c) = pose.heading_rad.sin_cos();
-    Pose2::new(
-        pose.x_m + v_m_per_s * dt_s * c,
-        pose.y_m + v_m_per_s * dt_s * s,
-        pose.heading_rad + w_rad_per_s * dt_s,
-    )
-}
 
 /// The true robot of the simulation.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -7,9 +7,10 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
-use tomslam::ekf::{Association, EkfSlam};
+use tomslam::ekf::EkfSlam;
 use tomslam::geometry::{Pose2, wrap_angle};
-use tomslam::sim::{MotionNoise, SensorParams, TrueRobot, World, scan};
+use tomslam::sim::{TrueRobot, scan};
+use tomslam::world::{Association, MotionNoise, SensorParams, World};
 
 const DT_S: f64 = 0.1;
 const STEPS_PER_SCAN: usize = 3;

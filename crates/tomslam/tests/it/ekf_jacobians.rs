@@ -4,12 +4,11 @@
 
 use nalgebra::{DMatrix, Point2, Vector2, Vector3};
 use proptest::prelude::*;
-use tomslam::ekf::{
-    inverse_observation, inverse_observation_jacobians, motion_jacobians, observation,
-    observation_jacobians,
-};
 use tomslam::geometry::{Pose2, wrap_angle};
-use tomslam::sim::unicycle;
+use tomslam::world::{
+    inverse_observation, inverse_observation_jacobians, motion_jacobians, observation,
+    observation_jacobians, unicycle,
+};
 
 const H: f64 = 1e-6;
 

@@ -6,7 +6,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use tomslam::geometry::{Pose2, Segment};
-use tomslam::sim::{MotionNoise, SensorParams, TrueRobot, World, scan, unicycle};
+use tomslam::sim::{TrueRobot, scan};
+use tomslam::world::{MotionNoise, SensorParams, World, unicycle};
 
 fn noiseless() -> SensorParams {
     SensorParams {

@@ -7,11 +7,13 @@ use nalgebra::{DMatrix, Matrix2, Matrix3, Point2, Rotation2, Vector2};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
-use tomslam::ekf::{
-    Association, EkfError, EkfSlam, MIN_RANGE_M, inverse_observation_jacobians, motion_jacobians,
-};
+use tomslam::ekf::{EkfError, EkfSlam, MIN_RANGE_M};
 use tomslam::geometry::{Pose2, Segment, wrap_angle};
-use tomslam::sim::{MotionNoise, Observation, SensorParams, TrueRobot, World, scan};
+use tomslam::sim::{TrueRobot, scan};
+use tomslam::world::{
+    Association, MotionNoise, Observation, SensorParams, World, inverse_observation_jacobians,
+    motion_jacobians,
+};
 
 const DT_S: f64 = 0.1;
 

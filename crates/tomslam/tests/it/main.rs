@@ -21,3 +21,5 @@ mod dp_paper;
 // The pipeline end to end and the report.
 mod reproduce;
 mod snapshots;
+// The structure of the library.
+mod layers;

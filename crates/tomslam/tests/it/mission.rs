@@ -22,7 +22,7 @@ fn paper_heuristic_reaches_the_destination() {
         assert!(log.summary.reached, "seed {seed}: {:?}", log.summary);
         assert_eq!(log.summary.outcome, Outcome::Reached);
         assert!(log.summary.final_d_m <= 0.0);
-        assert!(log.summary.time_s < s.mission.time_limit_s);
+        assert!(log.summary.time_s < s.task.time_limit_s);
         // The log is consistent: times increase, d follows eq. (11).
         for w in log.steps.windows(2) {
             assert!(w[1].time_s > w[0].time_s);
@@ -63,7 +63,7 @@ fn exhausted_script_is_a_failure_not_a_success() {
 #[test]
 fn time_limit_is_reported_as_failure() {
     let mut s = Scenario::corridor();
-    s.mission.time_limit_s = 100.0;
+    s.task.time_limit_s = 100.0;
     let mut c = Hysteresis::paper(&s.actions).unwrap();
     let log = run_mission(&s, &mut c, &opts(1)).unwrap();
     assert_eq!(log.summary.outcome, Outcome::TimeLimit);
@@ -101,7 +101,7 @@ fn script_rejects_unknown_names() {
 #[test]
 fn estimated_distance_option_tracks_the_filter() {
     let mut s = Scenario::corridor();
-    s.mission.distance = tomslam::scenario::DistanceSource::Estimated;
+    s.task.distance = tomslam::scenario::DistanceSource::Estimated;
     let mut c = Hysteresis::paper(&s.actions).unwrap();
     let log = run_mission(&s, &mut c, &opts(2)).unwrap();
     assert!(log.summary.reached);

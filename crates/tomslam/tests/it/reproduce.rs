@@ -2,15 +2,16 @@
 //! seed, keeps p ≤ δ (up to the model's error), and is on average not slower than the paper's
 //! heuristic — here it is faster, as in the paper (1220 s against 1409 s).
 
-use tomslam::reproduce::{ReproduceConfig, Silent, reproduce};
+use tomslam::pipeline::{ControllerKey, ReproduceConfig, reproduce};
+use tomslam::progress::Silent;
 use tomslam::scenario::Scenario;
 
 #[test]
 fn dp_law_beats_the_paper_heuristic_on_the_default_corridor() {
     let s = Scenario::corridor();
     let (r, _) = reproduce(&s, &ReproduceConfig::full(&s, 1), &Silent).unwrap();
-    let get = |k: &str| &r.controllers.iter().find(|c| c.key == k).unwrap().stats;
-    let (dp, heuristic) = (get("dp"), get("heuristic"));
+    let get = |k| &r.controller(k).unwrap().stats;
+    let (dp, heuristic) = (get(ControllerKey::Dp), get(ControllerKey::Heuristic));
     eprintln!(
         "DP {:.0} s ({}/{}), heuristic {:.0} s ({}/{}), ratio {:.3}",
         dp.time_mean_s,
@@ -19,17 +20,17 @@ fn dp_law_beats_the_paper_heuristic_on_the_default_corridor() {
         heuristic.time_mean_s,
         heuristic.reached,
         heuristic.runs,
-        r.ratio_dp_to_heuristic
+        r.ratio_dp_to_heuristic.unwrap_or(f64::NAN)
     );
     assert_eq!(dp.failures, 0);
     assert_eq!(heuristic.failures, 0);
     assert!(dp.time_mean_s <= heuristic.time_mean_s);
-    assert_eq!(r.best_dp, "dp");
+    assert_eq!(r.best_dp, ControllerKey::Dp);
     // The law respects the bound far better than the heuristic, which turns back only after
     // passing it.
     assert!(dp.share_steps_over_delta < 0.02);
     assert!(heuristic.share_steps_over_delta > dp.share_steps_over_delta);
     assert!(dp.max_p < 1.05 * r.delta);
     // The local rules fail, as the paper's introduction argues.
-    assert_eq!(get("lookahead_min_error").reached, 0);
+    assert_eq!(get(ControllerKey::LookaheadMinError).reached, 0);
 }

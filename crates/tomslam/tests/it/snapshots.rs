@@ -3,7 +3,7 @@
 
 use tomslam::control::Hysteresis;
 use tomslam::mission::{RunOptions, run_mission};
-use tomslam::report::reproduce::{Block, to_html, to_markdown};
+use tomslam::report::reproduction::{Block, to_html, to_markdown};
 use tomslam::scenario::Scenario;
 
 #[test]

@@ -3,6 +3,7 @@
 //! The signed view is the paper's: `p ≥ 0` faces the destination, `p < 0` the start.
 
 use crate::action::Heading;
+use super::{Figure, PlotError, save};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
@@ -22,15 +23,6 @@ pub struct HeatmapData {
     pub cells: Vec<f64>,
 }
 
-/// Error while drawing.
-#[derive(Debug, thiserror::Error)]
-#[error("drawing {path}: {message}")]
-pub struct PlotError {
-    /// File.
-    pub path: String,
-    /// Backend message.
-    pub message: String,
-}
 
 fn edges(c: &[f64]) -> Vec<f64> {
     let n = c.len();
@@ -43,12 +35,29 @@ fn edges(c: &[f64]) -> Vec<f64> {
     e
 }
 
+/// A heatmap with its legend: action names for a control-law map (cells hold action
+/// indices), `None` for a value map with a colour bar.
+pub struct Heatmap<'a> {
+    /// The cells.
+    pub data: &'a HeatmapData,
+    /// Action names, for a control-law map.
+    pub legend: Option<&'a [String]>,
+}
+
+impl Figure for Heatmap<'_> {
+    fn size(&self) -> (u32, u32) {
+        (900, 640)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw(root, self.data, self.legend)
+    }
+}
+
 fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
+    root: &DrawingArea<DB, Shift>,
     data: &HeatmapData,
     legend: Option<&[String]>,
 ) -> Result<(), String> {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
     let xe = edges(&data.p_signed);
     let ye = edges(&data.d_m);
     let (plot, side) = root.split_horizontally(720);
@@ -146,45 +155,16 @@ fn draw<DB: DrawingBackend>(
             .map_err(|e| e.to_string())?;
         }
     }
-    root.present().map_err(|e| e.to_string())?;
     Ok(())
 }
 
-/// Draws the heatmap to `stem.png` and `stem.svg`. `legend` = action names for a control-law
-/// map (cells hold action indices); `None` for a value map with a colour bar.
+/// Draws the heatmap to `stem.png` and `stem.svg` (see [`Heatmap`]).
 pub fn write_heatmap(
     stem: &Path,
     data: &HeatmapData,
     legend: Option<&[String]>,
 ) -> Result<(), PlotError> {
-    super::ensure_fonts();
-    let size = (900, 640);
-    for ext in ["png", "svg"] {
-        let path = stem.with_extension(ext);
-        // Drawn to a temporary file renamed into place, so no half-drawn figure is left.
-        let tmp = stem.with_extension(format!("tmp.{ext}"));
-        let err = |message: String| PlotError {
-            path: path.display().to_string(),
-            message,
-        };
-        if ext == "png" {
-            draw(
-                BitMapBackend::new(&tmp, size).into_drawing_area(),
-                data,
-                legend,
-            )
-            .map_err(err)?;
-        } else {
-            draw(
-                SVGBackend::new(&tmp, size).into_drawing_area(),
-                data,
-                legend,
-            )
-            .map_err(err)?;
-        }
-        std::fs::rename(&tmp, &path).map_err(|e| err(e.to_string()))?;
-    }
-    Ok(())
+    save(&Heatmap { data, legend }, stem).map(|_| ())
 }
 
 fn every_nth(n: usize, max: usize) -> Vec<usize> {

@@ -1,4 +1,4 @@
-//! The world: wall segments that block line of sight and point beacons the sensor detects.
+//! The map: wall segments that block line of sight and point beacons the sensor detects.
 
 use crate::geometry::Segment;
 use nalgebra::Point2;

@@ -1,15 +1,17 @@
 //! The reproduction report: `results.json`, `report.md`, a self-contained `report.html`
 //! (figures inlined as SVG, no network) and the figures as PNG and SVG.
 //!
-//! Both text reports are rendered from one [`Block`] list, so they say the same thing.
+//! Both text reports are rendered from one [`Block`] list, so they say the same thing; every
+//! number in the prose comes from the results of the run.
 
 use super::mission::{map_figure, pose_error_figure};
 use super::plot::heatmap::{law_heatmaps, write_heatmap};
 use super::plot::timeseries::{Panel, Series, TimeSeriesFigure};
 use super::{ReportError, write_atomic};
 use crate::mission::MissionLog;
-use crate::reproduce::{
-    PAPER_DP_TIME_S, PAPER_HEURISTIC_TIME_S, ReproduceArtefacts, ReproduceResults,
+use crate::pipeline::{
+    ControllerKey, FittedAction, PAPER_DP_TIME_S, PAPER_HEURISTIC_TIME_S, ReproduceArtefacts,
+    ReproduceResults,
 };
 use crate::scenario::Scenario;
 use std::fmt::Write as _;
@@ -30,34 +32,33 @@ pub enum Block {
     Figure(String, String),
 }
 
-/// `p_k` and `d_k` over time for the DP law and the heuristic on the same seed.
-pub fn trajectory_figure(dp: &MissionLog, heuristic: &MissionLog, delta: f64) -> TimeSeriesFigure {
-    let series =
-        |log: &MissionLog, label: &str, f: fn(&crate::mission::StepRecord) -> f64| Series {
-            label: format!("{label} ({:.0} s)", log.summary.time_s),
-            points: log.steps.iter().map(|s| (s.time_s, f(s))).collect(),
-        };
+fn header(cols: &[&str]) -> Vec<String> {
+    cols.iter().map(|c| (*c).to_owned()).collect()
+}
+
+/// `p_k` and `d_k` over time at the decision steps for each labelled run (same seed).
+pub fn trajectory_figure(runs: &[(&str, &MissionLog)], delta: f64) -> TimeSeriesFigure {
+    let series = |f: fn(&crate::mission::StepRecord) -> f64| -> Vec<Series> {
+        runs.iter()
+            .map(|(label, log)| Series {
+                label: format!("{label} ({:.0} s)", log.summary.time_s),
+                points: log.steps.iter().map(|s| (s.time_s, f(s))).collect(),
+            })
+            .collect()
+    };
+    let seed = runs.first().map_or(0, |(_, l)| l.summary.seed);
     TimeSeriesFigure {
-        title: format!(
-            "Error bound p_k and distance d_k at the decision steps (seed {})",
-            dp.summary.seed
-        ),
+        title: format!("Error bound p_k and distance d_k at the decision steps (seed {seed})"),
         x_label: "time (s)".to_owned(),
         panels: vec![
             Panel {
                 y_label: "p_k".to_owned(),
-                series: vec![
-                    series(dp, "DP law", |s| s.p),
-                    series(heuristic, "paper heuristic", |s| s.p),
-                ],
+                series: series(|s| s.p),
                 hlines: vec![(format!("δ = {delta}"), delta)],
             },
             Panel {
                 y_label: "d_k (m)".to_owned(),
-                series: vec![
-                    series(dp, "DP law", |s| s.d_m),
-                    series(heuristic, "paper heuristic", |s| s.d_m),
-                ],
+                series: series(|s| s.d_m),
                 hlines: vec![],
             },
         ],
@@ -76,9 +77,9 @@ fn opt(x: Option<f64>, digits: usize) -> String {
     x.map_or("—".to_owned(), |v| format!("{v:.digits$}"))
 }
 
-fn fit_table(fit: &[crate::reproduce::FittedAction]) -> Block {
+fn fit_table(fit: &[FittedAction]) -> Block {
     Block::Table(
-        [
+        header(&[
             "action",
             "rows",
             "α (95 % CI)",
@@ -86,9 +87,7 @@ fn fit_table(fit: &[crate::reproduce::FittedAction]) -> Block {
             "w_0",
             "paper α",
             "paper β",
-        ]
-        .map(String::from)
-        .to_vec(),
+        ]),
         fit.iter()
             .map(|f| {
                 vec![
@@ -96,7 +95,7 @@ fn fit_table(fit: &[crate::reproduce::FittedAction]) -> Block {
                     f.rows.to_string(),
                     match (f.alpha, f.alpha_ci95) {
                         (Some(a), Some(ci)) => format!("{a:.5} [{:.5}, {:.5}]", ci[0], ci[1]),
-                        _ => f.kind.clone(),
+                        _ => f.kind.to_string(),
                     },
                     match (f.beta, f.beta_ci95) {
                         (Some(a), Some(ci)) => format!("{a:.3} [{:.3}, {:.3}]", ci[0], ci[1]),
@@ -113,51 +112,62 @@ fn fit_table(fit: &[crate::reproduce::FittedAction]) -> Block {
 
 /// The report's content.
 pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
-    let mut b = Vec::new();
-    b.push(Block::Heading(
-        1,
-        format!(
-            "tomslam: time-optimal motion control in SLAM — scenario `{}`",
-            r.scenario
+    let mut b = vec![
+        Block::Heading(
+            1,
+            format!(
+                "tomslam: time-optimal motion control in SLAM — scenario `{}`",
+                r.scenario
+            ),
         ),
-    ));
-    b.push(Block::Para(format!(
-        "Huang, Wang & Dissanayake's method end to end: EKF-SLAM data → per-action error-growth models p_k+1 = p_k + α|p_k|^β → minimal-time dynamic program → the control law u*(p, d) inside SLAM, against the paper's heuristic and stronger baselines, over {} noise seeds (base seed {}){}.",
-        r.config.runs,
-        r.config.seed,
-        if r.config.quick { ", quick mode (small data, grid and seed count)" } else { "" }
-    )));
-    b.push(Block::Heading(2, "Results".to_owned()));
-    let mut rows = Vec::new();
-    for c in &r.controllers {
-        let s = &c.stats;
-        rows.push(vec![
-            c.description.clone(),
-            format!("{}/{}", s.reached, s.runs),
-            if s.reached > 0 {
-                format!("{:.0} ± {:.0}", s.time_mean_s, s.time_std_s)
-            } else {
-                "—".into()
-            },
-            s0(s.time_min_s),
-            s0(s.time_max_s),
-            format!("{:.1} %", 100.0 * s.share_steps_over_delta),
-            format!("{:.4}", s.max_p),
-            format!("{:.1}", s.rotations_mean),
-        ]);
-    }
-    rows.push(vec![
+        Block::Para(format!(
+            "Huang, Wang & Dissanayake's method end to end: EKF-SLAM data → per-action error-growth models p_k+1 = p_k + α|p_k|^β → minimal-time dynamic program → the control law u*(p, d) inside SLAM, against the paper's heuristic and stronger baselines, over {} noise seeds (base seed {}){}.",
+            r.config.runs,
+            r.config.seed,
+            if r.config.quick { ", quick mode (small data, grid and seed count)" } else { "" }
+        )),
+    ];
+    results_section(&mut b, r);
+    figures_section(&mut b, r);
+    fit_section(&mut b, r);
+    dp_section(&mut b, r);
+    sweep_section(&mut b, r);
+    scenario_section(&mut b, scenario);
+    differences_section(&mut b, scenario, r);
+    b
+}
+
+fn results_table(r: &ReproduceResults) -> Block {
+    let mut rows: Vec<Vec<String>> = r
+        .controllers
+        .iter()
+        .map(|c| {
+            let s = &c.stats;
+            vec![
+                c.description.clone(),
+                format!("{}/{}", s.reached, s.runs),
+                if s.reached > 0 {
+                    format!("{:.0} ± {:.0}", s.time_mean_s, s.time_std_s)
+                } else {
+                    "—".into()
+                },
+                s0(s.time_min_s),
+                s0(s.time_max_s),
+                format!("{:.1} %", 100.0 * s.share_steps_over_delta),
+                format!("{:.4}", s.max_p),
+                format!("{:.1}", s.rotations_mean),
+            ]
+        })
+        .collect();
+    let mut paper = vec![
         "paper (Section IV-C): DP law / heuristic".to_owned(),
         "1/1".to_owned(),
         format!("{PAPER_DP_TIME_S:.0} / {PAPER_HEURISTIC_TIME_S:.0}"),
-        "—".into(),
-        "—".into(),
-        "—".into(),
-        "—".into(),
-        "—".into(),
-    ]);
-    b.push(Block::Table(
-        [
+    ];
+    paper.resize(8, "—".to_owned());
+    rows.push(paper);
+    Block::Table(
+        header(&[
             "controller",
             "reached",
             "time mean ± sd (s)",
@@ -166,20 +176,27 @@ pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
             "steps with p > δ",
             "largest p_k",
             "rotations / run",
-        ]
-        .map(String::from)
-        .to_vec(),
+        ]),
         rows,
-    ));
+    )
+}
+
+fn results_section(b: &mut Vec<Block>, r: &ReproduceResults) {
+    b.push(Block::Heading(2, "Results".to_owned()));
+    b.push(results_table(r));
     let best = r
-        .controllers
-        .iter()
-        .find(|c| c.key == r.best_dp)
+        .controller(r.best_dp)
         .map_or(String::new(), |c| c.description.clone());
-    b.push(Block::Para(format!(
-        "Ratio of mean times, best DP law ({best}) / paper heuristic: **{:.3}** here; {:.3} in the paper (1220 s / 1409 s).",
-        r.ratio_dp_to_heuristic, r.paper_ratio_dp_to_heuristic
-    )));
+    b.push(Block::Para(match r.ratio_dp_to_heuristic {
+        Some(ratio) => format!(
+            "Ratio of mean times, best DP law ({best}) / paper heuristic: **{ratio:.3}** here; {:.3} in the paper (1220 s / 1409 s).",
+            r.paper_ratio_dp_to_heuristic
+        ),
+        None => format!(
+            "The paper's heuristic did not run on this scenario, so there is no ratio to compare with the paper's {:.3} (1220 s / 1409 s).",
+            r.paper_ratio_dp_to_heuristic
+        ),
+    }));
     for c in r.controllers.iter().filter(|c| c.recoveries.is_some()) {
         b.push(Block::Para(format!(
             "{}: {} decision steps over {} runs where SLAM's p_k left the law's admissible region and recovery (rotate, then back up) acted instead of the law.",
@@ -188,38 +205,56 @@ pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
             c.stats.runs
         )));
     }
+    if !r.skipped.is_empty() {
+        b.push(Block::Para("Controllers this scenario cannot run:".to_owned()));
+        b.push(Block::List(
+            r.skipped
+                .iter()
+                .map(|s| format!("{}: {}", s.key, s.reason))
+                .collect(),
+        ));
+    }
     b.push(Block::Heading(3, "Findings".to_owned()));
     b.push(Block::List(r.findings.clone()));
+}
 
+fn figures_section(b: &mut Vec<Block>, r: &ReproduceResults) {
+    let fig = |stem: &str, caption: String| Block::Figure(stem.to_owned(), caption);
     b.push(Block::Heading(2, "Figures".to_owned()));
-    b.push(Block::Figure("map".into(), "Map built by EKF-SLAM under the best DP law (paper Fig. 1b): walls, true beacons (crosses), estimated beacons with 95 % ellipses, true (blue) and estimated (red) path.".into()));
+    b.push(fig("map", "Map built by EKF-SLAM under the best DP law (paper Fig. 1b): walls, true beacons (crosses), estimated beacons with 95 % ellipses, true (blue) and estimated (red) path.".into()));
     if r.dp.is_some() {
-        b.push(Block::Figure("value".into(), "Value function V(p, d) of the fitted model (paper Fig. 2, left): the minimal time to the destination; p < 0 means facing the start. It grows with |p| and with d.".into()));
-        b.push(Block::Figure("policy".into(), "Control law u*(p, d) of the fitted model (paper Fig. 2, right): the action chosen in each state; grey cells have no admissible action.".into()));
+        b.push(fig("value", "Value function V(p, d) of the fitted model (paper Fig. 2, left): the minimal time to the destination; p < 0 means facing the start. It grows with |p| and with d.".into()));
+        b.push(fig("policy", "Control law u*(p, d) of the fitted model (paper Fig. 2, right): the action chosen in each state; grey cells have no admissible action.".into()));
     }
     if r.dp_paper_model.is_some() {
-        b.push(Block::Figure(
-            "value_paper_model".into(),
+        b.push(fig(
+            "value_paper_model",
             "Value function of the paper's published model, for comparison.".into(),
         ));
-        b.push(Block::Figure(
-            "policy_paper_model".into(),
+        b.push(fig(
+            "policy_paper_model",
             "Control law of the paper's published model, for comparison.".into(),
         ));
     }
-    b.push(Block::Figure("pose_error".into(), format!("Estimation error of the robot pose in x, y and φ under the best DP law ({}) with the filter's ±2σ (95 %) bounds (paper Fig. 3).", r.best_dp)));
-    b.push(Block::Figure("trajectory".into(), format!("p_k and d_k at the decision steps for the best DP law ({}) and the paper's heuristic on the same seed.", r.best_dp)));
-    b.push(Block::Figure(
-        "fit".into(),
+    b.push(fig("pose_error", format!("Estimation error of the robot pose in x, y and φ under the best DP law ({}) with the filter's ±2σ (95 %) bounds (paper Fig. 3).", r.best_dp)));
+    b.push(fig("trajectory", format!("p_k and d_k at the decision steps for the best DP law ({}) and the paper's heuristic on the same seed.", r.best_dp)));
+    b.push(fig(
+        "fit",
         "Collected transitions (p_k, p_k+1) per action and the fitted curves.".into(),
     ));
+}
 
+fn fit_section(b: &mut Vec<Block>, r: &ReproduceResults) {
+    let c = &r.config.collect;
     b.push(Block::Heading(2, "Fitted error-growth models".to_owned()));
     b.push(Block::Para(format!(
         "{} transitions from {} SLAM runs (protocol: every forward/backward speed pair, {} seed(s) each, {} decision steps per run, turning back above {}·δ and forward again below {}·δ). α is in magnitude form: negative where an action shrinks |p| — the paper's backward coefficients are shown negated for comparison. Rotations keep |p| (the paper's f_9(p) = −p) with w_0 the largest change seen.",
-        r.transitions, r.collection_runs, r.config.collect.seeds_per_pair, r.config.collect.steps_per_run, r.config.collect.upper_factor, r.config.collect.lower_factor
+        r.transitions, r.collection_runs, c.seeds_per_pair, c.steps_per_run, c.upper_factor, c.lower_factor
     )));
     b.push(fit_table(&r.fit));
+}
+
+fn dp_section(b: &mut Vec<Block>, r: &ReproduceResults) {
     b.push(Block::Heading(2, "Dynamic programming".to_owned()));
     for (name, dp, why) in [
         ("Fitted model", &r.dp, &r.dp_infeasible),
@@ -238,21 +273,22 @@ pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
             (None, None) => format!("{name}: not solved."),
         }));
     }
+}
+
+fn sweep_section(b: &mut Vec<Block>, r: &ReproduceResults) {
     b.push(Block::Heading(
         2,
         "Baseline sweep: fixed-speed hysteresis".to_owned(),
     ));
     b.push(Block::Table(
-        [
+        header(&[
             "speed (cm/s)",
             "rotate back above",
             "forward again at",
             "mean time (s)",
             "failures",
             "steps with p > δ",
-        ]
-        .map(String::from)
-        .to_vec(),
+        ]),
         r.sweep
             .iter()
             .map(|e| {
@@ -267,76 +303,104 @@ pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
             })
             .collect(),
     ));
+}
+
+fn scenario_section(b: &mut Vec<Block>, scenario: &Scenario) {
+    let row = |k: &str, v: String| vec![k.to_owned(), v];
+    let s = &scenario.sensor;
+    let n = &scenario.robot.noise;
     b.push(Block::Heading(2, "Scenario".to_owned()));
     b.push(Block::Table(
-        vec!["parameter".into(), "value".into()],
+        header(&["parameter", "value"]),
         vec![
-            vec![
-                "walls / beacons".into(),
+            row(
+                "walls / beacons",
                 format!(
                     "{} / {}",
                     scenario.world.walls.len(),
                     scenario.world.beacons.len()
                 ),
-            ],
-            vec!["path length d0".into(), format!("{:.2} m", scenario.d0_m())],
-            vec![
-                "sensor".into(),
+            ),
+            row("path length d0", format!("{:.2} m", scenario.d0_m())),
+            row(
+                "sensor",
                 format!(
                     "{} m range, {:.0}° field of view, scan every {} s, σ_r = {} m, σ_b = {:.2}°",
-                    scenario.sensor.max_range_m,
-                    scenario.sensor.fov_rad.to_degrees(),
-                    scenario.sensor.period_s,
-                    scenario.sensor.sigma_range_m,
-                    scenario.sensor.sigma_bearing_rad.to_degrees()
+                    s.max_range_m,
+                    s.fov_rad.to_degrees(),
+                    s.period_s,
+                    s.sigma_range_m,
+                    s.sigma_bearing_rad.to_degrees()
                 ),
-            ],
-            vec![
-                "odometry noise".into(),
+            ),
+            row(
+                "odometry noise",
                 format!(
                     "σ_v = {} m/s + {}·|v|; σ_ω = {:.2}°/s + {:.1}°/m·|v| + {}·|ω|",
-                    scenario.robot.noise.v_floor_m_per_s,
-                    scenario.robot.noise.v_per_speed,
-                    scenario.robot.noise.w_floor_rad_per_s.to_degrees(),
-                    scenario.robot.noise.w_per_speed_rad_per_m.to_degrees(),
-                    scenario.robot.noise.w_per_rate
+                    n.v_floor_m_per_s,
+                    n.v_per_speed,
+                    n.w_floor_rad_per_s.to_degrees(),
+                    n.w_per_speed_rad_per_m.to_degrees(),
+                    n.w_per_rate
                 ),
-            ],
-            vec![
-                "actions".into(),
+            ),
+            row(
+                "actions",
                 scenario
                     .actions
                     .iter()
                     .map(|a| a.name.clone())
                     .collect::<Vec<_>>()
                     .join(", "),
-            ],
-            vec![
-                "error bound".into(),
-                format!(
-                    "{:?}, δ = {}",
-                    scenario.mission.metric, scenario.mission.delta
-                ),
-            ],
-            vec![
-                "time limit".into(),
-                format!("{} s", scenario.mission.time_limit_s),
-            ],
+            ),
+            row(
+                "error bound",
+                format!("{}, δ = {}", scenario.task.metric, scenario.task.delta),
+            ),
+            row("time limit", format!("{} s", scenario.task.time_limit_s)),
         ],
     ));
+}
+
+/// The fitted exponents beside the paper's, for the actions that have both.
+fn exponents(r: &ReproduceResults) -> String {
+    r.fit
+        .iter()
+        .filter_map(|f| Some(format!("{} {:.2} (paper {:.2})", f.action, f.beta?, f.paper_beta?)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn differences_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceResults) {
     b.push(Block::Heading(
         2,
         "Where this differs from the paper, and why".to_owned(),
     ));
-    b.push(Block::List(vec![
-        "The paper's SLAM ran in player/stage on a real building's corridor with unpublished noise levels. Ours is a simulated straight corridor whose beacons sit in recesses between short wall fins (door frames), with noise chosen so that p reaches δ on the way down. The fins matter: in an open corridor every beacon is first seen 20 m away from the exactly known start, the error at a place is then fixed by the geometry, revisits barely lower it, and the paper's p-only model — which assumes they do — sends the DP law back and forth for thousands of seconds. With the fins the map is built as the robot goes, a revisit improves it for good, and the paper's model and method work.".into(),
-        "Our fitted coefficients resemble the paper's in kind — forward growth rising with speed, backward actions shrinking p faster the faster they go — but not digit for digit: the exponents of the slow forward actions come out near 1 rather than 0.5, because in this corridor errors compound with p.".into(),
-        "Absolute times differ from the paper's 1220 s and 1409 s because they depend on the noise: here the heuristic needs about ten turns and some 950 s. The ratio of the two controllers is the comparable quantity.".into(),
-        "The paper solves the dynamic program by value iteration on a 100 × 100 signed-p grid with interpolation; run as written on its own model that iteration does not converge and its law can rotate back and forth for thousands of seconds. tomslam's default solver is certified: its V is an upper bound that the law achieves on the model, with a lower bound beside it.".into(),
-        "The paper's heuristic checks p only when an action ends, so it passes δ before turning back; its share of steps with p > δ is in the table. The DP law keeps p ≤ δ on the model, and in SLAM up to the model's error.".into(),
-        "The figures are drawn from one seed (the base seed); the table is over all seeds.".into(),
-    ]));
-    b
+    let mut items = vec![format!(
+        "The paper's SLAM ran in player/stage on a real building's corridor with unpublished noise levels. Ours is the simulated scenario `{}`: {} wall segments, {} beacons, a {:.1} m path, and the noise of the scenario table above.",
+        scenario.name,
+        scenario.world.walls.len(),
+        scenario.world.beacons.len(),
+        scenario.d0_m()
+    )];
+    let exps = exponents(r);
+    if !exps.is_empty() {
+        items.push(format!(
+            "Fitted exponents β beside the paper's: {exps}. The coefficients depend on the simulated noise and geometry, so they agree with the paper's in kind (forward growth, backward shrinking), not digit for digit."
+        ));
+    }
+    if let Some(h) = r.controller(ControllerKey::Heuristic) {
+        items.push(format!(
+            "Absolute times differ from the paper's {PAPER_DP_TIME_S:.0} s and {PAPER_HEURISTIC_TIME_S:.0} s because they depend on the noise: here the heuristic turns {:.1} times per run on average and takes {:.0} s. The ratio of the two controllers is the comparable quantity.",
+            h.stats.rotations_mean, h.stats.time_mean_s
+        ));
+    }
+    items.extend([
+        "The paper solves the dynamic program by value iteration on a 100 × 100 signed-p grid with interpolation (`tomslam solve --solver paper` runs it as written). tomslam's default solver is certified: its V is an upper bound that the law achieves on the model, with a lower bound beside it.".to_owned(),
+        "The paper's heuristic checks p only when an action ends, so it passes δ before turning back; its share of steps with p > δ is in the table. The DP law keeps p ≤ δ on the model, and in SLAM up to the model's error.".to_owned(),
+        "The figures are drawn from one seed (the base seed); the table is over all seeds.".to_owned(),
+    ]);
+    b.push(Block::List(items));
 }
 
 fn escape(s: &str) -> String {
@@ -452,85 +516,8 @@ pub fn write_report(
     artefacts: &ReproduceArtefacts,
     dir: &Path,
 ) -> Result<Vec<PathBuf>, ReportError> {
-    let mut files = Vec::new();
-    let json =
-        serde_json::to_vec_pretty(results).map_err(|e| ReportError::Format(e.to_string()))?;
-    let results_path = dir.join("results.json");
-    write_atomic(&results_path, &json)?;
-    files.push(results_path);
-    let model_path = dir.join("model.json");
-    write_atomic(&model_path, artefacts.model.to_json().as_bytes())?;
-    files.push(model_path);
-    let data_path = dir.join("data.csv");
-    let data = crate::collect::transitions_csv(&artefacts.data)
-        .map_err(|e| ReportError::Format(e.to_string()))?;
-    write_atomic(&data_path, &data)?;
-    files.push(data_path);
-
-    for (name, log) in [
-        ("dp_steps.csv", &artefacts.dp_run),
-        ("heuristic_steps.csv", &artefacts.heuristic_run),
-    ] {
-        let path = dir.join(name);
-        write_atomic(&path, &super::mission::steps_csv(&log.steps)?)?;
-        files.push(path);
-    }
-    let dp = &artefacts.dp_run;
-    files.extend(super::plot::save(
-        &map_figure(
-            scenario,
-            dp,
-            &format!(
-                "Map under the DP law (seed {}, {:.0} s)",
-                dp.summary.seed, dp.summary.time_s
-            ),
-        ),
-        &dir.join("map"),
-    )?);
-    files.extend(super::plot::save(
-        &pose_error_figure(
-            dp,
-            &format!(
-                "Pose error under the DP law with ±2σ bounds (seed {})",
-                dp.summary.seed
-            ),
-        ),
-        &dir.join("pose_error"),
-    )?);
-    files.extend(super::plot::save(
-        &trajectory_figure(dp, &artefacts.heuristic_run, results.delta),
-        &dir.join("trajectory"),
-    )?);
-    files.extend(super::plot::save(
-        &super::plot::fit_curves::fit_figure(
-            &artefacts.fit_report,
-            &artefacts.model,
-            "Fitted error-growth models",
-        ),
-        &dir.join("fit"),
-    )?);
-    for (key, variant) in &artefacts.variants {
-        let (suffix, what) = if key == "dp" {
-            ("", "fitted model")
-        } else {
-            ("_paper_model", "paper's published model")
-        };
-        let (v, u) = law_heatmaps(&variant.law, &format!("{what}, certified solver"));
-        for (stem, data, legend) in [
-            (format!("value{suffix}"), &v, None),
-            (
-                format!("policy{suffix}"),
-                &u,
-                Some(variant.law.action_names()),
-            ),
-        ] {
-            write_heatmap(&dir.join(&stem), data, legend)
-                .map_err(|e| ReportError::Format(e.to_string()))?;
-            files.push(dir.join(format!("{stem}.png")));
-            files.push(dir.join(format!("{stem}.svg")));
-        }
-    }
-
+    let mut files = write_data(results, artefacts, dir)?;
+    files.extend(write_figures(scenario, results, artefacts, dir)?);
     let blocks = blocks(scenario, results);
     let md_path = dir.join("report.md");
     write_atomic(&md_path, to_markdown(&blocks).as_bytes())?;
@@ -543,5 +530,83 @@ pub fn write_report(
     let html_path = dir.join("report.html");
     write_atomic(&html_path, html.as_bytes())?;
     files.push(html_path);
+    Ok(files)
+}
+
+/// `results.json`, `model.json`, `data.csv` and the recorded runs' step logs.
+fn write_data(
+    results: &ReproduceResults,
+    artefacts: &ReproduceArtefacts,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let json =
+        serde_json::to_vec_pretty(results).map_err(|e| ReportError::Format(e.to_string()))?;
+    let data = crate::collect::transitions_csv(&artefacts.data)
+        .map_err(|e| ReportError::Format(e.to_string()))?;
+    let mut outputs = vec![
+        ("results.json".to_owned(), json),
+        (
+            "model.json".to_owned(),
+            artefacts.fitted.model.to_json().into_bytes(),
+        ),
+        ("data.csv".to_owned(), data),
+    ];
+    for (key, log) in &artefacts.runs {
+        let name = if key.is_dp_law() { "dp".to_owned() } else { key.to_string() };
+        outputs.push((
+            format!("{name}_steps.csv"),
+            super::mission::steps_csv(&log.steps)?,
+        ));
+    }
+    let mut files = Vec::with_capacity(outputs.len());
+    for (name, bytes) in outputs {
+        let path = dir.join(name);
+        write_atomic(&path, &bytes)?;
+        files.push(path);
+    }
+    Ok(files)
+}
+
+/// The map, pose-error, trajectory, fit and DP figures.
+fn write_figures(
+    scenario: &Scenario,
+    results: &ReproduceResults,
+    artefacts: &ReproduceArtefacts,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let mut files = Vec::new();
+    if let Some(dp) = artefacts.run(results.best_dp) {
+        let (seed, time) = (dp.summary.seed, dp.summary.time_s);
+        let map = map_figure(scenario, dp, &format!("Map under the DP law (seed {seed}, {time:.0} s)"));
+        files.extend(super::plot::save(&map, &dir.join("map"))?);
+        let title = format!("Pose error under the DP law with ±2σ bounds (seed {seed})");
+        files.extend(super::plot::save(&pose_error_figure(dp, &title), &dir.join("pose_error"))?);
+        let mut runs = vec![("DP law", dp)];
+        runs.extend(artefacts.run(ControllerKey::Heuristic).map(|h| ("paper heuristic", h)));
+        let trajectory = trajectory_figure(&runs, results.delta);
+        files.extend(super::plot::save(&trajectory, &dir.join("trajectory"))?);
+    }
+    let fit = super::plot::fit_curves::fit_figure(
+        &artefacts.fitted.report,
+        &artefacts.fitted.model,
+        "Fitted error-growth models",
+    );
+    files.extend(super::plot::save(&fit, &dir.join("fit"))?);
+    for (key, variant) in &artefacts.variants {
+        let (suffix, what) = if *key == ControllerKey::Dp {
+            ("", "fitted model")
+        } else {
+            ("_paper_model", "paper's published model")
+        };
+        let (v, u) = law_heatmaps(&variant.law, &format!("{what}, certified solver"));
+        for (stem, data, legend) in [
+            (format!("value{suffix}"), &v, None),
+            (format!("policy{suffix}"), &u, Some(variant.law.action_names())),
+        ] {
+            write_heatmap(&dir.join(&stem), data, legend)?;
+            files.push(dir.join(format!("{stem}.png")));
+            files.push(dir.join(format!("{stem}.svg")));
+        }
+    }
     Ok(files)
 }

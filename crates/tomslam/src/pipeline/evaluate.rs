@@ -1,0 +1,338 @@
+//! Stage 4 of the pipeline, evaluate (Section IV-C): every controller in the closed loop over the
+//! same seeds, and a sweep of the fixed-speed hysteresis baseline.
+//!
+//! The controllers come from one data-driven list ([`controller_list`]): each entry has a key,
+//! a description and a constructor, so adding a controller is one entry. A controller the
+//! scenario cannot support (for example the paper's heuristic without a 15 cm/s drive) is
+//! [`Skipped`] with the reason, never a failure of the whole run.
+
+use super::ReproduceConfig;
+use super::solve::SolvedLaws;
+use crate::action::{Action, Motion};
+use crate::control::{
+    Controller, Hysteresis, LawController, Lookahead, LookaheadRule, PAPER_HEURISTIC, Predictor,
+};
+use crate::mission::MissionError;
+use crate::mission::monte_carlo::{MonteCarloStats, monte_carlo};
+use crate::progress::Progress;
+use crate::scenario::Scenario;
+use serde::Serialize;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Which controller a result belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKey {
+    /// The DP law on the fitted model.
+    Dp,
+    /// The DP law on the paper's published model.
+    DpPaperModel,
+    /// The paper's heuristic.
+    Heuristic,
+    /// The fastest setting of the hysteresis sweep.
+    BestHysteresis,
+    /// One-step look-ahead, greedy progress.
+    LookaheadProgress,
+    /// One-step look-ahead, minimum error (Feder et al.).
+    LookaheadMinError,
+}
+
+impl ControllerKey {
+    /// Whether the controller is a DP control law.
+    pub fn is_dp_law(self) -> bool {
+        matches!(self, ControllerKey::Dp | ControllerKey::DpPaperModel)
+    }
+}
+
+impl std::fmt::Display for ControllerKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ControllerKey::Dp => "dp",
+            ControllerKey::DpPaperModel => "dp_paper_model",
+            ControllerKey::Heuristic => "heuristic",
+            ControllerKey::BestHysteresis => "best_hysteresis",
+            ControllerKey::LookaheadProgress => "lookahead_progress",
+            ControllerKey::LookaheadMinError => "lookahead_min_error",
+        })
+    }
+}
+
+/// One controller's Monte Carlo results.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ControllerResult {
+    /// Which controller.
+    pub key: ControllerKey,
+    /// What the controller is.
+    pub description: String,
+    /// The statistics.
+    pub stats: MonteCarloStats,
+    /// For the DP laws: decision steps (over all runs) where the law had no admissible action
+    /// and recovery acted instead.
+    pub recoveries: Option<usize>,
+}
+
+/// A controller left out of the evaluation, and why.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Skipped {
+    /// Which controller.
+    pub key: ControllerKey,
+    /// Why it was not run.
+    pub reason: String,
+}
+
+/// One configuration of the hysteresis sweep.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SweepEntry {
+    /// Driving speed (m/s).
+    pub speed_m_per_s: f64,
+    /// Turn back above this `p`.
+    pub upper: f64,
+    /// Turn forward again at this `p`.
+    pub lower: f64,
+    /// Mean time over the runs that reached (s).
+    pub time_mean_s: f64,
+    /// Runs that did not reach.
+    pub failures: usize,
+    /// Share of decision steps with `p > δ`.
+    pub share_steps_over_delta: f64,
+}
+
+/// A controller to evaluate: key, description and constructor.
+pub struct ControllerEntry {
+    /// Which controller.
+    pub key: ControllerKey,
+    /// What it is, for the report.
+    pub description: String,
+    /// Builds a fresh controller for one run.
+    pub make: Box<dyn Fn() -> Box<dyn Controller> + Sync>,
+    /// A counter of recovery steps shared by every controller `make` builds, if it has one.
+    pub recoveries: Option<Arc<AtomicUsize>>,
+}
+
+/// An entry of the controller list, or the reason it cannot run on this scenario.
+pub type Candidate = Result<ControllerEntry, Skipped>;
+
+/// What the evaluation produces.
+#[derive(Clone, Debug)]
+pub struct Evaluation {
+    /// Results in list order.
+    pub controllers: Vec<ControllerResult>,
+    /// Controllers that could not run.
+    pub skipped: Vec<Skipped>,
+}
+
+/// Speeds with both a forward and a backward action, in increasing order.
+pub fn sweep_speeds(actions: &[Action]) -> Vec<f64> {
+    let mut v: Vec<f64> = actions
+        .iter()
+        .filter_map(|a| match a.motion {
+            Motion::Forward { speed_m_per_s } => Some(speed_m_per_s),
+            _ => None,
+        })
+        .filter(|s| {
+            actions.iter().any(|b| {
+                matches!(b.motion, Motion::Backward { speed_m_per_s } if (speed_m_per_s - s).abs() < 1e-9)
+            })
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v
+}
+
+/// The hysteresis sweep over speed × lower threshold (upper threshold `δ`), `config.runs` seeds
+/// each; empty when the scenario has no forward/backward pair of equal speed or no rotation.
+pub fn sweep_stage(
+    scenario: &Scenario,
+    config: &ReproduceConfig,
+    progress: &dyn Progress,
+) -> Result<Vec<SweepEntry>, MissionError> {
+    let delta = scenario.task.delta;
+    let settings: Vec<Hysteresis> = sweep_speeds(&scenario.actions)
+        .into_iter()
+        .flat_map(|v| {
+            config
+                .sweep_lower_fractions
+                .iter()
+                .map(move |&f| (v, f * delta))
+        })
+        .filter_map(|(v, lower)| Hysteresis::new(&scenario.actions, v, delta, lower).ok())
+        .collect();
+    progress.stage("sweep", (settings.len() * config.runs) as u64);
+    let mut sweep = Vec::with_capacity(settings.len());
+    for h in settings {
+        let make = || -> Box<dyn Controller> { Box::new(h.clone()) };
+        let stats = monte_carlo(scenario, make, config.runs, config.seed, progress)?;
+        sweep.push(SweepEntry {
+            speed_m_per_s: h.speed_m_per_s,
+            upper: h.upper,
+            lower: h.lower,
+            time_mean_s: stats.time_mean_s,
+            failures: stats.failures,
+            share_steps_over_delta: stats.share_steps_over_delta,
+        });
+    }
+    Ok(sweep)
+}
+
+/// The fastest sweep setting, fewest failures first.
+pub fn best_of_sweep(sweep: &[SweepEntry]) -> Option<&SweepEntry> {
+    sweep.iter().min_by(|a, b| {
+        a.failures
+            .cmp(&b.failures)
+            .then(a.time_mean_s.total_cmp(&b.time_mean_s))
+    })
+}
+
+fn law_entry(
+    key: ControllerKey,
+    law: &Result<super::solve::Variant, String>,
+    scenario: &Scenario,
+    predictor: &Predictor,
+    description: &str,
+) -> Candidate {
+    let skipped = |reason: String| Skipped { key, reason };
+    let variant = law.as_ref().map_err(|e| skipped(e.clone()))?;
+    let c = LawController::new(
+        variant.law.clone(),
+        &scenario.actions,
+        predictor.clone(),
+        description,
+    )
+    .map_err(|e| skipped(e.to_string()))?;
+    Ok(ControllerEntry {
+        key,
+        description: description.to_owned(),
+        recoveries: Some(c.recoveries()),
+        make: Box::new(move || Box::new(c.clone())),
+    })
+}
+
+fn hysteresis_entry(
+    key: ControllerKey,
+    actions: &[Action],
+    (speed, upper, lower): (f64, f64, f64),
+    description: String,
+) -> Candidate {
+    let h = Hysteresis::new(actions, speed, upper, lower).map_err(|e| Skipped {
+        key,
+        reason: e.to_string(),
+    })?;
+    Ok(ControllerEntry {
+        key,
+        description,
+        recoveries: None,
+        make: Box::new(move || Box::new(h.clone())),
+    })
+}
+
+fn lookahead_entry(
+    key: ControllerKey,
+    rule: LookaheadRule,
+    predictor: &Predictor,
+    description: &str,
+) -> Candidate {
+    let predictor = predictor.clone();
+    Ok(ControllerEntry {
+        key,
+        description: description.to_owned(),
+        recoveries: None,
+        make: Box::new(move || Box::new(Lookahead::new(rule, predictor.clone()))),
+    })
+}
+
+/// The controllers of the reproduction, in report order: the DP laws on the fitted and on the
+/// published model, the paper's heuristic, the best of the hysteresis sweep, and the two
+/// one-step look-ahead rules (which predict with the fitted model).
+pub fn controller_list(
+    scenario: &Scenario,
+    laws: &SolvedLaws,
+    predictor: &Predictor,
+    best: Option<&SweepEntry>,
+) -> Vec<Candidate> {
+    let h = PAPER_HEURISTIC;
+    let best_entry = match best {
+        Some(b) => hysteresis_entry(
+            ControllerKey::BestHysteresis,
+            &scenario.actions,
+            (b.speed_m_per_s, b.upper, b.lower),
+            format!(
+                "best of the hysteresis sweep: {} cm/s, rotate back above {}, forward again at {:.4}",
+                b.speed_m_per_s * 100.0,
+                b.upper,
+                b.lower
+            ),
+        ),
+        None => Err(Skipped {
+            key: ControllerKey::BestHysteresis,
+            reason: "the scenario has no forward/backward action pair of equal speed and a rotation, so there is no hysteresis to sweep".to_owned(),
+        }),
+    };
+    vec![
+        law_entry(
+            ControllerKey::Dp,
+            &laws.fitted,
+            scenario,
+            predictor,
+            "DP law u*(p, d) on the model fitted to our SLAM data (Section III)",
+        ),
+        law_entry(
+            ControllerKey::DpPaperModel,
+            &laws.published,
+            scenario,
+            predictor,
+            "DP law u*(p, d) on the paper's published model (Section IV-A)",
+        ),
+        hysteresis_entry(
+            ControllerKey::Heuristic,
+            &scenario.actions,
+            (h.speed_m_per_s, h.upper, h.lower),
+            format!("the paper's heuristic: {h}"),
+        ),
+        best_entry,
+        lookahead_entry(
+            ControllerKey::LookaheadProgress,
+            LookaheadRule::MaxProgress,
+            predictor,
+            "one-step look-ahead: most progress whose predicted next p stays ≤ δ",
+        ),
+        lookahead_entry(
+            ControllerKey::LookaheadMinError,
+            LookaheadRule::MinError,
+            predictor,
+            "one-step look-ahead (Feder et al.): smallest predicted next p",
+        ),
+    ]
+}
+
+/// Runs every controller of `candidates` over the same `config.runs` seeds; skipped ones are
+/// listed with their reasons.
+pub fn evaluate(
+    scenario: &Scenario,
+    candidates: &[Candidate],
+    config: &ReproduceConfig,
+    progress: &dyn Progress,
+) -> Result<Evaluation, MissionError> {
+    let runnable = candidates.iter().filter(|c| c.is_ok()).count();
+    progress.stage("monte carlo", (runnable * config.runs) as u64);
+    let mut out = Evaluation {
+        controllers: Vec::new(),
+        skipped: Vec::new(),
+    };
+    for candidate in candidates {
+        match candidate {
+            Err(s) => out.skipped.push(s.clone()),
+            Ok(entry) => {
+                let stats = monte_carlo(scenario, &entry.make, config.runs, config.seed, progress)?;
+                out.controllers.push(ControllerResult {
+                    key: entry.key,
+                    description: entry.description.clone(),
+                    stats,
+                    recoveries: entry.recoveries.as_ref().map(|r| r.load(Ordering::Relaxed)),
+                });
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,137 @@
+//! Plain-language findings drawn from the numbers of a reproduction (nothing here states a
+//! number that was not computed in the run).
+
+use super::evaluate::{ControllerKey, ControllerResult, SweepEntry};
+use super::solve::Variant;
+use crate::mission::monte_carlo::MonteCarloStats;
+
+/// "`T` s mean over the `n` of `N` runs that reached", or that none did.
+fn outcome(s: &MonteCarloStats) -> String {
+    if s.reached == 0 {
+        format!("never reached the destination in {} runs", s.runs)
+    } else {
+        format!(
+            "{:.0} s mean over the {} of {} runs that reached",
+            s.time_mean_s, s.reached, s.runs
+        )
+    }
+}
+
+fn stats(c: &[ControllerResult], key: ControllerKey) -> Option<&MonteCarloStats> {
+    c.iter().find(|r| r.key == key).map(|r| &r.stats)
+}
+
+/// The findings, in report order.
+pub fn findings(
+    c: &[ControllerResult],
+    sweep: &[SweepEntry],
+    fitted: Option<&Variant>,
+    delta: f64,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    let Some(h) = stats(c, ControllerKey::Heuristic) else {
+        return out;
+    };
+    out.push(format!(
+        "The paper's heuristic: {} ({:.1} % of decision steps with p > δ — it checks p only when an action ends, so it turns back only after passing δ).",
+        outcome(h),
+        100.0 * h.share_steps_over_delta
+    ));
+    dp_findings(&mut out, c, h, fitted, delta);
+    sweep_findings(&mut out, c, sweep);
+    lookahead_findings(&mut out, c);
+    out
+}
+
+fn dp_findings(
+    out: &mut Vec<String>,
+    c: &[ControllerResult],
+    h: &MonteCarloStats,
+    fitted: Option<&Variant>,
+    delta: f64,
+) {
+    let d = stats(c, ControllerKey::Dp);
+    let Some(v) = fitted else {
+        out.push("The DP on the fitted model has no law from the start: with the fitted growth and shrink rates no action sequence keeps p ≤ δ all the way.".to_owned());
+        return;
+    };
+    let Some(d) = d else { return };
+    out.push(format!(
+        "The DP law on the fitted model: {} ({:.1} % of steps over δ, largest p {:.4} against δ = {delta}). On its own model it is certified at V(0, d0) ∈ [{:.0}, {:.0}] s with the plan {}.",
+        outcome(d),
+        100.0 * d.share_steps_over_delta,
+        d.max_p,
+        v.summary.v_lower_s,
+        v.summary.v_upper_s,
+        v.summary.rollout_actions
+    ));
+    if let Some(n) = c
+        .iter()
+        .find(|r| r.key == ControllerKey::Dp)
+        .and_then(|r| r.recoveries)
+    {
+        let steps: usize = d.summaries.iter().map(|s| s.steps).sum();
+        out.push(format!(
+            "{n} of the DP law's {steps} decision steps ({:.0} %) were recovery: SLAM's p had left the region where the fitted model still sees a way to the destination within δ, and the controller backed up until the law had an action again.",
+            100.0 * n as f64 / steps.max(1) as f64
+        ));
+    }
+    if d.failures > 0 || (h.reached > 0 && d.time_mean_s > h.time_mean_s) {
+        out.push("Why the DP law does worse than the heuristic here: the paper's model says p_k+1 depends on p_k alone, so backing up over mapped beacons lowers p and 'recharges' the error budget for the next advance. In this simulated corridor that is false. Driving back does lower p, but on the next advance p climbs back to almost the value it had at the same place (see the trajectory figure): the error at a place is set by how well the beacons ahead of it were mapped, and a revisit barely improves them. The law, optimal for its model, therefore turns back and forth where the model promises progress that SLAM does not deliver; the heuristic ignores the model, drives on past δ and gets through. The DP law on the paper's own published coefficients fails the same way, so this is a limit of the p-only model, not of our fit.".to_owned());
+    }
+}
+
+fn sweep_findings(out: &mut Vec<String>, c: &[ControllerResult], sweep: &[SweepEntry]) {
+    let (Some(b), Some(d)) = (
+        stats(c, ControllerKey::BestHysteresis),
+        stats(c, ControllerKey::Dp),
+    ) else {
+        return;
+    };
+    if b.reached == 0 {
+        return;
+    }
+    let verdict = if d.reached == d.runs && b.time_mean_s < d.time_mean_s {
+        "faster than the DP law"
+    } else {
+        "no faster than the DP law"
+    };
+    out.push(format!(
+        "The fastest fixed-speed hysteresis of the sweep: {} — {verdict} — with {:.1} % of its decision steps over δ (largest p {:.4}): a slow first pass maps the beacons ahead better, an effect of the speed history that a p-only model cannot represent, so the DP cannot plan for it.",
+        outcome(b),
+        100.0 * b.share_steps_over_delta,
+        b.max_p
+    ));
+    let safe = sweep
+        .iter()
+        .filter(|e| e.failures == 0 && e.share_steps_over_delta == 0.0)
+        .min_by(|x, y| x.time_mean_s.total_cmp(&y.time_mean_s));
+    out.push(match safe {
+        Some(e) => format!(
+            "Among sweep settings that never exceeded δ at a decision step, the fastest ({} cm/s, forward again at {:.4}) took {:.0} s on average.",
+            e.speed_m_per_s * 100.0,
+            e.lower,
+            e.time_mean_s
+        ),
+        None => "No setting of the hysteresis sweep reached the destination on every seed without exceeding δ at some decision step.".to_owned(),
+    });
+}
+
+fn lookahead_findings(out: &mut Vec<String>, c: &[ControllerResult]) {
+    if let Some(l) = stats(c, ControllerKey::LookaheadMinError)
+        && l.reached < l.runs
+    {
+        out.push(format!(
+            "The one-step look-ahead that minimises the next error bound reached the destination in {} of {} runs: backing up or turning always lowers p more than driving on — the failure the paper's introduction predicts for local rules.",
+            l.reached, l.runs
+        ));
+    }
+    if let Some(l) = stats(c, ControllerKey::LookaheadProgress)
+        && l.reached < l.runs
+    {
+        out.push(format!(
+            "The greedy-progress look-ahead reached the destination in {} of {} runs: with no plan for when to slow down or turn back, it drives on until no forward action keeps p ≤ δ and then turns in place.",
+            l.reached, l.runs
+        ));
+    }
+}

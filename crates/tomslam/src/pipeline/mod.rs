@@ -1,0 +1,309 @@
+//! The paper end to end (Sections III and IV), as stages with typed inputs and outputs:
+//!
+//! 1. **collect** — SLAM runs logging error-bound transitions ([`crate::collect::collect`]);
+//! 2. **fit** — the per-action error-growth models ([`fit::fit_stage`]);
+//! 3. **solve** — the certified minimal-time DP on the fitted and on the published model
+//!    ([`solve::solve_stage`]);
+//! 4. **evaluate** — every controller of a data-driven list in the closed loop over the same
+//!    seeds, and the hysteresis sweep ([`evaluate::evaluate`], [`evaluate::sweep_stage`]);
+//! 5. **report** — [`crate::report::reproduction`] writes the results, figures and text.
+//!
+//! [`reproduce`] runs stages 1–4. Everything is deterministic for a given scenario,
+//! configuration and seed: the results ([`ReproduceResults`]) hold no wall-clock times, so the
+//! same seed gives the same bytes.
+
+pub mod evaluate;
+pub mod findings;
+pub mod fit;
+pub mod solve;
+
+pub use evaluate::{ControllerKey, ControllerResult, Skipped, SweepEntry};
+pub use fit::{FittedAction, FittedModel, MapKind};
+pub use solve::{DpSummary, SolvedLaws, Variant};
+
+use crate::collect::{CollectError, Transition, collect, run_count};
+use crate::mission::{MissionError, MissionLog, RunOptions, run_mission};
+use crate::model::fit::{FitError, W0Rule};
+use crate::progress::Progress;
+use crate::scenario::{CollectConfig, Scenario};
+use serde::Serialize;
+
+/// The paper's reported closed-loop time of its DP law (Section IV-C).
+pub const PAPER_DP_TIME_S: f64 = 1220.0;
+/// The paper's heuristic time (Section IV-C).
+pub const PAPER_HEURISTIC_TIME_S: f64 = 1409.0;
+
+/// Settings of a reproduction run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ReproduceConfig {
+    /// A small version for tests.
+    pub quick: bool,
+    /// Monte Carlo seeds per controller.
+    pub runs: usize,
+    /// Base seed of everything random.
+    pub seed: u64,
+    /// Data-collection protocol.
+    pub collect: CollectConfig,
+    /// DP grid nodes on `p`.
+    pub n_p: usize,
+    /// DP grid nodes on `d` (`None`: exact spacing chosen by the solver).
+    pub n_d: Option<usize>,
+    /// Lower thresholds of the hysteresis sweep, as fractions of `δ`.
+    pub sweep_lower_fractions: Vec<f64>,
+    /// How `w_i0` is taken from the fit residuals.
+    pub w0_rule: W0Rule,
+}
+
+impl ReproduceConfig {
+    /// The full default run for a scenario (20 seeds).
+    pub fn full(scenario: &Scenario, seed: u64) -> Self {
+        Self {
+            quick: false,
+            runs: 20,
+            seed,
+            collect: scenario.collect.clone(),
+            n_p: 2000,
+            n_d: None,
+            sweep_lower_fractions: vec![0.2, 0.4, 0.6, 0.8],
+            w0_rule: W0Rule::Quantile(0.5),
+        }
+    }
+
+    /// The quick run used by the tests: the same data, fewer seeds and grid nodes and a
+    /// smaller sweep.
+    pub fn quick(scenario: &Scenario, seed: u64) -> Self {
+        Self {
+            quick: true,
+            runs: 3,
+            n_p: 1200,
+            sweep_lower_fractions: vec![0.3, 0.6],
+            ..Self::full(scenario, seed)
+        }
+    }
+}
+
+/// What can stop a reproduction.
+#[derive(Debug, thiserror::Error)]
+pub enum ReproduceError {
+    /// Data collection failed.
+    #[error("data collection: {0}")]
+    Collect(#[from] CollectError),
+    /// Fitting failed.
+    #[error("model fitting: {0}")]
+    Fit(#[from] FitError),
+    /// A closed-loop run failed.
+    #[error("closed loop: {0}")]
+    Mission(#[from] MissionError),
+    /// Neither DP law has a value from the start, so there is nothing to reproduce.
+    #[error("neither DP law has a value from the start: {fitted}; {published}")]
+    NoDpLaw {
+        /// Why the fitted model's DP has none.
+        fitted: String,
+        /// Why the published model's DP has none.
+        published: String,
+    },
+}
+
+/// Everything a reproduction produced, as written to `results.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReproduceResults {
+    /// Scenario name.
+    pub scenario: String,
+    /// The configuration.
+    pub config: ReproduceConfig,
+    /// `δ`.
+    pub delta: f64,
+    /// `d0` (m).
+    pub d0_m: f64,
+    /// Transitions collected.
+    pub transitions: usize,
+    /// Collection runs.
+    pub collection_runs: usize,
+    /// The fitted model per action.
+    pub fit: Vec<FittedAction>,
+    /// The DP solution on the fitted model.
+    pub dp: Option<DpSummary>,
+    /// Why the fitted model's DP has no value from the start, if it has none.
+    pub dp_infeasible: Option<String>,
+    /// The DP solution on the paper's published model (Section IV-A).
+    pub dp_paper_model: Option<DpSummary>,
+    /// Why that has no value from the start, if it has none.
+    pub dp_paper_model_infeasible: Option<String>,
+    /// Monte Carlo results, DP laws first, then the heuristic and the baselines.
+    pub controllers: Vec<ControllerResult>,
+    /// Controllers the scenario could not support, with the reason (omitted when empty).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub skipped: Vec<Skipped>,
+    /// The hysteresis sweep.
+    pub sweep: Vec<SweepEntry>,
+    /// The DP law with the fewest failures, then the shortest mean time.
+    pub best_dp: ControllerKey,
+    /// Mean time of that DP law / mean time of the paper's heuristic, in our runs (`None`
+    /// when the heuristic was skipped).
+    pub ratio_dp_to_heuristic: Option<f64>,
+    /// The paper's 1220 s / 1409 s.
+    pub paper_ratio_dp_to_heuristic: f64,
+    /// Plain-language findings, including why the DP law loses where it does.
+    pub findings: Vec<String>,
+}
+
+impl ReproduceResults {
+    /// The result of a controller, if it ran.
+    pub fn controller(&self, key: ControllerKey) -> Option<&ControllerResult> {
+        self.controllers.iter().find(|c| c.key == key)
+    }
+}
+
+/// The artefacts of a reproduction besides the results: the model, the laws, the data and one
+/// recorded mission per headline controller, for figures.
+pub struct ReproduceArtefacts {
+    /// The fitted model, its fit report and table.
+    pub fitted: FittedModel,
+    /// The DP laws that have a value from the start.
+    pub variants: Vec<(ControllerKey, Variant)>,
+    /// The collected transitions.
+    pub data: Vec<Transition>,
+    /// A recorded run (base seed) of the best DP law and, if it ran, the paper's heuristic.
+    pub runs: Vec<(ControllerKey, MissionLog)>,
+}
+
+impl ReproduceArtefacts {
+    /// The recorded run of a controller, if any.
+    pub fn run(&self, key: ControllerKey) -> Option<&MissionLog> {
+        self.runs.iter().find(|(k, _)| *k == key).map(|(_, l)| l)
+    }
+}
+
+/// The DP law with the fewest failures, then the shortest mean time.
+fn best_dp(controllers: &[ControllerResult]) -> Option<ControllerKey> {
+    controllers
+        .iter()
+        .filter(|c| c.key.is_dp_law())
+        .min_by(|a, b| {
+            a.stats
+                .failures
+                .cmp(&b.stats.failures)
+                .then(a.stats.time_mean_s.total_cmp(&b.stats.time_mean_s))
+        })
+        .map(|c| c.key)
+}
+
+/// Runs stages 1–4 of the pipeline.
+pub fn reproduce(
+    scenario: &Scenario,
+    config: &ReproduceConfig,
+    progress: &dyn Progress,
+) -> Result<(ReproduceResults, ReproduceArtefacts), ReproduceError> {
+    let runs = run_count(scenario, &config.collect);
+    progress.stage("collect", runs as u64);
+    let data = collect(scenario, &config.collect, config.seed, progress)?;
+    progress.stage("fit + solve", 2);
+    let fitted = fit::fit_stage(scenario, &data, config.w0_rule)?;
+    progress.tick();
+    let laws = solve::solve_stage(scenario, &fitted.model, config);
+    progress.tick();
+    if let (Err(f), Err(p)) = (&laws.fitted, &laws.published) {
+        return Err(ReproduceError::NoDpLaw {
+            fitted: f.clone(),
+            published: p.clone(),
+        });
+    }
+    let sweep = evaluate::sweep_stage(scenario, config, progress)?;
+    let predictor = fit::model_predictor(scenario, &fitted.model);
+    let candidates = evaluate::controller_list(
+        scenario,
+        &laws,
+        &predictor,
+        evaluate::best_of_sweep(&sweep),
+    );
+    let evaluation = evaluate::evaluate(scenario, &candidates, config, progress)?;
+    let best = best_dp(&evaluation.controllers).unwrap_or(ControllerKey::Dp);
+    let recorded = record_runs(scenario, &candidates, &[best, ControllerKey::Heuristic], config.seed, progress)?;
+    let results = assemble(scenario, config, &data, runs, &fitted, &laws, evaluation, sweep, best);
+    let variants = [(ControllerKey::Dp, laws.fitted), (ControllerKey::DpPaperModel, laws.published)]
+        .into_iter()
+        .filter_map(|(k, v)| v.ok().map(|v| (k, v)))
+        .collect();
+    Ok((
+        results,
+        ReproduceArtefacts {
+            fitted,
+            variants,
+            data,
+            runs: recorded,
+        },
+    ))
+}
+
+/// One recorded mission (every scan kept, base seed) for each of `keys` that ran.
+fn record_runs(
+    scenario: &Scenario,
+    candidates: &[evaluate::Candidate],
+    keys: &[ControllerKey],
+    seed: u64,
+    progress: &dyn Progress,
+) -> Result<Vec<(ControllerKey, MissionLog)>, MissionError> {
+    let opts = RunOptions {
+        seed,
+        record_scans: true,
+        ..RunOptions::default()
+    };
+    let entries: Vec<_> = keys
+        .iter()
+        .filter_map(|k| candidates.iter().flatten().find(|e| e.key == *k))
+        .collect();
+    progress.stage("figures", entries.len() as u64);
+    entries
+        .into_iter()
+        .map(|e| {
+            let log = run_mission(scenario, (e.make)().as_mut(), &opts)?;
+            progress.tick();
+            Ok((e.key, log))
+        })
+        .collect()
+}
+
+/// The results from the stages' outputs.
+#[allow(clippy::too_many_arguments)] // one argument per stage output
+fn assemble(
+    scenario: &Scenario,
+    config: &ReproduceConfig,
+    data: &[Transition],
+    collection_runs: usize,
+    fitted: &FittedModel,
+    laws: &SolvedLaws,
+    evaluation: evaluate::Evaluation,
+    sweep: Vec<SweepEntry>,
+    best: ControllerKey,
+) -> ReproduceResults {
+    let delta = scenario.task.delta;
+    let mean = |k| {
+        evaluation
+            .controllers
+            .iter()
+            .find(|c| c.key == k)
+            .map(|c| c.stats.time_mean_s)
+    };
+    let ratio = mean(best).zip(mean(ControllerKey::Heuristic)).map(|(d, h)| d / h);
+    let findings = findings::findings(&evaluation.controllers, &sweep, laws.fitted.as_ref().ok(), delta);
+    ReproduceResults {
+        scenario: scenario.name.clone(),
+        config: config.clone(),
+        delta,
+        d0_m: scenario.d0_m(),
+        transitions: data.len(),
+        collection_runs,
+        fit: fitted.table.clone(),
+        dp: laws.fitted.as_ref().ok().map(|v| v.summary.clone()),
+        dp_infeasible: laws.fitted.as_ref().err().cloned(),
+        dp_paper_model: laws.published.as_ref().ok().map(|v| v.summary.clone()),
+        dp_paper_model_infeasible: laws.published.as_ref().err().cloned(),
+        controllers: evaluation.controllers,
+        skipped: evaluation.skipped,
+        sweep,
+        best_dp: best,
+        ratio_dp_to_heuristic: ratio,
+        paper_ratio_dp_to_heuristic: PAPER_DP_TIME_S / PAPER_HEURISTIC_TIME_S,
+        findings,
+    }
+}

@@ -1,0 +1,104 @@
+//! Stage 3 of the pipeline, solve (Sections III-B/C): the certified minimal-time DP on the
+//! fitted model and, for comparison, on the paper's published model (Section IV-A).
+
+use super::ReproduceConfig;
+use crate::dp::certified::{SolveOptions, check_start, solve_certified};
+use crate::dp::law::ControlLaw;
+use crate::dp::rollout::{Noise, rollout, summarize};
+use crate::dp::{DpError, Problem};
+use crate::model::{Model, paper_model};
+use crate::scenario::Scenario;
+use serde::Serialize;
+use std::sync::Arc;
+
+/// The DP solution from the start state.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DpSummary {
+    /// Grid nodes on `p` (per heading, before floor nodes).
+    pub n_p: usize,
+    /// Grid nodes on `d`.
+    pub n_d: usize,
+    /// Certified upper bound on `V(p0, d0)` (s), worst case over the model error.
+    pub v_upper_s: f64,
+    /// Lower bound on `V(p0, d0)` (s).
+    pub v_lower_s: f64,
+    /// The law's time on the model with `w = 0` (s).
+    pub rollout_time_s: f64,
+    /// The law's time on the model with `w = +w_i0` at every step (s).
+    pub rollout_worst_case_s: f64,
+    /// The law's actions from the start on the model (`w = 0`), run-length encoded.
+    pub rollout_actions: String,
+}
+
+/// A solved DP variant.
+#[derive(Clone)]
+pub struct Variant {
+    /// Its law.
+    pub law: Arc<ControlLaw>,
+    /// Numbers from the start state.
+    pub summary: DpSummary,
+}
+
+/// What the solve stage produces: each law, or why it has none (a message for the report).
+#[derive(Clone)]
+pub struct SolvedLaws {
+    /// The DP on the fitted model.
+    pub fitted: Result<Variant, String>,
+    /// The DP on the paper's published model.
+    pub published: Result<Variant, String>,
+}
+
+/// The solve stage: the certified DP on the fitted model and on the paper's published model
+/// (the latter only when the scenario has the paper's nine action names).
+pub fn solve_stage(scenario: &Scenario, fitted: &Model, config: &ReproduceConfig) -> SolvedLaws {
+    let published = if paper_model()
+        .actions
+        .iter()
+        .all(|a| scenario.action_index(&a.action.name).is_some())
+    {
+        solve_variant(&paper_model(), scenario, config).map_err(|e| format!("dynamic programming: {e}"))
+    } else {
+        Err("the scenario's actions are not the paper's nine, so the published model does not apply".to_owned())
+    };
+    SolvedLaws {
+        fitted: solve_variant(fitted, scenario, config).map_err(|e| format!("dynamic programming: {e}")),
+        published,
+    }
+}
+
+/// Solves the certified DP on `model` from `(p0 = 0, d0)`, with the law's rollout on the model.
+pub fn solve_variant(
+    model: &Model,
+    scenario: &Scenario,
+    config: &ReproduceConfig,
+) -> Result<Variant, DpError> {
+    let problem = Problem::from_model(
+        model.clone(),
+        Some(scenario.task.delta),
+        Some(scenario.d0_m()),
+        Some(0.0),
+    )?;
+    let solution = solve_certified(
+        &problem,
+        &SolveOptions {
+            n_p: config.n_p,
+            n_d: config.n_d,
+        },
+    )?;
+    let (v_lower_s, v_upper_s) = check_start(&problem, &solution)?;
+    let law = Arc::new(solution.control_law(&problem));
+    let zero = rollout(&problem, &law, problem.start(), Noise::Zero, 10_000);
+    let worst = rollout(&problem, &law, problem.start(), Noise::WorstCase, 10_000);
+    Ok(Variant {
+        summary: DpSummary {
+            n_p: config.n_p,
+            n_d: law.d_nodes().len(),
+            v_upper_s,
+            v_lower_s,
+            rollout_time_s: zero.time_s,
+            rollout_worst_case_s: worst.time_s,
+            rollout_actions: summarize(law.action_names(), &zero.actions),
+        },
+        law,
+    })
+}
