@@ -122,7 +122,9 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             "  DP / heuristic mean time: {ratio:.3} (paper: 1220 s / 1409 s = {:.3})",
             results.paper_ratio_dp_to_heuristic
         ),
-        None => say!("  the paper's heuristic could not run on this scenario: no DP / heuristic ratio"),
+        None => {
+            say!("  the paper's heuristic could not run on this scenario: no DP / heuristic ratio")
+        }
     }
     for s in &results.skipped {
         say!("  skipped {}: {}", s.key, s.reason);

@@ -25,6 +25,8 @@
 //! * [`pipeline`] — the paper end to end as stages: collect, fit, solve, evaluate;
 //! * [`report`] — results, figures and exporters.
 
+#![warn(clippy::expect_used, clippy::too_many_lines)]
+
 pub mod geometry;
 pub mod progress;
 

@@ -1,8 +1,8 @@
 //! Landmark initialisation (state augmentation) with full cross-covariances.
 
 use super::EkfSlam;
-use crate::world::{inverse_observation, inverse_observation_jacobians};
 use super::update::upper;
+use crate::world::{inverse_observation, inverse_observation_jacobians};
 use nalgebra::{DMatrix, Matrix2, Vector2};
 
 impl EkfSlam {

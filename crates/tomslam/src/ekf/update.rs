@@ -4,9 +4,7 @@
 use super::{EkfError, EkfSlam, MIN_RANGE_M, NEW_LANDMARK_GATE_FACTOR, ScanReport};
 
 use crate::geometry::wrap_angle;
-use crate::world::{
-    Association, Observation, SensorParams, observation, observation_jacobians,
-};
+use crate::world::{Association, Observation, SensorParams, observation, observation_jacobians};
 use nalgebra::{DMatrix, Matrix2, Matrix2x3, Matrix3, Matrix3x2, Point2, Vector2};
 
 /// Where an observation goes.

@@ -9,7 +9,7 @@ use crate::ekf::{EkfError, EkfSlam, LandmarkEstimate};
 use crate::geometry::{Pose2, wrap_angle};
 use crate::scenario::{DistanceSource, Scenario};
 use crate::sim::{TrueRobot, scan};
-use crate::world::MotionNoise;
+use crate::world::{MotionNoise, SensorParams};
 use nalgebra::Matrix3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -200,6 +200,225 @@ pub fn steer(scenario: &Scenario, estimate: &Pose2, heading: Heading) -> f64 {
         .clamp(-st.max_rate_rad_per_s, st.max_rate_rad_per_s)
 }
 
+/// The state of one closed-loop run between decision steps.
+struct Loop<'a> {
+    scenario: &'a Scenario,
+    options: &'a RunOptions,
+    truth_noise: MotionNoise,
+    truth_sensor: SensorParams,
+    filter_noise: MotionNoise,
+    motion_rng: ChaCha8Rng,
+    sensor_rng: ChaCha8Rng,
+    robot: TrueRobot,
+    ekf: EkfSlam,
+    /// Integration steps of `dt` since the start.
+    tick: u64,
+    scan_every: u64,
+    heading: Heading,
+    d_commanded: f64,
+    steps: Vec<StepRecord>,
+    scans: Vec<ScanRecord>,
+    max_p_scan: f64,
+}
+
+impl<'a> Loop<'a> {
+    fn new(scenario: &'a Scenario, options: &'a RunOptions) -> Self {
+        let dt = scenario.robot.dt_s;
+        let noise = scenario.robot.noise;
+        let (truth_noise, truth_sensor) = if options.truth_noise_scale == 1.0 {
+            (noise, scenario.sensor)
+        } else {
+            let scale = options.truth_noise_scale.max(0.0);
+            let mut sensor = scenario.sensor;
+            sensor.sigma_range_m *= scale.sqrt();
+            sensor.sigma_bearing_rad *= scale.sqrt();
+            (noise.scaled_variance(scale), sensor)
+        };
+        let filter_noise = if options.filter_noise_scale == 1.0 {
+            noise
+        } else {
+            noise.scaled_variance(options.filter_noise_scale)
+        };
+        let mut motion_rng = ChaCha8Rng::seed_from_u64(options.seed);
+        motion_rng.set_stream(1);
+        let mut sensor_rng = ChaCha8Rng::seed_from_u64(options.seed);
+        sensor_rng.set_stream(2);
+        let start = scenario.path.point_at(0.0);
+        let start_pose = Pose2::new(start.x, start.y, scenario.path.heading_at(0.0));
+        Self {
+            scenario,
+            options,
+            truth_noise,
+            truth_sensor,
+            filter_noise,
+            motion_rng,
+            sensor_rng,
+            robot: TrueRobot { pose: start_pose },
+            ekf: EkfSlam::new(start_pose, Matrix3::zeros()),
+            tick: 0,
+            scan_every: (scenario.sensor.period_s / dt).round().max(1.0) as u64,
+            heading: Heading::TowardGoal,
+            d_commanded: scenario.d0_m(),
+            steps: Vec::new(),
+            scans: Vec::new(),
+            max_p_scan: 0.0,
+        }
+    }
+
+    fn time_s(&self) -> f64 {
+        self.tick as f64 * self.scenario.robot.dt_s
+    }
+
+    /// One scan of the true world, fused by the filter.
+    fn scan(&mut self) -> Result<(), MissionError> {
+        let s = self.scenario;
+        let time_s = self.time_s();
+        let obs = scan(
+            &s.world,
+            &self.robot.pose,
+            &self.truth_sensor,
+            &mut self.sensor_rng,
+        );
+        let report = self
+            .ekf
+            .update(&obs, &s.sensor, s.association)
+            .map_err(|source| MissionError::Filter { time_s, source })?;
+        self.max_p_scan = self
+            .max_p_scan
+            .max(s.task.metric.eval(self.ekf.covariance()));
+        if self.options.record_scans {
+            self.scans.push(ScanRecord {
+                time_s,
+                truth: self.robot.pose,
+                estimate: self.ekf.pose(),
+                pose_cov: pose_cov_entries(&self.ekf.pose_covariance()),
+                observed: report.observed,
+                mean_nis: report.mean_nis,
+            });
+        }
+        Ok(())
+    }
+
+    /// The record of the current decision step (no action yet).
+    fn record(&self) -> StepRecord {
+        let s = self.scenario;
+        let d_m = match s.task.distance {
+            DistanceSource::Commanded => self.d_commanded,
+            DistanceSource::Estimated => s.d0_m() - s.path.project(self.ekf.pose().position()),
+        };
+        StepRecord {
+            step: self.steps.len(),
+            time_s: self.time_s(),
+            action: String::new(),
+            d_m,
+            p: s.task.metric.eval(self.ekf.covariance()),
+            heading: self.heading,
+            truth: self.robot.pose,
+            estimate: self.ekf.pose(),
+            pose_cov: pose_cov_entries(&self.ekf.pose_covariance()),
+        }
+    }
+
+    /// Asks the controller for an action and checks it; `Ok(Err(reason))` if it stopped.
+    fn decide(
+        &self,
+        controller: &mut dyn Controller,
+        record: &StepRecord,
+    ) -> Result<Result<usize, String>, MissionError> {
+        let s = self.scenario;
+        let ctx = DecisionContext {
+            step: record.step,
+            time_s: record.time_s,
+            p: record.p,
+            d_m: record.d_m,
+            heading: self.heading,
+            delta: s.task.delta,
+            actions: &s.actions,
+            filter: &self.ekf,
+        };
+        let index = match controller.choose(&ctx) {
+            Ok(i) => i,
+            Err(e) => return Ok(Err(e.to_string())),
+        };
+        let action = s.actions.get(index).ok_or(MissionError::NoSuchAction {
+            step: record.step,
+            index,
+            count: s.actions.len(),
+        })?;
+        if !action.allowed(self.heading) {
+            return Err(MissionError::InadmissibleAction {
+                step: record.step,
+                action: action.name.clone(),
+                heading: self.heading,
+            });
+        }
+        Ok(Ok(index))
+    }
+
+    /// Runs one action to its end: truth and filter move every `dt`, a scan every period.
+    fn execute(&mut self, index: usize) -> Result<(), MissionError> {
+        let s = self.scenario;
+        let dt = s.robot.dt_s;
+        let action = &s.actions[index];
+        let (v, w_nominal) = action.velocity();
+        let n_ticks = (action.duration_s / dt).round().max(1.0) as u64;
+        for _ in 0..n_ticks {
+            let w = if action.is_rotation() {
+                w_nominal
+            } else {
+                steer(s, &self.ekf.pose(), self.heading)
+            };
+            self.robot
+                .step(v, w, dt, &self.truth_noise, &mut self.motion_rng);
+            self.ekf.predict(v, w, dt, &self.filter_noise);
+            self.tick += 1;
+            if self.tick.is_multiple_of(self.scan_every) {
+                self.scan()?;
+            }
+        }
+        self.d_commanded += action.delta_d_m();
+        self.heading = action.heading_after(self.heading);
+        Ok(())
+    }
+
+    /// The log, once the loop has ended with `outcome` (at least one step recorded).
+    fn finish(self, controller: &dyn Controller, outcome: Outcome) -> MissionLog {
+        let s = self.scenario;
+        let delta = s.task.delta;
+        let (final_time_s, final_d_m) = self
+            .steps
+            .last()
+            .map_or((0.0, s.d0_m()), |l| (l.time_s, l.d_m));
+        let decided = &self.steps[..self.steps.len().saturating_sub(1)];
+        let summary = MissionSummary {
+            controller: controller.name(),
+            seed: self.options.seed,
+            reached: outcome == Outcome::Reached,
+            outcome,
+            time_s: final_time_s,
+            steps: decided.len(),
+            rotations: decided
+                .iter()
+                .filter(|r| {
+                    s.action_index(&r.action)
+                        .is_some_and(|i| s.actions[i].is_rotation())
+                })
+                .count(),
+            max_p: self.steps.iter().map(|r| r.p).fold(0.0, f64::max),
+            max_p_scan: self.max_p_scan,
+            steps_over_delta: self.steps.iter().filter(|r| r.p > delta).count(),
+            delta,
+            final_d_m,
+        };
+        MissionLog {
+            landmarks: self.ekf.landmarks(),
+            steps: self.steps,
+            scans: self.scans,
+            summary,
+        }
+    }
+}
+
 /// Runs one mission of `controller` in `scenario`.
 pub fn run_mission(
     scenario: &Scenario,
@@ -207,188 +426,30 @@ pub fn run_mission(
     options: &RunOptions,
 ) -> Result<MissionLog, MissionError> {
     controller.reset();
-    let dt = scenario.robot.dt_s;
-    let scan_every = (scenario.sensor.period_s / dt).round().max(1.0) as u64;
-    let (truth_noise, truth_sensor) = if options.truth_noise_scale == 1.0 {
-        (scenario.robot.noise, scenario.sensor)
-    } else {
-        let s = options.truth_noise_scale.max(0.0).sqrt();
-        let mut sensor = scenario.sensor;
-        sensor.sigma_range_m *= s;
-        sensor.sigma_bearing_rad *= s;
-        (
-            scenario
-                .robot
-                .noise
-                .scaled_variance(options.truth_noise_scale.max(0.0)),
-            sensor,
-        )
-    };
-    let filter_noise: MotionNoise = if options.filter_noise_scale == 1.0 {
-        scenario.robot.noise
-    } else {
-        scenario
-            .robot
-            .noise
-            .scaled_variance(options.filter_noise_scale)
-    };
-    let mut motion_rng = ChaCha8Rng::seed_from_u64(options.seed);
-    motion_rng.set_stream(1);
-    let mut sensor_rng = ChaCha8Rng::seed_from_u64(options.seed);
-    sensor_rng.set_stream(2);
-
-    let start = scenario.path.point_at(0.0);
-    let start_pose = Pose2::new(start.x, start.y, scenario.path.heading_at(0.0));
-    let mut robot = TrueRobot { pose: start_pose };
-    let mut ekf = EkfSlam::new(start_pose, Matrix3::zeros());
-    let metric = scenario.task.metric;
-    let delta = scenario.task.delta;
-    let d0 = scenario.d0_m();
-
-    let mut steps = Vec::new();
-    let mut scans = Vec::new();
-    let mut tick: u64 = 0;
-    let mut max_p_scan: f64 = 0.0;
-
-    let mut do_scan = |ekf: &mut EkfSlam,
-                       robot: &TrueRobot,
-                       tick: u64,
-                       scans: &mut Vec<ScanRecord>,
-                       max_p_scan: &mut f64|
-     -> Result<(), MissionError> {
-        let time_s = tick as f64 * dt;
-        let obs = scan(&scenario.world, &robot.pose, &truth_sensor, &mut sensor_rng);
-        let report = ekf
-            .update(&obs, &scenario.sensor, scenario.association)
-            .map_err(|source| MissionError::Filter { time_s, source })?;
-        *max_p_scan = max_p_scan.max(metric.eval(ekf.covariance()));
-        if options.record_scans {
-            scans.push(ScanRecord {
-                time_s,
-                truth: robot.pose,
-                estimate: ekf.pose(),
-                pose_cov: pose_cov_entries(&ekf.pose_covariance()),
-                observed: report.observed,
-                mean_nis: report.mean_nis,
-            });
-        }
-        Ok(())
-    };
-    do_scan(&mut ekf, &robot, tick, &mut scans, &mut max_p_scan)?;
-
-    let mut heading = Heading::TowardGoal;
-    let mut d_commanded = d0;
+    let mut run = Loop::new(scenario, options);
+    run.scan()?;
     let outcome = loop {
-        let time_s = tick as f64 * dt;
-        let p = metric.eval(ekf.covariance());
-        let d_m = match scenario.task.distance {
-            DistanceSource::Commanded => d_commanded,
-            DistanceSource::Estimated => d0 - scenario.path.project(ekf.pose().position()),
-        };
-        let mut record = StepRecord {
-            step: steps.len(),
-            time_s,
-            action: String::new(),
-            d_m,
-            p,
-            heading,
-            truth: robot.pose,
-            estimate: ekf.pose(),
-            pose_cov: pose_cov_entries(&ekf.pose_covariance()),
-        };
-        if d_m <= 1e-9 {
-            steps.push(record);
+        let mut record = run.record();
+        if record.d_m <= 1e-9 {
+            run.steps.push(record);
             break Outcome::Reached;
         }
-        if time_s >= scenario.task.time_limit_s {
-            steps.push(record);
+        if record.time_s >= scenario.task.time_limit_s {
+            run.steps.push(record);
             break Outcome::TimeLimit;
         }
-        let ctx = DecisionContext {
-            step: record.step,
-            time_s,
-            p,
-            d_m,
-            heading,
-            delta,
-            actions: &scenario.actions,
-            filter: &ekf,
-        };
-        let index = match controller.choose(&ctx) {
+        let index = match run.decide(controller, &record)? {
             Ok(i) => i,
-            Err(e) => {
-                steps.push(record);
-                break Outcome::ControllerStopped {
-                    reason: e.to_string(),
-                };
+            Err(reason) => {
+                run.steps.push(record);
+                break Outcome::ControllerStopped { reason };
             }
         };
-        let action = scenario
-            .actions
-            .get(index)
-            .ok_or(MissionError::NoSuchAction {
-                step: record.step,
-                index,
-                count: scenario.actions.len(),
-            })?;
-        if !action.allowed(heading) {
-            return Err(MissionError::InadmissibleAction {
-                step: record.step,
-                action: action.name.clone(),
-                heading,
-            });
-        }
-        record.action = action.name.clone();
-        steps.push(record);
-
-        let (v, w_nominal) = action.velocity();
-        let n_ticks = (action.duration_s / dt).round().max(1.0) as u64;
-        for _ in 0..n_ticks {
-            let w = if action.is_rotation() {
-                w_nominal
-            } else {
-                steer(scenario, &ekf.pose(), heading)
-            };
-            robot.step(v, w, dt, &truth_noise, &mut motion_rng);
-            ekf.predict(v, w, dt, &filter_noise);
-            tick += 1;
-            if tick.is_multiple_of(scan_every) {
-                do_scan(&mut ekf, &robot, tick, &mut scans, &mut max_p_scan)?;
-            }
-        }
-        d_commanded += action.delta_d_m();
-        heading = action.heading_after(heading);
+        record.action = scenario.actions[index].name.clone();
+        run.steps.push(record);
+        run.execute(index)?;
     };
-
-    let last = steps.last().expect("a run has at least one record");
-    let decided = &steps[..steps.len() - 1];
-    let summary = MissionSummary {
-        controller: controller.name(),
-        seed: options.seed,
-        reached: outcome == Outcome::Reached,
-        outcome,
-        time_s: last.time_s,
-        steps: decided.len(),
-        rotations: decided
-            .iter()
-            .filter(|s| {
-                scenario
-                    .action_index(&s.action)
-                    .is_some_and(|i| scenario.actions[i].is_rotation())
-            })
-            .count(),
-        max_p: steps.iter().map(|s| s.p).fold(0.0, f64::max),
-        max_p_scan,
-        steps_over_delta: steps.iter().filter(|s| s.p > delta).count(),
-        delta,
-        final_d_m: last.d_m,
-    };
-    Ok(MissionLog {
-        steps,
-        scans,
-        landmarks: ekf.landmarks(),
-        summary,
-    })
+    Ok(run.finish(controller, outcome))
 }
 
 pub mod monte_carlo;

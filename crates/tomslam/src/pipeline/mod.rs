@@ -210,20 +210,27 @@ pub fn reproduce(
     }
     let sweep = evaluate::sweep_stage(scenario, config, progress)?;
     let predictor = fit::model_predictor(scenario, &fitted.model);
-    let candidates = evaluate::controller_list(
-        scenario,
-        &laws,
-        &predictor,
-        evaluate::best_of_sweep(&sweep),
-    );
+    let candidates =
+        evaluate::controller_list(scenario, &laws, &predictor, evaluate::best_of_sweep(&sweep));
     let evaluation = evaluate::evaluate(scenario, &candidates, config, progress)?;
     let best = best_dp(&evaluation.controllers).unwrap_or(ControllerKey::Dp);
-    let recorded = record_runs(scenario, &candidates, &[best, ControllerKey::Heuristic], config.seed, progress)?;
-    let results = assemble(scenario, config, &data, runs, &fitted, &laws, evaluation, sweep, best);
-    let variants = [(ControllerKey::Dp, laws.fitted), (ControllerKey::DpPaperModel, laws.published)]
-        .into_iter()
-        .filter_map(|(k, v)| v.ok().map(|v| (k, v)))
-        .collect();
+    let recorded = record_runs(
+        scenario,
+        &candidates,
+        &[best, ControllerKey::Heuristic],
+        config.seed,
+        progress,
+    )?;
+    let results = assemble(
+        scenario, config, &data, runs, &fitted, &laws, evaluation, sweep, best,
+    );
+    let variants = [
+        (ControllerKey::Dp, laws.fitted),
+        (ControllerKey::DpPaperModel, laws.published),
+    ]
+    .into_iter()
+    .filter_map(|(k, v)| v.ok().map(|v| (k, v)))
+    .collect();
     Ok((
         results,
         ReproduceArtefacts {
@@ -284,8 +291,15 @@ fn assemble(
             .find(|c| c.key == k)
             .map(|c| c.stats.time_mean_s)
     };
-    let ratio = mean(best).zip(mean(ControllerKey::Heuristic)).map(|(d, h)| d / h);
-    let findings = findings::findings(&evaluation.controllers, &sweep, laws.fitted.as_ref().ok(), delta);
+    let ratio = mean(best)
+        .zip(mean(ControllerKey::Heuristic))
+        .map(|(d, h)| d / h);
+    let findings = findings::findings(
+        &evaluation.controllers,
+        &sweep,
+        laws.fitted.as_ref().ok(),
+        delta,
+    );
     ReproduceResults {
         scenario: scenario.name.clone(),
         config: config.clone(),

@@ -56,12 +56,14 @@ pub fn solve_stage(scenario: &Scenario, fitted: &Model, config: &ReproduceConfig
         .iter()
         .all(|a| scenario.action_index(&a.action.name).is_some())
     {
-        solve_variant(&paper_model(), scenario, config).map_err(|e| format!("dynamic programming: {e}"))
+        solve_variant(&paper_model(), scenario, config)
+            .map_err(|e| format!("dynamic programming: {e}"))
     } else {
         Err("the scenario's actions are not the paper's nine, so the published model does not apply".to_owned())
     };
     SolvedLaws {
-        fitted: solve_variant(fitted, scenario, config).map_err(|e| format!("dynamic programming: {e}")),
+        fitted: solve_variant(fitted, scenario, config)
+            .map_err(|e| format!("dynamic programming: {e}")),
         published,
     }
 }

@@ -124,7 +124,11 @@ pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
             "Huang, Wang & Dissanayake's method end to end: EKF-SLAM data → per-action error-growth models p_k+1 = p_k + α|p_k|^β → minimal-time dynamic program → the control law u*(p, d) inside SLAM, against the paper's heuristic and stronger baselines, over {} noise seeds (base seed {}){}.",
             r.config.runs,
             r.config.seed,
-            if r.config.quick { ", quick mode (small data, grid and seed count)" } else { "" }
+            if r.config.quick {
+                ", quick mode (small data, grid and seed count)"
+            } else {
+                ""
+            }
         )),
     ];
     results_section(&mut b, r);
@@ -206,7 +210,9 @@ fn results_section(b: &mut Vec<Block>, r: &ReproduceResults) {
         )));
     }
     if !r.skipped.is_empty() {
-        b.push(Block::Para("Controllers this scenario cannot run:".to_owned()));
+        b.push(Block::Para(
+            "Controllers this scenario cannot run:".to_owned(),
+        ));
         b.push(Block::List(
             r.skipped
                 .iter()
@@ -366,7 +372,12 @@ fn scenario_section(b: &mut Vec<Block>, scenario: &Scenario) {
 fn exponents(r: &ReproduceResults) -> String {
     r.fit
         .iter()
-        .filter_map(|f| Some(format!("{} {:.2} (paper {:.2})", f.action, f.beta?, f.paper_beta?)))
+        .filter_map(|f| {
+            Some(format!(
+                "{} {:.2} (paper {:.2})",
+                f.action, f.beta?, f.paper_beta?
+            ))
+        })
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -552,7 +563,11 @@ fn write_data(
         ("data.csv".to_owned(), data),
     ];
     for (key, log) in &artefacts.runs {
-        let name = if key.is_dp_law() { "dp".to_owned() } else { key.to_string() };
+        let name = if key.is_dp_law() {
+            "dp".to_owned()
+        } else {
+            key.to_string()
+        };
         outputs.push((
             format!("{name}_steps.csv"),
             super::mission::steps_csv(&log.steps)?,
@@ -577,12 +592,23 @@ fn write_figures(
     let mut files = Vec::new();
     if let Some(dp) = artefacts.run(results.best_dp) {
         let (seed, time) = (dp.summary.seed, dp.summary.time_s);
-        let map = map_figure(scenario, dp, &format!("Map under the DP law (seed {seed}, {time:.0} s)"));
+        let map = map_figure(
+            scenario,
+            dp,
+            &format!("Map under the DP law (seed {seed}, {time:.0} s)"),
+        );
         files.extend(super::plot::save(&map, &dir.join("map"))?);
         let title = format!("Pose error under the DP law with ±2σ bounds (seed {seed})");
-        files.extend(super::plot::save(&pose_error_figure(dp, &title), &dir.join("pose_error"))?);
+        files.extend(super::plot::save(
+            &pose_error_figure(dp, &title),
+            &dir.join("pose_error"),
+        )?);
         let mut runs = vec![("DP law", dp)];
-        runs.extend(artefacts.run(ControllerKey::Heuristic).map(|h| ("paper heuristic", h)));
+        runs.extend(
+            artefacts
+                .run(ControllerKey::Heuristic)
+                .map(|h| ("paper heuristic", h)),
+        );
         let trajectory = trajectory_figure(&runs, results.delta);
         files.extend(super::plot::save(&trajectory, &dir.join("trajectory"))?);
     }
@@ -601,7 +627,11 @@ fn write_figures(
         let (v, u) = law_heatmaps(&variant.law, &format!("{what}, certified solver"));
         for (stem, data, legend) in [
             (format!("value{suffix}"), &v, None),
-            (format!("policy{suffix}"), &u, Some(variant.law.action_names())),
+            (
+                format!("policy{suffix}"),
+                &u,
+                Some(variant.law.action_names()),
+            ),
         ] {
             write_heatmap(&dir.join(&stem), data, legend)?;
             files.push(dir.join(format!("{stem}.png")));

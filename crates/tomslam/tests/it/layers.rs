@@ -62,7 +62,12 @@ fn references() -> BTreeMap<String, Vec<(String, String)>> {
     let mut refs: BTreeMap<String, Vec<(String, String)>> = BTreeMap::new();
     for f in files {
         let rel = f.strip_prefix(&src).unwrap();
-        let first = rel.components().next().unwrap().as_os_str().to_string_lossy();
+        let first = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_string_lossy();
         let module = first.trim_end_matches(".rs").to_owned();
         if module == "lib" {
             continue;
@@ -81,7 +86,9 @@ fn modules_use_only_lower_layers() {
     let mut wrong = Vec::new();
     for (module, refs) in references() {
         let Some(mine) = rank(&module) else {
-            wrong.push(format!("module `{module}` is in no layer of tests/it/layers.rs"));
+            wrong.push(format!(
+                "module `{module}` is in no layer of tests/it/layers.rs"
+            ));
             continue;
         };
         for (used, file) in refs {
@@ -90,7 +97,9 @@ fn modules_use_only_lower_layers() {
             }
             match rank(&used) {
                 Some(r) if r < mine => {}
-                Some(_) => wrong.push(format!("{file}: `{module}` uses `crate::{used}`, which is not below it")),
+                Some(_) => wrong.push(format!(
+                    "{file}: `{module}` uses `crate::{used}`, which is not below it"
+                )),
                 None => wrong.push(format!("{file}: `crate::{used}` is in no layer")),
             }
         }
@@ -101,6 +110,9 @@ fn modules_use_only_lower_layers() {
 #[test]
 fn the_check_sees_a_cycle() {
     // Power check: a use of a higher layer is found, comments are not.
-    assert_eq!(uses("use crate::collect::CollectConfig; // crate::report"), ["collect"]);
+    assert_eq!(
+        uses("use crate::collect::CollectConfig; // crate::report"),
+        ["collect"]
+    );
     assert!(rank("scenario") < rank("collect"));
 }

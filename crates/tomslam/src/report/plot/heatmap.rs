@@ -2,8 +2,8 @@
 //!
 //! The signed view is the paper's: `p ≥ 0` faces the destination, `p < 0` the start.
 
-use crate::action::Heading;
 use super::{Figure, PlotError, save};
+use crate::action::Heading;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
@@ -22,7 +22,6 @@ pub struct HeatmapData {
     /// `cells[col * d_m.len() + row]`: value (s) or action index (as f64); NaN/∞ = none.
     pub cells: Vec<f64>,
 }
-
 
 fn edges(c: &[f64]) -> Vec<f64> {
     let n = c.len();

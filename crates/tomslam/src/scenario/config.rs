@@ -1,0 +1,315 @@
+//! The scenario file as parsed: one struct per TOML table, every field with its unit and
+//! default (the embedded corridor's value), unknown fields rejected.
+
+use super::ScenarioError;
+use crate::action::{Action, Motion};
+use crate::metric::ErrorMetric;
+use crate::world::{MotionNoise, SensorParams, World};
+use serde::{Deserialize, Serialize};
+
+/// A whole scenario file, as parsed (unchecked). See [`super::CORRIDOR_TOML`] for a commented example.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScenarioConfig {
+    /// Name shown in reports. Default `"corridor"`.
+    pub name: String,
+    /// Walls and beacons.
+    pub world: WorldConfig,
+    /// The path from the start to the destination.
+    pub path: PathConfig,
+    /// Robot kinematics and process noise.
+    pub robot: RobotConfig,
+    /// The range-bearing sensor.
+    pub sensor: SensorConfig,
+    /// The action set `U` (eq. 19). Default: the paper's nine actions.
+    pub actions: Vec<ActionConfig>,
+    /// The error bound, its limit and the time limit.
+    pub mission: MissionConfig,
+    /// The data-collection protocol of `tomslam collect` (see [`crate::collect`]).
+    pub collect: CollectConfig,
+}
+
+/// `[world]`: walls and beacons.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WorldConfig {
+    /// Walls as segments `[x1, y1, x2, y2]` (m). Default: the corridor's two walls at
+    /// y = ±1.5 m from x = −3 m to x = 29 m.
+    pub walls: Vec<[f64; 4]>,
+    /// Point beacons `[x, y]` (m). Default: 21 beacons 1.5 m apart from x = −2 m to x = 28 m,
+    /// alternately at y = +1.2 m and y = −1.2 m.
+    pub beacons: Vec<[f64; 2]>,
+}
+
+/// `[path]`: the planned path; `d` is the distance remaining along it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PathConfig {
+    /// Vertices `[x, y]` (m) from the start to the destination. Default `[[0, 0], [26, 0]]`.
+    pub points: Vec<[f64; 2]>,
+}
+
+/// `[robot]`: unicycle kinematics and process noise on the commanded velocities.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotConfig {
+    /// Prediction (and ground-truth integration) period (s). Default 0.1.
+    pub dt_s: f64,
+    /// Floor of the linear-velocity noise standard deviation (m/s).
+    pub sigma_v_floor_m_per_s: f64,
+    /// Linear-velocity noise standard deviation per unit speed (dimensionless):
+    /// `σ_v = floor + k·|v|`.
+    pub sigma_v_per_speed: f64,
+    /// Floor of the angular-velocity noise standard deviation (deg/s).
+    pub sigma_w_floor_deg_per_s: f64,
+    /// Angular-velocity noise standard deviation per unit linear speed (deg/m).
+    pub sigma_w_per_speed_deg_per_m: f64,
+    /// Angular-velocity noise standard deviation per unit turn rate (dimensionless):
+    /// `σ_ω = floor + k_v·|v| + k_ω·|ω|`.
+    pub sigma_w_per_rate: f64,
+    /// Path following while driving: turn-rate gain on the heading error (1/s). Default 1.0.
+    pub steering_gain_per_s: f64,
+    /// Path following: the lateral offset is corrected over this distance (m). Default 1.5.
+    pub steering_lookahead_m: f64,
+    /// Path following: largest steering turn rate (deg/s). Default 10.
+    pub max_steering_deg_per_s: f64,
+}
+
+/// `[sensor]`: the laser range-bearing sensor observing point beacons.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorConfig {
+    /// Maximum range (m). Default 20.
+    pub max_range_m: f64,
+    /// Field of view, centred on the heading (deg), in (0, 360]. Default 180.
+    pub fov_deg: f64,
+    /// Time between scans (s); a whole multiple of `robot.dt_s`. Default 0.3.
+    pub period_s: f64,
+    /// Range noise standard deviation (m).
+    pub sigma_range_m: f64,
+    /// Bearing noise standard deviation (deg).
+    pub sigma_bearing_deg: f64,
+    /// Data association: `"known_identity"` (default) or `"nearest_neighbour"`.
+    pub association: AssociationConfig,
+    /// χ² gate for nearest-neighbour association (2 degrees of freedom). Default 13.8
+    /// (99.9 %).
+    pub gate_chi2: f64,
+}
+
+/// How observations are associated with mapped landmarks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AssociationConfig {
+    /// Each observation carries the beacon's identity.
+    KnownIdentity,
+    /// Gated nearest neighbour on the Mahalanobis distance.
+    NearestNeighbour,
+}
+
+/// One `[[actions]]` entry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActionConfig {
+    /// Short unique name, e.g. `"fwd15"`.
+    pub name: String,
+    /// `"forward"`, `"backward"` or `"rotate"` (180° in place).
+    pub kind: ActionKind,
+    /// Speed for forward/backward actions (m/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_m_per_s: Option<f64>,
+    /// Duration of forward/backward actions (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// Turn rate of a rotation (deg/s); its duration is 180 / rate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_deg_per_s: Option<f64>,
+}
+
+/// The kind of an action.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActionKind {
+    /// Drive towards the destination.
+    Forward,
+    /// Drive back towards the start.
+    Backward,
+    /// Rotate 180° in place.
+    Rotate,
+}
+
+/// `[mission]`: the error bound and the limits.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MissionConfig {
+    /// The error bound `p` (Remark 2.1): `"max_diag_pose_cov"` (default),
+    /// `"trace_pose_cov"`, `"max_diag_full_cov"` or `"det_pose_cov"`.
+    pub metric: ErrorMetric,
+    /// The bound `δ` on `p` (units of the metric; m² for the default). Default 0.015.
+    pub delta: f64,
+    /// Simulated-time limit (s); reaching it is a failure. Default 6000.
+    pub time_limit_s: f64,
+    /// Where `d_k` comes from: `"commanded"` (eq. 11, the paper's choice, default) or
+    /// `"estimated"` (the filter's pose projected onto the path).
+    pub distance: DistanceSource,
+}
+
+/// Settings of the collection protocol (scenario table `[collect]`; the protocol is described in [`crate::collect`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollectConfig {
+    /// Noise seeds per (forward, backward) action pair. Default 3.
+    pub seeds_per_pair: usize,
+    /// Decision steps per run. Default 150.
+    pub steps_per_run: usize,
+    /// Rotate back once `p > upper_factor·δ`. Default 1.3.
+    pub upper_factor: f64,
+    /// Rotate forward again once `p < lower_factor·δ`. Default 0.15.
+    pub lower_factor: f64,
+    /// Boost levels, as fractions of `δ`, one per seed of a pair (cycled): forward legs drive
+    /// the fastest forward action until `p` reaches the level. Default `[0.0, 0.4, 0.7]`.
+    pub boost_fractions: Vec<f64>,
+}
+
+impl Default for CollectConfig {
+    fn default() -> Self {
+        Self {
+            seeds_per_pair: 3,
+            steps_per_run: 150,
+            upper_factor: 1.3,
+            lower_factor: 0.15,
+            boost_fractions: vec![0.0, 0.4, 0.7],
+        }
+    }
+}
+
+/// Where the closed loop takes the distance to the destination from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DistanceSource {
+    /// Commanded travel, eq. (11).
+    #[default]
+    Commanded,
+    /// The filter's estimated position projected onto the path.
+    Estimated,
+}
+
+impl Default for ScenarioConfig {
+    fn default() -> Self {
+        Self {
+            name: "corridor".to_owned(),
+            world: WorldConfig::default(),
+            path: PathConfig::default(),
+            robot: RobotConfig::default(),
+            sensor: SensorConfig::default(),
+            actions: crate::action::paper_actions()
+                .iter()
+                .map(ActionConfig::from_action)
+                .collect(),
+            mission: MissionConfig::default(),
+            collect: CollectConfig::default(),
+        }
+    }
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        let world = World::corridor();
+        Self {
+            walls: world
+                .walls
+                .iter()
+                .map(|s| [s.a.x, s.a.y, s.b.x, s.b.y])
+                .collect(),
+            beacons: world.beacons.iter().map(|b| [b.x, b.y]).collect(),
+        }
+    }
+}
+
+impl Default for PathConfig {
+    fn default() -> Self {
+        Self {
+            points: vec![[0.0, 0.0], [26.0, 0.0]],
+        }
+    }
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        let n = MotionNoise::default();
+        Self {
+            dt_s: 0.1,
+            sigma_v_floor_m_per_s: n.v_floor_m_per_s,
+            sigma_v_per_speed: n.v_per_speed,
+            sigma_w_floor_deg_per_s: n.w_floor_rad_per_s.to_degrees(),
+            sigma_w_per_speed_deg_per_m: n.w_per_speed_rad_per_m.to_degrees(),
+            sigma_w_per_rate: n.w_per_rate,
+            steering_gain_per_s: 1.0,
+            steering_lookahead_m: 1.5,
+            max_steering_deg_per_s: 10.0,
+        }
+    }
+}
+
+impl Default for SensorConfig {
+    fn default() -> Self {
+        let s = SensorParams::default();
+        Self {
+            max_range_m: s.max_range_m,
+            fov_deg: s.fov_rad.to_degrees(),
+            period_s: s.period_s,
+            sigma_range_m: s.sigma_range_m,
+            sigma_bearing_deg: s.sigma_bearing_rad.to_degrees(),
+            association: AssociationConfig::KnownIdentity,
+            gate_chi2: 13.8,
+        }
+    }
+}
+
+impl Default for MissionConfig {
+    fn default() -> Self {
+        Self {
+            metric: ErrorMetric::MaxDiagPoseCov,
+            delta: 0.015,
+            time_limit_s: 6000.0,
+            distance: DistanceSource::Commanded,
+        }
+    }
+}
+
+impl ActionConfig {
+    /// The config entry describing an action.
+    pub fn from_action(a: &Action) -> Self {
+        match a.motion {
+            Motion::Forward { speed_m_per_s } | Motion::Backward { speed_m_per_s } => Self {
+                name: a.name.clone(),
+                kind: if matches!(a.motion, Motion::Forward { .. }) {
+                    ActionKind::Forward
+                } else {
+                    ActionKind::Backward
+                },
+                speed_m_per_s: Some(speed_m_per_s),
+                duration_s: Some(a.duration_s),
+                rate_deg_per_s: None,
+            },
+            Motion::Rotate { rate_rad_per_s } => Self {
+                name: a.name.clone(),
+                kind: ActionKind::Rotate,
+                speed_m_per_s: None,
+                duration_s: None,
+                rate_deg_per_s: Some(rate_rad_per_s.to_degrees()),
+            },
+        }
+    }
+}
+
+impl ScenarioConfig {
+    /// Parses a TOML document; omitted fields take the corridor's values.
+    pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
+        toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string().trim().to_owned()))
+    }
+
+    /// The config as TOML.
+    pub fn to_toml_string(&self) -> Result<String, ScenarioError> {
+        toml::to_string(self).map_err(|e| ScenarioError::Parse(e.to_string()))
+    }
+}

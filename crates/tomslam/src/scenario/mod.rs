@@ -1,0 +1,232 @@
+//! Scenario files: the world, the path, the robot, the sensor, the action set and the mission
+//! (Sections II-C and IV of the paper).
+//!
+//! A scenario is written in TOML. It is parsed into [`ScenarioConfig`] (every table rejects
+//! unknown fields, every field has a documented unit and default), then validated once by
+//! [`ScenarioConfig::validate`] into a checked [`Scenario`] that the simulator, the filter and
+//! the closed loop accept without further checks. Omitted fields take the values of the
+//! embedded corridor scenario ([`CORRIDOR_TOML`]), which reproduces the paper's example:
+//! a straight corridor, 21 beacons, a destination 26 m from the start, a 20 m / 180° laser
+//! scanning every 0.3 s, and the nine actions of eq. (19).
+
+mod config;
+mod validate;
+
+pub use config::{
+    ActionConfig, ActionKind, AssociationConfig, CollectConfig, DistanceSource, MissionConfig,
+    PathConfig, RobotConfig, ScenarioConfig, SensorConfig, WorldConfig,
+};
+
+use crate::action::Action;
+use crate::geometry::Polyline;
+use crate::metric::ErrorMetric;
+use crate::world::{Association, MotionNoise, SensorParams, World};
+use serde::Serialize;
+use std::path::Path;
+
+/// The embedded default scenario: the paper's corridor, as an editable, commented TOML file
+/// (printed by `tomslam scenario show`).
+pub const CORRIDOR_TOML: &str = include_str!("../../scenarios/corridor.toml");
+
+/// An error reading or validating a scenario.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("cannot read scenario file {path}: {message}")]
+    Io {
+        /// The path given.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+    /// The TOML is malformed, has a wrong type or an unknown field.
+    #[error("invalid scenario TOML: {0}")]
+    Parse(String),
+    /// A field has a value the algorithms cannot accept.
+    #[error("scenario field `{field}` = {value}: {reason}")]
+    Invalid {
+        /// Dotted path of the field, e.g. `sensor.period_s` or `actions[2].speed_m_per_s`.
+        field: String,
+        /// The offending value, as written.
+        value: String,
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+}
+
+/// The robot part of a checked scenario.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Robot {
+    /// Prediction period (s).
+    pub dt_s: f64,
+    /// True process noise (the filter uses the same unless a test scales it).
+    pub noise: MotionNoise,
+    /// Path-following controller used during forward and backward actions.
+    pub steering: Steering,
+}
+
+/// Path following during forward and backward actions (Section II-B: the path is planned,
+/// the controller chooses only direction and speed along it). The robot steers on its
+/// *estimated* pose towards the path: desired heading = path direction − atan(offset /
+/// lookahead), turn rate = gain × heading error, clamped.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Steering {
+    /// Gain on the heading error (1/s).
+    pub gain_per_s: f64,
+    /// Lookahead distance for the lateral offset (m).
+    pub lookahead_m: f64,
+    /// Largest steering turn rate (rad/s).
+    pub max_rate_rad_per_s: f64,
+}
+
+/// The task of a checked scenario (TOML table `[mission]`): the error bound, its limit `δ`,
+/// the time limit and where `d_k` comes from.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Task {
+    /// The error-bound metric.
+    pub metric: ErrorMetric,
+    /// The bound `δ`.
+    pub delta: f64,
+    /// Simulated-time limit (s).
+    pub time_limit_s: f64,
+    /// Source of `d_k`.
+    pub distance: DistanceSource,
+}
+
+/// A validated scenario: every number finite and in range, ready for the simulator.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Scenario {
+    /// Name shown in reports.
+    pub name: String,
+    /// Walls and beacons.
+    pub world: World,
+    /// Path from start to destination, of positive length.
+    pub path: Polyline,
+    /// Robot kinematics and noise.
+    pub robot: Robot,
+    /// Sensor model.
+    pub sensor: SensorParams,
+    /// Data association.
+    pub association: Association,
+    /// Non-empty action set with unique names, containing at least one forward action.
+    pub actions: Vec<Action>,
+    /// The task: error bound, `δ`, time limit, source of `d_k`.
+    pub task: Task,
+    /// Data-collection protocol.
+    pub collect: CollectConfig,
+}
+
+impl Scenario {
+    /// The embedded corridor scenario of the paper.
+    #[allow(clippy::expect_used)] // a constant of the crate, validated by a unit test
+    pub fn corridor() -> Self {
+        ScenarioConfig::from_toml_str(CORRIDOR_TOML)
+            .and_then(|c| c.validate())
+            .expect("the embedded corridor scenario is valid")
+    }
+
+    /// Parses and validates a TOML document.
+    pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
+        ScenarioConfig::from_toml_str(text)?.validate()
+    }
+
+    /// Reads, parses and validates a scenario file.
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml_str(&text)
+    }
+
+    /// Length of the path, the initial distance `d_0` (m).
+    pub fn d0_m(&self) -> f64 {
+        self.path.length()
+    }
+
+    /// Index of the action with the given name.
+    pub fn action_index(&self, name: &str) -> Option<usize> {
+        self.actions.iter().position(|a| a.name == name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_corridor_equals_the_defaults() {
+        // Omitted fields default to the corridor, so the embedded file and an empty file
+        // must describe the same scenario (up to degree/radian round-off).
+        let parsed =
+            serde_json::to_value(ScenarioConfig::from_toml_str(CORRIDOR_TOML).unwrap()).unwrap();
+        let defaults = serde_json::to_value(ScenarioConfig::default()).unwrap();
+        assert_close(&parsed, &defaults, "");
+        let s = Scenario::corridor();
+        assert_eq!(s.world.beacons.len(), 21);
+        assert!((s.d0_m() - 26.0).abs() < 1e-12);
+        assert_eq!(s.actions, crate::action::paper_actions());
+    }
+
+    #[test]
+    fn round_trips_through_toml() {
+        let c = ScenarioConfig::default();
+        let back = ScenarioConfig::from_toml_str(&c.to_toml_string().unwrap()).unwrap();
+        assert_eq!(c, back);
+    }
+
+    fn assert_close(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
+        use serde_json::Value;
+        match (a, b) {
+            (Value::Number(x), Value::Number(y)) => {
+                let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+                assert!(
+                    (x - y).abs() <= 1e-12 * x.abs().max(1.0),
+                    "{at}: {x} vs {y}"
+                );
+            }
+            (Value::Array(x), Value::Array(y)) => {
+                assert_eq!(x.len(), y.len(), "{at}: lengths differ");
+                for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                    assert_close(u, v, &format!("{at}[{i}]"));
+                }
+            }
+            (Value::Object(x), Value::Object(y)) => {
+                assert_eq!(x.len(), y.len(), "{at}: keys differ");
+                for (k, u) in x {
+                    assert_close(u, &y[k], &format!("{at}.{k}"));
+                }
+            }
+            _ => assert_eq!(a, b, "{at}"),
+        }
+    }
+
+    fn err_of(text: &str) -> String {
+        Scenario::from_toml_str(text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        assert!(err_of("[sensor]\nperiod_s = 0.0").contains("sensor.period_s"));
+        assert!(err_of("[sensor]\nperiod_s = nan").contains("sensor.period_s"));
+        assert!(err_of("[sensor]\nfov_deg = 0.0").contains("sensor.fov_deg"));
+        assert!(err_of("[robot]\nsigma_v_per_speed = -0.1").contains("robot.sigma_v_per_speed"));
+        assert!(err_of("[robot]\ndt_s = inf").contains("robot.dt_s"));
+        assert!(err_of("actions = []").contains("actions"));
+        assert!(err_of("[path]\npoints = [[1.0, 1.0], [1.0, 1.0]]").contains("zero length"));
+        assert!(err_of("[mission]\ndelta = -1.0").contains("mission.delta"));
+        assert!(err_of("[sensor]\nperiod_s = 0.25").contains("whole multiple"));
+        let e = err_of("[[actions]]\nname = \"f\"\nkind = \"forward\"\nspeed_m_per_s = 0.1");
+        assert!(e.contains("actions[0].duration_s"), "{e}");
+    }
+
+    #[test]
+    fn unknown_fields_and_wrong_types_are_rejected() {
+        let e = err_of("[sensor]\nmax_rang_m = 20.0");
+        assert!(e.contains("max_rang_m"), "{e}");
+        let e = err_of("[robot]\ndt_s = \"fast\"");
+        assert!(e.contains("dt_s"), "{e}");
+        let e = err_of("bogus = 1");
+        assert!(e.contains("bogus"), "{e}");
+    }
+}

@@ -1,0 +1,340 @@
+//! Validation of a parsed scenario, one function per TOML table, into the checked
+//! [`Scenario`]: every number finite and in range, with errors naming the field, the value and
+//! what would be valid.
+
+use super::config::{ActionConfig, ActionKind, AssociationConfig, ScenarioConfig};
+use super::{Robot, Scenario, ScenarioError, Steering, Task};
+use crate::action::{Action, Motion};
+use crate::geometry::{Polyline, Segment};
+use crate::world::{Association, MotionNoise, SensorParams, World};
+use nalgebra::Point2;
+
+fn invalid(
+    field: impl Into<String>,
+    value: impl ToString,
+    reason: impl Into<String>,
+) -> ScenarioError {
+    ScenarioError::Invalid {
+        field: field.into(),
+        value: value.to_string(),
+        reason: reason.into(),
+    }
+}
+
+/// Checks that `x` is finite and strictly positive.
+fn positive(field: &str, x: f64) -> Result<f64, ScenarioError> {
+    if !x.is_finite() {
+        return Err(invalid(field, x, "must be a finite number"));
+    }
+    if x <= 0.0 {
+        return Err(invalid(field, x, "must be greater than zero"));
+    }
+    Ok(x)
+}
+
+/// Checks that `x` is finite and not negative.
+fn non_negative(field: &str, x: f64) -> Result<f64, ScenarioError> {
+    if !x.is_finite() {
+        return Err(invalid(field, x, "must be a finite number"));
+    }
+    if x < 0.0 {
+        return Err(invalid(field, x, "must not be negative"));
+    }
+    Ok(x)
+}
+
+fn finite_point(field: &str, p: [f64; 2]) -> Result<Point2<f64>, ScenarioError> {
+    if !(p[0].is_finite() && p[1].is_finite()) {
+        return Err(invalid(
+            field,
+            format!("{p:?}"),
+            "coordinates must be finite numbers",
+        ));
+    }
+    Ok(Point2::new(p[0], p[1]))
+}
+
+/// A whole scenario file, as parsed (unchecked). See [`CORRIDOR_TOML`] for a commented example.
+impl ScenarioConfig {
+    /// Validates every field into a checked [`Scenario`].
+    pub fn validate(&self) -> Result<Scenario, ScenarioError> {
+        if self.name.trim().is_empty() {
+            return Err(invalid("name", "\"\"", "give the scenario a name"));
+        }
+        let (dt_s, noise) = robot_noise(self)?;
+        let (sensor, association) = sensor(self, dt_s)?;
+        let task = task(self)?;
+        collect(self)?;
+        Ok(Scenario {
+            name: self.name.clone(),
+            world: world(self)?,
+            path: path(self)?,
+            robot: Robot {
+                dt_s,
+                noise,
+                steering: steering(self)?,
+            },
+            sensor,
+            association,
+            actions: actions(self)?,
+            task,
+            collect: self.collect.clone(),
+        })
+    }
+}
+
+/// `[world]`: finite wall ends and beacons, at least one beacon.
+fn world(c: &ScenarioConfig) -> Result<World, ScenarioError> {
+    let mut walls = Vec::with_capacity(c.world.walls.len());
+    for (i, w) in c.world.walls.iter().enumerate() {
+        let f = format!("world.walls[{i}]");
+        let a = finite_point(&f, [w[0], w[1]])?;
+        let b = finite_point(&f, [w[2], w[3]])?;
+        walls.push(Segment::new(a, b));
+    }
+    let mut beacons = Vec::with_capacity(c.world.beacons.len());
+    for (i, b) in c.world.beacons.iter().enumerate() {
+        beacons.push(finite_point(&format!("world.beacons[{i}]"), *b)?);
+    }
+    if beacons.is_empty() {
+        return Err(invalid(
+            "world.beacons",
+            "[]",
+            "SLAM needs at least one beacon",
+        ));
+    }
+    Ok(World { walls, beacons })
+}
+
+/// `[path]`: at least two finite points and a positive length.
+fn path(c: &ScenarioConfig) -> Result<Polyline, ScenarioError> {
+    if c.path.points.len() < 2 {
+        return Err(invalid(
+            "path.points",
+            format!("{:?}", c.path.points),
+            "a path needs at least two points, start and destination",
+        ));
+    }
+    let mut points = Vec::with_capacity(c.path.points.len());
+    for (i, p) in c.path.points.iter().enumerate() {
+        points.push(finite_point(&format!("path.points[{i}]"), *p)?);
+    }
+    let path = Polyline::new(points);
+    if path.length() <= 1e-9 {
+        return Err(invalid(
+            "path.points",
+            format!("{:?}", c.path.points),
+            "the path has zero length; start and destination must differ",
+        ));
+    }
+    Ok(path)
+}
+
+/// `[robot]`: the integration period and the process noise.
+fn robot_noise(c: &ScenarioConfig) -> Result<(f64, MotionNoise), ScenarioError> {
+    let r = &c.robot;
+    let dt_s = positive("robot.dt_s", r.dt_s)?;
+    let noise = MotionNoise {
+        v_floor_m_per_s: non_negative("robot.sigma_v_floor_m_per_s", r.sigma_v_floor_m_per_s)?,
+        v_per_speed: non_negative("robot.sigma_v_per_speed", r.sigma_v_per_speed)?,
+        w_floor_rad_per_s: non_negative(
+            "robot.sigma_w_floor_deg_per_s",
+            r.sigma_w_floor_deg_per_s,
+        )?
+        .to_radians(),
+        w_per_speed_rad_per_m: non_negative(
+            "robot.sigma_w_per_speed_deg_per_m",
+            r.sigma_w_per_speed_deg_per_m,
+        )?
+        .to_radians(),
+        w_per_rate: non_negative("robot.sigma_w_per_rate", r.sigma_w_per_rate)?,
+    };
+    Ok((dt_s, noise))
+}
+
+/// `[robot]`: the path-following gains.
+fn steering(c: &ScenarioConfig) -> Result<Steering, ScenarioError> {
+    let r = &c.robot;
+    Ok(Steering {
+        gain_per_s: non_negative("robot.steering_gain_per_s", r.steering_gain_per_s)?,
+        lookahead_m: positive("robot.steering_lookahead_m", r.steering_lookahead_m)?,
+        max_rate_rad_per_s: non_negative("robot.max_steering_deg_per_s", r.max_steering_deg_per_s)?
+            .to_radians(),
+    })
+}
+
+/// `[sensor]`: range, field of view, a period that is a whole multiple of `robot.dt_s`, noise
+/// and association.
+fn sensor(c: &ScenarioConfig, dt_s: f64) -> Result<(SensorParams, Association), ScenarioError> {
+    let s = &c.sensor;
+    let max_range_m = positive("sensor.max_range_m", s.max_range_m)?;
+    let fov_deg = positive("sensor.fov_deg", s.fov_deg)?;
+    if fov_deg > 360.0 {
+        return Err(invalid("sensor.fov_deg", fov_deg, "must be at most 360"));
+    }
+    let period_s = positive("sensor.period_s", s.period_s)?;
+    let ratio = period_s / dt_s;
+    if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 {
+        return Err(invalid(
+            "sensor.period_s",
+            period_s,
+            format!("must be a whole multiple of robot.dt_s = {dt_s}"),
+        ));
+    }
+    let sigma_range_m = positive("sensor.sigma_range_m", s.sigma_range_m)?;
+    let sigma_bearing_rad = positive("sensor.sigma_bearing_deg", s.sigma_bearing_deg)?.to_radians();
+    let association = match s.association {
+        AssociationConfig::KnownIdentity => Association::KnownIdentity,
+        AssociationConfig::NearestNeighbour => Association::NearestNeighbour {
+            gate_chi2: positive("sensor.gate_chi2", s.gate_chi2)?,
+        },
+    };
+    let sensor = SensorParams {
+        max_range_m,
+        fov_rad: fov_deg.to_radians(),
+        period_s,
+        sigma_range_m,
+        sigma_bearing_rad,
+    };
+    Ok((sensor, association))
+}
+
+/// `[[actions]]`: each valid, names unique, at least one forward action.
+fn actions(c: &ScenarioConfig) -> Result<Vec<Action>, ScenarioError> {
+    if c.actions.is_empty() {
+        return Err(invalid(
+            "actions",
+            "[]",
+            "the action set U must not be empty",
+        ));
+    }
+    let mut actions = Vec::with_capacity(c.actions.len());
+    for (i, a) in c.actions.iter().enumerate() {
+        let action = action(a, i)?;
+        if actions.iter().any(|b: &Action| b.name == action.name) {
+            return Err(invalid(
+                format!("actions[{i}].name"),
+                format!("{:?}", action.name),
+                "action names must be unique",
+            ));
+        }
+        actions.push(action);
+    }
+    if !actions
+        .iter()
+        .any(|a| matches!(a.motion, Motion::Forward { .. }))
+    {
+        return Err(invalid(
+            "actions",
+            format!("{} actions", actions.len()),
+            "needs at least one forward action, or the destination can never be reached",
+        ));
+    }
+    Ok(actions)
+}
+
+/// `[mission]`: positive `δ` and time limit.
+fn task(c: &ScenarioConfig) -> Result<Task, ScenarioError> {
+    let m = &c.mission;
+    Ok(Task {
+        metric: m.metric,
+        delta: positive("mission.delta", m.delta)?,
+        time_limit_s: positive("mission.time_limit_s", m.time_limit_s)?,
+        distance: m.distance,
+    })
+}
+
+/// `[collect]`: counts and factors in range.
+fn collect(config: &ScenarioConfig) -> Result<(), ScenarioError> {
+    let c = &config.collect;
+    if c.seeds_per_pair == 0 || c.seeds_per_pair > 1000 {
+        return Err(invalid(
+            "collect.seeds_per_pair",
+            c.seeds_per_pair,
+            "must be between 1 and 1000",
+        ));
+    }
+    if c.steps_per_run < 2 || c.steps_per_run > 100_000 {
+        return Err(invalid(
+            "collect.steps_per_run",
+            c.steps_per_run,
+            "must be between 2 and 100000",
+        ));
+    }
+    for (i, f) in c.boost_fractions.iter().enumerate() {
+        if !(f.is_finite() && (0.0..1.0).contains(f)) {
+            return Err(invalid(
+                format!("collect.boost_fractions[{i}]"),
+                f,
+                "must be in [0, 1)",
+            ));
+        }
+    }
+    let upper = positive("collect.upper_factor", c.upper_factor)?;
+    let lower = positive("collect.lower_factor", c.lower_factor)?;
+    if lower >= upper {
+        return Err(invalid(
+            "collect.lower_factor",
+            lower,
+            format!("must be below collect.upper_factor = {upper}"),
+        ));
+    }
+    Ok(())
+}
+
+fn action(a: &ActionConfig, i: usize) -> Result<Action, ScenarioError> {
+    let field = |f: &str| format!("actions[{i}].{f}");
+    if a.name.trim().is_empty() {
+        return Err(invalid(field("name"), "\"\"", "every action needs a name"));
+    }
+    match a.kind {
+        ActionKind::Forward | ActionKind::Backward => {
+            if a.rate_deg_per_s.is_some() {
+                return Err(invalid(
+                    field("rate_deg_per_s"),
+                    a.rate_deg_per_s.unwrap_or_default(),
+                    "only rotations have a turn rate; use speed_m_per_s and duration_s",
+                ));
+            }
+            let speed = a.speed_m_per_s.ok_or_else(|| {
+                invalid(
+                    field("speed_m_per_s"),
+                    "missing",
+                    "forward/backward actions need a speed",
+                )
+            })?;
+            let duration = a.duration_s.ok_or_else(|| {
+                invalid(
+                    field("duration_s"),
+                    "missing",
+                    "forward/backward actions need a duration",
+                )
+            })?;
+            let speed = positive(&field("speed_m_per_s"), speed)?;
+            let duration = positive(&field("duration_s"), duration)?;
+            Ok(if a.kind == ActionKind::Forward {
+                Action::forward(&a.name, speed, duration)
+            } else {
+                Action::backward(&a.name, speed, duration)
+            })
+        }
+        ActionKind::Rotate => {
+            if a.speed_m_per_s.is_some() || a.duration_s.is_some() {
+                return Err(invalid(
+                    field("kind"),
+                    "\"rotate\"",
+                    "a rotation takes only rate_deg_per_s (its duration is 180 / rate)",
+                ));
+            }
+            let rate = a.rate_deg_per_s.ok_or_else(|| {
+                invalid(
+                    field("rate_deg_per_s"),
+                    "missing",
+                    "a rotation needs a turn rate",
+                )
+            })?;
+            let rate = positive(&field("rate_deg_per_s"), rate)?;
+            Ok(Action::rotate(&a.name, rate.to_radians()))
+        }
+    }
+}
