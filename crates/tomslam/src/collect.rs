@@ -120,14 +120,14 @@ pub enum CollectError {
     },
 }
 
-/// Runs the protocol and returns all transitions, ordered by run and step; `progress` ticks
-/// once per finished run ([`run_count`] runs).
-pub fn collect(
+/// One run of the protocol: forward action, backward action, boost level (fraction of `δ`).
+type ProtocolRun = (usize, usize, f64);
+
+/// The runs of the protocol, and the indices of the fastest forward action and of the rotation.
+fn protocol_plan(
     scenario: &Scenario,
     config: &CollectConfig,
-    base_seed: u64,
-    progress: &dyn Progress,
-) -> Result<Vec<Transition>, CollectError> {
+) -> Result<(Vec<ProtocolRun>, usize, usize), CollectError> {
     let idx = |want: fn(&Motion) -> bool| -> Vec<usize> {
         scenario
             .actions
@@ -148,14 +148,12 @@ pub fn collect(
     if backwards.is_empty() {
         return Err(CollectError::MissingAction("backward"));
     }
-    let fastest = *forwards
+    let speed = |i: usize| -scenario.actions[i].delta_d_m() / scenario.actions[i].duration_s;
+    let fastest = forwards
         .iter()
-        .max_by(|&&a, &&b| {
-            let speed =
-                |i: usize| -scenario.actions[i].delta_d_m() / scenario.actions[i].duration_s;
-            speed(a).total_cmp(&speed(b))
-        })
-        .expect("checked non-empty");
+        .copied()
+        .max_by(|&a, &b| speed(a).total_cmp(&speed(b)))
+        .ok_or(CollectError::MissingAction("forward"))?;
     let mut plan = Vec::new();
     for &f in &forwards {
         for &b in &backwards {
@@ -169,6 +167,18 @@ pub fn collect(
             }
         }
     }
+    Ok((plan, fastest, rotate))
+}
+
+/// Runs the protocol and returns all transitions, ordered by run and step; `progress` ticks
+/// once per finished run ([`run_count`] runs).
+pub fn collect(
+    scenario: &Scenario,
+    config: &CollectConfig,
+    base_seed: u64,
+    progress: &dyn Progress,
+) -> Result<Vec<Transition>, CollectError> {
+    let (plan, fastest, rotate) = protocol_plan(scenario, config)?;
     let delta = scenario.task.delta;
     let runs: Vec<Result<Vec<Transition>, CollectError>> = plan
         .par_iter()

@@ -136,7 +136,7 @@ impl Polyline {
             }
             remaining -= len;
         }
-        *self.points.last().expect("validated polyline has points")
+        self.points.last().copied().unwrap_or_else(Point2::origin)
     }
 
     /// Direction of travel (rad) at arc length `s`.

@@ -139,6 +139,9 @@ pub enum DpError {
         /// The finite lower bound.
         lower: f64,
     },
+    /// The solver's second thread stopped abnormally (a bug: please report it).
+    #[error("the certified solver's lower-bound thread stopped abnormally")]
+    SolverThread,
     /// The oracle needs `w_i0 = 0` for every action.
     #[error("the exact oracle needs a deterministic model; action `{action}` has w0 = {w0}")]
     NotDeterministic {

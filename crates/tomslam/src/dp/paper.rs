@@ -79,7 +79,6 @@ fn interp(xs: &[f64], x: f64) -> (usize, f64) {
 }
 
 /// Runs the algorithm of Section III-C.
-#[allow(clippy::needless_range_loop)] // i, j index V, next, policy and both tables.
 pub fn solve_paper(problem: &Problem, opts: &PaperOptions) -> Result<PaperSolution, DpError> {
     check_size(opts.n_p, opts.n_d)?;
     if !(opts.epsilon.is_finite() && opts.epsilon > 0.0) {
@@ -93,11 +92,42 @@ pub fn solve_paper(problem: &Problem, opts: &PaperOptions) -> Result<PaperSoluti
     let ps = uniform(-delta, delta, opts.n_p);
     let ds = uniform(0.0, problem.d0_m(), opts.n_d);
     let (np, nd) = (ps.len(), ds.len());
-    let tol = 1e-9 * (ds[1] - ds[0]);
-    // Precompute per (action, p node): interpolation cell in p, or None if inadmissible.
     let acts = &problem.model().actions;
-    let p_succ: Vec<Vec<Option<(usize, f64)>>> = acts
-        .iter()
+    let p_succ = p_successors(problem, &ps);
+    let d_succ = d_successors(problem, &ds);
+    let mut v = vec![0.0f64; np * nd];
+    let mut next = v.clone();
+    let mut policy = vec![u8::MAX; np * nd];
+    let mut report = IterReport {
+        iterations: 0,
+        residual: f64::INFINITY,
+        termination: Termination::MaxIterations,
+    };
+    while report.iterations < opts.max_iterations {
+        let change = sweep(acts, &p_succ, &d_succ, (np, nd), &v, &mut next, &mut policy);
+        std::mem::swap(&mut v, &mut next);
+        report.iterations += 1;
+        report.residual = change;
+        if change <= opts.epsilon {
+            report.termination = Termination::Converged;
+            break;
+        }
+    }
+    Ok(PaperSolution {
+        p_signed: ps,
+        d_nodes: ds,
+        value: v,
+        policy,
+        report,
+    })
+}
+
+/// Per (action, p node): the interpolation cell of the successor in p, or `None` if the
+/// action is inadmissible there.
+fn p_successors(problem: &Problem, ps: &[f64]) -> Vec<Vec<Option<(usize, f64)>>> {
+    let delta = problem.delta();
+    let acts = &problem.model().actions;
+    acts.iter()
         .map(|am| {
             ps.iter()
                 .map(|&p| {
@@ -114,14 +144,20 @@ pub fn solve_paper(problem: &Problem, opts: &PaperOptions) -> Result<PaperSoluti
                         return None;
                     }
                     let signed = am.action.heading_after(h).sign() * mag;
-                    Some(interp(&ps, signed))
+                    Some(interp(ps, signed))
                 })
                 .collect()
         })
-        .collect();
-    // Per (action, d node): Some(None) = reaches destination, Some(Some(cell)), None = leaves.
-    let d_succ: Vec<Vec<DSucc>> = acts
-        .iter()
+        .collect()
+}
+
+/// Per (action, d node): `Some(None)` reaches the destination, `Some(Some(cell))`, `None`
+/// leaves the domain.
+fn d_successors(problem: &Problem, ds: &[f64]) -> Vec<Vec<DSucc>> {
+    let nd = ds.len();
+    let tol = 1e-9 * (ds[1] - ds[0]);
+    let acts = &problem.model().actions;
+    acts.iter()
         .map(|am| {
             ds.iter()
                 .map(|&d| {
@@ -131,15 +167,25 @@ pub fn solve_paper(problem: &Problem, opts: &PaperOptions) -> Result<PaperSoluti
                     } else if x > ds[nd - 1] + tol {
                         None
                     } else {
-                        Some(Some(interp(&ds, x)))
+                        Some(Some(interp(ds, x)))
                     }
                 })
                 .collect()
         })
-        .collect();
-    let mut v = vec![0.0f64; np * nd];
-    let mut next = v.clone();
-    let mut policy = vec![u8::MAX; np * nd];
+        .collect()
+}
+
+#[allow(clippy::needless_range_loop)] // i, j index V, next, policy and both tables.
+/// One Jacobi sweep of eq. (17): `next` and `policy` from `v`; returns `max |V_{n+1} − V_n|`.
+fn sweep(
+    acts: &[crate::model::ActionModel],
+    p_succ: &[Vec<Option<(usize, f64)>>],
+    d_succ: &[Vec<DSucc>],
+    (np, nd): (usize, usize),
+    v: &[f64],
+    next: &mut [f64],
+    policy: &mut [u8],
+) -> f64 {
     let lerp = |a: f64, b: f64, t: f64| {
         if t == 0.0 {
             a
@@ -149,68 +195,48 @@ pub fn solve_paper(problem: &Problem, opts: &PaperOptions) -> Result<PaperSoluti
             a + t * (b - a)
         }
     };
-    let mut report = IterReport {
-        iterations: 0,
-        residual: f64::INFINITY,
-        termination: Termination::MaxIterations,
-    };
-    while report.iterations < opts.max_iterations {
-        let mut change: f64 = 0.0;
-        for i in 0..np {
-            for j in 1..nd {
-                let mut best = f64::INFINITY;
-                let mut arg = u8::MAX;
-                for (a, am) in acts.iter().enumerate() {
-                    let (Some((pi, pt)), Some(dc)) = (p_succ[a][i], d_succ[a][j]) else {
-                        continue;
-                    };
-                    let succ = match dc {
-                        None => 0.0,
-                        Some((dj, dt)) => {
-                            let at = |ii: usize| lerp(v[ii * nd + dj], v[ii * nd + dj + 1], dt);
-                            let lo = at(pi);
-                            if pt == 0.0 {
-                                lo
-                            } else {
-                                lerp(lo, at(pi + 1), pt)
-                            }
+    let mut change: f64 = 0.0;
+    for i in 0..np {
+        for j in 1..nd {
+            let mut best = f64::INFINITY;
+            let mut arg = u8::MAX;
+            for (a, am) in acts.iter().enumerate() {
+                let (Some((pi, pt)), Some(dc)) = (p_succ[a][i], d_succ[a][j]) else {
+                    continue;
+                };
+                let succ = match dc {
+                    None => 0.0,
+                    Some((dj, dt)) => {
+                        let at = |ii: usize| lerp(v[ii * nd + dj], v[ii * nd + dj + 1], dt);
+                        let lo = at(pi);
+                        if pt == 0.0 {
+                            lo
+                        } else {
+                            lerp(lo, at(pi + 1), pt)
                         }
-                    };
-                    let c = am.action.duration_s + succ;
-                    if c < best {
-                        best = c;
-                        arg = a as u8;
                     }
-                }
-                let k = i * nd + j;
-                next[k] = best;
-                policy[k] = arg;
-                let old = v[k];
-                if best.is_finite() || old.is_finite() {
-                    let dlt = if best.is_finite() && old.is_finite() {
-                        (best - old).abs()
-                    } else {
-                        f64::INFINITY
-                    };
-                    change = change.max(dlt);
+                };
+                let c = am.action.duration_s + succ;
+                if c < best {
+                    best = c;
+                    arg = a as u8;
                 }
             }
-        }
-        std::mem::swap(&mut v, &mut next);
-        report.iterations += 1;
-        report.residual = change;
-        if change <= opts.epsilon {
-            report.termination = Termination::Converged;
-            break;
+            let k = i * nd + j;
+            next[k] = best;
+            policy[k] = arg;
+            let old = v[k];
+            if best.is_finite() || old.is_finite() {
+                let dlt = if best.is_finite() && old.is_finite() {
+                    (best - old).abs()
+                } else {
+                    f64::INFINITY
+                };
+                change = change.max(dlt);
+            }
         }
     }
-    Ok(PaperSolution {
-        p_signed: ps,
-        d_nodes: ds,
-        value: v,
-        policy,
-        report,
-    })
+    change
 }
 
 impl PaperSolution {

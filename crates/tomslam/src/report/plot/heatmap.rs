@@ -109,7 +109,18 @@ fn draw<DB: DrawingBackend>(
                 }),
         )
         .map_err(|e| e.to_string())?;
-    // Side panel: colour bar or action legend.
+    draw_side(&side, legend, lo, hi)
+}
+
+/// The side panel: the action legend of a control-law map, or the colour bar of a value map
+/// spanning `lo..hi` seconds.
+fn draw_side<DB: DrawingBackend>(
+    side: &DrawingArea<DB, Shift>,
+    legend: Option<&[String]>,
+    lo: f64,
+    hi: f64,
+) -> Result<(), String> {
+    let palette = |k: usize| Palette99::pick(k).to_rgba();
     let side = side.margin(40, 40, 10, 10);
     match legend {
         Some(names) => {

@@ -49,12 +49,9 @@ pub fn ellipse(mean: Point2<f64>, cov: &Matrix2<f64>, k: f64, n: usize) -> Vec<(
         .collect()
 }
 
-impl Figure for MapFigure {
-    fn size(&self) -> (u32, u32) {
-        (1600, 520)
-    }
-
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+impl MapFigure {
+    /// The `(x, y)` ranges of the walls, beacons and true path (m).
+    fn extent(&self) -> ((f64, f64), (f64, f64)) {
         let xs = self
             .walls
             .iter()
@@ -73,6 +70,17 @@ impl Figure for MapFigure {
         let (y_lo, y_hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), y| {
             (l.min(y), h.max(y))
         });
+        ((x_lo, x_hi), (y_lo, y_hi))
+    }
+}
+
+impl Figure for MapFigure {
+    fn size(&self) -> (u32, u32) {
+        (1600, 520)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let ((x_lo, x_hi), (y_lo, y_hi)) = self.extent();
         let xr = padded(x_lo, x_hi, 0.03);
         let yr = padded(y_lo, y_hi, 0.25);
         let mut chart = ChartBuilder::on(root)

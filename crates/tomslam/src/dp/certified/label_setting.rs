@@ -1,0 +1,355 @@
+//! Label-setting on the reversed graph: Dijkstra for the lower bound, Knuth's min–max
+//! generalisation for the upper bound, with one FIFO queue per action duration.
+
+use super::graph::{Edges, invert, invert_ranges};
+use super::residual::bellman_residual;
+use super::{NO_ACTION, NONE, PassReport};
+use crate::dp::Termination;
+use std::collections::VecDeque;
+
+/// How an action's several successors combine.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum Combine {
+    /// Worst successor (upper bound, robust max): Knuth's generalisation of Dijkstra.
+    Max,
+    /// Best successor (lower bound).
+    Min,
+}
+
+/// One way a settled node can be the successor of other nodes: under action `action`, from
+/// heading `hp` at d node `jp` (all p predecessors of the settled node there at once).
+#[derive(Clone, Copy)]
+struct Trigger {
+    /// Internal index of `(hp, p node 0, jp)`.
+    base: u32,
+    /// Start of this `(action, hp, jp)` row in the counters (`Max` only).
+    counter_base: u32,
+    /// Offset of the action's p-predecessor CSR in [`Pass::p_off`].
+    p_off_base: u32,
+    action: u8,
+    /// Duration class (index into the FIFO queues).
+    class: u8,
+}
+
+/// State of one label-setting pass. Nodes are numbered p-fastest internally,
+/// `k = (h · n_d + j) · n_p + i`, so that the predecessors of a node under one action — a
+/// run of consecutive p nodes at one d node — are contiguous in memory.
+struct Pass {
+    n_p: usize,
+    n_pd: usize,
+    combine: Combine,
+    durations: Vec<f64>,
+    value: Vec<f64>,
+    policy: Vec<u8>,
+    /// Knuth's counters (`Max` only), one row of `n_p` per `(action, allowed heading, d node)`:
+    /// successors settled so far. Zero-initialised, so untouched rows cost nothing.
+    settled: Vec<u16>,
+    queues: Vec<VecDeque<(u32, f64)>>,
+    relaxed: u64,
+    /// CSR over `(heading, d node)` of the triggers of a settled node, in the order
+    /// (action, predecessor d node, predecessor heading) — the order of the edges of the
+    /// reversed graph, which fixes how ties between equal labels are broken.
+    trig_off: Vec<u32>,
+    trigs: Vec<Trigger>,
+    /// Per action, CSR over p nodes `b` of the p nodes `a` with `lo(a) ≤ b ≤ hi(a)`, each packed
+    /// as `a | len(a) << 16` with `len` the size of `a`'s successor range.
+    p_off: Vec<u32>,
+    p_items: Vec<u32>,
+}
+
+impl Pass {
+    /// Relaxes every edge into the just-settled node `v`.
+    #[inline(always)]
+    fn relax(&mut self, v: usize) {
+        let n_p = self.n_p;
+        let iv = v % n_p;
+        let hj = v / n_p;
+        let dv = self.value[v];
+        let (t0, t1) = (self.trig_off[hj] as usize, self.trig_off[hj + 1] as usize);
+        for t in t0..t1 {
+            let tr = self.trigs[t];
+            let o = tr.p_off_base as usize + iv;
+            let (q0, q1) = (self.p_off[o] as usize, self.p_off[o + 1] as usize);
+            if q0 == q1 {
+                continue;
+            }
+            self.relaxed += (q1 - q0) as u64;
+            let cand = dv + self.durations[tr.class as usize];
+            let base = tr.base as usize;
+            let cbase = tr.counter_base as usize;
+            for q in q0..q1 {
+                let item = self.p_items[q];
+                let ip = (item & 0xffff) as usize;
+                let len = (item >> 16) as u16;
+                let u = base + ip;
+                if self.combine == Combine::Max && len > 1 {
+                    // Available only once its last (largest) successor is settled.
+                    let c = &mut self.settled[cbase + ip];
+                    *c += 1;
+                    if *c < len {
+                        continue;
+                    }
+                }
+                // A settled node has value ≤ dv < cand (durations are > 0), so the
+                // test also skips settled nodes.
+                if cand < self.value[u] {
+                    self.value[u] = cand;
+                    self.policy[u] = tr.action;
+                    self.queues[tr.class as usize].push_back((u as u32, cand));
+                }
+            }
+        }
+    }
+}
+
+/// Label-setting on the reversed graph; returns values, policy (in the public layout of
+/// [`CertifiedSolution::index`]) and report.
+pub(super) fn label_setting(
+    n_p: usize,
+    n_d: usize,
+    edges: &[Edges],
+    combine: Combine,
+    progress: &mut dyn FnMut(usize, usize),
+) -> (Vec<f64>, Vec<u8>, PassReport) {
+    let s = settle(n_p, n_d, edges, combine, progress);
+    let residual = bellman_residual(n_p, n_d, edges, combine, &s.value, 0..2);
+    (
+        to_public(&s.value, n_p, n_d),
+        to_public(&s.policy, n_p, n_d),
+        s.report(residual),
+    )
+}
+
+/// Values and policy of one pass in the internal layout, before the residual check.
+pub(super) struct Settled {
+    pub(super) value: Vec<f64>,
+    pub(super) policy: Vec<u8>,
+    finite: usize,
+    relaxed: u64,
+}
+
+impl Settled {
+    pub(super) fn report(&self, residual: f64) -> PassReport {
+        PassReport {
+            finite_nodes: self.finite,
+            edges_relaxed: self.relaxed,
+            residual,
+            termination: Termination::Converged,
+        }
+    }
+}
+
+/// Per action: its duration class, its p-predecessor CSR (packed) and its d-predecessor CSR.
+struct Tables {
+    durations: Vec<f64>,
+    class: Vec<u8>,
+    p_off: Vec<u32>,
+    p_items: Vec<u32>,
+    p_off_base: Vec<u32>,
+    d_inv: Vec<(Vec<u32>, Vec<u32>)>,
+}
+
+fn tables(n_p: usize, n_d: usize, edges: &[Edges]) -> Tables {
+    // One FIFO queue per distinct duration: labels of one class enter in nondecreasing order.
+    let mut durations: Vec<f64> = Vec::new();
+    let mut class = Vec::with_capacity(edges.len());
+    let mut p_off: Vec<u32> = Vec::with_capacity(edges.len() * (n_p + 1));
+    let mut p_items: Vec<u32> = Vec::new();
+    let mut p_off_base = Vec::with_capacity(edges.len());
+    // Per action, for each d node, the d nodes (≥ 1) whose successor it is.
+    let mut d_inv = Vec::with_capacity(edges.len());
+    for e in edges {
+        let c = durations
+            .iter()
+            .position(|&c| c == e.duration_s)
+            .unwrap_or_else(|| {
+                durations.push(e.duration_s);
+                durations.len() - 1
+            });
+        class.push(c as u8);
+        let (off, items) = invert_ranges(&e.succ_lo, &e.succ_hi, n_p);
+        p_off_base.push(p_off.len() as u32);
+        let shift = p_items.len() as u32;
+        p_off.extend(off.iter().map(|&o| o + shift));
+        p_items.extend(items.iter().map(|&a| {
+            let len = e.succ_hi[a as usize] - e.succ_lo[a as usize] + 1;
+            a | len << 16
+        }));
+        let mut succ_d = e.succ_d.clone();
+        // d node 0 is the destination: never a source.
+        succ_d[0] = NONE;
+        d_inv.push(invert(&succ_d, n_d));
+    }
+    Tables {
+        durations,
+        class,
+        p_off,
+        p_items,
+        p_off_base,
+        d_inv,
+    }
+}
+
+/// The trigger CSR over `(heading, d node)` and the number of counter rows.
+fn triggers(
+    n_p: usize,
+    n_d: usize,
+    edges: &[Edges],
+    combine: Combine,
+    t: &Tables,
+) -> (Vec<u32>, Vec<Trigger>, u32) {
+    let n_pd = n_p * n_d;
+    let (class, p_off_base, d_inv) = (&t.class, &t.p_off_base, &t.d_inv);
+    // Counter rows: one block of n_pd per (action, allowed heading).
+    let mut slot = vec![[u32::MAX; 2]; edges.len()];
+    let mut n_slots = 0u32;
+    for (s, e) in slot.iter_mut().zip(edges) {
+        for (sh, _) in s.iter_mut().zip(e.allowed).filter(|(_, ok)| *ok) {
+            *sh = n_slots;
+            n_slots += 1;
+        }
+    }
+    let mut trig_off = vec![0u32; 2 * n_d + 1];
+    let mut trigs = Vec::new();
+    for hv in 0..2 {
+        for jv in 0..n_d {
+            for (a, e) in edges.iter().enumerate() {
+                let (d_off, d_items) = &d_inv[a];
+                for &jp in &d_items[d_off[jv] as usize..d_off[jv + 1] as usize] {
+                    for hp in (0..2).filter(|&hp| e.allowed[hp] && e.heading_after[hp] == hv) {
+                        trigs.push(Trigger {
+                            base: ((hp * n_d + jp as usize) * n_p) as u32,
+                            counter_base: if combine == Combine::Max {
+                                (slot[a][hp] as usize * n_pd + jp as usize * n_p) as u32
+                            } else {
+                                0
+                            },
+                            p_off_base: p_off_base[a],
+                            action: a as u8,
+                            class: class[a],
+                        });
+                    }
+                }
+            }
+            trig_off[hv * n_d + jv + 1] = trigs.len() as u32;
+        }
+    }
+    (trig_off, trigs, n_slots)
+}
+
+impl Pass {
+    fn new(n_p: usize, n_d: usize, edges: &[Edges], combine: Combine) -> Self {
+        let n_pd = n_p * n_d;
+        let t = tables(n_p, n_d, edges);
+        let (trig_off, trigs, n_slots) = triggers(n_p, n_d, edges, combine, &t);
+        let settled = if combine == Combine::Max {
+            vec![0u16; n_slots as usize * n_pd]
+        } else {
+            Vec::new()
+        };
+        Pass {
+            n_p,
+            n_pd,
+            combine,
+            value: vec![f64::INFINITY; 2 * n_pd],
+            policy: vec![NO_ACTION; 2 * n_pd],
+            settled,
+            queues: vec![VecDeque::new(); t.durations.len()],
+            durations: t.durations,
+            relaxed: 0,
+            trig_off,
+            trigs,
+            p_off: t.p_off,
+            p_items: t.p_items,
+        }
+    }
+}
+
+/// The label-setting itself (see [`label_setting`]).
+pub(super) fn settle(
+    n_p: usize,
+    n_d: usize,
+    edges: &[Edges],
+    combine: Combine,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Settled {
+    let n = 2 * n_p * n_d;
+    let mut pass = Pass::new(n_p, n_d, edges, combine);
+    let mut finite = 0usize;
+    for h in 0..2 {
+        for i in 0..n_p {
+            pass.value[h * pass.n_pd + i] = 0.0;
+        }
+    }
+    for h in 0..2 {
+        for i in 0..n_p {
+            finite += 1;
+            pass.relax(h * pass.n_pd + i);
+        }
+    }
+    let report_every = (n / 100).max(1);
+    let mut next_report = (finite / report_every + 1) * report_every;
+    loop {
+        let mut best: Option<(usize, f64)> = None;
+        for (c, q) in pass.queues.iter().enumerate() {
+            if let Some(&(_, t)) = q.front()
+                && best.is_none_or(|(_, bt)| t < bt)
+            {
+                best = Some((c, t));
+            }
+        }
+        let Some((c, _)) = best else { break };
+        let Some((u, t)) = pass.queues[c].pop_front() else {
+            break;
+        };
+        let u = u as usize;
+        // Each strict improvement pushes once, so the entry is current iff its label is the
+        // node's value; stale entries carry a larger label.
+        if t > pass.value[u] {
+            continue;
+        }
+        finite += 1;
+        if finite == next_report {
+            next_report += report_every;
+            progress(finite, n);
+        }
+        pass.relax(u);
+    }
+    progress(n, n);
+    let Pass {
+        value,
+        mut policy,
+        relaxed,
+        ..
+    } = pass;
+    for k in 0..n_p {
+        // Destination nodes and unreachable nodes carry no action.
+        policy[k] = NO_ACTION;
+        policy[n_d * n_p + k] = NO_ACTION;
+    }
+    Settled {
+        value,
+        policy,
+        finite,
+        relaxed,
+    }
+}
+
+/// From the internal p-fastest layout to `(h · n_p + i) · n_d + j`.
+#[inline(never)]
+pub(super) fn to_public<T: Copy + Default>(x: &[T], n_p: usize, n_d: usize) -> Vec<T> {
+    let mut out = vec![T::default(); x.len()];
+    for h in 0..2 {
+        // Blocks of 64 p nodes keep both the reads and the writes in cache.
+        for i0 in (0..n_p).step_by(64) {
+            let i1 = (i0 + 64).min(n_p);
+            for j in 0..n_d {
+                let src = &x[(h * n_d + j) * n_p..][..n_p];
+                for i in i0..i1 {
+                    out[(h * n_p + i) * n_d + j] = src[i];
+                }
+            }
+        }
+    }
+    out
+}
