@@ -11,7 +11,7 @@ use tomslam::dp::certified::{DEFAULT_N_P, check_start, solve_certified_with_prog
 use tomslam::dp::oracle::exact_min_time;
 use tomslam::dp::paper::{PaperOptions, solve_paper};
 use tomslam::dp::rollout::{Noise, RolloutTermination, rollout, summarize};
-use tomslam::dp::{ControlLaw, Problem, SolveOptions};
+use tomslam::dp::{ControlLaw, Problem, SolveOptions, Termination};
 use tomslam::model::Model;
 use tomslam::report::plot::heatmap::{law_heatmaps, write_heatmap};
 use tomslam::report::write_atomic;
@@ -87,7 +87,7 @@ struct Summary {
     v_start_paper_s: Option<f64>,
     iterations: Option<usize>,
     residual: f64,
-    termination: String,
+    termination: Termination,
     solve_time_s: f64,
     rollout_time_s: f64,
     rollout_termination: RolloutTermination,
@@ -134,7 +134,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
     let start = problem.start();
     let t0 = Instant::now();
     // Fields both solvers share; each arm fills in its own.
-    let base = |n_p: usize, n_d: usize, residual: f64, termination: String| Summary {
+    let base = |n_p: usize, n_d: usize, residual: f64, termination: Termination| Summary {
         solver: args.solver,
         model: args.model.clone(),
         delta: problem.delta(),
@@ -176,7 +176,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
                     sol.grid.n_p(),
                     sol.grid.n_d(),
                     sol.upper_report.residual.max(sol.lower_report.residual),
-                    format!("{:?}", sol.upper_report.termination),
+                    sol.upper_report.termination,
                 )
             };
             (law, s)
@@ -197,12 +197,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
             let s = Summary {
                 v_start_paper_s: Some(sol.value_at(start.p, start.d_m)),
                 iterations: Some(sol.report.iterations),
-                ..base(
-                    n_p,
-                    n_d,
-                    sol.report.residual,
-                    format!("{:?}", sol.report.termination),
-                )
+                ..base(n_p, n_d, sol.report.residual, sol.report.termination)
             };
             (law, s)
         }
@@ -235,7 +230,7 @@ pub fn run(args: &SolveArgs) -> Result<()> {
     match (summary.v_start_lower_s, summary.v_start_upper_s) {
         (Some(lo), Some(up)) => say!("V(start) ∈ [{lo}, {up}] s (certified bracket)"),
         _ => say!(
-            "V(start) ≈ {:.1} s (paper solver, {} iterations, {:?}; no guarantee)",
+            "V(start) ≈ {:.1} s (paper solver, {} iterations, {}; no guarantee)",
             summary.v_start_paper_s.unwrap_or(f64::NAN),
             summary.iterations.unwrap_or(0),
             summary.termination

@@ -52,6 +52,15 @@ impl Heading {
     }
 }
 
+impl std::fmt::Display for Heading {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Heading::TowardGoal => "the destination",
+            Heading::TowardStart => "the start",
+        })
+    }
+}
+
 /// What an action does to the robot.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]

@@ -51,7 +51,7 @@ pub enum ControlError {
         steps: usize,
     },
     /// No action is admissible in this state.
-    #[error("no admissible action at p = {p}, d = {d_m} m, heading {heading:?}: {reason}")]
+    #[error("no admissible action at p = {p}, d = {d_m} m, facing {heading}: {reason}")]
     NoAdmissibleAction {
         /// Error bound.
         p: f64,

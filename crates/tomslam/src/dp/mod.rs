@@ -67,6 +67,28 @@ pub enum Unreachable {
     NoPathToDestination,
 }
 
+impl std::fmt::Display for Unreachable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Unreachable::NoAdmissibleAction => {
+                "every action would break p ≤ δ or leave d ≤ d0 (raise δ or lower the growth rates)"
+            }
+            Unreachable::NoPathToDestination => {
+                "some actions keep p ≤ δ but none leads to the destination (raise δ, or add slower or backward actions)"
+            }
+        })
+    }
+}
+
+impl std::fmt::Display for Termination {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Termination::Converged => "converged",
+            Termination::MaxIterations => "stopped at the iteration limit",
+        })
+    }
+}
+
 /// Errors of the DP layer.
 #[derive(Debug, Error)]
 pub enum DpError {
@@ -107,7 +129,7 @@ pub enum DpError {
     },
     /// The start cannot reach the destination on any law (rigorous lower bound is infinite).
     #[error(
-        "start (heading {heading:?}, p0 = {p0}, d0 = {d0_m} m) cannot reach the destination with δ = {delta}: {reason:?}"
+        "start (facing {heading}, p0 = {p0}, d0 = {d0_m} m) cannot reach the destination with δ = {delta}: {reason}"
     )]
     UnreachableStart {
         /// Start heading.

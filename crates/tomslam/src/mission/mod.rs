@@ -62,7 +62,7 @@ pub enum Outcome {
 pub enum MissionError {
     /// The controller chose an action the heading does not allow.
     #[error(
-        "step {step}: controller chose `{action}`, which is not allowed while facing {heading:?}"
+        "step {step}: controller chose `{action}`, which is not allowed while facing {heading}"
     )]
     InadmissibleAction {
         /// Decision step.

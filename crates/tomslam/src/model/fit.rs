@@ -210,8 +210,30 @@ pub struct PowerFit {
     pub residuals: Vec<f64>,
     /// Function evaluations used by LM.
     pub evaluations: usize,
-    /// LM termination, as text.
-    pub termination: String,
+    /// Why Levenberg–Marquardt stopped (always a success: failures are [`FitError`]s).
+    pub termination: FitTermination,
+}
+
+/// Why a successful Levenberg–Marquardt fit stopped (STYLE.md point 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FitTermination {
+    /// The residuals are exactly zero (noiseless data).
+    ResidualsZero,
+    /// The residuals are orthogonal to the Jacobian's columns (gradient tolerance).
+    Orthogonal,
+    /// The relative change of the cost or of the parameters fell below its tolerance.
+    Converged,
+}
+
+impl std::fmt::Display for FitTermination {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            FitTermination::ResidualsZero => "residuals are zero",
+            FitTermination::Orthogonal => "residuals orthogonal to the Jacobian",
+            FitTermination::Converged => "converged",
+        })
+    }
 }
 
 struct PowerProblem<'a> {
@@ -307,12 +329,17 @@ pub fn fit_power_law(
         .with_xtol(1e-15)
         .with_patience(400)
         .minimize(problem);
-    if !report.termination.was_successful() {
-        return Err(FitError::NoConvergence {
-            action: action.to_owned(),
-            status: format!("{:?}", report.termination),
-        });
-    }
+    let termination = match report.termination {
+        TerminationReason::ResidualsZero => FitTermination::ResidualsZero,
+        TerminationReason::Orthogonal => FitTermination::Orthogonal,
+        TerminationReason::Converged { .. } => FitTermination::Converged,
+        other => {
+            return Err(FitError::NoConvergence {
+                action: action.to_owned(),
+                status: format!("{other:?}"),
+            });
+        }
+    };
     let (alpha, beta) = (problem.p[0], problem.p[1]);
     // Unwraps are of `Some` values returned by our own problem.
     let residuals: Vec<f64> = problem
@@ -329,10 +356,6 @@ pub fn fit_power_law(
     let cov = jtj.try_inverse().unwrap_or(Matrix2::from_element(f64::NAN)) * s2;
     let std_err = [cov[(0, 0)].max(0.0).sqrt(), cov[(1, 1)].max(0.0).sqrt()];
     let t = t_quantile_975(dof);
-    let termination = match report.termination {
-        TerminationReason::ResidualsZero => "residuals_zero".to_owned(),
-        other => format!("{other:?}"),
-    };
     Ok(PowerFit {
         alpha,
         beta,
