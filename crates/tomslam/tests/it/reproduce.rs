@@ -34,3 +34,28 @@ fn dp_law_beats_the_paper_heuristic_on_the_default_corridor() {
     // The local rules fail, as the paper's introduction argues.
     assert_eq!(get(ControllerKey::LookaheadMinError).reached, 0);
 }
+
+#[test]
+fn a_scenario_without_the_heuristics_speed_skips_it_with_a_reason() {
+    // The paper's heuristic drives at 15 cm/s; without such actions it is skipped, not a panic.
+    let mut config = tomslam::scenario::ScenarioConfig::default();
+    for a in &mut config.actions {
+        if a.speed_m_per_s == Some(0.15) {
+            a.speed_m_per_s = Some(0.12);
+        }
+    }
+    let s = config.validate().unwrap();
+    let mut rc = ReproduceConfig::quick(&s, 1);
+    rc.runs = 1;
+    rc.collect.seeds_per_pair = 1;
+    let (r, _) = reproduce(&s, &rc, &Silent).unwrap();
+    assert!(r.controller(ControllerKey::Heuristic).is_none());
+    let skipped = r
+        .skipped
+        .iter()
+        .find(|k| k.key == ControllerKey::Heuristic)
+        .unwrap();
+    assert!(skipped.reason.contains("0.15"), "{}", skipped.reason);
+    assert!(r.ratio_dp_to_heuristic.is_none());
+    assert!(r.controller(ControllerKey::BestHysteresis).is_some());
+}
