@@ -106,11 +106,10 @@ pub fn progress(len: u64, what: &str) -> ProgressBar {
             ProgressDrawTarget::hidden()
         },
     );
-    bar.set_style(
-        ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} {elapsed}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
+    // The template is a constant; should it ever fail to parse, the default style serves.
+    if let Ok(style) = ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} {elapsed}") {
+        bar.set_style(style.progress_chars("=> "));
+    }
     bar.set_message(what.to_owned());
     bar
 }

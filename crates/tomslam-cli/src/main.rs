@@ -3,6 +3,8 @@
 //! The binary is thin: argument parsing, progress bars and file output. Every algorithm lives
 //! in the `tomslam` library crate.
 
+#![warn(clippy::expect_used, clippy::too_many_lines)]
+
 /// `println!` that returns an error instead of panicking when stdout is closed (for example
 /// when the output is piped into `head`).
 macro_rules! say {

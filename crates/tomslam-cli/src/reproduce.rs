@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
 use std::time::Instant;
-use tomslam::pipeline::{ReproduceConfig, reproduce};
+use tomslam::pipeline::{ReproduceConfig, ReproduceResults, reproduce};
 
 /// Options of `tomslam reproduce`.
 #[derive(Args)]
@@ -53,6 +53,19 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let files = tomslam::report::reproduction::write_report(&scenario, &results, &artefacts, &dir)?;
     let elapsed = t0.elapsed().as_secs_f64();
 
+    print_results(&results, &config)?;
+    say!(
+        "  {} files in {} ({:.1} s); open {}",
+        files.len(),
+        dir.display(),
+        elapsed,
+        dir.join("report.html").display()
+    );
+    Ok(())
+}
+
+/// The results on the terminal: data, DP bracket, one line per controller, findings.
+fn print_results(results: &ReproduceResults, config: &ReproduceConfig) -> Result<()> {
     say!(
         "tomslam reproduce — scenario `{}`, {} seeds{}",
         results.scenario,
@@ -132,12 +145,5 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     for f in &results.findings {
         say!("  • {f}");
     }
-    say!(
-        "  {} files in {} ({:.1} s); open {}",
-        files.len(),
-        dir.display(),
-        elapsed,
-        dir.join("report.html").display()
-    );
     Ok(())
 }

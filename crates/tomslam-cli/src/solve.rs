@@ -124,6 +124,90 @@ fn progress_bar(total: u64) -> Bar {
     Bar(indicatif::ProgressBar::new(total))
 }
 
+impl Summary {
+    /// The fields both solvers share; each solver fills in its own.
+    fn new(
+        args: &SolveArgs,
+        problem: &Problem,
+        (n_p, n_d): (usize, usize),
+        residual: f64,
+        termination: Termination,
+    ) -> Self {
+        Summary {
+            solver: args.solver,
+            model: args.model.clone(),
+            delta: problem.delta(),
+            d0_m: problem.d0_m(),
+            p0: problem.p0(),
+            n_p,
+            n_d,
+            v_start_upper_s: None,
+            v_start_lower_s: None,
+            v_start_paper_s: None,
+            iterations: None,
+            residual,
+            termination,
+            solve_time_s: 0.0,
+            rollout_time_s: 0.0,
+            rollout_termination: RolloutTermination::MaxSteps,
+            rollout_violations: 0,
+            rollout_actions: vec![],
+            rollout_summary: String::new(),
+            exact_time_s: None,
+            exact_actions: None,
+        }
+    }
+}
+
+/// The certified solve: its law and the bracket on V(start).
+fn solve_with_certified(args: &SolveArgs, problem: &Problem) -> Result<(ControlLaw, Summary)> {
+    let opts = SolveOptions {
+        n_p: args.np.unwrap_or(DEFAULT_N_P),
+        n_d: args.nd,
+    };
+    let bar = progress_bar(4 * opts.n_p as u64 * 300);
+    let sol = solve_certified_with_progress(problem, &opts, &bar)?;
+    bar.0.finish_and_clear();
+    let (lo, up) = check_start(problem, &sol)?;
+    let summary = Summary {
+        v_start_upper_s: Some(up),
+        v_start_lower_s: Some(lo),
+        ..Summary::new(
+            args,
+            problem,
+            (sol.grid.n_p(), sol.grid.n_d()),
+            sol.upper_report.residual.max(sol.lower_report.residual),
+            sol.upper_report.termination,
+        )
+    };
+    Ok((sol.control_law(problem), summary))
+}
+
+/// The paper's value iteration: its law and its (unguaranteed) V(start).
+fn solve_with_paper(args: &SolveArgs, problem: &Problem) -> Result<(ControlLaw, Summary)> {
+    let (n_p, n_d) = (args.np.unwrap_or(100), args.nd.unwrap_or(100));
+    let options = PaperOptions {
+        n_p,
+        n_d,
+        epsilon: args.epsilon,
+        ..PaperOptions::default()
+    };
+    let sol = solve_paper(problem, &options)?;
+    let start = problem.start();
+    let summary = Summary {
+        v_start_paper_s: Some(sol.value_at(start.p, start.d_m)),
+        iterations: Some(sol.report.iterations),
+        ..Summary::new(
+            args,
+            problem,
+            (n_p, n_d),
+            sol.report.residual,
+            sol.report.termination,
+        )
+    };
+    Ok((sol.control_law(problem), summary))
+}
+
 /// Runs `tomslam solve`.
 pub fn run(args: &SolveArgs) -> Result<()> {
     let model = load_model(&args.model)?;
@@ -133,74 +217,9 @@ pub fn run(args: &SolveArgs) -> Result<()> {
     let names: Vec<String> = problem.model().action_names();
     let start = problem.start();
     let t0 = Instant::now();
-    // Fields both solvers share; each arm fills in its own.
-    let base = |n_p: usize, n_d: usize, residual: f64, termination: Termination| Summary {
-        solver: args.solver,
-        model: args.model.clone(),
-        delta: problem.delta(),
-        d0_m: problem.d0_m(),
-        p0: problem.p0(),
-        n_p,
-        n_d,
-        v_start_upper_s: None,
-        v_start_lower_s: None,
-        v_start_paper_s: None,
-        iterations: None,
-        residual,
-        termination,
-        solve_time_s: 0.0,
-        rollout_time_s: 0.0,
-        rollout_termination: RolloutTermination::MaxSteps,
-        rollout_violations: 0,
-        rollout_actions: vec![],
-        rollout_summary: String::new(),
-        exact_time_s: None,
-        exact_actions: None,
-    };
     let (law, mut summary) = match args.solver {
-        SolverKind::Certified => {
-            let opts = SolveOptions {
-                n_p: args.np.unwrap_or(DEFAULT_N_P),
-                n_d: args.nd,
-            };
-            let n_guess = 4 * opts.n_p as u64 * 300;
-            let bar = progress_bar(n_guess);
-            let sol = solve_certified_with_progress(&problem, &opts, &bar)?;
-            bar.0.finish_and_clear();
-            let (lo, up) = check_start(&problem, &sol)?;
-            let law = sol.control_law(&problem);
-            let s = Summary {
-                v_start_upper_s: Some(up),
-                v_start_lower_s: Some(lo),
-                ..base(
-                    sol.grid.n_p(),
-                    sol.grid.n_d(),
-                    sol.upper_report.residual.max(sol.lower_report.residual),
-                    sol.upper_report.termination,
-                )
-            };
-            (law, s)
-        }
-        SolverKind::Paper => {
-            let n_p = args.np.unwrap_or(100);
-            let n_d = args.nd.unwrap_or(100);
-            let sol = solve_paper(
-                &problem,
-                &PaperOptions {
-                    n_p,
-                    n_d,
-                    epsilon: args.epsilon,
-                    ..PaperOptions::default()
-                },
-            )?;
-            let law = sol.control_law(&problem);
-            let s = Summary {
-                v_start_paper_s: Some(sol.value_at(start.p, start.d_m)),
-                iterations: Some(sol.report.iterations),
-                ..base(n_p, n_d, sol.report.residual, sol.report.termination)
-            };
-            (law, s)
-        }
+        SolverKind::Certified => solve_with_certified(args, &problem)?,
+        SolverKind::Paper => solve_with_paper(args, &problem)?,
     };
     summary.solve_time_s = t0.elapsed().as_secs_f64();
     let r = rollout(&problem, &law, start, Noise::WorstCase, 100_000);
@@ -214,19 +233,27 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         summary.exact_time_s = Some(ex.as_ref().map_or(f64::INFINITY, |e| e.time_s));
         summary.exact_actions = ex.map(|e| summarize(&names, &e.actions));
     }
+    write_outputs(args, &law, &summary)?;
+    print_summary(args, &summary)
+}
+
+/// `control_law.csv`, `summary.json` and the heatmaps.
+fn write_outputs(args: &SolveArgs, law: &ControlLaw, summary: &Summary) -> Result<()> {
     let mut csv = Vec::new();
     law.write_csv(&mut csv)?;
     write_atomic(&args.out.join("control_law.csv"), &csv)?;
     write_atomic(
         &args.out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
+        serde_json::to_string_pretty(summary)?.as_bytes(),
     )?;
     heatmaps(
-        &law,
+        law,
         &args.out,
         &format!("{:?} solver", args.solver).to_lowercase(),
-    )?;
+    )
+}
 
+fn print_summary(args: &SolveArgs, summary: &Summary) -> Result<()> {
     match (summary.v_start_lower_s, summary.v_start_upper_s) {
         (Some(lo), Some(up)) => say!("V(start) ∈ [{lo}, {up}] s (certified bracket)"),
         _ => say!(
@@ -237,10 +264,10 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         ),
     }
     say!(
-        "rollout (worst-case w): {} s, {:?}, {} violations: {}",
-        r.time_s,
-        r.termination,
-        r.violations.len(),
+        "rollout (worst-case w): {} s, {}, {} violations: {}",
+        summary.rollout_time_s,
+        summary.rollout_termination,
+        summary.rollout_violations,
         summary.rollout_summary
     );
     if let Some(t) = summary.exact_time_s {

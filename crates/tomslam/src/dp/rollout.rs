@@ -38,6 +38,20 @@ pub enum RolloutTermination {
     MaxSteps,
 }
 
+impl std::fmt::Display for RolloutTermination {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            RolloutTermination::Reached => "reached the destination",
+            RolloutTermination::NoAction => "the law has no action here",
+            RolloutTermination::ActionNotAllowed => {
+                "the law chose an action the heading does not allow"
+            }
+            RolloutTermination::Cycle => "came back to a state it had visited (endless loop)",
+            RolloutTermination::MaxSteps => "stopped at the step limit",
+        })
+    }
+}
+
 /// A constraint broken during a rollout.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Violation {

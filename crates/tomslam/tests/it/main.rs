@@ -19,7 +19,7 @@ mod dp_invariants;
 mod dp_oracle;
 mod dp_paper;
 // The pipeline end to end and the report.
-mod reproduce;
+mod pipeline;
 mod snapshots;
 // The structure of the library.
 mod layers;
