@@ -1,6 +1,8 @@
 //! The integration tests of the `tomslam` library, in one test binary (one link instead of one
 //! per file), grouped by pipeline step.
 
+// Single modules.
+mod unit;
 // Simulation and EKF-SLAM.
 mod ekf_consistency;
 mod ekf_jacobians;

@@ -1,0 +1,79 @@
+//! Unit tests of `tomslam::scenario`.
+
+use tomslam::scenario::*;
+
+#[test]
+fn embedded_corridor_equals_the_defaults() {
+    // Omitted fields default to the corridor, so the embedded file and an empty file
+    // must describe the same scenario (up to degree/radian round-off).
+    let parsed =
+        serde_json::to_value(ScenarioConfig::from_toml_str(CORRIDOR_TOML).unwrap()).unwrap();
+    let defaults = serde_json::to_value(ScenarioConfig::default()).unwrap();
+    assert_close(&parsed, &defaults, "");
+    let s = Scenario::corridor();
+    assert_eq!(s.world.beacons.len(), 21);
+    assert!((s.d0_m() - 26.0).abs() < 1e-12);
+    assert_eq!(s.actions, tomslam::action::paper_actions());
+}
+
+#[test]
+fn round_trips_through_toml() {
+    let c = ScenarioConfig::default();
+    let back = ScenarioConfig::from_toml_str(&c.to_toml_string().unwrap()).unwrap();
+    assert_eq!(c, back);
+}
+
+fn assert_close(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(1.0),
+                "{at}: {x} vs {y}"
+            );
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}: lengths differ");
+            for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                assert_close(u, v, &format!("{at}[{i}]"));
+            }
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}: keys differ");
+            for (k, u) in x {
+                assert_close(u, &y[k], &format!("{at}.{k}"));
+            }
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}
+
+fn err_of(text: &str) -> String {
+    Scenario::from_toml_str(text).unwrap_err().to_string()
+}
+
+#[test]
+fn bad_values_name_their_field() {
+    assert!(err_of("[sensor]\nperiod_s = 0.0").contains("sensor.period_s"));
+    assert!(err_of("[sensor]\nperiod_s = nan").contains("sensor.period_s"));
+    assert!(err_of("[sensor]\nfov_deg = 0.0").contains("sensor.fov_deg"));
+    assert!(err_of("[robot]\nsigma_v_per_speed = -0.1").contains("robot.sigma_v_per_speed"));
+    assert!(err_of("[robot]\ndt_s = inf").contains("robot.dt_s"));
+    assert!(err_of("actions = []").contains("actions"));
+    assert!(err_of("[path]\npoints = [[1.0, 1.0], [1.0, 1.0]]").contains("zero length"));
+    assert!(err_of("[mission]\ndelta = -1.0").contains("mission.delta"));
+    assert!(err_of("[sensor]\nperiod_s = 0.25").contains("whole multiple"));
+    let e = err_of("[[actions]]\nname = \"f\"\nkind = \"forward\"\nspeed_m_per_s = 0.1");
+    assert!(e.contains("actions[0].duration_s"), "{e}");
+}
+
+#[test]
+fn unknown_fields_and_wrong_types_are_rejected() {
+    let e = err_of("[sensor]\nmax_rang_m = 20.0");
+    assert!(e.contains("max_rang_m"), "{e}");
+    let e = err_of("[robot]\ndt_s = \"fast\"");
+    assert!(e.contains("dt_s"), "{e}");
+    let e = err_of("bogus = 1");
+    assert!(e.contains("bogus"), "{e}");
+}
