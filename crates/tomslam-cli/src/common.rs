@@ -21,10 +21,16 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
 /// `hysteresis` (the paper's heuristic: 15 cm/s, 0.015 / 0.009),
 /// `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, `script:NAME*COUNT,NAME,...`, or
 /// `law:CONTROL_LAW.csv` (a table written by `tomslam solve`).
-pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn Controller>> {
+/// With `force`, a control law is used even if it does not fit the scenario (another δ or
+/// d0, actions its headings do not allow).
+pub fn controller_from_spec(
+    spec: &str,
+    scenario: &Scenario,
+    force: bool,
+) -> Result<Box<dyn Controller>> {
     let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
     match kind {
-        "hysteresis" if rest.is_empty() => Ok(Box::new(Hysteresis::paper(&scenario.actions)?)),
+        "hysteresis" if !spec.contains(':') => Ok(Box::new(Hysteresis::paper(&scenario.actions)?)),
         "hysteresis" => {
             let parts: Vec<&str> = rest.split(',').map(str::trim).collect();
             let nums: Vec<f64> = parts
@@ -50,29 +56,39 @@ pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn C
             )?))
         }
         "script" => Ok(Box::new(Script::parse(rest, &scenario.actions)?)),
-        "law" if !rest.is_empty() => {
-            let names: Vec<String> = scenario.actions.iter().map(|a| a.name.clone()).collect();
-            let file = std::fs::File::open(rest).with_context(|| format!("control law {rest}"))?;
-            let law = tomslam::dp::law::ControlLaw::read_csv(
-                std::io::BufReader::new(file),
-                names,
-                tomslam::dp::law::Lookup::RoundUp,
-            )
-            .with_context(|| format!("control law {rest}"))?;
-            // Recovery ranks backward actions by speed: faster backing up lowers p faster.
-            let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
-            let rank = std::sync::Arc::new(move |i: usize, _p: f64| -speeds[i]);
-            Ok(Box::new(tomslam::control::LawController::new(
-                std::sync::Arc::new(law),
-                &scenario.actions,
-                rank,
-                &format!("DP law {rest}"),
-            )?))
-        }
+        "law" if !rest.is_empty() => law_controller(rest, scenario, force),
         _ => bail!(
             "unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS or law:CONTROL_LAW.csv"
         ),
     }
+}
+
+/// The `law:FILE` controller: a table written by `tomslam solve`, checked against the scenario
+/// unless `force`.
+fn law_controller(path: &str, scenario: &Scenario, force: bool) -> Result<Box<dyn Controller>> {
+    let names: Vec<String> = scenario.actions.iter().map(|a| a.name.clone()).collect();
+    let file = std::fs::File::open(path).with_context(|| format!("control law {path}"))?;
+    let law = tomslam::dp::law::ControlLaw::read_csv(
+        std::io::BufReader::new(file),
+        names,
+        tomslam::dp::law::Lookup::RoundUp,
+    )
+    .with_context(|| format!("control law {path}"))?;
+    if !force {
+        law.check_against(&scenario.actions, scenario.task.delta, scenario.d0_m())
+            .with_context(|| {
+                format!("control law {path} does not fit the scenario (--force uses it anyway)")
+            })?;
+    }
+    // Recovery ranks backward actions by speed: faster backing up lowers p faster.
+    let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
+    let rank = std::sync::Arc::new(move |i: usize, _p: f64| -speeds[i]);
+    Ok(Box::new(tomslam::control::LawController::new(
+        std::sync::Arc::new(law),
+        &scenario.actions,
+        rank,
+        &format!("DP law {path}"),
+    )?))
 }
 
 /// Creates the output folder (and parents).

@@ -19,6 +19,10 @@ pub struct SimulateArgs {
     /// names must be the scenario's).
     #[arg(long, default_value = "hysteresis")]
     pub controller: String,
+    /// Use a `law:` table even if it does not fit the scenario (solved for another δ or d0,
+    /// or with actions a heading does not allow).
+    #[arg(long)]
+    pub force: bool,
     /// Seed of the motion and sensor noise; the same seed gives the same files.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -31,7 +35,7 @@ pub struct SimulateArgs {
 /// Runs `tomslam simulate`.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let scenario = load_scenario(args.scenario.as_deref())?;
-    let mut controller = controller_from_spec(&args.controller, &scenario)?;
+    let mut controller = controller_from_spec(&args.controller, &scenario, args.force)?;
     let bar = progress(1, "simulate");
     let log = run_mission(
         &scenario,

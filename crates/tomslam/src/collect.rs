@@ -78,7 +78,9 @@ impl Controller for ProtocolController {
 
     fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
         if self.taken >= self.steps {
-            return Err(ControlError::ScriptExhausted { steps: self.steps });
+            return Err(ControlError::ScriptExhausted {
+                steps: self.steps as u64,
+            });
         }
         self.taken += 1;
         let f = &ctx.actions[self.forward];

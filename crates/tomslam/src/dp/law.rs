@@ -100,6 +100,64 @@ impl ControlLaw {
             .map_or(f64::INFINITY, |k| self.values[k])
     }
 
+    /// Checks the law against a scenario's actions, `δ` and `d0`: every cell's action exists
+    /// and is allowed by the cell's heading, some cell has an action, and the grid ends at
+    /// `δ` (on `p`) and `d0` (on `d`), to a relative 1e-6.
+    pub fn check_against(
+        &self,
+        actions: &[crate::action::Action],
+        delta: f64,
+        d0_m: f64,
+    ) -> Result<(), LawMismatch> {
+        let find = |name: &String| {
+            actions
+                .iter()
+                .find(|a| &a.name == name)
+                .ok_or_else(|| LawMismatch::UnknownAction(name.clone()))
+        };
+        let resolved = self
+            .action_names()
+            .iter()
+            .map(find)
+            .collect::<Result<Vec<_>, _>>()?;
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs().max(1e-12);
+        let p_max = self
+            .p_nodes(Heading::TowardGoal)
+            .last()
+            .copied()
+            .unwrap_or(0.0);
+        let d_max = self.d_nodes().last().copied().unwrap_or(0.0);
+        for (what, law, scenario) in [("δ", p_max, delta), ("d0", d_max, d0_m)] {
+            if !close(law, scenario) {
+                return Err(LawMismatch::Problem {
+                    what,
+                    law,
+                    scenario,
+                });
+            }
+        }
+        let mut any = false;
+        for h in Heading::ALL {
+            for (i, &p) in self.p_nodes(h).iter().enumerate() {
+                for (j, &d_m) in self.d_nodes().iter().enumerate() {
+                    let Some(a) = self.node_action(h, i, j) else {
+                        continue;
+                    };
+                    any = true;
+                    if !resolved[a].allowed(h) {
+                        return Err(LawMismatch::NotAllowed {
+                            action: resolved[a].name.clone(),
+                            heading: h,
+                            p,
+                            d_m,
+                        });
+                    }
+                }
+            }
+        }
+        if any { Ok(()) } else { Err(LawMismatch::Empty) }
+    }
+
     /// Action names, by index.
     pub fn action_names(&self) -> &[String] {
         &self.action_names
@@ -159,33 +217,8 @@ impl ControlLaw {
         for (k, rec) in rd.records().enumerate() {
             let line = k + 2;
             let rec = rec.map_err(|e| bad(line, e.to_string()))?;
-            if rec.len() != 5 {
-                return Err(bad(line, format!("expected 5 fields, got {}", rec.len())));
-            }
-            let h = match &rec[0] {
-                "toward_goal" => 0,
-                "toward_start" => 1,
-                other => return Err(bad(line, format!("unknown heading `{other}`"))),
-            };
-            let num = |s: &str, f: &str| {
-                s.parse::<f64>()
-                    .map_err(|_| bad(line, format!("{f} = `{s}` is not a number")))
-            };
-            let (p, d, v) = (
-                num(&rec[1], "p")?,
-                num(&rec[2], "d")?,
-                num(&rec[4], "value")?,
-            );
-            let a = if rec[3].is_empty() {
-                NO_ACTION
-            } else {
-                action_names
-                    .iter()
-                    .position(|n| n == &rec[3])
-                    .ok_or_else(|| bad(line, format!("unknown action `{}`", &rec[3])))?
-                    as u8
-            };
-            rows[h].push((p, d, a, v));
+            let (h, row) = parse_row(&rec, &action_names).map_err(|reason| bad(line, reason))?;
+            rows[h].push(row);
         }
         let d_nodes: Vec<f64> = {
             let mut d: Vec<f64> = rows[0].iter().map(|r| r.1).collect();
@@ -231,6 +264,85 @@ impl ControlLaw {
             values,
         ))
     }
+}
+
+/// One parsed table row: `(p, d, action, value)`.
+type Cell = (f64, f64, u8, f64);
+
+/// One CSV row `heading,p,d,action,value` as `(heading index, (p, d, action, value))`: p and d
+/// finite and not negative, the value not negative (`inf` only for a cell without action).
+fn parse_row(rec: &csv::StringRecord, action_names: &[String]) -> Result<(usize, Cell), String> {
+    if rec.len() != 5 {
+        return Err(format!("expected 5 fields, got {}", rec.len()));
+    }
+    let h = match &rec[0] {
+        "toward_goal" => 0,
+        "toward_start" => 1,
+        other => return Err(format!("unknown heading `{other}`")),
+    };
+    let num = |s: &str, f: &str| {
+        s.parse::<f64>()
+            .map_err(|_| format!("{f} = `{s}` is not a number"))
+    };
+    let (p, d, v) = (
+        num(&rec[1], "p")?,
+        num(&rec[2], "d")?,
+        num(&rec[4], "value")?,
+    );
+    for (f, x) in [("p", p), ("d", d)] {
+        if !(x.is_finite() && x >= 0.0) {
+            return Err(format!("{f} = {x} must be a finite number ≥ 0"));
+        }
+    }
+    let a = if rec[3].is_empty() {
+        NO_ACTION
+    } else {
+        action_names
+            .iter()
+            .position(|n| n == &rec[3])
+            .ok_or_else(|| format!("unknown action `{}`", &rec[3]))? as u8
+    };
+    if v.is_nan() || v < 0.0 || (v.is_infinite() && a != NO_ACTION) {
+        return Err(format!(
+            "value = {v}: a time to the destination must be ≥ 0, and infinite only where the cell has no action"
+        ));
+    }
+    Ok((h, (p, d, a, v)))
+}
+
+/// Why a control law does not fit a scenario ([`ControlLaw::check_against`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum LawMismatch {
+    /// No cell holds an action.
+    #[error("the law has no action in any cell")]
+    Empty,
+    /// A cell holds an action its heading does not allow.
+    #[error(
+        "the law takes `{action}` while facing {heading} (p = {p}, d = {d_m} m), which that heading does not allow"
+    )]
+    NotAllowed {
+        /// Action name.
+        action: String,
+        /// Heading of the cell.
+        heading: Heading,
+        /// p of the cell.
+        p: f64,
+        /// d of the cell (m).
+        d_m: f64,
+    },
+    /// An action name is not in the scenario.
+    #[error("the law's action `{0}` is not in the scenario")]
+    UnknownAction(String),
+    /// The law's grid ends at another δ or d0 than the scenario's.
+    #[error("the law was solved for {what} = {law}, the scenario has {scenario}")]
+    Problem {
+        /// `δ` or `d0`.
+        what: &'static str,
+        /// The law's value (its largest grid node).
+        law: f64,
+        /// The scenario's value.
+        scenario: f64,
+    },
 }
 
 /// The heading as written in tables.

@@ -82,6 +82,16 @@ pub enum MissionError {
         /// Size of the action set.
         count: usize,
     },
+    /// The filter's covariance stopped being a covariance (non-finite or negative variance).
+    #[error(
+        "EKF diverged at t = {time_s:.1} s: {what}; likely cause: process or sensor noise, or a speed, far outside what the filter can represent (check robot.sigma_*, sensor.sigma_* and the actions' speeds)"
+    )]
+    FilterDiverged {
+        /// Simulated time (s).
+        time_s: f64,
+        /// What was found.
+        what: String,
+    },
     /// The filter failed.
     #[error("EKF failed at t = {time_s:.1} s: {source}")]
     Filter {
@@ -283,6 +293,7 @@ impl<'a> Loop<'a> {
             .ekf
             .update(&obs, &s.sensor, s.association)
             .map_err(|source| MissionError::Filter { time_s, source })?;
+        self.check_health()?;
         self.max_p_scan = self
             .max_p_scan
             .max(s.task.metric.eval(self.ekf.covariance()));
@@ -295,6 +306,28 @@ impl<'a> Loop<'a> {
                 observed: report.observed,
                 mean_nis: report.mean_nis,
             });
+        }
+        Ok(())
+    }
+
+    /// Fails if the covariance has a non-finite entry on its diagonal or in `P_rr`, or a negative
+    /// variance: from then on nothing the filter reports would mean anything.
+    fn check_health(&self) -> Result<(), MissionError> {
+        let p = self.ekf.covariance();
+        let bad = |what: String| MissionError::FilterDiverged {
+            time_s: self.time_s(),
+            what,
+        };
+        if let Some(i) = (0..p.nrows()).find(|&i| !(p[(i, i)].is_finite() && p[(i, i)] >= 0.0)) {
+            return Err(bad(format!("variance P[{i},{i}] = {}", p[(i, i)])));
+        }
+        if self.ekf.pose_covariance().iter().any(|x| !x.is_finite()) {
+            return Err(bad(
+                "the pose covariance P_rr has a non-finite entry".to_owned()
+            ));
+        }
+        if !self.ekf.pose().to_vector().iter().all(|x| x.is_finite()) {
+            return Err(bad("the pose estimate is not finite".to_owned()));
         }
         Ok(())
     }
@@ -355,14 +388,20 @@ impl<'a> Loop<'a> {
         Ok(Ok(index))
     }
 
-    /// Runs one action to its end: truth and filter move every `dt`, a scan every period.
-    fn execute(&mut self, index: usize) -> Result<(), MissionError> {
+    /// Runs one action to its end (`Ok(true)`) or until the time limit passes part way through
+    /// it (`Ok(false)`): truth and filter move every `dt`, a scan every period.
+    fn execute(&mut self, index: usize) -> Result<bool, MissionError> {
         let s = self.scenario;
         let dt = s.robot.dt_s;
         let action = &s.actions[index];
         let (v, w_nominal) = action.velocity();
         let n_ticks = (action.duration_s / dt).round().max(1.0) as u64;
-        for _ in 0..n_ticks {
+        for done in 0..n_ticks {
+            if self.time_s() >= s.task.time_limit_s {
+                // Stopped part way: the commanded distance covers the part driven.
+                self.d_commanded += action.delta_d_m() * done as f64 / n_ticks as f64;
+                return Ok(false);
+            }
             let w = if action.is_rotation() {
                 w_nominal
             } else {
@@ -376,9 +415,10 @@ impl<'a> Loop<'a> {
                 self.scan()?;
             }
         }
+        self.check_health()?;
         self.d_commanded += action.delta_d_m();
         self.heading = action.heading_after(self.heading);
-        Ok(())
+        Ok(true)
     }
 
     /// The log, once the loop has ended with `outcome` (at least one step recorded).
@@ -447,7 +487,10 @@ pub fn run_mission(
         };
         record.action = scenario.actions[index].name.clone();
         run.steps.push(record);
-        run.execute(index)?;
+        if !run.execute(index)? {
+            run.steps.push(run.record());
+            break Outcome::TimeLimit;
+        }
     };
     Ok(run.finish(controller, outcome))
 }

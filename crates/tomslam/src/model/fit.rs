@@ -14,6 +14,10 @@ use nalgebra::{Dyn, Matrix2, OMatrix, OVector, U2, Vector2};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+/// Largest error bound a data row may hold: `p` is a variance (m², rad²), and a value beyond
+/// this is a unit mistake or a diverged filter, which would dominate any fit.
+pub const MAX_P: f64 = 1e6;
+
 /// One logged decision step.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FitRow {
@@ -56,7 +60,9 @@ pub enum FitError {
         p: f64,
     },
     /// A non-finite or negative value.
-    #[error("row {row} (action `{action}`): {field} = {value} is not a finite non-negative number")]
+    #[error(
+        "row {row} (action `{action}`): {field} = {value} is not a finite number in [0, {MAX_P}] (an error bound is a variance)"
+    )]
     BadRow {
         /// 1-based data row.
         row: usize,
@@ -89,6 +95,12 @@ pub enum FitError {
         /// The optimiser's status.
         status: String,
     },
+    /// No data rows at all.
+    #[error("no transitions to fit: the file has a header but no data rows")]
+    NoRows,
+    /// The floor below which rows are not fitted is not positive.
+    #[error("p floor {0}: must be a finite number > 0 (a power law p^β is not defined at 0)")]
+    BadFloor(f64),
     /// Bad quantile.
     #[error("w0 quantile {0} must lie in [0, 1]")]
     BadQuantile(f64),
@@ -436,6 +448,12 @@ pub fn fit_model(
     {
         return Err(FitError::BadQuantile(q));
     }
+    if rows.is_empty() {
+        return Err(FitError::NoRows);
+    }
+    if !(p_floor.is_finite() && p_floor > 0.0) {
+        return Err(FitError::BadFloor(p_floor));
+    }
     let mut per: Vec<Vec<[f64; 2]>> = vec![Vec::new(); base.actions.len()];
     for (k, r) in rows.iter().enumerate() {
         let row = k + 1;
@@ -446,7 +464,7 @@ pub fn fit_model(
             });
         };
         for (field, value) in [("p_k", r.p_k), ("p_next", r.p_next)] {
-            if !(value.is_finite() && value >= 0.0) {
+            if !(value.is_finite() && (0.0..=MAX_P).contains(&value)) {
                 return Err(FitError::BadRow {
                     row,
                     action: r.action.clone(),

@@ -382,6 +382,13 @@ impl Model {
                     if !(speed_m_per_s.is_finite() && speed_m_per_s > 0.0) {
                         return bad("speed_m_per_s", speed_m_per_s, "must be finite and > 0");
                     }
+                    if speed_m_per_s > crate::scenario::MAX_SPEED_M_PER_S {
+                        return bad(
+                            "speed_m_per_s",
+                            speed_m_per_s,
+                            "must be at most 10 m/s (a speed in m/s)",
+                        );
+                    }
                 }
                 Motion::Rotate { rate_rad_per_s } => {
                     if !(rate_rad_per_s.is_finite() && rate_rad_per_s != 0.0) {

@@ -5,7 +5,27 @@ use super::ScenarioError;
 use crate::action::{Action, Motion};
 use crate::metric::ErrorMetric;
 use crate::world::{MotionNoise, SensorParams, World};
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
+
+/// A list of fixed-size number arrays (`[x, y]` points, `[x1, y1, x2, y2]` walls) in which an
+/// array of any other length is an error naming its index, rather than silently truncated.
+fn exact_arrays<'de, D: Deserializer<'de>, const N: usize>(
+    d: D,
+) -> Result<Vec<[f64; N]>, D::Error> {
+    let items: Vec<Vec<f64>> = Vec::deserialize(d)?;
+    items
+        .into_iter()
+        .enumerate()
+        .map(|(i, v)| {
+            <[f64; N]>::try_from(v.as_slice()).map_err(|_| {
+                serde::de::Error::custom(format!(
+                    "item [{i}] has {} numbers; expected {N}",
+                    v.len()
+                ))
+            })
+        })
+        .collect()
+}
 
 /// A whole scenario file, as parsed (unchecked). See [`super::CORRIDOR_TOML`] for a commented example.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -35,9 +55,11 @@ pub struct ScenarioConfig {
 pub struct WorldConfig {
     /// Walls as segments `[x1, y1, x2, y2]` (m). Default: the corridor's two walls at
     /// y = ±1.5 m from x = −3 m to x = 29 m.
+    #[serde(deserialize_with = "exact_arrays")]
     pub walls: Vec<[f64; 4]>,
     /// Point beacons `[x, y]` (m). Default: 21 beacons 1.5 m apart from x = −2 m to x = 28 m,
     /// alternately at y = +1.2 m and y = −1.2 m.
+    #[serde(deserialize_with = "exact_arrays")]
     pub beacons: Vec<[f64; 2]>,
 }
 
@@ -46,6 +68,7 @@ pub struct WorldConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct PathConfig {
     /// Vertices `[x, y]` (m) from the start to the destination. Default `[[0, 0], [26, 0]]`.
+    #[serde(deserialize_with = "exact_arrays")]
     pub points: Vec<[f64; 2]>,
 }
 

@@ -28,6 +28,14 @@ use std::path::Path;
 /// (printed by `tomslam scenario show`).
 pub const CORRIDOR_TOML: &str = include_str!("../../scenarios/corridor.toml");
 
+/// Largest number of integration steps (`mission.time_limit_s / robot.dt_s`) a scenario may
+/// ask for: 1e7 steps (a 1e6 s mission at the default 0.1 s) take about half a minute.
+pub const MAX_INTEGRATION_STEPS: u64 = 10_000_000;
+/// Largest path length and sensor range (m).
+pub const MAX_PATH_LENGTH_M: f64 = 100_000.0;
+/// Largest drive speed (m/s).
+pub const MAX_SPEED_M_PER_S: f64 = 10.0;
+
 /// An error reading or validating a scenario.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {

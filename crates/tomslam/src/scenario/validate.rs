@@ -55,6 +55,79 @@ fn finite_point(field: &str, p: [f64; 2]) -> Result<Point2<f64>, ScenarioError> 
 }
 
 /// A whole scenario file, as parsed (unchecked). See [`CORRIDOR_TOML`] for a commented example.
+/// A noise parameter: not negative, and not so large that the filter's covariance overflows.
+fn bounded(field: &str, x: f64, max: f64) -> Result<f64, ScenarioError> {
+    at_most(
+        field,
+        non_negative(field, x)?,
+        max,
+        "a noise level beyond any real robot or sensor",
+    )
+}
+
+/// Checks that `x ≤ max`, for values that are finite but absurd (a speed of 1e300 m/s).
+fn at_most(field: &str, x: f64, max: f64, what: &str) -> Result<f64, ScenarioError> {
+    if x > max {
+        return Err(invalid(field, x, format!("must be at most {max} ({what})")));
+    }
+    Ok(x)
+}
+
+/// Whether `x` is a whole multiple of `unit` (up to rounding).
+fn whole_multiple(x: f64, unit: f64) -> bool {
+    let r = x / unit;
+    r >= 1.0 - 1e-9 && (r - r.round()).abs() <= 1e-6 * r.max(1.0)
+}
+
+/// Limits across tables: each action a whole number of integration steps no longer than the
+/// mission, the sensor firing within the mission, and the mission a bounded amount of work.
+fn limits(s: &Scenario) -> Result<(), ScenarioError> {
+    let dt = s.robot.dt_s;
+    let limit = s.task.time_limit_s;
+    for (i, a) in s.actions.iter().enumerate() {
+        let field = match a.motion {
+            Motion::Rotate { .. } => format!("actions[{i}].rate_deg_per_s"),
+            _ => format!("actions[{i}].duration_s"),
+        };
+        if !whole_multiple(a.duration_s, dt) {
+            return Err(invalid(
+                field,
+                a.duration_s,
+                format!(
+                    "the action lasts {} s, which must be a whole multiple of robot.dt_s = {dt} (a rotation lasts 180 / rate s)",
+                    a.duration_s
+                ),
+            ));
+        }
+        if a.duration_s > limit {
+            return Err(invalid(
+                field,
+                a.duration_s,
+                format!("the action lasts longer than mission.time_limit_s = {limit} s"),
+            ));
+        }
+    }
+    if s.sensor.period_s > limit {
+        return Err(invalid(
+            "sensor.period_s",
+            s.sensor.period_s,
+            format!("the sensor would never scan within mission.time_limit_s = {limit} s"),
+        ));
+    }
+    let steps = limit / dt;
+    if steps > super::MAX_INTEGRATION_STEPS as f64 {
+        return Err(invalid(
+            "mission.time_limit_s",
+            limit,
+            format!(
+                "with robot.dt_s = {dt} a mission takes up to {steps:.3e} integration steps, more than the limit of {:.0e} (tomslam::scenario::MAX_INTEGRATION_STEPS); lower the time limit or raise dt_s",
+                super::MAX_INTEGRATION_STEPS as f64
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl ScenarioConfig {
     /// Validates every field into a checked [`Scenario`].
     pub fn validate(&self) -> Result<Scenario, ScenarioError> {
@@ -65,7 +138,7 @@ impl ScenarioConfig {
         let (sensor, association) = sensor(self, dt_s)?;
         let task = task(self)?;
         collect(self)?;
-        Ok(Scenario {
+        let scenario = Scenario {
             name: self.name.clone(),
             world: world(self)?,
             path: path(self)?,
@@ -79,7 +152,9 @@ impl ScenarioConfig {
             actions: actions(self)?,
             task,
             collect: self.collect.clone(),
-        })
+        };
+        limits(&scenario)?;
+        Ok(scenario)
     }
 }
 
@@ -120,6 +195,12 @@ fn path(c: &ScenarioConfig) -> Result<Polyline, ScenarioError> {
         points.push(finite_point(&format!("path.points[{i}]"), *p)?);
     }
     let path = Polyline::new(points);
+    at_most(
+        "path.points",
+        path.length(),
+        super::MAX_PATH_LENGTH_M,
+        "the length of the path in metres",
+    )?;
     if path.length() <= 1e-9 {
         return Err(invalid(
             "path.points",
@@ -135,19 +216,21 @@ fn robot_noise(c: &ScenarioConfig) -> Result<(f64, MotionNoise), ScenarioError> 
     let r = &c.robot;
     let dt_s = positive("robot.dt_s", r.dt_s)?;
     let noise = MotionNoise {
-        v_floor_m_per_s: non_negative("robot.sigma_v_floor_m_per_s", r.sigma_v_floor_m_per_s)?,
-        v_per_speed: non_negative("robot.sigma_v_per_speed", r.sigma_v_per_speed)?,
-        w_floor_rad_per_s: non_negative(
+        v_floor_m_per_s: bounded("robot.sigma_v_floor_m_per_s", r.sigma_v_floor_m_per_s, 10.0)?,
+        v_per_speed: bounded("robot.sigma_v_per_speed", r.sigma_v_per_speed, 10.0)?,
+        w_floor_rad_per_s: bounded(
             "robot.sigma_w_floor_deg_per_s",
             r.sigma_w_floor_deg_per_s,
+            3600.0,
         )?
         .to_radians(),
-        w_per_speed_rad_per_m: non_negative(
+        w_per_speed_rad_per_m: bounded(
             "robot.sigma_w_per_speed_deg_per_m",
             r.sigma_w_per_speed_deg_per_m,
+            36_000.0,
         )?
         .to_radians(),
-        w_per_rate: non_negative("robot.sigma_w_per_rate", r.sigma_w_per_rate)?,
+        w_per_rate: bounded("robot.sigma_w_per_rate", r.sigma_w_per_rate, 10.0)?,
     };
     Ok((dt_s, noise))
 }
@@ -167,7 +250,12 @@ fn steering(c: &ScenarioConfig) -> Result<Steering, ScenarioError> {
 /// and association.
 fn sensor(c: &ScenarioConfig, dt_s: f64) -> Result<(SensorParams, Association), ScenarioError> {
     let s = &c.sensor;
-    let max_range_m = positive("sensor.max_range_m", s.max_range_m)?;
+    let max_range_m = at_most(
+        "sensor.max_range_m",
+        positive("sensor.max_range_m", s.max_range_m)?,
+        super::MAX_PATH_LENGTH_M,
+        "the range in metres",
+    )?;
     let fov_deg = positive("sensor.fov_deg", s.fov_deg)?;
     if fov_deg > 360.0 {
         return Err(invalid("sensor.fov_deg", fov_deg, "must be at most 360"));
@@ -310,7 +398,12 @@ fn action(a: &ActionConfig, i: usize) -> Result<Action, ScenarioError> {
                     "forward/backward actions need a duration",
                 )
             })?;
-            let speed = positive(&field("speed_m_per_s"), speed)?;
+            let speed = at_most(
+                &field("speed_m_per_s"),
+                positive(&field("speed_m_per_s"), speed)?,
+                super::MAX_SPEED_M_PER_S,
+                "a speed in m/s",
+            )?;
             let duration = positive(&field("duration_s"), duration)?;
             Ok(if a.kind == ActionKind::Forward {
                 Action::forward(&a.name, speed, duration)
@@ -333,7 +426,12 @@ fn action(a: &ActionConfig, i: usize) -> Result<Action, ScenarioError> {
                     "a rotation needs a turn rate",
                 )
             })?;
-            let rate = positive(&field("rate_deg_per_s"), rate)?;
+            let rate = at_most(
+                &field("rate_deg_per_s"),
+                positive(&field("rate_deg_per_s"), rate)?,
+                3600.0,
+                "a turn rate in deg/s",
+            )?;
             Ok(Action::rotate(&a.name, rate.to_radians()))
         }
     }
