@@ -30,6 +30,7 @@ pub mod geometry;
 pub mod metric;
 pub mod mission;
 pub mod model;
+pub mod plan;
 pub mod report;
 pub mod reproduce;
 pub mod scenario;

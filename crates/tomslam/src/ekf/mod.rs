@@ -167,6 +167,19 @@ impl EkfSlam {
         Pose2::from_vector(&Vector3::new(self.x[0], self.x[1], self.x[2]))
     }
 
+    /// Overwrites the robot pose mean, leaving the covariance and the map untouched. Used by
+    /// the planner ([`crate::plan`]) to put its nominal mean on the path at each decision
+    /// node, so that the mean (and with it every Jacobian) depends on the node only.
+    pub fn set_pose(&mut self, pose: Pose2) {
+        self.x.fixed_rows_mut::<3>(0).copy_from(&pose.to_vector());
+    }
+
+    /// The beacon label of each mapped landmark, in state order (see
+    /// [`LandmarkEstimate::beacon`]), without copying the landmark blocks.
+    pub fn landmark_labels(&self) -> &[Option<usize>] {
+        &self.labels
+    }
+
     /// The pose covariance `P_rr` (m², m·rad, rad²).
     pub fn pose_covariance(&self) -> Matrix3<f64> {
         self.p.fixed_view::<3, 3>(0, 0).into_owned()

@@ -1,0 +1,173 @@
+//! The receding-horizon controller: replan from the filter at every decision step.
+
+use super::predict::{PlanState, PriorMap};
+use super::search::{PlanOptions, PlanOutcome, plan};
+use crate::control::{ControlError, Controller, DecisionContext};
+use crate::scenario::Scenario;
+use serde::Serialize;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+/// Planning statistics of a [`Planner`], shared by its clones. Deterministic (no wall-clock
+/// time: a caller that wants planning time measures around the mission).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct PlannerStats {
+    /// Decision steps planned.
+    pub decisions: usize,
+    /// Searches that ended [`PlanOutcome::Optimal`].
+    pub optimal: usize,
+    /// Searches stopped by the budget.
+    pub budget: usize,
+    /// Searches that proved no feasible plan exists.
+    pub infeasible: usize,
+    /// Heuristic (beam) searches.
+    pub heuristic: usize,
+    /// Decision steps answered by the fallback (no plan was found).
+    pub fallbacks: usize,
+    /// Labels expanded over all decisions.
+    pub expanded_total: usize,
+    /// Largest number of labels expanded at one decision.
+    pub expanded_max: usize,
+    /// Labels generated (covariances predicted) over all decisions, incumbents included.
+    pub predictions_total: usize,
+}
+
+/// The receding-horizon planner as a [`Controller`] (spec `planner` or `planner:MARGIN`).
+///
+/// At each decision step it builds the [`PlanState`] from the filter in the
+/// [`DecisionContext`] (the tick phase from `ctx.time_s`), runs [`plan`] with the previous
+/// plan's remaining actions as the warm-start incumbent, and answers the plan's first
+/// action. When the search finds no plan (proved infeasible, or the budget ran out before a
+/// plan was found) it falls back to the allowed action with the smallest predicted next `p`
+/// (ties to the action listed first) — the safest single step the prediction knows — and
+/// counts the step in [`Planner::fallbacks`].
+#[derive(Clone)]
+pub struct Planner {
+    scenario: Arc<Scenario>,
+    options: PlanOptions,
+    remaining: Vec<usize>,
+    fallbacks: Arc<AtomicUsize>,
+    stats: Arc<Mutex<PlannerStats>>,
+}
+
+impl Planner {
+    /// A planner for `scenario` with `options` (validated here).
+    pub fn new(scenario: Arc<Scenario>, options: PlanOptions) -> Result<Self, super::PlanError> {
+        options.validate(&scenario)?;
+        Ok(Self {
+            scenario,
+            options,
+            remaining: Vec::new(),
+            fallbacks: Default::default(),
+            stats: Default::default(),
+        })
+    }
+
+    /// The options.
+    pub fn options(&self) -> &PlanOptions {
+        &self.options
+    }
+
+    /// A counter, shared by all clones, of the decision steps answered by the fallback.
+    pub fn fallbacks(&self) -> Arc<AtomicUsize> {
+        self.fallbacks.clone()
+    }
+
+    /// A snapshot of the planning statistics accumulated by this planner and its clones.
+    pub fn stats(&self) -> PlannerStats {
+        *self.stats.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The shared statistics cell, for callers that keep it past the controller's life.
+    pub fn stats_handle(&self) -> Arc<Mutex<PlannerStats>> {
+        self.stats.clone()
+    }
+
+    fn fallback(&self, ctx: &DecisionContext<'_>, root: &PlanState) -> Result<usize, ControlError> {
+        let mut best: Option<(f64, usize)> = None;
+        for i in ctx.allowed() {
+            let p = root
+                .after(&self.scenario, i, self.options.prior_map)
+                .map_or(f64::INFINITY, |s| s.p(&self.scenario));
+            if best.is_none_or(|(b, _)| p < b) {
+                best = Some((p, i));
+            }
+        }
+        best.map(|b| b.1)
+            .ok_or_else(|| ControlError::NoAdmissibleAction {
+                p: ctx.p,
+                d_m: ctx.d_m,
+                heading: ctx.heading,
+                reason: "the heading allows no action of the scenario".to_owned(),
+            })
+    }
+}
+
+impl Controller for Planner {
+    fn name(&self) -> String {
+        let mut name = if self.options.margin == 0.0 {
+            "planner".to_owned()
+        } else {
+            format!("planner:{}", self.options.margin)
+        };
+        if self.options.prior_map == PriorMap::Scenario {
+            name.push_str(" (prior map)");
+        }
+        name
+    }
+
+    fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        let dt = self.scenario.robot.dt_s;
+        let root = PlanState {
+            filter: ctx.filter.clone(),
+            d_m: ctx.d_m,
+            heading: ctx.heading,
+            tick: (ctx.time_s / dt).round().max(0.0) as u64,
+        };
+        let warm = std::mem::take(&mut self.remaining);
+        let report = plan(&self.scenario, &root, &self.options, Some(&warm)).map_err(|e| {
+            ControlError::NoAdmissibleAction {
+                p: ctx.p,
+                d_m: ctx.d_m,
+                heading: ctx.heading,
+                reason: e.to_string(),
+            }
+        })?;
+        let chosen = report
+            .outcome
+            .plan()
+            .and_then(|p| p.actions.first().map(|&a| (a, p.actions[1..].to_vec())))
+            .filter(|(a, _)| ctx.actions[*a].allowed(ctx.heading));
+        {
+            let mut s = self.stats.lock().unwrap_or_else(|e| e.into_inner());
+            s.decisions += 1;
+            match report.outcome {
+                PlanOutcome::Optimal { .. } => s.optimal += 1,
+                PlanOutcome::Budget { .. } => s.budget += 1,
+                PlanOutcome::Infeasible => s.infeasible += 1,
+                PlanOutcome::Heuristic { .. } => s.heuristic += 1,
+            }
+            s.expanded_total += report.counters.expanded;
+            s.expanded_max = s.expanded_max.max(report.counters.expanded);
+            s.predictions_total +=
+                report.counters.generated + report.counters.incumbent_predictions;
+            if chosen.is_none() {
+                s.fallbacks += 1;
+            }
+        }
+        match chosen {
+            Some((a, rest)) => {
+                self.remaining = rest;
+                Ok(a)
+            }
+            None => {
+                self.fallbacks.fetch_add(1, Ordering::Relaxed);
+                self.fallback(ctx, &root)
+            }
+        }
+    }
+
+    fn reset(&mut self) {
+        self.remaining.clear();
+    }
+}

@@ -1,0 +1,100 @@
+//! Time-optimal planning on the filter's own covariance recursion.
+//!
+//! The DP law of [`crate::dp`] plans on a model of `p` alone, but the EKF's covariance
+//! growth depends on the whole covariance — the map, the correlations, which beacons are in
+//! view. Given the path, though, the covariance is nearly deterministic: the Kalman
+//! covariance recursion does not depend on the measurements, only on where the estimate is.
+//! This module plans on that recursion directly.
+//!
+//! # Prediction ([`PlanState::after`])
+//!
+//! From the filter's current state (mean, covariance, map) a candidate action is predicted
+//! with the *filter's own* [`EkfSlam::predict`](crate::ekf::EkfSlam::predict) and
+//! [`EkfSlam::update`](crate::ekf::EkfSlam::update) on a clone — no second copy of the
+//! equations — following the closed loop of [`crate::mission`]: per `dt` tick the steering
+//! rate of [`crate::mission::steer`] on the mean while driving (the nominal rate while
+//! rotating), noise-free motion, and every `scan_every = round(period / dt)` ticks
+//! (counted from the mission start, so the tick phase carries over between actions) a
+//! [`predicted_scan`]: the mapped landmarks the scenario's sensor would detect from the mean
+//! pose (range, field of view, line of sight through [`crate::sim::World::visible`], the
+//! predicate of [`crate::sim::sensor::scan`], in increasing beacon order), observed at
+//! `z = h(mean pose, landmark mean)`. The innovation is zero, so the mean does not move and
+//! only the covariance changes. Beacons the filter has not mapped are not assumed
+//! ([`PriorMap::Mapped`], the conservative default: fewer observations can only give a
+//! larger covariance); [`PriorMap::Scenario`] assumes the scenario's beacons are known in
+//! position, so a beacon not yet mapped is initialised by the normal update path when it is
+//! first predicted visible. Reports and controller names say when the prior map is used.
+//!
+//! **Nominal mean at the nodes.** After every predicted action the robot mean is set to the
+//! path pose at arc length `s = d0 − d` (heading along the path, reversed when facing the
+//! start; [`nominal_pose`]). The mean at a decision node then depends on the node only —
+//! what makes the dominance below exact. On a straight path with noise-free truth the
+//! filter's own mean is exactly there already, so this is a no-op up to rounding (the test
+//! `predicted_p_equals_filter_p_noise_free` checks it to 1e-9); on a curved path it removes
+//! the small steering transient the real filter keeps. The first action from the root starts
+//! at the filter's actual mean.
+//!
+//! # Search ([`plan`])
+//!
+//! Best-first (A*) search over action sequences to the destination (`d ≤ 0`) with the
+//! predicted `p ≤ δ − margin` at every decision step, the final one included. A label is a
+//! decision node (`d` on the lattice of action steps, heading, tick phase) with its time and
+//! predicted filter. Its priority is `f = t + h(d, heading)`, with `h` the exact minimum time
+//! to cover `d` with forward actions alone (ignoring `p`; at least `d / v_max`) plus the
+//! shortest rotation when facing the start: admissible and consistent, so the first
+//! destination label popped is optimal. Driving back past the start (`d > d0`) and labels at
+//! the mission's time limit are not generated.
+//!
+//! Pruning, all provably safe:
+//!
+//! * **Bound.** A fast heuristic plan is computed first — the warm start if one is given,
+//!   and the speed-mix heuristic (multisets of forward actions that just cover `d`, fastest
+//!   total first) — and every child with `f ≥` the incumbent's time is skipped *before* its
+//!   covariance is predicted. A better plan found on the way becomes the incumbent.
+//! * **Dominance.** Label `a` dominates `b` at the same node (same `d`, heading and tick
+//!   phase) with the same mapped set when `t_a ≤ t_b` and `P_a ⪯ P_b` in the Loewner order
+//!   (compared in canonical beacon order). Why this is safe: at the same node the means are
+//!   the same (nominal mean; the landmark means are the filter's and the scenario's, equal up
+//!   to rounding of about 1e-16 m), so every future action sees the same Jacobians and the
+//!   same predicted detections. The prediction `P ↦ F P Fᵀ + G Σ Gᵀ`, the update with the
+//!   optimal gain `P ↦ P − P Hᵀ (H P Hᵀ + R)⁻¹ H P` (the filter's Joseph form evaluates
+//!   exactly this for the optimal gain) and the augmentation `P ↦ A·blkdiag(P, R)·Aᵀ` are all
+//!   monotone in the Loewner order, and so is `p` (max diagonal of `P_rr`, its trace, the
+//!   full-state max diagonal, `det P_rr`). So after any common continuation `P_a' ⪯ P_b'` and
+//!   `p_a' ≤ p_b'` at every decision step: whatever completes `b` also completes `a`, no later.
+//!   The test is [`dominance::loewner_le`]: diagonal and robot-block 2×2 minors first, then a
+//!   Cholesky factorisation of `P_b − P_a + τI` with `τ = 1e-12 · max diag P_b`
+//!   ([`dominance::LOEWNER_TOL_REL`]); `tests/plan.rs` checks the monotonicity as a property.
+//!   (Measured on the corridor: two orders of the same actions are almost never
+//!   Loewner-comparable, so the bound does most of the pruning.)
+//!
+//! The search returns a typed [`PlanOutcome`]: `Optimal` over the action lattice (for the
+//! prediction), `Infeasible` (proved by exhausting the search), or `Budget` — stopped at a
+//! deterministic expansion budget (never wall-clock) with the best plan found and its gap to
+//! the proved lower bound `min(incumbent, min f over the open list)`. A beam search
+//! ([`SearchMode::Beam`]) is available and labelled `Heuristic`. Counters record labels
+//! generated, expanded, pruned by dominance and by the bound. Children are predicted in
+//! parallel with rayon and merged in action order, so the result is the same for any thread
+//! count.
+//!
+//! # Control ([`Planner`])
+//!
+//! A receding-horizon [`crate::control::Controller`]: at each decision step it replans from
+//! the filter's current state, warm-started with the previous plan's remaining actions,
+//! and answers the first action; with no plan it falls back to the allowed action with the
+//! smallest predicted next `p`, counted in a shared counter.
+
+pub mod controller;
+pub mod dominance;
+pub mod predict;
+pub mod search;
+
+pub use controller::{Planner, PlannerStats};
+pub use predict::{
+    PlanState, PriorMap, action_ticks, detect, nominal_pose, predict_sequence, predicted_scan,
+    scan_every,
+};
+pub use search::{
+    D_QUANTUM_M, D_REACHED_M, IncumbentSource, Plan, PlanError, PlanOptions, PlanOutcome,
+    PlanReport, PlannedStep, SearchCounters, SearchMode, plan,
+};

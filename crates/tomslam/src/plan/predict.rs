@@ -1,0 +1,233 @@
+//! Covariance prediction along candidate actions with the filter's own
+//! [`EkfSlam::predict`] / [`EkfSlam::update`] (no second copy of the equations).
+
+use crate::action::Heading;
+use crate::ekf::{EkfError, EkfSlam, observation};
+use crate::geometry::{Pose2, wrap_angle};
+use crate::mission::steer;
+use crate::scenario::Scenario;
+use crate::sim::{Observation, SensorParams, World};
+use nalgebra::{Matrix3, Point2};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Which beacons the prediction may assume it will observe.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PriorMap {
+    /// Conservative (default): only the landmarks the filter has already mapped are predicted
+    /// to be observed; a beacon the filter has not seen is never assumed. Fewer observations
+    /// can only make the predicted covariance larger (in the Loewner order) than the one a
+    /// filter that also maps new beacons would have.
+    #[default]
+    Mapped,
+    /// Assume the scenario's beacons are known in position: a beacon not yet mapped is
+    /// predicted to be observed (and initialised through the filter's normal update path) as
+    /// soon as it is predicted visible. Results say when this is used.
+    Scenario,
+}
+
+impl PriorMap {
+    /// Short name for reports: `mapped` or `scenario`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PriorMap::Mapped => "mapped",
+            PriorMap::Scenario => "scenario",
+        }
+    }
+}
+
+/// The state at a decision node of the prediction: the filter (mean, covariance, map), the
+/// distance to the destination, the heading and the absolute tick count (time `= tick · dt`;
+/// the tick phase `tick mod scan_every` fixes when the next scans fall).
+#[derive(Clone, Debug)]
+pub struct PlanState {
+    /// The (predicted) filter.
+    pub filter: EkfSlam,
+    /// Distance to the destination `d` (m, commanded, eq. 11).
+    pub d_m: f64,
+    /// Which way the robot faces.
+    pub heading: Heading,
+    /// Ticks of `dt` since the start of the mission.
+    pub tick: u64,
+}
+
+/// Ticks between scans, `round(sensor.period_s / dt)` (at least 1), as in the closed loop.
+pub fn scan_every(scenario: &Scenario) -> u64 {
+    (scenario.sensor.period_s / scenario.robot.dt_s)
+        .round()
+        .max(1.0) as u64
+}
+
+/// Ticks an action lasts, `round(duration / dt)` (at least 1), as in the closed loop.
+pub fn action_ticks(scenario: &Scenario, action: usize) -> u64 {
+    (scenario.actions[action].duration_s / scenario.robot.dt_s)
+        .round()
+        .max(1.0) as u64
+}
+
+/// The pose on the path at distance `d_m` from the destination (arc length `d0 − d`, clamped
+/// to the path), facing along the path or, facing the start, against it. This is where the
+/// planner puts the robot mean after every predicted action (see the module doc).
+pub fn nominal_pose(scenario: &Scenario, d_m: f64, heading: Heading) -> Pose2 {
+    let s = (scenario.d0_m() - d_m).clamp(0.0, scenario.d0_m());
+    let p = scenario.path.point_at(s);
+    let dir = scenario.path.heading_at(s);
+    let dir = match heading {
+        Heading::TowardGoal => dir,
+        Heading::TowardStart => dir + PI,
+    };
+    Pose2::new(p.x, p.y, dir)
+}
+
+/// Range and bearing of `point` from `pose` if the sensor detects it there: the predicate of
+/// [`crate::sim::sensor::scan`] (range ≤ max, |bearing| ≤ fov/2, line of sight, tested in
+/// that order).
+pub fn detect(
+    world: &World,
+    sensor: &SensorParams,
+    pose: &Pose2,
+    point: Point2<f64>,
+) -> Option<(f64, f64)> {
+    let from = pose.position();
+    let d = point - from;
+    let range_m = d.norm();
+    if range_m > sensor.max_range_m {
+        return None;
+    }
+    let bearing_rad = wrap_angle(d.y.atan2(d.x) - pose.heading_rad);
+    if bearing_rad.abs() > 0.5 * sensor.fov_rad || !world.visible(from, point) {
+        return None;
+    }
+    Some((range_m, bearing_rad))
+}
+
+/// The noise-free scan the planner predicts from the filter's mean pose: every landmark the
+/// filter has mapped whose mean the sensor would detect (and, with [`PriorMap::Scenario`],
+/// every beacon not yet mapped, at its scenario position), in increasing beacon order like
+/// [`crate::sim::sensor::scan`], each with `z = h(mean pose, landmark mean)` — zero
+/// innovation, so the update leaves the mean where it is and changes only the covariance.
+pub fn predicted_scan(scenario: &Scenario, filter: &EkfSlam, prior: PriorMap) -> Vec<Observation> {
+    let pose = filter.pose();
+    let x = filter.state();
+    let labels = filter.landmark_labels();
+    // (beacon, state index or none, reference point), sorted by beacon then state order.
+    let mut candidates: Vec<(usize, Option<usize>, Point2<f64>)> = labels
+        .iter()
+        .enumerate()
+        .filter_map(|(j, b)| b.map(|b| (b, Some(j), Point2::new(x[3 + 2 * j], x[4 + 2 * j]))))
+        .collect();
+    if prior == PriorMap::Scenario {
+        for (b, &p) in scenario.world.beacons.iter().enumerate() {
+            if !labels.contains(&Some(b)) {
+                candidates.push((b, None, p));
+            }
+        }
+    }
+    candidates.sort_by_key(|c| (c.0, c.1));
+    candidates
+        .into_iter()
+        .filter_map(|(beacon, _, point)| {
+            detect(&scenario.world, &scenario.sensor, &pose, point).map(|_| {
+                let z = observation(&pose, &point);
+                Observation {
+                    beacon,
+                    range_m: z[0],
+                    bearing_rad: z[1],
+                }
+            })
+        })
+        .collect()
+}
+
+impl PlanState {
+    /// The state at the start of a mission, as the closed loop has it before the first
+    /// decision: the start pose known exactly (`P = 0`) and the scan at `t = 0` fused
+    /// (predicted noise-free, so the beacons visible from the start are mapped at their
+    /// scenario positions whatever `prior` says — the filter maps them at `t = 0` anyway).
+    pub fn start(scenario: &Scenario) -> Result<Self, EkfError> {
+        let pose = nominal_pose(scenario, scenario.d0_m(), Heading::TowardGoal);
+        let mut filter = EkfSlam::new(pose, Matrix3::zeros());
+        let obs = predicted_scan(scenario, &filter, PriorMap::Scenario);
+        filter.update(&obs, &scenario.sensor, scenario.association)?;
+        Ok(Self {
+            filter,
+            d_m: scenario.d0_m(),
+            heading: Heading::TowardGoal,
+            tick: 0,
+        })
+    }
+
+    /// The error bound `p` of this state (the scenario's metric).
+    pub fn p(&self, scenario: &Scenario) -> f64 {
+        scenario.mission.metric.eval(self.filter.covariance())
+    }
+
+    /// Time of this state (s).
+    pub fn time_s(&self, scenario: &Scenario) -> f64 {
+        self.tick as f64 * scenario.robot.dt_s
+    }
+
+    /// The state after `action` (an index into `scenario.actions`), predicted as the closed
+    /// loop runs it with noise-free motion: per `dt` tick the filter predicts with the
+    /// steering rate of [`steer`] on the mean while driving (the nominal rate while rotating),
+    /// and every `scan_every` ticks (counting from the mission start, so the phase carries
+    /// over) it fuses the [`predicted_scan`]. At the end the robot mean is put on the path at
+    /// the new `d` ([`nominal_pose`]), so that it depends on the decision node only.
+    ///
+    /// The action is not checked against the heading; the search and the controller only
+    /// predict allowed actions.
+    pub fn after(
+        &self,
+        scenario: &Scenario,
+        action: usize,
+        prior: PriorMap,
+    ) -> Result<PlanState, EkfError> {
+        let a = &scenario.actions[action];
+        let dt = scenario.robot.dt_s;
+        let every = scan_every(scenario);
+        let mut filter = self.filter.clone();
+        let (v, w_nominal) = a.velocity();
+        let mut tick = self.tick;
+        for _ in 0..action_ticks(scenario, action) {
+            let w = if a.is_rotation() {
+                w_nominal
+            } else {
+                steer(scenario, &filter.pose(), self.heading)
+            };
+            filter.predict(v, w, dt, &scenario.robot.noise);
+            tick += 1;
+            if tick.is_multiple_of(every) {
+                let obs = predicted_scan(scenario, &filter, prior);
+                filter.update(&obs, &scenario.sensor, scenario.association)?;
+            }
+        }
+        let d_m = self.d_m + a.delta_d_m();
+        let heading = a.heading_after(self.heading);
+        filter.set_pose(nominal_pose(scenario, d_m, heading));
+        Ok(PlanState {
+            filter,
+            d_m,
+            heading,
+            tick,
+        })
+    }
+}
+
+/// The predicted error bound `p` at every decision step of an action sequence from `state`,
+/// the first entry being `state`'s own `p` (so `actions.len() + 1` entries).
+pub fn predict_sequence(
+    scenario: &Scenario,
+    state: &PlanState,
+    actions: &[usize],
+    prior: PriorMap,
+) -> Result<Vec<f64>, EkfError> {
+    let mut out = Vec::with_capacity(actions.len() + 1);
+    out.push(state.p(scenario));
+    let mut s = state.clone();
+    for &a in actions {
+        s = s.after(scenario, a, prior)?;
+        out.push(s.p(scenario));
+    }
+    Ok(out)
+}
