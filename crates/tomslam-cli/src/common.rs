@@ -18,8 +18,10 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
 
 /// Builds a controller from a spec:
 /// `hysteresis` (the paper's heuristic: 15 cm/s, 0.015 / 0.009),
-/// `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, `script:NAME*COUNT,NAME,...`, or
-/// `law:CONTROL_LAW.csv` (a table written by `tomslam solve`).
+/// `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, `script:NAME*COUNT,NAME,...`,
+/// `law:CONTROL_LAW.csv` (a table written by `tomslam solve`), `planner[:MARGIN]` (the
+/// receding-horizon covariance planner with the scenario's beacons as a prior map) or
+/// `planner-mapped[:MARGIN]` (the same, assuming only the beacons mapped so far).
 pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn Controller>> {
     let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
     match kind {
@@ -49,6 +51,32 @@ pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn C
             )?))
         }
         "script" => Ok(Box::new(Script::parse(rest, &scenario.actions)?)),
+        "planner" | "planner-mapped" => {
+            let margin = if rest.is_empty() {
+                0.0
+            } else {
+                rest.trim().parse::<f64>().with_context(|| {
+                    format!("controller `{spec}`: expected {kind}:MARGIN, e.g. {kind}:0.0005")
+                })?
+            };
+            // `planner` plans with the scenario's beacons as a prior map: with only the
+            // beacons mapped so far, the corridor has no feasible plan to the destination.
+            let prior_map = if kind == "planner" {
+                tomslam::plan::PriorMap::Scenario
+            } else {
+                tomslam::plan::PriorMap::Mapped
+            };
+            let planner = tomslam::plan::Planner::new(
+                std::sync::Arc::new(scenario.clone()),
+                tomslam::plan::PlanOptions {
+                    margin,
+                    prior_map,
+                    ..tomslam::plan::PlanOptions::default()
+                },
+            )
+            .with_context(|| format!("controller `{spec}`"))?;
+            Ok(Box::new(planner))
+        }
         "law" if !rest.is_empty() => {
             let names: Vec<String> = scenario.actions.iter().map(|a| a.name.clone()).collect();
             let file = std::fs::File::open(rest).with_context(|| format!("control law {rest}"))?;
@@ -69,7 +97,7 @@ pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn C
             )?))
         }
         _ => bail!(
-            "unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS or law:CONTROL_LAW.csv"
+            "unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS, law:CONTROL_LAW.csv, planner[:MARGIN] or planner-mapped[:MARGIN]"
         ),
     }
 }

@@ -24,6 +24,7 @@ mod bench;
 mod collect;
 mod common;
 mod fit;
+mod plan;
 mod reproduce;
 mod scenario_cmd;
 mod simulate;
@@ -63,6 +64,9 @@ enum Command {
     Fit(fit::FitArgs),
     /// Compute a minimal-time control law for an error-growth model (Section III).
     Solve(solve::SolveArgs),
+    /// Plan the minimum-time action sequence from the start on the filter's own covariance
+    /// recursion, and compare its predicted p with SLAM runs of the plan.
+    Plan(plan::PlanArgs),
     /// Measure the speed of the filter and of a whole mission (`bench`), or of the DP solver
     /// (`bench solve`).
     Bench(bench::BenchArgs),
@@ -77,6 +81,7 @@ fn run() -> anyhow::Result<()> {
         Command::Collect(a) => collect::run(&a),
         Command::Fit(a) => fit::run(&a),
         Command::Solve(a) => solve::run(&a),
+        Command::Plan(a) => plan::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }

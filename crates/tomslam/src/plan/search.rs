@@ -43,7 +43,8 @@ pub struct PlanOptions {
     /// Which beacons the prediction may assume. Default [`PriorMap::Mapped`] (conservative).
     pub prior_map: PriorMap,
     /// Deterministic budget: labels expanded before the search stops with
-    /// [`PlanOutcome::Budget`] (never wall-clock). Default 2000.
+    /// [`PlanOutcome::Budget`] (never wall-clock). Default 1500 (under a second from the
+    /// corridor start on two cores).
     pub max_expansions: usize,
     /// Rollouts the speed-mix heuristic may spend on the incumbent. Default 48.
     pub incumbent_rollouts: usize,
@@ -56,7 +57,7 @@ impl Default for PlanOptions {
         Self {
             margin: 0.0,
             prior_map: PriorMap::Mapped,
-            max_expansions: 2000,
+            max_expansions: 1500,
             incumbent_rollouts: 48,
             mode: SearchMode::Exact,
         }
