@@ -151,7 +151,7 @@ fn search_matches_brute_force_on_short_instances() {
             .into_iter()
             .fold(0.0, f64::max)
     };
-    let fractions = [1e3, 0.5, 0.25, 0.15, 0.1, 0.06, 0.03, 1e-4];
+    let fractions = [1e3, 0.5, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1, 1e-4];
     for delta in fractions.map(|f| f * flat_out) {
         let s = short(delta);
         let start = PlanState::start(&s).unwrap();

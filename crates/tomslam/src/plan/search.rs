@@ -296,7 +296,7 @@ impl LowerBound {
         self.root_d_m + off as f64 * D_QUANTUM_M
     }
 
-    fn to_goal(&mut self, off: i64) -> u64 {
+    fn goal_ticks(&mut self, off: i64) -> u64 {
         if let Some(&v) = self.memo.get(&off) {
             return v;
         }
@@ -334,7 +334,7 @@ impl LowerBound {
     }
 
     fn h(&mut self, off: i64, heading: Heading) -> u64 {
-        let g = self.to_goal(off);
+        let g = self.goal_ticks(off);
         match heading {
             Heading::TowardGoal => g,
             Heading::TowardStart => match self.min_rotation {
@@ -655,16 +655,16 @@ pub fn plan(
     }
     let ticks_of = |p: &Plan| (p.duration_s / dt).round() as u64;
     let better_than = best.as_ref().map_or(u64::MAX, ticks_of);
-    if options.incumbent_rollouts > 0 {
-        if let Some(p) = speed_mix(
+    if options.incumbent_rollouts > 0
+        && let Some(p) = speed_mix(
             &ctx,
             options.incumbent_rollouts,
             better_than,
             &mut counters.incumbent_predictions,
-        ) {
-            best = Some(p);
-            source = IncumbentSource::SpeedMix;
-        }
+        )
+    {
+        best = Some(p);
+        source = IncumbentSource::SpeedMix;
     }
     let incumbent_s = best.as_ref().map(|p| p.duration_s);
 
@@ -864,10 +864,7 @@ fn exact(
     let mut open: BinaryHeap<(Reverse<u64>, u64, Reverse<usize>)> = BinaryHeap::new();
     open.push((Reverse(root_h), 0, Reverse(0)));
     let mut incumbent = incumbent_ticks(&best, dt);
-    loop {
-        let Some(&(Reverse(f), _, Reverse(id))) = open.peek() else {
-            break;
-        };
+    while let Some(&(Reverse(f), _, Reverse(id))) = open.peek() {
         if !labels[id].alive {
             open.pop();
             continue;
