@@ -33,7 +33,7 @@ pub struct PlanArgs {
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Safety margin: the plan keeps the predicted p ≤ δ − margin at every decision step.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub margin: f64,
     /// Which beacons the prediction may assume.
     #[arg(long, value_enum, default_value_t = MapArg::Scenario)]
