@@ -19,8 +19,10 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
 
 /// Builds a controller from a spec:
 /// `hysteresis` (the paper's heuristic: 15 cm/s, 0.015 / 0.009),
-/// `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, `script:NAME*COUNT,NAME,...`, or
-/// `law:CONTROL_LAW.csv` (a table written by `tomslam solve`).
+/// `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, `script:NAME*COUNT,NAME,...`,
+/// `law:CONTROL_LAW.csv` (a table written by `tomslam solve`), `planner[:MARGIN]` (the
+/// receding-horizon covariance planner with the scenario's beacons as a prior map) or
+/// `planner-mapped[:MARGIN]` (the same, assuming only the beacons mapped so far).
 /// With `force`, a control law is used even if it does not fit the scenario (another δ or
 /// d0, actions its headings do not allow).
 pub fn controller_from_spec(
@@ -56,9 +58,35 @@ pub fn controller_from_spec(
             )?))
         }
         "script" => Ok(Box::new(Script::parse(rest, &scenario.actions)?)),
+        "planner" | "planner-mapped" => {
+            let margin = if rest.is_empty() {
+                0.0
+            } else {
+                rest.trim().parse::<f64>().with_context(|| {
+                    format!("controller `{spec}`: expected {kind}:MARGIN, e.g. {kind}:0.0005")
+                })?
+            };
+            // `planner` plans with the scenario's beacons as a prior map: with only the
+            // beacons mapped so far, the corridor has no feasible plan to the destination.
+            let prior_map = if kind == "planner" {
+                tomslam::plan::PriorMap::Scenario
+            } else {
+                tomslam::plan::PriorMap::Mapped
+            };
+            let planner = tomslam::plan::Planner::new(
+                std::sync::Arc::new(scenario.clone()),
+                tomslam::plan::PlanOptions {
+                    margin,
+                    prior_map,
+                    ..tomslam::plan::PlanOptions::default()
+                },
+            )
+            .with_context(|| format!("controller `{spec}`"))?;
+            Ok(Box::new(planner))
+        }
         "law" if !rest.is_empty() => law_controller(rest, scenario, force),
         _ => bail!(
-            "unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS or law:CONTROL_LAW.csv"
+            "unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS, law:CONTROL_LAW.csv, planner[:MARGIN] or planner-mapped[:MARGIN]"
         ),
     }
 }

@@ -162,6 +162,15 @@ impl Script {
         })
     }
 
+    /// A script of the given scenario action indices, one each, named `label`.
+    pub fn from_indices(label: &str, indices: &[usize]) -> Self {
+        Self {
+            spec: label.to_owned(),
+            items: indices.iter().map(|&i| (i, 1)).collect(),
+            cursor: (0, 0),
+        }
+    }
+
     /// Number of actions the script holds.
     pub fn len(&self) -> u64 {
         self.items.iter().map(|&(_, n)| n).sum()

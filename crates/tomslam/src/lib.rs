@@ -22,6 +22,8 @@
 //! * [`control`] — controllers: scripts, the paper's heuristic, look-ahead, the DP control law;
 //! * [`mission`] — the closed loop of Section IV-C and its Monte Carlo evaluation;
 //! * [`collect`] — SLAM runs that log error-bound transitions for model fitting (Section III-A);
+//! * [`plan`] — the covariance planner: the filter's own prediction along candidate actions and
+//!   an optimal search over them, and the receding-horizon controller built on it;
 //! * [`pipeline`] — the paper end to end as stages: collect, fit, solve, evaluate;
 //! * [`report`] — results, figures and exporters.
 
@@ -49,6 +51,7 @@ pub mod control;
 pub mod mission;
 
 pub mod collect;
+pub mod plan;
 
 pub mod pipeline;
 

@@ -22,6 +22,8 @@ mod dp_oracle;
 mod dp_paper;
 // The pipeline end to end and the report.
 mod pipeline;
+// The covariance planner.
+mod plan;
 mod snapshots;
 // The structure of the library.
 mod layers;
