@@ -7,6 +7,7 @@
 //! [`Skipped`] with the reason, never a failure of the whole run.
 
 use super::ReproduceConfig;
+use super::plan::{DecisionTiming, Timed, planner};
 use super::solve::SolvedLaws;
 use crate::action::{Action, Motion};
 use crate::control::{
@@ -17,8 +18,8 @@ use crate::mission::monte_carlo::{MonteCarloStats, monte_carlo};
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 use serde::Serialize;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 /// Which controller a result belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -30,12 +31,18 @@ pub enum ControllerKey {
     DpPaperModel,
     /// The paper's heuristic.
     Heuristic,
-    /// The fastest setting of the hysteresis sweep.
+    /// The fastest setting of the hysteresis sweep that reached the destination on every seed
+    /// without exceeding `δ` at a decision step.
     BestHysteresis,
+    /// The fastest setting of the sweep regardless of `δ` (fewest failures first), when it is
+    /// not the best one.
+    FastestHysteresis,
     /// One-step look-ahead, greedy progress.
     LookaheadProgress,
     /// One-step look-ahead, minimum error (Feder et al.).
     LookaheadMinError,
+    /// The receding-horizon covariance planner ([`crate::plan`]).
+    Planner,
 }
 
 impl ControllerKey {
@@ -52,8 +59,10 @@ impl std::fmt::Display for ControllerKey {
             ControllerKey::DpPaperModel => "dp_paper_model",
             ControllerKey::Heuristic => "heuristic",
             ControllerKey::BestHysteresis => "best_hysteresis",
+            ControllerKey::FastestHysteresis => "fastest_hysteresis",
             ControllerKey::LookaheadProgress => "lookahead_progress",
             ControllerKey::LookaheadMinError => "lookahead_min_error",
+            ControllerKey::Planner => "planner",
         })
     }
 }
@@ -68,8 +77,12 @@ pub struct ControllerResult {
     /// The statistics.
     pub stats: MonteCarloStats,
     /// For the DP laws: decision steps (over all runs) where the law had no admissible action
-    /// and recovery acted instead.
+    /// and recovery acted instead; for the planner, steps where no plan was found and its
+    /// fallback acted.
     pub recoveries: Option<usize>,
+    /// Mean time minus the open-loop plan's time from the start (s), when both exist.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gap_to_plan_s: Option<f64>,
 }
 
 /// A controller left out of the evaluation, and why.
@@ -108,6 +121,8 @@ pub struct ControllerEntry {
     pub make: Box<dyn Fn() -> Box<dyn Controller> + Sync>,
     /// A counter of recovery steps shared by every controller `make` builds, if it has one.
     pub recoveries: Option<Arc<AtomicUsize>>,
+    /// Wall-clock timing of the decisions, for the controllers that are timed.
+    pub timing: Option<Arc<Mutex<DecisionTiming>>>,
 }
 
 /// An entry of the controller list, or the reason it cannot run on this scenario.
@@ -176,8 +191,16 @@ pub fn sweep_stage(
     Ok(sweep)
 }
 
-/// The fastest sweep setting, fewest failures first.
+/// The fastest sweep setting that reached on every seed with no decision step over `δ`.
 pub fn best_of_sweep(sweep: &[SweepEntry]) -> Option<&SweepEntry> {
+    sweep
+        .iter()
+        .filter(|e| e.failures == 0 && e.share_steps_over_delta == 0.0)
+        .min_by(|a, b| a.time_mean_s.total_cmp(&b.time_mean_s))
+}
+
+/// The fastest sweep setting regardless of `δ`, fewest failures first.
+pub fn fastest_of_sweep(sweep: &[SweepEntry]) -> Option<&SweepEntry> {
     sweep.iter().min_by(|a, b| {
         a.failures
             .cmp(&b.failures)
@@ -205,6 +228,7 @@ fn law_entry(
         key,
         description: description.to_owned(),
         recoveries: Some(c.recoveries()),
+        timing: None,
         make: Box::new(move || Box::new(c.clone())),
     })
 }
@@ -223,6 +247,7 @@ fn hysteresis_entry(
         key,
         description,
         recoveries: None,
+        timing: None,
         make: Box::new(move || Box::new(h.clone())),
     })
 }
@@ -238,38 +263,81 @@ fn lookahead_entry(
         key,
         description: description.to_owned(),
         recoveries: None,
+        timing: None,
         make: Box::new(move || Box::new(Lookahead::new(rule, predictor.clone()))),
     })
 }
 
-/// The controllers of the reproduction, in report order: the DP laws on the fitted and on the
-/// published model, the paper's heuristic, the best of the hysteresis sweep, and the two
-/// one-step look-ahead rules (which predict with the fitted model).
+fn planner_entry(scenario: &Scenario, config: &ReproduceConfig) -> Candidate {
+    let key = ControllerKey::Planner;
+    let p = planner(scenario, config).map_err(|reason| Skipped { key, reason })?;
+    let timing = Arc::new(Mutex::new(DecisionTiming::default()));
+    let t = timing.clone();
+    Ok(ControllerEntry {
+        key,
+        description: format!(
+            "receding-horizon planner on the filter's covariance (margin {}, prior map)",
+            config.planner_margin
+        ),
+        recoveries: Some(p.fallbacks()),
+        timing: Some(timing),
+        make: Box::new(move || Box::new(Timed::new(p.clone(), t.clone()))),
+    })
+}
+
+/// The sweep settings that become controllers.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepChoice<'a> {
+    /// [`best_of_sweep`].
+    pub best: Option<&'a SweepEntry>,
+    /// [`fastest_of_sweep`].
+    pub fastest: Option<&'a SweepEntry>,
+}
+
+/// The controllers of the reproduction, in report order: the receding-horizon planner, the DP
+/// laws on the fitted and on the published model, the paper's heuristic, the best of the
+/// hysteresis sweep within `δ` and the fastest regardless of `δ`, and the two one-step
+/// look-ahead rules (which predict with the fitted model).
 pub fn controller_list(
     scenario: &Scenario,
+    config: &ReproduceConfig,
     laws: &SolvedLaws,
     predictor: &Predictor,
-    best: Option<&SweepEntry>,
+    sweep: SweepChoice<'_>,
 ) -> Vec<Candidate> {
     let h = PAPER_HEURISTIC;
-    let best_entry = match best {
+    let sweep_entry = |key, e: Option<&SweepEntry>, what: &str, none: &str| match e {
         Some(b) => hysteresis_entry(
-            ControllerKey::BestHysteresis,
+            key,
             &scenario.actions,
             (b.speed_m_per_s, b.upper, b.lower),
             format!(
-                "best of the hysteresis sweep: {} cm/s, rotate back above {}, forward again at {:.4}",
+                "{what}: {} cm/s, rotate back above {}, forward again at {:.4}",
                 b.speed_m_per_s * 100.0,
                 b.upper,
                 b.lower
             ),
         ),
         None => Err(Skipped {
-            key: ControllerKey::BestHysteresis,
-            reason: "the scenario has no forward/backward action pair of equal speed and a rotation, so there is no hysteresis to sweep".to_owned(),
+            key,
+            reason: none.to_owned(),
         }),
     };
+    let best_entry = sweep_entry(
+        ControllerKey::BestHysteresis,
+        sweep.best,
+        "best of the hysteresis sweep within δ",
+        "no setting of the hysteresis sweep reached the destination on every seed without exceeding δ at a decision step",
+    );
+    let fastest = sweep.fastest.filter(|f| Some(*f) != sweep.best);
+    let fastest_entry = sweep_entry(
+        ControllerKey::FastestHysteresis,
+        fastest,
+        "fastest of the hysteresis sweep, ignoring δ",
+        "the fastest setting of the sweep is the best one within δ",
+    );
     vec![
+        planner_entry(scenario, config),
         law_entry(
             ControllerKey::Dp,
             &laws.fitted,
@@ -291,6 +359,7 @@ pub fn controller_list(
             format!("the paper's heuristic: {h}"),
         ),
         best_entry,
+        fastest_entry,
         lookahead_entry(
             ControllerKey::LookaheadProgress,
             LookaheadRule::MaxProgress,
@@ -330,6 +399,7 @@ pub fn evaluate(
                     description: entry.description.clone(),
                     stats,
                     recoveries: entry.recoveries.as_ref().map(|r| r.load(Ordering::Relaxed)),
+                    gap_to_plan_s: None,
                 });
             }
         }

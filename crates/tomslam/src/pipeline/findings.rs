@@ -2,6 +2,7 @@
 //! number that was not computed in the run).
 
 use super::evaluate::{ControllerKey, ControllerResult, SweepEntry};
+use super::plan::OpenLoopPlan;
 use super::solve::Variant;
 use crate::mission::monte_carlo::MonteCarloStats;
 
@@ -83,7 +84,7 @@ fn dp_findings(
 
 fn sweep_findings(out: &mut Vec<String>, c: &[ControllerResult], sweep: &[SweepEntry]) {
     let (Some(b), Some(d)) = (
-        stats(c, ControllerKey::BestHysteresis),
+        stats(c, ControllerKey::FastestHysteresis).or(stats(c, ControllerKey::BestHysteresis)),
         stats(c, ControllerKey::Dp),
     ) else {
         return;
@@ -134,4 +135,61 @@ fn lookahead_findings(out: &mut Vec<String>, c: &[ControllerResult]) {
             l.reached, l.runs
         ));
     }
+}
+
+/// What the planner found: its closed-loop result against the open-loop plan and against the
+/// fastest other controller that never exceeded `δ` at a decision step.
+pub fn planner_findings(c: &[ControllerResult], open_loop: Option<&OpenLoopPlan>) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(plan) = open_loop {
+        out.push(match plan.time_s {
+            Some(t) => format!(
+                "The open-loop plan from the start on the filter's own covariance recursion ({}, prior map: {}): {t:.0} s, {}; proved lower bound {:.0} s; predicted largest p {:.4} under δ − margin (margin {}).",
+                plan.outcome,
+                plan.prior_map,
+                plan.actions,
+                plan.lower_bound_s,
+                plan.max_p.unwrap_or(f64::NAN),
+                plan.margin
+            ),
+            None => format!(
+                "The covariance planner found no plan from the start ({}): no action sequence keeps the predicted p within δ − margin.",
+                plan.outcome
+            ),
+        });
+    }
+    let Some(p) = c.iter().find(|r| r.key == ControllerKey::Planner) else {
+        return out;
+    };
+    let s = &p.stats;
+    let mut line = format!(
+        "The receding-horizon planner: {} ({:.1} % of decision steps over δ, largest p {:.4})",
+        outcome(s),
+        100.0 * s.share_steps_over_delta,
+        s.max_p
+    );
+    if let Some(g) = p.gap_to_plan_s {
+        line.push_str(&format!(", {g:+.1} s from the open-loop plan"));
+    }
+    let safe_rival = c
+        .iter()
+        .filter(|r| r.key != ControllerKey::Planner)
+        .filter(|r| r.stats.failures == 0 && r.stats.share_steps_over_delta == 0.0)
+        .min_by(|a, b| a.stats.time_mean_s.total_cmp(&b.stats.time_mean_s));
+    match safe_rival {
+        Some(r) => line.push_str(&format!(
+            "; the fastest other controller that never exceeded δ, {}, took {:.0} s (planner / it = {:.2}).",
+            r.description,
+            r.stats.time_mean_s,
+            s.time_mean_s / r.stats.time_mean_s
+        )),
+        None => line.push_str("; no other controller reached the destination on every seed without exceeding δ at a decision step."),
+    }
+    out.push(line);
+    if let Some(n) = p.recoveries.filter(|&n| n > 0) {
+        out.push(format!(
+            "{n} of the planner's decision steps found no plan within δ − margin and took its fallback (the allowed action with the smallest predicted next p)."
+        ));
+    }
+    out
 }

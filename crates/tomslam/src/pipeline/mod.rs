@@ -15,10 +15,12 @@
 pub mod evaluate;
 pub mod findings;
 pub mod fit;
+pub mod plan;
 pub mod solve;
 
 pub use evaluate::{ControllerKey, ControllerResult, Skipped, SweepEntry};
 pub use fit::{FittedAction, FittedModel, MapKind};
+pub use plan::{DecisionTiming, OpenLoopPlan};
 pub use solve::{DpSummary, SolvedLaws, Variant};
 
 use crate::collect::{CollectError, Transition, collect, run_count};
@@ -52,6 +54,8 @@ pub struct ReproduceConfig {
     pub sweep_lower_fractions: Vec<f64>,
     /// How `w_i0` is taken from the fit residuals.
     pub w0_rule: W0Rule,
+    /// The planner's margin below `δ` (units of `p`).
+    pub planner_margin: f64,
 }
 
 impl ReproduceConfig {
@@ -66,6 +70,7 @@ impl ReproduceConfig {
             n_d: None,
             sweep_lower_fractions: vec![0.2, 0.4, 0.6, 0.8],
             w0_rule: W0Rule::Quantile(0.5),
+            planner_margin: 0.0005,
         }
     }
 
@@ -129,7 +134,12 @@ pub struct ReproduceResults {
     pub dp_paper_model: Option<DpSummary>,
     /// Why that has no value from the start, if it has none.
     pub dp_paper_model_infeasible: Option<String>,
-    /// Monte Carlo results, DP laws first, then the heuristic and the baselines.
+    /// The open-loop plan from the start on the filter's covariance recursion.
+    pub open_loop: Option<OpenLoopPlan>,
+    /// Why there is none, if there is none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub open_loop_infeasible: Option<String>,
+    /// Monte Carlo results: the planner, the DP laws, the heuristic and the baselines.
     pub controllers: Vec<ControllerResult>,
     /// Controllers the scenario could not support, with the reason (omitted when empty).
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -163,8 +173,21 @@ pub struct ReproduceArtefacts {
     pub variants: Vec<(ControllerKey, Variant)>,
     /// The collected transitions.
     pub data: Vec<Transition>,
-    /// A recorded run (base seed) of the best DP law and, if it ran, the paper's heuristic.
+    /// A recorded run (base seed) of the planner, the best DP law and the paper's heuristic
+    /// (those that ran).
     pub runs: Vec<(ControllerKey, MissionLog)>,
+    /// Wall-clock planning times: the open-loop plan (s) and the planner's decisions in the
+    /// Monte Carlo runs (not deterministic, so not in the results).
+    pub timings: Timings,
+}
+
+/// Wall-clock times of the planner (vary from run to run; written to `timings.json`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Timings {
+    /// The open-loop plan from the start (s).
+    pub open_loop_plan_s: Option<f64>,
+    /// The receding-horizon planner's decisions over all Monte Carlo runs.
+    pub planner_decisions: Option<DecisionTiming>,
 }
 
 impl ReproduceArtefacts {
@@ -197,7 +220,7 @@ pub fn reproduce(
     let runs = run_count(scenario, &config.collect);
     progress.stage("collect", runs as u64);
     let data = collect(scenario, &config.collect, config.seed, progress)?;
-    progress.stage("fit + solve", 2);
+    progress.stage("fit + solve + plan", 3);
     let fitted = fit::fit_stage(scenario, &data, config.w0_rule)?;
     progress.tick();
     let laws = solve::solve_stage(scenario, &fitted.model, config);
@@ -208,22 +231,38 @@ pub fn reproduce(
             published: p.clone(),
         });
     }
+    let open_loop = plan::plan_stage(scenario, config);
+    progress.tick();
     let sweep = evaluate::sweep_stage(scenario, config, progress)?;
     let predictor = fit::model_predictor(scenario, &fitted.model);
-    let candidates =
-        evaluate::controller_list(scenario, &laws, &predictor, evaluate::best_of_sweep(&sweep));
-    let evaluation = evaluate::evaluate(scenario, &candidates, config, progress)?;
+    let best_sweep = evaluate::SweepChoice {
+        best: evaluate::best_of_sweep(&sweep),
+        fastest: evaluate::fastest_of_sweep(&sweep),
+    };
+    let candidates = evaluate::controller_list(scenario, config, &laws, &predictor, best_sweep);
+    let mut evaluation = evaluate::evaluate(scenario, &candidates, config, progress)?;
+    let timings = Timings {
+        open_loop_plan_s: open_loop.as_ref().ok().map(|o| o.1),
+        planner_decisions: candidates
+            .iter()
+            .flatten()
+            .find_map(|e| e.timing.as_ref())
+            .and_then(|t| t.lock().ok().map(|t| *t)),
+    };
+    let open_loop = open_loop.map(|o| o.0);
+    if let Ok(plan) = &open_loop {
+        gaps_to_plan(&mut evaluation.controllers, plan);
+    }
     let best = best_dp(&evaluation.controllers).unwrap_or(ControllerKey::Dp);
-    let recorded = record_runs(
-        scenario,
-        &candidates,
-        &[best, ControllerKey::Heuristic],
-        config.seed,
-        progress,
-    )?;
-    let results = assemble(
+    let keys = [ControllerKey::Planner, best, ControllerKey::Heuristic];
+    let recorded = record_runs(scenario, &candidates, &keys, config.seed, progress)?;
+    let mut results = assemble(
         scenario, config, &data, runs, &fitted, &laws, evaluation, sweep, best,
     );
+    results.open_loop_infeasible = open_loop.as_ref().err().cloned();
+    results.open_loop = open_loop.ok();
+    let planner = findings::planner_findings(&results.controllers, results.open_loop.as_ref());
+    results.findings.splice(0..0, planner);
     let variants = [
         (ControllerKey::Dp, laws.fitted),
         (ControllerKey::DpPaperModel, laws.published),
@@ -238,8 +277,19 @@ pub fn reproduce(
             variants,
             data,
             runs: recorded,
+            timings,
         },
     ))
+}
+
+/// Each controller's mean time minus the open-loop plan's time.
+fn gaps_to_plan(controllers: &mut [ControllerResult], plan: &OpenLoopPlan) {
+    for c in controllers {
+        c.gap_to_plan_s = plan
+            .time_s
+            .filter(|_| c.stats.reached > 0)
+            .map(|t| c.stats.time_mean_s - t);
+    }
 }
 
 /// One recorded mission (every scan kept, base seed) for each of `keys` that ran.
@@ -312,6 +362,8 @@ fn assemble(
         dp_infeasible: laws.fitted.as_ref().err().cloned(),
         dp_paper_model: laws.published.as_ref().ok().map(|v| v.summary.clone()),
         dp_paper_model_infeasible: laws.published.as_ref().err().cloned(),
+        open_loop: None,
+        open_loop_infeasible: None,
         controllers: evaluation.controllers,
         skipped: evaluation.skipped,
         sweep,

@@ -11,7 +11,7 @@ use super::{ReportError, write_atomic};
 use crate::mission::MissionLog;
 use crate::pipeline::{
     ControllerKey, FittedAction, PAPER_DP_TIME_S, PAPER_HEURISTIC_TIME_S, ReproduceArtefacts,
-    ReproduceResults,
+    ReproduceResults, Timings,
 };
 use crate::scenario::Scenario;
 use std::fmt::Write as _;
@@ -110,8 +110,8 @@ fn fit_table(fit: &[FittedAction]) -> Block {
     )
 }
 
-/// The report's content.
-pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
+/// The report's content; `timings` are the planner's wall-clock times of this run.
+pub fn blocks(scenario: &Scenario, r: &ReproduceResults, timings: &Timings) -> Vec<Block> {
     let mut b = vec![
         Block::Heading(
             1,
@@ -132,6 +132,7 @@ pub fn blocks(scenario: &Scenario, r: &ReproduceResults) -> Vec<Block> {
         )),
     ];
     results_section(&mut b, r);
+    planner_section(&mut b, r, timings);
     figures_section(&mut b, r);
     fit_section(&mut b, r);
     dp_section(&mut b, r);
@@ -160,6 +161,8 @@ fn results_table(r: &ReproduceResults) -> Block {
                 format!("{:.1} %", 100.0 * s.share_steps_over_delta),
                 format!("{:.4}", s.max_p),
                 format!("{:.1}", s.rotations_mean),
+                c.gap_to_plan_s
+                    .map_or("—".to_owned(), |g| format!("{g:+.0}")),
             ]
         })
         .collect();
@@ -168,7 +171,7 @@ fn results_table(r: &ReproduceResults) -> Block {
         "1/1".to_owned(),
         format!("{PAPER_DP_TIME_S:.0} / {PAPER_HEURISTIC_TIME_S:.0}"),
     ];
-    paper.resize(8, "—".to_owned());
+    paper.resize(9, "—".to_owned());
     rows.push(paper);
     Block::Table(
         header(&[
@@ -180,6 +183,7 @@ fn results_table(r: &ReproduceResults) -> Block {
             "steps with p > δ",
             "largest p_k",
             "rotations / run",
+            "mean − open-loop plan (s)",
         ]),
         rows,
     )
@@ -224,6 +228,48 @@ fn results_section(b: &mut Vec<Block>, r: &ReproduceResults) {
     b.push(Block::List(r.findings.clone()));
 }
 
+fn planner_section(b: &mut Vec<Block>, r: &ReproduceResults, timings: &Timings) {
+    b.push(Block::Heading(2, "The covariance planner".to_owned()));
+    let plan = match (&r.open_loop, &r.open_loop_infeasible) {
+        (Some(p), _) => format!(
+            "Open-loop plan from the start on the filter's own predict/update (prior map: {}, margin {}): outcome `{}`, {} s, proved lower bound {:.0} s, {} labels expanded, {} covariances predicted; actions {}.",
+            p.prior_map,
+            p.margin,
+            p.outcome,
+            p.time_s.map_or("—".to_owned(), |t| format!("{t:.0}")),
+            p.lower_bound_s,
+            p.expanded,
+            p.generated,
+            if p.actions.is_empty() {
+                "—"
+            } else {
+                &p.actions
+            }
+        ),
+        (None, Some(w)) => format!("No open-loop plan: {w}."),
+        (None, None) => "No open-loop plan was computed.".to_owned(),
+    };
+    b.push(Block::Para(plan));
+    let mut times = Vec::new();
+    if let Some(t) = timings.open_loop_plan_s {
+        times.push(format!("the open-loop plan took {t:.2} s"));
+    }
+    if let Some(d) = timings.planner_decisions {
+        times.push(format!(
+            "replanning took {:.3} s per decision on average and at most {:.3} s over {} decisions",
+            d.mean_s(),
+            d.max_s,
+            d.decisions
+        ));
+    }
+    if !times.is_empty() {
+        b.push(Block::Para(format!(
+            "Wall-clock planning time on this machine (varies from run to run; `timings.json`): {}.",
+            times.join("; ")
+        )));
+    }
+}
+
 fn figures_section(b: &mut Vec<Block>, r: &ReproduceResults) {
     let fig = |stem: &str, caption: String| Block::Figure(stem.to_owned(), caption);
     b.push(Block::Heading(2, "Figures".to_owned()));
@@ -243,7 +289,7 @@ fn figures_section(b: &mut Vec<Block>, r: &ReproduceResults) {
         ));
     }
     b.push(fig("pose_error", format!("Estimation error of the robot pose in x, y and φ under the best DP law ({}) with the filter's ±2σ (95 %) bounds (paper Fig. 3).", r.best_dp)));
-    b.push(fig("trajectory", format!("p_k and d_k at the decision steps for the best DP law ({}) and the paper's heuristic on the same seed.", r.best_dp)));
+    b.push(fig("trajectory", format!("p_k and d_k at the decision steps for the planner, the best DP law ({}) and the paper's heuristic on the same seed.", r.best_dp)));
     b.push(fig(
         "fit",
         "Collected transitions (p_k, p_k+1) per action and the fitted curves.".into(),
@@ -529,7 +575,7 @@ pub fn write_report(
 ) -> Result<Vec<PathBuf>, ReportError> {
     let mut files = write_data(results, artefacts, dir)?;
     files.extend(write_figures(scenario, results, artefacts, dir)?);
-    let blocks = blocks(scenario, results);
+    let blocks = blocks(scenario, results, &artefacts.timings);
     let md_path = dir.join("report.md");
     write_atomic(&md_path, to_markdown(&blocks).as_bytes())?;
     files.push(md_path);
@@ -561,6 +607,11 @@ fn write_data(
             artefacts.fitted.model.to_json().into_bytes(),
         ),
         ("data.csv".to_owned(), data),
+        (
+            "timings.json".to_owned(),
+            serde_json::to_vec_pretty(&artefacts.timings)
+                .map_err(|e| ReportError::Format(e.to_string()))?,
+        ),
     ];
     for (key, log) in &artefacts.runs {
         let name = if key.is_dp_law() {
@@ -608,6 +659,11 @@ fn write_figures(
             artefacts
                 .run(ControllerKey::Heuristic)
                 .map(|h| ("paper heuristic", h)),
+        );
+        runs.extend(
+            artefacts
+                .run(ControllerKey::Planner)
+                .map(|p| ("planner", p)),
         );
         let trajectory = trajectory_figure(&runs, results.delta);
         files.extend(super::plot::save(&trajectory, &dir.join("trajectory"))?);

@@ -33,6 +33,24 @@ fn dp_law_beats_the_paper_heuristic_on_the_default_corridor() {
     assert!(dp.max_p < 1.05 * r.delta);
     // The local rules fail, as the paper's introduction argues.
     assert_eq!(get(ControllerKey::LookaheadMinError).reached, 0);
+
+    // The covariance planner: every seed, never over δ, within 2 % of its open-loop plan,
+    // and faster than every other controller that kept p ≤ δ at every decision step.
+    let planner = get(ControllerKey::Planner);
+    assert_eq!(planner.reached, planner.runs);
+    assert_eq!(planner.share_steps_over_delta, 0.0);
+    let plan_s = r.open_loop.as_ref().and_then(|p| p.time_s).unwrap();
+    assert!(
+        (planner.time_mean_s - plan_s).abs() <= 0.02 * plan_s,
+        "planner {} s vs plan {plan_s} s",
+        planner.time_mean_s
+    );
+    for c in &r.controllers {
+        let s = &c.stats;
+        if c.key != ControllerKey::Planner && s.failures == 0 && s.share_steps_over_delta == 0.0 {
+            assert!(planner.time_mean_s < s.time_mean_s, "{} is faster", c.description);
+        }
+    }
 }
 
 #[test]
@@ -57,5 +75,8 @@ fn a_scenario_without_the_heuristics_speed_skips_it_with_a_reason() {
         .unwrap();
     assert!(skipped.reason.contains("0.15"), "{}", skipped.reason);
     assert!(r.ratio_dp_to_heuristic.is_none());
-    assert!(r.controller(ControllerKey::BestHysteresis).is_some());
+    assert!(
+        r.controller(ControllerKey::BestHysteresis).is_some()
+            || r.controller(ControllerKey::FastestHysteresis).is_some()
+    );
 }
