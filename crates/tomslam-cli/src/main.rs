@@ -31,6 +31,7 @@ mod reproduce;
 mod scenario_cmd;
 mod simulate;
 mod solve;
+mod variants;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -69,6 +70,10 @@ enum Command {
     /// Plan the minimum-time action sequence from the start on the filter's own covariance
     /// recursion, and compare its predicted p with SLAM runs of the plan.
     Plan(plan::PlanArgs),
+    /// Run the covariance planner against the best fixed-speed hysteresis on variants of
+    /// the scenario: fins 10 % deeper and shallower, odometry noise ×0.8 and ×1.2, no fins,
+    /// a bend.
+    Variants(variants::VariantsArgs),
     /// Measure the speed of the filter and of a whole mission (`bench`), or of the DP solver
     /// (`bench solve`).
     Bench(bench::BenchArgs),
@@ -84,6 +89,7 @@ fn run() -> anyhow::Result<()> {
         Command::Fit(a) => fit::run(&a),
         Command::Solve(a) => solve::run(&a),
         Command::Plan(a) => plan::run(&a),
+        Command::Variants(a) => variants::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }

@@ -17,6 +17,7 @@ pub mod findings;
 pub mod fit;
 pub mod plan;
 pub mod solve;
+pub mod variants;
 
 pub use evaluate::{ControllerKey, ControllerResult, Skipped, SweepEntry};
 pub use fit::{FittedAction, FittedModel, MapKind};

@@ -125,7 +125,11 @@ impl Controller for Planner {
             tick: (ctx.time_s / dt).round().max(0.0) as u64,
         };
         let warm = std::mem::take(&mut self.remaining);
-        let report = plan(&self.scenario, &root, &self.options, Some(&warm)).map_err(|e| {
+        let mut options = self.options.clone();
+        if !warm.is_empty() {
+            options.max_expansions = options.max_expansions.min(options.replan_expansions);
+        }
+        let report = plan(&self.scenario, &root, &options, Some(&warm)).map_err(|e| {
             ControlError::NoAdmissibleAction {
                 p: ctx.p,
                 d_m: ctx.d_m,

@@ -48,6 +48,10 @@ pub struct PlanOptions {
     pub max_expansions: usize,
     /// Rollouts the speed-mix heuristic may spend on the incumbent. Default 48.
     pub incumbent_rollouts: usize,
+    /// Budget of the receding-horizon [`super::Planner`] when it has a warm start (the previous
+    /// plan's remaining actions, usually still near-optimal): labels expanded before it keeps
+    /// the best plan found. Default 300.
+    pub replan_expansions: usize,
     /// Search strategy. Default [`SearchMode::Exact`].
     pub mode: SearchMode,
 }
@@ -59,6 +63,7 @@ impl Default for PlanOptions {
             prior_map: PriorMap::Mapped,
             max_expansions: 1500,
             incumbent_rollouts: 48,
+            replan_expansions: 300,
             mode: SearchMode::Exact,
         }
     }
@@ -235,6 +240,8 @@ pub enum IncumbentSource {
     WarmStart,
     /// The speed-mix heuristic.
     SpeedMix,
+    /// The predictive turn-back heuristic.
+    TurnBack,
     /// No incumbent was found before the search.
     None,
 }
@@ -466,6 +473,86 @@ impl Ctx<'_> {
         self.reached(&state)
             .then(|| self.build_plan(actions, &record))
     }
+}
+
+/// The predictive turn-back heuristic, for an incumbent when no forward-only mix is feasible:
+/// for each speed with a forward and a backward action and a few return levels, drive forward
+/// while the next predicted step stays within `δ − margin`, otherwise rotate, back up until
+/// the predicted `p` is below the return level (or the start is reached), rotate and go on.
+/// The fastest plan that reaches the destination is returned; each setting stops after
+/// `max_actions` actions.
+fn turn_back(ctx: &Ctx<'_>, max_actions: usize, predictions: &mut usize) -> Option<Plan> {
+    let scenario = ctx.scenario;
+    let n = scenario.actions.len();
+    let rotation = (0..n)
+        .filter(|&i| ctx.info[i].rotation)
+        .min_by_key(|&i| (ctx.info[i].ticks, i))?;
+    let mut best: Option<Plan> = None;
+    for f in (0..n).filter(|&i| ctx.info[i].forward) {
+        let speed = scenario.actions[f].delta_d_m().abs() / scenario.actions[f].duration_s;
+        let back = (0..n).find(|&b| {
+            let a = &scenario.actions[b];
+            matches!(a.motion, Motion::Backward { .. })
+                && (a.delta_d_m() / a.duration_s - speed).abs() < 1e-9
+        });
+        let Some(back) = back else { continue };
+        for level in [0.3, 0.5, 0.7] {
+            let moves = (f, back, rotation, level * ctx.limit);
+            if let Some(p) = turn_back_rollout(ctx, moves, max_actions, predictions)
+                && best.as_ref().is_none_or(|b| p.duration_s < b.duration_s)
+            {
+                best = Some(p);
+            }
+        }
+    }
+    best
+}
+
+/// One setting of [`turn_back`]: `(forward, backward, rotation, return level)`.
+fn turn_back_rollout(
+    ctx: &Ctx<'_>,
+    (fwd, back, rotation, lower): (usize, usize, usize, f64),
+    max_actions: usize,
+    predictions: &mut usize,
+) -> Option<Plan> {
+    let scenario = ctx.scenario;
+    let mut state = ctx.root.clone();
+    let mut actions = Vec::new();
+    let mut record = vec![(state.p(scenario), state.d_m, state.heading, state.tick)];
+    while !ctx.reached(&state) {
+        if actions.len() >= max_actions {
+            return None;
+        }
+        let try_step = |a: usize, s: &PlanState, predictions: &mut usize| {
+            if !ctx.within_limits(a, s.d_m, s.tick) {
+                return None;
+            }
+            *predictions += 1;
+            s.after(scenario, a, ctx.prior).ok().filter(|n| ctx.feasible(n))
+        };
+        // Two rotations in a row would only spin in place.
+        let just_rotated = actions.last() == Some(&rotation);
+        let next = match state.heading {
+            Heading::TowardGoal => match try_step(fwd, &state, predictions) {
+                Some(n) => Some((fwd, n)),
+                None if just_rotated => None,
+                None => try_step(rotation, &state, predictions).map(|n| (rotation, n)),
+            },
+            Heading::TowardStart => {
+                let at_start = !ctx.within_limits(back, state.d_m, state.tick);
+                if (state.p(scenario) <= lower && !just_rotated) || at_start {
+                    try_step(rotation, &state, predictions).map(|n| (rotation, n))
+                } else {
+                    try_step(back, &state, predictions).map(|n| (back, n))
+                }
+            }
+        };
+        let (a, n) = next?;
+        actions.push(a);
+        record.push((n.p(scenario), n.d_m, n.heading, n.tick));
+        state = n;
+    }
+    Some(ctx.build_plan(&actions, &record))
 }
 
 /// The speed-mix heuristic for the first incumbent: the multisets of forward actions that
@@ -714,6 +801,13 @@ fn first_incumbent(
     {
         best = Some(p);
         source = IncumbentSource::SpeedMix;
+    }
+    if best.is_none()
+        && options.incumbent_rollouts > 0
+        && let Some(p) = turn_back(ctx, 400, &mut counters.incumbent_predictions)
+    {
+        best = Some(p);
+        source = IncumbentSource::TurnBack;
     }
     (best, source)
 }

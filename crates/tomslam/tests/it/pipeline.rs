@@ -48,7 +48,11 @@ fn dp_law_beats_the_paper_heuristic_on_the_default_corridor() {
     for c in &r.controllers {
         let s = &c.stats;
         if c.key != ControllerKey::Planner && s.failures == 0 && s.share_steps_over_delta == 0.0 {
-            assert!(planner.time_mean_s < s.time_mean_s, "{} is faster", c.description);
+            assert!(
+                planner.time_mean_s < s.time_mean_s,
+                "{} is faster",
+                c.description
+            );
         }
     }
 }

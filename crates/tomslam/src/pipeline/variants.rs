@@ -1,0 +1,172 @@
+//! The planner on scenario variants (issue: robust, not knife-edge): the corridor with its
+//! beacon-recess fins 10 % deeper and 10 % shallower, odometry noise ×0.8 and ×1.2 (standard
+//! deviations), no fins at all, and a corridor with a 20° bend half way. On each, the
+//! receding-horizon planner and the hysteresis sweep run over the same seeds; the planner
+//! should never exceed `δ` at a decision step and be at least as fast as the best fixed-speed
+//! hysteresis that keeps `p ≤ δ` on every seed.
+
+use super::evaluate::{Candidate, ControllerKey, best_of_sweep, evaluate, sweep_stage};
+use super::{ReproduceConfig, plan::planner};
+use crate::geometry::Segment;
+use crate::mission::MissionError;
+use crate::mission::monte_carlo::MonteCarloStats;
+use crate::progress::Progress;
+use crate::scenario::Scenario;
+use nalgebra::{Point2, Rotation2};
+use serde::Serialize;
+
+/// Walls shorter than this (m) are the recess fins of the corridor.
+const FIN_MAX_LENGTH_M: f64 = 1.0;
+
+/// The fins' depth scaled by `factor` (each fin keeps its foot on the wall).
+pub fn scale_fins(base: &Scenario, factor: f64) -> Scenario {
+    let mut s = base.clone();
+    for w in &mut s.world.walls {
+        if w.length() < FIN_MAX_LENGTH_M {
+            w.b = w.a + (w.b - w.a) * factor;
+        }
+    }
+    s
+}
+
+/// The corridor without its fins.
+pub fn without_fins(base: &Scenario) -> Scenario {
+    let mut s = base.clone();
+    s.world.walls.retain(|w| w.length() >= FIN_MAX_LENGTH_M);
+    s
+}
+
+/// Odometry noise standard deviations scaled by `factor`.
+pub fn scale_noise(base: &Scenario, factor: f64) -> Scenario {
+    let mut s = base.clone();
+    s.robot.noise = s.robot.noise.scaled_variance(factor * factor);
+    s
+}
+
+/// The corridor bent by `angle_rad` (counter-clockwise) at `x = at_m` on its axis: everything
+/// beyond is rotated about `(at_m, 0)`, the long walls are split there, and the path follows.
+pub fn bend(base: &Scenario, at_m: f64, angle_rad: f64) -> Scenario {
+    let mut s = base.clone();
+    let pivot = Point2::new(at_m, 0.0);
+    let rot = Rotation2::new(angle_rad);
+    let turn = |p: Point2<f64>| {
+        if p.x > at_m {
+            pivot + rot * (p - pivot)
+        } else {
+            p
+        }
+    };
+    let mut walls = Vec::new();
+    for w in &s.world.walls {
+        let (lo, hi) = if w.a.x <= w.b.x {
+            (w.a, w.b)
+        } else {
+            (w.b, w.a)
+        };
+        if lo.x < at_m && hi.x > at_m && (hi.y - lo.y).abs() < 1e-9 {
+            let mid = Point2::new(at_m, lo.y);
+            walls.push(Segment::new(lo, mid));
+            walls.push(Segment::new(turn(Point2::new(at_m + 1e-9, lo.y)), turn(hi)));
+        } else {
+            walls.push(Segment::new(turn(w.a), turn(w.b)));
+        }
+    }
+    s.world.walls = walls;
+    s.world.beacons = s.world.beacons.iter().map(|&b| turn(b)).collect();
+    let points = s.path.points().to_vec();
+    let (start, end) = (points[0], points[points.len() - 1]);
+    s.path = crate::geometry::Polyline::new(vec![start, pivot, turn(end)]);
+    s
+}
+
+/// The variants, named.
+pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
+    vec![
+        ("fins 10 % deeper".to_owned(), scale_fins(base, 1.1)),
+        ("fins 10 % shallower".to_owned(), scale_fins(base, 0.9)),
+        ("odometry noise ×0.8".to_owned(), scale_noise(base, 0.8)),
+        ("odometry noise ×1.2".to_owned(), scale_noise(base, 1.2)),
+        ("no fins".to_owned(), without_fins(base)),
+        (
+            "bend of 20° at 13 m".to_owned(),
+            bend(base, 13.0, 20f64.to_radians()),
+        ),
+    ]
+}
+
+/// The planner and the best safe hysteresis on one variant.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct VariantResult {
+    /// The variant.
+    pub variant: String,
+    /// The planner's statistics.
+    pub planner: Option<MonteCarloStats>,
+    /// Why the planner did not run, if it did not.
+    pub planner_skipped: Option<String>,
+    /// The fastest hysteresis setting that reached on every seed within `δ`: description.
+    pub best_hysteresis: Option<String>,
+    /// Its mean time (s).
+    pub best_hysteresis_time_s: Option<f64>,
+    /// Whether the planner met the bar: every seed reached, no step over `δ`, no slower than
+    /// the best safe hysteresis (or there is none).
+    pub planner_holds: bool,
+}
+
+/// Evaluates the planner against the hysteresis sweep on every variant of `base`.
+pub fn evaluate_variants(
+    base: &Scenario,
+    config: &ReproduceConfig,
+    progress: &dyn Progress,
+) -> Result<Vec<VariantResult>, MissionError> {
+    variants(base)
+        .into_iter()
+        .map(|(name, s)| evaluate_variant(name, &s, config, progress))
+        .collect()
+}
+
+fn evaluate_variant(
+    variant: String,
+    s: &Scenario,
+    config: &ReproduceConfig,
+    progress: &dyn Progress,
+) -> Result<VariantResult, MissionError> {
+    let sweep = sweep_stage(s, config, progress)?;
+    let best = best_of_sweep(&sweep).cloned();
+    let candidate: Candidate = match planner(s, config) {
+        Ok(p) => Ok(super::evaluate::ControllerEntry {
+            key: ControllerKey::Planner,
+            description: "planner".to_owned(),
+            recoveries: Some(p.fallbacks()),
+            timing: None,
+            make: Box::new(move || Box::new(p.clone())),
+        }),
+        Err(reason) => Err(super::evaluate::Skipped {
+            key: ControllerKey::Planner,
+            reason,
+        }),
+    };
+    let evaluation = evaluate(s, std::slice::from_ref(&candidate), config, progress)?;
+    let planner = evaluation.controllers.first().map(|c| c.stats.clone());
+    let planner_holds = planner.as_ref().is_some_and(|p| {
+        p.failures == 0
+            && p.share_steps_over_delta == 0.0
+            && best
+                .as_ref()
+                .is_none_or(|b| p.time_mean_s <= b.time_mean_s + 1e-9)
+    });
+    Ok(VariantResult {
+        variant,
+        planner,
+        planner_skipped: evaluation.skipped.first().map(|k| k.reason.clone()),
+        best_hysteresis: best.as_ref().map(|b| {
+            format!(
+                "{} cm/s, rotate back above {}, forward again at {:.4}",
+                b.speed_m_per_s * 100.0,
+                b.upper,
+                b.lower
+            )
+        }),
+        best_hysteresis_time_s: best.as_ref().map(|b| b.time_mean_s),
+        planner_holds,
+    })
+}
