@@ -39,5 +39,6 @@ impl EkfSlam {
         x[n + 1] = lm.y;
         self.x = x;
         self.labels.push(label);
+        self.first_estimates.push(lm);
     }
 }

@@ -11,16 +11,67 @@
 //! The motion and observation models and their Jacobians are [`crate::world`]'s, shared with
 //! the simulator.
 //!
-//! Known limitation: like every standard EKF-SLAM, the filter linearises at the current
-//! estimate, which makes it over-confident once the heading uncertainty is large
-//! (Bailey et al. 2006; Huang & Dissanayake 2007). `tests/ekf_consistency.rs` keeps a
-//! characterisation test of this.
+//! # Two variants: where the Jacobians are evaluated
+//!
+//! Both variants propagate and update the *same* state and covariance with the *same*
+//! nonlinear models (`x̂ ← f(x̂, u)`, `ν = z − h(x̂)` at the latest estimate); they differ only in
+//! the points at which the Jacobians `Φ` (of `f`) and `H` (of `h`) are evaluated. A scenario
+//! picks one in its `[filter]` table ([`Jacobians`]); [`EkfSlam::with_jacobians`] builds either.
+//!
+//! * [`Jacobians::Standard`] — the textbook EKF: `Φ_k` at the updated pose `x̂_{r,k|k}`, i.e.
+//!   `Φ_k = [[I, J·v·dt·(cos φ̂_{k|k}, sin φ̂_{k|k})ᵀ], [0, 1]]` with `J = [[0, −1], [1, 0]]`,
+//!   and `H` at the current robot and landmark estimates.
+//!
+//!   Known limitation: planar SLAM has three unobservable directions (a global translation
+//!   and a global rotation of robot and map together). Linearised at ever-changing estimates,
+//!   the standard EKF's linear model has only two: it "observes" the global heading and gains
+//!   information it does not have, so it becomes over-confident once the heading uncertainty
+//!   is large or the run is long (Bailey et al. 2006; Huang & Dissanayake 2007; Huang,
+//!   Mourikis & Roumeliotis 2008). `tests/it/ekf_consistency_loop.rs` characterises this.
+//!
+//! * [`Jacobians::FirstEstimates`] — the first-estimates Jacobian EKF (FEJ-EKF; Huang,
+//!   Mourikis & Roumeliotis, *Analysis and improvement of the consistency of extended Kalman
+//!   filter based SLAM*, ICRA 2008, and *A first-estimates Jacobian EKF for improving SLAM
+//!   consistency*, ISER 2008 / IJRR 2010):
+//!
+//!   - motion: `Φ_k = [[I, J·(p̂_{k+1|k} − p̂_{k|k−1})], [0, 1]]`
+//!     ([`first_estimates_motion_jacobian`]) — the displacement between two *propagated*
+//!     positions instead of `p̂_{k+1|k} − p̂_{k|k}`;
+//!   - observation of landmark `i`: `H` at the robot's propagated pose `x̂_{r,k|k−1}` (the
+//!     same for every observation of a scan, although the sequential update moves the
+//!     estimate between them) and the landmark's *first* estimate `l̂_i` (the value it was
+//!     initialised with), `H_r = −[∇ρ, ∇β]·[[I, J(l̂_i − p̂_{k|k−1})], …]`;
+//!   - the process-noise Jacobian `F_u` and the initialisation Jacobians `G_v`, `G_z` stay at
+//!     the latest estimate (they do not enter the observability matrix).
+//!
+//!   With these points, `Φ(k, 0) = Φ_{k−1}⋯Φ_0 = [[I, J·(p̂_{k|k−1} − p̂_{0|−1})], [0, 1]]`
+//!   telescopes, and `H_k·Φ(k, 0)` annihilates the three directions
+//!   `N = [[I₂, J·p̂_0], [0, 1], [I₂, J·l̂_i]…]` at every `k`: the linearised filter has the
+//!   nonlinear system's unobservable subspace, and with it gains no spurious heading
+//!   information. `tests/it/ekf_jacobians.rs` checks the telescoping product and the null
+//!   space.
+//!
+//!   Why this variant rather than the right-invariant EKF (Barrau & Bonnabel 2015), which is
+//!   consistent too: the FEJ-EKF keeps the state, the additive error and therefore `P` in the
+//!   coordinates the rest of the crate reads — the error bound `p = max diag P_rr`
+//!   ([`crate::metric`]), the planner and the controllers all see the same covariance
+//!   without a change of coordinates, and the update keeps its sparse Joseph form at the same
+//!   cost (two poses and one point per landmark of bookkeeping). The invariant EKF would
+//!   carry the covariance of a Lie-group error, which every reader of `P_rr` would have to
+//!   map back at the estimate. The FEJ-EKF's known weakness — a landmark first estimated far
+//!   from its true position linearises badly for good — does not bite here: beacons are
+//!   first seen from a few metres with centimetre errors.
+//!
+//! Both variants cost the same per scan (see `benches/ekf.rs`, case `scan_period`).
 
 mod augment;
 mod predict;
 mod update;
 
+pub use predict::first_estimates_motion_jacobian;
+
 use crate::geometry::Pose2;
+pub use crate::scenario::Jacobians;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Point2, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -113,20 +164,40 @@ pub struct LandmarkEstimate {
 }
 
 /// The EKF-SLAM filter: the joint estimate of the robot pose and the landmark map.
+///
+/// Cloning keeps the variant ([`EkfSlam::jacobians`]) and the first estimates, so a planner
+/// that predicts on a clone predicts with the filter's own equations.
 #[derive(Clone, Debug)]
 pub struct EkfSlam {
     x: DVector<f64>,
     p: DMatrix<f64>,
     labels: Vec<Option<usize>>,
     by_beacon: BTreeMap<usize, usize>,
+    /// Where the Jacobians are evaluated.
+    jacobians: Jacobians,
+    /// The robot pose after the latest prediction, before any update (`x̂_{r,k|k−1}`; the
+    /// initial pose before the first prediction): the first-estimates linearisation point.
+    propagated_pose: Pose2,
+    /// Each landmark's estimate when it was initialised, in state order.
+    first_estimates: Vec<Point2<f64>>,
     /// Reused work space of the update (six columns of length `n`).
     scratch: Vec<f64>,
 }
 
 impl EkfSlam {
-    /// A filter with no landmarks, the pose estimate `initial_pose` and its covariance
-    /// (symmetrised; may be zero, as in the paper's `p_0 = 0`).
+    /// A standard filter ([`Jacobians::Standard`]) with no landmarks, the pose estimate
+    /// `initial_pose` and its covariance (symmetrised; may be zero, as in the paper's
+    /// `p_0 = 0`).
     pub fn new(initial_pose: Pose2, initial_pose_cov: Matrix3<f64>) -> Self {
+        Self::with_jacobians(initial_pose, initial_pose_cov, Jacobians::Standard)
+    }
+
+    /// As [`EkfSlam::new`], with the Jacobians evaluated as `jacobians` says.
+    pub fn with_jacobians(
+        initial_pose: Pose2,
+        initial_pose_cov: Matrix3<f64>,
+        jacobians: Jacobians,
+    ) -> Self {
         let mut p = DMatrix::zeros(3, 3);
         p.fixed_view_mut::<3, 3>(0, 0)
             .copy_from(&(0.5 * (initial_pose_cov + initial_pose_cov.transpose())));
@@ -135,8 +206,16 @@ impl EkfSlam {
             p,
             labels: Vec::new(),
             by_beacon: BTreeMap::new(),
+            jacobians,
+            propagated_pose: initial_pose,
+            first_estimates: Vec::new(),
             scratch: Vec::new(),
         }
+    }
+
+    /// Where this filter evaluates its Jacobians.
+    pub fn jacobians(&self) -> Jacobians {
+        self.jacobians
     }
 
     /// The pose estimate.

@@ -1,9 +1,9 @@
 //! The update, eqs. (6)–(7): sequential per observation, Joseph form, symmetric by
 //! construction, with known-identity or nearest-neighbour data association.
 
-use super::{EkfError, EkfSlam, MIN_RANGE_M, NEW_LANDMARK_GATE_FACTOR, ScanReport};
+use super::{EkfError, EkfSlam, Jacobians, MIN_RANGE_M, NEW_LANDMARK_GATE_FACTOR, ScanReport};
 
-use crate::geometry::wrap_angle;
+use crate::geometry::{Pose2, wrap_angle};
 use crate::world::{Association, Observation, SensorParams, observation, observation_jacobians};
 use nalgebra::{DMatrix, Matrix2, Matrix2x3, Matrix3, Matrix3x2, Point2, Vector2};
 
@@ -188,7 +188,7 @@ impl EkfSlam {
                 min_range_m: MIN_RANGE_M,
             });
         }
-        let (h_p, h_l) = observation_jacobians(&pose, &lm);
+        let (h_p, h_l) = self.observation_jacobians_of(beacon, j, &pose, &lm)?;
         let nu = Vector2::new(z[0] - zhat[0], wrap_angle(z[1] - zhat[1]));
         let p_rr = Matrix3::from_fn(|a, b| upper(&self.p, a, b));
         let p_rl = Matrix3x2::from_fn(|a, b| upper(&self.p, a, l + b));
@@ -199,6 +199,34 @@ impl EkfSlam {
             + h_l * p_ll * h_l.transpose();
         let s = 0.5 * (hph + hph.transpose()) + r;
         Ok(Innovation { nu, h_p, h_l, s })
+    }
+
+    /// The observation Jacobians for landmark `j`: at the current `pose` and landmark `lm`
+    /// ([`Jacobians::Standard`]), or at the robot's propagated pose and the landmark's first
+    /// estimate ([`Jacobians::FirstEstimates`]).
+    fn observation_jacobians_of(
+        &self,
+        beacon: usize,
+        j: usize,
+        pose: &Pose2,
+        lm: &Point2<f64>,
+    ) -> Result<(Matrix2x3<f64>, Matrix2<f64>), EkfError> {
+        match self.jacobians {
+            Jacobians::Standard => Ok(observation_jacobians(pose, lm)),
+            Jacobians::FirstEstimates => {
+                let (at_pose, at_lm) = (&self.propagated_pose, &self.first_estimates[j]);
+                let range_m = (at_lm - at_pose.position()).norm();
+                if range_m.is_nan() || range_m < MIN_RANGE_M {
+                    return Err(EkfError::PredictedRangeTooSmall {
+                        beacon,
+                        landmark: j,
+                        range_m,
+                        min_range_m: MIN_RANGE_M,
+                    });
+                }
+                Ok(observation_jacobians(at_pose, at_lm))
+            }
+        }
     }
 
     /// Applies one Joseph-form update for landmark `j`; returns the NIS `νᵀS⁻¹ν`.

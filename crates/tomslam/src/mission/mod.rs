@@ -22,6 +22,10 @@ pub struct RunOptions {
     pub seed: u64,
     /// Factor on the process-noise variance the *filter* assumes (1 = matched to the truth).
     pub filter_noise_scale: f64,
+    /// Factor on the sensor-noise variance `R` the *filter* assumes (1 = matched to the
+    /// truth). With the power checks of the consistency tests, a filter with `R` too small
+    /// or too large must be caught.
+    pub filter_sensor_noise_scale: f64,
     /// Factor on the variance of the *true* motion and sensor noise (1 = the scenario's noise,
     /// 0 = a noise-free world in which the filter still assumes the scenario's noise). With 0
     /// the estimate follows the truth exactly and the filter's covariance is the one a planner
@@ -29,6 +33,9 @@ pub struct RunOptions {
     pub truth_noise_scale: f64,
     /// Keep a record of every scan (needed for the pose-error figure; costs memory).
     pub record_scans: bool,
+    /// Beacons whose landmark estimates every scan record carries (in
+    /// [`ScanRecord::landmarks`]; only with `record_scans`). Default none.
+    pub record_beacons: Vec<usize>,
 }
 
 impl Default for RunOptions {
@@ -36,8 +43,10 @@ impl Default for RunOptions {
         Self {
             seed: 1,
             filter_noise_scale: 1.0,
+            filter_sensor_noise_scale: 1.0,
             truth_noise_scale: 1.0,
             record_scans: true,
+            record_beacons: Vec::new(),
         }
     }
 }
@@ -142,6 +151,10 @@ pub struct ScanRecord {
     pub observed: usize,
     /// Mean normalised innovation squared over the scan's updates of mapped landmarks.
     pub mean_nis: Option<f64>,
+    /// The estimates of the mapped landmarks labelled with one of
+    /// [`RunOptions::record_beacons`], in state order (empty unless asked for).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub landmarks: Vec<LandmarkEstimate>,
 }
 
 /// Summary numbers of a run.
@@ -207,6 +220,7 @@ struct Loop<'a> {
     truth_noise: MotionNoise,
     truth_sensor: SensorParams,
     filter_noise: MotionNoise,
+    filter_sensor: SensorParams,
     motion_rng: ChaCha8Rng,
     sensor_rng: ChaCha8Rng,
     robot: TrueRobot,
@@ -239,6 +253,12 @@ impl<'a> Loop<'a> {
         } else {
             noise.scaled_variance(options.filter_noise_scale)
         };
+        let mut filter_sensor = scenario.sensor;
+        if options.filter_sensor_noise_scale != 1.0 {
+            let s = options.filter_sensor_noise_scale.max(0.0).sqrt();
+            filter_sensor.sigma_range_m *= s;
+            filter_sensor.sigma_bearing_rad *= s;
+        }
         let mut motion_rng = ChaCha8Rng::seed_from_u64(options.seed);
         motion_rng.set_stream(1);
         let mut sensor_rng = ChaCha8Rng::seed_from_u64(options.seed);
@@ -251,10 +271,11 @@ impl<'a> Loop<'a> {
             truth_noise,
             truth_sensor,
             filter_noise,
+            filter_sensor,
             motion_rng,
             sensor_rng,
             robot: TrueRobot { pose: start_pose },
-            ekf: EkfSlam::new(start_pose, Matrix3::zeros()),
+            ekf: EkfSlam::with_jacobians(start_pose, Matrix3::zeros(), scenario.filter.jacobians),
             tick: 0,
             scan_every: (scenario.sensor.period_s / dt).round().max(1.0) as u64,
             heading: Heading::TowardGoal,
@@ -281,7 +302,7 @@ impl<'a> Loop<'a> {
         );
         let report = self
             .ekf
-            .update(&obs, &s.sensor, s.association)
+            .update(&obs, &self.filter_sensor, s.association)
             .map_err(|source| MissionError::Filter { time_s, source })?;
         self.max_p_scan = self
             .max_p_scan
@@ -294,9 +315,23 @@ impl<'a> Loop<'a> {
                 pose_cov: pose_cov_entries(&self.ekf.pose_covariance()),
                 observed: report.observed,
                 mean_nis: report.mean_nis,
+                landmarks: self.recorded_landmarks(),
             });
         }
         Ok(())
+    }
+
+    /// The landmarks [`RunOptions::record_beacons`] asks for.
+    fn recorded_landmarks(&self) -> Vec<LandmarkEstimate> {
+        let wanted = &self.options.record_beacons;
+        if wanted.is_empty() {
+            return Vec::new();
+        }
+        self.ekf
+            .landmarks()
+            .into_iter()
+            .filter(|l| l.beacon.is_some_and(|b| wanted.contains(&b)))
+            .collect()
     }
 
     /// The record of the current decision step (no action yet).
@@ -452,4 +487,5 @@ pub fn run_mission(
     Ok(run.finish(controller, outcome))
 }
 
+pub mod consistency;
 pub mod monte_carlo;

@@ -27,6 +27,8 @@ pub struct ScenarioConfig {
     pub mission: MissionConfig,
     /// The data-collection protocol of `tomslam collect` (see [`crate::collect`]).
     pub collect: CollectConfig,
+    /// The filter variant (see [`crate::ekf`]).
+    pub filter: FilterConfig,
 }
 
 /// `[world]`: walls and beacons.
@@ -182,6 +184,49 @@ impl Default for CollectConfig {
     }
 }
 
+/// `[filter]`: which EKF-SLAM variant the closed loop runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FilterConfig {
+    /// Where the filter evaluates its Jacobians: `"standard"` (at the latest estimate, the
+    /// textbook EKF; default) or `"first_estimates"` (the first-estimates Jacobian EKF of
+    /// Huang, Mourikis & Roumeliotis, consistent on long explorations; see [`crate::ekf`]).
+    pub jacobians: Jacobians,
+}
+
+/// Where the EKF evaluates the Jacobians of its motion and observation models.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Jacobians {
+    /// At the latest estimate: motion Jacobians at the updated pose, observation Jacobians at
+    /// the current robot and landmark estimates (the textbook EKF).
+    #[default]
+    Standard,
+    /// First-estimates Jacobians (FEJ-EKF): motion Jacobians from the propagated poses,
+    /// observation Jacobians at the robot's propagated pose and each landmark's first
+    /// estimate.
+    FirstEstimates,
+}
+
+impl Jacobians {
+    /// Both variants, standard first.
+    pub const ALL: [Jacobians; 2] = [Jacobians::Standard, Jacobians::FirstEstimates];
+
+    /// The name used in scenario files and reports: `standard` or `first_estimates`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Jacobians::Standard => "standard",
+            Jacobians::FirstEstimates => "first_estimates",
+        }
+    }
+}
+
+impl std::fmt::Display for Jacobians {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Where the closed loop takes the distance to the destination from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -207,6 +252,7 @@ impl Default for ScenarioConfig {
                 .collect(),
             mission: MissionConfig::default(),
             collect: CollectConfig::default(),
+            filter: FilterConfig::default(),
         }
     }
 }

@@ -13,8 +13,8 @@ mod config;
 mod validate;
 
 pub use config::{
-    ActionConfig, ActionKind, AssociationConfig, CollectConfig, DistanceSource, MissionConfig,
-    PathConfig, RobotConfig, ScenarioConfig, SensorConfig, WorldConfig,
+    ActionConfig, ActionKind, AssociationConfig, CollectConfig, DistanceSource, FilterConfig,
+    Jacobians, MissionConfig, PathConfig, RobotConfig, ScenarioConfig, SensorConfig, WorldConfig,
 };
 
 use crate::action::Action;
@@ -114,6 +114,8 @@ pub struct Scenario {
     pub task: Task,
     /// Data-collection protocol.
     pub collect: CollectConfig,
+    /// The filter variant.
+    pub filter: FilterConfig,
 }
 
 impl Scenario {

@@ -79,6 +79,8 @@ impl ScenarioConfig {
             actions: actions(self)?,
             task,
             collect: self.collect.clone(),
+            // `[filter]` holds only an enum, which serde has already checked.
+            filter: self.filter,
         })
     }
 }

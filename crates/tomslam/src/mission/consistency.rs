@@ -1,0 +1,470 @@
+//! Filter consistency over seeded Monte Carlo runs of the closed loop (TESTING.md, EKF-SLAM):
+//! the time-resolved, run-averaged normalised estimation error squared (NEES) against its χ²
+//! band.
+//!
+//! For run `i` and epoch `k` (the `k`-th scan, at the same time `k·T` in every run), the NEES of
+//! a quantity with error `e = x̂ − x` (heading error wrapped into `[−π, π)`) and filter
+//! covariance `P` is `ε_ik = eᵀ P⁻¹ e`. If the filter is consistent, `ε_ik ~ χ²_d`, and the
+//! mean over `N` independent runs `ε̄_k = (1/N)·Σ_i ε_ik` satisfies `N·ε̄_k ~ χ²_{N·d}`, so at each
+//! epoch it lies with probability 95 % in
+//!
+//! `[χ²_{N·d}⁻¹(0.025) / N, χ²_{N·d}⁻¹(0.975) / N]` (Bar-Shalom, Li & Kirubarajan 2001, §5.4).
+//!
+//! A filter passes on a quantity when the time mean of `ε̄_k` lies in the band and at least
+//! [`IN_BAND_TARGET`] of the epochs do ([`NeesVerdict::consistent`]). The quantities are the
+//! pose (`d = 3`), its position (2) and heading (1) separately, and chosen landmarks (2). An
+//! epoch enters a quantity's series only when every run is still going and the quantity is
+//! defined in every run (a positive-definite covariance; the landmark mapped).
+
+use super::{MissionError, MissionLog, RunOptions, ScanRecord, monte_carlo::seed_of, run_mission};
+use crate::control::Controller;
+use crate::geometry::wrap_angle;
+use crate::progress::Progress;
+use crate::scenario::{Jacobians, Scenario};
+use nalgebra::{Matrix2, Matrix3, Point2, Vector2, Vector3};
+use rayon::prelude::*;
+use serde::Serialize;
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+
+/// Share of epochs that must lie inside the band (TESTING.md: ≥ 90 %).
+pub const IN_BAND_TARGET: f64 = 0.9;
+
+/// Probability mass of the band (two-sided, 95 %).
+pub const BAND_CONFIDENCE: f64 = 0.95;
+
+/// What a NEES series is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Quantity {
+    /// The robot pose `(x, y, φ)`, 3 degrees of freedom.
+    Pose,
+    /// The robot position `(x, y)`, 2.
+    Position,
+    /// The robot heading `φ`, 1.
+    Heading,
+    /// The position of the landmark of one beacon, 2.
+    Landmark {
+        /// Beacon index in the scenario's world.
+        beacon: usize,
+    },
+}
+
+impl Quantity {
+    /// Degrees of freedom `d`.
+    pub fn dof(self) -> usize {
+        match self {
+            Quantity::Pose => 3,
+            Quantity::Position | Quantity::Landmark { .. } => 2,
+            Quantity::Heading => 1,
+        }
+    }
+
+    /// A short name: `pose`, `position`, `heading`, `landmark3`.
+    pub fn label(self) -> String {
+        match self {
+            Quantity::Pose => "pose".to_owned(),
+            Quantity::Position => "position".to_owned(),
+            Quantity::Heading => "heading".to_owned(),
+            Quantity::Landmark { beacon } => format!("landmark{beacon}"),
+        }
+    }
+
+    /// The pose, the position, the heading, then one landmark per beacon in `beacons`.
+    pub fn all(beacons: &[usize]) -> Vec<Quantity> {
+        let mut q = vec![Quantity::Pose, Quantity::Position, Quantity::Heading];
+        q.extend(beacons.iter().map(|&beacon| Quantity::Landmark { beacon }));
+        q
+    }
+}
+
+/// The acceptance band of a run-averaged NEES.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Band {
+    /// Lower end.
+    pub low: f64,
+    /// Upper end.
+    pub high: f64,
+}
+
+impl Band {
+    /// Whether `x` lies in the band (ends included).
+    pub fn contains(&self, x: f64) -> bool {
+        (self.low..=self.high).contains(&x)
+    }
+}
+
+/// The two-sided [`BAND_CONFIDENCE`] band of the mean of `runs` independent `χ²_dof` variables:
+/// `[χ²_{N·d}⁻¹(0.025) / N, χ²_{N·d}⁻¹(0.975) / N]`. `None` for `runs = 0` or `dof = 0`.
+pub fn nees_band(runs: usize, dof: usize) -> Option<Band> {
+    let n = runs as f64;
+    let chi = ChiSquared::new(n * dof as f64).ok()?;
+    let tail = 0.5 * (1.0 - BAND_CONFIDENCE);
+    Some(Band {
+        low: chi.inverse_cdf(tail) / n,
+        high: chi.inverse_cdf(1.0 - tail) / n,
+    })
+}
+
+/// Settings of a NEES Monte Carlo experiment.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NeesOptions {
+    /// Number of runs `N`. Default 50.
+    pub runs: usize,
+    /// Run `i` uses the seed `base_seed + i`. Default 1.
+    pub base_seed: u64,
+    /// Beacons whose landmark NEES is computed too. Default none.
+    pub beacons: Vec<usize>,
+    /// Factor on the process-noise variance the filter assumes ([`RunOptions`]). Default 1.
+    pub filter_noise_scale: f64,
+    /// Factor on the sensor-noise variance the filter assumes ([`RunOptions`]). Default 1.
+    pub filter_sensor_noise_scale: f64,
+}
+
+impl Default for NeesOptions {
+    fn default() -> Self {
+        Self {
+            runs: 50,
+            base_seed: 1,
+            beacons: Vec::new(),
+            filter_noise_scale: 1.0,
+            filter_sensor_noise_scale: 1.0,
+        }
+    }
+}
+
+/// The NEES of `e` under the covariance `p` (Cholesky); `None` if `p` is not positive definite.
+fn nees3(e: &Vector3<f64>, p: &Matrix3<f64>) -> Option<f64> {
+    p.cholesky().map(|c| e.dot(&c.solve(e)))
+}
+
+/// As [`nees3`] for two dimensions.
+fn nees2(e: &Vector2<f64>, p: &Matrix2<f64>) -> Option<f64> {
+    p.cholesky().map(|c| e.dot(&c.solve(e)))
+}
+
+/// The NEES of `quantity` after one scan; `None` where it is undefined.
+pub fn scan_nees(scan: &ScanRecord, quantity: Quantity, beacons: &[Point2<f64>]) -> Option<f64> {
+    let (t, x) = (&scan.truth, &scan.estimate);
+    let e = Vector3::new(
+        x.x_m - t.x_m,
+        x.y_m - t.y_m,
+        wrap_angle(x.heading_rad - t.heading_rad),
+    );
+    let c = &scan.pose_cov;
+    let p = Matrix3::new(c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5]);
+    match quantity {
+        Quantity::Pose => nees3(&e, &p),
+        Quantity::Position => nees2(&e.xy(), &p.fixed_view::<2, 2>(0, 0).into_owned()),
+        Quantity::Heading => (p[(2, 2)] > 0.0).then(|| e[2] * e[2] / p[(2, 2)]),
+        Quantity::Landmark { beacon } => {
+            let truth = beacons.get(beacon)?;
+            let l = scan.landmarks.iter().find(|l| l.beacon == Some(beacon))?;
+            nees2(&(l.position - truth), &l.covariance)
+        }
+    }
+}
+
+/// The NEES of each quantity at each scan of one run: `[quantity][epoch]`.
+fn run_nees(log: &MissionLog, quantities: &[Quantity], beacons: &[Point2<f64>]) -> RunNees {
+    RunNees {
+        time_s: log.scans.iter().map(|s| s.time_s).collect(),
+        values: quantities
+            .iter()
+            .map(|&q| log.scans.iter().map(|s| scan_nees(s, q, beacons)).collect())
+            .collect(),
+    }
+}
+
+/// The NEES of one run.
+struct RunNees {
+    time_s: Vec<f64>,
+    values: Vec<Vec<Option<f64>>>,
+}
+
+/// The run-averaged NEES of one quantity over the epochs where it is defined in every run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NeesSeries {
+    /// The quantity.
+    pub quantity: Quantity,
+    /// Its degrees of freedom.
+    pub dof: usize,
+    /// Runs averaged, `N`.
+    pub runs: usize,
+    /// The per-epoch band for `N` runs and `dof`.
+    pub band: Band,
+    /// Time of each epoch (s).
+    pub time_s: Vec<f64>,
+    /// Mean NEES over the runs at each epoch.
+    pub mean: Vec<f64>,
+}
+
+/// Which side of the band an excursion is on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// Above the band: the filter is over-confident (its covariance too small).
+    Above,
+    /// Below the band: the filter is under-confident (too pessimistic).
+    Below,
+}
+
+/// A maximal stretch of consecutive epochs outside the band on one side.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Excursion {
+    /// Side of the band.
+    pub side: Side,
+    /// Time of the first epoch outside (s).
+    pub from_s: f64,
+    /// Time of the last epoch outside (s).
+    pub to_s: f64,
+    /// Epochs in the stretch.
+    pub epochs: usize,
+    /// The value furthest from the band.
+    pub extreme: f64,
+}
+
+/// The judgement of one [`NeesSeries`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NeesVerdict {
+    /// The quantity.
+    pub quantity: Quantity,
+    /// The band.
+    pub band: Band,
+    /// Epochs judged.
+    pub epochs: usize,
+    /// Mean of the run-averaged NEES over the epochs.
+    pub time_mean: f64,
+    /// Share of epochs inside the band.
+    pub share_in_band: f64,
+    /// Share above it (over-confident).
+    pub share_above: f64,
+    /// Share below it (under-confident).
+    pub share_below: f64,
+    /// Whether the time mean lies in the band and at least [`IN_BAND_TARGET`] of the epochs
+    /// do (false for an empty series).
+    pub consistent: bool,
+    /// Where the series leaves the band, in time order.
+    pub excursions: Vec<Excursion>,
+}
+
+impl NeesVerdict {
+    /// The longest excursions, longest first (at most `count`).
+    pub fn longest_excursions(&self, count: usize) -> Vec<Excursion> {
+        let mut e = self.excursions.clone();
+        e.sort_by(|a, b| b.epochs.cmp(&a.epochs).then(a.from_s.total_cmp(&b.from_s)));
+        e.truncate(count);
+        e
+    }
+}
+
+impl NeesSeries {
+    /// Judges the series against its band.
+    pub fn verdict(&self) -> NeesVerdict {
+        let band = self.band;
+        let n = self.mean.len();
+        let share = |f: &dyn Fn(f64) -> bool| {
+            if n == 0 {
+                0.0
+            } else {
+                self.mean.iter().filter(|&&m| f(m)).count() as f64 / n as f64
+            }
+        };
+        let time_mean = if n == 0 {
+            f64::NAN
+        } else {
+            self.mean.iter().sum::<f64>() / n as f64
+        };
+        let share_in_band = share(&|m| band.contains(m));
+        NeesVerdict {
+            quantity: self.quantity,
+            band,
+            epochs: n,
+            time_mean,
+            share_in_band,
+            share_above: share(&|m| m > band.high),
+            share_below: share(&|m| m < band.low),
+            consistent: n > 0 && band.contains(time_mean) && share_in_band >= IN_BAND_TARGET,
+            excursions: self.excursions(),
+        }
+    }
+
+    /// Maximal stretches of consecutive epochs outside the band on one side.
+    fn excursions(&self) -> Vec<Excursion> {
+        let side = |m: f64| {
+            if m > self.band.high {
+                Some(Side::Above)
+            } else if m < self.band.low {
+                Some(Side::Below)
+            } else {
+                None
+            }
+        };
+        let mut out: Vec<Excursion> = Vec::new();
+        let mut previous: Option<Side> = None;
+        for (&t, &m) in self.time_s.iter().zip(&self.mean) {
+            let s = side(m);
+            match (s, out.last_mut()) {
+                (Some(s), Some(last)) if previous == Some(s) => {
+                    last.to_s = t;
+                    last.epochs += 1;
+                    let further = if s == Side::Above {
+                        m > last.extreme
+                    } else {
+                        m < last.extreme
+                    };
+                    if further {
+                        last.extreme = m;
+                    }
+                }
+                (Some(s), _) => out.push(Excursion {
+                    side: s,
+                    from_s: t,
+                    to_s: t,
+                    epochs: 1,
+                    extreme: m,
+                }),
+                (None, _) => {}
+            }
+            previous = s;
+        }
+        out
+    }
+}
+
+/// The NEES series of every quantity of one filter variant.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct VariantNees {
+    /// The variant.
+    pub jacobians: Jacobians,
+    /// Runs that reached the destination.
+    pub reached: usize,
+    /// One series per quantity, in the order of [`Quantity::all`].
+    pub series: Vec<NeesSeries>,
+}
+
+impl VariantNees {
+    /// The verdicts of all series.
+    pub fn verdicts(&self) -> Vec<NeesVerdict> {
+        self.series.iter().map(NeesSeries::verdict).collect()
+    }
+
+    /// The series of `quantity`, if computed.
+    pub fn series_of(&self, quantity: Quantity) -> Option<&NeesSeries> {
+        self.series.iter().find(|s| s.quantity == quantity)
+    }
+
+    /// Whether every series is consistent.
+    pub fn consistent(&self) -> bool {
+        self.series.iter().all(|s| s.verdict().consistent)
+    }
+}
+
+/// The run average of quantity `q` over the epochs defined in every run.
+fn average(runs: &[RunNees], q: usize, quantity: Quantity) -> NeesSeries {
+    let n = runs.len();
+    let epochs = runs.iter().map(|r| r.time_s.len()).min().unwrap_or(0);
+    let mut time_s = Vec::new();
+    let mut mean = Vec::new();
+    for k in 0..epochs {
+        let values: Option<Vec<f64>> = runs.iter().map(|r| r.values[q][k]).collect();
+        if let Some(v) = values {
+            time_s.push(runs[0].time_s[k]);
+            mean.push(v.iter().sum::<f64>() / n as f64);
+        }
+    }
+    NeesSeries {
+        quantity,
+        dof: quantity.dof(),
+        runs: n,
+        band: nees_band(n, quantity.dof()).unwrap_or(Band {
+            low: f64::NAN,
+            high: f64::NAN,
+        }),
+        time_s,
+        mean,
+    }
+}
+
+/// Runs `options.runs` missions of `make()`'s controller in `scenario` with the filter variant
+/// `jacobians` (replacing the scenario's `[filter]` choice), in parallel and with results
+/// independent of the thread count, and averages the NEES per epoch. `progress` ticks once
+/// per run.
+pub fn nees_monte_carlo<F>(
+    scenario: &Scenario,
+    make: F,
+    jacobians: Jacobians,
+    options: &NeesOptions,
+    progress: &dyn Progress,
+) -> Result<VariantNees, MissionError>
+where
+    F: Fn() -> Box<dyn Controller> + Sync,
+{
+    let mut scenario = scenario.clone();
+    scenario.filter.jacobians = jacobians;
+    let quantities = Quantity::all(&options.beacons);
+    let beacons = &scenario.world.beacons;
+    let runs: Vec<Result<(RunNees, bool), MissionError>> = (0..options.runs)
+        .into_par_iter()
+        .map(|i| {
+            let run_options = RunOptions {
+                seed: seed_of(options.base_seed, i),
+                filter_noise_scale: options.filter_noise_scale,
+                filter_sensor_noise_scale: options.filter_sensor_noise_scale,
+                record_scans: true,
+                record_beacons: options.beacons.clone(),
+                ..RunOptions::default()
+            };
+            let log = run_mission(&scenario, make().as_mut(), &run_options)?;
+            progress.tick();
+            Ok((run_nees(&log, &quantities, beacons), log.summary.reached))
+        })
+        .collect();
+    let runs: Vec<(RunNees, bool)> = runs.into_iter().collect::<Result<_, _>>()?;
+    let reached = runs.iter().filter(|(_, r)| *r).count();
+    let runs: Vec<RunNees> = runs.into_iter().map(|(r, _)| r).collect();
+    Ok(VariantNees {
+        jacobians,
+        reached,
+        series: quantities
+            .iter()
+            .enumerate()
+            .map(|(q, &quantity)| average(&runs, q, quantity))
+            .collect(),
+    })
+}
+
+/// Both filter variants on the same seeds: the report of `tomslam consistency`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ConsistencyReport {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller name.
+    pub controller: String,
+    /// The settings.
+    pub options: NeesOptions,
+    /// One entry per variant, standard first.
+    pub variants: Vec<VariantNees>,
+}
+
+/// [`nees_monte_carlo`] for both variants ([`Jacobians::ALL`]).
+pub fn compare_variants<F>(
+    scenario: &Scenario,
+    make: F,
+    options: &NeesOptions,
+    progress: &dyn Progress,
+) -> Result<ConsistencyReport, MissionError>
+where
+    F: Fn() -> Box<dyn Controller> + Sync,
+{
+    progress.stage("NEES runs", (Jacobians::ALL.len() * options.runs) as u64);
+    let variants = Jacobians::ALL
+        .iter()
+        .map(|&j| nees_monte_carlo(scenario, &make, j, options, progress))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(ConsistencyReport {
+        scenario: scenario.name.clone(),
+        controller: make().name(),
+        options: options.clone(),
+        variants,
+    })
+}
