@@ -12,9 +12,16 @@
 //!
 //! A filter passes on a quantity when the time mean of `ε̄_k` lies in the band and at least
 //! [`IN_BAND_TARGET`] of the epochs do ([`NeesVerdict::consistent`]). The quantities are the
-//! pose (`d = 3`), its position (2) and heading (1) separately, and chosen landmarks (2). An
-//! epoch enters a quantity's series only when every run is still going and the quantity is
-//! defined in every run (a positive-definite covariance; the landmark mapped).
+//! pose (`d = 3`), its position (2) and heading (1) separately, and chosen landmarks (2).
+//!
+//! Runs of a state-dependent controller end at different times. Epoch `k` averages over the
+//! `N_k` runs still going and is judged against the band for `N_k` runs; epochs with fewer
+//! than [`NeesOptions::min_runs_share`] of the runs going are left out, and so are epochs at
+//! which the quantity is undefined in one of the runs going (a covariance that is not
+//! positive definite, as at `t = 0` with `P_0 = 0`; a landmark not yet mapped). Leaving out
+//! runs that have ended does not bias the test: a run ends on the controller's decisions,
+//! which depend only on the filter's own data, and a consistent filter's NEES is `χ²_d`
+//! given those data. The time mean is judged against the band for all `N` runs.
 
 use super::{MissionError, MissionLog, RunOptions, ScanRecord, monte_carlo::seed_of, run_mission};
 use crate::control::Controller;
@@ -25,6 +32,7 @@ use nalgebra::{Matrix2, Matrix3, Point2, Vector2, Vector3};
 use rayon::prelude::*;
 use serde::Serialize;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
+use std::collections::BTreeMap;
 
 /// Share of epochs that must lie inside the band (TESTING.md: ≥ 90 %).
 pub const IN_BAND_TARGET: f64 = 0.9;
@@ -118,6 +126,9 @@ pub struct NeesOptions {
     pub filter_noise_scale: f64,
     /// Factor on the sensor-noise variance the filter assumes ([`RunOptions`]). Default 1.
     pub filter_sensor_noise_scale: f64,
+    /// Epochs at which fewer than this share of the runs are still going are left out.
+    /// Default 0.5.
+    pub min_runs_share: f64,
 }
 
 impl Default for NeesOptions {
@@ -128,6 +139,7 @@ impl Default for NeesOptions {
             beacons: Vec::new(),
             filter_noise_scale: 1.0,
             filter_sensor_noise_scale: 1.0,
+            min_runs_share: 0.5,
         }
     }
 }
@@ -181,21 +193,32 @@ struct RunNees {
     values: Vec<Vec<Option<f64>>>,
 }
 
-/// The run-averaged NEES of one quantity over the epochs where it is defined in every run.
+/// The run-averaged NEES of one quantity at one epoch.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct NeesEpoch {
+    /// Time of the epoch (s).
+    pub time_s: f64,
+    /// Runs averaged, `N_k`.
+    pub runs: usize,
+    /// Mean NEES over those runs.
+    pub mean: f64,
+    /// The band for `N_k` runs.
+    pub band: Band,
+}
+
+/// The run-averaged NEES of one quantity over the epochs where it is judged.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct NeesSeries {
     /// The quantity.
     pub quantity: Quantity,
     /// Its degrees of freedom.
     pub dof: usize,
-    /// Runs averaged, `N`.
+    /// Runs made, `N`.
     pub runs: usize,
-    /// The per-epoch band for `N` runs and `dof`.
+    /// The band for all `N` runs, against which the time mean is judged.
     pub band: Band,
-    /// Time of each epoch (s).
-    pub time_s: Vec<f64>,
-    /// Mean NEES over the runs at each epoch.
-    pub mean: Vec<f64>,
+    /// The epochs, in time order.
+    pub epochs: Vec<NeesEpoch>,
 }
 
 /// Which side of the band an excursion is on.
@@ -260,72 +283,67 @@ impl NeesVerdict {
 impl NeesSeries {
     /// Judges the series against its band.
     pub fn verdict(&self) -> NeesVerdict {
-        let band = self.band;
-        let n = self.mean.len();
-        let share = |f: &dyn Fn(f64) -> bool| {
+        let n = self.epochs.len();
+        let share = |f: &dyn Fn(&NeesEpoch) -> bool| {
             if n == 0 {
                 0.0
             } else {
-                self.mean.iter().filter(|&&m| f(m)).count() as f64 / n as f64
+                self.epochs.iter().filter(|e| f(e)).count() as f64 / n as f64
             }
         };
         let time_mean = if n == 0 {
             f64::NAN
         } else {
-            self.mean.iter().sum::<f64>() / n as f64
+            self.epochs.iter().map(|e| e.mean).sum::<f64>() / n as f64
         };
-        let share_in_band = share(&|m| band.contains(m));
+        let share_in_band = share(&|e| e.band.contains(e.mean));
         NeesVerdict {
             quantity: self.quantity,
-            band,
+            band: self.band,
             epochs: n,
             time_mean,
             share_in_band,
-            share_above: share(&|m| m > band.high),
-            share_below: share(&|m| m < band.low),
-            consistent: n > 0 && band.contains(time_mean) && share_in_band >= IN_BAND_TARGET,
+            share_above: share(&|e| e.mean > e.band.high),
+            share_below: share(&|e| e.mean < e.band.low),
+            consistent: n > 0 && self.band.contains(time_mean) && share_in_band >= IN_BAND_TARGET,
             excursions: self.excursions(),
         }
     }
 
     /// Maximal stretches of consecutive epochs outside the band on one side.
     fn excursions(&self) -> Vec<Excursion> {
-        let side = |m: f64| {
-            if m > self.band.high {
+        let mut out: Vec<Excursion> = Vec::new();
+        let mut previous: Option<Side> = None;
+        for e in &self.epochs {
+            let side = if e.mean > e.band.high {
                 Some(Side::Above)
-            } else if m < self.band.low {
+            } else if e.mean < e.band.low {
                 Some(Side::Below)
             } else {
                 None
-            }
-        };
-        let mut out: Vec<Excursion> = Vec::new();
-        let mut previous: Option<Side> = None;
-        for (&t, &m) in self.time_s.iter().zip(&self.mean) {
-            let s = side(m);
-            match (s, out.last_mut()) {
+            };
+            match (side, out.last_mut()) {
                 (Some(s), Some(last)) if previous == Some(s) => {
-                    last.to_s = t;
+                    last.to_s = e.time_s;
                     last.epochs += 1;
-                    let further = if s == Side::Above {
-                        m > last.extreme
-                    } else {
-                        m < last.extreme
+                    let further = match s {
+                        Side::Above => e.mean > last.extreme,
+                        Side::Below => e.mean < last.extreme,
                     };
                     if further {
-                        last.extreme = m;
+                        last.extreme = e.mean;
                     }
                 }
                 (Some(s), _) => out.push(Excursion {
                     side: s,
-                    from_s: t,
-                    to_s: t,
+                    from_s: e.time_s,
+                    to_s: e.time_s,
                     epochs: 1,
-                    extreme: m,
+                    extreme: e.mean,
                 }),
                 (None, _) => {}
             }
-            previous = s;
+            previous = side;
         }
         out
     }
@@ -359,30 +377,56 @@ impl VariantNees {
     }
 }
 
-/// The run average of quantity `q` over the epochs defined in every run.
-fn average(runs: &[RunNees], q: usize, quantity: Quantity) -> NeesSeries {
-    let n = runs.len();
-    let epochs = runs.iter().map(|r| r.time_s.len()).min().unwrap_or(0);
-    let mut time_s = Vec::new();
-    let mut mean = Vec::new();
+/// The run average of quantity `q` at every epoch with at least `min_runs` runs going and
+/// the quantity defined in all of them.
+fn average(runs: &[RunNees], q: usize, quantity: Quantity, min_runs: usize) -> NeesSeries {
+    let dof = quantity.dof();
+    let epochs = runs.iter().map(|r| r.time_s.len()).max().unwrap_or(0);
+    let mut bands: BTreeMap<usize, Band> = BTreeMap::new();
+    let mut out = Vec::new();
     for k in 0..epochs {
-        let values: Option<Vec<f64>> = runs.iter().map(|r| r.values[q][k]).collect();
-        if let Some(v) = values {
-            time_s.push(runs[0].time_s[k]);
-            mean.push(v.iter().sum::<f64>() / n as f64);
+        let going: Vec<&RunNees> = runs.iter().filter(|r| k < r.time_s.len()).collect();
+        if going.len() < min_runs.max(1) {
+            continue;
         }
+        let Some(values) = going
+            .iter()
+            .map(|r| r.values[q][k])
+            .collect::<Option<Vec<f64>>>()
+        else {
+            continue;
+        };
+        let n = values.len();
+        let Some(band) = band_cached(&mut bands, n, dof) else {
+            continue;
+        };
+        out.push(NeesEpoch {
+            time_s: going[0].time_s[k],
+            runs: n,
+            mean: values.iter().sum::<f64>() / n as f64,
+            band,
+        });
     }
     NeesSeries {
         quantity,
-        dof: quantity.dof(),
-        runs: n,
-        band: nees_band(n, quantity.dof()).unwrap_or(Band {
+        dof,
+        runs: runs.len(),
+        band: nees_band(runs.len(), dof).unwrap_or(Band {
             low: f64::NAN,
             high: f64::NAN,
         }),
-        time_s,
-        mean,
+        epochs: out,
     }
+}
+
+/// [`nees_band`], remembered per run count (the χ² quantiles are the costly part).
+fn band_cached(bands: &mut BTreeMap<usize, Band>, runs: usize, dof: usize) -> Option<Band> {
+    if let Some(b) = bands.get(&runs) {
+        return Some(*b);
+    }
+    let b = nees_band(runs, dof)?;
+    bands.insert(runs, b);
+    Some(b)
 }
 
 /// Runs `options.runs` missions of `make()`'s controller in `scenario` with the filter variant
@@ -422,13 +466,14 @@ where
     let runs: Vec<(RunNees, bool)> = runs.into_iter().collect::<Result<_, _>>()?;
     let reached = runs.iter().filter(|(_, r)| *r).count();
     let runs: Vec<RunNees> = runs.into_iter().map(|(r, _)| r).collect();
+    let min_runs = (options.min_runs_share.clamp(0.0, 1.0) * options.runs as f64).ceil() as usize;
     Ok(VariantNees {
         jacobians,
         reached,
         series: quantities
             .iter()
             .enumerate()
-            .map(|(q, &quantity)| average(&runs, q, quantity))
+            .map(|(q, &quantity)| average(&runs, q, quantity, min_runs))
             .collect(),
     })
 }

@@ -5,6 +5,8 @@
 mod unit;
 // Simulation and EKF-SLAM.
 mod ekf_consistency;
+mod ekf_consistency_loop;
+mod ekf_first_estimates;
 mod ekf_jacobians;
 mod ekf_sim;
 mod ekf_update;

@@ -1,0 +1,304 @@
+//! Time-resolved consistency of the filter in the real closed loop (TESTING.md, EKF-SLAM):
+//! the run-averaged NEES after every scan over `N = 50` seeded runs of `run_mission`, against
+//! the per-epoch 95 % χ² band, for the pose (3 dof), position (2), heading (1) and three
+//! landmarks (2), on three mission shapes — the default mission (the paper's heuristic), a
+//! long slow exploration and a mission with several turn-backs — and for both filter
+//! variants. Power checks in both directions: a filter with process noise or sensor noise
+//! ×0.5 or ×2 (in the filter only) must fail.
+//!
+//! Measured (seeds 1..=50; share of epochs in band and time mean, pose / position / heading;
+//! an epoch counts while at least half of the runs are going):
+//!
+//! | mission | standard | first estimates |
+//! |---|---|---|
+//! | default (heuristic) | 98 % 2.83 / 100 % 1.88 / 96 % 0.83 | 87 % 2.60 / 94 % 1.66 / 73 % 0.71 (1500 s limit; 2 runs reach) |
+//! | several turn-backs | 98 % 2.97 / 100 % 2.00 / 96 % 0.89 | 97 % 2.94 / 99 % 1.98 / 91 % 0.85 |
+//! | long slow exploration | 68 % 3.56 / 39 % 2.63 / 75 % 1.30 | 72 % 3.54 / 39 % 2.61 / 71 % 1.32 |
+//!
+//! On the long exploration neither variant reaches 90 %: both are over-confident through
+//! the second half of the forward drive and the rotation (position: 120–163 s and 196–231 s). The cause is not where the Jacobians are evaluated but the sensor's field of view:
+//! at 180° its edge lies exactly where the robot passes each corridor beacon, so whether a
+//! beacon is still seen depends on the true pose, which the filter does not model. With a
+//! 170° field of view the same mission is consistent with both variants (see
+//! `long_exploration_with_a_170_degree_field_of_view_is_consistent`).
+
+use tomslam::control::{Controller, Hysteresis, Script};
+use tomslam::mission::consistency::{
+    Band, NeesEpoch, NeesOptions, NeesSeries, Quantity, Side, VariantNees, nees_band,
+    nees_monte_carlo,
+};
+use tomslam::progress::Silent;
+use tomslam::scenario::{Jacobians, Scenario};
+
+const RUNS: usize = 50;
+/// Beacons near the start (x = 1 m), in the middle (10 m) and far out (16 m).
+const BEACONS: [usize; 3] = [2, 8, 12];
+/// 18 m forward at 10 cm/s without a revisit, a rotation, 9 m back: 306 s.
+const LONG_EXPLORATION: &str = "fwd10*12,rotate,back10*6";
+/// Forward and back twice before going on: 399 s.
+const TURN_BACKS: &str = "fwd15*5,rotate,back15*2,rotate,fwd15*4,rotate,back15*2,rotate,fwd15*4";
+
+fn options(runs: usize) -> NeesOptions {
+    NeesOptions {
+        runs,
+        base_seed: 1,
+        beacons: BEACONS.to_vec(),
+        ..NeesOptions::default()
+    }
+}
+
+/// Runs the NEES experiment with a script (`Some`) or the paper's heuristic (`None`) and
+/// prints the verdicts.
+fn measure(
+    scenario: &Scenario,
+    script: Option<&str>,
+    jacobians: Jacobians,
+    options: &NeesOptions,
+) -> VariantNees {
+    let make = || -> Box<dyn Controller> {
+        match script {
+            Some(spec) => Box::new(Script::parse(spec, &scenario.actions).unwrap()),
+            None => Box::new(Hysteresis::paper(&scenario.actions).unwrap()),
+        }
+    };
+    let t = std::time::Instant::now();
+    let v = nees_monte_carlo(scenario, make, jacobians, options, &Silent).unwrap();
+    eprintln!(
+        "{} {jacobians}, Q x{}, R x{}: {} of {} runs reached ({:.1} s)",
+        script.unwrap_or("heuristic"),
+        options.filter_noise_scale,
+        options.filter_sensor_noise_scale,
+        v.reached,
+        options.runs,
+        t.elapsed().as_secs_f64()
+    );
+    for verdict in v.verdicts() {
+        eprintln!(
+            "  {:10} {:5} epochs, mean {:.3}, in band {:.1} % (above {:.1} %, below {:.1} %){}; longest out: {:?}",
+            verdict.quantity.label(),
+            verdict.epochs,
+            verdict.time_mean,
+            100.0 * verdict.share_in_band,
+            100.0 * verdict.share_above,
+            100.0 * verdict.share_below,
+            if verdict.consistent {
+                ""
+            } else {
+                " INCONSISTENT"
+            },
+            verdict
+                .longest_excursions(2)
+                .iter()
+                .map(|e| format!("{:?} {:.0}–{:.0} s", e.side, e.from_s, e.to_s))
+                .collect::<Vec<_>>()
+        );
+    }
+    v
+}
+
+fn assert_consistent(v: &VariantNees, what: &str) {
+    for verdict in v.verdicts() {
+        assert!(
+            verdict.consistent,
+            "{what}: {} NEES inconsistent: mean {:.3} (band {:?}), {:.1} % of {} epochs in band, longest excursions {:?}",
+            verdict.quantity.label(),
+            verdict.time_mean,
+            verdict.band,
+            100.0 * verdict.share_in_band,
+            verdict.epochs,
+            verdict.longest_excursions(3)
+        );
+    }
+}
+
+fn pose(v: &VariantNees) -> tomslam::mission::consistency::NeesVerdict {
+    v.series_of(Quantity::Pose).unwrap().verdict()
+}
+
+#[test]
+fn bands_match_testing_md() {
+    for (runs, dof, low, high) in [
+        (50, 3, 2.360, 3.716),
+        (50, 2, 1.484, 2.591),
+        (100, 3, 2.539, 3.499),
+    ] {
+        let b = nees_band(runs, dof).unwrap();
+        assert!(
+            (b.low - low).abs() < 1e-3 && (b.high - high).abs() < 1e-3,
+            "N = {runs}, d = {dof}: {b:?}"
+        );
+    }
+    assert!(nees_band(0, 3).is_none());
+}
+
+#[test]
+fn verdicts_count_epochs_and_find_excursions() {
+    let band = Band {
+        low: 1.0,
+        high: 2.0,
+    };
+    let means = [1.5, 2.5, 2.7, 1.5, 0.5, 1.2, 2.1, 1.4, 1.6, 1.9];
+    let series = NeesSeries {
+        quantity: Quantity::Position,
+        dof: 2,
+        runs: 10,
+        band,
+        epochs: means
+            .iter()
+            .enumerate()
+            .map(|(k, &mean)| NeesEpoch {
+                time_s: k as f64,
+                runs: 10,
+                mean,
+                band,
+            })
+            .collect(),
+    };
+    let v = series.verdict();
+    assert_eq!(v.epochs, 10);
+    assert!((v.share_in_band - 0.6).abs() < 1e-12);
+    assert!((v.share_above - 0.3).abs() < 1e-12);
+    assert!((v.share_below - 0.1).abs() < 1e-12);
+    assert!(!v.consistent, "60 % in band must fail");
+    let sides: Vec<(Side, f64, f64, usize, f64)> = v
+        .excursions
+        .iter()
+        .map(|e| (e.side, e.from_s, e.to_s, e.epochs, e.extreme))
+        .collect();
+    assert_eq!(
+        sides,
+        vec![
+            (Side::Above, 1.0, 2.0, 2, 2.7),
+            (Side::Below, 4.0, 4.0, 1, 0.5),
+            (Side::Above, 6.0, 6.0, 1, 2.1)
+        ]
+    );
+    assert_eq!(v.longest_excursions(1)[0].from_s, 1.0);
+}
+
+/// The paper's heuristic on the default corridor: consistent with the standard filter.
+#[test]
+fn default_mission_is_consistent_with_the_standard_filter() {
+    let s = Scenario::corridor();
+    let v = measure(&s, None, Jacobians::Standard, &options(RUNS));
+    assert_eq!(v.reached, RUNS);
+    assert_consistent(&v, "default mission, standard");
+}
+
+/// Several turn-backs: consistent with both variants.
+#[test]
+fn turn_backs_are_consistent_with_both_filters() {
+    let s = Scenario::corridor();
+    for jacobians in Jacobians::ALL {
+        let v = measure(&s, Some(TURN_BACKS), jacobians, &options(RUNS));
+        assert_consistent(&v, &format!("turn-backs, {jacobians}"));
+    }
+}
+
+/// The four mis-tuned filters of the power checks: process noise ×0.5, ×2; sensor noise
+/// ×0.5, ×2 (variances, filter only).
+const MISTUNED: [(f64, f64); 4] = [(0.5, 1.0), (2.0, 1.0), (1.0, 0.5), (1.0, 2.0)];
+
+/// Power check on the turn-backs mission, both variants: every mis-tuned filter fails the
+/// pose test that the matched one passes.
+#[test]
+fn power_checks_fail_in_both_directions_on_the_turn_backs() {
+    let s = Scenario::corridor();
+    for jacobians in Jacobians::ALL {
+        for (q, r) in MISTUNED {
+            let o = NeesOptions {
+                filter_noise_scale: q,
+                filter_sensor_noise_scale: r,
+                ..options(RUNS)
+            };
+            let v = measure(&s, Some(TURN_BACKS), jacobians, &o);
+            let p = pose(&v);
+            assert!(
+                !p.consistent,
+                "power check: {jacobians} with Q x{q}, R x{r} passed: {p:?}"
+            );
+        }
+    }
+}
+
+/// Power check on the default mission with the standard filter, 25 runs and a 1500 s time
+/// limit (with `R ×2` the heuristic rarely reaches the destination, and the runs would
+/// otherwise go on to 6000 s).
+#[test]
+fn power_checks_fail_in_both_directions_on_the_default_mission() {
+    let mut s = Scenario::corridor();
+    s.task.time_limit_s = 1500.0;
+    for (q, r) in MISTUNED {
+        let o = NeesOptions {
+            filter_noise_scale: q,
+            filter_sensor_noise_scale: r,
+            ..options(RUNS)
+        };
+        let v = measure(&s, None, Jacobians::Standard, &o);
+        let p = pose(&v);
+        assert!(
+            !p.consistent,
+            "power check: Q x{q}, R x{r} passed on the default mission: {p:?}"
+        );
+    }
+}
+
+/// Characterisation, not a tuned-away test: on the long slow exploration both variants are
+/// over-confident (NEES above the band) over the second half of the forward drive and the
+/// rotation; the first-estimates Jacobians do not change that (the module docs say why).
+/// Measured: standard pose 3.556 / 67.9 % in band, position 2.632 / 38.5 %, heading
+/// 1.303 / 75.0 %; first estimates 3.536 / 72.1 %, 2.611 / 38.8 %, 1.323 / 70.6 %. If a
+/// change moves these numbers, update them here and in the module docs.
+#[test]
+fn long_exploration_characterisation() {
+    let s = Scenario::corridor();
+    for jacobians in Jacobians::ALL {
+        let v = measure(&s, Some(LONG_EXPLORATION), jacobians, &options(RUNS));
+        let p = pose(&v);
+        assert!(
+            (3.3..3.8).contains(&p.time_mean) && (0.55..0.85).contains(&p.share_in_band),
+            "{jacobians}: long-exploration pose NEES moved: {p:?}"
+        );
+        assert!(p.share_above > 0.2 && p.share_below < 0.02, "{p:?}");
+        let over = p.longest_excursions(1)[0];
+        assert!(
+            over.side == Side::Above && over.from_s > 100.0 && over.to_s < 260.0,
+            "{jacobians}: longest excursion moved: {over:?}"
+        );
+        let position = v.series_of(Quantity::Position).unwrap().verdict();
+        assert!(
+            position.share_in_band < 0.6 && position.time_mean > 2.4,
+            "{position:?}"
+        );
+    }
+}
+
+/// The cause of the over-confidence above: the 180° field of view, whose edge the corridor's
+/// beacons cross just as the robot passes them. With 170° the same mission is consistent.
+#[test]
+fn long_exploration_with_a_170_degree_field_of_view_is_consistent() {
+    let mut s = Scenario::corridor();
+    s.sensor.fov_rad = 170f64.to_radians();
+    for jacobians in Jacobians::ALL {
+        let v = measure(&s, Some(LONG_EXPLORATION), jacobians, &options(RUNS));
+        let p = pose(&v);
+        assert!(p.consistent, "{jacobians}: {p:?}");
+    }
+}
+
+/// Characterisation: with the first-estimates Jacobians on the default mission the heading
+/// is under-confident and the paper's heuristic, tuned on the standard filter, often settles
+/// into a cycle of turn-backs short of the destination (1500 s time limit here, to bound the
+/// run time).
+#[test]
+fn default_mission_first_estimates_characterisation() {
+    let mut s = Scenario::corridor();
+    s.task.time_limit_s = 1500.0;
+    let v = measure(&s, None, Jacobians::FirstEstimates, &options(RUNS));
+    let heading = v.series_of(Quantity::Heading).unwrap().verdict();
+    assert!(
+        heading.time_mean < 1.0 && heading.share_below > 0.1,
+        "{heading:?}"
+    );
+    assert!(v.reached < RUNS, "every run reached the destination");
+}
