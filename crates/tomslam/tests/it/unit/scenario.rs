@@ -77,3 +77,16 @@ fn unknown_fields_and_wrong_types_are_rejected() {
     let e = err_of("bogus = 1");
     assert!(e.contains("bogus"), "{e}");
 }
+
+#[test]
+fn filter_table_selects_the_variant() {
+    assert_eq!(Scenario::corridor().filter.jacobians, Jacobians::Standard);
+    let s = Scenario::from_toml_str("[filter]\njacobians = \"first_estimates\"").unwrap();
+    assert_eq!(s.filter.jacobians, Jacobians::FirstEstimates);
+    let s = Scenario::from_toml_str("[filter]").unwrap();
+    assert_eq!(s.filter.jacobians, Jacobians::Standard);
+    let e = err_of("[filter]\njacobians = \"invariant\"");
+    assert!(e.contains("invariant") && e.contains("first_estimates"), "{e}");
+    let e = err_of("[filter]\njacobian = \"standard\"");
+    assert!(e.contains("jacobian"), "{e}");
+}
