@@ -22,9 +22,38 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
 /// `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, `script:NAME*COUNT,NAME,...`, or
 /// `law:CONTROL_LAW.csv` (a table written by `tomslam solve`).
 pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn Controller>> {
+    Ok(controller_prototype(spec, scenario)?.make())
+}
+
+/// A parsed controller spec, from which fresh controllers are made (one per Monte Carlo
+/// run, on any thread) without parsing or reading files again.
+pub enum ControllerPrototype {
+    /// The paper's heuristic or another hysteresis setting.
+    Hysteresis(Hysteresis),
+    /// A fixed action script.
+    Script(Script),
+    /// A DP control law.
+    Law(tomslam::control::LawController),
+}
+
+impl ControllerPrototype {
+    /// A fresh controller.
+    pub fn make(&self) -> Box<dyn Controller> {
+        match self {
+            ControllerPrototype::Hysteresis(h) => Box::new(h.clone()),
+            ControllerPrototype::Script(s) => Box::new(s.clone()),
+            ControllerPrototype::Law(l) => Box::new(l.clone()),
+        }
+    }
+}
+
+/// Parses a controller spec (see [`controller_from_spec`]).
+pub fn controller_prototype(spec: &str, scenario: &Scenario) -> Result<ControllerPrototype> {
     let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
     match kind {
-        "hysteresis" if rest.is_empty() => Ok(Box::new(Hysteresis::paper(&scenario.actions)?)),
+        "hysteresis" if rest.is_empty() => Ok(ControllerPrototype::Hysteresis(Hysteresis::paper(
+            &scenario.actions,
+        )?)),
         "hysteresis" => {
             let parts: Vec<&str> = rest.split(',').map(str::trim).collect();
             let nums: Vec<f64> = parts
@@ -42,14 +71,17 @@ pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn C
                     "controller `{spec}`: expected hysteresis:SPEED,UPPER,LOWER with positive numbers and LOWER ≤ UPPER"
                 );
             }
-            Ok(Box::new(Hysteresis::new(
+            Ok(ControllerPrototype::Hysteresis(Hysteresis::new(
                 &scenario.actions,
                 nums[0],
                 nums[1],
                 nums[2],
             )?))
         }
-        "script" => Ok(Box::new(Script::parse(rest, &scenario.actions)?)),
+        "script" => Ok(ControllerPrototype::Script(Script::parse(
+            rest,
+            &scenario.actions,
+        )?)),
         "law" if !rest.is_empty() => {
             let names: Vec<String> = scenario.actions.iter().map(|a| a.name.clone()).collect();
             let file = std::fs::File::open(rest).with_context(|| format!("control law {rest}"))?;
@@ -62,12 +94,14 @@ pub fn controller_from_spec(spec: &str, scenario: &Scenario) -> Result<Box<dyn C
             // Recovery ranks backward actions by speed: faster backing up lowers p faster.
             let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
             let rank = std::sync::Arc::new(move |i: usize, _p: f64| -speeds[i]);
-            Ok(Box::new(tomslam::control::LawController::new(
-                std::sync::Arc::new(law),
-                &scenario.actions,
-                rank,
-                &format!("DP law {rest}"),
-            )?))
+            Ok(ControllerPrototype::Law(
+                tomslam::control::LawController::new(
+                    std::sync::Arc::new(law),
+                    &scenario.actions,
+                    rank,
+                    &format!("DP law {rest}"),
+                )?,
+            ))
         }
         _ => bail!(
             "unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS or law:CONTROL_LAW.csv"

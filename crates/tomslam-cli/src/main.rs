@@ -25,6 +25,7 @@ macro_rules! say_raw {
 mod bench;
 mod collect;
 mod common;
+mod consistency;
 mod fit;
 mod reproduce;
 mod scenario_cmd;
@@ -65,6 +66,9 @@ enum Command {
     Fit(fit::FitArgs),
     /// Compute a minimal-time control law for an error-growth model (Section III).
     Solve(solve::SolveArgs),
+    /// Check the filter's consistency: the mean NEES over seeded runs, per scan, against the
+    /// 95 % χ² band, for the standard and the first-estimates EKF.
+    Consistency(consistency::ConsistencyArgs),
     /// Measure the speed of the filter and of a whole mission (`bench`), or of the DP solver
     /// (`bench solve`).
     Bench(bench::BenchArgs),
@@ -79,6 +83,7 @@ fn run() -> anyhow::Result<()> {
         Command::Collect(a) => collect::run(&a),
         Command::Fit(a) => fit::run(&a),
         Command::Solve(a) => solve::run(&a),
+        Command::Consistency(a) => consistency::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }

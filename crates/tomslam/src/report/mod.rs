@@ -1,5 +1,6 @@
 //! Reports: serialisable results and their exporters (CSV, JSON, Markdown, HTML, figures).
 
+pub mod consistency;
 pub mod mission;
 pub mod plot;
 pub mod reproduction;

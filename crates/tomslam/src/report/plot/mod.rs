@@ -26,6 +26,7 @@ pub fn ensure_fonts() {
 
 pub mod fit_curves;
 pub mod map;
+pub mod nees;
 pub mod pose_error;
 pub mod timeseries;
 

@@ -86,7 +86,10 @@ fn filter_table_selects_the_variant() {
     let s = Scenario::from_toml_str("[filter]").unwrap();
     assert_eq!(s.filter.jacobians, Jacobians::Standard);
     let e = err_of("[filter]\njacobians = \"invariant\"");
-    assert!(e.contains("invariant") && e.contains("first_estimates"), "{e}");
+    assert!(
+        e.contains("invariant") && e.contains("first_estimates"),
+        "{e}"
+    );
     let e = err_of("[filter]\njacobian = \"standard\"");
     assert!(e.contains("jacobian"), "{e}");
 }

@@ -1,0 +1,83 @@
+//! `tomslam consistency`: the time-resolved NEES of both filter variants over seeded Monte
+//! Carlo runs of the closed loop, against the 95 % χ² band.
+
+use crate::common::{Bar, controller_prototype, load_scenario, make_out_dir, progress};
+use anyhow::{Result, bail};
+use clap::Args;
+use std::path::PathBuf;
+use tomslam::mission::consistency::{NeesOptions, compare_variants};
+
+/// Options of `tomslam consistency`.
+#[derive(Args)]
+pub struct ConsistencyArgs {
+    /// Scenario TOML file (default: the embedded corridor). Its `[filter]` table is ignored:
+    /// both variants run.
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Controller, as for `tomslam simulate`: `hysteresis`, `hysteresis:SPEED,UPPER,LOWER`,
+    /// `script:fwd10*12,rotate,back10*6` or `law:DIR/control_law.csv`.
+    #[arg(long, default_value = "hysteresis")]
+    pub controller: String,
+    /// Monte Carlo runs N per variant; the band narrows as N grows.
+    #[arg(long, default_value_t = 50)]
+    pub runs: usize,
+    /// Base seed: run i uses seed + i, the same for both variants.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder for nees.csv, nees.json and nees.{png,svg}.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs `tomslam consistency`.
+pub fn run(args: &ConsistencyArgs) -> Result<()> {
+    if !(1..=100_000).contains(&args.runs) {
+        bail!("--runs {}: give between 1 and 100000 runs", args.runs);
+    }
+    let scenario = load_scenario(args.scenario.as_deref())?;
+    let prototype = controller_prototype(&args.controller, &scenario)?;
+    let options = NeesOptions {
+        runs: args.runs,
+        base_seed: args.seed,
+        ..NeesOptions::default()
+    };
+    let bar = Bar(progress(2 * args.runs as u64, "NEES runs"));
+    let report = compare_variants(&scenario, || prototype.make(), &options, &bar)?;
+    bar.0.finish_and_clear();
+    let dir = make_out_dir(&args.out)?;
+    let files = tomslam::report::consistency::write_consistency(&report, &dir)?;
+    say!(
+        "{} — {}, {} runs per variant; share of epochs in the 95 % band (time-mean NEES):",
+        report.scenario,
+        report.controller,
+        args.runs
+    );
+    for v in &report.variants {
+        let cells: Vec<String> = v
+            .verdicts()
+            .iter()
+            .map(|q| {
+                format!(
+                    "{} {:.1} % ({:.2})",
+                    q.quantity.label(),
+                    100.0 * q.share_in_band,
+                    q.time_mean
+                )
+            })
+            .collect();
+        say!(
+            "  {:15} {}{}",
+            v.jacobians.name(),
+            cells.join(", "),
+            if v.consistent() {
+                ""
+            } else {
+                "  — inconsistent"
+            }
+        );
+    }
+    for f in files {
+        say!("  wrote {}", f.display());
+    }
+    Ok(())
+}
