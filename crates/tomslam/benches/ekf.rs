@@ -1,20 +1,30 @@
 //! EKF-SLAM cost: one prediction and one scan update (5 observations of mapped landmarks)
-//! with 21 and 500 landmarks, and the default corridor mission end to end.
+//! with 21 and 500 landmarks; one scan period (3 predictions and an update) of each filter
+//! variant; and the default corridor mission end to end.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::Matrix3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
-use tomslam::ekf::EkfSlam;
+use tomslam::ekf::{EkfSlam, Jacobians};
 use tomslam::geometry::Pose2;
 use tomslam::sim::{TrueRobot, scan};
 use tomslam::world::{Association, MotionNoise, Observation, SensorParams, World, observation};
 
 /// A filter with `m` mapped, correlated landmarks on a ring around the robot.
 fn filter_with(m: usize) -> EkfSlam {
+    filter_of(m, Jacobians::Standard)
+}
+
+/// As [`filter_with`], for either variant.
+fn filter_of(m: usize, jacobians: Jacobians) -> EkfSlam {
     let sensor = SensorParams::default();
-    let mut ekf = EkfSlam::new(Pose2::new(0.0, 0.0, 0.0), Matrix3::identity() * 1e-4);
+    let mut ekf = EkfSlam::with_jacobians(
+        Pose2::new(0.0, 0.0, 0.0),
+        Matrix3::identity() * 1e-4,
+        jacobians,
+    );
     let obs: Vec<Observation> = (0..m)
         .map(|k| Observation {
             beacon: k,
@@ -70,6 +80,31 @@ fn predict_update(c: &mut Criterion) {
     g.finish();
 }
 
+/// One scan period of the closed loop, 3 predictions and an update with 5 observations of
+/// mapped landmarks, for each variant: the first-estimates filter must cost at most 1.5×
+/// the standard one.
+fn scan_period(c: &mut Criterion) {
+    let sensor = SensorParams::default();
+    let noise = MotionNoise::default();
+    let mut g = c.benchmark_group("ekf_scan_period");
+    for m in [21, 500] {
+        for jacobians in Jacobians::ALL {
+            let mut ekf = filter_of(m, jacobians);
+            let obs = scan_of(&ekf, 5);
+            g.bench_with_input(BenchmarkId::new(jacobians.name(), m), &m, |b, _| {
+                b.iter(|| {
+                    for _ in 0..3 {
+                        ekf.predict(black_box(0.15), black_box(0.01), 0.1, &noise);
+                    }
+                    ekf.update(black_box(&obs), &sensor, Association::KnownIdentity)
+                        .unwrap()
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
 /// The default corridor, 1400 s at dt 0.1 s with a scan every 0.3 s: forward at 15 cm/s,
 /// turning 180° whenever the estimate passes x = 24 m or x = 2 m.
 fn mission(c: &mut Criterion) {
@@ -113,5 +148,5 @@ fn mission(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, predict_update, mission);
+criterion_group!(benches, predict_update, scan_period, mission);
 criterion_main!(benches);
