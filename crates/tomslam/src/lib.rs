@@ -15,12 +15,13 @@
 //!   filter (Sections II-A, IV);
 //! * [`scenario`] — scenario files: parsed, validated once into a checked [`scenario::Scenario`];
 //! * [`sim`] — ground truth: true motion and noisy range-bearing scans (Section IV-C);
-//! * [`ekf`] — EKF-SLAM, eqs. (1)–(7) of Section II-A;
+//! * [`ekf`] — EKF-SLAM, eqs. (1)–(7) of Section II-A, standard or first-estimates Jacobians;
 //! * [`model`] — error-growth models `f_i`, `g_i`, `w_i0` and their fitting (Section III-A);
 //! * [`dp`] — grids, certified and paper DP solvers, exact oracle, rollout, control laws
 //!   (Section III-B/C, IV-B);
 //! * [`control`] — controllers: scripts, the paper's heuristic, look-ahead, the DP control law;
-//! * [`mission`] — the closed loop of Section IV-C and its Monte Carlo evaluation;
+//! * [`mission`] — the closed loop of Section IV-C, its Monte Carlo evaluation and the
+//!   filter-consistency (NEES) experiment;
 //! * [`collect`] — SLAM runs that log error-bound transitions for model fitting (Section III-A);
 //! * [`pipeline`] — the paper end to end as stages: collect, fit, solve, evaluate;
 //! * [`report`] — results, figures and exporters.

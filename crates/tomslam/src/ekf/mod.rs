@@ -25,14 +25,14 @@
 //!   Known limitation: planar SLAM has three unobservable directions (a global translation
 //!   and a global rotation of robot and map together). Linearised at ever-changing estimates,
 //!   the standard EKF's linear model has only two: it "observes" the global heading and gains
-//!   information it does not have, so it becomes over-confident once the heading uncertainty
-//!   is large or the run is long (Bailey et al. 2006; Huang & Dissanayake 2007; Huang,
-//!   Mourikis & Roumeliotis 2008). `tests/it/ekf_consistency_loop.rs` characterises this.
+//!   information it does not have, so it can become over-confident once the heading
+//!   uncertainty is large or the run is long (Bailey et al. 2006; Huang & Dissanayake 2007;
+//!   Huang, Mourikis & Roumeliotis 2008).
 //!
 //! * [`Jacobians::FirstEstimates`] — the first-estimates Jacobian EKF (FEJ-EKF; Huang,
 //!   Mourikis & Roumeliotis, *Analysis and improvement of the consistency of extended Kalman
-//!   filter based SLAM*, ICRA 2008, and *A first-estimates Jacobian EKF for improving SLAM
-//!   consistency*, ISER 2008 / IJRR 2010):
+//!   filter based SLAM*, ICRA 2008; *Observability-based rules for designing consistent EKF
+//!   SLAM estimators*, IJRR 2010):
 //!
 //!   - motion: `Φ_k = [[I, J·(p̂_{k+1|k} − p̂_{k|k−1})], [0, 1]]`
 //!     ([`first_estimates_motion_jacobian`]) — the displacement between two *propagated*
@@ -40,29 +40,47 @@
 //!   - observation of landmark `i`: `H` at the robot's propagated pose `x̂_{r,k|k−1}` (the
 //!     same for every observation of a scan, although the sequential update moves the
 //!     estimate between them) and the landmark's *first* estimate `l̂_i` (the value it was
-//!     initialised with), `H_r = −[∇ρ, ∇β]·[[I, J(l̂_i − p̂_{k|k−1})], …]`;
+//!     initialised with);
 //!   - the process-noise Jacobian `F_u` and the initialisation Jacobians `G_v`, `G_z` stay at
 //!     the latest estimate (they do not enter the observability matrix).
 //!
-//!   With these points, `Φ(k, 0) = Φ_{k−1}⋯Φ_0 = [[I, J·(p̂_{k|k−1} − p̂_{0|−1})], [0, 1]]`
+//!   With these points `Φ(k, 0) = Φ_{k−1}⋯Φ_0 = [[I, J·(p̂_{k|k−1} − p̂_{0|−1})], [0, 1]]`
 //!   telescopes, and `H_k·Φ(k, 0)` annihilates the three directions
 //!   `N = [[I₂, J·p̂_0], [0, 1], [I₂, J·l̂_i]…]` at every `k`: the linearised filter has the
-//!   nonlinear system's unobservable subspace, and with it gains no spurious heading
-//!   information. `tests/it/ekf_jacobians.rs` checks the telescoping product and the null
-//!   space.
+//!   nonlinear system's unobservable subspace and gains no spurious heading information.
+//!   `tests/it/ekf_first_estimates.rs` checks the telescoping product, the null space (and
+//!   that the standard Jacobians break it), and both variants against a dense textbook EKF.
 //!
-//!   Why this variant rather than the right-invariant EKF (Barrau & Bonnabel 2015), which is
-//!   consistent too: the FEJ-EKF keeps the state, the additive error and therefore `P` in the
-//!   coordinates the rest of the crate reads — the error bound `p = max diag P_rr`
-//!   ([`crate::metric`]), the planner and the controllers all see the same covariance
-//!   without a change of coordinates, and the update keeps its sparse Joseph form at the same
-//!   cost (two poses and one point per landmark of bookkeeping). The invariant EKF would
-//!   carry the covariance of a Lie-group error, which every reader of `P_rr` would have to
-//!   map back at the estimate. The FEJ-EKF's known weakness — a landmark first estimated far
-//!   from its true position linearises badly for good — does not bite here: beacons are
-//!   first seen from a few metres with centimetre errors.
+//!   Why this variant rather than the right-invariant EKF (Barrau & Bonnabel 2015), which
+//!   has the same observability property: the FEJ-EKF keeps the state, the additive error
+//!   and therefore `P` in the coordinates the rest of the crate reads — the error bound
+//!   `p = max diag P_rr` ([`crate::metric`]), the planner and the controllers see the same
+//!   covariance without a change of coordinates — and the update keeps its sparse Joseph
+//!   form at the same cost (one extra pose and one point per landmark of bookkeeping). The
+//!   invariant EKF carries the covariance of a Lie-group error, which every reader of `P_rr`
+//!   would have to map back at the estimate.
 //!
-//! Both variants cost the same per scan (see `benches/ekf.rs`, case `scan_period`).
+//! # What the variants do in this project
+//!
+//! Measured with `tests/it/ekf_consistency_loop.rs` (50 seeded closed-loop runs, share of
+//! scans at which the mean pose NEES lies in its 95 % band): on the default mission the
+//! standard EKF is consistent (98 %) and the FEJ-EKF is under-confident in heading (pose
+//! 90 %, heading 73 %); its larger `P` keeps the paper's heuristic, tuned on the standard
+//! filter, turning back short of the destination on most seeds. With several turn-backs both
+//! are consistent (98 %, 97 %). On a long slow exploration both are over-confident (68 %,
+//! 72 %): the cause there is not the linearisation point but the sensor's 180° field of
+//! view, whose edge the corridor's beacons cross just as the robot passes them, so that
+//! whether a beacon is seen depends on the true pose; with a 170° field of view both are
+//! consistent (97 %). Where heading uncertainty grows large the FEJ-EKF does what it is
+//! for: in an open corridor (beacons seen from up to 20 m) with 2° bearing noise and larger
+//! heading-rate noise the standard EKF is over-confident in heading (86 % of scans in band)
+//! and the FEJ-EKF is consistent (pose 92 %, heading 95 %). The standard EKF stays the
+//! default, so existing results do not change.
+//! The FEJ-EKF's own known weakness — Jacobians at a first estimate that was poor stay
+//! poor — is mild here but not absent: beacons are observed from 1–5 m, where a first
+//! estimate a few centimetres off turns the observation Jacobian by a few degrees.
+//!
+//! Both variants cost the same per scan (`benches/ekf.rs`, group `ekf_scan_period`).
 
 mod augment;
 mod predict;

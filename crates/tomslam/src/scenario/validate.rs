@@ -54,7 +54,7 @@ fn finite_point(field: &str, p: [f64; 2]) -> Result<Point2<f64>, ScenarioError> 
     Ok(Point2::new(p[0], p[1]))
 }
 
-/// A whole scenario file, as parsed (unchecked). See [`CORRIDOR_TOML`] for a commented example.
+/// A whole scenario file, as parsed (unchecked). See [`CORRIDOR_TOML`](super::CORRIDOR_TOML) for a commented example.
 impl ScenarioConfig {
     /// Validates every field into a checked [`Scenario`].
     pub fn validate(&self) -> Result<Scenario, ScenarioError> {

@@ -3,7 +3,7 @@
 //! the per-epoch 95 % χ² band, for the pose (3 dof), position (2), heading (1) and three
 //! landmarks (2), on three mission shapes — the default mission (the paper's heuristic), a
 //! long slow exploration and a mission with several turn-backs — and for both filter
-//! variants. Power checks in both directions: a filter with process noise or sensor noise
+//! variants, plus an open corridor with coarse bearings where heading uncertainty is large. Power checks in both directions: a filter with process noise or sensor noise
 //! ×0.5 or ×2 (in the filter only) must fail.
 //!
 //! Measured (seeds 1..=50; share of epochs in band and time mean, pose / position / heading;
@@ -14,6 +14,7 @@
 //! | default (heuristic) | 98 % 2.83 / 100 % 1.88 / 96 % 0.83 | 87 % 2.60 / 94 % 1.66 / 73 % 0.71 (1500 s limit; 2 runs reach) |
 //! | several turn-backs | 98 % 2.97 / 100 % 2.00 / 96 % 0.89 | 97 % 2.94 / 99 % 1.98 / 91 % 0.85 |
 //! | long slow exploration | 68 % 3.56 / 39 % 2.63 / 75 % 1.30 | 72 % 3.54 / 39 % 2.61 / 71 % 1.32 |
+//! | open corridor, coarse bearings | 93 % 3.31 / 92 % 2.34 / 86 % 1.18 | 92 % 3.23 / 92 % 2.23 / 95 % 1.07 |
 //!
 //! On the long exploration neither variant reaches 90 %: both are over-confident through
 //! the second half of the forward drive and the rotation (position: 120–163 s and 196–231 s). The cause is not where the Jacobians are evaluated but the sensor's field of view:
@@ -29,6 +30,7 @@ use tomslam::mission::consistency::{
 };
 use tomslam::progress::Silent;
 use tomslam::scenario::{Jacobians, Scenario};
+use tomslam::world::MotionNoise;
 
 const RUNS: usize = 50;
 /// Beacons near the start (x = 1 m), in the middle (10 m) and far out (16 m).
@@ -284,6 +286,40 @@ fn long_exploration_with_a_170_degree_field_of_view_is_consistent() {
         let p = pose(&v);
         assert!(p.consistent, "{jacobians}: {p:?}");
     }
+}
+
+/// Where the first-estimates Jacobians help: large heading uncertainty. In an open corridor
+/// (no fins: every beacon is seen from up to 20 m), with 2° bearing noise, 10 cm range noise
+/// and 5°/s per m/s of heading-rate noise, driving out 24.75 m and back and forth, the
+/// standard EKF is over-confident in heading and the FEJ-EKF is consistent. Measured: standard
+/// pose 92.8 % in band (mean 3.31), heading 86.2 % (1.18); first estimates pose 92.1 %
+/// (3.23), position 91.8 % (2.23), heading 94.6 % (1.07).
+#[test]
+fn first_estimates_fix_the_heading_in_an_open_corridor_with_coarse_bearings() {
+    let mut s = Scenario::corridor();
+    s.world.walls.truncate(2);
+    s.sensor.sigma_range_m = 0.1;
+    s.sensor.sigma_bearing_rad = 2f64.to_radians();
+    s.robot.noise = MotionNoise {
+        v_floor_m_per_s: 0.005,
+        v_per_speed: 0.1,
+        w_floor_rad_per_s: 0.1f64.to_radians(),
+        w_per_speed_rad_per_m: 5f64.to_radians(),
+        w_per_rate: 0.05,
+    };
+    let script = Some("fwd15*11,rotate,back15*4,rotate,fwd15*4,rotate,back15*4");
+    let o = NeesOptions {
+        beacons: Vec::new(),
+        ..options(RUNS)
+    };
+    let standard = measure(&s, script, Jacobians::Standard, &o);
+    let heading = standard.series_of(Quantity::Heading).unwrap().verdict();
+    assert!(
+        !heading.consistent && heading.share_above > 0.1,
+        "standard heading: {heading:?}"
+    );
+    let fej = measure(&s, script, Jacobians::FirstEstimates, &o);
+    assert_consistent(&fej, "open corridor, first estimates");
 }
 
 /// Characterisation: with the first-estimates Jacobians on the default mission the heading

@@ -166,7 +166,8 @@ fn draw_panel<DB: DrawingBackend>(
             BLACK.stroke_width(1),
         ))
         .map_err(de)?;
-    for (i, c) in panel.curves.iter().enumerate() {
+    // Drawn last to first, so that the first variant (the reference) lies on top.
+    for (i, c) in panel.curves.iter().enumerate().rev() {
         let colour = COLOURS[i % COLOURS.len()];
         chart
             .draw_series(LineSeries::new(
