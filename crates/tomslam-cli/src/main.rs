@@ -25,6 +25,7 @@ macro_rules! say_raw {
 mod bench;
 mod collect;
 mod common;
+mod consistency;
 mod fit;
 mod plan;
 mod reproduce;
@@ -74,6 +75,9 @@ enum Command {
     /// the scenario: fins 10 % deeper and shallower, odometry noise ×0.8 and ×1.2, no fins,
     /// a bend.
     Variants(variants::VariantsArgs),
+    /// Check the filter's consistency: the mean NEES over seeded runs, per scan, against the
+    /// 95 % χ² band, for the standard and the first-estimates EKF.
+    Consistency(consistency::ConsistencyArgs),
     /// Measure the speed of the filter and of a whole mission (`bench`), or of the DP solver
     /// (`bench solve`).
     Bench(bench::BenchArgs),
@@ -90,6 +94,7 @@ fn run() -> anyhow::Result<()> {
         Command::Solve(a) => solve::run(&a),
         Command::Plan(a) => plan::run(&a),
         Command::Variants(a) => variants::run(&a),
+        Command::Consistency(a) => consistency::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }

@@ -528,7 +528,9 @@ fn turn_back_rollout(
                 return None;
             }
             *predictions += 1;
-            s.after(scenario, a, ctx.prior).ok().filter(|n| ctx.feasible(n))
+            s.after(scenario, a, ctx.prior)
+                .ok()
+                .filter(|n| ctx.feasible(n))
         };
         // Two rotations in a row would only spin in place.
         let just_rotated = actions.last() == Some(&rotation);

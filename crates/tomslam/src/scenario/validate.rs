@@ -54,7 +54,6 @@ fn finite_point(field: &str, p: [f64; 2]) -> Result<Point2<f64>, ScenarioError> 
     Ok(Point2::new(p[0], p[1]))
 }
 
-/// A whole scenario file, as parsed (unchecked). See [`CORRIDOR_TOML`] for a commented example.
 /// A noise parameter: not negative, and not so large that the filter's covariance overflows.
 fn bounded(field: &str, x: f64, max: f64) -> Result<f64, ScenarioError> {
     at_most(
@@ -152,6 +151,8 @@ impl ScenarioConfig {
             actions: actions(self)?,
             task,
             collect: self.collect.clone(),
+            // `[filter]` holds only an enum, which serde has already checked.
+            filter: self.filter,
         };
         limits(&scenario)?;
         Ok(scenario)
