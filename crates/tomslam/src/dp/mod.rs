@@ -57,6 +57,24 @@ pub enum Termination {
     MaxIterations,
 }
 
+/// What a solver did and why it stopped: the one report type of the certified and the paper
+/// solver (STYLE.md point 3).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SolverReport {
+    /// Sweeps over the grid: value iteration's Step 3 count; 1 for a label-setting pass, which
+    /// settles every node once.
+    pub iterations: usize,
+    /// The largest Bellman residual over finite nodes: recomputed after a label-setting pass
+    /// (zero by construction), `max |V_{n+1} − V_n|` of the last sweep for value iteration.
+    pub residual: f64,
+    /// Why it stopped.
+    pub termination: Termination,
+    /// Nodes with a finite value.
+    pub finite_nodes: usize,
+    /// Edges relaxed (label-setting) or Bellman evaluations (value iteration).
+    pub edges_relaxed: u64,
+}
+
 /// Why a state has infinite value.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

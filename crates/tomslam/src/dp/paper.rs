@@ -13,7 +13,7 @@
 
 use super::grid::{check_size, uniform};
 use super::law::{ControlLaw, Lookup};
-use super::{DpError, Problem, Termination};
+use super::{DpError, Problem, SolverReport, Termination};
 use crate::action::Heading;
 use serde::{Deserialize, Serialize};
 
@@ -44,17 +44,6 @@ impl Default for PaperOptions {
     }
 }
 
-/// Report of the value iteration.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct IterReport {
-    /// Sweeps of Step 3.
-    pub iterations: usize,
-    /// `max |V_{n+1} − V_n|` of the last sweep (finite entries).
-    pub residual: f64,
-    /// Why it stopped.
-    pub termination: Termination,
-}
-
 /// The paper solver's result on the signed grid.
 #[derive(Clone, Debug)]
 pub struct PaperSolution {
@@ -67,7 +56,7 @@ pub struct PaperSolution {
     /// Minimising action per node (`u8::MAX`: none).
     pub policy: Vec<u8>,
     /// Iteration report.
-    pub report: IterReport,
+    pub report: SolverReport,
 }
 
 fn interp(xs: &[f64], x: f64) -> (usize, f64) {
@@ -98,21 +87,25 @@ pub fn solve_paper(problem: &Problem, opts: &PaperOptions) -> Result<PaperSoluti
     let mut v = vec![0.0f64; np * nd];
     let mut next = v.clone();
     let mut policy = vec![u8::MAX; np * nd];
-    let mut report = IterReport {
+    let mut report = SolverReport {
         iterations: 0,
         residual: f64::INFINITY,
         termination: Termination::MaxIterations,
+        finite_nodes: 0,
+        edges_relaxed: 0,
     };
     while report.iterations < opts.max_iterations {
         let change = sweep(acts, &p_succ, &d_succ, (np, nd), &v, &mut next, &mut policy);
         std::mem::swap(&mut v, &mut next);
         report.iterations += 1;
+        report.edges_relaxed += (np * nd * acts.len()) as u64;
         report.residual = change;
         if change <= opts.epsilon {
             report.termination = Termination::Converged;
             break;
         }
     }
+    report.finite_nodes = v.iter().filter(|x| x.is_finite()).count();
     Ok(PaperSolution {
         p_signed: ps,
         d_nodes: ds,

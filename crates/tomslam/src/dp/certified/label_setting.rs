@@ -3,7 +3,8 @@
 
 use super::graph::{Edges, invert, invert_ranges};
 use super::residual::bellman_residual;
-use super::{NO_ACTION, NONE, PassReport};
+use super::{NO_ACTION, NONE};
+use crate::dp::SolverReport;
 use crate::dp::Termination;
 use std::collections::VecDeque;
 
@@ -110,7 +111,7 @@ pub(super) fn label_setting(
     edges: &[Edges],
     combine: Combine,
     progress: &mut dyn FnMut(usize, usize),
-) -> (Vec<f64>, Vec<u8>, PassReport) {
+) -> (Vec<f64>, Vec<u8>, SolverReport) {
     let s = settle(n_p, n_d, edges, combine, progress);
     let residual = bellman_residual(n_p, n_d, edges, combine, &s.value, 0..2);
     (
@@ -129,8 +130,9 @@ pub(super) struct Settled {
 }
 
 impl Settled {
-    pub(super) fn report(&self, residual: f64) -> PassReport {
-        PassReport {
+    pub(super) fn report(&self, residual: f64) -> SolverReport {
+        SolverReport {
+            iterations: 1,
             finite_nodes: self.finite,
             edges_relaxed: self.relaxed,
             residual,

@@ -50,7 +50,7 @@ pub use graph::{lower_cell_images, upper_cell_images};
 
 use super::grid::{Grid, check_size, exact_n_d};
 use super::law::{ControlLaw, Lookup};
-use super::{DpError, Problem, Termination, Unreachable};
+use super::{DpError, Problem, SolverReport, Unreachable};
 use crate::action::Heading;
 use crate::progress::{Progress, Silent};
 use serde::{Deserialize, Serialize};
@@ -96,19 +96,6 @@ pub fn resolve_n_d(problem: &Problem, n_d: Option<usize>) -> usize {
     })
 }
 
-/// Report of one label-setting pass.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PassReport {
-    /// Nodes with finite value.
-    pub finite_nodes: usize,
-    /// Edges relaxed.
-    pub edges_relaxed: u64,
-    /// Largest Bellman residual over finite nodes, recomputed after the solve.
-    pub residual: f64,
-    /// Label-setting always exhausts its queue: [`Termination::Converged`].
-    pub termination: Termination,
-}
-
 /// The certified solution.
 #[derive(Clone, Debug)]
 pub struct CertifiedSolution {
@@ -121,9 +108,9 @@ pub struct CertifiedSolution {
     /// Action of the certified law per node ([`NO_ACTION`] at the destination or where `U = ∞`).
     pub policy: Vec<u8>,
     /// Upper pass report.
-    pub upper_report: PassReport,
+    pub upper_report: SolverReport,
     /// Lower pass report.
-    pub lower_report: PassReport,
+    pub lower_report: SolverReport,
     /// Successor tables of the upper graph, per action: `(first p successor, last p successor`
     /// per p node, `d successor per d node)`, [`NONE`] where inadmissible.
     pub upper_edges: Vec<(Vec<u32>, Vec<u32>, Vec<u32>)>,

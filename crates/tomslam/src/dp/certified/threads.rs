@@ -7,10 +7,10 @@
 //! thread checks the other. Each pass is sequential, so the result does not depend on the
 //! thread count.
 
-use super::PassReport;
 use super::graph::{Edges, build_edges, upper_cell_images};
 use super::label_setting::{Combine, Settled, label_setting, settle, to_public};
 use super::residual::bellman_residual;
+use crate::dp::SolverReport;
 use crate::dp::grid::Grid;
 use crate::dp::{DpError, Problem};
 use std::sync::OnceLock;
@@ -25,9 +25,9 @@ pub(super) struct Passes {
     pub(super) upper_edges: Vec<Edges>,
     pub(super) upper: Vec<f64>,
     pub(super) policy: Vec<u8>,
-    pub(super) upper_report: PassReport,
+    pub(super) upper_report: SolverReport,
     pub(super) lower: Vec<f64>,
-    pub(super) lower_report: PassReport,
+    pub(super) lower_report: SolverReport,
 }
 
 /// Per action, the `[inf, sup]` image of every p cell.
