@@ -3,8 +3,8 @@
 //! time is compared with, and the receding-horizon planner as a controller.
 
 use super::ReproduceConfig;
-use crate::action::Action;
 use crate::control::{ControlError, Controller, DecisionContext};
+use crate::dp::rollout::summarize;
 use crate::plan::{PlanOptions, PlanState, Planner, PriorMap, plan};
 use crate::scenario::Scenario;
 use serde::Serialize;
@@ -48,23 +48,6 @@ pub struct OpenLoopPlan {
     pub generated: usize,
 }
 
-/// `fwd15×3, fwd10` from action indices.
-fn run_length(actions: &[Action], plan: &[usize]) -> String {
-    let mut out: Vec<String> = Vec::new();
-    let mut k = 0;
-    while k < plan.len() {
-        let run = plan[k..].iter().take_while(|&&a| a == plan[k]).count();
-        let name = &actions[plan[k]].name;
-        out.push(if run > 1 {
-            format!("{name}×{run}")
-        } else {
-            name.clone()
-        });
-        k += run;
-    }
-    out.join(", ")
-}
-
 /// The plan stage: the open-loop plan from the start and the wall time it took (s).
 pub fn plan_stage(
     scenario: &Scenario,
@@ -81,7 +64,10 @@ pub fn plan_stage(
         time_s: found.map(|p| p.duration_s),
         lower_bound_s: report.lower_bound_s,
         gap_s: found.map(|p| p.duration_s - report.lower_bound_s),
-        actions: found.map_or(String::new(), |p| run_length(&scenario.actions, &p.actions)),
+        actions: found.map_or(String::new(), |p| {
+            let names: Vec<String> = scenario.actions.iter().map(|a| a.name.clone()).collect();
+            summarize(&names, &p.actions)
+        }),
         max_p: found.map(|p| p.max_p),
         margin: options.margin,
         prior_map: options.prior_map == PriorMap::Scenario,

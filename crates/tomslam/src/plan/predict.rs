@@ -3,7 +3,7 @@
 
 use crate::action::Heading;
 use crate::ekf::{EkfError, EkfSlam};
-use crate::geometry::{Pose2, wrap_angle};
+use crate::geometry::Pose2;
 use crate::mission::steer;
 use crate::scenario::Scenario;
 use crate::world::{Observation, SensorParams, World, observation};
@@ -81,25 +81,15 @@ pub fn nominal_pose(scenario: &Scenario, d_m: f64, heading: Heading) -> Pose2 {
 }
 
 /// Range and bearing of `point` from `pose` if the sensor detects it there: the predicate of
-/// [`crate::sim::sensor::scan`] (range ≤ max, |bearing| ≤ fov/2, line of sight, tested in
-/// that order).
+/// [`crate::sim::sensor::scan`], [`crate::world::detects`] (range ≤ max, |bearing| ≤ fov/2,
+/// line of sight).
 pub fn detect(
     world: &World,
     sensor: &SensorParams,
     pose: &Pose2,
     point: Point2<f64>,
 ) -> Option<(f64, f64)> {
-    let from = pose.position();
-    let d = point - from;
-    let range_m = d.norm();
-    if range_m > sensor.max_range_m {
-        return None;
-    }
-    let bearing_rad = wrap_angle(d.y.atan2(d.x) - pose.heading_rad);
-    if bearing_rad.abs() > 0.5 * sensor.fov_rad || !world.visible(from, point) {
-        return None;
-    }
-    Some((range_m, bearing_rad))
+    crate::world::detects(world, sensor, pose, point)
 }
 
 /// The noise-free scan the planner predicts from the filter's mean pose: every landmark the

@@ -1019,17 +1019,9 @@ impl Frontier<'_> {
     }
 }
 
-/// The exact best-first search. Returns the outcome and the proved lower bound (ticks).
-fn exact(
-    ctx: &Ctx<'_>,
-    options: &PlanOptions,
-    bound: &mut LowerBound,
-    counters: &mut SearchCounters,
-    mut best: Option<Plan>,
-) -> (PlanOutcome, u64) {
-    let dt = ctx.scenario.robot.dt_s;
-    let root_h = bound.h(0, ctx.root.heading);
-    let mut labels = vec![Label {
+/// The search's first label: the planning state itself.
+fn root_label(ctx: &Ctx<'_>) -> Label {
+    Label {
         parent: None,
         action: None,
         off: 0,
@@ -1040,7 +1032,20 @@ fn exact(
         alive: true,
         state: Some(Arc::new(ctx.root.clone())),
         canonical: None,
-    }];
+    }
+}
+
+/// The exact best-first search. Returns the outcome and the proved lower bound (ticks).
+fn exact(
+    ctx: &Ctx<'_>,
+    options: &PlanOptions,
+    bound: &mut LowerBound,
+    counters: &mut SearchCounters,
+    mut best: Option<Plan>,
+) -> (PlanOutcome, u64) {
+    let dt = ctx.scenario.robot.dt_s;
+    let root_h = bound.h(0, ctx.root.heading);
+    let mut labels = vec![root_label(ctx)];
     // The root's mean is the filter's, not the nominal one: it joins no dominance bucket.
     let mut buckets: BTreeMap<NodeKey, Vec<usize>> = BTreeMap::new();
     let mut open: BinaryHeap<(Reverse<u64>, u64, Reverse<usize>)> = BinaryHeap::new();
@@ -1112,18 +1117,7 @@ fn beam(
     mut best: Option<Plan>,
 ) -> Option<Plan> {
     let dt = ctx.scenario.robot.dt_s;
-    let mut labels = vec![Label {
-        parent: None,
-        action: None,
-        off: 0,
-        ticks: 0,
-        d_m: ctx.root.d_m,
-        heading: ctx.root.heading,
-        p: ctx.root.p(ctx.scenario),
-        alive: true,
-        state: Some(Arc::new(ctx.root.clone())),
-        canonical: None,
-    }];
+    let mut labels = vec![root_label(ctx)];
     let mut level = vec![0usize];
     let mut incumbent = incumbent_ticks(&best, dt);
     while !level.is_empty() && counters.expanded < options.max_expansions {

@@ -27,5 +27,7 @@ mod pipeline;
 // The covariance planner.
 mod plan;
 mod snapshots;
+// Bad input at the edges.
+mod hardening;
 // The structure of the library.
 mod layers;
