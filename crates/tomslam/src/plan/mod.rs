@@ -16,7 +16,7 @@
 //! rotating), noise-free motion, and every `scan_every = round(period / dt)` ticks
 //! (counted from the mission start, so the tick phase carries over between actions) a
 //! [`predicted_scan`]: the mapped landmarks the scenario's sensor would detect from the mean
-//! pose (range, field of view, line of sight through [`crate::sim::World::visible`], the
+//! pose (range, field of view, line of sight through [`crate::world::World::visible`], the
 //! predicate of [`crate::sim::sensor::scan`], in increasing beacon order), observed at
 //! `z = h(mean pose, landmark mean)`. The innovation is zero, so the mean does not move and
 //! only the covariance changes. Beacons the filter has not mapped are not assumed
