@@ -32,8 +32,14 @@ use crate::model::{Model, ModelError, PMap};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-/// Largest number of grid nodes (both headings) a solve accepts.
-pub const MAX_NODES: usize = 1 << 27;
+/// Largest number of grid nodes (both headings) a solve accepts: 2²⁴ ≈ 16.8 M nodes, about
+/// 0.6 GiB for the certified solver (values, policies and counters of both passes). The
+/// benchmark's 4000 × 1000 grid has 8 M.
+pub const MAX_NODES: usize = 1 << 24;
+
+/// Largest amount of work the paper's value iteration accepts: nodes × actions × iterations
+/// (Bellman evaluations), about ten seconds on one core.
+pub const MAX_PAPER_EVALUATIONS: u128 = 2_000_000_000;
 
 /// A continuous state.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -133,7 +139,7 @@ pub enum DpError {
     },
     /// A grid is too large to allocate.
     #[error(
-        "grid n_p = {n_p} × n_d = {n_d} × 2 headings = {nodes} nodes exceeds the limit of {max}; use a coarser grid"
+        "grid n_p = {n_p} × n_d = {n_d} × 2 headings = {nodes} nodes is more than the limit of {max} nodes (tomslam::dp::MAX_NODES); lower --np or --nd (or d0)"
     )]
     GridTooLarge {
         /// `n_p`.
@@ -144,6 +150,32 @@ pub enum DpError {
         nodes: u128,
         /// Limit.
         max: usize,
+    },
+    /// More p nodes than the certified solver's 16-bit counters can index.
+    #[error(
+        "n_p = {n_p} p nodes (with the nodes added at map floors) is more than the certified solver's limit of {max}; lower --np"
+    )]
+    TooManyPNodes {
+        /// p nodes requested (after floor nodes).
+        n_p: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// The paper solver would run too long.
+    #[error(
+        "value iteration on {nodes} nodes × {actions} actions × up to {iterations} sweeps is {evaluations} Bellman evaluations, more than the limit of {max} (tomslam::dp::MAX_PAPER_EVALUATIONS, about ten seconds); lower --np or --nd"
+    )]
+    PaperTooLarge {
+        /// Grid nodes.
+        nodes: usize,
+        /// Actions.
+        actions: usize,
+        /// Iteration limit.
+        iterations: usize,
+        /// Their product.
+        evaluations: u128,
+        /// The limit.
+        max: u128,
     },
     /// The start cannot reach the destination on any law (rigorous lower bound is infinite).
     #[error(

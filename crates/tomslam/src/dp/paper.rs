@@ -70,6 +70,18 @@ fn interp(xs: &[f64], x: f64) -> (usize, f64) {
 /// Runs the algorithm of Section III-C.
 pub fn solve_paper(problem: &Problem, opts: &PaperOptions) -> Result<PaperSolution, DpError> {
     check_size(opts.n_p, opts.n_d)?;
+    let nodes = opts.n_p * opts.n_d;
+    let actions = problem.model().actions.len();
+    let evaluations = nodes as u128 * actions as u128 * opts.max_iterations as u128;
+    if evaluations > super::MAX_PAPER_EVALUATIONS {
+        return Err(DpError::PaperTooLarge {
+            nodes,
+            actions,
+            iterations: opts.max_iterations,
+            evaluations,
+            max: super::MAX_PAPER_EVALUATIONS,
+        });
+    }
     if !(opts.epsilon.is_finite() && opts.epsilon > 0.0) {
         return Err(DpError::BadParameter {
             field: "epsilon",

@@ -139,3 +139,25 @@ fn a_diverging_filter_is_a_typed_error_not_nan() {
     let e = run_mission(&s, &mut c, &RunOptions::default()).unwrap_err();
     assert!(matches!(e, MissionError::FilterDiverged { .. }), "{e}");
 }
+
+#[test]
+fn oversized_solves_are_refused_before_any_work() {
+    use tomslam::dp::paper::{PaperOptions, solve_paper};
+    use tomslam::dp::{DpError, Problem, SolveOptions, solve_certified};
+    let problem = Problem::from_model(paper_model(), None, None, None).unwrap();
+    let paper = PaperOptions {
+        n_p: 1000,
+        ..PaperOptions::default()
+    };
+    assert!(matches!(
+        solve_paper(&problem, &paper),
+        Err(DpError::PaperTooLarge { .. })
+    ));
+    let huge = SolveOptions {
+        n_p: 10,
+        n_d: Some(2_666_668),
+    };
+    let e = solve_certified(&problem, &huge).unwrap_err();
+    assert!(matches!(e, DpError::GridTooLarge { .. }), "{e}");
+    assert!(e.to_string().contains("more than the limit"), "{e}");
+}

@@ -197,11 +197,9 @@ pub fn solve_certified_with_progress(
     let grid = Grid::with_breakpoints(problem.delta(), problem.d0_m(), opts.n_p, n_d, &breaks)?;
     let n_p = grid.n_p();
     if n_p > u16::MAX as usize {
-        return Err(DpError::GridTooLarge {
+        return Err(DpError::TooManyPNodes {
             n_p,
-            n_d,
-            nodes: 2 * n_p as u128 * n_d as u128,
-            max: crate::dp::MAX_NODES,
+            max: u16::MAX as usize,
         });
     }
     let passes = threads::run_passes(problem, &grid, &mut stage_progress(progress))?;
