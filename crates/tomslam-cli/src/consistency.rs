@@ -1,7 +1,7 @@
 //! `tomslam consistency`: the time-resolved NEES of both filter variants over seeded Monte
 //! Carlo runs of the closed loop, against the 95 % χ² band.
 
-use crate::common::{Bar, controller_prototype, load_scenario, make_out_dir, progress};
+use crate::common::{Bar, controller_prototype, load_scenario, progress};
 use anyhow::{Result, bail};
 use clap::Args;
 use std::path::PathBuf;
@@ -44,8 +44,12 @@ pub fn run(args: &ConsistencyArgs) -> Result<()> {
     let bar = Bar(progress(2 * args.runs as u64, "NEES runs"));
     let report = compare_variants(&scenario, || prototype.make(), &options, &bar)?;
     bar.0.finish_and_clear();
-    let dir = make_out_dir(&args.out)?;
-    let files = tomslam::report::consistency::write_consistency(&report, &dir)?;
+    let out = crate::common::OutDir::new(&args.out)?;
+    let files: Vec<PathBuf> = tomslam::report::consistency::write_consistency(&report, out.path())?
+        .iter()
+        .map(|f| out.final_path(f))
+        .collect();
+    out.commit()?;
     say!(
         "{} — {}, {} runs per variant; share of epochs in the 95 % band (time-mean NEES):",
         report.scenario,

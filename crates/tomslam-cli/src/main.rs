@@ -85,6 +85,7 @@ enum Command {
 
 fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
+    common::remove_partial_output_on_interrupt()?;
     match cli.command {
         Command::Reproduce(a) => reproduce::run(&a),
         Command::Scenario(c) => scenario_cmd::run(&c),

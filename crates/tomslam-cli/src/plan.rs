@@ -1,7 +1,7 @@
 //! `tomslam plan`: the open-loop minimum-time plan from the start on the filter's own
 //! covariance recursion, checked against SLAM runs of the same plan.
 
-use crate::common::{Bar, load_scenario, make_out_dir, progress};
+use crate::common::{Bar, load_scenario, progress};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
@@ -133,7 +133,8 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         realised,
         stats,
     };
-    let dir = make_out_dir(&args.out)?;
+    let out = crate::common::OutDir::new(&args.out)?;
+    let dir = out.path().to_path_buf();
     let mut files = vec![planned.write_csv(&dir)?];
     let json = planned.json();
     let json_path = dir.join("plan.json");
@@ -142,6 +143,8 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     if let Some(fig) = planned.figure() {
         files.extend(plot::save(&fig, &dir.join("plan"))?);
     }
+    let files: Vec<PathBuf> = files.iter().map(|f| out.final_path(f)).collect();
+    out.commit()?;
     planned.print(&json)?;
     for f in files {
         say!("  wrote {}", f.display());

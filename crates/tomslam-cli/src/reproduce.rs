@@ -1,6 +1,6 @@
 //! `tomslam reproduce`: the paper end to end on a scenario, with a report.
 
-use crate::common::{Bar, load_scenario, make_out_dir, progress};
+use crate::common::{Bar, load_scenario, progress};
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -44,13 +44,15 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         );
         config.runs = n;
     }
-    let dir = make_out_dir(&args.out)?;
+    let out = crate::common::OutDir::new(&args.out)?;
     let t0 = Instant::now();
     let bar = Bar(progress(1, "reproduce"));
     let (results, artefacts) =
         reproduce(&scenario, &config, &bar).context("reproduction failed")?;
     bar.0.finish_and_clear();
-    let files = tomslam::report::reproduction::write_report(&scenario, &results, &artefacts, &dir)?;
+    let files =
+        tomslam::report::reproduction::write_report(&scenario, &results, &artefacts, out.path())?;
+    let dir = out.commit()?;
     let elapsed = t0.elapsed().as_secs_f64();
 
     print_results(&results, &config)?;

@@ -1,6 +1,6 @@
 //! `tomslam simulate`: one closed-loop mission with logs and figures.
 
-use crate::common::{controller_from_spec, load_scenario, make_out_dir, progress};
+use crate::common::{controller_from_spec, load_scenario, progress};
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -49,8 +49,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     )
     .context("mission failed")?;
     bar.finish_and_clear();
-    let dir = make_out_dir(&args.out)?;
-    let files = tomslam::report::mission::write_run(&scenario, &log, &dir)?;
+    let out = crate::common::OutDir::new(&args.out)?;
+    let files: Vec<PathBuf> = tomslam::report::mission::write_run(&scenario, &log, out.path())?
+        .iter()
+        .map(|f| out.final_path(f))
+        .collect();
+    out.commit()?;
     let s = &log.summary;
     say!(
         "{}: {} after {:.1} s, {} steps ({} rotations), max p = {:.5} (δ = {}), {} steps with p > δ",

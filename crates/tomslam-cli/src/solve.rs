@@ -212,8 +212,7 @@ fn solve_with_paper(args: &SolveArgs, problem: &Problem) -> Result<(ControlLaw, 
 pub fn run(args: &SolveArgs) -> Result<()> {
     let model = load_model(&args.model)?;
     let problem = Problem::from_model(model, args.delta, args.d0, args.p0)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating output directory {}", args.out.display()))?;
+    let out = crate::common::OutDir::new(&args.out)?;
     let names: Vec<String> = problem.model().action_names();
     let start = problem.start();
     let t0 = Instant::now();
@@ -233,22 +232,28 @@ pub fn run(args: &SolveArgs) -> Result<()> {
         summary.exact_time_s = Some(ex.as_ref().map_or(f64::INFINITY, |e| e.time_s));
         summary.exact_actions = ex.map(|e| summarize(&names, &e.actions));
     }
-    write_outputs(args, &law, &summary)?;
+    write_outputs(args, out.path(), &law, &summary)?;
+    out.commit()?;
     print_summary(args, &summary)
 }
 
 /// `control_law.csv`, `summary.json` and the heatmaps.
-fn write_outputs(args: &SolveArgs, law: &ControlLaw, summary: &Summary) -> Result<()> {
+fn write_outputs(
+    args: &SolveArgs,
+    dir: &std::path::Path,
+    law: &ControlLaw,
+    summary: &Summary,
+) -> Result<()> {
     let mut csv = Vec::new();
     law.write_csv(&mut csv)?;
-    write_atomic(&args.out.join("control_law.csv"), &csv)?;
+    write_atomic(&dir.join("control_law.csv"), &csv)?;
     write_atomic(
-        &args.out.join("summary.json"),
+        &dir.join("summary.json"),
         serde_json::to_string_pretty(summary)?.as_bytes(),
     )?;
     heatmaps(
         law,
-        &args.out,
+        dir,
         &format!("{:?} solver", args.solver).to_lowercase(),
     )
 }

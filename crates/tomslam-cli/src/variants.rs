@@ -2,7 +2,7 @@
 //! variants of a scenario (fins deeper and shallower, odometry noise lower and higher, no
 //! fins, a bend).
 
-use crate::common::{Bar, load_scenario, make_out_dir, progress};
+use crate::common::{Bar, load_scenario, progress};
 use anyhow::{Context, Result};
 use clap::Args;
 use std::fmt::Write as _;
@@ -71,13 +71,15 @@ pub fn run(args: &VariantsArgs) -> Result<()> {
     let bar = Bar(progress(1, "variants"));
     let results = evaluate_variants(&scenario, &config, &bar).context("variants failed")?;
     bar.0.finish_and_clear();
-    let dir = make_out_dir(&args.out)?;
+    let out = crate::common::OutDir::new(&args.out)?;
+    let dir = out.path().to_path_buf();
     let md = table(&results);
     write_atomic(
         &dir.join("variants.json"),
         serde_json::to_string_pretty(&results)?.as_bytes(),
     )?;
     write_atomic(&dir.join("variants.md"), md.as_bytes())?;
+    let dir = out.commit()?;
     say_raw!("{md}");
     say!("wrote {}/variants.json and variants.md", dir.display());
     Ok(())

@@ -1,0 +1,76 @@
+//! Output folders are whole: a rerun replaces an earlier output entirely (no stale files), a
+//! folder holding other files is refused, and an interrupted command leaves nothing behind.
+
+use crate::common::tomslam;
+
+fn simulate(out: &std::path::Path) -> std::process::Output {
+    tomslam()
+        .args(["simulate", "--controller", "script:fwd15*2", "--out"])
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_rerun_replaces_the_whole_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    assert!(simulate(&out).status.success());
+    std::fs::write(out.join("stale.csv"), "from an earlier run").unwrap();
+    assert!(simulate(&out).status.success());
+    assert!(
+        !out.join("stale.csv").exists(),
+        "a stale file survived the rerun"
+    );
+    assert!(out.join("summary.json").exists());
+    // Nothing but the output folder is left beside it.
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("run")]);
+}
+
+#[test]
+fn a_folder_with_other_files_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
+    let o = simulate(dir.path());
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("holds files tomslam did not write"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("notes.txt")).unwrap(),
+        "mine"
+    );
+}
+
+#[test]
+fn an_interrupted_solve_leaves_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("law");
+    let bin = assert_cmd::cargo::cargo_bin("tomslam");
+    let mut child = std::process::Command::new(bin)
+        .args(["solve", "--np", "20000", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    // SIGINT, as Ctrl-C would send it.
+    let _ = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let status = child.wait().unwrap();
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    if status.success() {
+        // The solve finished before the signal: then the whole output is there.
+        assert!(out.join("control_law.csv").exists());
+    } else {
+        assert!(left.is_empty(), "left behind: {left:?}");
+    }
+}
