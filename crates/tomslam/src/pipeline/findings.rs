@@ -144,9 +144,9 @@ pub fn planner_findings(c: &[ControllerResult], open_loop: Option<&OpenLoopPlan>
     if let Some(plan) = open_loop {
         out.push(match plan.time_s {
             Some(t) => format!(
-                "The open-loop plan from the start on the filter's own covariance recursion ({}, prior map: {}): {t:.0} s, {}; proved lower bound {:.0} s; predicted largest p {:.4} under δ − margin (margin {}).",
+                "The open-loop plan from the start on the filter's own covariance recursion ({}, {}): {t:.0} s, {}; proved lower bound {:.0} s; predicted largest p {:.4} under δ − margin (margin {}).",
                 plan.outcome,
-                plan.prior_map,
+                if plan.prior_map { "the scenario's beacons as a prior map" } else { "only mapped beacons" },
                 plan.actions,
                 plan.lower_bound_s,
                 plan.max_p.unwrap_or(f64::NAN),

@@ -206,8 +206,13 @@ fn results_section(b: &mut Vec<Block>, r: &ReproduceResults) {
         ),
     }));
     for c in r.controllers.iter().filter(|c| c.recoveries.is_some()) {
+        let what = if c.key == ControllerKey::Planner {
+            "where the search found no plan within δ − margin and the fallback (the allowed action with the smallest predicted next p) acted"
+        } else {
+            "where SLAM's p_k left the law's admissible region and recovery (rotate, then back up) acted instead of the law"
+        };
         b.push(Block::Para(format!(
-            "{}: {} decision steps over {} runs where SLAM's p_k left the law's admissible region and recovery (rotate, then back up) acted instead of the law.",
+            "{}: {} decision steps over {} runs {what}.",
             c.description,
             c.recoveries.unwrap_or(0),
             c.stats.runs
@@ -232,8 +237,12 @@ fn planner_section(b: &mut Vec<Block>, r: &ReproduceResults, timings: &Timings) 
     b.push(Block::Heading(2, "The covariance planner".to_owned()));
     let plan = match (&r.open_loop, &r.open_loop_infeasible) {
         (Some(p), _) => format!(
-            "Open-loop plan from the start on the filter's own predict/update (prior map: {}, margin {}): outcome `{}`, {} s, proved lower bound {:.0} s, {} labels expanded, {} covariances predicted; actions {}.",
-            p.prior_map,
+            "Open-loop plan from the start on the filter's own predict/update ({}, margin {}): outcome `{}`, {} s, proved lower bound {:.0} s, {} labels expanded, {} covariances predicted; actions {}.",
+            if p.prior_map {
+                "the scenario's beacons as a prior map"
+            } else {
+                "only mapped beacons"
+            },
             p.margin,
             p.outcome,
             p.time_s.map_or("—".to_owned(), |t| format!("{t:.0}")),
