@@ -29,5 +29,6 @@ mod plan;
 mod snapshots;
 // Bad input at the edges.
 mod hardening;
+mod parsers;
 // The structure of the library.
 mod layers;
