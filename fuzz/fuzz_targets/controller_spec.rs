@@ -6,7 +6,7 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(text) = std::str::from_utf8(data) {
         let actions = tomslam::scenario::Scenario::corridor().actions;
         if let Ok(s) = tomslam::control::Script::parse(text, &actions) {
-            assert!(s.len() >= 1);
+            assert!(!s.is_empty());
         }
     }
 });

@@ -82,7 +82,7 @@ proptest! {
     #[test]
     fn controller_script_never_panics(text in noisy()) {
         if let Ok(s) = Script::parse(&text, &Scenario::corridor().actions) {
-            prop_assert!(s.len() >= 1);
+            prop_assert!(!s.is_empty());
         }
     }
 }
