@@ -5,7 +5,8 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use tomslam::control::{Controller, Hysteresis, Script};
+use tomslam::control::Controller;
+use tomslam::controllers::ControllerSpec;
 use tomslam::progress::Progress;
 use tomslam::scenario::Scenario;
 
@@ -17,14 +18,9 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
     }
 }
 
-/// Builds a controller from a spec:
-/// `hysteresis` (the paper's heuristic: 15 cm/s, 0.015 / 0.009),
-/// `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, `script:NAME*COUNT,NAME,...`,
-/// `law:CONTROL_LAW.csv` (a table written by `tomslam solve`), `planner[:MARGIN]` (the
-/// receding-horizon covariance planner with the scenario's beacons as a prior map) or
-/// `planner-mapped[:MARGIN]` (the same, assuming only the beacons mapped so far).
-/// With `force`, a control law is used even if it does not fit the scenario (another δ or
-/// d0, actions its headings do not allow).
+/// Builds a controller from a spec (see [`tomslam::controllers`]). With `force`, a control
+/// law is used even if it does not fit the scenario (another δ or d0, actions its headings do
+/// not allow).
 pub fn controller_from_spec(
     spec: &str,
     scenario: &Scenario,
@@ -33,139 +29,13 @@ pub fn controller_from_spec(
     Ok(controller_prototype(spec, scenario, force)?.make())
 }
 
-/// A parsed controller spec, from which fresh controllers are made (one per Monte Carlo
-/// run, on any thread) without parsing or reading files again.
-pub enum ControllerPrototype {
-    /// The paper's heuristic or another hysteresis setting.
-    Hysteresis(Hysteresis),
-    /// A fixed action script.
-    Script(Script),
-    /// A DP control law.
-    Law(tomslam::control::LawController),
-    /// The receding-horizon covariance planner.
-    Planner(tomslam::plan::Planner),
-}
-
-impl ControllerPrototype {
-    /// A fresh controller.
-    pub fn make(&self) -> Box<dyn Controller> {
-        match self {
-            ControllerPrototype::Hysteresis(h) => Box::new(h.clone()),
-            ControllerPrototype::Script(s) => Box::new(s.clone()),
-            ControllerPrototype::Law(l) => Box::new(l.clone()),
-            ControllerPrototype::Planner(p) => Box::new(p.clone()),
-        }
-    }
-}
-
-/// `hysteresis:SPEED,UPPER,LOWER`.
-fn hysteresis(spec: &str, rest: &str, scenario: &Scenario) -> Result<Hysteresis> {
-    let parts: Vec<&str> = rest.split(',').map(str::trim).collect();
-    let nums: Vec<f64> = parts
-        .iter()
-        .map(|s| s.parse::<f64>())
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("controller `{spec}`: expected hysteresis:SPEED,UPPER,LOWER"))?;
-    if nums.len() != 3 || nums.iter().any(|x| !x.is_finite() || *x <= 0.0) || nums[2] > nums[1] {
-        bail!(
-            "controller `{spec}`: expected hysteresis:SPEED,UPPER,LOWER with positive numbers and LOWER ≤ UPPER"
-        );
-    }
-    Ok(Hysteresis::new(
-        &scenario.actions,
-        nums[0],
-        nums[1],
-        nums[2],
-    )?)
-}
-
-/// `planner[:MARGIN]` or `planner-mapped[:MARGIN]`.
-fn planner(
-    spec: &str,
-    kind: &str,
-    rest: &str,
-    scenario: &Scenario,
-) -> Result<tomslam::plan::Planner> {
-    let margin = if rest.is_empty() {
-        0.0
-    } else {
-        rest.trim().parse::<f64>().with_context(|| {
-            format!("controller `{spec}`: expected {kind}:MARGIN, e.g. {kind}:0.0005")
-        })?
-    };
-    // `planner` plans with the scenario's beacons as a prior map: with only the beacons
-    // mapped so far, the corridor has no feasible plan to the destination.
-    let prior_map = if kind == "planner" {
-        tomslam::plan::PriorMap::Scenario
-    } else {
-        tomslam::plan::PriorMap::Mapped
-    };
-    tomslam::plan::Planner::new(
-        std::sync::Arc::new(scenario.clone()),
-        tomslam::plan::PlanOptions {
-            margin,
-            prior_map,
-            ..tomslam::plan::PlanOptions::default()
-        },
-    )
-    .with_context(|| format!("controller `{spec}`"))
-}
-
-/// Parses a controller spec (see [`controller_from_spec`]).
+/// Parses a controller spec once, for many runs (see [`tomslam::controllers`]).
 pub fn controller_prototype(
     spec: &str,
     scenario: &Scenario,
     force: bool,
-) -> Result<ControllerPrototype> {
-    let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
-    Ok(match kind {
-        "hysteresis" if !spec.contains(':') => {
-            ControllerPrototype::Hysteresis(Hysteresis::paper(&scenario.actions)?)
-        }
-        "hysteresis" => ControllerPrototype::Hysteresis(hysteresis(spec, rest, scenario)?),
-        "script" => ControllerPrototype::Script(Script::parse(rest, &scenario.actions)?),
-        "planner" | "planner-mapped" => {
-            ControllerPrototype::Planner(planner(spec, kind, rest, scenario)?)
-        }
-        "law" if !rest.is_empty() => {
-            ControllerPrototype::Law(law_controller(rest, scenario, force)?)
-        }
-        _ => bail!(
-            "unknown controller `{spec}`; use hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS, law:CONTROL_LAW.csv, planner[:MARGIN] or planner-mapped[:MARGIN]"
-        ),
-    })
-}
-
-/// The `law:FILE` controller: a table written by `tomslam solve`, checked against the scenario
-/// unless `force`.
-fn law_controller(
-    path: &str,
-    scenario: &Scenario,
-    force: bool,
-) -> Result<tomslam::control::LawController> {
-    let names: Vec<String> = scenario.actions.iter().map(|a| a.name.clone()).collect();
-    let file = std::fs::File::open(path).with_context(|| format!("control law {path}"))?;
-    let law = tomslam::dp::law::ControlLaw::read_csv(
-        std::io::BufReader::new(file),
-        names,
-        tomslam::dp::law::Lookup::RoundUp,
-    )
-    .with_context(|| format!("control law {path}"))?;
-    if !force {
-        law.check_against(&scenario.actions, scenario.task.delta, scenario.d0_m())
-            .with_context(|| {
-                format!("control law {path} does not fit the scenario (--force uses it anyway)")
-            })?;
-    }
-    // Recovery ranks backward actions by speed: faster backing up lowers p faster.
-    let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
-    let rank = std::sync::Arc::new(move |i: usize, _p: f64| -speeds[i]);
-    Ok(tomslam::control::LawController::new(
-        std::sync::Arc::new(law),
-        &scenario.actions,
-        rank,
-        &format!("DP law {path}"),
-    )?)
+) -> Result<ControllerSpec> {
+    Ok(ControllerSpec::parse(spec, scenario, force)?)
 }
 
 /// Marks a folder as written by tomslam, so that a later run may replace it whole.

@@ -25,6 +25,8 @@
 //! * [`collect`] — SLAM runs that log error-bound transitions for model fitting (Section III-A);
 //! * [`plan`] — the covariance planner: the filter's own prediction along candidate actions and
 //!   an optimal search over them, and the receding-horizon controller built on it;
+//! * [`controllers`] — controller specs (`hysteresis`, `script:…`, `law:FILE`, `planner`): one
+//!   syntax for the command line, the Python package and sweeps;
 //! * [`pipeline`] — the paper end to end as stages: collect, fit, solve, evaluate;
 //! * [`report`] — results, figures and exporters.
 
@@ -53,6 +55,8 @@ pub mod mission;
 
 pub mod collect;
 pub mod plan;
+
+pub mod controllers;
 
 pub mod pipeline;
 

@@ -17,6 +17,7 @@ const LAYERS: &[&[&str]] = &[
     &["control"],
     &["mission"],
     &["collect", "plan"],
+    &["controllers"],
     &["pipeline"],
     &["report"],
 ];

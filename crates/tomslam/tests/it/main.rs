@@ -19,6 +19,7 @@ mod fit_synthetic;
 mod model_errors;
 // Dynamic programming and the control law.
 mod control_law;
+mod controllers;
 mod dp_invariants;
 mod dp_oracle;
 mod dp_paper;

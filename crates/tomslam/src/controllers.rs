@@ -1,0 +1,238 @@
+//! Controllers by name: the one text syntax (a *controller spec*) that the command line, the
+//! Python package and sweep files use to say which controller drives a mission.
+//!
+//! | spec | controller |
+//! |---|---|
+//! | `hysteresis` | the paper's heuristic: 15 cm/s, turn back at 0.015, forward again at 0.009 |
+//! | `hysteresis:SPEED_M_PER_S,UPPER,LOWER` | another hysteresis setting |
+//! | `script:NAME*COUNT,NAME,...` | a fixed action script, e.g. `script:fwd10*12,rotate,back10*6` |
+//! | `law:CONTROL_LAW.csv` | a DP control law written by `tomslam solve` |
+//! | `planner[:MARGIN]` | the receding-horizon covariance planner, the scenario's beacons as a prior map |
+//! | `planner-mapped[:MARGIN]` | the same planner, assuming only the beacons mapped so far |
+//!
+//! [`ControllerSpec::parse`] checks a spec against a scenario once (reading a law file, say)
+//! and [`ControllerSpec::make`] then makes fresh controllers, one per Monte Carlo run, on any
+//! thread.
+
+use crate::control::{ControlError, Controller, Hysteresis, LawController, Script};
+use crate::dp::DpError;
+use crate::dp::law::{ControlLaw, LawMismatch, Lookup};
+use crate::plan::{PlanError, PlanOptions, Planner, PriorMap};
+use crate::scenario::Scenario;
+use std::path::Path;
+use std::sync::Arc;
+
+/// The spec forms, for messages.
+pub const SPEC_FORMS: &str = "hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS, \
+                              law:CONTROL_LAW.csv, planner[:MARGIN] or planner-mapped[:MARGIN]";
+
+/// Why a controller spec cannot be used with a scenario.
+#[derive(Debug, thiserror::Error)]
+pub enum SpecError {
+    /// The spec does not parse.
+    #[error("controller `{spec}`: {reason}")]
+    Syntax {
+        /// The spec as given.
+        spec: String,
+        /// What is wrong and what would be valid.
+        reason: String,
+    },
+    /// The spec names no controller.
+    #[error("unknown controller `{spec}`; use {SPEC_FORMS}")]
+    Unknown {
+        /// The spec as given.
+        spec: String,
+    },
+    /// The controller does not fit the scenario's actions.
+    #[error("controller `{spec}`: {source}")]
+    Control {
+        /// The spec as given.
+        spec: String,
+        /// The controller's own error.
+        source: ControlError,
+    },
+    /// The planner cannot be set up.
+    #[error("controller `{spec}`: {source}")]
+    Plan {
+        /// The spec as given.
+        spec: String,
+        /// The planner's error.
+        source: PlanError,
+    },
+    /// The law file cannot be read.
+    #[error("control law {path}: {source}")]
+    LawFile {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The law file is not a control-law table.
+    #[error("control law {path}: {source}")]
+    LawTable {
+        /// The file.
+        path: String,
+        /// What is wrong, naming the line.
+        source: DpError,
+    },
+    /// The law was solved for another problem than the scenario's.
+    #[error("control law {path} does not fit the scenario (--force uses it anyway): {source}")]
+    LawMismatch {
+        /// The file.
+        path: String,
+        /// How it differs.
+        source: LawMismatch,
+    },
+}
+
+/// A parsed controller spec, from which fresh controllers are made without parsing or reading
+/// files again.
+#[derive(Clone)]
+pub enum ControllerSpec {
+    /// The paper's heuristic or another hysteresis setting.
+    Hysteresis(Hysteresis),
+    /// A fixed action script.
+    Script(Script),
+    /// A DP control law.
+    Law(LawController),
+    /// The receding-horizon covariance planner.
+    Planner(Planner),
+}
+
+impl ControllerSpec {
+    /// Parses `spec` for `scenario`. With `force`, a control law is used even if it does not
+    /// fit the scenario (another δ or d0, actions its headings do not allow).
+    ///
+    /// # Errors
+    /// [`SpecError`], naming the spec or the law file and what would be valid.
+    pub fn parse(spec: &str, scenario: &Scenario, force: bool) -> Result<Self, SpecError> {
+        let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
+        let control = |source| SpecError::Control {
+            spec: spec.to_owned(),
+            source,
+        };
+        Ok(match kind {
+            "hysteresis" if !spec.contains(':') => {
+                ControllerSpec::Hysteresis(Hysteresis::paper(&scenario.actions).map_err(control)?)
+            }
+            "hysteresis" => ControllerSpec::Hysteresis(hysteresis(spec, rest, scenario)?),
+            "script" => {
+                ControllerSpec::Script(Script::parse(rest, &scenario.actions).map_err(control)?)
+            }
+            "planner" | "planner-mapped" => {
+                ControllerSpec::Planner(planner(spec, kind, rest, scenario)?)
+            }
+            "law" if !rest.is_empty() => {
+                ControllerSpec::Law(law_controller(spec, Path::new(rest), scenario, force)?)
+            }
+            _ => {
+                return Err(SpecError::Unknown {
+                    spec: spec.to_owned(),
+                });
+            }
+        })
+    }
+
+    /// A fresh controller.
+    pub fn make(&self) -> Box<dyn Controller> {
+        match self {
+            ControllerSpec::Hysteresis(h) => Box::new(h.clone()),
+            ControllerSpec::Script(s) => Box::new(s.clone()),
+            ControllerSpec::Law(l) => Box::new(l.clone()),
+            ControllerSpec::Planner(p) => Box::new(p.clone()),
+        }
+    }
+}
+
+/// `hysteresis:SPEED,UPPER,LOWER`.
+fn hysteresis(spec: &str, rest: &str, scenario: &Scenario) -> Result<Hysteresis, SpecError> {
+    let syntax = || SpecError::Syntax {
+        spec: spec.to_owned(),
+        reason: "expected hysteresis:SPEED,UPPER,LOWER with positive numbers and LOWER ≤ UPPER"
+            .to_owned(),
+    };
+    let nums: Vec<f64> = rest
+        .split(',')
+        .map(|s| s.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| syntax())?;
+    if nums.len() != 3 || nums.iter().any(|x| !x.is_finite() || *x <= 0.0) || nums[2] > nums[1] {
+        return Err(syntax());
+    }
+    Hysteresis::new(&scenario.actions, nums[0], nums[1], nums[2]).map_err(|source| {
+        SpecError::Control {
+            spec: spec.to_owned(),
+            source,
+        }
+    })
+}
+
+/// `planner[:MARGIN]` or `planner-mapped[:MARGIN]`.
+fn planner(spec: &str, kind: &str, rest: &str, scenario: &Scenario) -> Result<Planner, SpecError> {
+    let margin = if rest.is_empty() {
+        0.0
+    } else {
+        rest.trim().parse::<f64>().map_err(|_| SpecError::Syntax {
+            spec: spec.to_owned(),
+            reason: format!("expected {kind}:MARGIN, e.g. {kind}:0.0005"),
+        })?
+    };
+    // `planner` plans with the scenario's beacons as a prior map: with only the beacons
+    // mapped so far, the corridor has no feasible plan to the destination.
+    let prior_map = if kind == "planner" {
+        PriorMap::Scenario
+    } else {
+        PriorMap::Mapped
+    };
+    let options = PlanOptions {
+        margin,
+        prior_map,
+        ..PlanOptions::default()
+    };
+    Planner::new(Arc::new(scenario.clone()), options).map_err(|source| SpecError::Plan {
+        spec: spec.to_owned(),
+        source,
+    })
+}
+
+/// The `law:FILE` controller: a table written by `tomslam solve`, checked against the scenario
+/// unless `force`.
+fn law_controller(
+    spec: &str,
+    path: &Path,
+    scenario: &Scenario,
+    force: bool,
+) -> Result<LawController, SpecError> {
+    let shown = path.display().to_string();
+    let names: Vec<String> = scenario.actions.iter().map(|a| a.name.clone()).collect();
+    let file = std::fs::File::open(path).map_err(|source| SpecError::LawFile {
+        path: shown.clone(),
+        source,
+    })?;
+    let law = ControlLaw::read_csv(std::io::BufReader::new(file), names, Lookup::RoundUp).map_err(
+        |source| SpecError::LawTable {
+            path: shown.clone(),
+            source,
+        },
+    )?;
+    if !force {
+        law.check_against(&scenario.actions, scenario.task.delta, scenario.d0_m())
+            .map_err(|source| SpecError::LawMismatch {
+                path: shown.clone(),
+                source,
+            })?;
+    }
+    // Recovery ranks backward actions by speed: faster backing up lowers p faster.
+    let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
+    let rank = Arc::new(move |i: usize, _p: f64| -speeds[i]);
+    LawController::new(
+        Arc::new(law),
+        &scenario.actions,
+        rank,
+        &format!("DP law {shown}"),
+    )
+    .map_err(|source| SpecError::Control {
+        spec: spec.to_owned(),
+        source,
+    })
+}
