@@ -10,9 +10,16 @@ use tomslam::controllers::ControllerSpec;
 use tomslam::progress::Progress;
 use tomslam::scenario::Scenario;
 
-/// Loads `--scenario FILE`, or the embedded corridor when none is given.
+/// Loads `--scenario FILE|NAME`: a TOML file, or an embedded scenario by name (`corridor`;
+/// see `tomslam scenario list`) when no file of that name exists; the embedded corridor when
+/// none is given.
 pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
     match path {
+        Some(p)
+            if !p.exists() && tomslam::scenario::embedded_toml(&p.to_string_lossy()).is_some() =>
+        {
+            Ok(Scenario::embedded(&p.to_string_lossy())?)
+        }
         Some(p) => Scenario::from_file(p).with_context(|| format!("scenario {}", p.display())),
         None => Ok(Scenario::corridor()),
     }

@@ -29,7 +29,7 @@ pub enum MapArg {
 /// Options of `tomslam plan`.
 #[derive(Args)]
 pub struct PlanArgs {
-    /// Scenario TOML file (default: the embedded corridor; see `tomslam scenario show`).
+    /// Scenario: a TOML file or an embedded name (default: the embedded corridor; see `tomslam scenario list`).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Safety margin: the plan keeps the predicted p ≤ δ − margin at every decision step.

@@ -7,9 +7,15 @@ use std::path::PathBuf;
 /// Scenario subcommands.
 #[derive(Subcommand)]
 pub enum ScenarioCommand {
-    /// Print the embedded corridor scenario as an editable TOML file
+    /// Print an embedded scenario as an editable TOML file
     /// (`tomslam scenario show > my.toml`, edit, then pass `--scenario my.toml`).
-    Show,
+    Show {
+        /// Which embedded scenario (see `tomslam scenario list`).
+        #[arg(default_value = "corridor")]
+        name: String,
+    },
+    /// List the embedded scenarios.
+    List,
     /// Parse and validate a scenario file; prints the checked values or the first error.
     Check {
         /// The TOML file.
@@ -20,8 +26,25 @@ pub enum ScenarioCommand {
 /// Runs a scenario subcommand.
 pub fn run(cmd: &ScenarioCommand) -> Result<()> {
     match cmd {
-        ScenarioCommand::Show => {
-            say_raw!("{}", tomslam::scenario::CORRIDOR_TOML);
+        ScenarioCommand::Show { name } => {
+            let Some(text) = tomslam::scenario::embedded_toml(name) else {
+                // The library's error lists the names there are.
+                tomslam::scenario::Scenario::embedded(name)?;
+                anyhow::bail!("no embedded scenario `{name}`");
+            };
+            say_raw!("{text}");
+            Ok(())
+        }
+        ScenarioCommand::List => {
+            for (name, text) in tomslam::scenario::EMBEDDED {
+                let s = tomslam::scenario::Scenario::from_toml_str(text)?;
+                say!(
+                    "{name}: {} beacons, path {:.2} m, δ = {}",
+                    s.world.beacons.len(),
+                    s.d0_m(),
+                    s.task.delta
+                );
+            }
             Ok(())
         }
         ScenarioCommand::Check { file } => {

@@ -9,7 +9,7 @@ use tomslam::mission::{RunOptions, run_mission};
 /// Options of `tomslam simulate`.
 #[derive(Args)]
 pub struct SimulateArgs {
-    /// Scenario TOML file (default: the embedded corridor; see `tomslam scenario show`).
+    /// Scenario: a TOML file or an embedded name (default: the embedded corridor; see `tomslam scenario list`).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Controller: `hysteresis` (the paper's heuristic: 15 cm/s, rotate back above 0.015,

@@ -21,6 +21,45 @@ fn scenario_show_prints_a_valid_editable_file() {
 }
 
 #[test]
+fn embedded_scenarios_are_listed_shown_and_loaded_by_name() {
+    let out = tomslam().args(["scenario", "list"]).output().unwrap();
+    assert!(out.status.success());
+    let listed = String::from_utf8(out.stdout).unwrap();
+    for (name, text) in tomslam::scenario::EMBEDDED {
+        assert!(listed.contains(name), "{listed}");
+        let shown = tomslam().args(["scenario", "show", name]).output().unwrap();
+        assert_eq!(
+            String::from_utf8(shown.stdout).unwrap().trim_end(),
+            text.trim_end()
+        );
+    }
+    let bad = tomslam()
+        .args(["scenario", "show", "atlantis"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    let msg = String::from_utf8(bad.stderr).unwrap();
+    assert!(
+        msg.contains("atlantis") && msg.contains("corridor"),
+        "{msg}"
+    );
+    // `--scenario NAME` loads the embedded scenario when no file has that name.
+    let dir = tempfile::tempdir().unwrap();
+    tomslam()
+        .current_dir(dir.path())
+        .args([
+            "simulate",
+            "--scenario",
+            "corridor",
+            "--controller",
+            "script:fwd15*2",
+        ])
+        .args(["--out", "run"])
+        .assert()
+        .success();
+}
+
+#[test]
 fn simulate_writes_logs_summary_and_figures() {
     let dir = tempfile::tempdir().unwrap();
     tomslam()

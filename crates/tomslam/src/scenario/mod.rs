@@ -28,6 +28,15 @@ use std::path::Path;
 /// (printed by `tomslam scenario show`).
 pub const CORRIDOR_TOML: &str = include_str!("../../scenarios/corridor.toml");
 
+/// The embedded scenarios by name, each an editable, commented TOML file: `--scenario NAME`
+/// and `tomslam scenario show NAME` take these names.
+pub const EMBEDDED: &[(&str, &str)] = &[("corridor", CORRIDOR_TOML)];
+
+/// The TOML text of the embedded scenario `name`, if there is one.
+pub fn embedded_toml(name: &str) -> Option<&'static str> {
+    EMBEDDED.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
 /// Largest number of integration steps (`mission.time_limit_s / robot.dt_s`) a scenario may
 /// ask for: 1e7 steps (a 1e6 s mission at the default 0.1 s) take about half a minute.
 pub const MAX_INTEGRATION_STEPS: u64 = 10_000_000;
@@ -50,6 +59,14 @@ pub enum ScenarioError {
     /// The TOML is malformed, has a wrong type or an unknown field.
     #[error("invalid scenario TOML: {0}")]
     Parse(String),
+    /// No embedded scenario has this name.
+    #[error("no embedded scenario is called `{name}`; the embedded scenarios are {known}")]
+    UnknownEmbedded {
+        /// The name asked for.
+        name: String,
+        /// The names there are, comma-separated.
+        known: String,
+    },
     /// A field has a value the algorithms cannot accept.
     #[error("scenario field `{field}` = {value}: {reason}")]
     Invalid {
@@ -133,6 +150,22 @@ impl Scenario {
         ScenarioConfig::from_toml_str(CORRIDOR_TOML)
             .and_then(|c| c.validate())
             .expect("the embedded corridor scenario is valid")
+    }
+
+    /// The embedded scenario `name` (see [`EMBEDDED`]).
+    ///
+    /// # Errors
+    /// [`ScenarioError::UnknownEmbedded`], listing the names there are.
+    pub fn embedded(name: &str) -> Result<Self, ScenarioError> {
+        let text = embedded_toml(name).ok_or_else(|| ScenarioError::UnknownEmbedded {
+            name: name.to_owned(),
+            known: EMBEDDED
+                .iter()
+                .map(|(n, _)| *n)
+                .collect::<Vec<_>>()
+                .join(", "),
+        })?;
+        Self::from_toml_str(text)
     }
 
     /// Parses and validates a TOML document.
