@@ -1,12 +1,22 @@
 //! Control-law CSV as `tomslam solve` writes it.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
+use std::sync::LazyLock;
 
-fuzz_target!(|data: &[u8]| {
-    let names = tomslam::scenario::Scenario::corridor()
+/// The corridor's action names, parsed once (parsing the scenario per input dominated the
+/// run time).
+static NAMES: LazyLock<Vec<String>> = LazyLock::new(|| {
+    tomslam::scenario::Scenario::corridor()
         .actions
         .iter()
         .map(|a| a.name.clone())
-        .collect();
-    let _ = tomslam::dp::law::ControlLaw::read_csv(data, names, tomslam::dp::law::Lookup::RoundUp);
+        .collect()
+});
+
+fuzz_target!(|data: &[u8]| {
+    let _ = tomslam::dp::law::ControlLaw::read_csv(
+        data,
+        NAMES.clone(),
+        tomslam::dp::law::Lookup::RoundUp,
+    );
 });

@@ -4,6 +4,7 @@
 
 use proptest::prelude::*;
 use tomslam::control::Script;
+use tomslam::controllers::ControllerSpec;
 use tomslam::dp::law::{ControlLaw, Lookup};
 use tomslam::model::Model;
 use tomslam::model::fit::read_fit_rows;
@@ -22,6 +23,12 @@ fn mutate_line(valid: &str, line: usize, text: &str) -> String {
         lines[k] = text;
     }
     lines.join("\n")
+}
+
+/// The corridor, parsed once for all cases.
+fn corridor() -> &'static Scenario {
+    static CORRIDOR: std::sync::LazyLock<Scenario> = std::sync::LazyLock::new(Scenario::corridor);
+    &CORRIDOR
 }
 
 fn names() -> Vec<String> {
@@ -82,6 +89,17 @@ proptest! {
     #[test]
     fn controller_script_never_panics(text in noisy()) {
         if let Ok(s) = Script::parse(&text, &Scenario::corridor().actions) {
+            prop_assert!(!s.is_empty());
+        }
+    }
+
+    #[test]
+    fn controller_spec_never_panics(
+        kind in prop::sample::select(vec!["hysteresis:", "script:", "planner:", "planner-mapped:", ""]),
+        text in noisy(),
+    ) {
+        let spec = format!("{kind}{text}");
+        if let Ok(ControllerSpec::Script(s)) = ControllerSpec::parse(&spec, &corridor(), false) {
             prop_assert!(!s.is_empty());
         }
     }
