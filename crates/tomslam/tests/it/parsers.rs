@@ -99,7 +99,7 @@ proptest! {
         text in noisy(),
     ) {
         let spec = format!("{kind}{text}");
-        if let Ok(ControllerSpec::Script(s)) = ControllerSpec::parse(&spec, &corridor(), false) {
+        if let Ok(ControllerSpec::Script(s)) = ControllerSpec::parse(&spec, corridor(), false) {
             prop_assert!(!s.is_empty());
         }
     }
