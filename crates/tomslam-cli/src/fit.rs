@@ -35,8 +35,7 @@ pub struct FitArgs {
 /// Runs `tomslam fit`.
 pub fn run(args: &FitArgs) -> Result<()> {
     let base = crate::solve::load_model(&args.base)?;
-    let file = std::fs::File::open(&args.data)
-        .with_context(|| format!("reading {}", args.data.display()))?;
+    let file = tomslam::input::open_bounded(&args.data, tomslam::input::MAX_TABLE_BYTES)?;
     let (rows, format) = read_fit_rows(std::io::BufReader::new(file))
         .with_context(|| format!("{}", args.data.display()))?;
     let rule = args.w0_quantile.map_or(W0Rule::MaxAbs, W0Rule::Quantile);

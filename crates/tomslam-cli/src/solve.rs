@@ -103,8 +103,11 @@ pub fn load_model(spec: &str) -> Result<Model> {
     if spec == "paper" {
         return Ok(Model::preset("paper")?);
     }
-    let text =
-        std::fs::read_to_string(spec).with_context(|| format!("reading model file {spec}"))?;
+    let text = tomslam::input::read_text_bounded(
+        std::path::Path::new(spec),
+        tomslam::input::MAX_DOCUMENT_BYTES,
+    )
+    .context("reading model file")?;
     Model::from_json(&text).with_context(|| format!("model file {spec}"))
 }
 

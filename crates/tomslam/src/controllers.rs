@@ -44,44 +44,42 @@ pub enum SpecError {
         spec: String,
     },
     /// The controller does not fit the scenario's actions.
-    #[error("controller `{spec}`: {source}")]
+    #[error("controller `{spec}`: {error}")]
     Control {
         /// The spec as given.
         spec: String,
         /// The controller's own error.
-        source: ControlError,
+        error: ControlError,
     },
     /// The planner cannot be set up.
-    #[error("controller `{spec}`: {source}")]
+    #[error("controller `{spec}`: {error}")]
     Plan {
         /// The spec as given.
         spec: String,
         /// The planner's error.
-        source: PlanError,
+        error: PlanError,
     },
     /// The law file cannot be read.
-    #[error("control law {path}: {source}")]
+    #[error("control law: {error}")]
     LawFile {
-        /// The file.
-        path: String,
-        /// The I/O error.
-        source: std::io::Error,
+        /// Why it cannot be read, naming the file.
+        error: crate::input::InputError,
     },
     /// The law file is not a control-law table.
-    #[error("control law {path}: {source}")]
+    #[error("control law {path}: {error}")]
     LawTable {
         /// The file.
         path: String,
         /// What is wrong, naming the line.
-        source: DpError,
+        error: DpError,
     },
     /// The law was solved for another problem than the scenario's.
-    #[error("control law {path} does not fit the scenario (--force uses it anyway): {source}")]
+    #[error("control law {path} does not fit the scenario (--force uses it anyway): {error}")]
     LawMismatch {
         /// The file.
         path: String,
         /// How it differs.
-        source: LawMismatch,
+        error: LawMismatch,
     },
 }
 
@@ -107,9 +105,9 @@ impl ControllerSpec {
     /// [`SpecError`], naming the spec or the law file and what would be valid.
     pub fn parse(spec: &str, scenario: &Scenario, force: bool) -> Result<Self, SpecError> {
         let (kind, rest) = spec.split_once(':').unwrap_or((spec, ""));
-        let control = |source| SpecError::Control {
+        let control = |error| SpecError::Control {
             spec: spec.to_owned(),
-            source,
+            error,
         };
         Ok(match kind {
             "hysteresis" if !spec.contains(':') => {
@@ -159,10 +157,10 @@ fn hysteresis(spec: &str, rest: &str, scenario: &Scenario) -> Result<Hysteresis,
     if nums.len() != 3 || nums.iter().any(|x| !x.is_finite() || *x <= 0.0) || nums[2] > nums[1] {
         return Err(syntax());
     }
-    Hysteresis::new(&scenario.actions, nums[0], nums[1], nums[2]).map_err(|source| {
+    Hysteresis::new(&scenario.actions, nums[0], nums[1], nums[2]).map_err(|error| {
         SpecError::Control {
             spec: spec.to_owned(),
-            source,
+            error,
         }
     })
 }
@@ -189,9 +187,9 @@ fn planner(spec: &str, kind: &str, rest: &str, scenario: &Scenario) -> Result<Pl
         prior_map,
         ..PlanOptions::default()
     };
-    Planner::new(Arc::new(scenario.clone()), options).map_err(|source| SpecError::Plan {
+    Planner::new(Arc::new(scenario.clone()), options).map_err(|error| SpecError::Plan {
         spec: spec.to_owned(),
-        source,
+        error,
     })
 }
 
@@ -205,21 +203,19 @@ fn law_controller(
 ) -> Result<LawController, SpecError> {
     let shown = path.display().to_string();
     let names: Vec<String> = scenario.actions.iter().map(|a| a.name.clone()).collect();
-    let file = std::fs::File::open(path).map_err(|source| SpecError::LawFile {
-        path: shown.clone(),
-        source,
-    })?;
+    let file = crate::input::open_bounded(path, crate::input::MAX_TABLE_BYTES)
+        .map_err(|error| SpecError::LawFile { error })?;
     let law = ControlLaw::read_csv(std::io::BufReader::new(file), names, Lookup::RoundUp).map_err(
-        |source| SpecError::LawTable {
+        |error| SpecError::LawTable {
             path: shown.clone(),
-            source,
+            error,
         },
     )?;
     if !force {
         law.check_against(&scenario.actions, scenario.task.delta, scenario.d0_m())
-            .map_err(|source| SpecError::LawMismatch {
+            .map_err(|error| SpecError::LawMismatch {
                 path: shown.clone(),
-                source,
+                error,
             })?;
     }
     // Recovery ranks backward actions by speed: faster backing up lowers p faster.
@@ -231,8 +227,8 @@ fn law_controller(
         rank,
         &format!("DP law {shown}"),
     )
-    .map_err(|source| SpecError::Control {
+    .map_err(|error| SpecError::Control {
         spec: spec.to_owned(),
-        source,
+        error,
     })
 }

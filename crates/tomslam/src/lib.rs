@@ -22,6 +22,7 @@
 //! * [`control`] — controllers: scripts, the paper's heuristic, look-ahead, the DP control law;
 //! * [`mission`] — the closed loop of Section IV-C, its Monte Carlo evaluation and the
 //!   filter-consistency (NEES) experiment;
+//! * [`input`] — reading input files with a bound on their size;
 //! * [`collect`] — SLAM runs that log error-bound transitions for model fitting (Section III-A);
 //! * [`plan`] — the covariance planner: the filter's own prediction along candidate actions and
 //!   an optimal search over them, and the receding-horizon controller built on it;
@@ -33,6 +34,7 @@
 #![warn(clippy::expect_used, clippy::too_many_lines)]
 
 pub mod geometry;
+pub mod input;
 pub mod progress;
 
 pub mod action;

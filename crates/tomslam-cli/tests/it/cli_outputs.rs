@@ -74,3 +74,37 @@ fn an_interrupted_solve_leaves_nothing() {
         assert!(left.is_empty(), "left behind: {left:?}");
     }
 }
+
+/// A device, a directory or a pipe given as an input file is refused by name before anything
+/// is read (reading `/dev/zero` would fill memory).
+#[cfg(unix)]
+#[test]
+fn inputs_that_are_not_regular_files_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let cases: [&[&str]; 4] = [
+        &["scenario", "check", "/dev/zero"],
+        &["simulate", "--scenario", "/dev/zero", "--out"],
+        &["simulate", "--controller", "law:/dev/zero", "--out"],
+        &["fit", "/dev/zero", "--out"],
+    ];
+    for args in cases {
+        let mut cmd = tomslam();
+        cmd.args(args);
+        if args.last() == Some(&"--out") {
+            cmd.arg(if args[0] == "fit" {
+                out.join("m.json")
+            } else {
+                out.clone()
+            });
+        }
+        let run = cmd.output().unwrap();
+        let msg = String::from_utf8(run.stderr).unwrap();
+        assert!(!run.status.success(), "{args:?}");
+        assert!(
+            msg.contains("/dev/zero is not a regular file"),
+            "{args:?}: {msg}"
+        );
+        assert!(!out.exists(), "{args:?} wrote output");
+    }
+}

@@ -175,10 +175,11 @@ impl Scenario {
 
     /// Reads, parses and validates a scenario file.
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = crate::input::read_text_bounded(path, crate::input::MAX_DOCUMENT_BYTES)
+            .map_err(|e| ScenarioError::Io {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
         Self::from_toml_str(&text)
     }
 

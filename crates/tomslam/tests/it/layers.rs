@@ -7,7 +7,7 @@ use std::path::Path;
 
 /// Layers from the bottom; modules in one layer may not use each other.
 const LAYERS: &[&[&str]] = &[
-    &["geometry", "progress"],
+    &["geometry", "input", "progress"],
     &["action", "metric"],
     &["world"],
     &["scenario"],
