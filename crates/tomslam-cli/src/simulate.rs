@@ -4,7 +4,7 @@ use crate::common::{controller_from_spec, load_scenario, progress};
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
-use tomslam::mission::{RunOptions, run_mission};
+use tomslam::mission::{RunOptions, run_mission_with_progress};
 
 /// Options of `tomslam simulate`.
 #[derive(Args)]
@@ -38,17 +38,18 @@ pub struct SimulateArgs {
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let scenario = load_scenario(args.scenario.as_deref())?;
     let mut controller = controller_from_spec(&args.controller, &scenario, args.force)?;
-    let bar = progress(1, "simulate");
-    let log = run_mission(
+    let bar = crate::common::Bar(progress(1, "simulate"));
+    let log = run_mission_with_progress(
         &scenario,
         controller.as_mut(),
         &RunOptions {
             seed: args.seed,
             ..RunOptions::default()
         },
+        &bar,
     )
     .context("mission failed")?;
-    bar.finish_and_clear();
+    bar.0.finish_and_clear();
     let out = crate::common::OutDir::new(&args.out)?;
     let files: Vec<PathBuf> = tomslam::report::mission::write_run(&scenario, &log, out.path())?
         .iter()

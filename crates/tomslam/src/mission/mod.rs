@@ -500,10 +500,27 @@ pub fn run_mission(
     controller: &mut dyn Controller,
     options: &RunOptions,
 ) -> Result<MissionLog, MissionError> {
+    run_mission_with_progress(scenario, controller, options, &crate::progress::Silent)
+}
+
+/// [`run_mission`], reporting simulated seconds (of the time limit) to `progress` after every
+/// decision step.
+pub fn run_mission_with_progress(
+    scenario: &Scenario,
+    controller: &mut dyn Controller,
+    options: &RunOptions,
+    progress: &dyn crate::progress::Progress,
+) -> Result<MissionLog, MissionError> {
     controller.reset();
     let mut run = Loop::new(scenario, options);
     run.scan()?;
+    // Whole simulated seconds reported so far.
+    progress.stage("simulated s", scenario.task.time_limit_s.ceil() as u64);
+    let mut reported = 0_u64;
     let outcome = loop {
+        let now = run.time_s().floor() as u64;
+        progress.advance(now.saturating_sub(reported));
+        reported = reported.max(now);
         let mut record = run.record();
         if record.d_m <= 1e-9 {
             run.steps.push(record);

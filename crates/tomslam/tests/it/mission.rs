@@ -110,3 +110,38 @@ fn estimated_distance_option_tracks_the_filter() {
         assert!((r.d_m - d_est).abs() < 1e-9);
     }
 }
+
+/// Progress counts simulated seconds against the time limit, and reporting it changes nothing.
+#[test]
+fn progress_counts_simulated_seconds_and_changes_nothing() {
+    use std::sync::Mutex;
+    #[derive(Default)]
+    struct Count(Mutex<(u64, u64)>);
+    impl tomslam::progress::Progress for Count {
+        fn stage(&self, _: &str, total: u64) {
+            self.0.lock().unwrap().0 = total;
+        }
+        fn advance(&self, units: u64) {
+            self.0.lock().unwrap().1 += units;
+        }
+    }
+    let s = Scenario::corridor();
+    let script = Script::parse("fwd15*3,rotate,back15", &s.actions).unwrap();
+    let count = Count::default();
+    let with =
+        tomslam::mission::run_mission_with_progress(&s, &mut script.clone(), &opts(4), &count)
+            .unwrap();
+    let without = run_mission(&s, &mut script.clone(), &opts(4)).unwrap();
+    assert_eq!(
+        steps_csv(&with.steps).unwrap(),
+        steps_csv(&without.steps).unwrap()
+    );
+    let (total, done) = *count.0.lock().unwrap();
+    assert_eq!(total, s.task.time_limit_s.ceil() as u64);
+    assert_eq!(
+        done,
+        with.summary.time_s.floor() as u64,
+        "{:?}",
+        with.summary
+    );
+}
