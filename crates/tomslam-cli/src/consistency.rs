@@ -18,8 +18,9 @@ pub struct ConsistencyArgs {
     /// `script:fwd10*12,rotate,back10*6` or `law:DIR/control_law.csv`.
     #[arg(long, default_value = "hysteresis")]
     pub controller: String,
-    /// Monte Carlo runs N per variant; the band narrows as N grows.
-    #[arg(long, default_value_t = 50)]
+    /// Monte Carlo runs N per variant; the band narrows as N grows. Fewer than about 200
+    /// runs make the share of scans in band depend on which seeds they are.
+    #[arg(long, default_value_t = 200)]
     pub runs: usize,
     /// Base seed: run i uses seed + i, the same for both variants.
     #[arg(long, default_value_t = 1)]

@@ -67,11 +67,11 @@
 //! standard EKF is consistent (98 %) and the FEJ-EKF is under-confident in heading (pose
 //! 90 %, heading 73 %); its larger `P` keeps the paper's heuristic, tuned on the standard
 //! filter, turning back short of the destination on most seeds. With several turn-backs both
-//! are consistent (98 %, 97 %). On a long slow exploration both are over-confident (68 %,
-//! 72 %): the cause there is not the linearisation point but the sensor's 180° field of
-//! view, whose edge the corridor's beacons cross just as the robot passes them, so that
-//! whether a beacon is seen depends on the true pose; with a 170° field of view both are
-//! consistent (97 %). Where heading uncertainty grows large the FEJ-EKF does what it is
+//! are consistent (98 %, 97 %). On a long slow exploration, over 200 runs, the FEJ-EKF is
+//! consistent (pose 97.4 %, position 98.5 %, heading 99.2 %) and the standard EKF is
+//! over-confident in position (89.9 %; pose 93.5 %). (Over only 50 runs the share depends
+//! on the seeds: seeds 1–50 give 68 % and 72 %, other blocks of 50 give 93–99.6 % for both.)
+//! Where heading uncertainty grows large the FEJ-EKF does what it is
 //! for: in an open corridor (beacons seen from up to 20 m) with 2° bearing noise and larger
 //! heading-rate noise the standard EKF is over-confident in heading (86 % of scans in band)
 //! and the FEJ-EKF is consistent (pose 92 %, heading 95 %). The standard EKF stays the

@@ -13,15 +13,18 @@
 //! |---|---|---|
 //! | default (heuristic) | 98 % 2.83 / 100 % 1.88 / 96 % 0.83 | 87 % 2.60 / 94 % 1.66 / 73 % 0.71 (1500 s limit; 2 runs reach) |
 //! | several turn-backs | 98 % 2.97 / 100 % 2.00 / 96 % 0.89 | 97 % 2.94 / 99 % 1.98 / 91 % 0.85 |
-//! | long slow exploration | 68 % 3.56 / 39 % 2.63 / 75 % 1.30 | 72 % 3.54 / 39 % 2.61 / 71 % 1.32 |
+//! | long slow exploration, 200 runs | 94 % 3.14 / 90 % 2.16 / 99 % 1.02 | 97 % 3.11 / 99 % 2.11 / 99 % 0.97 |
+//! | long slow exploration, seeds 1..=50 | 68 % 3.56 / 39 % 2.63 / 75 % 1.30 | 72 % 3.54 / 39 % 2.61 / 71 % 1.32 |
+//! | long slow exploration, seeds 101..=150 | 99 % 3.09 / 99 % 2.11 / 98 % 0.91 | 99 % 3.09 / 100 % 2.07 / 91 % 0.85 |
 //! | open corridor, coarse bearings | 93 % 3.31 / 92 % 2.34 / 86 % 1.18 | 92 % 3.23 / 92 % 2.23 / 95 % 1.07 |
 //!
-//! On the long exploration neither variant reaches 90 %: both are over-confident through
-//! the second half of the forward drive and the rotation (position: 120–163 s and 196–231 s). The cause is not where the Jacobians are evaluated but the sensor's field of view:
-//! at 180° its edge lies exactly where the robot passes each corridor beacon, so whether a
-//! beacon is still seen depends on the true pose, which the filter does not model. With a
-//! 170° field of view the same mission is consistent with both variants (see
-//! `long_exploration_with_a_170_degree_field_of_view_is_consistent`).
+//! On the long exploration the first-estimates filter meets the 90 % target over 200 runs
+//! and the standard one does not (position). Over 50 runs the verdict there depends on the
+//! seeds: a run's error is correlated over the whole 306 s, and seeds 1..=50 hold six runs
+//! whose time-mean pose NEES is 6.5–9; on 11 other disjoint blocks of 50 seeds both filters
+//! are in band on 93–99.6 % of epochs. (An earlier reading of the seeds 1..=50 result blamed
+//! the 180° field of view: narrowing what the filter fuses by 0.5–3° changes nothing, and a
+//! narrower true field of view only draws other noise.)
 
 use tomslam::control::{Controller, Hysteresis, Script};
 use tomslam::mission::consistency::{
@@ -245,47 +248,76 @@ fn power_checks_fail_in_both_directions_on_the_default_mission() {
     }
 }
 
-/// Characterisation, not a tuned-away test: on the long slow exploration both variants are
-/// over-confident (NEES above the band) over the second half of the forward drive and the
-/// rotation; the first-estimates Jacobians do not change that (the module docs say why).
-/// Measured: standard pose 3.556 / 67.9 % in band, position 2.632 / 38.5 %, heading
-/// 1.303 / 75.0 %; first estimates 3.536 / 72.1 %, 2.611 / 38.8 %, 1.323 / 70.6 %. If a
-/// change moves these numbers, update them here and in the module docs.
+/// Runs on the long exploration: more than elsewhere, because one block of 50 seeds is not
+/// enough there (see the module docs).
+const LONG_RUNS: usize = 200;
+
+/// The target: on the long slow exploration the first-estimates filter is in band on
+/// at least 90 % of epochs for the pose, position, heading and the three landmarks, over
+/// 200 runs (seeds 1..=200, a band four times narrower than for 50 runs). Measured: pose
+/// 97.4 % (mean 3.11), position 98.5 % (2.11), heading 99.2 % (0.97).
 #[test]
-fn long_exploration_characterisation() {
+fn long_exploration_is_consistent_with_first_estimates() {
     let s = Scenario::corridor();
-    for jacobians in Jacobians::ALL {
-        let v = measure(&s, Some(LONG_EXPLORATION), jacobians, &options(RUNS));
-        let p = pose(&v);
-        assert!(
-            (3.3..3.8).contains(&p.time_mean) && (0.55..0.85).contains(&p.share_in_band),
-            "{jacobians}: long-exploration pose NEES moved: {p:?}"
-        );
-        assert!(p.share_above > 0.2 && p.share_below < 0.02, "{p:?}");
-        let over = p.longest_excursions(1)[0];
-        assert!(
-            over.side == Side::Above && over.from_s > 100.0 && over.to_s < 260.0,
-            "{jacobians}: longest excursion moved: {over:?}"
-        );
-        let position = v.series_of(Quantity::Position).unwrap().verdict();
-        assert!(
-            position.share_in_band < 0.6 && position.time_mean > 2.4,
-            "{position:?}"
-        );
-    }
+    let v = measure(
+        &s,
+        Some(LONG_EXPLORATION),
+        Jacobians::FirstEstimates,
+        &options(LONG_RUNS),
+    );
+    assert_consistent(&v, "long exploration, first estimates");
 }
 
-/// The cause of the over-confidence above: the 180° field of view, whose edge the corridor's
-/// beacons cross just as the robot passes them. With 170° the same mission is consistent.
+/// The standard filter on the same 200 runs, reported as it is: pose in band on 93.5 % of
+/// epochs (mean 3.14) but position only on 89.9 % (mean 2.16, above the band in the second
+/// half of the forward drive). If a change moves these numbers, update them here and in the
+/// module docs.
 #[test]
-fn long_exploration_with_a_170_degree_field_of_view_is_consistent() {
-    let mut s = Scenario::corridor();
-    s.sensor.fov_rad = 170f64.to_radians();
-    for jacobians in Jacobians::ALL {
-        let v = measure(&s, Some(LONG_EXPLORATION), jacobians, &options(RUNS));
-        let p = pose(&v);
-        assert!(p.consistent, "{jacobians}: {p:?}");
-    }
+fn long_exploration_standard_characterisation() {
+    let s = Scenario::corridor();
+    let v = measure(
+        &s,
+        Some(LONG_EXPLORATION),
+        Jacobians::Standard,
+        &options(LONG_RUNS),
+    );
+    let p = pose(&v);
+    assert!(
+        p.consistent && (3.0..3.3).contains(&p.time_mean),
+        "standard long-exploration pose moved: {p:?}"
+    );
+    let position = v.series_of(Quantity::Position).unwrap().verdict();
+    assert!(
+        (0.8..0.9).contains(&position.share_in_band) && position.share_above > 0.05,
+        "standard long-exploration position moved: {position:?}"
+    );
+}
+
+/// Why 200 runs: the share of epochs in band over 50 runs depends strongly on which 50 seeds
+/// they are, because a run's error is correlated over the whole mission. Seeds 1..=50 hold
+/// several runs whose time-mean pose NEES is 6.5–9 (over-confident throughout), and neither
+/// filter reaches 90 % on them; seeds 101..=150 are in band on 98–99 % with both.
+#[test]
+fn long_exploration_first_block_of_50_seeds_is_an_outlier() {
+    let s = Scenario::corridor();
+    let first = pose(&measure(
+        &s,
+        Some(LONG_EXPLORATION),
+        Jacobians::FirstEstimates,
+        &options(RUNS),
+    ));
+    assert!(!first.consistent && first.share_above > 0.2, "{first:?}");
+    let later = NeesOptions {
+        base_seed: 101,
+        ..options(RUNS)
+    };
+    let v = measure(
+        &s,
+        Some(LONG_EXPLORATION),
+        Jacobians::FirstEstimates,
+        &later,
+    );
+    assert_consistent(&v, "long exploration, first estimates, seeds 101..=150");
 }
 
 /// Where the first-estimates Jacobians help: large heading uncertainty. In an open corridor
