@@ -211,6 +211,33 @@ fn solve_with_paper(args: &SolveArgs, problem: &Problem) -> Result<(ControlLaw, 
     Ok((sol.control_law(problem), summary))
 }
 
+/// When the start cannot reach the destination, adds what each action allows under the model
+/// (which one is the obstacle) and what to change.
+fn with_reach_hint(e: anyhow::Error, problem: &Problem) -> anyhow::Error {
+    let first = match e.downcast_ref::<tomslam::dp::DpError>() {
+        Some(tomslam::dp::DpError::UnreachableStart { .. }) => "no law from the start",
+        Some(tomslam::dp::DpError::NotCertified { .. }) => {
+            "no certified law from the start on this grid (a finer grid, --np and --nd, may \
+             certify one if the lower bound is close to a feasible time)"
+        }
+        _ => return e,
+    };
+    let reach = tomslam::model::reach::describe_reach(
+        problem.model(),
+        problem.delta(),
+        problem.p0(),
+        problem.d0_m(),
+    );
+    e.context(format!(
+        "{first}. Under this model, with the worst-case error w0 on every step:\n  {reach}\n\
+         To change that: for a model fitted from SLAM data, look at its fit figure and try a \
+         smaller `fit --w0-quantile` (w0 is added to every step) or more collection runs; \
+         otherwise a larger δ (`--delta`), slower forward actions, or driving with the \
+         covariance planner (`simulate --controller planner`), which plans on the filter \
+         itself and needs no model"
+    ))
+}
+
 /// Runs `tomslam solve`.
 pub fn run(args: &SolveArgs) -> Result<()> {
     let model = load_model(&args.model)?;
@@ -220,9 +247,10 @@ pub fn run(args: &SolveArgs) -> Result<()> {
     let start = problem.start();
     let t0 = Instant::now();
     let (law, mut summary) = match args.solver {
-        SolverKind::Certified => solve_with_certified(args, &problem)?,
-        SolverKind::Paper => solve_with_paper(args, &problem)?,
-    };
+        SolverKind::Certified => solve_with_certified(args, &problem),
+        SolverKind::Paper => solve_with_paper(args, &problem),
+    }
+    .map_err(|e| with_reach_hint(e, &problem))?;
     summary.solve_time_s = t0.elapsed().as_secs_f64();
     let r = rollout(&problem, &law, start, Noise::WorstCase, 100_000);
     summary.rollout_time_s = r.time_s;

@@ -62,3 +62,32 @@ fn paper_preset_prints_bracket_and_rollout() {
         assert!(dir.path().join(f).exists(), "{f}");
     }
 }
+
+/// A model with no law from the start: the error says which action is the obstacle (here a
+/// rotation whose error bound raises `p` by 0.012 at δ) and what to change.
+#[test]
+fn no_law_from_the_start_names_the_obstacle() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut model = tomslam::model::Model::preset("paper").unwrap();
+    let rotate = model.action_index("rotate").unwrap();
+    model.actions[rotate].w0 = 0.012;
+    let file = dir.path().join("model.json");
+    std::fs::write(&file, model.to_json()).unwrap();
+    let out = dir.path().join("law");
+    let run = tomslam()
+        .args(["solve", "--np", "300", "--model"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!run.status.success());
+    let msg = String::from_utf8(run.stderr).unwrap();
+    assert!(
+        msg.contains("rotate: worst change at δ +1.20e-2 (raises p even at δ)")
+            && msg.contains("fwd15: drives")
+            && msg.contains("--w0-quantile"),
+        "{msg}"
+    );
+    assert!(!out.exists());
+}

@@ -46,6 +46,7 @@
 //! sets, duplicate names, negative `w0` and malformed tables, naming the action and the field.
 
 pub mod fit;
+pub mod reach;
 
 use crate::action::{Action, Heading, Motion, paper_actions};
 use serde::{Deserialize, Serialize};
