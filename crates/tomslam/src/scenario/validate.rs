@@ -14,9 +14,16 @@ fn invalid(
     value: impl ToString,
     reason: impl Into<String>,
 ) -> ScenarioError {
+    let mut value = value.to_string();
+    // `f64`'s `Display` writes 1e300 with 301 digits: say it in scientific notation instead.
+    if value.len() > 24
+        && let Ok(x) = value.parse::<f64>()
+    {
+        value = format!("{x:e}");
+    }
     ScenarioError::Invalid {
         field: field.into(),
-        value: value.to_string(),
+        value,
         reason: reason.into(),
     }
 }

@@ -161,3 +161,19 @@ fn oversized_solves_are_refused_before_any_work() {
     assert!(matches!(e, DpError::GridTooLarge { .. }), "{e}");
     assert!(e.to_string().contains("more than the limit"), "{e}");
 }
+
+/// A huge value is named in scientific notation, not with its 301 digits.
+#[test]
+fn an_absurd_noise_level_is_named_briefly() {
+    let text = tomslam::scenario::CORRIDOR_TOML.replace(
+        "sigma_v_floor_m_per_s = 0.00325",
+        "sigma_v_floor_m_per_s = 1e300",
+    );
+    let err = tomslam::scenario::Scenario::from_toml_str(&text)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("`robot.sigma_v_floor_m_per_s` = 1e300: must be at most 10"),
+        "{err}"
+    );
+}
