@@ -68,6 +68,44 @@ pub struct ProtocolController {
     taken: usize,
 }
 
+impl ProtocolController {
+    /// The protocol's controller for one run: forward action `forward`, backward action
+    /// `backward` (scenario indices), boosting with the fastest forward action while
+    /// `p < boost_fraction·δ`.
+    pub fn new(
+        scenario: &Scenario,
+        config: &CollectConfig,
+        (forward, backward): (usize, usize),
+        boost_fraction: f64,
+    ) -> Result<Self, CollectError> {
+        let (_, fastest, rotate) = protocol_plan(scenario, config)?;
+        let delta = scenario.task.delta;
+        let kind_of = |i: usize| match scenario.actions.get(i).map(|a| &a.motion) {
+            Some(Motion::Forward { .. }) => "forward",
+            Some(Motion::Backward { .. }) => "backward",
+            Some(Motion::Rotate { .. }) => "rotate",
+            None => "none",
+        };
+        for (want, index) in [("forward", forward), ("backward", backward)] {
+            if kind_of(index) != want {
+                return Err(CollectError::WrongAction { index, want });
+            }
+        }
+        Ok(Self {
+            forward,
+            boost: fastest,
+            boost_until: boost_fraction * delta,
+            backward,
+            rotate,
+            upper: config.upper_factor * delta,
+            lower: config.lower_factor * delta,
+            d0_m: scenario.d0_m(),
+            steps: config.steps_per_run,
+            taken: 0,
+        })
+    }
+}
+
 impl Controller for ProtocolController {
     fn name(&self) -> String {
         format!(
@@ -83,15 +121,22 @@ impl Controller for ProtocolController {
             });
         }
         self.taken += 1;
-        let f = &ctx.actions[self.forward];
+        // The forward action this step would take: the boost below its level, else `F`.
+        let drive = if ctx.p < self.boost_until {
+            self.boost
+        } else {
+            self.forward
+        };
         // The robot turns early at the ends of the path rather than leave it: forward never
         // reaches the destination, backward never runs past the start by more than an action.
-        let near_goal = ctx.d_m + f.delta_d_m() <= 0.25 * f.delta_d_m().abs();
+        // The end test uses the forward action that would be taken: the boost covers more
+        // ground than `F` and must not reach the destination and end the run early.
+        let step = ctx.actions[drive].delta_d_m();
+        let near_goal = ctx.d_m + step <= 0.25 * step.abs();
         let past_start = ctx.d_m > self.d0_m;
         Ok(match ctx.heading {
             Heading::TowardGoal if (ctx.p > self.upper || near_goal) && !past_start => self.rotate,
-            Heading::TowardGoal if ctx.p < self.boost_until => self.boost,
-            Heading::TowardGoal => self.forward,
+            Heading::TowardGoal => drive,
             Heading::TowardStart if (ctx.p < self.lower || past_start) && !near_goal => self.rotate,
             Heading::TowardStart => self.backward,
         })
@@ -110,6 +155,14 @@ pub enum CollectError {
         "data collection needs at least one forward, one backward and one rotation action; the scenario has none of kind {0}"
     )]
     MissingAction(&'static str),
+    /// A protocol run was given an action index of the wrong kind.
+    #[error("action index {index} is not a {want} action of the scenario")]
+    WrongAction {
+        /// The index given.
+        index: usize,
+        /// The kind needed.
+        want: &'static str,
+    },
     /// A run failed.
     #[error("collection run {run} (seed {seed}) failed: {source}")]
     Run {
@@ -180,8 +233,7 @@ pub fn collect(
     base_seed: u64,
     progress: &dyn Progress,
 ) -> Result<Vec<Transition>, CollectError> {
-    let (plan, fastest, rotate) = protocol_plan(scenario, config)?;
-    let delta = scenario.task.delta;
+    let (plan, _, _) = protocol_plan(scenario, config)?;
     let runs: Vec<Result<Vec<Transition>, CollectError>> = plan
         .par_iter()
         .enumerate()
@@ -189,18 +241,7 @@ pub fn collect(
             let seed = base_seed
                 .wrapping_mul(1_000_003)
                 .wrapping_add(run as u64 + 1);
-            let mut c = ProtocolController {
-                forward,
-                boost: fastest,
-                boost_until: level * delta,
-                backward,
-                rotate,
-                upper: config.upper_factor * delta,
-                lower: config.lower_factor * delta,
-                d0_m: scenario.d0_m(),
-                steps: config.steps_per_run,
-                taken: 0,
-            };
+            let mut c = ProtocolController::new(scenario, config, (forward, backward), level)?;
             let mut s = scenario.clone();
             s.task.time_limit_s = f64::INFINITY;
             let log = run_mission(

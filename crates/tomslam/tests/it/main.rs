@@ -13,7 +13,8 @@ mod ekf_update;
 // Closed loop and behaviour of the default scenario.
 mod behaviour;
 mod mission;
-// Error-growth models and their fit.
+// Data collection, error-growth models and their fit.
+mod collect;
 mod fit_nist;
 mod fit_synthetic;
 mod model_errors;

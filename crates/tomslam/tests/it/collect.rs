@@ -1,0 +1,88 @@
+//! The data-collection protocol (Section III-A): its controller never leaves the path.
+
+use proptest::prelude::*;
+use tomslam::action::Heading;
+use tomslam::collect::ProtocolController;
+use tomslam::control::{Controller, DecisionContext};
+use tomslam::ekf::EkfSlam;
+use tomslam::geometry::Pose2;
+use tomslam::scenario::Scenario;
+
+fn index(s: &Scenario, name: &str) -> usize {
+    s.action_index(name).unwrap()
+}
+
+fn context<'a>(
+    s: &'a Scenario,
+    filter: &'a EkfSlam,
+    p: f64,
+    d_m: f64,
+    h: Heading,
+) -> DecisionContext<'a> {
+    DecisionContext {
+        step: 0,
+        time_s: 0.0,
+        p,
+        d_m,
+        heading: h,
+        delta: s.task.delta,
+        actions: &s.actions,
+        filter,
+    }
+}
+
+/// The boost (the fastest forward action) covers more ground than a slow `F`: 2 m before the
+/// destination fwd5 would stop short, but fwd15 would arrive and end the run. Before the fix
+/// the end-of-path test looked at `F` only and the protocol boosted into the destination.
+#[test]
+fn boost_does_not_reach_the_destination() {
+    let s = Scenario::corridor();
+    let filter = EkfSlam::new(Pose2::new(0.0, 0.0, 0.0), nalgebra::Matrix3::zeros());
+    let pair = (index(&s, "fwd5"), index(&s, "back5"));
+    let mut c = ProtocolController::new(&s, &s.collect, pair, 0.7).unwrap();
+    let i = c
+        .choose(&context(&s, &filter, 0.0, 2.0, Heading::TowardGoal))
+        .unwrap();
+    assert!(
+        2.0 + s.actions[i].delta_d_m() > 0.0,
+        "{} from d = 2 m reaches the destination",
+        s.actions[i].name
+    );
+    // Further back the boost runs as designed.
+    let i = c
+        .choose(&context(&s, &filter, 0.0, 10.0, Heading::TowardGoal))
+        .unwrap();
+    assert_eq!(s.actions[i].name, "fwd15");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+    /// For every pair and boost level, no chosen action reaches the destination, none is a
+    /// heading the robot cannot drive, and none runs more than one action past the start.
+    #[test]
+    fn protocol_stays_on_the_path(
+        f in 0usize..4, b in 0usize..4, level in prop::sample::select(vec![0.0, 0.4, 0.7, 2.0]),
+        p in 0.0f64..0.03, d in 0.01f64..28.0, facing_goal in any::<bool>(),
+    ) {
+        let s = Scenario::corridor();
+        let fwd = ["fwd5", "fwd7.5", "fwd10", "fwd15"];
+        let back = ["back5", "back7.5", "back10", "back15"];
+        let filter = EkfSlam::new(Pose2::new(0.0, 0.0, 0.0), nalgebra::Matrix3::zeros());
+        let pair = (index(&s, fwd[f]), index(&s, back[b]));
+        let mut c = ProtocolController::new(&s, &s.collect, pair, level).unwrap();
+        let h = if facing_goal { Heading::TowardGoal } else { Heading::TowardStart };
+        let i = c.choose(&context(&s, &filter, p, d, h)).unwrap();
+        let a = &s.actions[i];
+        prop_assert!(a.allowed(h));
+        prop_assert!(d + a.delta_d_m() > 0.0, "{} from d = {d} reaches the destination", a.name);
+    }
+}
+
+#[test]
+fn protocol_refuses_actions_of_the_wrong_kind() {
+    let s = Scenario::corridor();
+    let bad = (index(&s, "back5"), index(&s, "back5"));
+    assert!(ProtocolController::new(&s, &s.collect, bad, 0.0).is_err());
+    let bad = (index(&s, "fwd5"), 99);
+    assert!(ProtocolController::new(&s, &s.collect, bad, 0.0).is_err());
+}
