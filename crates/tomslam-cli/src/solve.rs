@@ -9,7 +9,7 @@ use std::time::Instant;
 use tomslam::action::Heading;
 use tomslam::dp::certified::{DEFAULT_N_P, check_start, solve_certified_with_progress};
 use tomslam::dp::oracle::exact_min_time;
-use tomslam::dp::paper::{PaperOptions, solve_paper};
+use tomslam::dp::paper::{BeyondStart, PAPER_ITERATIONS, PaperOptions, solve_paper};
 use tomslam::dp::rollout::{Noise, RolloutTermination, rollout, summarize};
 use tomslam::dp::{ControlLaw, Problem, SolveOptions, Termination};
 use tomslam::model::Model;
@@ -26,6 +26,15 @@ pub enum SolverKind {
     /// The algorithm of Section III-C as written (signed p, bilinear interpolation, Jacobi
     /// value iteration from V0 = 0, tolerance ε); a baseline without guarantees.
     Paper,
+}
+
+/// `--beyond-start` (see [`BeyondStart`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BeyondStartArg {
+    /// Successors beyond the start reuse the value at d0 (default).
+    Clamp,
+    /// Actions leading beyond the start are inadmissible.
+    Forbid,
 }
 
 /// Arguments of `tomslam solve`.
@@ -60,6 +69,13 @@ pub struct SolveArgs {
     /// changes by more than ε between sweeps. Ignored by the certified solver.
     #[arg(long, default_value_t = 0.1)]
     pub epsilon: f64,
+    /// Paper solver: what a backward action whose successor lies beyond the start
+    /// (d > d0) is worth. `clamp` reuses the value at d0 (the paper states only the range of
+    /// computation 0 ≤ d ≤ d0; with this reading its iteration converges); `forbid` makes such
+    /// actions inadmissible, so nodes near the start that can only rotate grow by T(rotate)
+    /// every sweep and the iteration runs to its limit. Ignored by the certified solver.
+    #[arg(long, value_enum, default_value_t = BeyondStartArg::Clamp)]
+    pub beyond_start: BeyondStartArg,
     /// Also run the exact oracle from the start (exact minimum time over the continuous
     /// state by label-setting; deterministic models, w0 = 0, only) and print its action
     /// sequence.
@@ -86,6 +102,10 @@ struct Summary {
     v_start_lower_s: Option<f64>,
     v_start_paper_s: Option<f64>,
     iterations: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    beyond_start: Option<BeyondStart>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    paper_iterations: Option<usize>,
     residual: f64,
     termination: Termination,
     solve_time_s: f64,
@@ -145,6 +165,8 @@ impl Summary {
             v_start_lower_s: None,
             v_start_paper_s: None,
             iterations: None,
+            beyond_start: None,
+            paper_iterations: None,
             residual,
             termination,
             solve_time_s: 0.0,
@@ -190,6 +212,10 @@ fn solve_with_paper(args: &SolveArgs, problem: &Problem) -> Result<(ControlLaw, 
         n_p,
         n_d,
         epsilon: args.epsilon,
+        beyond_start: match args.beyond_start {
+            BeyondStartArg::Clamp => BeyondStart::Clamp,
+            BeyondStartArg::Forbid => BeyondStart::Forbid,
+        },
         ..PaperOptions::default()
     };
     let sol = solve_paper(problem, &options)?;
@@ -197,6 +223,8 @@ fn solve_with_paper(args: &SolveArgs, problem: &Problem) -> Result<(ControlLaw, 
     let summary = Summary {
         v_start_paper_s: Some(sol.value_at(start.p, start.d_m)),
         iterations: Some(sol.report.iterations),
+        beyond_start: Some(options.beyond_start),
+        paper_iterations: Some(PAPER_ITERATIONS),
         ..Summary::new(
             args,
             problem,
@@ -262,8 +290,12 @@ fn print_summary(args: &SolveArgs, summary: &Summary) -> Result<()> {
     match (summary.v_start_lower_s, summary.v_start_upper_s) {
         (Some(lo), Some(up)) => say!("V(start) ∈ [{lo}, {up}] s (certified bracket)"),
         _ => say!(
-            "V(start) ≈ {:.1} s (paper solver, {} iterations, {}; no guarantee)",
+            "V(start) ≈ {:.1} s (paper solver, beyond the start: {}; {} iterations, {} — the paper reports {PAPER_ITERATIONS} on its model; no guarantee)",
             summary.v_start_paper_s.unwrap_or(f64::NAN),
+            summary.beyond_start.map_or("—", |b| match b {
+                BeyondStart::Clamp => "clamp",
+                BeyondStart::Forbid => "forbid",
+            }),
             summary.iterations.unwrap_or(0),
             summary.termination
         ),

@@ -62,3 +62,41 @@ fn paper_preset_prints_bracket_and_rollout() {
         assert!(dir.path().join(f).exists(), "{f}");
     }
 }
+
+#[test]
+fn paper_solver_reports_its_iterations_and_boundary_convention() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = tomslam()
+        .args([
+            "solve",
+            "--solver",
+            "paper",
+            "--out",
+            dir.path().to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        s.contains("beyond the start: clamp") && s.contains("converged") && s.contains("14"),
+        "{s}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["beyond_start"], "clamp");
+    assert_eq!(summary["paper_iterations"], 14);
+    let bad = tomslam()
+        .args([
+            "solve",
+            "--solver",
+            "paper",
+            "--beyond-start",
+            "wrap",
+            "--out",
+        ])
+        .arg(dir.path().join("x"))
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+}

@@ -3,12 +3,28 @@
 //! `p ∈ [−δ, δ]` (sign = heading; `p ≥ 0` faces the destination) and `d ∈ [0, d0]` are each
 //! discretised into `N` uniform nodes; `V_0 = 0`; each Jacobi sweep computes eq. (17) with
 //! bilinear interpolation of `V_n` at `(f_i(p), g_i(d))`, `V(·, d ≤ 0) = 0`, admissibility
-//! `|f_i(p)| + w_i0 ≤ δ`, `g_i(d) ≤ d0`, eqs. (22)–(23); it stops when
-//! `max |V_{n+1} − V_n| ≤ ε` (Step 4). The robust max is taken at `w = +w_i0`.
+//! `|f_i(p)| + w_i0 ≤ δ`, eqs. (22)–(23); it stops when `max |V_{n+1} − V_n| ≤ ε` (Step 4).
+//! The robust max is taken at `w = +w_i0`.
+//!
+//! # Beyond the start
+//! The paper states only the range of computation, `0 ≤ d ≤ d0`; it does not say what a
+//! backward action from near the start, whose successor `g_i(d) > d0` lies outside that
+//! range, is worth. [`BeyondStart`] makes the convention explicit:
+//!
+//! * [`BeyondStart::Clamp`] (default, the reading that lets the paper's iteration stop): the
+//!   successor reuses the value at `d0` (the distance is clamped to the computed range);
+//! * [`BeyondStart::Forbid`]: such actions are inadmissible. Near the start with a high `p`
+//!   facing the start, the only admissible action is then the rotation, whose successor is
+//!   the same node facing the other way, also with a high `p`: those nodes only rotate and
+//!   their value grows by `T(rotate)` every sweep, so the iteration never meets `ε` and stops
+//!   at its iteration limit.
+//!
+//! With `Clamp`, the paper's model on the 100 × 100 grid converges (the paper reports 14
+//! iterations; [`PaperSolution::report`] has ours).
 //!
 //! Kept as a baseline and for Fig. 2: interpolation averages the values of better and worse
 //! nodes, and starting from `V_0 = 0` the iteration stops once the change per sweep is below
-//! `ε` although `V` is still far below the true minimum time, so the result is optimistic and
+//! `ε` although `V` may still be below the true minimum time, so the result is optimistic and
 //! its law carries no guarantee (see `tests/dp_paper.rs`).
 
 use super::grid::{check_size, uniform};
@@ -19,6 +35,21 @@ use serde::{Deserialize, Serialize};
 
 /// d successor: `Some(None)` reaches the destination, `Some(Some(cell))`, `None` leaves.
 type DSucc = Option<Option<(usize, f64)>>;
+
+/// What a successor beyond the start (`g_i(d) > d0`) is worth (module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BeyondStart {
+    /// The successor reuses the value at `d0` (default).
+    #[default]
+    Clamp,
+    /// The action is inadmissible.
+    Forbid,
+}
+
+/// The number of iterations the paper reports for its model on the 100 × 100 grid with
+/// `ε = 0.1` (Section IV-B).
+pub const PAPER_ITERATIONS: usize = 14;
 
 /// Options of the paper's solver.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -31,6 +62,9 @@ pub struct PaperOptions {
     pub epsilon: f64,
     /// Iteration limit.
     pub max_iterations: usize,
+    /// Successors beyond the start (module docs).
+    #[serde(default)]
+    pub beyond_start: BeyondStart,
 }
 
 impl Default for PaperOptions {
@@ -40,6 +74,7 @@ impl Default for PaperOptions {
             n_d: 100,
             epsilon: 0.1,
             max_iterations: 10_000,
+            beyond_start: BeyondStart::Clamp,
         }
     }
 }
@@ -95,7 +130,7 @@ pub fn solve_paper(problem: &Problem, opts: &PaperOptions) -> Result<PaperSoluti
     let (np, nd) = (ps.len(), ds.len());
     let acts = &problem.model().actions;
     let p_succ = p_successors(problem, &ps);
-    let d_succ = d_successors(problem, &ds);
+    let d_succ = d_successors(problem, &ds, opts.beyond_start);
     let mut v = vec![0.0f64; np * nd];
     let mut next = v.clone();
     let mut policy = vec![u8::MAX; np * nd];
@@ -157,8 +192,8 @@ fn p_successors(problem: &Problem, ps: &[f64]) -> Vec<Vec<Option<(usize, f64)>>>
 }
 
 /// Per (action, d node): `Some(None)` reaches the destination, `Some(Some(cell))`, `None`
-/// leaves the domain.
-fn d_successors(problem: &Problem, ds: &[f64]) -> Vec<Vec<DSucc>> {
+/// leaves the domain (beyond the start under [`BeyondStart::Forbid`]).
+fn d_successors(problem: &Problem, ds: &[f64], beyond: BeyondStart) -> Vec<Vec<DSucc>> {
     let nd = ds.len();
     let tol = 1e-9 * (ds[1] - ds[0]);
     let acts = &problem.model().actions;
@@ -169,7 +204,7 @@ fn d_successors(problem: &Problem, ds: &[f64]) -> Vec<Vec<DSucc>> {
                     let x = am.g(d);
                     if x <= tol {
                         Some(None)
-                    } else if x > ds[nd - 1] + tol {
+                    } else if x > ds[nd - 1] + tol && beyond == BeyondStart::Forbid {
                         None
                     } else {
                         Some(Some(interp(ds, x)))

@@ -135,6 +135,11 @@ pub struct ReproduceResults {
     pub dp_paper_model: Option<DpSummary>,
     /// Why that has no value from the start, if it has none.
     pub dp_paper_model_infeasible: Option<String>,
+    /// The paper's own solver (Section III-C) on its published model.
+    pub paper_solver: Option<solve::PaperSolverSummary>,
+    /// Why it did not run, if it did not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paper_solver_not_run: Option<String>,
     /// The open-loop plan from the start on the filter's covariance recursion.
     pub open_loop: Option<OpenLoopPlan>,
     /// Why there is none, if there is none.
@@ -363,6 +368,8 @@ fn assemble(
         dp_infeasible: laws.fitted.as_ref().err().cloned(),
         dp_paper_model: laws.published.as_ref().ok().map(|v| v.summary.clone()),
         dp_paper_model_infeasible: laws.published.as_ref().err().cloned(),
+        paper_solver: laws.paper_solver.as_ref().ok().cloned(),
+        paper_solver_not_run: laws.paper_solver.as_ref().err().cloned(),
         open_loop: None,
         open_loop_infeasible: None,
         controllers: evaluation.controllers,

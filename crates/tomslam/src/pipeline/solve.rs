@@ -4,8 +4,9 @@
 use super::ReproduceConfig;
 use crate::dp::certified::{SolveOptions, check_start, solve_certified};
 use crate::dp::law::ControlLaw;
+use crate::dp::paper::{BeyondStart, PAPER_ITERATIONS, PaperOptions, solve_paper};
 use crate::dp::rollout::{Noise, rollout, summarize};
-use crate::dp::{DpError, Problem};
+use crate::dp::{DpError, Problem, Termination};
 use crate::model::{Model, paper_model};
 use crate::scenario::Scenario;
 use serde::Serialize;
@@ -30,6 +31,25 @@ pub struct DpSummary {
     pub rollout_actions: String,
 }
 
+/// The paper's own solver (Section III-C, [`crate::dp::paper`]) on the paper's published
+/// model with its settings (100 × 100 grid, `ε = 0.1`, successors beyond the start clamped to
+/// the value at `d0`): how many sweeps it needs against the paper's 14, and how its law does.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PaperSolverSummary {
+    /// The boundary convention beyond the start.
+    pub beyond_start: BeyondStart,
+    /// Sweeps until `max |V_{n+1} − V_n| ≤ ε`, or the limit.
+    pub iterations: usize,
+    /// Why it stopped.
+    pub termination: Termination,
+    /// The iterations the paper reports (Section IV-B).
+    pub paper_iterations: usize,
+    /// Its interpolated `V(0, d0)` (s; no guarantee).
+    pub v_start_s: f64,
+    /// Its law's time on the model with `w = 0` (s), if the rollout reached the destination.
+    pub rollout_time_s: Option<f64>,
+}
+
 /// A solved DP variant.
 #[derive(Clone)]
 pub struct Variant {
@@ -46,26 +66,52 @@ pub struct SolvedLaws {
     pub fitted: Result<Variant, String>,
     /// The DP on the paper's published model.
     pub published: Result<Variant, String>,
+    /// The paper's own solver on its published model.
+    pub paper_solver: Result<PaperSolverSummary, String>,
 }
 
 /// The solve stage: the certified DP on the fitted model and on the paper's published model
 /// (the latter only when the scenario has the paper's nine action names).
 pub fn solve_stage(scenario: &Scenario, fitted: &Model, config: &ReproduceConfig) -> SolvedLaws {
-    let published = if paper_model()
+    let applies = paper_model()
         .actions
         .iter()
-        .all(|a| scenario.action_index(&a.action.name).is_some())
-    {
-        solve_variant(&paper_model(), scenario, config)
-            .map_err(|e| format!("dynamic programming: {e}"))
+        .all(|a| scenario.action_index(&a.action.name).is_some());
+    let not_paper =
+        "the scenario's actions are not the paper's nine, so the published model does not apply";
+    let (published, paper_solver) = if applies {
+        (
+            solve_variant(&paper_model(), scenario, config)
+                .map_err(|e| format!("dynamic programming: {e}")),
+            paper_solver_summary().map_err(|e| format!("paper solver: {e}")),
+        )
     } else {
-        Err("the scenario's actions are not the paper's nine, so the published model does not apply".to_owned())
+        (Err(not_paper.to_owned()), Err(not_paper.to_owned()))
     };
     SolvedLaws {
         fitted: solve_variant(fitted, scenario, config)
             .map_err(|e| format!("dynamic programming: {e}")),
         published,
+        paper_solver,
     }
+}
+
+/// Runs the paper's solver on its published model with its published settings.
+pub fn paper_solver_summary() -> Result<PaperSolverSummary, DpError> {
+    let problem = Problem::from_model(paper_model(), None, None, None)?;
+    let opts = PaperOptions::default();
+    let sol = solve_paper(&problem, &opts)?;
+    let law = sol.control_law(&problem);
+    let r = rollout(&problem, &law, problem.start(), Noise::Zero, 10_000);
+    let start = problem.start();
+    Ok(PaperSolverSummary {
+        beyond_start: opts.beyond_start,
+        iterations: sol.report.iterations,
+        termination: sol.report.termination,
+        paper_iterations: PAPER_ITERATIONS,
+        v_start_s: sol.value_at(start.p, start.d_m),
+        rollout_time_s: r.succeeded().then_some(r.time_s),
+    })
 }
 
 /// Solves the certified DP on `model` from `(p0 = 0, d0)`, with the law's rollout on the model.

@@ -437,6 +437,27 @@ fn exponents(r: &ReproduceResults) -> String {
         .join(", ")
 }
 
+/// What the paper's own solver does on its model, with the boundary convention it needs.
+fn paper_solver_item(r: &ReproduceResults) -> String {
+    let lead = "The paper solves the dynamic program by value iteration from V_0 = 0 on a 100 × 100 signed-p grid with interpolation (`tomslam solve --solver paper` runs it as written).";
+    let tail = "tomslam's default solver is certified: its V is an upper bound that the law achieves on the model, with a lower bound beside it.";
+    match (&r.paper_solver, &r.paper_solver_not_run) {
+        (Some(p), _) => format!(
+            "{lead} The paper gives only the range of computation 0 ≤ d ≤ d0; successors of backward actions beyond the start reuse the value at d0 here (`--beyond-start clamp`), and with that reading the iteration on the published model is {} after {} sweeps (the paper reports {}), V(0, d0) ≈ {:.0} s. Forbidding those actions instead (`--beyond-start forbid`) leaves nodes near the start with a high p only the rotation, whose values then grow by the rotation's duration every sweep, so that iteration never stops. Its law {} on the coarse grid: interpolation averages the values of better and worse nodes. {tail}",
+            p.termination,
+            p.iterations,
+            p.paper_iterations,
+            p.v_start_s,
+            p.rollout_time_s.map_or(
+                "does not reach the destination on its own model".to_owned(),
+                |t| format!("takes {t:.0} s on its own model")
+            )
+        ),
+        (None, Some(e)) => format!("{lead} It was not run here: {e}. {tail}"),
+        (None, None) => format!("{lead} {tail}"),
+    }
+}
+
 fn differences_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceResults) {
     b.push(Block::Heading(
         2,
@@ -462,7 +483,7 @@ fn differences_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceRes
         ));
     }
     items.extend([
-        "The paper solves the dynamic program by value iteration on a 100 × 100 signed-p grid with interpolation (`tomslam solve --solver paper` runs it as written). tomslam's default solver is certified: its V is an upper bound that the law achieves on the model, with a lower bound beside it.".to_owned(),
+        paper_solver_item(r),
         "The paper's heuristic checks p only when an action ends, so it passes δ before turning back; its share of steps with p > δ is in the table. The DP law keeps p ≤ δ on the model, and in SLAM up to the model's error.".to_owned(),
         "The figures are drawn from one seed (the base seed); the table is over all seeds.".to_owned(),
     ]);

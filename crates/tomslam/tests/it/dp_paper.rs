@@ -1,7 +1,8 @@
 //! The paper preset (Section IV-B): certified bracket, exact optimum, rollouts, paper baseline.
 
+use tomslam::dp::Termination;
 use tomslam::dp::oracle::exact_min_time;
-use tomslam::dp::paper::{PaperOptions, solve_paper};
+use tomslam::dp::paper::{BeyondStart, PAPER_ITERATIONS, PaperOptions, solve_paper};
 use tomslam::dp::rollout::{Noise, rollout};
 use tomslam::dp::{Problem, SolveOptions, solve_certified};
 use tomslam::model::paper_model;
@@ -76,5 +77,40 @@ fn paper_solver_baseline() {
         r.termination,
         r.time_s,
         r.actions.len()
+    );
+}
+
+/// With successors beyond the start clamped to the value at d0 (the default), the paper's
+/// iteration on its own model converges, in more sweeps than the paper's 14 but not many.
+#[test]
+fn paper_solver_converges_with_clamped_start() {
+    let pb = paper();
+    let sol = solve_paper(&pb, &PaperOptions::default()).unwrap();
+    eprintln!(
+        "clamp: {} iterations (paper {PAPER_ITERATIONS})",
+        sol.report.iterations
+    );
+    assert_eq!(sol.report.termination, Termination::Converged);
+    assert!(sol.report.residual <= 0.1);
+    assert!(sol.report.iterations >= PAPER_ITERATIONS && sol.report.iterations <= 100);
+}
+
+/// Forbidding actions beyond the start leaves nodes near the start with a high p only the
+/// rotation: their value grows by T(rotate) = 36 s per sweep and the iteration never stops.
+#[test]
+fn paper_solver_forbidding_the_start_side_runs_to_its_limit() {
+    let pb = paper();
+    let opts = PaperOptions {
+        max_iterations: 300,
+        beyond_start: BeyondStart::Forbid,
+        ..PaperOptions::default()
+    };
+    let sol = solve_paper(&pb, &opts).unwrap();
+    assert_eq!(sol.report.termination, Termination::MaxIterations);
+    assert_eq!(sol.report.iterations, 300);
+    assert!(
+        (sol.report.residual - 36.0).abs() < 1e-6,
+        "{}",
+        sol.report.residual
     );
 }
