@@ -22,7 +22,9 @@ pub struct FitArgs {
     /// Floor: rows with p_k below it are not fitted (the floor rule covers them).
     #[arg(long, default_value_t = tomslam::model::PAPER_P_FLOOR)]
     pub p_floor: f64,
-    /// w_i0 as this quantile (0..1) of |residual| instead of the largest |residual|.
+    /// w_i0 as this quantile (0..1) of |residual| instead of the largest |residual|. The
+    /// share of each action's rows inside f(p_k) ± w_i0 (its coverage) is printed and written
+    /// to the fit report.
     #[arg(long)]
     pub w0_quantile: Option<f64>,
     /// Output model JSON. Written beside it: the fit report `<stem>.fit.json` and the figure
@@ -64,7 +66,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
     for a in &report.actions {
         match &a.fit {
             Some(f) => say!(
-                "{}: n = {}, α = {:.6} ± {:.2e}, β = {:.4} ± {:.2e}, residual sd {:.2e}, w0 = {:.2e}",
+                "{}: n = {}, α = {:.6} ± {:.2e}, β = {:.4} ± {:.2e}, residual sd {:.2e}, w0 = {:.2e}{}",
                 a.action,
                 f.n,
                 f.alpha,
@@ -72,7 +74,15 @@ pub fn run(args: &FitArgs) -> Result<()> {
                 f.beta,
                 f.std_err[1],
                 f.residual_sd,
-                a.w0
+                a.w0,
+                covered(a.coverage)
+            ),
+            None if a.rows > 0 => say!(
+                "{}: {} rows, identity, w0 = {:.2e}{}",
+                a.action,
+                a.rows,
+                a.w0,
+                covered(a.coverage)
             ),
             None => say!("{}: {} rows, map kept", a.action, a.rows),
         }
@@ -85,4 +95,11 @@ pub fn run(args: &FitArgs) -> Result<()> {
         svg.display()
     );
     Ok(())
+}
+
+/// ", covering 50.1 % of its rows", or nothing without rows.
+fn covered(coverage: Option<f64>) -> String {
+    coverage.map_or(String::new(), |c| {
+        format!(" (covers {:.1} % of its rows)", 100.0 * c)
+    })
 }

@@ -27,6 +27,15 @@ pub struct ReproduceArgs {
     /// Base seed; the same seed gives a byte-identical results.json.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Model-error bound w_i0 of each action as this quantile (0..1) of its |residual|
+    /// (rotations: of their observed |Δp|); 1 takes the largest. Default 0.5. The report shows
+    /// each bound's coverage, the share of the action's transitions inside f(p_k) ± w_i0.
+    #[arg(long)]
+    pub w0_quantile: Option<f64>,
+    /// Bootstrap replicates over collection runs for the α, β confidence intervals (default
+    /// 200, or 20 with --quick; 0 skips the bootstrap).
+    #[arg(long)]
+    pub bootstrap: Option<usize>,
 }
 
 /// Runs `tomslam reproduce`.
@@ -43,6 +52,20 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             "--runs {n}: give between 1 and 10000 seeds"
         );
         config.runs = n;
+    }
+    if let Some(q) = args.w0_quantile {
+        anyhow::ensure!(
+            (0.0..=1.0).contains(&q),
+            "--w0-quantile {q}: give a quantile between 0 and 1"
+        );
+        config.w0_rule = tomslam::model::fit::W0Rule::Quantile(q);
+    }
+    if let Some(b) = args.bootstrap {
+        anyhow::ensure!(
+            b <= 100_000,
+            "--bootstrap {b}: give at most 100000 replicates"
+        );
+        config.bootstrap = b;
     }
     let out = crate::common::OutDir::new(&args.out)?;
     let t0 = Instant::now();

@@ -134,6 +134,9 @@ fn bad_reproduce_options_fail_cleanly() {
     for args in [
         vec!["reproduce", "--runs", "0"],
         vec!["reproduce", "--scenario", "/nonexistent.toml"],
+        vec!["reproduce", "--w0-quantile", "1.5"],
+        vec!["reproduce", "--w0-quantile", "nan"],
+        vec!["reproduce", "--bootstrap", "1000000"],
     ] {
         let out = tomslam()
             .args(&args)

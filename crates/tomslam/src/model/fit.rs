@@ -5,8 +5,10 @@
 //! log-linear least-squares fit `ln|y| = ln|α| + β ln x`. Standard errors come from
 //! `s² (JᵀJ)⁻¹` with `s² = SSR / (n − 2)`; 95 % intervals use Student's t with `n − 2` degrees
 //! of freedom. The model-error bound `w_i0` of eq. (10) is the largest absolute residual, or a
-//! chosen quantile of the absolute residuals. Rows with `p_k` below the floor are left to the
-//! floor rule and not fitted.
+//! chosen quantile of the absolute residuals; its empirical [`coverage`] (the share of the
+//! action's rows inside `f(p_k) ± w_i0`) is reported beside it. Rows with `p_k` below the floor
+//! are left to the floor rule and not fitted. Rotations are the identity (`f_9`), their
+//! `w_i0` taken from the observed changes by the same rule.
 
 use super::{ActionModel, Model, PMap};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
@@ -424,6 +426,10 @@ pub struct ActionFit {
     pub fit: Option<PowerFit>,
     /// `w_i0` chosen from the residuals.
     pub w0: f64,
+    /// Share of the action's rows (all of them, below the floor too) whose `p_{k+1}` lies
+    /// within `f(p_k) ± w_i0` ([`coverage`]); `None` without rows.
+    #[serde(default)]
+    pub coverage: Option<f64>,
     /// The data `(p_k, p_{k+1})` used, for figures.
     pub data: Vec<[f64; 2]>,
 }
@@ -436,7 +442,9 @@ pub struct FitReport {
 }
 
 /// Fits every action of `base` that has rows, keeping its kinematics. Actions without rows keep
-/// `base`'s map; actions whose increments are all exactly zero get [`PMap::Identity`].
+/// `base`'s map; rotations, and actions whose increments are all exactly zero, get
+/// [`PMap::Identity`] — a rotation with `w_i0` from its observed changes `p_{k+1} − p_k` by
+/// `w0_rule`, like the drive actions' residuals.
 pub fn fit_model(
     base: &Model,
     rows: &[FitRow],
@@ -487,6 +495,12 @@ pub fn fit_model(
         let y: Vec<f64> = used.iter().map(|d| d[1] - d[0]).collect();
         let (fit, w0, map) = if data.is_empty() {
             (None, base.actions[i].w0, base.actions[i].p_map.clone())
+        } else if base.actions[i].action.is_rotation() {
+            // A rotation keeps |p| (the paper's f_9(p) = −p, Section IV-A); a power law through
+            // changes of both signs around zero is not identifiable. Its model errors are the
+            // observed changes, every row's (no floor), bounded by the same rule.
+            let changes: Vec<f64> = data.iter().map(|d| d[1] - d[0]).collect();
+            (None, choose_w0(&changes, w0_rule), PMap::Identity)
         } else if !y.is_empty() && y.iter().all(|v| *v == 0.0) && x.len() >= 3 {
             (None, 0.0, PMap::Identity)
         } else {
@@ -499,19 +513,20 @@ pub fn fit_model(
             };
             (Some(f), w0, map)
         };
-        model.actions[i] = ActionModel {
-            action: base.actions[i].action.clone(),
-            p_map: map,
-            w0,
-        };
         report.actions.push(ActionFit {
             action: name,
             rows: data.len(),
             rows_below_floor,
             fit,
             w0,
+            coverage: coverage(&map, w0, &data),
             data,
         });
+        model.actions[i] = ActionModel {
+            action: base.actions[i].action.clone(),
+            p_map: map,
+            w0,
+        };
     }
     model.description = format!(
         "fitted from {} rows; base: {}",
@@ -521,7 +536,29 @@ pub fn fit_model(
     Ok((model, report))
 }
 
-fn choose_w0(residuals: &[f64], rule: W0Rule) -> f64 {
+/// The empirical coverage of a bound: the share of `data` rows `(p_k, p_{k+1})` with
+/// `|f(p_k) − p_{k+1}| ≤ w0`; `None` for no rows. A bound from [`W0Rule::Quantile`]`(q)`
+/// covers about the share `q` of the fitted rows, so the DP's worst case over `|w| ≤ w0`
+/// (eq. 16) is not a worst case for the other `1 − q`.
+pub fn coverage(map: &PMap, w0: f64, data: &[[f64; 2]]) -> Option<f64> {
+    if data.is_empty() {
+        return None;
+    }
+    let inside = data
+        .iter()
+        // A few ulps of slack: `f(p) − p_next` rounds differently from the fit's residual
+        // `α p^β − (p_next − p)`, and the row that set `w0` must count as inside.
+        .filter(|d| {
+            let slack = 8.0 * f64::EPSILON * d[0].abs().max(d[1].abs());
+            (map.eval(d[0]) - d[1]).abs() <= w0 + slack
+        })
+        .count();
+    Some(inside as f64 / data.len() as f64)
+}
+
+/// `w_i0` from model errors (residuals of either sign) by `rule`: the largest `|r|`, or the
+/// `q`-quantile of `|r|` (the `⌈(n − 1)q⌉`-th smallest); 0 for no residuals.
+pub fn choose_w0(residuals: &[f64], rule: W0Rule) -> f64 {
     let mut a: Vec<f64> = residuals.iter().map(|r| r.abs()).collect();
     a.sort_by(f64::total_cmp);
     match rule {

@@ -52,10 +52,34 @@ pub struct FittedAction {
     pub residual_sd: Option<f64>,
     /// `w_i0`.
     pub w0: f64,
+    /// Share of the action's transitions within `f(p_k) ± w_i0`.
+    pub coverage: Option<f64>,
+    /// Percentile 95 % intervals of α and β from the bootstrap over collection runs.
+    pub bootstrap: Option<BootstrapCi>,
     /// The paper's α for the action of the same name (magnitude form), if any.
     pub paper_alpha: Option<f64>,
     /// The paper's β.
     pub paper_beta: Option<f64>,
+}
+
+/// The percentile bootstrap over collection runs ([`bootstrap_runs`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct BootstrapConfig {
+    /// Replicates `B` (0: none).
+    pub replicates: usize,
+    /// Seed of the resampling.
+    pub seed: u64,
+}
+
+/// An action's bootstrap intervals.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BootstrapCi {
+    /// Percentile 95 % interval of α.
+    pub alpha_ci95: [f64; 2],
+    /// Percentile 95 % interval of β.
+    pub beta_ci95: [f64; 2],
+    /// Replicates whose refit gave the action a power law (of `B`).
+    pub replicates: usize,
 }
 
 /// What the fit stage produces.
@@ -91,15 +115,23 @@ pub fn base_model(scenario: &Scenario) -> Model {
 }
 
 /// The fit stage: fits the drive actions' power laws and models each rotation as the identity
-/// with `w_i0` the largest observed change (the paper's `f_9(p) = −p`, Section IV-A, keeps
-/// `|p|`, and a power law through increments of both signs around zero is not identifiable).
+/// (the paper's `f_9(p) = −p`, Section IV-A, keeps `|p|`, and a power law through increments
+/// of both signs around zero is not identifiable), with `w_i0` taken from the observed changes
+/// `|p_{k+1} − p_k|` of the rotations by the same rule as the drive actions' bounds.
 pub fn fit_stage(
     scenario: &Scenario,
     data: &[Transition],
     w0_rule: W0Rule,
+    bootstrap: BootstrapConfig,
 ) -> Result<FittedModel, FitError> {
     let (model, report) = fit_scenario_model(scenario, data, w0_rule)?;
-    let table = fitted_actions(&report, &model);
+    let mut table = fitted_actions(&report, &model);
+    for (row, ci) in table
+        .iter_mut()
+        .zip(bootstrap_runs(scenario, data, w0_rule, bootstrap))
+    {
+        row.bootstrap = ci;
+    }
     Ok(FittedModel {
         model,
         report,
@@ -114,41 +146,92 @@ pub fn fit_scenario_model(
     w0_rule: W0Rule,
 ) -> Result<(Model, FitReport), FitError> {
     let base = base_model(scenario);
-    let is_rotation = |name: &str| {
-        scenario
-            .action_index(name)
-            .is_some_and(|i| scenario.actions[i].is_rotation())
-    };
     let rows: Vec<FitRow> = data
         .iter()
-        .filter(|t| !is_rotation(&t.action))
         .map(|t| FitRow {
             action: t.action.clone(),
             p_k: t.p_k,
             p_next: t.p_k1,
         })
         .collect();
-    let (mut model, mut report) = fit_model(&base, &rows, PAPER_P_FLOOR, w0_rule)?;
-    for (i, am) in model.actions.iter_mut().enumerate() {
-        if am.action.is_rotation() {
-            let pts: Vec<[f64; 2]> = data
-                .iter()
-                .filter(|t| t.action == am.action.name)
-                .map(|t| [t.p_k, t.p_k1])
-                .collect();
-            am.p_map = PMap::Identity;
-            am.w0 = pts.iter().map(|d| (d[1] - d[0]).abs()).fold(0.0, f64::max);
-            report.actions[i].rows = pts.len();
-            report.actions[i].w0 = am.w0;
-            report.actions[i].data = pts;
-        }
-    }
+    let (mut model, report) = fit_model(&base, &rows, PAPER_P_FLOOR, w0_rule)?;
     model.description = format!(
         "fitted to {} transitions of scenario `{}`",
         data.len(),
         scenario.name
     );
     Ok((model, report))
+}
+
+/// Percentile bootstrap over collection runs: `B` times, draw as many runs as were collected,
+/// with replacement, keeping each drawn run whole (its transitions are serially correlated, so
+/// resampling single transitions would understate the spread), refit the model, and take the
+/// 2.5 % and 97.5 % percentiles of each action's α and β over the replicates that fitted it.
+/// Replicate `b` draws from its own generator seeded by `(seed, b)`, and the replicates run
+/// in parallel, so the result is the same for any number of threads. Per action in model
+/// order; `None` for actions without a power law or with `B = 0`.
+pub fn bootstrap_runs(
+    scenario: &Scenario,
+    data: &[Transition],
+    w0_rule: W0Rule,
+    config: BootstrapConfig,
+) -> Vec<Option<BootstrapCi>> {
+    use rand::{RngExt, SeedableRng};
+    use rayon::prelude::*;
+    let mut runs: std::collections::BTreeMap<usize, Vec<Transition>> = Default::default();
+    for t in data {
+        runs.entry(t.run).or_default().push(t.clone());
+    }
+    let runs: Vec<Vec<Transition>> = runs.into_values().collect();
+    let n_actions = scenario.actions.len();
+    if config.replicates == 0 || runs.is_empty() {
+        return vec![None; n_actions];
+    }
+    let coefficients: Vec<Vec<Option<(f64, f64)>>> = (0..config.replicates)
+        .into_par_iter()
+        .map(|b| {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+                config.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (b as u64 + 1),
+            );
+            let sample: Vec<Transition> = (0..runs.len())
+                .flat_map(|_| runs[rng.random_range(0..runs.len())].iter().cloned())
+                .collect();
+            match fit_scenario_model(scenario, &sample, w0_rule) {
+                Ok((_, report)) => report
+                    .actions
+                    .iter()
+                    .map(|a| a.fit.as_ref().map(|f| (f.alpha, f.beta)))
+                    .collect(),
+                Err(_) => vec![None; n_actions],
+            }
+        })
+        .collect();
+    (0..n_actions)
+        .map(|i| {
+            let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) =
+                coefficients.iter().filter_map(|c| c[i]).unzip();
+            if alpha.len() < 2 {
+                return None;
+            }
+            Some(BootstrapCi {
+                alpha_ci95: percentile_interval(&mut alpha),
+                beta_ci95: percentile_interval(&mut beta),
+                replicates: alpha.len(),
+            })
+        })
+        .collect()
+}
+
+/// The 2.5 % and 97.5 % percentiles (linear interpolation between order statistics).
+fn percentile_interval(v: &mut [f64]) -> [f64; 2] {
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| {
+        let x = q * (v.len() - 1) as f64;
+        let (k, t) = (x.floor() as usize, x - x.floor());
+        let next = v[(k + 1).min(v.len() - 1)];
+        v[k] + t * (next - v[k])
+    };
+    [at(0.025), at(0.975)]
 }
 
 /// The paper's coefficients for an action of the same name, in magnitude form.
@@ -199,6 +282,8 @@ fn fitted_actions(report: &FitReport, model: &Model) -> Vec<FittedAction> {
                 beta_ci95: r.fit.as_ref().map(|f| f.ci95[1]),
                 residual_sd: r.fit.as_ref().map(|f| f.residual_sd),
                 w0: am.w0,
+                coverage: r.coverage,
+                bootstrap: None,
                 paper_alpha: paper.map(|p| p.0),
                 paper_beta: paper.map(|p| p.1),
             }

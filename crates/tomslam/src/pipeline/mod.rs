@@ -57,6 +57,8 @@ pub struct ReproduceConfig {
     pub w0_rule: W0Rule,
     /// The planner's margin below `δ` (units of `p`).
     pub planner_margin: f64,
+    /// Bootstrap replicates over collection runs for the α, β intervals (0: none).
+    pub bootstrap: usize,
 }
 
 impl ReproduceConfig {
@@ -72,6 +74,7 @@ impl ReproduceConfig {
             sweep_lower_fractions: vec![0.2, 0.4, 0.6, 0.8],
             w0_rule: W0Rule::Quantile(0.5),
             planner_margin: 0.0005,
+            bootstrap: 200,
         }
     }
 
@@ -83,6 +86,7 @@ impl ReproduceConfig {
             runs: 3,
             n_p: 1200,
             sweep_lower_fractions: vec![0.3, 0.6],
+            bootstrap: 20,
             ..Self::full(scenario, seed)
         }
     }
@@ -227,7 +231,11 @@ pub fn reproduce(
     progress.stage("collect", runs as u64);
     let data = collect(scenario, &config.collect, config.seed, progress)?;
     progress.stage("fit + solve + plan", 3);
-    let fitted = fit::fit_stage(scenario, &data, config.w0_rule)?;
+    let boot = fit::BootstrapConfig {
+        replicates: config.bootstrap,
+        seed: config.seed,
+    };
+    let fitted = fit::fit_stage(scenario, &data, config.w0_rule, boot)?;
     progress.tick();
     let laws = solve::solve_stage(scenario, &fitted.model, config);
     progress.tick();

@@ -78,30 +78,43 @@ fn opt(x: Option<f64>, digits: usize) -> String {
 }
 
 fn fit_table(fit: &[FittedAction]) -> Block {
+    let ci = |v: Option<f64>, c: Option<[f64; 2]>, d: usize| match (v, c) {
+        (Some(a), Some(c)) => format!("{a:.d$} [{:.d$}, {:.d$}]", c[0], c[1]),
+        _ => "—".into(),
+    };
     Block::Table(
         header(&[
             "action",
             "rows",
-            "α (95 % CI)",
-            "β (95 % CI)",
+            "α (95 % CI, LM)",
+            "α bootstrap 95 %",
+            "β (95 % CI, LM)",
+            "β bootstrap 95 %",
             "w_0",
+            "coverage of ±w_0",
             "paper α",
             "paper β",
         ]),
         fit.iter()
             .map(|f| {
+                let boot = f.bootstrap.as_ref();
                 vec![
                     f.action.clone(),
                     f.rows.to_string(),
                     match (f.alpha, f.alpha_ci95) {
-                        (Some(a), Some(ci)) => format!("{a:.5} [{:.5}, {:.5}]", ci[0], ci[1]),
+                        (Some(_), Some(_)) => ci(f.alpha, f.alpha_ci95, 5),
                         _ => f.kind.to_string(),
                     },
-                    match (f.beta, f.beta_ci95) {
-                        (Some(a), Some(ci)) => format!("{a:.3} [{:.3}, {:.3}]", ci[0], ci[1]),
-                        _ => "—".into(),
-                    },
+                    boot.map_or("—".into(), |b| {
+                        format!("[{:.5}, {:.5}]", b.alpha_ci95[0], b.alpha_ci95[1])
+                    }),
+                    ci(f.beta, f.beta_ci95, 3),
+                    boot.map_or("—".into(), |b| {
+                        format!("[{:.3}, {:.3}]", b.beta_ci95[0], b.beta_ci95[1])
+                    }),
                     format!("{:.2e}", f.w0),
+                    f.coverage
+                        .map_or("—".into(), |c| format!("{:.1} %", 100.0 * c)),
                     opt(f.paper_alpha, 5),
                     opt(f.paper_beta, 2),
                 ]
@@ -309,8 +322,13 @@ fn fit_section(b: &mut Vec<Block>, r: &ReproduceResults) {
     let c = &r.config.collect;
     b.push(Block::Heading(2, "Fitted error-growth models".to_owned()));
     b.push(Block::Para(format!(
-        "{} transitions from {} SLAM runs (protocol: every forward/backward speed pair, {} seed(s) each, {} decision steps per run, turning back above {}·δ and forward again below {}·δ). α is in magnitude form: negative where an action shrinks |p| — the paper's backward coefficients are shown negated for comparison. Rotations keep |p| (the paper's f_9(p) = −p) with w_0 the largest change seen.",
-        r.transitions, r.collection_runs, c.seeds_per_pair, c.steps_per_run, c.upper_factor, c.lower_factor
+        "{} transitions from {} SLAM runs (protocol: every forward/backward speed pair, {} seed(s) each, {} decision steps per run, turning back above {}·δ and forward again below {}·δ). α is in magnitude form: negative where an action shrinks |p| — the paper's backward coefficients are shown negated for comparison. Rotations keep |p| (the paper's f_9(p) = −p). Each w_0 is {} of the action's model errors (for rotations, of the observed changes |p_k+1 − p_k|); the coverage column is the share of the action's transitions that lie inside f(p_k) ± w_0, so the DP's worst case over |w| ≤ w_0 (eq. 16) is exceeded by the rest. The LM intervals assume independent errors; the bootstrap intervals resample whole collection runs with replacement ({} replicates, refitting every action): where they are wider, consecutive transitions of a run are not independent (they share the run's map).",
+        r.transitions, r.collection_runs, c.seeds_per_pair, c.steps_per_run, c.upper_factor, c.lower_factor,
+        match r.config.w0_rule {
+            crate::model::fit::W0Rule::MaxAbs => "the largest absolute value".to_owned(),
+            crate::model::fit::W0Rule::Quantile(q) => format!("the {q} quantile of the absolute values"),
+        },
+        r.config.bootstrap
     )));
     b.push(fit_table(&r.fit));
 }

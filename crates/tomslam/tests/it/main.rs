@@ -14,6 +14,7 @@ mod ekf_update;
 mod behaviour;
 mod mission;
 // Data collection, error-growth models and their fit.
+mod bounds;
 mod collect;
 mod fit_nist;
 mod fit_synthetic;
