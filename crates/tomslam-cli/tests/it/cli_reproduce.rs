@@ -42,6 +42,8 @@ fn quick_pipeline_writes_a_consistent_deterministic_report() {
         "pose_error.png",
         "trajectory.svg",
         "fit.png",
+        "prediction.png",
+        "prediction.svg",
     ] {
         let p = a.path().join(f);
         assert!(

@@ -183,8 +183,8 @@ pub struct ReproduceArtefacts {
     pub variants: Vec<(ControllerKey, Variant)>,
     /// The collected transitions.
     pub data: Vec<Transition>,
-    /// A recorded run (base seed) of the planner, the best DP law and the paper's heuristic
-    /// (those that ran).
+    /// A recorded run (base seed) of the planner, the best DP law, the paper's heuristic and
+    /// the DP law on the fitted model (those that ran).
     pub runs: Vec<(ControllerKey, MissionLog)>,
     /// Wall-clock planning times: the open-loop plan (s) and the planner's decisions in the
     /// Monte Carlo runs (not deterministic, so not in the results).
@@ -268,7 +268,10 @@ pub fn reproduce(
         gaps_to_plan(&mut evaluation.controllers, plan);
     }
     let best = best_dp(&evaluation.controllers).unwrap_or(ControllerKey::Dp);
-    let keys = [ControllerKey::Planner, best, ControllerKey::Heuristic];
+    let mut keys = vec![ControllerKey::Planner, best, ControllerKey::Heuristic];
+    if best != ControllerKey::Dp {
+        keys.push(ControllerKey::Dp);
+    }
     let recorded = record_runs(scenario, &candidates, &keys, config.seed, progress)?;
     let mut results = assemble(
         scenario, config, &data, runs, &fitted, &laws, evaluation, sweep, best,

@@ -312,6 +312,9 @@ fn figures_section(b: &mut Vec<Block>, r: &ReproduceResults) {
     }
     b.push(fig("pose_error", format!("Estimation error of the robot pose in x, y and φ under the best DP law ({}) with the filter's ±2σ (95 %) bounds (paper Fig. 3).", r.best_dp)));
     b.push(fig("trajectory", format!("p_k and d_k at the decision steps for the planner, the best DP law ({}) and the paper's heuristic on the same seed.", r.best_dp)));
+    if r.controller(ControllerKey::Dp).is_some() {
+        b.push(fig("prediction", "The fitted model against SLAM along the DP law's closed-loop run on the base seed: at each decision step the model's prediction f_i(p_k) with its bound ± w_0 (red, grey whisker) and the p_k+1 the filter realised (blue); below, the prediction error p_k+1 − f_i(p_k) against ± w_0, green inside the bound and red outside it (counts in the legend).".into()));
+    }
     b.push(fig(
         "fit",
         "Collected transitions (p_k, p_k+1) per action and the fitted curves.".into(),
@@ -331,6 +334,48 @@ fn fit_section(b: &mut Vec<Block>, r: &ReproduceResults) {
         r.config.bootstrap
     )));
     b.push(fit_table(&r.fit));
+    if let Some(t) = published_table(&r.fit) {
+        b.push(Block::Para(format!(
+            "Fitted against published (Section IV-A), per action with the paper's coefficients: α (relative difference of the magnitudes) and β (difference), with their intervals in the table above, and the increment f_i(p) − p = α p^β at p = {} (fitted / published, relative difference of the magnitudes). α and β trade off against each other over the narrow range of p, so the increments are the comparable quantity.",
+            INCREMENT_AT.map(|p| p.to_string()).join(", ")
+        )));
+        b.push(t);
+    }
+}
+
+/// The error bounds at which the report compares fitted and published increments.
+const INCREMENT_AT: [f64; 3] = [0.002, 0.005, 0.01];
+
+/// The fitted coefficients and increments beside the paper's, for actions that have both.
+fn published_table(fit: &[FittedAction]) -> Option<Block> {
+    // Magnitudes: backward actions have negative α and increments in magnitude form.
+    let rel = |a: f64, b: f64| format!("{:+.0} %", 100.0 * (a.abs() - b.abs()) / b.abs());
+    let rows: Vec<Vec<String>> = fit
+        .iter()
+        .filter_map(|f| {
+            let (a, b, pa, pb) = (f.alpha?, f.beta?, f.paper_alpha?, f.paper_beta?);
+            let mut row = vec![
+                f.action.clone(),
+                format!("{a:.5} / {pa:.5} ({})", rel(a, pa)),
+                format!("{b:.3} / {pb:.2} ({:+.2})", b - pb),
+            ];
+            row.extend(INCREMENT_AT.iter().map(|&p| {
+                let (ours, paper) = (a * p.powf(b), pa * p.powf(pb));
+                format!("{ours:.2e} / {paper:.2e} ({})", rel(ours, paper))
+            }));
+            Some(row)
+        })
+        .collect();
+    if rows.is_empty() {
+        return None;
+    }
+    let mut h = vec![
+        "action".to_owned(),
+        "α fitted / paper".to_owned(),
+        "β fitted / paper".to_owned(),
+    ];
+    h.extend(INCREMENT_AT.iter().map(|p| format!("increment at p = {p}")));
+    Some(Block::Table(h, rows))
 }
 
 fn dp_section(b: &mut Vec<Block>, r: &ReproduceResults) {
@@ -461,9 +506,15 @@ fn paper_solver_item(r: &ReproduceResults) -> String {
     let tail = "tomslam's default solver is certified: its V is an upper bound that the law achieves on the model, with a lower bound beside it.";
     match (&r.paper_solver, &r.paper_solver_not_run) {
         (Some(p), _) => format!(
-            "{lead} The paper gives only the range of computation 0 ≤ d ≤ d0; successors of backward actions beyond the start reuse the value at d0 here (`--beyond-start clamp`), and with that reading the iteration on the published model is {} after {} sweeps (the paper reports {}), V(0, d0) ≈ {:.0} s. Forbidding those actions instead (`--beyond-start forbid`) leaves nodes near the start with a high p only the rotation, whose values then grow by the rotation's duration every sweep, so that iteration never stops. Its law {} on the coarse grid: interpolation averages the values of better and worse nodes. {tail}",
-            p.termination,
-            p.iterations,
+            "{lead} The paper gives only the range of computation 0 ≤ d ≤ d0; successors of backward actions beyond the start reuse the value at d0 here (`--beyond-start clamp`), and with that reading the iteration on the published model {} (the paper reports {} sweeps), V(0, d0) ≈ {:.0} s. Forbidding those actions instead (`--beyond-start forbid`) leaves nodes near the start with a high p only the rotation, whose values then grow by the rotation's duration every sweep, so that iteration never stops. Its law {} on the coarse grid: interpolation averages the values of better and worse nodes. {tail}",
+            match p.termination {
+                crate::dp::Termination::Converged =>
+                    format!("converges in {} sweeps", p.iterations),
+                crate::dp::Termination::MaxIterations => format!(
+                    "stops at its limit of {} sweeps without converging",
+                    p.iterations
+                ),
+            },
             p.paper_iterations,
             p.v_start_s,
             p.rollout_time_s.map_or(
@@ -662,11 +713,7 @@ fn write_data(
         ),
     ];
     for (key, log) in &artefacts.runs {
-        let name = if key.is_dp_law() {
-            "dp".to_owned()
-        } else {
-            key.to_string()
-        };
+        let name = key.to_string();
         outputs.push((
             format!("{name}_steps.csv"),
             super::mission::steps_csv(&log.steps)?,
@@ -681,7 +728,37 @@ fn write_data(
     Ok(files)
 }
 
-/// The map, pose-error, trajectory, fit and DP figures.
+/// The model's prediction `f_i(p_k) ± w_i0` against the `p_{k+1}` SLAM realised, at each
+/// decision step of a recorded run.
+pub fn prediction_figure(
+    log: &MissionLog,
+    model: &crate::model::Model,
+    delta: f64,
+) -> super::plot::prediction::PredictionFigure {
+    let steps = log
+        .steps
+        .windows(2)
+        .filter_map(|w| {
+            let a = &model.actions[model.action_index(&w[0].action)?];
+            Some(super::plot::prediction::PredictedStep {
+                time_s: w[1].time_s,
+                predicted: a.p_map.eval(w[0].p),
+                w0: a.w0,
+                realised: w[1].p,
+            })
+        })
+        .collect();
+    super::plot::prediction::PredictionFigure {
+        title: format!(
+            "Fitted model against SLAM along the DP law's run (seed {}, {:.0} s)",
+            log.summary.seed, log.summary.time_s
+        ),
+        steps,
+        delta,
+    }
+}
+
+/// The map, pose-error, trajectory, prediction, fit and DP figures.
 fn write_figures(
     scenario: &Scenario,
     results: &ReproduceResults,
@@ -715,6 +792,10 @@ fn write_figures(
         );
         let trajectory = trajectory_figure(&runs, results.delta);
         files.extend(super::plot::save(&trajectory, &dir.join("trajectory"))?);
+    }
+    if let Some(dp) = artefacts.run(ControllerKey::Dp) {
+        let fig = prediction_figure(dp, &artefacts.fitted.model, results.delta);
+        files.extend(super::plot::save(&fig, &dir.join("prediction"))?);
     }
     let fit = super::plot::fit_curves::fit_figure(
         &artefacts.fitted.report,
