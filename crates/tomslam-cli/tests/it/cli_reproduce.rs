@@ -42,6 +42,8 @@ fn quick_pipeline_writes_a_consistent_deterministic_report() {
         "pose_error.png",
         "trajectory.svg",
         "fit.png",
+        "prediction.png",
+        "prediction.svg",
     ] {
         let p = a.path().join(f);
         assert!(
@@ -134,6 +136,9 @@ fn bad_reproduce_options_fail_cleanly() {
     for args in [
         vec!["reproduce", "--runs", "0"],
         vec!["reproduce", "--scenario", "/nonexistent.toml"],
+        vec!["reproduce", "--w0-quantile", "1.5"],
+        vec!["reproduce", "--w0-quantile", "nan"],
+        vec!["reproduce", "--bootstrap", "1000000"],
     ] {
         let out = tomslam()
             .args(&args)

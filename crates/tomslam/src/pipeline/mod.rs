@@ -57,6 +57,8 @@ pub struct ReproduceConfig {
     pub w0_rule: W0Rule,
     /// The planner's margin below `δ` (units of `p`).
     pub planner_margin: f64,
+    /// Bootstrap replicates over collection runs for the α, β intervals (0: none).
+    pub bootstrap: usize,
 }
 
 impl ReproduceConfig {
@@ -72,6 +74,7 @@ impl ReproduceConfig {
             sweep_lower_fractions: vec![0.2, 0.4, 0.6, 0.8],
             w0_rule: W0Rule::Quantile(0.5),
             planner_margin: 0.0005,
+            bootstrap: 200,
         }
     }
 
@@ -83,6 +86,7 @@ impl ReproduceConfig {
             runs: 3,
             n_p: 1200,
             sweep_lower_fractions: vec![0.3, 0.6],
+            bootstrap: 20,
             ..Self::full(scenario, seed)
         }
     }
@@ -135,6 +139,11 @@ pub struct ReproduceResults {
     pub dp_paper_model: Option<DpSummary>,
     /// Why that has no value from the start, if it has none.
     pub dp_paper_model_infeasible: Option<String>,
+    /// The paper's own solver (Section III-C) on its published model.
+    pub paper_solver: Option<solve::PaperSolverSummary>,
+    /// Why it did not run, if it did not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paper_solver_not_run: Option<String>,
     /// The open-loop plan from the start on the filter's covariance recursion.
     pub open_loop: Option<OpenLoopPlan>,
     /// Why there is none, if there is none.
@@ -174,8 +183,8 @@ pub struct ReproduceArtefacts {
     pub variants: Vec<(ControllerKey, Variant)>,
     /// The collected transitions.
     pub data: Vec<Transition>,
-    /// A recorded run (base seed) of the planner, the best DP law and the paper's heuristic
-    /// (those that ran).
+    /// A recorded run (base seed) of the planner, the best DP law, the paper's heuristic and
+    /// the DP law on the fitted model (those that ran).
     pub runs: Vec<(ControllerKey, MissionLog)>,
     /// Wall-clock planning times: the open-loop plan (s) and the planner's decisions in the
     /// Monte Carlo runs (not deterministic, so not in the results).
@@ -222,7 +231,11 @@ pub fn reproduce(
     progress.stage("collect", runs as u64);
     let data = collect(scenario, &config.collect, config.seed, progress)?;
     progress.stage("fit + solve + plan", 3);
-    let fitted = fit::fit_stage(scenario, &data, config.w0_rule)?;
+    let boot = fit::BootstrapConfig {
+        replicates: config.bootstrap,
+        seed: config.seed,
+    };
+    let fitted = fit::fit_stage(scenario, &data, config.w0_rule, boot)?;
     progress.tick();
     let laws = solve::solve_stage(scenario, &fitted.model, config);
     progress.tick();
@@ -255,7 +268,10 @@ pub fn reproduce(
         gaps_to_plan(&mut evaluation.controllers, plan);
     }
     let best = best_dp(&evaluation.controllers).unwrap_or(ControllerKey::Dp);
-    let keys = [ControllerKey::Planner, best, ControllerKey::Heuristic];
+    let mut keys = vec![ControllerKey::Planner, best, ControllerKey::Heuristic];
+    if best != ControllerKey::Dp {
+        keys.push(ControllerKey::Dp);
+    }
     let recorded = record_runs(scenario, &candidates, &keys, config.seed, progress)?;
     let mut results = assemble(
         scenario, config, &data, runs, &fitted, &laws, evaluation, sweep, best,
@@ -363,6 +379,8 @@ fn assemble(
         dp_infeasible: laws.fitted.as_ref().err().cloned(),
         dp_paper_model: laws.published.as_ref().ok().map(|v| v.summary.clone()),
         dp_paper_model_infeasible: laws.published.as_ref().err().cloned(),
+        paper_solver: laws.paper_solver.as_ref().ok().cloned(),
+        paper_solver_not_run: laws.paper_solver.as_ref().err().cloned(),
         open_loop: None,
         open_loop_infeasible: None,
         controllers: evaluation.controllers,

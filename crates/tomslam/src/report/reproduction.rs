@@ -78,30 +78,43 @@ fn opt(x: Option<f64>, digits: usize) -> String {
 }
 
 fn fit_table(fit: &[FittedAction]) -> Block {
+    let ci = |v: Option<f64>, c: Option<[f64; 2]>, d: usize| match (v, c) {
+        (Some(a), Some(c)) => format!("{a:.d$} [{:.d$}, {:.d$}]", c[0], c[1]),
+        _ => "—".into(),
+    };
     Block::Table(
         header(&[
             "action",
             "rows",
-            "α (95 % CI)",
-            "β (95 % CI)",
+            "α (95 % CI, LM)",
+            "α bootstrap 95 %",
+            "β (95 % CI, LM)",
+            "β bootstrap 95 %",
             "w_0",
+            "coverage of ±w_0",
             "paper α",
             "paper β",
         ]),
         fit.iter()
             .map(|f| {
+                let boot = f.bootstrap.as_ref();
                 vec![
                     f.action.clone(),
                     f.rows.to_string(),
                     match (f.alpha, f.alpha_ci95) {
-                        (Some(a), Some(ci)) => format!("{a:.5} [{:.5}, {:.5}]", ci[0], ci[1]),
+                        (Some(_), Some(_)) => ci(f.alpha, f.alpha_ci95, 5),
                         _ => f.kind.to_string(),
                     },
-                    match (f.beta, f.beta_ci95) {
-                        (Some(a), Some(ci)) => format!("{a:.3} [{:.3}, {:.3}]", ci[0], ci[1]),
-                        _ => "—".into(),
-                    },
+                    boot.map_or("—".into(), |b| {
+                        format!("[{:.5}, {:.5}]", b.alpha_ci95[0], b.alpha_ci95[1])
+                    }),
+                    ci(f.beta, f.beta_ci95, 3),
+                    boot.map_or("—".into(), |b| {
+                        format!("[{:.3}, {:.3}]", b.beta_ci95[0], b.beta_ci95[1])
+                    }),
                     format!("{:.2e}", f.w0),
+                    f.coverage
+                        .map_or("—".into(), |c| format!("{:.1} %", 100.0 * c)),
                     opt(f.paper_alpha, 5),
                     opt(f.paper_beta, 2),
                 ]
@@ -299,6 +312,9 @@ fn figures_section(b: &mut Vec<Block>, r: &ReproduceResults) {
     }
     b.push(fig("pose_error", format!("Estimation error of the robot pose in x, y and φ under the best DP law ({}) with the filter's ±2σ (95 %) bounds (paper Fig. 3).", r.best_dp)));
     b.push(fig("trajectory", format!("p_k and d_k at the decision steps for the planner, the best DP law ({}) and the paper's heuristic on the same seed.", r.best_dp)));
+    if r.controller(ControllerKey::Dp).is_some() {
+        b.push(fig("prediction", "The fitted model against SLAM along the DP law's closed-loop run on the base seed: at each decision step the model's prediction f_i(p_k) with its bound ± w_0 (red, grey whisker) and the p_k+1 the filter realised (blue); below, the prediction error p_k+1 − f_i(p_k) against ± w_0, green inside the bound and red outside it (counts in the legend).".into()));
+    }
     b.push(fig(
         "fit",
         "Collected transitions (p_k, p_k+1) per action and the fitted curves.".into(),
@@ -309,10 +325,57 @@ fn fit_section(b: &mut Vec<Block>, r: &ReproduceResults) {
     let c = &r.config.collect;
     b.push(Block::Heading(2, "Fitted error-growth models".to_owned()));
     b.push(Block::Para(format!(
-        "{} transitions from {} SLAM runs (protocol: every forward/backward speed pair, {} seed(s) each, {} decision steps per run, turning back above {}·δ and forward again below {}·δ). α is in magnitude form: negative where an action shrinks |p| — the paper's backward coefficients are shown negated for comparison. Rotations keep |p| (the paper's f_9(p) = −p) with w_0 the largest change seen.",
-        r.transitions, r.collection_runs, c.seeds_per_pair, c.steps_per_run, c.upper_factor, c.lower_factor
+        "{} transitions from {} SLAM runs (protocol: every forward/backward speed pair, {} seed(s) each, {} decision steps per run, turning back above {}·δ and forward again below {}·δ). α is in magnitude form: negative where an action shrinks |p| — the paper's backward coefficients are shown negated for comparison. Rotations keep |p| (the paper's f_9(p) = −p). Each w_0 is {} of the action's model errors (for rotations, of the observed changes |p_k+1 − p_k|); the coverage column is the share of the action's transitions that lie inside f(p_k) ± w_0, so the DP's worst case over |w| ≤ w_0 (eq. 16) is exceeded by the rest. The LM intervals assume independent errors; the bootstrap intervals resample whole collection runs with replacement ({} replicates, refitting every action): where they are wider, consecutive transitions of a run are not independent (they share the run's map).",
+        r.transitions, r.collection_runs, c.seeds_per_pair, c.steps_per_run, c.upper_factor, c.lower_factor,
+        match r.config.w0_rule {
+            crate::model::fit::W0Rule::MaxAbs => "the largest absolute value".to_owned(),
+            crate::model::fit::W0Rule::Quantile(q) => format!("the {q} quantile of the absolute values"),
+        },
+        r.config.bootstrap
     )));
     b.push(fit_table(&r.fit));
+    if let Some(t) = published_table(&r.fit) {
+        b.push(Block::Para(format!(
+            "Fitted against published (Section IV-A), per action with the paper's coefficients: α (relative difference of the magnitudes) and β (difference), with their intervals in the table above, and the increment f_i(p) − p = α p^β at p = {} (fitted / published, relative difference of the magnitudes). α and β trade off against each other over the narrow range of p, so the increments are the comparable quantity.",
+            INCREMENT_AT.map(|p| p.to_string()).join(", ")
+        )));
+        b.push(t);
+    }
+}
+
+/// The error bounds at which the report compares fitted and published increments.
+const INCREMENT_AT: [f64; 3] = [0.002, 0.005, 0.01];
+
+/// The fitted coefficients and increments beside the paper's, for actions that have both.
+fn published_table(fit: &[FittedAction]) -> Option<Block> {
+    // Magnitudes: backward actions have negative α and increments in magnitude form.
+    let rel = |a: f64, b: f64| format!("{:+.0} %", 100.0 * (a.abs() - b.abs()) / b.abs());
+    let rows: Vec<Vec<String>> = fit
+        .iter()
+        .filter_map(|f| {
+            let (a, b, pa, pb) = (f.alpha?, f.beta?, f.paper_alpha?, f.paper_beta?);
+            let mut row = vec![
+                f.action.clone(),
+                format!("{a:.5} / {pa:.5} ({})", rel(a, pa)),
+                format!("{b:.3} / {pb:.2} ({:+.2})", b - pb),
+            ];
+            row.extend(INCREMENT_AT.iter().map(|&p| {
+                let (ours, paper) = (a * p.powf(b), pa * p.powf(pb));
+                format!("{ours:.2e} / {paper:.2e} ({})", rel(ours, paper))
+            }));
+            Some(row)
+        })
+        .collect();
+    if rows.is_empty() {
+        return None;
+    }
+    let mut h = vec![
+        "action".to_owned(),
+        "α fitted / paper".to_owned(),
+        "β fitted / paper".to_owned(),
+    ];
+    h.extend(INCREMENT_AT.iter().map(|p| format!("increment at p = {p}")));
+    Some(Block::Table(h, rows))
 }
 
 fn dp_section(b: &mut Vec<Block>, r: &ReproduceResults) {
@@ -437,6 +500,33 @@ fn exponents(r: &ReproduceResults) -> String {
         .join(", ")
 }
 
+/// What the paper's own solver does on its model, with the boundary convention it needs.
+fn paper_solver_item(r: &ReproduceResults) -> String {
+    let lead = "The paper solves the dynamic program by value iteration from V_0 = 0 on a 100 × 100 signed-p grid with interpolation (`tomslam solve --solver paper` runs it as written).";
+    let tail = "tomslam's default solver is certified: its V is an upper bound that the law achieves on the model, with a lower bound beside it.";
+    match (&r.paper_solver, &r.paper_solver_not_run) {
+        (Some(p), _) => format!(
+            "{lead} The paper gives only the range of computation 0 ≤ d ≤ d0; successors of backward actions beyond the start reuse the value at d0 here (`--beyond-start clamp`), and with that reading the iteration on the published model {} (the paper reports {} sweeps), V(0, d0) ≈ {:.0} s. Forbidding those actions instead (`--beyond-start forbid`) leaves nodes near the start with a high p only the rotation, whose values then grow by the rotation's duration every sweep, so that iteration never stops. Its law {} on the coarse grid: interpolation averages the values of better and worse nodes. {tail}",
+            match p.termination {
+                crate::dp::Termination::Converged =>
+                    format!("converges in {} sweeps", p.iterations),
+                crate::dp::Termination::MaxIterations => format!(
+                    "stops at its limit of {} sweeps without converging",
+                    p.iterations
+                ),
+            },
+            p.paper_iterations,
+            p.v_start_s,
+            p.rollout_time_s.map_or(
+                "does not reach the destination on its own model".to_owned(),
+                |t| format!("takes {t:.0} s on its own model")
+            )
+        ),
+        (None, Some(e)) => format!("{lead} It was not run here: {e}. {tail}"),
+        (None, None) => format!("{lead} {tail}"),
+    }
+}
+
 fn differences_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceResults) {
     b.push(Block::Heading(
         2,
@@ -462,7 +552,7 @@ fn differences_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceRes
         ));
     }
     items.extend([
-        "The paper solves the dynamic program by value iteration on a 100 × 100 signed-p grid with interpolation (`tomslam solve --solver paper` runs it as written). tomslam's default solver is certified: its V is an upper bound that the law achieves on the model, with a lower bound beside it.".to_owned(),
+        paper_solver_item(r),
         "The paper's heuristic checks p only when an action ends, so it passes δ before turning back; its share of steps with p > δ is in the table. The DP law keeps p ≤ δ on the model, and in SLAM up to the model's error.".to_owned(),
         "The figures are drawn from one seed (the base seed); the table is over all seeds.".to_owned(),
     ]);
@@ -623,11 +713,7 @@ fn write_data(
         ),
     ];
     for (key, log) in &artefacts.runs {
-        let name = if key.is_dp_law() {
-            "dp".to_owned()
-        } else {
-            key.to_string()
-        };
+        let name = key.to_string();
         outputs.push((
             format!("{name}_steps.csv"),
             super::mission::steps_csv(&log.steps)?,
@@ -642,7 +728,37 @@ fn write_data(
     Ok(files)
 }
 
-/// The map, pose-error, trajectory, fit and DP figures.
+/// The model's prediction `f_i(p_k) ± w_i0` against the `p_{k+1}` SLAM realised, at each
+/// decision step of a recorded run.
+pub fn prediction_figure(
+    log: &MissionLog,
+    model: &crate::model::Model,
+    delta: f64,
+) -> super::plot::prediction::PredictionFigure {
+    let steps = log
+        .steps
+        .windows(2)
+        .filter_map(|w| {
+            let a = &model.actions[model.action_index(&w[0].action)?];
+            Some(super::plot::prediction::PredictedStep {
+                time_s: w[1].time_s,
+                predicted: a.p_map.eval(w[0].p),
+                w0: a.w0,
+                realised: w[1].p,
+            })
+        })
+        .collect();
+    super::plot::prediction::PredictionFigure {
+        title: format!(
+            "Fitted model against SLAM along the DP law's run (seed {}, {:.0} s)",
+            log.summary.seed, log.summary.time_s
+        ),
+        steps,
+        delta,
+    }
+}
+
+/// The map, pose-error, trajectory, prediction, fit and DP figures.
 fn write_figures(
     scenario: &Scenario,
     results: &ReproduceResults,
@@ -676,6 +792,10 @@ fn write_figures(
         );
         let trajectory = trajectory_figure(&runs, results.delta);
         files.extend(super::plot::save(&trajectory, &dir.join("trajectory"))?);
+    }
+    if let Some(dp) = artefacts.run(ControllerKey::Dp) {
+        let fig = prediction_figure(dp, &artefacts.fitted.model, results.delta);
+        files.extend(super::plot::save(&fig, &dir.join("prediction"))?);
     }
     let fit = super::plot::fit_curves::fit_figure(
         &artefacts.fitted.report,
