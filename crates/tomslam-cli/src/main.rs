@@ -32,6 +32,7 @@ mod reproduce;
 mod scenario_cmd;
 mod simulate;
 mod solve;
+mod sweep;
 mod variants;
 
 use clap::{Parser, Subcommand};
@@ -78,6 +79,10 @@ enum Command {
     /// Check the filter's consistency: the mean NEES over seeded runs, per scan, against the
     /// 95 % χ² band, for the standard and the first-estimates EKF.
     Consistency(consistency::ConsistencyArgs),
+    /// Run a sweep: controllers × scenario variants (a grid of scenario fields) × seeds,
+    /// whole or one shard of it (`--shard I/N`, for Slurm job arrays or Kubernetes indexed
+    /// jobs), and merge shards (`sweep merge`) into the same result however it was sharded.
+    Sweep(sweep::SweepArgs),
     /// Measure the speed of the filter and of a whole mission (`bench`), or of the DP solver
     /// (`bench solve`).
     Bench(bench::BenchArgs),
@@ -96,6 +101,7 @@ fn run() -> anyhow::Result<()> {
         Command::Plan(a) => plan::run(&a),
         Command::Variants(a) => variants::run(&a),
         Command::Consistency(a) => consistency::run(&a),
+        Command::Sweep(a) => sweep::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }

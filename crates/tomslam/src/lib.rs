@@ -28,7 +28,9 @@
 //! * [`controllers`] — controller specs (`hysteresis`, `script:…`, `law:FILE`, `planner`): one
 //!   syntax for the command line, the Python package and sweeps;
 //! * [`pipeline`] — the paper end to end as stages: collect, fit, solve, evaluate;
-//! * [`report`] — results, figures and exporters.
+//! * [`report`] — results, figures and exporters, including MCAP recordings of a mission;
+//! * [`sweep`] — sweeps of controllers × scenario variants × seeds, keyed per run, sharded
+//!   over any engine and merged into the same bytes however they were sharded.
 
 #![warn(clippy::expect_used, clippy::too_many_lines)]
 
@@ -61,3 +63,5 @@ pub mod controllers;
 pub mod pipeline;
 
 pub mod report;
+
+pub mod sweep;

@@ -20,6 +20,7 @@ const LAYERS: &[&[&str]] = &[
     &["controllers"],
     &["pipeline"],
     &["report"],
+    &["sweep"],
 ];
 
 fn rank(module: &str) -> Option<usize> {

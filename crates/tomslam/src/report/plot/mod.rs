@@ -29,6 +29,7 @@ pub mod map;
 pub mod nees;
 pub mod plan;
 pub mod pose_error;
+pub mod sweep;
 pub mod timeseries;
 
 use plotters::coord::Shift;
