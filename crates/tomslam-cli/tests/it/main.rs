@@ -9,3 +9,4 @@ mod cli_plan;
 mod cli_reproduce;
 mod cli_simulate;
 mod cli_solve;
+mod cli_sweep;

@@ -33,3 +33,5 @@ mod hardening;
 mod parsers;
 // The structure of the library.
 mod layers;
+// Sweeps and exports.
+mod sweep;
