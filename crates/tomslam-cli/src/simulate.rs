@@ -3,8 +3,9 @@
 use crate::common::{controller_from_spec, load_scenario, progress};
 use anyhow::{Context, Result};
 use clap::Args;
-use std::path::PathBuf;
-use tomslam::mission::{RunOptions, run_mission};
+use std::path::{Path, PathBuf};
+use tomslam::mission::{MissionLog, RunOptions, run_mission};
+use tomslam::scenario::Scenario;
 
 /// Options of `tomslam simulate`.
 #[derive(Args)]
@@ -32,6 +33,30 @@ pub struct SimulateArgs {
     /// pose_error.{png,svg}.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Also write the mission as an MCAP recording (Foxglove schemas, JSON messages, log
+    /// times = simulated time): true and estimated pose, the pose covariance ellipse, beacons
+    /// and their estimates, laser returns, and p and d at each decision step. Open it in
+    /// Foxglove or read it with any MCAP reader.
+    #[arg(long, value_name = "FILE")]
+    pub mcap: Option<PathBuf>,
+}
+
+/// Writes the MCAP recording to `path` through a temporary file renamed into place.
+fn write_mcap_file(path: &Path, scenario: &Scenario, log: &MissionLog) -> Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".partial");
+    let tmp = PathBuf::from(tmp);
+    let file = std::fs::File::create(&tmp)
+        .with_context(|| format!("--mcap {}: cannot create the file", path.display()))?;
+    let written = tomslam::report::mcap::write_mcap(std::io::BufWriter::new(file), scenario, log)
+        .map_err(anyhow::Error::from)
+        .and_then(|w| w.into_inner().map_err(|e| anyhow::anyhow!("{}", e.error())))
+        .and_then(|f| Ok(f.sync_all()?));
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e.context(format!("--mcap {}", path.display())));
+    }
+    std::fs::rename(&tmp, path).with_context(|| format!("--mcap {}", path.display()))
 }
 
 /// Runs `tomslam simulate`.
@@ -42,9 +67,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let log = run_mission(
         &scenario,
         controller.as_mut(),
-        &RunOptions {
-            seed: args.seed,
-            ..RunOptions::default()
+        &if args.mcap.is_some() {
+            tomslam::report::mcap::export_options(&scenario, args.seed)
+        } else {
+            RunOptions {
+                seed: args.seed,
+                ..RunOptions::default()
+            }
         },
     )
     .context("mission failed")?;
@@ -54,6 +83,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         .iter()
         .map(|f| out.final_path(f))
         .collect();
+    if let Some(path) = &args.mcap {
+        write_mcap_file(path, &scenario, &log)?;
+    }
     out.commit()?;
     let s = &log.summary;
     say!(
@@ -73,6 +105,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     );
     for f in files {
         say!("  wrote {}", f.display());
+    }
+    if let Some(path) = &args.mcap {
+        say!("  wrote {}", path.display());
     }
     Ok(())
 }

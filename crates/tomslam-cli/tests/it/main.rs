@@ -4,6 +4,7 @@ mod common;
 
 mod cli_consistency;
 mod cli_fit;
+mod cli_mcap;
 mod cli_outputs;
 mod cli_plan;
 mod cli_reproduce;

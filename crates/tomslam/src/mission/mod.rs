@@ -9,7 +9,7 @@ use crate::ekf::{EkfError, EkfSlam, LandmarkEstimate};
 use crate::geometry::{Pose2, wrap_angle};
 use crate::scenario::{DistanceSource, Scenario};
 use crate::sim::{TrueRobot, scan};
-use crate::world::{MotionNoise, SensorParams};
+use crate::world::{MotionNoise, Observation, SensorParams};
 use nalgebra::Matrix3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -36,6 +36,10 @@ pub struct RunOptions {
     /// Beacons whose landmark estimates every scan record carries (in
     /// [`ScanRecord::landmarks`]; only with `record_scans`). Default none.
     pub record_beacons: Vec<usize>,
+    /// Keep every scan's observations (range and bearing to each beacon seen) in
+    /// [`ScanRecord::returns`] (only with `record_scans`; for recordings such as MCAP).
+    /// Default off.
+    pub record_returns: bool,
 }
 
 impl Default for RunOptions {
@@ -47,6 +51,7 @@ impl Default for RunOptions {
             truth_noise_scale: 1.0,
             record_scans: true,
             record_beacons: Vec::new(),
+            record_returns: false,
         }
     }
 }
@@ -165,6 +170,9 @@ pub struct ScanRecord {
     /// [`RunOptions::record_beacons`], in state order (empty unless asked for).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub landmarks: Vec<LandmarkEstimate>,
+    /// The scan's observations as measured (empty unless [`RunOptions::record_returns`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub returns: Vec<Observation>,
 }
 
 /// Summary numbers of a run.
@@ -327,6 +335,11 @@ impl<'a> Loop<'a> {
                 observed: report.observed,
                 mean_nis: report.mean_nis,
                 landmarks: self.recorded_landmarks(),
+                returns: if self.options.record_returns {
+                    obs
+                } else {
+                    Vec::new()
+                },
             });
         }
         Ok(())

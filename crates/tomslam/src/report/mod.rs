@@ -1,6 +1,7 @@
 //! Reports: serialisable results and their exporters (CSV, JSON, Markdown, HTML, figures).
 
 pub mod consistency;
+pub mod mcap;
 pub mod mission;
 pub mod plot;
 pub mod reproduction;

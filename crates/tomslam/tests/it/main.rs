@@ -34,4 +34,5 @@ mod parsers;
 // The structure of the library.
 mod layers;
 // Sweeps and exports.
+mod export_mcap;
 mod sweep;
