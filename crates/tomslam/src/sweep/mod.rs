@@ -84,8 +84,8 @@ pub enum SweepError {
     Controller {
         /// The variant.
         variant: String,
-        /// The controller spec's error.
-        source: SpecError,
+        /// The controller spec's error (boxed: it is large).
+        source: Box<SpecError>,
     },
     /// A shard is not of the form `I/N` with `0 ≤ I < N`.
     #[error(

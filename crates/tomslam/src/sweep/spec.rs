@@ -680,7 +680,7 @@ fn make_variant(
             ControllerSpec::parse(&c.resolved, &scenario, false).map_err(|source| {
                 SweepError::Controller {
                     variant: variant.clone(),
-                    source,
+                    source: Box::new(source),
                 }
             })
         })

@@ -29,6 +29,9 @@ pub struct SweepFigure {
     pub series: Vec<SweepSeries>,
 }
 
+/// A panel's value of a series at a variant: `(mean, half-width of the error bar)`.
+type PanelValue = dyn Fn(&SweepSeries, usize) -> Option<(f64, f64)>;
+
 const COLOURS: [RGBColor; 6] = [
     BLUE,
     RED,
@@ -49,7 +52,7 @@ impl SweepFigure {
         &self,
         area: &DrawingArea<DB, Shift>,
         y_label: &str,
-        value: &dyn Fn(&SweepSeries, usize) -> Option<(f64, f64)>,
+        value: &PanelValue,
         with_x_labels: bool,
     ) -> Result<(), String> {
         let nv = self.variants.len().max(1);
