@@ -317,3 +317,18 @@ fn scenario_and_law_files_are_found_relative_to_the_spec() {
         before
     );
 }
+
+#[test]
+fn the_example_spec_loads_and_sweep_types_cross_threads() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/example.toml");
+    let spec = SweepSpec::from_file(&path).unwrap();
+    assert_eq!(spec.manifest().name, "example");
+    assert_eq!(spec.runs().len(), 80);
+    // A Python binding hands these to worker threads and processes.
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<SweepSpec>();
+    send_sync::<RunKey>();
+    send_sync::<RunRecord>();
+    send_sync::<tomslam::sweep::Merged>();
+    send_sync::<SweepError>();
+}
