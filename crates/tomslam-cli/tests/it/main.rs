@@ -4,8 +4,10 @@ mod common;
 
 mod cli_consistency;
 mod cli_fit;
+mod cli_mcap;
 mod cli_outputs;
 mod cli_plan;
 mod cli_reproduce;
 mod cli_simulate;
 mod cli_solve;
+mod cli_sweep;

@@ -35,3 +35,6 @@ mod hardening;
 mod parsers;
 // The structure of the library.
 mod layers;
+// Sweeps and exports.
+mod export_mcap;
+mod sweep;

@@ -30,6 +30,7 @@ pub mod nees;
 pub mod plan;
 pub mod pose_error;
 pub mod prediction;
+pub mod sweep;
 pub mod timeseries;
 
 use plotters::coord::Shift;
