@@ -15,7 +15,8 @@ pub struct CollectArgs {
     /// Base seed; run i uses a seed derived from it and i.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Output CSV with columns action,p_k,p_k1,d_k,heading,run,seed,step.
+    /// Output CSV with columns action,p_k,p_k1,d_k,heading,run,seed,step,d_min_m (d_min_m:
+    /// the smallest distance to the destination reached so far in the run, m).
     #[arg(long, default_value = "data.csv")]
     pub out: PathBuf,
 }

@@ -36,6 +36,10 @@ pub struct ReproduceArgs {
     /// 200, or 20 with --quick; 0 skips the bootstrap).
     #[arg(long)]
     pub bootstrap: Option<usize>,
+    /// Skip the models of new ground and of revisits and their two-law controller (the
+    /// paper's Section V idea), which run by default.
+    #[arg(long)]
+    pub no_two_models: bool,
 }
 
 /// Runs `tomslam reproduce`.
@@ -67,6 +71,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         );
         config.bootstrap = b;
     }
+    config.two_models = !args.no_two_models;
     let out = crate::common::OutDir::new(&args.out)?;
     let t0 = Instant::now();
     let bar = Bar(progress(1, "reproduce"));

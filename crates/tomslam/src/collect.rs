@@ -51,6 +51,24 @@ pub struct Transition {
     pub seed: u64,
     /// Decision step within the run.
     pub step: usize,
+    /// The furthest point along the path reached before the action: the smallest distance to
+    /// the destination over this and the earlier decision steps of the run (m). Empty in logs
+    /// written before the column existed.
+    #[serde(default)]
+    pub d_min_m: Option<f64>,
+}
+
+impl Transition {
+    /// Whether the action drove onto new ground: a forward action that ends beyond the
+    /// furthest point reached before it (`d_{k+1} < d_min`), so part of the corridor it
+    /// sees for the first time. `None` when the log lacks `d_min_m` or the action is not in
+    /// `actions`.
+    pub fn new_ground(&self, actions: &[crate::action::Action]) -> Option<bool> {
+        let d_min = self.d_min_m?;
+        let a = actions.iter().find(|a| a.name == self.action)?;
+        let forward = matches!(a.motion, Motion::Forward { .. });
+        Some(forward && self.d_k + a.delta_d_m() < d_min - 1e-9)
+    }
 }
 
 /// The protocol's controller for one (forward, backward) pair.
@@ -267,10 +285,15 @@ pub fn collect(
 
 /// The decision-step transitions of a mission log.
 pub fn transitions_of(log: &crate::mission::MissionLog, run: usize, seed: u64) -> Vec<Transition> {
+    let mut d_min = f64::INFINITY;
     log.steps
         .windows(2)
-        .filter(|w| !w[0].action.is_empty())
-        .map(|w| Transition {
+        .map(|w| {
+            d_min = d_min.min(w[0].d_m);
+            (w, d_min)
+        })
+        .filter(|(w, _)| !w[0].action.is_empty())
+        .map(|(w, d_min)| Transition {
             action: w[0].action.clone(),
             p_k: w[0].p,
             p_k1: w[1].p,
@@ -279,6 +302,7 @@ pub fn transitions_of(log: &crate::mission::MissionLog, run: usize, seed: u64) -
             run,
             seed,
             step: w[0].step,
+            d_min_m: Some(d_min),
         })
         .collect()
 }
@@ -291,7 +315,7 @@ pub fn run_count(scenario: &Scenario, config: &CollectConfig) -> usize {
         * config.seeds_per_pair.max(1)
 }
 
-/// The transitions as CSV with columns `action,p_k,p_k1,d_k,heading,run,seed,step`.
+/// The transitions as CSV with columns `action,p_k,p_k1,d_k,heading,run,seed,step,d_min_m`.
 pub fn transitions_csv(rows: &[Transition]) -> Result<Vec<u8>, csv::Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {

@@ -489,3 +489,102 @@ impl Controller for LawController {
         })
     }
 }
+
+/// Two DP laws for two regimes of the error growth, chosen online (the paper's Section V:
+/// several models, the matching one's law applied): one solved on a model fitted to transitions
+/// that drove onto **new ground** (forward past the furthest point reached so far), one on a
+/// model fitted to **revisits** (everything else: forward over corridor already driven,
+/// backward, rotations).
+///
+/// # Design
+/// The regime is a fact of the state that the p-only model cannot see — how far the robot has
+/// been — so the controller tracks the furthest point reached, `d_min` (the smallest distance
+/// to the destination seen at a decision step). At each step it asks the revisit law first; if
+/// that law's action is a forward drive that would end beyond `d_min`, or it has no action
+/// while the robot faces the destination at the frontier, the step is new ground and the
+/// new-ground law decides instead — if it has an action there; otherwise the revisit law
+/// does. Each law is optimal for a model that assumes its regime forever (the new-ground law
+/// that every advance is a first pass, so re-advancing after a retreat grows `p` as fast as
+/// the first time; the revisit law that no advance is), so the new-ground law may have no
+/// value far from the destination, and the switch is a heuristic combination, not an optimum
+/// of a model with `d_min` in its state (that would add a third dimension to the DP); its
+/// value is measured in the closed loop. Where the deciding law has no action, the revisit
+/// law's [`LawController`] recovery acts; recovery steps count in one counter.
+#[derive(Clone)]
+pub struct RegimeLawController {
+    new_ground: LawController,
+    revisit: LawController,
+    d_min_m: f64,
+    recoveries: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+    new_ground_steps: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl RegimeLawController {
+    /// The two laws (see [`LawController::new`] for the checks and the recovery).
+    pub fn new(new_ground: LawController, revisit: LawController) -> Self {
+        Self {
+            new_ground,
+            revisit,
+            d_min_m: f64::INFINITY,
+            recoveries: Default::default(),
+            new_ground_steps: Default::default(),
+        }
+    }
+
+    /// Decision steps, over all clones, taken by recovery rather than by a law.
+    pub fn recoveries(&self) -> std::sync::Arc<std::sync::atomic::AtomicUsize> {
+        self.recoveries.clone()
+    }
+
+    /// Decision steps, over all clones, decided by the new-ground law.
+    pub fn new_ground_steps(&self) -> std::sync::Arc<std::sync::atomic::AtomicUsize> {
+        self.new_ground_steps.clone()
+    }
+
+    /// Whether the step is on new ground (type docs).
+    fn on_new_ground(&self, ctx: &DecisionContext<'_>) -> bool {
+        if ctx.heading != Heading::TowardGoal {
+            return false;
+        }
+        match self.revisit.law.action(ctx.heading, ctx.p, ctx.d_m) {
+            Some(a) => {
+                let action = &ctx.actions[self.revisit.to_scenario[a]];
+                matches!(action.motion, Motion::Forward { .. })
+                    && ctx.d_m + action.delta_d_m() < self.d_min_m - 1e-9
+            }
+            None => ctx.d_m <= self.d_min_m + 1e-9,
+        }
+    }
+}
+
+impl Controller for RegimeLawController {
+    fn name(&self) -> String {
+        format!("{} / {}", self.new_ground.name(), self.revisit.name())
+    }
+
+    fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        use std::sync::atomic::Ordering::Relaxed;
+        self.d_min_m = self.d_min_m.min(ctx.d_m);
+        let has = |law: &LawController| {
+            law.law
+                .action(ctx.heading, ctx.p, ctx.d_m)
+                .is_some_and(|a| ctx.actions[law.to_scenario[a]].allowed(ctx.heading))
+        };
+        let law = if self.on_new_ground(ctx) && has(&self.new_ground) {
+            self.new_ground_steps.fetch_add(1, Relaxed);
+            &mut self.new_ground
+        } else {
+            &mut self.revisit
+        };
+        // Counted here from the law itself, not from the inner counter, which clones running
+        // in parallel share.
+        if !has(law) {
+            self.recoveries.fetch_add(1, Relaxed);
+        }
+        law.choose(ctx)
+    }
+
+    fn reset(&mut self) {
+        self.d_min_m = f64::INFINITY;
+    }
+}

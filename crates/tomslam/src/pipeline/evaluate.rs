@@ -43,6 +43,9 @@ pub enum ControllerKey {
     LookaheadMinError,
     /// The receding-horizon covariance planner ([`crate::plan`]).
     Planner,
+    /// Two DP laws, on models of new ground and of revisits, chosen online (Section V;
+    /// [`crate::control::RegimeLawController`]).
+    DpTwoModels,
 }
 
 impl ControllerKey {
@@ -63,6 +66,7 @@ impl std::fmt::Display for ControllerKey {
             ControllerKey::LookaheadProgress => "lookahead_progress",
             ControllerKey::LookaheadMinError => "lookahead_min_error",
             ControllerKey::Planner => "planner",
+            ControllerKey::DpTwoModels => "dp_two_models",
         })
     }
 }
@@ -227,6 +231,32 @@ fn law_entry(
     Ok(ControllerEntry {
         key,
         description: description.to_owned(),
+        recoveries: Some(c.recoveries()),
+        timing: None,
+        make: Box::new(move || Box::new(c.clone())),
+    })
+}
+
+/// The two-model controller on the laws solved on the new-ground and the revisit model.
+pub fn regime_entry(
+    laws: &Result<(super::solve::Variant, super::solve::Variant), String>,
+    scenario: &Scenario,
+    predictor: &Predictor,
+) -> Candidate {
+    let key = ControllerKey::DpTwoModels;
+    let skipped = |reason: String| Skipped { key, reason };
+    let (new_ground, revisit) = laws.as_ref().map_err(|e| skipped(e.clone()))?;
+    let law = |v: &super::solve::Variant, what: &str| {
+        LawController::new(v.law.clone(), &scenario.actions, predictor.clone(), what)
+            .map_err(|e| skipped(e.to_string()))
+    };
+    let c = crate::control::RegimeLawController::new(
+        law(new_ground, "new-ground law")?,
+        law(revisit, "revisit law")?,
+    );
+    Ok(ControllerEntry {
+        key,
+        description: "two DP laws, on models fitted to new ground and to revisits, switched online by the furthest point reached (Section V)".to_owned(),
         recoveries: Some(c.recoveries()),
         timing: None,
         make: Box::new(move || Box::new(c.clone())),

@@ -193,3 +193,28 @@ pub fn planner_findings(c: &[ControllerResult], open_loop: Option<&OpenLoopPlan>
     }
     out
 }
+
+/// The two-model controller (Section V) against the DP law on the pooled model, same seeds.
+pub fn two_model_findings(c: &[ControllerResult]) -> Vec<String> {
+    let get = |k| c.iter().find(|r| r.key == k);
+    let (Some(two), Some(pooled)) = (get(ControllerKey::DpTwoModels), get(ControllerKey::Dp))
+    else {
+        return Vec::new();
+    };
+    let steps = |r: &ControllerResult| r.stats.summaries.iter().map(|s| s.steps).sum::<usize>();
+    let line = |r: &ControllerResult| {
+        format!(
+            "{} ({:.1} % of decision steps over δ, {} of {} decision steps recovery, {:.1} rotations per run)",
+            outcome(&r.stats),
+            100.0 * r.stats.share_steps_over_delta,
+            r.recoveries.unwrap_or(0),
+            steps(r),
+            r.stats.rotations_mean
+        )
+    };
+    vec![format!(
+        "Separate models for new ground and for revisits (the paper's Section V), their two DP laws switched by whether the next forward action passes the furthest point reached: {}; the DP law on the pooled model, same seeds: {}.",
+        line(two),
+        line(pooled)
+    )]
+}

@@ -1,6 +1,7 @@
 //! Stage 2 of the pipeline, fit (Section III-A): the per-action error-growth models fitted to
 //! the collected transitions, beside the paper's published coefficients.
 
+use crate::action::Motion;
 use crate::collect::Transition;
 use crate::control::Predictor;
 use crate::model::fit::{FitError, FitReport, FitRow, W0Rule, fit_model};
@@ -289,4 +290,105 @@ fn fitted_actions(report: &FitReport, model: &Model) -> Vec<FittedAction> {
             }
         })
         .collect()
+}
+
+/// Fewest transitions of a forward action in one regime for its own fit; below it the action
+/// keeps the pooled map in that regime's model.
+pub const MIN_REGIME_ROWS: usize = 10;
+
+/// One forward action fitted separately on new ground and on revisits.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RegimeFit {
+    /// Action name.
+    pub action: String,
+    /// Transitions onto new ground.
+    pub new_ground_rows: usize,
+    /// α, β fitted to them (`None`: too few rows, the pooled map is kept).
+    pub new_ground: Option<[f64; 2]>,
+    /// Transitions over ground already driven.
+    pub revisit_rows: usize,
+    /// α, β fitted to them.
+    pub revisit: Option<[f64; 2]>,
+}
+
+/// The Section V option: a model fitted to the transitions onto new ground and one fitted to
+/// revisits ([`crate::control::RegimeLawController`] explains how they are used).
+#[derive(Clone, Debug)]
+pub struct RegimeModels {
+    /// Forward actions from new-ground transitions; backward actions and rotations pooled.
+    pub new_ground: Model,
+    /// Forward actions from revisit transitions; backward actions and rotations pooled.
+    pub revisit: Model,
+    /// Per forward action.
+    pub table: Vec<RegimeFit>,
+}
+
+/// Splits the forward transitions by [`Transition::new_ground`] and fits each regime's forward
+/// actions, starting from `pooled` (the model fitted to everything), so that backward actions,
+/// rotations and forward actions with fewer than [`MIN_REGIME_ROWS`] transitions in a regime
+/// keep their pooled maps. Backward actions and rotations never drive onto new ground, so both
+/// models share them.
+pub fn fit_regimes(
+    scenario: &Scenario,
+    data: &[Transition],
+    pooled: &Model,
+    w0_rule: W0Rule,
+) -> Result<RegimeModels, String> {
+    let is_forward = |name: &str| {
+        scenario
+            .action_index(name)
+            .is_some_and(|i| matches!(scenario.actions[i].motion, Motion::Forward { .. }))
+    };
+    let mut split: [Vec<&Transition>; 2] = [Vec::new(), Vec::new()];
+    for t in data.iter().filter(|t| is_forward(&t.action)) {
+        let new = t.new_ground(&scenario.actions).ok_or_else(|| {
+            format!(
+                "transition at step {} of run {} has no furthest-point column (d_min_m)",
+                t.step, t.run
+            )
+        })?;
+        split[usize::from(!new)].push(t);
+    }
+    let fit_one = |rows: &[&Transition]| -> Result<(Model, FitReport), String> {
+        let counts = |name: &str| rows.iter().filter(|t| t.action == name).count();
+        let rows: Vec<FitRow> = rows
+            .iter()
+            .filter(|t| counts(&t.action) >= MIN_REGIME_ROWS)
+            .map(|t| FitRow {
+                action: t.action.clone(),
+                p_k: t.p_k,
+                p_next: t.p_k1,
+            })
+            .collect();
+        if rows.is_empty() {
+            return Ok((pooled.clone(), FitReport { actions: vec![] }));
+        }
+        fit_model(pooled, &rows, PAPER_P_FLOOR, w0_rule).map_err(|e| e.to_string())
+    };
+    let (new_ground, new_report) = fit_one(&split[0])?;
+    let (revisit, revisit_report) = fit_one(&split[1])?;
+    let coefficients = |r: &FitReport, name: &str| {
+        r.actions
+            .iter()
+            .find(|a| a.action == name)
+            .and_then(|a| a.fit.as_ref())
+            .map(|f| [f.alpha, f.beta])
+    };
+    let table = scenario
+        .actions
+        .iter()
+        .filter(|a| is_forward(&a.name))
+        .map(|a| RegimeFit {
+            action: a.name.clone(),
+            new_ground_rows: split[0].iter().filter(|t| t.action == a.name).count(),
+            new_ground: coefficients(&new_report, &a.name),
+            revisit_rows: split[1].iter().filter(|t| t.action == a.name).count(),
+            revisit: coefficients(&revisit_report, &a.name),
+        })
+        .collect();
+    Ok(RegimeModels {
+        new_ground,
+        revisit,
+        table,
+    })
 }

@@ -59,6 +59,9 @@ pub struct ReproduceConfig {
     pub planner_margin: f64,
     /// Bootstrap replicates over collection runs for the α, β intervals (0: none).
     pub bootstrap: usize,
+    /// Also fit models of new ground and of revisits and run their two DP laws switched
+    /// online (Section V; [`crate::control::RegimeLawController`]).
+    pub two_models: bool,
 }
 
 impl ReproduceConfig {
@@ -75,6 +78,7 @@ impl ReproduceConfig {
             w0_rule: W0Rule::Quantile(0.5),
             planner_margin: 0.0005,
             bootstrap: 200,
+            two_models: true,
         }
     }
 
@@ -144,6 +148,12 @@ pub struct ReproduceResults {
     /// Why it did not run, if it did not.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub paper_solver_not_run: Option<String>,
+    /// The Section V option: models of new ground and of revisits, and their DP laws.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub two_models: Option<solve::RegimeSummary>,
+    /// Why the option has no result, when it was asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub two_models_not_run: Option<String>,
     /// The open-loop plan from the start on the filter's covariance recursion.
     pub open_loop: Option<OpenLoopPlan>,
     /// Why there is none, if there is none.
@@ -253,7 +263,25 @@ pub fn reproduce(
         best: evaluate::best_of_sweep(&sweep),
         fastest: evaluate::fastest_of_sweep(&sweep),
     };
-    let candidates = evaluate::controller_list(scenario, config, &laws, &predictor, best_sweep);
+    let regimes = config.two_models.then(|| {
+        fit::fit_regimes(scenario, &data, &fitted.model, config.w0_rule)
+            .and_then(|m| solve::solve_regimes(scenario, &m, config).map(|l| (m, l)))
+    });
+    let mut candidates = evaluate::controller_list(scenario, config, &laws, &predictor, best_sweep);
+    if let Some(r) = &regimes {
+        let laws = r
+            .as_ref()
+            .map(|(_, (n, _, v))| (n.clone(), v.clone()))
+            .map_err(Clone::clone);
+        let after_dp = candidates
+            .iter()
+            .position(|c| matches!(c, Ok(e) if e.key == ControllerKey::Dp))
+            .map_or(candidates.len(), |i| i + 1);
+        candidates.insert(
+            after_dp,
+            evaluate::regime_entry(&laws, scenario, &predictor),
+        );
+    }
     let mut evaluation = evaluate::evaluate(scenario, &candidates, config, progress)?;
     let timings = Timings {
         open_loop_plan_s: open_loop.as_ref().ok().map(|o| o.1),
@@ -276,6 +304,21 @@ pub fn reproduce(
     let mut results = assemble(
         scenario, config, &data, runs, &fitted, &laws, evaluation, sweep, best,
     );
+    if let Some(r) = regimes {
+        match r {
+            Ok((m, (_, new_ground, revisit))) => {
+                results.two_models = Some(solve::RegimeSummary {
+                    fits: m.table,
+                    new_ground_dp: new_ground,
+                    revisit_dp: revisit.summary,
+                });
+            }
+            Err(e) => results.two_models_not_run = Some(e),
+        }
+        results
+            .findings
+            .extend(findings::two_model_findings(&results.controllers));
+    }
     results.open_loop_infeasible = open_loop.as_ref().err().cloned();
     results.open_loop = open_loop.ok();
     let planner = findings::planner_findings(&results.controllers, results.open_loop.as_ref());
@@ -381,6 +424,8 @@ fn assemble(
         dp_paper_model_infeasible: laws.published.as_ref().err().cloned(),
         paper_solver: laws.paper_solver.as_ref().ok().cloned(),
         paper_solver_not_run: laws.paper_solver.as_ref().err().cloned(),
+        two_models: None,
+        two_models_not_run: None,
         open_loop: None,
         open_loop_infeasible: None,
         controllers: evaluation.controllers,

@@ -135,9 +135,20 @@ pub fn solve_variant(
     )?;
     let (v_lower_s, v_upper_s) = check_start(&problem, &solution)?;
     let law = Arc::new(solution.control_law(&problem));
+    Ok(summarise(&problem, law, config, (v_lower_s, v_upper_s)))
+}
+
+/// The law and its numbers from the start.
+fn summarise(
+    problem: &Problem,
+    law: Arc<ControlLaw>,
+    config: &ReproduceConfig,
+    (v_lower_s, v_upper_s): (f64, f64),
+) -> Variant {
+    let problem = problem.clone();
     let zero = rollout(&problem, &law, problem.start(), Noise::Zero, 10_000);
     let worst = rollout(&problem, &law, problem.start(), Noise::WorstCase, 10_000);
-    Ok(Variant {
+    Variant {
         summary: DpSummary {
             n_p: config.n_p,
             n_d: law.d_nodes().len(),
@@ -148,5 +159,59 @@ pub fn solve_variant(
             rollout_actions: summarize(law.action_names(), &zero.actions),
         },
         law,
-    })
+    }
+}
+
+/// The certified DP on the new-ground and on the revisit model (Section V option). The
+/// new-ground law is kept even when it has no value from the start (its summary is then
+/// `None`): it is only consulted at the frontier, and where it has no action the revisit law
+/// decides ([`crate::control::RegimeLawController`]).
+pub fn solve_regimes(
+    scenario: &Scenario,
+    models: &super::fit::RegimeModels,
+    config: &ReproduceConfig,
+) -> Result<(Variant, Option<DpSummary>, Variant), String> {
+    fn what(what: &'static str) -> impl Fn(DpError) -> String {
+        move |e| format!("dynamic programming on the {what} model: {e}")
+    }
+    let revisit = solve_variant(&models.revisit, scenario, config).map_err(what("revisit"))?;
+    let problem = Problem::from_model(
+        models.new_ground.clone(),
+        Some(scenario.task.delta),
+        Some(scenario.d0_m()),
+        Some(0.0),
+    )
+    .map_err(what("new-ground"))?;
+    let solution = solve_certified(
+        &problem,
+        &SolveOptions {
+            n_p: config.n_p,
+            n_d: config.n_d,
+        },
+    )
+    .map_err(what("new-ground"))?;
+    let law = Arc::new(solution.control_law(&problem));
+    let (new_ground, summary) = match check_start(&problem, &solution) {
+        Ok(bracket) => {
+            let v = summarise(&problem, law, config, bracket);
+            let summary = v.summary.clone();
+            (v, Some(summary))
+        }
+        Err(_) => (
+            summarise(&problem, law, config, (f64::INFINITY, f64::INFINITY)),
+            None,
+        ),
+    };
+    Ok((new_ground, summary, revisit))
+}
+
+/// What the Section V option found: the split fits and the DP on each regime's model.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RegimeSummary {
+    /// Per forward action: the fits on new ground and on revisits.
+    pub fits: Vec<super::fit::RegimeFit>,
+    /// The DP on the new-ground model from the start (`None`: no value from the start).
+    pub new_ground_dp: Option<DpSummary>,
+    /// The DP on the revisit model from the start.
+    pub revisit_dp: DpSummary,
 }

@@ -334,6 +334,7 @@ fn fit_section(b: &mut Vec<Block>, r: &ReproduceResults) {
         r.config.bootstrap
     )));
     b.push(fit_table(&r.fit));
+    regime_section(b, r);
     if let Some(t) = published_table(&r.fit) {
         b.push(Block::Para(format!(
             "Fitted against published (Section IV-A), per action with the paper's coefficients: α (relative difference of the magnitudes) and β (difference), with their intervals in the table above, and the increment f_i(p) − p = α p^β at p = {} (fitted / published, relative difference of the magnitudes). α and β trade off against each other over the narrow range of p, so the increments are the comparable quantity.",
@@ -341,6 +342,49 @@ fn fit_section(b: &mut Vec<Block>, r: &ReproduceResults) {
         )));
         b.push(t);
     }
+}
+
+/// The Section V option's split fits, or why there are none.
+fn regime_section(b: &mut Vec<Block>, r: &ReproduceResults) {
+    if let Some(why) = &r.two_models_not_run {
+        b.push(Block::Para(format!(
+            "Models of new ground and of revisits (Section V): not fitted — {why}."
+        )));
+    }
+    let Some(t) = &r.two_models else { return };
+    b.push(Block::Para(format!(
+        "Models of new ground and of revisits (the paper's Section V): each forward transition is new ground when the action ends beyond the furthest point reached before it, a revisit otherwise; each forward action is fitted on each share (fewer than {} transitions keep the pooled fit), backward actions and rotations are shared. The DP on the new-ground model {}; on the revisit model V(0, d0) ∈ [{:.0}, {:.0}] s. The controller using both (the revisit law, and the new-ground law when the next forward action would pass the furthest point reached and that law has an action) is a row of the results table.",
+        crate::pipeline::fit::MIN_REGIME_ROWS,
+        t.new_ground_dp.as_ref().map_or("has no value from the start — a corridor driven on new-ground growth alone, re-advancing as fast as on the first pass, cannot be crossed within δ — so its law is used only where it has an action".to_owned(), |d| format!("gives V(0, d0) ∈ [{:.0}, {:.0}] s with the plan {}", d.v_lower_s, d.v_upper_s, d.rollout_actions)),
+        t.revisit_dp.v_lower_s,
+        t.revisit_dp.v_upper_s
+    )));
+    let ab = |c: Option<[f64; 2]>| {
+        c.map_or("pooled".to_owned(), |c| {
+            format!("{:.5} / {:.3}", c[0], c[1])
+        })
+    };
+    b.push(Block::Table(
+        header(&[
+            "action",
+            "new-ground rows",
+            "new ground α / β",
+            "revisit rows",
+            "revisit α / β",
+        ]),
+        t.fits
+            .iter()
+            .map(|f| {
+                vec![
+                    f.action.clone(),
+                    f.new_ground_rows.to_string(),
+                    ab(f.new_ground),
+                    f.revisit_rows.to_string(),
+                    ab(f.revisit),
+                ]
+            })
+            .collect(),
+    ));
 }
 
 /// The error bounds at which the report compares fitted and published increments.

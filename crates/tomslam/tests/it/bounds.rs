@@ -117,6 +117,7 @@ fn synthetic_runs() -> Vec<Transition> {
                     run,
                     seed: run as u64,
                     step,
+                    d_min_m: None,
                 });
             }
         }

@@ -2,7 +2,7 @@
 
 use proptest::prelude::*;
 use tomslam::action::Heading;
-use tomslam::collect::ProtocolController;
+use tomslam::collect::{ProtocolController, Transition};
 use tomslam::control::{Controller, DecisionContext};
 use tomslam::ekf::EkfSlam;
 use tomslam::geometry::Pose2;
@@ -85,4 +85,28 @@ fn protocol_refuses_actions_of_the_wrong_kind() {
     assert!(ProtocolController::new(&s, &s.collect, bad, 0.0).is_err());
     let bad = (index(&s, "fwd5"), 99);
     assert!(ProtocolController::new(&s, &s.collect, bad, 0.0).is_err());
+}
+
+/// Logs written before `d_min_m` existed still load; new ones round-trip, and the new-ground
+/// test looks at where the action ends against the furthest point reached.
+#[test]
+fn transitions_load_without_d_min_and_classify_new_ground() {
+    let old = "action,p_k,p_k1,d_k,heading,run,seed,step\nfwd5,0.001,0.0012,10,toward_goal,0,1,0\n";
+    let mut r = csv::Reader::from_reader(old.as_bytes());
+    let rows: Vec<Transition> = r.deserialize().collect::<Result<_, _>>().unwrap();
+    assert_eq!(rows[0].d_min_m, None);
+    let s = Scenario::corridor();
+    assert_eq!(rows[0].new_ground(&s.actions), None);
+    let mut t = rows[0].clone();
+    t.d_min_m = Some(10.0);
+    assert_eq!(t.new_ground(&s.actions), Some(true));
+    t.d_min_m = Some(9.0); // fwd5 ends at 9.25 m, short of the furthest point
+    assert_eq!(t.new_ground(&s.actions), Some(false));
+    t.action = "back5".into();
+    t.d_min_m = Some(10.0);
+    assert_eq!(t.new_ground(&s.actions), Some(false));
+    let bytes = tomslam::collect::transitions_csv(&[t.clone()]).unwrap();
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
+    let back: Vec<Transition> = r.deserialize().collect::<Result<_, _>>().unwrap();
+    assert_eq!(back, vec![t]);
 }

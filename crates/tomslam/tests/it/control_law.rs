@@ -96,3 +96,43 @@ fn law_controller_follows_the_law_where_it_has_an_action() {
     assert!(scenario.actions[i].is_rotation());
     assert_eq!(c.recoveries().load(std::sync::atomic::Ordering::Relaxed), 1);
 }
+
+/// The two-regime controller asks the new-ground law at the frontier and the revisit law
+/// behind it, tracks the furthest point reached, and forgets it on reset.
+#[test]
+fn regime_controller_switches_at_the_furthest_point_reached() {
+    use std::sync::atomic::Ordering::Relaxed;
+    use tomslam::control::RegimeLawController;
+    let scenario = Scenario::corridor();
+    let mut c = RegimeLawController::new(controller(&scenario), controller(&scenario));
+    let new_ground = c.new_ground_steps();
+    let filter = EkfSlam::new(Pose2::new(0.0, 0.0, 0.0), nalgebra::Matrix3::zeros());
+    let at = |d_m: f64, heading: Heading| DecisionContext {
+        step: 0,
+        time_s: 0.0,
+        p: 0.0,
+        d_m,
+        heading,
+        delta: 0.015,
+        actions: &scenario.actions,
+        filter: &filter,
+    };
+    // At the start every forward action is new ground.
+    let i = c.choose(&at(26.0, Heading::TowardGoal)).unwrap();
+    assert_eq!(scenario.actions[i].name, "fwd15");
+    assert_eq!(new_ground.load(Relaxed), 1);
+    // The furthest point is now 10 m from the destination; 20 m away the law's fwd15 ends at
+    // 17.75 m, over driven ground: the revisit law decides.
+    c.choose(&at(10.0, Heading::TowardGoal)).unwrap();
+    assert_eq!(new_ground.load(Relaxed), 2);
+    c.choose(&at(20.0, Heading::TowardGoal)).unwrap();
+    assert_eq!(new_ground.load(Relaxed), 2);
+    // Facing the start is never new ground.
+    c.choose(&at(10.0, Heading::TowardStart)).unwrap();
+    assert_eq!(new_ground.load(Relaxed), 2);
+    // After a reset the furthest point is forgotten.
+    c.reset();
+    c.choose(&at(20.0, Heading::TowardGoal)).unwrap();
+    assert_eq!(new_ground.load(Relaxed), 3);
+    assert_eq!(c.recoveries().load(Relaxed), 0);
+}
