@@ -269,18 +269,7 @@ pub fn reproduce(
     });
     let mut candidates = evaluate::controller_list(scenario, config, &laws, &predictor, best_sweep);
     if let Some(r) = &regimes {
-        let laws = r
-            .as_ref()
-            .map(|(_, (n, _, v))| (n.clone(), v.clone()))
-            .map_err(Clone::clone);
-        let after_dp = candidates
-            .iter()
-            .position(|c| matches!(c, Ok(e) if e.key == ControllerKey::Dp))
-            .map_or(candidates.len(), |i| i + 1);
-        candidates.insert(
-            after_dp,
-            evaluate::regime_entry(&laws, scenario, &predictor),
-        );
+        insert_regime_entry(&mut candidates, r, scenario, &predictor);
     }
     let mut evaluation = evaluate::evaluate(scenario, &candidates, config, progress)?;
     let timings = Timings {
@@ -305,19 +294,7 @@ pub fn reproduce(
         scenario, config, &data, runs, &fitted, &laws, evaluation, sweep, best,
     );
     if let Some(r) = regimes {
-        match r {
-            Ok((m, (_, new_ground, revisit))) => {
-                results.two_models = Some(solve::RegimeSummary {
-                    fits: m.table,
-                    new_ground_dp: new_ground,
-                    revisit_dp: revisit.summary,
-                });
-            }
-            Err(e) => results.two_models_not_run = Some(e),
-        }
-        results
-            .findings
-            .extend(findings::two_model_findings(&results.controllers));
+        record_regimes(&mut results, r);
     }
     results.open_loop_infeasible = open_loop.as_ref().err().cloned();
     results.open_loop = open_loop.ok();
@@ -340,6 +317,44 @@ pub fn reproduce(
             timings,
         },
     ))
+}
+
+/// The Section V option's models and laws (see [`fit::fit_regimes`], [`solve::solve_regimes`]).
+type Regimes = Result<(fit::RegimeModels, (Variant, Option<DpSummary>, Variant)), String>;
+
+/// The two-model controller, right after the DP law on the pooled model.
+fn insert_regime_entry(
+    candidates: &mut Vec<evaluate::Candidate>,
+    regimes: &Regimes,
+    scenario: &Scenario,
+    predictor: &crate::control::Predictor,
+) {
+    let laws = regimes
+        .as_ref()
+        .map(|(_, (n, _, v))| (n.clone(), v.clone()))
+        .map_err(Clone::clone);
+    let after_dp = candidates
+        .iter()
+        .position(|c| matches!(c, Ok(e) if e.key == ControllerKey::Dp))
+        .map_or(candidates.len(), |i| i + 1);
+    candidates.insert(after_dp, evaluate::regime_entry(&laws, scenario, predictor));
+}
+
+/// The Section V option's fits and DP summaries, and its finding, into the results.
+fn record_regimes(results: &mut ReproduceResults, regimes: Regimes) {
+    match regimes {
+        Ok((m, (_, new_ground, revisit))) => {
+            results.two_models = Some(solve::RegimeSummary {
+                fits: m.table,
+                new_ground_dp: new_ground,
+                revisit_dp: revisit.summary,
+            });
+        }
+        Err(e) => results.two_models_not_run = Some(e),
+    }
+    results
+        .findings
+        .extend(findings::two_model_findings(&results.controllers));
 }
 
 /// Each controller's mean time minus the open-loop plan's time.
