@@ -1,0 +1,395 @@
+//! `tomslam.collect`, `tomslam.fit` and `tomslam.Model`: logged transitions and the
+//! error-growth models fitted to them, as `tomslam collect` and `tomslam fit` make them.
+
+use crate::columns::{Column, Table, int, to_dict, to_python};
+use crate::errors::{Failure, Kind};
+use crate::scenario::scenario_arg;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
+use std::path::PathBuf;
+use tomslam::dp::law::heading_str;
+use tomslam::model::fit::{FitReport, W0Rule, fit_model, read_fit_rows};
+use tomslam::model::{Model, PMap};
+
+/// An error-growth model: per action its kinematics, the map `p_{k+1} = f_i(p_k)` (for a
+/// fitted action `p + alpha * p**beta` above a floor) and the model-error bound `w0`.
+///
+/// Make one with `fit(...)`, `Model.paper()` (the paper's published model, Section IV-A),
+/// `Model.from_json(text)` or `Model.from_file(path)` (the JSON of `tomslam fit`). Models
+/// are immutable and pickle.
+#[pyclass(name = "Model", module = "tomslam", frozen)]
+pub struct PyModel {
+    /// The model.
+    pub model: Model,
+    report: Option<FitReport>,
+}
+
+impl PyModel {
+    fn parse(text: &str) -> Result<Self, Failure> {
+        Ok(Self {
+            model: Model::from_json(text)?,
+            report: None,
+        })
+    }
+}
+
+/// A model argument: a `Model`, the preset name `"paper"`, or a JSON file path.
+pub fn model_arg(obj: &Bound<'_, PyAny>) -> PyResult<Model> {
+    if let Ok(m) = obj.cast::<PyModel>() {
+        return Ok(m.get().model.clone());
+    }
+    if let Ok(s) = obj.cast::<PyString>()
+        && s.extract::<String>()? == "paper"
+    {
+        return Ok(Model::preset("paper").map_err(Failure::from)?);
+    }
+    let path: PathBuf = obj.extract().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(
+            "model: give a tomslam.Model, \"paper\" or a model JSON file path",
+        )
+    })?;
+    Ok(PyModel::read(&path)?.model)
+}
+
+impl PyModel {
+    fn read(path: &std::path::Path) -> Result<Self, Failure> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Failure::new(
+                Kind::Model,
+                format!("reading model file {}: {e}", path.display()),
+            )
+        })?;
+        Self::parse(&text).map_err(|f| f.context(&format!("model file {}", path.display())))
+    }
+}
+
+#[pymethods]
+impl PyModel {
+    /// The paper's published model (Section IV-A): nine actions, delta = 0.015, d0 = 26 m.
+    #[staticmethod]
+    fn paper() -> PyResult<Self> {
+        Ok(Self {
+            model: Model::preset("paper").map_err(Failure::from)?,
+            report: None,
+        })
+    }
+
+    /// Parses and validates a model from JSON (the format `tomslam fit` writes).
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        Ok(Self::parse(text)?)
+    }
+
+    /// Reads a model JSON file.
+    #[staticmethod]
+    fn from_file(path: PathBuf) -> PyResult<Self> {
+        Ok(Self::read(&path)?)
+    }
+
+    /// The model as pretty JSON (what `tomslam fit --out model.json` writes).
+    fn to_json(&self) -> String {
+        self.model.to_json()
+    }
+
+    /// The model as a dict (the JSON's structure).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.model)
+    }
+
+    /// Writes the model JSON to `path`.
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        tomslam::report::write_atomic(&path, self.model.to_json().as_bytes())
+            .map_err(Failure::from)?;
+        Ok(())
+    }
+
+    /// The action names, in model order.
+    #[getter]
+    fn action_names(&self) -> Vec<String> {
+        self.model.action_names()
+    }
+
+    /// One row per action, as a dict of NumPy arrays: `action`, `kind` (`power_law`,
+    /// `identity` or `tabulated`), `alpha`, `beta`, `p_floor` (NaN unless a power law) and
+    /// `w0`.
+    #[getter]
+    fn coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let a = &self.model.actions;
+        let power = |k: usize| -> Vec<f64> {
+            a.iter()
+                .map(|m| match m.p_map {
+                    PMap::PowerLaw {
+                        alpha,
+                        beta,
+                        p_floor,
+                    } => [alpha, beta, p_floor][k],
+                    _ => f64::NAN,
+                })
+                .collect()
+        };
+        let kind = |m: &PMap| match m {
+            PMap::Identity => "identity",
+            PMap::PowerLaw { .. } => "power_law",
+            PMap::Tabulated { .. } => "tabulated",
+        };
+        let table: Table = vec![
+            ("action", Column::Str(self.model.action_names())),
+            (
+                "kind",
+                Column::Str(a.iter().map(|m| kind(&m.p_map).to_owned()).collect()),
+            ),
+            ("alpha", Column::F64(power(0))),
+            ("beta", Column::F64(power(1))),
+            ("p_floor", Column::F64(power(2))),
+            ("w0", Column::F64(a.iter().map(|m| m.w0).collect())),
+        ];
+        to_dict(py, table)
+    }
+
+    /// `w0` per action name: the bound on the model error of eq. (10).
+    #[getter]
+    fn w0(&self) -> Vec<(String, f64)> {
+        self.model
+            .actions
+            .iter()
+            .map(|m| (m.action.name.clone(), m.w0))
+            .collect()
+    }
+
+    /// For a fitted model, the fit report as `tomslam fit` writes it to `<stem>.fit.json`
+    /// (per action: rows, the power-law fit with standard errors and 95 % intervals, w0, the
+    /// data); None for a model that was not fitted here.
+    #[getter]
+    fn fit_report<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.report.as_ref().map(|r| to_python(py, r)).transpose()
+    }
+
+    /// `f_i(p)` for the action named `action`: the model's next error bound from `p`.
+    fn next_p(&self, action: &str, p: f64) -> PyResult<f64> {
+        let i = self.model.action_index(action).ok_or_else(|| {
+            Failure::new(
+                Kind::Model,
+                format!(
+                    "unknown action `{action}`; the model's actions are {}",
+                    self.model.action_names().join(", ")
+                ),
+            )
+        })?;
+        Ok(self.model.actions[i].p_map.eval(p))
+    }
+
+    fn __repr__(&self) -> String {
+        let fitted = self
+            .report
+            .as_ref()
+            .map_or(0, |r| r.actions.iter().filter(|a| a.fit.is_some()).count());
+        format!(
+            "<tomslam.Model {} actions ({}){}>",
+            self.model.actions.len(),
+            self.model.action_names().join(", "),
+            if self.report.is_some() {
+                format!(", {fitted} fitted")
+            } else {
+                String::new()
+            }
+        )
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyModel>()
+            .is_ok_and(|o| o.get().model == self.model)
+    }
+
+    /// Pickles as its JSON.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        Ok((
+            slf.get_type().getattr("from_json")?,
+            (slf.get().model.to_json(),),
+        ))
+    }
+}
+
+/// Runs the data-collection protocol of the scenario's `[collect]` table, as `tomslam collect`
+/// does, and returns the transitions as a dict of NumPy arrays with the columns of its CSV:
+/// `action, p_k, p_k1, d_k, heading, run, seed, step`. Edit the protocol with
+/// `scenario.with_changes({"collect": {...}})`.
+#[pyfunction]
+#[pyo3(signature = (scenario=None, *, seed=1))]
+fn collect<'py>(
+    py: Python<'py>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    seed: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let scenario = scenario_arg(scenario)?;
+    let rows = crate::detached(py, || {
+        Ok(tomslam::collect::collect(
+            &scenario,
+            &scenario.collect,
+            seed,
+            &tomslam::progress::Silent,
+        )?)
+    })?;
+    let f = |g: fn(&tomslam::collect::Transition) -> f64| Column::F64(rows.iter().map(g).collect());
+    let table: Table = vec![
+        (
+            "action",
+            Column::Str(rows.iter().map(|r| r.action.clone()).collect()),
+        ),
+        ("p_k", f(|r| r.p_k)),
+        ("p_k1", f(|r| r.p_k1)),
+        ("d_k", f(|r| r.d_k)),
+        (
+            "heading",
+            Column::Str(
+                rows.iter()
+                    .map(|r| heading_str(r.heading).to_owned())
+                    .collect(),
+            ),
+        ),
+        (
+            "run",
+            Column::I64(rows.iter().map(|r| int(r.run)).collect()),
+        ),
+        (
+            "seed",
+            Column::I64(
+                rows.iter()
+                    .map(|r| i64::try_from(r.seed).unwrap_or(-1))
+                    .collect(),
+            ),
+        ),
+        (
+            "step",
+            Column::I64(rows.iter().map(|r| int(r.step)).collect()),
+        ),
+    ];
+    to_dict(py, table)
+}
+
+/// One cell of a column, as the CSV text `read_fit_rows` parses.
+fn cell(item: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(s) = item.cast::<PyString>() {
+        return s.extract::<String>();
+    }
+    if item.is_instance_of::<PyInt>() && !item.is_instance_of::<PyBool>() {
+        return Ok(item.extract::<i64>()?.to_string());
+    }
+    if item.is_instance_of::<PyFloat>() {
+        return Ok(item.extract::<f64>()?.to_string());
+    }
+    item.str()?.extract::<String>()
+}
+
+/// A dict of columns as CSV bytes (so that the library's layout detection and row-naming
+/// checks apply to it exactly as to a file).
+fn columns_csv(d: &Bound<'_, PyDict>) -> Result<Vec<u8>, PyErr> {
+    let numpy = d.py().import("numpy")?;
+    let mut names = Vec::new();
+    let mut cols: Vec<Vec<String>> = Vec::new();
+    for (k, v) in d.iter() {
+        let name: String = k.str()?.extract()?;
+        let list = numpy
+            .call_method1("asarray", (v,))?
+            .call_method0("tolist")?;
+        let cells = list
+            .try_iter()
+            .map_err(|_| {
+                Failure::new(
+                    Kind::Model,
+                    format!("column `{name}`: give a 1-D array or list"),
+                )
+                .with_field(name.clone())
+            })?
+            .map(|x| x.and_then(|x| cell(&x)))
+            .collect::<PyResult<Vec<String>>>()?;
+        if let Some(first) = cols.first()
+            && first.len() != cells.len()
+        {
+            return Err(Failure::new(
+                Kind::Model,
+                format!(
+                    "column `{name}` has {} rows, column `{}` has {}; give columns of equal length",
+                    cells.len(),
+                    names[0],
+                    first.len()
+                ),
+            )
+            .with_field(name)
+            .into());
+        }
+        names.push(name);
+        cols.push(cells);
+    }
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(&names).map_err(Failure::from)?;
+    for i in 0..cols.first().map_or(0, Vec::len) {
+        w.write_record(cols.iter().map(|c| c[i].as_str()))
+            .map_err(Failure::from)?;
+    }
+    Ok(w.into_inner()
+        .map_err(|e| Failure::other(format!("formatting CSV: {e}")))?)
+}
+
+/// The data argument of `fit` as CSV bytes and a name for messages.
+fn fit_data(data: &Bound<'_, PyAny>) -> PyResult<(Vec<u8>, String)> {
+    if let Ok(sim) = data.cast::<crate::mission::PySimulation>() {
+        let steps = sim.get().steps_dict(data.py());
+        return Ok((columns_csv(&steps)?, "the simulation's steps".to_owned()));
+    }
+    if let Ok(d) = data.cast::<PyDict>() {
+        return Ok((columns_csv(d)?, "the transitions".to_owned()));
+    }
+    let path: PathBuf = data.extract().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(
+            "data: give a dict of columns (as collect() returns), a Simulation, or a CSV file path",
+        )
+    })?;
+    let bytes = std::fs::read(&path)
+        .map_err(|e| Failure::new(Kind::Model, format!("reading {}: {e}", path.display())))?;
+    Ok((bytes, path.display().to_string()))
+}
+
+/// Fits `p_{k+1} = p_k + alpha * |p_k|**beta` per action by Levenberg–Marquardt, as
+/// `tomslam fit` does, and returns the `Model` (its `fit_report` holds the fit).
+///
+/// `data`: the transitions as a dict of columns (`collect()`'s, or any dict with `action,
+/// p_k, p_next` or `p_k1`), a `Simulation` or its `steps` dict (consecutive decision steps
+/// give the transitions), or a CSV file path in either layout. `base` ("paper", a `Model` or
+/// a JSON path) gives the kinematics; actions without rows keep its maps. Rows with `p_k`
+/// below `p_floor` are not fitted. `w0_quantile` takes `w0` as that quantile (0..1) of the
+/// absolute residuals instead of their largest. Raises `ModelError` naming the row (`.row`)
+/// for bad data.
+#[pyfunction]
+#[pyo3(signature = (data, *, base=None, p_floor=tomslam::model::PAPER_P_FLOOR, w0_quantile=None))]
+fn fit(
+    py: Python<'_>,
+    data: &Bound<'_, PyAny>,
+    base: Option<&Bound<'_, PyAny>>,
+    p_floor: f64,
+    w0_quantile: Option<f64>,
+) -> PyResult<PyModel> {
+    let base = match base {
+        Some(b) => model_arg(b)?,
+        None => Model::preset("paper").map_err(Failure::from)?,
+    };
+    let (bytes, what) = fit_data(data)?;
+    let rule = w0_quantile.map_or(W0Rule::MaxAbs, W0Rule::Quantile);
+    let (model, report) = crate::detached(py, || {
+        let (rows, _) =
+            read_fit_rows(bytes.as_slice()).map_err(|e| Failure::from(e).context(&what))?;
+        fit_model(&base, &rows, p_floor, rule)
+            .map_err(|e| Failure::from(e).context(&format!("fitting {what}")))
+    })?;
+    Ok(PyModel {
+        model,
+        report: Some(report),
+    })
+}
+
+/// Adds the functions and class to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyModel>()?;
+    m.add_function(wrap_pyfunction!(collect, m)?)?;
+    m.add_function(wrap_pyfunction!(fit, m)?)
+}

@@ -1,0 +1,409 @@
+//! `tomslam.solve` and `tomslam.ControlLaw`: the minimal-time DP of Section III, as
+//! `tomslam solve` runs it.
+
+use crate::columns::{Column, Table, to_dict, to_python};
+use crate::data::model_arg;
+use crate::errors::{Failure, Kind};
+use numpy::IntoPyArray;
+use numpy::ndarray::Array2;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+use tomslam::action::Heading;
+use tomslam::dp::certified::{DEFAULT_N_P, check_start};
+use tomslam::dp::law::heading_str;
+use tomslam::dp::oracle::exact_min_time;
+use tomslam::dp::paper::{PaperOptions, solve_paper};
+use tomslam::dp::rollout::{Noise, RolloutTermination, rollout, summarize};
+use tomslam::dp::{ControlLaw, Problem, SolveOptions, Termination};
+
+/// `summary.json` of `tomslam solve`, field for field.
+#[derive(Clone, Serialize)]
+struct Summary {
+    solver: &'static str,
+    model: String,
+    delta: f64,
+    d0_m: f64,
+    p0: f64,
+    n_p: usize,
+    n_d: usize,
+    v_start_upper_s: Option<f64>,
+    v_start_lower_s: Option<f64>,
+    v_start_paper_s: Option<f64>,
+    iterations: Option<usize>,
+    residual: f64,
+    termination: Termination,
+    solve_time_s: f64,
+    rollout_time_s: f64,
+    rollout_termination: RolloutTermination,
+    rollout_violations: usize,
+    rollout_actions: Vec<String>,
+    rollout_summary: String,
+    exact_time_s: Option<f64>,
+    exact_actions: Option<String>,
+}
+
+/// A control law `u*(heading, p, d)` and its value function on the solver's grid, per heading.
+///
+/// `p_grid[h]` and `d_grid` are the axes; `value[h]` (s) and `action[h]` (an index into
+/// `action_names`, -1 where there is no law: the destination, or states that cannot reach it
+/// within delta) are 2-D arrays indexed `[i_p, j_d]`, for `h` in `headings`
+/// (`"toward_goal"`, `"toward_start"`). `table` has the columns of `control_law.csv`.
+/// Run the law in SLAM with `simulate(scenario, controller=law)`.
+#[pyclass(name = "ControlLaw", module = "tomslam", frozen)]
+pub struct PyControlLaw {
+    /// The law.
+    pub law: Arc<ControlLaw>,
+    summary: Summary,
+}
+
+fn heading_arg(h: &str) -> PyResult<Heading> {
+    Heading::ALL
+        .into_iter()
+        .find(|x| heading_str(*x) == h)
+        .ok_or_else(|| {
+            Failure::other(format!(
+                "heading `{h}`: give \"toward_goal\" or \"toward_start\""
+            ))
+            .with_field("heading")
+            .into()
+        })
+}
+
+impl PyControlLaw {
+    /// A per-heading dict of 2-D arrays `[i_p, j_d]` of `cell(h, i, j)`.
+    fn grids<'py, T: numpy::Element + Copy>(
+        &self,
+        py: Python<'py>,
+        cell: impl Fn(Heading, usize, usize) -> T,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let nd = self.law.d_nodes().len();
+        for h in Heading::ALL {
+            let np = self.law.p_nodes(h).len();
+            let v: Vec<T> = (0..np)
+                .flat_map(|i| (0..nd).map(move |j| (i, j)))
+                .map(|(i, j)| cell(h, i, j))
+                .collect();
+            let a = Array2::from_shape_vec((np, nd), v)
+                .map_err(|e| Failure::other(format!("law grid: {e}")))?;
+            d.set_item(heading_str(h), a.into_pyarray(py))?;
+        }
+        Ok(d)
+    }
+
+    fn csv_bytes(&self) -> Result<Vec<u8>, Failure> {
+        let mut csv = Vec::new();
+        self.law.write_csv(&mut csv)?;
+        Ok(csv)
+    }
+}
+
+#[pymethods]
+impl PyControlLaw {
+    /// The headings, in table order.
+    #[getter]
+    fn headings(&self) -> Vec<&'static str> {
+        Heading::ALL.into_iter().map(heading_str).collect()
+    }
+
+    /// The action names; `action` arrays index into them.
+    #[getter]
+    fn action_names(&self) -> Vec<String> {
+        self.law.action_names().to_vec()
+    }
+
+    /// The p nodes per heading (1-D arrays).
+    #[getter]
+    fn p_grid<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for h in Heading::ALL {
+            d.set_item(
+                heading_str(h),
+                self.law.p_nodes(h).to_vec().into_pyarray(py),
+            )?;
+        }
+        Ok(d)
+    }
+
+    /// The d nodes (m), shared by both headings.
+    #[getter]
+    fn d_grid<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        self.law.d_nodes().to_vec().into_pyarray(py)
+    }
+
+    /// The value function V (s) per heading, 2-D `[i_p, j_d]`; inf where no law.
+    #[getter]
+    fn value<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.grids(py, |h, i, j| self.law.node_value(h, i, j))
+    }
+
+    /// The control law per heading, 2-D `[i_p, j_d]` of action indices; -1 where no law.
+    #[getter]
+    fn action<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.grids(py, |h, i, j| {
+            self.law
+                .node_action(h, i, j)
+                .map_or(-1_i64, crate::columns::int)
+        })
+    }
+
+    /// The law as the columns of `control_law.csv`: heading, p, d, action (name, empty where
+    /// none), value.
+    #[getter]
+    fn table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let names = self.law.action_names();
+        let (mut hs, mut ps, mut ds, mut acts, mut vals) = (vec![], vec![], vec![], vec![], vec![]);
+        for h in Heading::ALL {
+            for (i, p) in self.law.p_nodes(h).iter().enumerate() {
+                for (j, d) in self.law.d_nodes().iter().enumerate() {
+                    hs.push(heading_str(h).to_owned());
+                    ps.push(*p);
+                    ds.push(*d);
+                    acts.push(
+                        self.law
+                            .node_action(h, i, j)
+                            .map_or_else(String::new, |a| names[a].clone()),
+                    );
+                    vals.push(self.law.node_value(h, i, j));
+                }
+            }
+        }
+        let table: Table = vec![
+            ("heading", Column::Str(hs)),
+            ("p", Column::F64(ps)),
+            ("d", Column::F64(ds)),
+            ("action", Column::Str(acts)),
+            ("value", Column::F64(vals)),
+        ];
+        to_dict(py, table)
+    }
+
+    /// The solve's summary, as `summary.json` of `tomslam solve` (certified bracket or the
+    /// paper solver's value, rollout on the model, timings).
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.summary)
+    }
+
+    /// The action name at a continuous state, or None where the law has none (the lookup the
+    /// closed loop uses).
+    #[pyo3(signature = (p, d_m, heading="toward_goal"))]
+    fn lookup(&self, p: f64, d_m: f64, heading: &str) -> PyResult<Option<String>> {
+        let h = heading_arg(heading)?;
+        Ok(self
+            .law
+            .action(h, p, d_m)
+            .map(|a| self.law.action_names()[a].clone()))
+    }
+
+    /// The table as `control_law.csv` text.
+    fn to_csv(&self) -> PyResult<String> {
+        Ok(String::from_utf8_lossy(&self.csv_bytes()?).into_owned())
+    }
+
+    /// Writes the folder `tomslam solve --out DIR` writes: `control_law.csv`,
+    /// `summary.json`, `value.{png,svg}` and `policy.{png,svg}`. Returns the files.
+    fn save(&self, py: Python<'_>, out: PathBuf) -> PyResult<Vec<PathBuf>> {
+        let title = format!("{} solver", self.summary.solver);
+        Ok(crate::detached(py, || {
+            crate::outdir::write_folder(&out, |dir| {
+                use tomslam::report::plot::heatmap::{law_heatmaps, write_heatmap};
+                use tomslam::report::write_atomic;
+                let csv = dir.join("control_law.csv");
+                write_atomic(&csv, &self.csv_bytes()?)?;
+                let summary = dir.join("summary.json");
+                let json = serde_json::to_string_pretty(&self.summary)
+                    .map_err(|e| Failure::other(e.to_string()))?;
+                write_atomic(&summary, json.as_bytes())?;
+                let (value, policy) = law_heatmaps(&self.law, &title);
+                write_heatmap(&dir.join("value"), &value, None)?;
+                write_heatmap(&dir.join("policy"), &policy, Some(self.law.action_names()))?;
+                let mut files = vec![csv, summary];
+                for stem in ["value", "policy"] {
+                    files.push(dir.join(format!("{stem}.png")));
+                    files.push(dir.join(format!("{stem}.svg")));
+                }
+                Ok(files)
+            })
+        })?)
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.summary;
+        let v = match (s.v_start_lower_s, s.v_start_upper_s, s.v_start_paper_s) {
+            (Some(lo), Some(up), _) => format!("V(start) in [{lo}, {up}] s"),
+            (_, _, Some(v)) => format!("V(start) ~ {v:.1} s"),
+            _ => "no value".to_owned(),
+        };
+        format!(
+            "<tomslam.ControlLaw {} solver, {}x{} grid, {v}, rollout {}>",
+            s.solver, s.n_p, s.n_d, s.rollout_summary
+        )
+    }
+}
+
+/// Which solver, its settings.
+struct SolveArgs {
+    solver: &'static str,
+    n_p: Option<usize>,
+    n_d: Option<usize>,
+    epsilon: f64,
+    exact: bool,
+    model_label: String,
+}
+
+fn empty_summary(args: &SolveArgs, problem: &Problem, grid: (usize, usize)) -> Summary {
+    Summary {
+        solver: args.solver,
+        model: args.model_label.clone(),
+        delta: problem.delta(),
+        d0_m: problem.d0_m(),
+        p0: problem.p0(),
+        n_p: grid.0,
+        n_d: grid.1,
+        v_start_upper_s: None,
+        v_start_lower_s: None,
+        v_start_paper_s: None,
+        iterations: None,
+        residual: 0.0,
+        termination: Termination::Converged,
+        solve_time_s: 0.0,
+        rollout_time_s: 0.0,
+        rollout_termination: RolloutTermination::MaxSteps,
+        rollout_violations: 0,
+        rollout_actions: vec![],
+        rollout_summary: String::new(),
+        exact_time_s: None,
+        exact_actions: None,
+    }
+}
+
+/// The solve, the rollout and the summary, as `tomslam solve` computes them.
+fn run_solve(args: &SolveArgs, problem: &Problem) -> Result<(ControlLaw, Summary), Failure> {
+    let t0 = Instant::now();
+    let (law, mut summary) = if args.solver == "certified" {
+        let opts = SolveOptions {
+            n_p: args.n_p.unwrap_or(DEFAULT_N_P),
+            n_d: args.n_d,
+        };
+        let sol = tomslam::dp::solve_certified(problem, &opts)?;
+        let (lo, up) = check_start(problem, &sol)?;
+        let mut s = empty_summary(args, problem, (sol.grid.n_p(), sol.grid.n_d()));
+        s.v_start_upper_s = Some(up);
+        s.v_start_lower_s = Some(lo);
+        s.residual = sol.upper_report.residual.max(sol.lower_report.residual);
+        s.termination = sol.upper_report.termination;
+        (sol.control_law(problem), s)
+    } else {
+        let (n_p, n_d) = (args.n_p.unwrap_or(100), args.n_d.unwrap_or(100));
+        let options = PaperOptions {
+            n_p,
+            n_d,
+            epsilon: args.epsilon,
+            ..PaperOptions::default()
+        };
+        let sol = solve_paper(problem, &options)?;
+        let start = problem.start();
+        let mut s = empty_summary(args, problem, (n_p, n_d));
+        s.v_start_paper_s = Some(sol.value_at(start.p, start.d_m));
+        s.iterations = Some(sol.report.iterations);
+        s.residual = sol.report.residual;
+        s.termination = sol.report.termination;
+        (sol.control_law(problem), s)
+    };
+    summary.solve_time_s = t0.elapsed().as_secs_f64();
+    let names = problem.model().action_names();
+    let start = problem.start();
+    let r = rollout(problem, &law, start, Noise::WorstCase, 100_000);
+    summary.rollout_time_s = r.time_s;
+    summary.rollout_termination = r.termination;
+    summary.rollout_violations = r.violations.len();
+    summary.rollout_actions = r.actions.iter().map(|&a| names[a].clone()).collect();
+    summary.rollout_summary = summarize(&names, &r.actions);
+    if args.exact {
+        let ex = exact_min_time(problem, start, 50_000_000)?;
+        summary.exact_time_s = Some(ex.as_ref().map_or(f64::INFINITY, |e| e.time_s));
+        summary.exact_actions = ex.map(|e| summarize(&names, &e.actions));
+    }
+    Ok((law, summary))
+}
+
+/// Solves the minimal-time problem `min T` subject to `p_k <= delta` on an error-growth model,
+/// as `tomslam solve` does, and returns the `ControlLaw` with its value function.
+///
+/// `model`: a `Model` (from `fit`), `"paper"` (the published model) or a JSON path.
+/// `solver`: `"certified"` (upper and lower bounds; its law never violates delta on the
+/// model) or `"paper"` (value iteration of Section III-C, no guarantee). `n_p`, `n_d`: grid
+/// nodes (defaults as the command line: 2000 and an exact spacing for certified, 100 x 100
+/// for paper). `delta`, `d0`, `p0` override the model's problem. `epsilon` is the paper
+/// solver's tolerance (s). `exact` also runs the exact oracle from the start. Raises
+/// `SolveError` for a problem the solver cannot accept.
+#[pyfunction]
+#[pyo3(signature = (model=None, *, solver="certified", n_p=None, n_d=None, delta=None,
+    d0=None, p0=None, epsilon=0.1, exact=false))]
+#[allow(clippy::too_many_arguments)] // keyword arguments of a Python function
+fn solve(
+    py: Python<'_>,
+    model: Option<&Bound<'_, PyAny>>,
+    solver: &str,
+    n_p: Option<usize>,
+    n_d: Option<usize>,
+    delta: Option<f64>,
+    d0: Option<f64>,
+    p0: Option<f64>,
+    epsilon: f64,
+    exact: bool,
+) -> PyResult<PyControlLaw> {
+    let solver = match solver {
+        "certified" => "certified",
+        "paper" => "paper",
+        other => {
+            return Err(Failure::new(
+                Kind::Solve,
+                format!("solver `{other}`: give \"certified\" or \"paper\""),
+            )
+            .with_field("solver")
+            .into());
+        }
+    };
+    let (model_label, model) = match model.filter(|m| !m.is_none()) {
+        None => (
+            "paper".to_owned(),
+            tomslam::model::Model::preset("paper").map_err(Failure::from)?,
+        ),
+        Some(m) => (
+            match m.cast::<PyString>() {
+                Ok(s) => s.extract::<String>()?,
+                Err(_) if m.cast::<crate::data::PyModel>().is_ok() => "tomslam.Model".to_owned(),
+                Err(_) => m.str()?.extract::<String>()?,
+            },
+            model_arg(m)?,
+        ),
+    };
+    let args = SolveArgs {
+        solver,
+        n_p,
+        n_d,
+        epsilon,
+        exact,
+        model_label,
+    };
+    let (law, summary) = crate::detached(py, || {
+        let problem = Problem::from_model(model, delta, d0, p0)?;
+        run_solve(&args, &problem)
+    })?;
+    Ok(PyControlLaw {
+        law: Arc::new(law),
+        summary,
+    })
+}
+
+/// Adds the function and class to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyControlLaw>()?;
+    m.add_function(wrap_pyfunction!(solve, m)?)
+}

@@ -1,0 +1,61 @@
+//! `tomslam.reproduce`: the paper end to end with its report, as `tomslam reproduce` runs it.
+
+use crate::errors::Failure;
+use crate::scenario::scenario_arg;
+use pyo3::prelude::*;
+use std::path::PathBuf;
+use tomslam::pipeline::{ReproduceConfig, reproduce as run_reproduce};
+
+/// Runs the whole paper on a scenario — collect SLAM data, fit the models, solve the DP, run
+/// the control law against the paper's heuristic and the baselines over `runs` seeds — and
+/// writes the folder `tomslam reproduce --out DIR` writes (`report.html`, `report.md`,
+/// `results.json`, `model.json`, `data.csv`, the figures). Returns `results.json` as a dict.
+///
+/// `quick`: the small version the tests use (3 seeds, a coarser grid, a smaller sweep).
+/// `runs`: seeds per controller (default 20, or 3 with `quick`). The folder must be new,
+/// empty or an earlier tomslam output, which is replaced whole.
+#[pyfunction]
+#[pyo3(signature = (scenario=None, *, out=PathBuf::from("reproduce-out"), seed=1, quick=false, runs=None))]
+fn reproduce(
+    py: Python<'_>,
+    scenario: Option<&Bound<'_, PyAny>>,
+    out: PathBuf,
+    seed: u64,
+    quick: bool,
+    runs: Option<usize>,
+) -> PyResult<Py<PyAny>> {
+    let scenario = scenario_arg(scenario)?;
+    let mut config = if quick {
+        ReproduceConfig::quick(&scenario, seed)
+    } else {
+        ReproduceConfig::full(&scenario, seed)
+    };
+    if let Some(n) = runs {
+        if !(1..=10_000).contains(&n) {
+            return Err(
+                Failure::other(format!("runs = {n}: give between 1 and 10000 seeds"))
+                    .with_field("runs")
+                    .into(),
+            );
+        }
+        config.runs = n;
+    }
+    let text = crate::detached(py, || {
+        let (results, artefacts) = run_reproduce(&scenario, &config, &tomslam::progress::Silent)?;
+        crate::outdir::write_folder(&out, |dir| {
+            Ok(tomslam::report::reproduction::write_report(
+                &scenario, &results, &artefacts, dir,
+            )?)
+        })?;
+        let results = out.join("results.json");
+        std::fs::read_to_string(&results)
+            .map_err(|e| Failure::other(format!("reading {}: {e}", results.display())))
+    })?;
+    let json = py.import("json")?;
+    Ok(json.call_method1("loads", (text,))?.unbind())
+}
+
+/// Adds the function to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(reproduce, m)?)
+}
