@@ -41,11 +41,14 @@ pub fn to_dict<'py>(py: Python<'py>, table: Table) -> PyResult<Bound<'py, PyDict
     Ok(dict)
 }
 
-/// A serialisable value as plain Python objects (dicts, lists, floats, strings), like the
-/// JSON file the command line writes.
+/// A serialisable value as plain Python objects (dicts, lists, floats, strings), exactly as
+/// the JSON file the command line writes reads back with `json.loads` (so non-finite numbers
+/// are None, as in the file).
 pub fn to_python<'py, T: serde::Serialize>(
     py: Python<'py>,
     value: &T,
 ) -> PyResult<Bound<'py, PyAny>> {
-    Ok(pythonize::pythonize(py, value)?)
+    let text = serde_json::to_string(value)
+        .map_err(|e| crate::errors::Failure::other(format!("formatting JSON: {e}")))?;
+    py.import("json")?.call_method1("loads", (text,))
 }

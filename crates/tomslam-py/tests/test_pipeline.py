@@ -74,6 +74,7 @@ def test_fit_errors_name_the_row(collected):
     assert e.value.row == 3
     assert "row 3" in str(e.value)
     bad = {k: v.copy() for k, v in data.items()}
+    bad["action"] = bad["action"].astype(object)
     bad["action"][0] = "teleport"
     with pytest.raises(tomslam.ModelError) as e:
         tomslam.fit(bad)
