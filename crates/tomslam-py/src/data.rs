@@ -361,7 +361,8 @@ fn fit_data(data: &Bound<'_, PyAny>) -> PyResult<(Vec<u8>, String)> {
 /// absolute residuals instead of their largest. Raises `ModelError` naming the row (`.row`)
 /// for bad data.
 #[pyfunction]
-#[pyo3(signature = (data, *, base=None, p_floor=tomslam::model::PAPER_P_FLOOR, w0_quantile=None))]
+#[pyo3(signature = (data, *, base=None, p_floor=tomslam::model::PAPER_P_FLOOR, w0_quantile=None),
+    text_signature = "(data, *, base=None, p_floor=0.0005, w0_quantile=None)")]
 fn fit(
     py: Python<'_>,
     data: &Bound<'_, PyAny>,

@@ -308,7 +308,8 @@ impl PyPlan {
 /// its gap (deterministic). Raises `PlanError` naming a bad option.
 #[pyfunction(name = "plan")]
 #[pyo3(signature = (scenario=None, *, margin=0.0, map="scenario",
-    budget=PlanOptions::default().max_expansions, runs=20, seed=1))]
+    budget=PlanOptions::default().max_expansions, runs=20, seed=1),
+    text_signature = "(scenario=None, *, margin=0.0, map='scenario', budget=1500, runs=20, seed=1)")]
 fn plan_fn(
     py: Python<'_>,
     scenario: Option<&Bound<'_, PyAny>>,

@@ -15,7 +15,8 @@ use tomslam::pipeline::{ReproduceConfig, reproduce as run_reproduce};
 /// `runs`: seeds per controller (default 20, or 3 with `quick`). The folder must be new,
 /// empty or an earlier tomslam output, which is replaced whole.
 #[pyfunction]
-#[pyo3(signature = (scenario=None, *, out=PathBuf::from("reproduce-out"), seed=1, quick=false, runs=None))]
+#[pyo3(signature = (scenario=None, *, out=PathBuf::from("reproduce-out"), seed=1, quick=false, runs=None),
+    text_signature = "(scenario=None, *, out='reproduce-out', seed=1, quick=False, runs=None)")]
 fn reproduce(
     py: Python<'_>,
     scenario: Option<&Bound<'_, PyAny>>,

@@ -1,18 +1,40 @@
 """Type stubs of the tomslam Rust extension (re-exported by the ``tomslam`` package)."""
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "ControlLaw",
+    "ControllerError",
+    "MissionError",
+    "Model",
+    "ModelError",
+    "Plan",
+    "PlanError",
+    "Scenario",
+    "ScenarioError",
+    "Simulation",
+    "SolveError",
+    "TomslamError",
+    "__version__",
+    "collect",
+    "fit",
+    "plan",
+    "reproduce",
+    "simulate",
+    "solve",
+]
+
 __version__: str
 
 #: A table: one NumPy array per CSV column, in the file's column order.
-Table = Dict[str, np.ndarray]
-PathLike = Union[str, "os.PathLike[str]"]
-ScenarioLike = Union["Scenario", str, "os.PathLike[str]", None]
-ModelLike = Union["Model", str, "os.PathLike[str]", None]
+_Table = Dict[str, np.ndarray]
+_PathLike = Union[str, "os.PathLike[str]"]
+_ScenarioLike = Union["Scenario", str, "os.PathLike[str]", None]
+_ModelLike = Union["Model", str, "os.PathLike[str]", None]
 
 class TomslamError(Exception):
     """Any error raised by tomslam; the message is the library's."""
@@ -40,6 +62,7 @@ class PlanError(TomslamError):
 class MissionError(TomslamError):
     """A closed-loop run that failed (for example the filter diverged)."""
 
+@final
 class Scenario:
     """A validated scenario (world, path, robot, sensor, actions, delta, collect, filter).
 
@@ -56,7 +79,7 @@ class Scenario:
     def from_toml(text: str) -> "Scenario":
         """Parses and validates TOML text (the format of ``tomslam scenario show``)."""
     @staticmethod
-    def from_file(path: PathLike) -> "Scenario":
+    def from_file(path: _PathLike) -> "Scenario":
         """Reads, parses and validates a scenario TOML file."""
     @staticmethod
     def from_dict(d: Mapping[str, Any]) -> "Scenario":
@@ -83,13 +106,14 @@ class Scenario:
     def beacon_count(self) -> int:
         """The number of beacons."""
 
+@final
 class Simulation:
     """One closed-loop mission: ``steps``, ``scans`` (tables) and ``summary`` (dict)."""
 
     #: Per decision step, the columns of ``steps.csv``.
-    steps: Table
+    steps: _Table
     #: Per scan, the columns of ``scans.csv`` (``mean_nis`` NaN where the cell is empty).
-    scans: Table
+    scans: _Table
     #: ``summary.json``.
     summary: Dict[str, Any]
     @property
@@ -98,9 +122,10 @@ class Simulation:
     @property
     def time_s(self) -> float:
         """Mission time (s)."""
-    def save(self, out: PathLike) -> List[str]:
+    def save(self, out: _PathLike) -> List[str]:
         """Writes the folder of ``tomslam simulate --out``; returns the files."""
 
+@final
 class Model:
     """An error-growth model ``p_{k+1} = f_i(p_k)`` per action, with ``w0``."""
 
@@ -111,13 +136,13 @@ class Model:
     def from_json(text: str) -> "Model":
         """Parses and validates model JSON (as ``tomslam fit`` writes)."""
     @staticmethod
-    def from_file(path: PathLike) -> "Model":
+    def from_file(path: _PathLike) -> "Model":
         """Reads a model JSON file."""
     def to_json(self) -> str:
         """The model as pretty JSON."""
     def to_dict(self) -> Dict[str, Any]:
         """The model as a dict (the JSON's structure)."""
-    def save(self, path: PathLike) -> None:
+    def save(self, path: _PathLike) -> None:
         """Writes the model JSON to ``path``."""
     def next_p(self, action: str, p: float) -> float:
         """``f_i(p)``: the model's next error bound after ``action`` from ``p``."""
@@ -125,7 +150,7 @@ class Model:
     def action_names(self) -> List[str]:
         """The action names, in model order."""
     @property
-    def coefficients(self) -> Table:
+    def coefficients(self) -> _Table:
         """Per action: action, kind, alpha, beta, p_floor (NaN unless a power law), w0."""
     @property
     def w0(self) -> List[Tuple[str, float]]:
@@ -134,6 +159,7 @@ class Model:
     def fit_report(self) -> Optional[Dict[str, Any]]:
         """The fit report (``<stem>.fit.json``) for a fitted model, else None."""
 
+@final
 class ControlLaw:
     """A DP control law and value function on a grid per heading."""
 
@@ -156,7 +182,7 @@ class ControlLaw:
     def action(self) -> Dict[str, npt.NDArray[np.int64]]:
         """Action index per heading, ``[i_p, j_d]``; -1 where no law."""
     @property
-    def table(self) -> Table:
+    def table(self) -> _Table:
         """The columns of ``control_law.csv``: heading, p, d, action, value."""
     @property
     def summary(self) -> Dict[str, Any]:
@@ -165,14 +191,15 @@ class ControlLaw:
         """The action name at a continuous state, or None."""
     def to_csv(self) -> str:
         """``control_law.csv`` as text."""
-    def save(self, out: PathLike) -> List[str]:
+    def save(self, out: _PathLike) -> List[str]:
         """Writes the folder of ``tomslam solve --out``; returns the files."""
 
+@final
 class Plan:
     """The open-loop covariance plan from the start, with the p SLAM realised for it."""
 
     #: The columns of ``plan.csv``.
-    steps: Table
+    steps: _Table
     #: ``plan.json``.
     summary: Dict[str, Any]
     @property
@@ -190,11 +217,11 @@ class Plan:
     @property
     def script(self) -> Optional[str]:
         """The plan as a ``script:...`` controller spec."""
-    def save(self, out: PathLike) -> List[str]:
+    def save(self, out: _PathLike) -> List[str]:
         """Writes the folder of ``tomslam plan --out``; returns the files."""
 
 def simulate(
-    scenario: ScenarioLike = None,
+    scenario: _ScenarioLike = None,
     controller: Union[str, ControlLaw] = "hysteresis",
     *,
     seed: int = 1,
@@ -205,20 +232,20 @@ def simulate(
 ) -> Simulation:
     """One closed-loop mission, as ``tomslam simulate``."""
 
-def collect(scenario: ScenarioLike = None, *, seed: int = 1) -> Table:
+def collect(scenario: _ScenarioLike = None, *, seed: int = 1) -> _Table:
     """The data-collection protocol's transitions, as ``tomslam collect``'s CSV columns."""
 
 def fit(
-    data: Union[Table, Simulation, PathLike],
+    data: Union[_Table, Simulation, _PathLike],
     *,
-    base: ModelLike = None,
+    base: _ModelLike = None,
     p_floor: float = 0.0005,
     w0_quantile: Optional[float] = None,
 ) -> Model:
     """Levenberg–Marquardt fit per action, as ``tomslam fit``."""
 
 def solve(
-    model: ModelLike = None,
+    model: _ModelLike = None,
     *,
     solver: str = "certified",
     n_p: Optional[int] = None,
@@ -232,7 +259,7 @@ def solve(
     """The minimal-time DP, as ``tomslam solve``."""
 
 def plan(
-    scenario: ScenarioLike = None,
+    scenario: _ScenarioLike = None,
     *,
     margin: float = 0.0,
     map: str = "scenario",
@@ -243,9 +270,9 @@ def plan(
     """The open-loop covariance plan, as ``tomslam plan``."""
 
 def reproduce(
-    scenario: ScenarioLike = None,
+    scenario: _ScenarioLike = None,
     *,
-    out: PathLike = "reproduce-out",
+    out: _PathLike = "reproduce-out",
     seed: int = 1,
     quick: bool = False,
     runs: Optional[int] = None,
