@@ -44,7 +44,9 @@ where
     })
 }
 
-/// The extension module.
+/// The Rust extension of the `tomslam` package: scenarios, closed-loop simulation, data
+/// collection, model fitting, the DP solvers, the covariance planner and the reproduction,
+/// bound from the tomslam library. Import `tomslam`, which re-exports everything here.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
