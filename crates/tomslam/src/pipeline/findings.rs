@@ -92,8 +92,12 @@ fn sweep_findings(out: &mut Vec<String>, c: &[ControllerResult], sweep: &[SweepE
     if b.reached == 0 {
         return;
     }
-    let verdict = if d.reached == d.runs && b.time_mean_s < d.time_mean_s {
+    // Mean times compare only the runs that reached: a DP law that fails on some seeds is
+    // slower still than its mean says.
+    let verdict = if d.reached == 0 || b.time_mean_s < d.time_mean_s {
         "faster than the DP law"
+    } else if d.reached < d.runs {
+        "no faster than the DP law on the runs it finished, but the DP law failed on some"
     } else {
         "no faster than the DP law"
     };
