@@ -51,6 +51,12 @@ pub struct ScenarioConfig {
     pub filter: FilterConfig,
 }
 
+// serde's `skip_serializing_if` passes a reference.
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
 /// `[world]`: walls and beacons.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -92,6 +98,15 @@ pub struct RobotConfig {
     /// Angular-velocity noise standard deviation per unit turn rate (dimensionless):
     /// `σ_ω = floor + k_v·|v| + k_ω·|ω|`.
     pub sigma_w_per_rate: f64,
+    /// Linear-velocity noise *variance* per unit speed (m/s), added to `σ_v²`:
+    /// `σ_v² = (floor + k·|v|)² + c·|v|`, so the odometry error's variance grows per metre
+    /// driven, the same at every speed. Default 0 (omitted when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub sigma_v_var_per_speed_m_per_s: f64,
+    /// Angular-velocity noise *variance* per unit linear speed (deg²/(s·m)), added to `σ_ω²`
+    /// the same way. Default 0 (omitted when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub sigma_w_var_per_speed_deg2_per_s_m: f64,
     /// Path following while driving: turn-rate gain on the heading error (1/s). Default 1.0.
     pub steering_gain_per_s: f64,
     /// Path following: the lateral offset is corrected over this distance (m). Default 1.5.
@@ -312,6 +327,11 @@ impl Default for RobotConfig {
             sigma_w_floor_deg_per_s: n.w_floor_rad_per_s.to_degrees(),
             sigma_w_per_speed_deg_per_m: n.w_per_speed_rad_per_m.to_degrees(),
             sigma_w_per_rate: n.w_per_rate,
+            sigma_v_var_per_speed_m_per_s: n.v_var_per_speed_m_per_s,
+            sigma_w_var_per_speed_deg2_per_s_m: n
+                .w_var_per_speed_rad2_per_s_m
+                .to_degrees()
+                .to_degrees(),
             steering_gain_per_s: 1.0,
             steering_lookahead_m: 1.5,
             max_steering_deg_per_s: 10.0,

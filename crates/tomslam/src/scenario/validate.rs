@@ -232,6 +232,19 @@ fn robot_noise(c: &ScenarioConfig) -> Result<(f64, MotionNoise), ScenarioError> 
         )?
         .to_radians(),
         w_per_rate: bounded("robot.sigma_w_per_rate", r.sigma_w_per_rate, 10.0)?,
+        // Variances: the squares of the standard-deviation limits above, per m/s.
+        v_var_per_speed_m_per_s: bounded(
+            "robot.sigma_v_var_per_speed_m_per_s",
+            r.sigma_v_var_per_speed_m_per_s,
+            100.0,
+        )?,
+        w_var_per_speed_rad2_per_s_m: bounded(
+            "robot.sigma_w_var_per_speed_deg2_per_s_m",
+            r.sigma_w_var_per_speed_deg2_per_s_m,
+            1.0e7,
+        )?
+        .to_radians()
+        .to_radians(),
     };
     Ok((dt_s, noise))
 }

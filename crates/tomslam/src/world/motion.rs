@@ -11,10 +11,15 @@ use serde::{Deserialize, Serialize};
 /// The noise is applied to the commanded velocities, once per time step of `dt`, and held
 /// over that step:
 ///
-/// * `σ_v = v_floor_m_per_s + v_per_speed·|v|` (m/s),
-/// * `σ_ω = w_floor_rad_per_s + w_per_speed_rad_per_m·|v| + w_per_rate·|ω|` (rad/s),
+/// * `σ_v² = (v_floor_m_per_s + v_per_speed·|v|)² + v_var_per_speed_m_per_s·|v|` (m²/s²),
+/// * `σ_ω² = (w_floor_rad_per_s + w_per_speed_rad_per_m·|v| + w_per_rate·|ω|)²
+///   + w_var_per_speed_rad2_per_s_m·|v|` (rad²/s²),
 ///
-/// so `Σ = diag(σ_v², σ_ω²)`. Because a fresh sample is drawn every step, the values are tied
+/// so `Σ = diag(σ_v², σ_ω²)`. The first terms make the standard deviation grow with speed, so
+/// that over a distance `D` driven at speed `v` the odometry error's variance grows like
+/// `D·|v|` (slow driving is cheap per metre); the variance-per-speed terms make it grow like
+/// `D` alone (`c·dt·D` after `D/(|v|·dt)` steps), the same per metre at every speed, as wheel
+/// odometry whose errors come from the ground rolled over. Both variance terms default to 0. Because a fresh sample is drawn every step, the values are tied
 /// to the step length; the defaults are tuned for `dt = 0.1 s`.
 ///
 /// The defaults ([`MotionNoise::default`]) are those of a small differential-drive robot with
@@ -42,6 +47,19 @@ pub struct MotionNoise {
     pub w_per_speed_rad_per_m: f64,
     /// Turn-rate noise per unit turn rate (dimensionless). Default `0.0325`.
     pub w_per_rate: f64,
+    /// Speed-noise *variance* per unit speed (m/s: (m/s)² per m/s), added to `σ_v²`. Default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub v_var_per_speed_m_per_s: f64,
+    /// Turn-rate-noise *variance* per unit speed (rad²/(s·m): (rad/s)² per m/s), added to
+    /// `σ_ω²`. Default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub w_var_per_speed_rad2_per_s_m: f64,
+}
+
+// serde's `skip_serializing_if` passes a reference.
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Default for MotionNoise {
@@ -52,6 +70,8 @@ impl Default for MotionNoise {
             w_floor_rad_per_s: 0.065_f64.to_radians(),
             w_per_speed_rad_per_m: 3.9_f64.to_radians(),
             w_per_rate: 0.0325,
+            v_var_per_speed_m_per_s: 0.0,
+            w_var_per_speed_rad2_per_s_m: 0.0,
         }
     }
 }
@@ -64,7 +84,19 @@ impl MotionNoise {
         let sigma_w = self.w_floor_rad_per_s
             + self.w_per_speed_rad_per_m * v
             + self.w_per_rate * w_rad_per_s.abs();
-        (sigma_v, sigma_w)
+        // Without the variance terms the standard deviations are returned as computed, so
+        // scenarios that do not use them give the same bytes as before the terms existed.
+        let with_var = |sigma: f64, var: f64| {
+            if var == 0.0 {
+                sigma
+            } else {
+                (sigma * sigma + var * v).sqrt()
+            }
+        };
+        (
+            with_var(sigma_v, self.v_var_per_speed_m_per_s),
+            with_var(sigma_w, self.w_var_per_speed_rad2_per_s_m),
+        )
     }
 
     /// The same model with every variance multiplied by `factor` (every standard-deviation
@@ -78,6 +110,8 @@ impl MotionNoise {
             w_floor_rad_per_s: self.w_floor_rad_per_s * s,
             w_per_speed_rad_per_m: self.w_per_speed_rad_per_m * s,
             w_per_rate: self.w_per_rate * s,
+            v_var_per_speed_m_per_s: self.v_var_per_speed_m_per_s * factor,
+            w_var_per_speed_rad2_per_s_m: self.w_var_per_speed_rad2_per_s_m * factor,
         }
     }
 }

@@ -305,6 +305,7 @@ fn long_run_characterisation() {
         w_floor_rad_per_s: 0.1f64.to_radians(),
         w_per_speed_rad_per_m: 5f64.to_radians(),
         w_per_rate: 0.05,
+        ..MotionNoise::default()
     };
     SETTING.with(|s| {
         *s.borrow_mut() = Setting {

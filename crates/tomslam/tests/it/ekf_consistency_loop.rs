@@ -306,6 +306,7 @@ fn first_estimates_fix_the_heading_in_an_open_corridor_with_coarse_bearings() {
         w_floor_rad_per_s: 0.1f64.to_radians(),
         w_per_speed_rad_per_m: 5f64.to_radians(),
         w_per_rate: 0.05,
+        ..MotionNoise::default()
     };
     let script = Some("fwd15*11,rotate,back15*4,rotate,fwd15*4,rotate,back15*4");
     let o = NeesOptions {

@@ -93,3 +93,50 @@ fn filter_table_selects_the_variant() {
     let e = err_of("[filter]\njacobian = \"standard\"");
     assert!(e.contains("jacobian"), "{e}");
 }
+
+#[test]
+fn variance_per_speed_noise_terms_are_validated_and_grow_per_metre() {
+    for f in [
+        "sigma_v_var_per_speed_m_per_s",
+        "sigma_w_var_per_speed_deg2_per_s_m",
+    ] {
+        assert!(err_of(&format!("[robot]\n{f} = -1e-4")).contains(&format!("robot.{f}")));
+        assert!(err_of(&format!("[robot]\n{f} = nan")).contains(&format!("robot.{f}")));
+        assert!(err_of(&format!("[robot]\n{f} = 1e300")).contains(&format!("robot.{f}")));
+    }
+    // Default 0: the corridor's noise is the speed-proportional one, unchanged.
+    let n = Scenario::corridor().robot.noise;
+    assert_eq!(n.v_var_per_speed_m_per_s, 0.0);
+    assert_eq!(n.sigmas(0.15, 0.0), {
+        let (v, w) = (
+            0.00325 + 0.13 * 0.15,
+            0.065f64.to_radians() + 3.9f64.to_radians() * 0.15,
+        );
+        (v, w)
+    });
+    // With only the variance terms, σ² per unit speed is the same at every speed, so the
+    // odometry variance accumulated over a metre (σ²·dt² per step, 1/(v·dt) steps) is too.
+    let s = Scenario::from_toml_str(
+        "[robot]\nsigma_v_floor_m_per_s = 0.0\nsigma_v_per_speed = 0.0\nsigma_w_floor_deg_per_s = 0.0\nsigma_w_per_speed_deg_per_m = 0.0\nsigma_v_var_per_speed_m_per_s = 2e-4\nsigma_w_var_per_speed_deg2_per_s_m = 3.0",
+    )
+    .unwrap();
+    let n = s.robot.noise;
+    let per_metre = |v: f64| {
+        let (sv, sw) = n.sigmas(v, 0.0);
+        let steps = 1.0 / (v * s.robot.dt_s);
+        (sv * sv * 0.01 * steps, sw * sw * 0.01 * steps)
+    };
+    let (a, b) = (per_metre(0.05), per_metre(0.15));
+    assert!(
+        (a.0 - b.0).abs() < 1e-15 && (a.0 - 2e-4 * 0.1).abs() < 1e-15,
+        "{a:?} {b:?}"
+    );
+    assert!((a.1 - b.1).abs() < 1e-15, "{a:?} {b:?}");
+    assert!((a.1 - 3f64.to_radians().to_radians() * 0.1).abs() < 1e-15);
+    // Scaling the variance scales these terms by the factor itself.
+    let m = n.scaled_variance(4.0);
+    assert!((m.v_var_per_speed_m_per_s - 8e-4).abs() < 1e-18);
+    // Omitted when zero, kept otherwise, in the TOML written back.
+    let c = ScenarioConfig::default().to_toml_string().unwrap();
+    assert!(!c.contains("var_per_speed"), "{c}");
+}
