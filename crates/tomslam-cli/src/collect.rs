@@ -8,7 +8,7 @@ use std::path::PathBuf;
 /// Options of `tomslam collect`.
 #[derive(Args)]
 pub struct CollectArgs {
-    /// Scenario TOML file (default: the embedded corridor). Its `[collect]` table sets the
+    /// Scenario: an embedded name (`corridor`, `paper`) or a TOML file (default: the embedded corridor). Its `[collect]` table sets the
     /// protocol: runs per action pair, steps per run and the two turning thresholds.
     #[arg(long)]
     pub scenario: Option<PathBuf>,

@@ -9,11 +9,55 @@ use tomslam::control::{Controller, Hysteresis, Script};
 use tomslam::progress::Progress;
 use tomslam::scenario::Scenario;
 
-/// Loads `--scenario FILE`, or the embedded corridor when none is given.
+/// The name of an embedded scenario if `path` is one (a bare name such as `paper`, without a
+/// folder or an extension; `./paper` is a file).
+fn embedded_name(path: &Path) -> Option<&str> {
+    let s = path.to_str()?;
+    (!s.contains(['/', '\\', '.'])).then_some(s)
+}
+
+/// Loads `--scenario NAME|FILE` (an embedded scenario by name, see `tomslam scenario show`,
+/// or a TOML file), or the embedded corridor when none is given.
 pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
-    match path {
-        Some(p) => Scenario::from_file(p).with_context(|| format!("scenario {}", p.display())),
-        None => Ok(Scenario::corridor()),
+    load_scenario_or(path, "corridor")
+}
+
+/// Loads `--scenario NAME|FILE`, or the embedded scenario `default` when none is given.
+pub fn load_scenario_or(path: Option<&Path>, default: &str) -> Result<Scenario> {
+    Ok(load_scenario_config_or(path, default)?
+        .validate()
+        .with_context(|| {
+            format!(
+                "scenario {}",
+                path.map_or_else(|| default.to_owned(), |p| p.display().to_string())
+            )
+        })?)
+}
+
+/// The parsed (not yet validated) config of `--scenario NAME|FILE`, or of the embedded
+/// scenario `default`.
+pub fn load_scenario_config_or(
+    path: Option<&Path>,
+    default: &str,
+) -> Result<tomslam::scenario::ScenarioConfig> {
+    use tomslam::scenario::{EMBEDDED, ScenarioConfig};
+    let what = path.map_or_else(|| default.to_owned(), |p| p.display().to_string());
+    let name = path.map_or(Some(default), embedded_name);
+    match name {
+        Some(n) => match ScenarioConfig::embedded(n) {
+            Some(c) => Ok(c.with_context(|| format!("embedded scenario {n}"))?),
+            None => {
+                let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
+                bail!(
+                    "scenario {what}: no embedded scenario of that name (embedded: {}); give a TOML file path, e.g. ./{n}.toml",
+                    names.join(", ")
+                )
+            }
+        },
+        None => {
+            let p = path.unwrap_or(Path::new(default));
+            Ok(ScenarioConfig::from_file(p).with_context(|| format!("scenario {what}"))?)
+        }
     }
 }
 

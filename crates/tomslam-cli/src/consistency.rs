@@ -10,7 +10,7 @@ use tomslam::mission::consistency::{NeesOptions, compare_variants};
 /// Options of `tomslam consistency`.
 #[derive(Args)]
 pub struct ConsistencyArgs {
-    /// Scenario TOML file (default: the embedded corridor). Its `[filter]` table is ignored:
+    /// Scenario: an embedded name (`corridor`, `paper`) or a TOML file (default: the embedded corridor). Its `[filter]` table is ignored:
     /// both variants run.
     #[arg(long)]
     pub scenario: Option<PathBuf>,

@@ -23,6 +23,7 @@ macro_rules! say_raw {
 }
 
 mod bench;
+mod calibrate;
 mod collect;
 mod common;
 mod consistency;
@@ -75,6 +76,10 @@ enum Command {
     /// the scenario: fins 10 % deeper and shallower, odometry noise ×0.8 and ×1.2, no fins,
     /// a bend.
     Variants(variants::VariantsArgs),
+    /// Fit simulator parameters (odometry and sensor noise, laser range, fin depth) so that
+    /// the error models fitted from the scenario's SLAM data match the paper's published ones;
+    /// writes the calibrated scenario.
+    Calibrate(calibrate::CalibrateArgs),
     /// Check the filter's consistency: the mean NEES over seeded runs, per scan, against the
     /// 95 % χ² band, for the standard and the first-estimates EKF.
     Consistency(consistency::ConsistencyArgs),
@@ -95,6 +100,7 @@ fn run() -> anyhow::Result<()> {
         Command::Solve(a) => solve::run(&a),
         Command::Plan(a) => plan::run(&a),
         Command::Variants(a) => variants::run(&a),
+        Command::Calibrate(a) => calibrate::run(&a),
         Command::Consistency(a) => consistency::run(&a),
         Command::Bench(a) => bench::run(&a),
     }

@@ -29,7 +29,7 @@ pub enum MapArg {
 /// Options of `tomslam plan`.
 #[derive(Args)]
 pub struct PlanArgs {
-    /// Scenario TOML file (default: the embedded corridor; see `tomslam scenario show`).
+    /// Scenario: an embedded name (`corridor`, `paper`) or a TOML file (default: the embedded corridor; see `tomslam scenario show`).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Safety margin: the plan keeps the predicted p ≤ δ − margin at every decision step.

@@ -1,6 +1,6 @@
 //! `tomslam reproduce`: the paper end to end on a scenario, with a report.
 
-use crate::common::{Bar, load_scenario, progress};
+use crate::common::{Bar, load_scenario_or, progress};
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -10,7 +10,10 @@ use tomslam::pipeline::{ReproduceConfig, ReproduceResults, reproduce};
 /// Options of `tomslam reproduce`.
 #[derive(Args)]
 pub struct ReproduceArgs {
-    /// Scenario TOML file (default: the embedded corridor of the paper).
+    /// Scenario: an embedded name — `paper` (default: calibrated so that the fitted error
+    /// models match the paper's published ones, where turning back is necessary) or
+    /// `corridor` (the fin corridor, where driving forward at 7.5 cm/s stays within δ) — or a
+    /// TOML file.
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Output folder: report.html, report.md, results.json, model.json, data.csv and the
@@ -31,7 +34,7 @@ pub struct ReproduceArgs {
 
 /// Runs `tomslam reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
-    let scenario = load_scenario(args.scenario.as_deref())?;
+    let scenario = load_scenario_or(args.scenario.as_deref(), "paper")?;
     let mut config = if args.quick {
         ReproduceConfig::quick(&scenario, args.seed)
     } else {

@@ -7,9 +7,15 @@ use std::path::PathBuf;
 /// Scenario subcommands.
 #[derive(Subcommand)]
 pub enum ScenarioCommand {
-    /// Print the embedded corridor scenario as an editable TOML file
-    /// (`tomslam scenario show > my.toml`, edit, then pass `--scenario my.toml`).
-    Show,
+    /// Print an embedded scenario as an editable TOML file (`tomslam scenario show paper >
+    /// my.toml`, edit, then pass `--scenario my.toml`): `corridor` (default; its values are
+    /// the defaults of omitted fields) or `paper` (calibrated to the paper's published model,
+    /// the default of `reproduce`).
+    Show {
+        /// The embedded scenario: `corridor` or `paper`.
+        #[arg(default_value = "corridor")]
+        name: String,
+    },
     /// Parse and validate a scenario file; prints the checked values or the first error.
     Check {
         /// The TOML file.
@@ -20,8 +26,19 @@ pub enum ScenarioCommand {
 /// Runs a scenario subcommand.
 pub fn run(cmd: &ScenarioCommand) -> Result<()> {
     match cmd {
-        ScenarioCommand::Show => {
-            say_raw!("{}", tomslam::scenario::CORRIDOR_TOML);
+        ScenarioCommand::Show { name } => {
+            let Some((_, text)) = tomslam::scenario::EMBEDDED.iter().find(|(n, _)| n == name)
+            else {
+                let names: Vec<&str> = tomslam::scenario::EMBEDDED
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect();
+                anyhow::bail!(
+                    "no embedded scenario `{name}`; embedded: {}",
+                    names.join(", ")
+                );
+            };
+            say_raw!("{text}");
             Ok(())
         }
         ScenarioCommand::Check { file } => {

@@ -9,7 +9,7 @@ use tomslam::mission::{RunOptions, run_mission};
 /// Options of `tomslam simulate`.
 #[derive(Args)]
 pub struct SimulateArgs {
-    /// Scenario TOML file (default: the embedded corridor; see `tomslam scenario show`).
+    /// Scenario: an embedded name (`corridor`, `paper`) or a TOML file (default: the embedded corridor; see `tomslam scenario show`).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Controller: `hysteresis` (the paper's heuristic: 15 cm/s, rotate back above 0.015,

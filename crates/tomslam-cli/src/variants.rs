@@ -14,7 +14,7 @@ use tomslam::report::write_atomic;
 /// Options of `tomslam variants`.
 #[derive(Args)]
 pub struct VariantsArgs {
-    /// Base scenario TOML file (default: the embedded corridor).
+    /// Base scenario: an embedded name (`corridor`, `paper`) or a TOML file (default: the embedded corridor).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Seeds per controller and variant.

@@ -26,6 +26,8 @@
 //! * [`plan`] — the covariance planner: the filter's own prediction along candidate actions and
 //!   an optimal search over them, and the receding-horizon controller built on it;
 //! * [`pipeline`] — the paper end to end as stages: collect, fit, solve, evaluate;
+//! * [`calibrate`] — simulator parameters fitted so that the pipeline's fitted error models
+//!   match the paper's published ones (Section IV-A);
 //! * [`report`] — results, figures and exporters.
 
 #![warn(clippy::expect_used, clippy::too_many_lines)]
@@ -55,5 +57,7 @@ pub mod collect;
 pub mod plan;
 
 pub mod pipeline;
+
+pub mod calibrate;
 
 pub mod report;

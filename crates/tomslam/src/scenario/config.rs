@@ -397,6 +397,23 @@ impl ScenarioConfig {
         toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string().trim().to_owned()))
     }
 
+    /// The config of an embedded scenario by name (see [`super::EMBEDDED`]), or `None`.
+    pub fn embedded(name: &str) -> Option<Result<Self, ScenarioError>> {
+        super::EMBEDDED
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, text)| Self::from_toml_str(text))
+    }
+
+    /// Reads and parses (without validating) a scenario file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml_str(&text)
+    }
+
     /// The config as TOML.
     pub fn to_toml_string(&self) -> Result<String, ScenarioError> {
         toml::to_string(self).map_err(|e| ScenarioError::Parse(e.to_string()))

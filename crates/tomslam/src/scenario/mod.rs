@@ -28,6 +28,15 @@ use std::path::Path;
 /// (printed by `tomslam scenario show`).
 pub const CORRIDOR_TOML: &str = include_str!("../../scenarios/corridor.toml");
 
+/// The embedded `paper` scenario: a corridor calibrated by [`crate::calibrate`] so that the
+/// error models fitted from its SLAM data match the paper's published ones (Section IV-A),
+/// where driving all the way forward at any speed passes `δ` and turning back is necessary.
+pub const PAPER_TOML: &str = include_str!("../../scenarios/paper.toml");
+
+/// The embedded scenarios by name, `paper` first (`tomslam scenario show NAME`, `--scenario
+/// NAME`).
+pub const EMBEDDED: &[(&str, &str)] = &[("paper", PAPER_TOML), ("corridor", CORRIDOR_TOML)];
+
 /// Largest number of integration steps (`mission.time_limit_s / robot.dt_s`) a scenario may
 /// ask for: 1e7 steps (a 1e6 s mission at the default 0.1 s) take about half a minute.
 pub const MAX_INTEGRATION_STEPS: u64 = 10_000_000;
@@ -133,6 +142,19 @@ impl Scenario {
         ScenarioConfig::from_toml_str(CORRIDOR_TOML)
             .and_then(|c| c.validate())
             .expect("the embedded corridor scenario is valid")
+    }
+
+    /// The embedded `paper` scenario ([`PAPER_TOML`]).
+    #[allow(clippy::expect_used)] // a constant of the crate, validated by a test
+    pub fn paper() -> Self {
+        ScenarioConfig::from_toml_str(PAPER_TOML)
+            .and_then(|c| c.validate())
+            .expect("the embedded paper scenario is valid")
+    }
+
+    /// An embedded scenario by name (see [`EMBEDDED`]), or `None` for an unknown name.
+    pub fn embedded(name: &str) -> Option<Result<Self, ScenarioError>> {
+        ScenarioConfig::embedded(name).map(|c| c?.validate())
     }
 
     /// Parses and validates a TOML document.

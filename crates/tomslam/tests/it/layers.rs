@@ -18,6 +18,7 @@ const LAYERS: &[&[&str]] = &[
     &["mission"],
     &["collect", "plan"],
     &["pipeline"],
+    &["calibrate"],
     &["report"],
 ];
 

@@ -26,6 +26,9 @@ mod dp_paper;
 mod pipeline;
 // The covariance planner.
 mod plan;
+// Calibration of the simulator to the published model.
+mod calibrate;
+mod paper_scenario;
 mod snapshots;
 // Bad input at the edges.
 mod hardening;

@@ -24,6 +24,7 @@ pub fn ensure_fonts() {
     });
 }
 
+pub mod calibration;
 pub mod fit_curves;
 pub mod map;
 pub mod nees;
