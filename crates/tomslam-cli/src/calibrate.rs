@@ -28,6 +28,10 @@ pub struct CalibrateArgs {
     /// Seed of the data collection, the same for every candidate.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Every forward action driven all the way from the start must pass FORWARD_MARGIN·δ
+    /// before the destination, or the objective pays for it; 0 drops that term.
+    #[arg(long, default_value_t = 1.05)]
+    pub forward_margin: f64,
     /// Name of the calibrated scenario.
     #[arg(long, default_value = "calibrated")]
     pub name: String,
@@ -50,6 +54,7 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
     let mut options = CalibrateOptions::new(knobs, &args.name);
     options.max_evals = args.max_evals;
     options.seed = args.seed;
+    options.forward_margin = args.forward_margin;
     let out = crate::common::OutDir::new(&args.out)?;
     let bar = Bar(progress(args.max_evals as u64, "calibrate"));
     let (calibration, config) = calibrate(&base, &options, &bar).context("calibration failed")?;

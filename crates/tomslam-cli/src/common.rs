@@ -24,14 +24,14 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
 
 /// Loads `--scenario NAME|FILE`, or the embedded scenario `default` when none is given.
 pub fn load_scenario_or(path: Option<&Path>, default: &str) -> Result<Scenario> {
-    Ok(load_scenario_config_or(path, default)?
+    load_scenario_config_or(path, default)?
         .validate()
         .with_context(|| {
             format!(
                 "scenario {}",
                 path.map_or_else(|| default.to_owned(), |p| p.display().to_string())
             )
-        })?)
+        })
 }
 
 /// The parsed (not yet validated) config of `--scenario NAME|FILE`, or of the embedded

@@ -10,10 +10,10 @@ use tomslam::pipeline::{ReproduceConfig, ReproduceResults, reproduce};
 /// Options of `tomslam reproduce`.
 #[derive(Args)]
 pub struct ReproduceArgs {
-    /// Scenario: an embedded name — `paper` (default: calibrated so that the fitted error
-    /// models match the paper's published ones, where turning back is necessary) or
-    /// `corridor` (the fin corridor, where driving forward at 7.5 cm/s stays within δ) — or a
-    /// TOML file.
+    /// Scenario: an embedded name — `corridor` (default: the fin corridor, where driving
+    /// forward at 7.5 cm/s stays within δ) or `paper` (calibrated towards the paper's
+    /// published error models; every speed driven all the way forward passes δ) — or a TOML
+    /// file.
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Output folder: report.html, report.md, results.json, model.json, data.csv and the
@@ -34,7 +34,7 @@ pub struct ReproduceArgs {
 
 /// Runs `tomslam reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
-    let scenario = load_scenario_or(args.scenario.as_deref(), "paper")?;
+    let scenario = load_scenario_or(args.scenario.as_deref(), "corridor")?;
     let mut config = if args.quick {
         ReproduceConfig::quick(&scenario, args.seed)
     } else {

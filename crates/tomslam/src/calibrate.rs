@@ -229,7 +229,7 @@ pub struct CalibrateOptions {
 
 impl CalibrateOptions {
     /// Defaults: the given knobs, seed 1, 150 evaluations, 12 points on `[0.002, δ]`, simplex
-    /// tolerance 1e-6, forward passes beyond 1.15·δ.
+    /// tolerance 1e-6, forward passes beyond 1.05·δ.
     pub fn new(knobs: Vec<Knob>, name: &str) -> Self {
         Self {
             knobs,
@@ -239,7 +239,7 @@ impl CalibrateOptions {
             n_grid: 12,
             sd_tolerance: 1e-6,
             name: name.to_owned(),
-            forward_margin: 1.15,
+            forward_margin: 1.05,
         }
     }
 }
@@ -755,17 +755,20 @@ fn starts(base: &ScenarioConfig, knobs: &[Knob]) -> Vec<f64> {
         .collect()
 }
 
-/// Calibrates `base` (see the module docs); returns the result and the calibrated config.
-/// `progress` ticks once per evaluation (at most `max_evals`).
-pub fn calibrate(
+/// What the search returns: the start, the best values, whether it converged and the history.
+struct Search {
+    start: Vec<f64>,
+    best: Vec<f64>,
+    converged: bool,
+    history: Vec<Evaluation>,
+}
+
+/// Nelder–Mead from the knobs' starts; the best candidate seen.
+fn search(
     base: &ScenarioConfig,
     options: &CalibrateOptions,
     progress: &dyn Progress,
-) -> Result<(Calibration, ScenarioConfig), CalibrateError> {
-    check_options(base, options)?;
-    if paper_maps(&base.validate()?).is_empty() {
-        return Err(CalibrateError::NoPaperActions);
-    }
+) -> Result<Search, CalibrateError> {
     let start = starts(base, &options.knobs);
     let to_x = |k: &Knob, v: f64| if k.logarithmic() { v.ln() } else { v };
     let x0: Vec<f64> = options
@@ -823,6 +826,31 @@ pub fn calibrate(
             tracker.last_failure.unwrap_or_default(),
         ));
     }
+    Ok(Search {
+        start,
+        best,
+        converged,
+        history: tracker.history,
+    })
+}
+
+/// Calibrates `base` (see the module docs); returns the result and the calibrated config.
+/// `progress` ticks once per evaluation (at most `max_evals`).
+pub fn calibrate(
+    base: &ScenarioConfig,
+    options: &CalibrateOptions,
+    progress: &dyn Progress,
+) -> Result<(Calibration, ScenarioConfig), CalibrateError> {
+    check_options(base, options)?;
+    if paper_maps(&base.validate()?).is_empty() {
+        return Err(CalibrateError::NoPaperActions);
+    }
+    let Search {
+        start,
+        best,
+        converged,
+        history,
+    } = search(base, options, progress)?;
     let config = candidate(base, &options.knobs, &best, &options.name)?;
     let actions = match match_paper(
         &config.validate()?,
@@ -858,7 +886,7 @@ pub fn calibrate(
                 bounds: k.bounds(),
             })
             .collect(),
-        start_objective: tracker.history.first().map_or(f64::NAN, |e| e.objective),
+        start_objective: history.first().map_or(f64::NAN, |e| e.objective),
         objective: j,
         rms_log_error: fit_j.sqrt(),
         termination: if converged {
@@ -868,7 +896,7 @@ pub fn calibrate(
         },
         actions,
         forward,
-        history: tracker.history,
+        history,
     };
     Ok((calibration, config))
 }
