@@ -9,8 +9,8 @@ use std::path::PathBuf;
 pub enum ScenarioCommand {
     /// Print an embedded scenario as an editable TOML file (`tomslam scenario show paper >
     /// my.toml`, edit, then pass `--scenario my.toml`): `corridor` (default; its values are
-    /// the defaults of omitted fields) or `paper` (calibrated to the paper's published model,
-    /// the default of `reproduce`).
+    /// the defaults of omitted fields) or `paper` (calibrated towards the paper's published
+    /// model; every speed driven all the way forward passes δ).
     Show {
         /// The embedded scenario: `corridor` or `paper`.
         #[arg(default_value = "corridor")]

@@ -28,9 +28,10 @@ use std::path::Path;
 /// (printed by `tomslam scenario show`).
 pub const CORRIDOR_TOML: &str = include_str!("../../scenarios/corridor.toml");
 
-/// The embedded `paper` scenario: a corridor calibrated by [`crate::calibrate`] so that the
-/// error models fitted from its SLAM data match the paper's published ones (Section IV-A),
-/// where driving all the way forward at any speed passes `δ` and turning back is necessary.
+/// The embedded `paper` scenario: the corridor without fins, calibrated by
+/// [`crate::calibrate`] towards the paper's published error models (Section IV-A; its fitted
+/// increments are within 20–38 % of them), where driving all the way forward at any speed
+/// passes `δ` and turning back is necessary.
 pub const PAPER_TOML: &str = include_str!("../../scenarios/paper.toml");
 
 /// The embedded scenarios by name, `paper` first (`tomslam scenario show NAME`, `--scenario
