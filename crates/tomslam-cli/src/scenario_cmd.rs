@@ -7,10 +7,12 @@ use std::path::PathBuf;
 /// Scenario subcommands.
 #[derive(Subcommand)]
 pub enum ScenarioCommand {
-    /// Print an embedded scenario as an editable TOML file
-    /// (`tomslam scenario show > my.toml`, edit, then pass `--scenario my.toml`).
+    /// Print an embedded scenario as an editable TOML file (`tomslam scenario show paper >
+    /// my.toml`, edit, then pass `--scenario my.toml`): `corridor` (default; its values are
+    /// the defaults of omitted fields) or `paper` (calibrated towards the paper's published
+    /// model; every speed driven all the way forward passes δ).
     Show {
-        /// Which embedded scenario (see `tomslam scenario list`).
+        /// The embedded scenario: `corridor` or `paper`.
         #[arg(default_value = "corridor")]
         name: String,
     },

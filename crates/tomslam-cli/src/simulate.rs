@@ -10,7 +10,7 @@ use tomslam::scenario::Scenario;
 /// Options of `tomslam simulate`.
 #[derive(Args)]
 pub struct SimulateArgs {
-    /// Scenario: a TOML file or an embedded name (default: the embedded corridor; see `tomslam scenario list`).
+    /// Scenario: an embedded name (`corridor`, `paper`) or a TOML file (default: the embedded corridor; see `tomslam scenario list`).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Controller: `hysteresis` (the paper's heuristic: 15 cm/s, rotate back above 0.015,

@@ -29,6 +29,8 @@
 //! * [`controllers`] — controller specs (`hysteresis`, `script:…`, `law:FILE`, `planner`): one
 //!   syntax for the command line, the Python package and sweeps;
 //! * [`pipeline`] — the paper end to end as stages: collect, fit, solve, evaluate;
+//! * [`calibrate`] — simulator parameters fitted so that the pipeline's fitted error models
+//!   match the paper's published ones (Section IV-A);
 //! * [`report`] — results, figures and exporters, including MCAP recordings of a mission;
 //! * [`sweep`] — sweeps of controllers × scenario variants × seeds, keyed per run, sharded
 //!   over any engine and merged into the same bytes however they were sharded.
@@ -63,6 +65,8 @@ pub mod plan;
 pub mod controllers;
 
 pub mod pipeline;
+
+pub mod calibrate;
 
 pub mod report;
 

@@ -28,9 +28,15 @@ use std::path::Path;
 /// (printed by `tomslam scenario show`).
 pub const CORRIDOR_TOML: &str = include_str!("../../scenarios/corridor.toml");
 
+/// The embedded `paper` scenario: the corridor without fins, calibrated by
+/// [`crate::calibrate`] towards the paper's published error models (Section IV-A; its fitted
+/// increments are within 20–38 % of them), where driving all the way forward at any speed
+/// passes `δ` and turning back is necessary.
+pub const PAPER_TOML: &str = include_str!("../../scenarios/paper.toml");
+
 /// The embedded scenarios by name, each an editable, commented TOML file: `--scenario NAME`
 /// and `tomslam scenario show NAME` take these names.
-pub const EMBEDDED: &[(&str, &str)] = &[("corridor", CORRIDOR_TOML)];
+pub const EMBEDDED: &[(&str, &str)] = &[("paper", PAPER_TOML), ("corridor", CORRIDOR_TOML)];
 
 /// The TOML text of the embedded scenario `name`, if there is one.
 pub fn embedded_toml(name: &str) -> Option<&'static str> {
@@ -150,6 +156,14 @@ impl Scenario {
         ScenarioConfig::from_toml_str(CORRIDOR_TOML)
             .and_then(|c| c.validate())
             .expect("the embedded corridor scenario is valid")
+    }
+
+    /// The embedded `paper` scenario ([`PAPER_TOML`]).
+    #[allow(clippy::expect_used)] // a constant of the crate, validated by a test
+    pub fn paper() -> Self {
+        ScenarioConfig::from_toml_str(PAPER_TOML)
+            .and_then(|c| c.validate())
+            .expect("the embedded paper scenario is valid")
     }
 
     /// The embedded scenario `name` (see [`EMBEDDED`]).

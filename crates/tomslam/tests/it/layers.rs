@@ -19,6 +19,7 @@ const LAYERS: &[&[&str]] = &[
     &["collect", "plan"],
     &["controllers"],
     &["pipeline"],
+    &["calibrate"],
     &["report"],
     &["sweep"],
 ];
