@@ -15,11 +15,13 @@ mod columns;
 mod data;
 mod errors;
 mod law;
+mod mcap;
 mod mission;
 mod outdir;
 mod plan;
 mod reproduce;
 mod scenario;
+mod sweep;
 
 use pyo3::prelude::*;
 
@@ -56,6 +58,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     law::register(m)?;
     plan::register(m)?;
     reproduce::register(m)?;
+    sweep::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -203,12 +203,15 @@ fn law_controller(
 /// the same arrays as the command line). `force` uses a `law:` table that does not fit the
 /// scenario (a `law:` table or a `ControlLaw`). The noise scales multiply the variances the filter assumes (`filter_*`) or the
 /// true noise (`truth_noise_scale`, 0 for a noise-free world); all 1 by default, as in the
-/// command line. Raises `ControllerError` for a bad spec and `MissionError` if the run fails.
+/// command line. `mcap`: also write the run as an MCAP recording to this file (as
+/// `tomslam simulate --mcap FILE`: the returns of every scan are recorded, so the run is the
+/// command line's `--mcap` run). Raises `ControllerError` for a bad spec and `MissionError`
+/// if the run fails.
 #[pyfunction]
 #[pyo3(signature = (scenario=None, controller=ControllerArg::Spec("hysteresis".to_owned()), *,
     seed=1, force=false, filter_noise_scale=1.0, filter_sensor_noise_scale=1.0,
-    truth_noise_scale=1.0),
-    text_signature = "(scenario=None, controller='hysteresis', *, seed=1, force=False, filter_noise_scale=1.0, filter_sensor_noise_scale=1.0, truth_noise_scale=1.0)")]
+    truth_noise_scale=1.0, mcap=None),
+    text_signature = "(scenario=None, controller='hysteresis', *, seed=1, force=False, filter_noise_scale=1.0, filter_sensor_noise_scale=1.0, truth_noise_scale=1.0, mcap=None)")]
 #[allow(clippy::too_many_arguments)] // keyword arguments of a Python function
 fn simulate(
     py: Python<'_>,
@@ -219,14 +222,14 @@ fn simulate(
     filter_noise_scale: f64,
     filter_sensor_noise_scale: f64,
     truth_noise_scale: f64,
+    mcap: Option<PathBuf>,
 ) -> PyResult<PySimulation> {
     let scenario = scenario_arg(scenario)?;
     let options = RunOptions {
-        seed,
         filter_noise_scale,
         filter_sensor_noise_scale,
         truth_noise_scale,
-        ..RunOptions::default()
+        ..crate::mcap::run_options(&scenario, seed, mcap.is_some())
     };
     for (name, x) in [
         ("filter_noise_scale", filter_noise_scale),
@@ -250,8 +253,12 @@ fn simulate(
             None => ControllerSpec::parse(&spec, &scenario, force)?.make(),
             Some(law) => law_controller(law, &scenario, force)?,
         };
-        run_mission(&scenario, c.as_mut(), &options)
-            .map_err(|e| Failure::from(e).context("mission failed"))
+        let log = run_mission(&scenario, c.as_mut(), &options)
+            .map_err(|e| Failure::from(e).context("mission failed"))?;
+        if let Some(path) = &mcap {
+            crate::mcap::write_file(path, &scenario, &log)?;
+        }
+        Ok(log)
     })?;
     Ok(PySimulation {
         steps: to_dict(py, steps_table(&log.steps))?.unbind(),
