@@ -14,9 +14,12 @@ Scenarios: :class:`Scenario` (``Scenario.embedded("corridor")``, ``from_toml``,
 ``from_file``, ``from_dict``, ``with_changes``). Closed loop: :func:`simulate`. The paper's
 pipeline: :func:`collect`, :func:`fit` (a :class:`Model`), :func:`solve` (a
 :class:`ControlLaw`), the covariance planner :func:`plan` (a :class:`Plan`), and everything
-with its report: :func:`reproduce`. Errors raise :class:`TomslamError` or a subclass with the
-library's message; ``err.field`` names the field (``"sensor.fov_deg"``) and ``err.row`` the
-data row where the library names one. Long calls release the GIL.
+with its report: :func:`reproduce`. Sweeps (controllers × scenario variants × seeds):
+:func:`sweep`, serially or one task per run on a ``dask.distributed`` client, over
+:func:`sweep_runs`, :func:`sweep_run_one` and :func:`sweep_merge`. Errors raise
+:class:`TomslamError` or a subclass with the library's message; ``err.field`` names the
+field (``"sensor.fov_deg"``) and ``err.row`` the data row where the library names one. Long
+calls release the GIL.
 """
 
 from ._native import (
@@ -39,7 +42,13 @@ from ._native import (
     reproduce,
     simulate,
     solve,
+    sweep_manifest,
+    sweep_merge,
+    sweep_run_one,
+    sweep_runs,
+    sweep_source,
 )
+from ._sweep import sweep
 
 # Every tomslam exception has these attributes; the library sets them when it names a field
 # or a data row.
@@ -66,4 +75,10 @@ __all__ = [
     "reproduce",
     "simulate",
     "solve",
+    "sweep",
+    "sweep_manifest",
+    "sweep_merge",
+    "sweep_run_one",
+    "sweep_runs",
+    "sweep_source",
 ]

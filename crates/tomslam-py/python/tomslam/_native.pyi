@@ -26,6 +26,11 @@ __all__ = [
     "reproduce",
     "simulate",
     "solve",
+    "sweep_manifest",
+    "sweep_merge",
+    "sweep_run_one",
+    "sweep_runs",
+    "sweep_source",
 ]
 
 __version__: str
@@ -229,8 +234,10 @@ def simulate(
     filter_noise_scale: float = 1.0,
     filter_sensor_noise_scale: float = 1.0,
     truth_noise_scale: float = 1.0,
+    mcap: Optional[_PathLike] = None,
 ) -> Simulation:
-    """One closed-loop mission, as ``tomslam simulate``."""
+    """One closed-loop mission, as ``tomslam simulate`` (``mcap``: also write the MCAP
+    recording, as ``--mcap FILE``)."""
 
 def collect(scenario: _ScenarioLike = None, *, seed: int = 1) -> _Table:
     """The data-collection protocol's transitions, as ``tomslam collect``'s CSV columns."""
@@ -278,3 +285,35 @@ def reproduce(
     runs: Optional[int] = None,
 ) -> Dict[str, Any]:
     """The paper end to end with its report, as ``tomslam reproduce``; returns results.json."""
+
+#: A sweep spec: TOML text (a string with a line break) or the path of a spec file.
+_SweepSpecLike = Union[str, "os.PathLike[str]"]
+
+def sweep_source(
+    spec: _SweepSpecLike, base_dir: Optional[_PathLike] = None
+) -> Tuple[str, str]:
+    """The spec as self-contained TOML text and the absolute folder of its relative files."""
+
+def sweep_manifest(
+    spec: _SweepSpecLike, base_dir: Optional[_PathLike] = None
+) -> Dict[str, Any]:
+    """The sweep's manifest (name, fingerprint, scenarios, grid, controllers, seeds)."""
+
+def sweep_runs(
+    spec: _SweepSpecLike, base_dir: Optional[_PathLike] = None
+) -> List[Dict[str, Any]]:
+    """Every run's key, in the sweep's fixed order."""
+
+def sweep_run_one(
+    spec: _SweepSpecLike, key: Mapping[str, Any], base_dir: Optional[_PathLike] = None
+) -> Dict[str, Any]:
+    """Runs one run of the sweep (GIL released) and returns its record."""
+
+def sweep_merge(
+    manifest_or_spec: Union[Mapping[str, Any], _SweepSpecLike],
+    records: List[Dict[str, Any]],
+    out: Optional[_PathLike] = None,
+    *,
+    base_dir: Optional[_PathLike] = None,
+) -> Dict[str, Any]:
+    """Merges run records; with ``out``, writes the folder ``tomslam sweep`` writes."""

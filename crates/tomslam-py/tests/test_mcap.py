@@ -1,0 +1,76 @@
+"""simulate(..., mcap=FILE): the recording reads back with the `mcap` package — every topic
+with its Foxglove schema, one message per scan on the per-scan topics and one per decision
+step on /mission/state — and has the bytes of `tomslam simulate --mcap FILE`."""
+
+import json
+from collections import Counter
+
+import pytest
+from mcap.reader import make_reader
+
+import tomslam
+
+TOPICS = {
+    "/map": "foxglove.SceneUpdate",
+    "/truth/pose": "foxglove.PoseInFrame",
+    "/estimate/pose": "foxglove.PoseInFrame",
+    "/estimate/covariance": "foxglove.SceneUpdate",
+    "/estimate/landmarks": "foxglove.SceneUpdate",
+    "/laser/returns": "foxglove.PointCloud",
+    "/mission/state": "tomslam.MissionState",
+}
+
+
+def test_simulate_writes_the_command_lines_mcap(tmp_path, cli):
+    path = tmp_path / "run.mcap"
+    controller = "script:fwd15*2,rotate"
+    run = tomslam.simulate("corridor", controller, seed=4, mcap=path)
+
+    counts = Counter()
+    last_time = 0
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        channels = reader.get_summary().channels
+        assert sorted(c.topic for c in channels.values()) == sorted(TOPICS)
+        for schema, channel, message in reader.iter_messages():
+            assert (schema.name, schema.encoding, channel.message_encoding) == (
+                TOPICS[channel.topic],
+                "jsonschema",
+                "json",
+            )
+            assert message.log_time >= last_time
+            last_time = message.log_time
+            body = json.loads(message.data)
+            if channel.topic == "/mission/state":
+                assert isinstance(body["p"], float) and isinstance(body["d_m"], float)
+            counts[channel.topic] += 1
+
+    scans = len(run.scans["time_s"])
+    assert scans > 10
+    assert counts["/map"] == 1
+    for topic in ["/truth/pose", "/estimate/pose", "/estimate/covariance", "/laser/returns"]:
+        assert counts[topic] == scans, topic
+    assert counts["/mission/state"] == run.summary["steps"] == len(run.steps["step"]) - 1
+    # Landmarks once per second of simulated time (a scan every 0.3 s).
+    assert scans / 4 < counts["/estimate/landmarks"] < scans / 2
+    assert last_time == round(run.summary["time_s"] * 1e9)
+
+    cli(
+        "simulate",
+        "--controller",
+        controller,
+        "--seed",
+        4,
+        "--out",
+        tmp_path / "cli",
+        "--mcap",
+        tmp_path / "cli.mcap",
+    )
+    assert path.read_bytes() == (tmp_path / "cli.mcap").read_bytes()
+
+
+def test_an_mcap_file_that_cannot_be_written_raises(tmp_path):
+    target = tmp_path / "no-such-folder" / "run.mcap"
+    with pytest.raises(tomslam.TomslamError, match="mcap = .*run.mcap"):
+        tomslam.simulate("corridor", "script:fwd15", mcap=target)
+    assert not target.parent.exists()
