@@ -1,6 +1,7 @@
 """simulate(..., mcap=FILE): the recording reads back with the `mcap` package — every topic
-with its Foxglove schema, one message per scan on the per-scan topics and one per decision
-step on /mission/state — and has the bytes of `tomslam simulate --mcap FILE`."""
+with its Foxglove schema, one message per scan on the per-scan topics and one per row of
+steps.csv (every decision step and the end) on /mission/state — and has the bytes of
+`tomslam simulate --mcap FILE`."""
 
 import json
 from collections import Counter
@@ -50,7 +51,8 @@ def test_simulate_writes_the_command_lines_mcap(tmp_path, cli):
     assert counts["/map"] == 1
     for topic in ["/truth/pose", "/estimate/pose", "/estimate/covariance", "/laser/returns"]:
         assert counts[topic] == scans, topic
-    assert counts["/mission/state"] == run.summary["steps"] == len(run.steps["step"]) - 1
+    # One state per row of steps.csv: every decision step and the final state.
+    assert counts["/mission/state"] == len(run.steps["step"]) == run.summary["steps"] + 1
     # Landmarks once per second of simulated time (a scan every 0.3 s).
     assert scans / 4 < counts["/estimate/landmarks"] < scans / 2
     assert last_time == round(run.summary["time_s"] * 1e9)

@@ -2,6 +2,7 @@
 command line in two shards merged; all three folders have the same bytes. Bad specs, keys
 and record sets raise TomslamError with the library's message."""
 
+import os
 import pickle
 
 import pytest
@@ -68,8 +69,9 @@ def test_serial_dask_and_cli_shards_give_the_same_bytes(spec_file, tmp_path, cli
         dashboard_address=None,
     ) as cluster, Client(cluster) as client:
         on_dask = tomslam.sweep(spec_file, client=client, out=tmp_path / "dask")
-        # The runs ran in the two worker processes, not here.
-        assert len(client.scheduler_info()["workers"]) == 2
+        # Two worker processes, not this one.
+        pids = set(client.run(os.getpid).values())
+        assert len(pids) == 2 and os.getpid() not in pids
     assert on_dask["records"] == serial["records"]
 
     for i in range(2):

@@ -1,6 +1,7 @@
 """Type stubs of the tomslam Rust extension (re-exported by the ``tomslam`` package)."""
 
 import os
+from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple, Union, final
 
 import numpy as np
@@ -291,7 +292,7 @@ _SweepSpecLike = Union[str, "os.PathLike[str]"]
 
 def sweep_source(
     spec: _SweepSpecLike, base_dir: Optional[_PathLike] = None
-) -> Tuple[str, str]:
+) -> Tuple[str, Path]:
     """The spec as self-contained TOML text and the absolute folder of its relative files."""
 
 def sweep_manifest(
