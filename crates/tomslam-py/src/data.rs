@@ -212,7 +212,8 @@ impl PyModel {
 
 /// Runs the data-collection protocol of the scenario's `[collect]` table, as `tomslam collect`
 /// does, and returns the transitions as a dict of NumPy arrays with the columns of its CSV:
-/// `action, p_k, p_k1, d_k, heading, run, seed, step`. Edit the protocol with
+/// `action, p_k, p_k1, d_k, heading, run, seed, step, d_min_m` (the furthest point reached
+/// so far, as a distance to the destination; NaN where unknown). Edit the protocol with
 /// `scenario.with_changes({"collect": {...}})`.
 #[pyfunction]
 #[pyo3(signature = (scenario=None, *, seed=1))]
@@ -263,6 +264,7 @@ fn collect<'py>(
             "step",
             Column::I64(rows.iter().map(|r| int(r.step)).collect()),
         ),
+        ("d_min_m", f(|r| r.d_min_m.unwrap_or(f64::NAN))),
     ];
     to_dict(py, table)
 }

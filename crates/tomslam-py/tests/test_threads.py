@@ -11,9 +11,11 @@ def test_solve_releases_the_gil():
     took = []
 
     def work():
-        t0 = time.perf_counter()
-        tomslam.solve(n_p=2000)
-        took.append(time.perf_counter() - t0)
+        # Several solves, so that the check below does not depend on how fast one is.
+        for _ in range(3):
+            t0 = time.perf_counter()
+            tomslam.solve(n_p=4000)
+            took.append(time.perf_counter() - t0)
         done.set()
 
     worker = threading.Thread(target=work)
@@ -24,8 +26,7 @@ def test_solve_releases_the_gil():
         ticks.append(time.perf_counter())
     worker.join()
     gaps = [b - a for a, b in zip(ticks, ticks[1:])]
-    # Holding the GIL, the solve would stall this loop for its whole duration (about a
-    # second); released, the loop ticks on throughout.
-    assert took[0] > 0.2
-    assert max(gaps) < 0.5 * took[0], (max(gaps), took[0])
-    assert len(ticks) > 10
+    # Holding the GIL, each solve would stall this loop for its whole duration; released,
+    # the loop ticks on throughout, far more often than once per solve.
+    assert max(gaps) < 0.5 * min(took), (max(gaps), took)
+    assert len(ticks) > 10 * len(took)
