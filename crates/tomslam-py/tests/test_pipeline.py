@@ -28,7 +28,9 @@ def collected(cli, small, tmp_path_factory):
 
 def test_collect_equals_cli(collected):
     data, csv_path = collected
-    assert list(data) == ["action", "p_k", "p_k1", "d_k", "heading", "run", "seed", "step"]
+    assert list(data) == [
+        "action", "p_k", "p_k1", "d_k", "heading", "run", "seed", "step", "d_min_m"
+    ]
     assert len(data["p_k"]) > 100
     assert_table_equals_csv(data, csv_path)
 
