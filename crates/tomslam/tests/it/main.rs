@@ -29,6 +29,7 @@ mod dp_paper;
 mod pipeline;
 // The covariance planner.
 mod plan;
+mod plan_dominance;
 // Calibration of the simulator to the published model.
 mod calibrate;
 mod paper_scenario;
