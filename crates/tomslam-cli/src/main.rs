@@ -30,6 +30,7 @@ mod consistency;
 mod fit;
 mod plan;
 mod reproduce;
+mod robustness;
 mod scenario_cmd;
 mod simulate;
 mod solve;
@@ -77,6 +78,11 @@ enum Command {
     /// the scenario: fins 10 % deeper and shallower, odometry noise ×0.8 and ×1.2, no fins,
     /// a bend.
     Variants(variants::VariantsArgs),
+    /// Run the paper's whole method (collect, fit, solve, closed loop) at points around a
+    /// scenario — odometry noise ×0.8 … ×1.2, beacon spacing and corridor width ±10 % — and
+    /// report at each whether the DP has a law from the start, its closed-loop time and
+    /// violations, and the paper's heuristic's time on the same seeds.
+    Robustness(robustness::RobustnessArgs),
     /// Fit simulator parameters (odometry and sensor noise, laser range, fin depth) so that
     /// the error models fitted from the scenario's SLAM data match the paper's published ones;
     /// writes the calibrated scenario.
@@ -105,6 +111,7 @@ fn run() -> anyhow::Result<()> {
         Command::Solve(a) => solve::run(&a),
         Command::Plan(a) => plan::run(&a),
         Command::Variants(a) => variants::run(&a),
+        Command::Robustness(a) => robustness::run(&a),
         Command::Calibrate(a) => calibrate::run(&a),
         Command::Consistency(a) => consistency::run(&a),
         Command::Sweep(a) => sweep::run(&a),

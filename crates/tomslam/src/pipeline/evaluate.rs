@@ -212,7 +212,8 @@ pub fn fastest_of_sweep(sweep: &[SweepEntry]) -> Option<&SweepEntry> {
     })
 }
 
-fn law_entry(
+/// A DP law's entry, or why it cannot run (no law, or a law that does not fit the scenario).
+pub fn law_entry(
     key: ControllerKey,
     law: &Result<super::solve::Variant, String>,
     scenario: &Scenario,
@@ -261,6 +262,17 @@ pub fn regime_entry(
         timing: None,
         make: Box::new(move || Box::new(c.clone())),
     })
+}
+
+/// The paper's heuristic ([`PAPER_HEURISTIC`]), or why the scenario cannot run it.
+pub fn heuristic_entry(scenario: &Scenario) -> Candidate {
+    let h = PAPER_HEURISTIC;
+    hysteresis_entry(
+        ControllerKey::Heuristic,
+        &scenario.actions,
+        (h.speed_m_per_s, h.upper, h.lower),
+        format!("the paper's heuristic: {h}"),
+    )
 }
 
 fn hysteresis_entry(
@@ -335,7 +347,6 @@ pub fn controller_list(
     predictor: &Predictor,
     sweep: SweepChoice<'_>,
 ) -> Vec<Candidate> {
-    let h = PAPER_HEURISTIC;
     let sweep_entry = |key, e: Option<&SweepEntry>, what: &str, none: &str| match e {
         Some(b) => hysteresis_entry(
             key,
@@ -382,12 +393,7 @@ pub fn controller_list(
             predictor,
             "DP law u*(p, d) on the paper's published model (Section IV-A)",
         ),
-        hysteresis_entry(
-            ControllerKey::Heuristic,
-            &scenario.actions,
-            (h.speed_m_per_s, h.upper, h.lower),
-            format!("the paper's heuristic: {h}"),
-        ),
+        heuristic_entry(scenario),
         best_entry,
         fastest_entry,
         lookahead_entry(

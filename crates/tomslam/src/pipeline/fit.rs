@@ -146,6 +146,17 @@ pub fn fit_scenario_model(
     data: &[Transition],
     w0_rule: W0Rule,
 ) -> Result<(Model, FitReport), FitError> {
+    fit_scenario_model_with_floor(scenario, data, w0_rule, PAPER_P_FLOOR)
+}
+
+/// [`fit_scenario_model`] with another floor than the paper's: rows with `p_k` below
+/// `p_floor` are not fitted, and the fitted power laws map `p < p_floor` to `p_floor`.
+pub fn fit_scenario_model_with_floor(
+    scenario: &Scenario,
+    data: &[Transition],
+    w0_rule: W0Rule,
+    p_floor: f64,
+) -> Result<(Model, FitReport), FitError> {
     let base = base_model(scenario);
     let rows: Vec<FitRow> = data
         .iter()
@@ -155,7 +166,7 @@ pub fn fit_scenario_model(
             p_next: t.p_k1,
         })
         .collect();
-    let (mut model, report) = fit_model(&base, &rows, PAPER_P_FLOOR, w0_rule)?;
+    let (mut model, report) = fit_model(&base, &rows, p_floor, w0_rule)?;
     model.description = format!(
         "fitted to {} transitions of scenario `{}`",
         data.len(),

@@ -16,6 +16,7 @@ pub mod evaluate;
 pub mod findings;
 pub mod fit;
 pub mod plan;
+pub mod robustness;
 pub mod solve;
 pub mod variants;
 

@@ -5,6 +5,7 @@ pub mod mcap;
 pub mod mission;
 pub mod plot;
 pub mod reproduction;
+pub mod robustness;
 
 use std::path::Path;
 

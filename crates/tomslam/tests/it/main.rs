@@ -27,6 +27,7 @@ mod dp_oracle;
 mod dp_paper;
 // The pipeline end to end and the report.
 mod pipeline;
+mod robustness;
 // The covariance planner.
 mod plan;
 mod plan_dominance;

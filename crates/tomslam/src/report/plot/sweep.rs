@@ -14,7 +14,7 @@ pub struct SweepSeries {
     /// `(mean, sd)` of the time (s) over the runs that reached the destination; `None` where
     /// none did.
     pub time_s: Vec<Option<(f64, f64)>>,
-    /// Mean decision steps with `p > δ` per run.
+    /// Mean decision steps with `p > δ` per run; NaN where the controller did not run.
     pub steps_over_delta: Vec<f64>,
 }
 
@@ -142,7 +142,12 @@ impl Figure for SweepFigure {
         self.panel(
             &bottom,
             "steps with p > δ, mean per run",
-            &|s, v| s.steps_over_delta.get(v).map(|&m| (m, 0.0)),
+            &|s, v| {
+                s.steps_over_delta
+                    .get(v)
+                    .filter(|m| m.is_finite())
+                    .map(|&m| (m, 0.0))
+            },
             true,
         )
     }

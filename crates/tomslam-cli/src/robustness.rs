@@ -1,0 +1,95 @@
+//! `tomslam robustness`: the paper's whole method (collect, fit, solve, closed loop) at points
+//! around a scenario — odometry noise ×0.8 … ×1.2, geometry ±10 % — against the paper's
+//! heuristic on the same seeds.
+
+use crate::common::{Bar, load_scenario_or, progress};
+use anyhow::{Context, Result};
+use clap::Args;
+use std::path::PathBuf;
+use tomslam::pipeline::ReproduceConfig;
+use tomslam::pipeline::robustness::{RobustnessConfig, robustness};
+
+/// Options of `tomslam robustness`.
+#[derive(Args)]
+pub struct RobustnessArgs {
+    /// Base scenario: an embedded name (`paper`, `corridor`) or a TOML file.
+    #[arg(long, default_value = "paper")]
+    pub scenario: PathBuf,
+    /// Seeds per controller and point.
+    #[arg(long, default_value_t = 10)]
+    pub runs: usize,
+    /// Base seed of the collection and the closed-loop runs; the same seed gives a
+    /// byte-identical robustness.json.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Factors on the odometry noise standard deviations, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.8,0.9,1.1,1.2")]
+    pub noise: Vec<f64>,
+    /// Factors on the geometry (beacon spacing, corridor width, and fin depth when the
+    /// scenario has fins), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.9,1.1")]
+    pub geometry: Vec<f64>,
+    /// Model-error bound w_i0 of each action as this quantile (0..1) of its |residual|, as
+    /// in `reproduce`.
+    #[arg(long, default_value_t = 0.5)]
+    pub w0_quantile: f64,
+    /// Also refit every point with the power laws' floor lowered to this p (the paper's is
+    /// 0.0005) and report whether that model still has a law from the start; 0 skips it.
+    #[arg(long, default_value_t = tomslam::pipeline::robustness::LOW_FLOOR)]
+    pub floor_check: f64,
+    /// Output folder for robustness.json, robustness.md and robustness.{png,svg}.
+    #[arg(long, default_value = "robustness-out")]
+    pub out: PathBuf,
+}
+
+fn check_factors(flag: &str, factors: &[f64]) -> Result<()> {
+    for &f in factors {
+        anyhow::ensure!(
+            f.is_finite() && (0.1..=10.0).contains(&f),
+            "--{flag} {f}: give factors between 0.1 and 10"
+        );
+    }
+    Ok(())
+}
+
+/// Runs `tomslam robustness`.
+pub fn run(args: &RobustnessArgs) -> Result<()> {
+    anyhow::ensure!(
+        (1..=10_000).contains(&args.runs),
+        "--runs {}: give between 1 and 10000 seeds",
+        args.runs
+    );
+    anyhow::ensure!(
+        (0.0..=1.0).contains(&args.w0_quantile),
+        "--w0-quantile {}: give a quantile between 0 and 1",
+        args.w0_quantile
+    );
+    anyhow::ensure!(
+        args.floor_check == 0.0 || (args.floor_check > 0.0 && args.floor_check < 0.015),
+        "--floor-check {}: give a floor p between 0 and 0.015, or 0 to skip the check",
+        args.floor_check
+    );
+    check_factors("noise", &args.noise)?;
+    check_factors("geometry", &args.geometry)?;
+    let scenario = load_scenario_or(Some(args.scenario.as_path()), "paper")?;
+    let mut reproduce = ReproduceConfig::full(&scenario, args.seed);
+    reproduce.runs = args.runs;
+    reproduce.bootstrap = 0;
+    reproduce.two_models = false;
+    reproduce.w0_rule = tomslam::model::fit::W0Rule::Quantile(args.w0_quantile);
+    let config = RobustnessConfig {
+        reproduce,
+        noise_factors: args.noise.clone(),
+        geometry_factors: args.geometry.clone(),
+        floor_check: (args.floor_check > 0.0).then_some(args.floor_check),
+    };
+    let out = crate::common::OutDir::new(&args.out)?;
+    let bar = Bar(progress(1, "robustness"));
+    let result = robustness(&scenario, &config, &bar).context("robustness sweep failed")?;
+    bar.0.finish_and_clear();
+    let files = tomslam::report::robustness::write_robustness(&result, out.path())?;
+    let dir = out.commit()?;
+    say_raw!("{}", tomslam::report::robustness::to_markdown(&result));
+    say!("  {} files in {}", files.len(), dir.display());
+    Ok(())
+}

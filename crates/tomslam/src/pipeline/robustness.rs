@@ -1,0 +1,315 @@
+//! The robustness sweep: is the paper's method robust around a scenario, or does it work only
+//! on a knife edge?
+//!
+//! Each point of the sweep perturbs one thing of the base scenario — the odometry noise (its
+//! standard deviations ×0.8 … ×1.2), the beacon spacing, the corridor width or the depth of the
+//! beacon recesses (±10 %) — and runs the paper's method on it from scratch, as
+//! [`super::reproduce`] does: collect SLAM data with the scenario's protocol, fit the
+//! per-action models (Section III-A), solve the certified DP (Section III), and run its law and
+//! the paper's heuristic in the closed loop over the same seeds. A point *holds* when the DP has
+//! a law from the start, the law reaches the destination on every seed with no decision step
+//! over `δ`, and it is no slower than the heuristic.
+
+use super::evaluate::{self, Candidate, ControllerKey};
+use super::{ReproduceConfig, ReproduceError, fit, solve};
+use crate::collect::collect;
+use crate::mission::monte_carlo::MonteCarloStats;
+use crate::progress::Progress;
+use crate::scenario::Scenario;
+use serde::Serialize;
+
+/// What one point of the sweep changes in the base scenario.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", content = "factor", rename_all = "snake_case")]
+pub enum Perturbation {
+    /// The base scenario itself.
+    Nominal,
+    /// Every odometry noise standard deviation scaled by the factor (variances by its square).
+    OdometryNoise(f64),
+    /// Beacon spacing scaled by the factor: each beacon's distance along `x` from the start.
+    BeaconSpacing(f64),
+    /// Corridor width scaled by the factor: every wall's and beacon's offset across the
+    /// corridor (along `y`) from the start.
+    CorridorWidth(f64),
+    /// Depth of the beacon-recess fins (walls shorter than 1 m) scaled by the factor.
+    FinDepth(f64),
+}
+
+impl Perturbation {
+    /// The perturbed scenario.
+    pub fn apply(self, base: &Scenario) -> Scenario {
+        let origin = base.path.points()[0];
+        match self {
+            Perturbation::Nominal => base.clone(),
+            Perturbation::OdometryNoise(f) => super::variants::scale_noise(base, f),
+            Perturbation::FinDepth(f) => super::variants::scale_fins(base, f),
+            Perturbation::BeaconSpacing(f) => {
+                let mut s = base.clone();
+                for b in &mut s.world.beacons {
+                    b.x = origin.x + (b.x - origin.x) * f;
+                }
+                s
+            }
+            Perturbation::CorridorWidth(f) => {
+                let mut s = base.clone();
+                let across = |y: f64| origin.y + (y - origin.y) * f;
+                for w in &mut s.world.walls {
+                    w.a.y = across(w.a.y);
+                    w.b.y = across(w.b.y);
+                }
+                for b in &mut s.world.beacons {
+                    b.y = across(b.y);
+                }
+                s
+            }
+        }
+    }
+
+    /// A short label, as in the table and the figure.
+    pub fn label(self) -> String {
+        match self {
+            Perturbation::Nominal => "nominal".to_owned(),
+            Perturbation::OdometryNoise(f) => format!("odometry noise ×{f}"),
+            Perturbation::BeaconSpacing(f) => format!("beacon spacing ×{f}"),
+            Perturbation::CorridorWidth(f) => format!("corridor width ×{f}"),
+            Perturbation::FinDepth(f) => format!("fin depth ×{f}"),
+        }
+    }
+}
+
+/// The default floor of [`RobustnessConfig::floor_check`].
+pub const LOW_FLOOR: f64 = 1e-4;
+
+/// Settings of the sweep.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RobustnessConfig {
+    /// Collection protocol, seeds, DP grid and `w_i0` rule of every point (the bootstrap and
+    /// the Section V option are not used).
+    pub reproduce: ReproduceConfig,
+    /// Factors on the odometry noise standard deviations.
+    pub noise_factors: Vec<f64>,
+    /// Factors on the geometry: beacon spacing, corridor width and (when the scenario has
+    /// fins) fin depth.
+    pub geometry_factors: Vec<f64>,
+    /// Also refit every point with the power laws' floor lowered to this `p` (instead of the
+    /// paper's 0.0005, below which every action maps `p` to the floor itself) and record
+    /// whether that model still has a law from the start: whether the law owes its
+    /// existence to the floor rule. `None` skips the check.
+    pub floor_check: Option<f64>,
+}
+
+impl RobustnessConfig {
+    /// The default sweep: noise ×0.8, ×0.9, ×1.1, ×1.2 and geometry ×0.9, ×1.1, with the
+    /// reproduction's settings.
+    pub fn new(reproduce: ReproduceConfig) -> Self {
+        Self {
+            reproduce,
+            noise_factors: vec![0.8, 0.9, 1.1, 1.2],
+            geometry_factors: vec![0.9, 1.1],
+            floor_check: Some(LOW_FLOOR),
+        }
+    }
+
+    /// The points of the sweep on `base`, nominal first: one perturbation at a time.
+    pub fn points(&self, base: &Scenario) -> Vec<Perturbation> {
+        let has_fins = base.world.walls.iter().any(|w| w.length() < 1.0);
+        let mut points = vec![Perturbation::Nominal];
+        points.extend(
+            self.noise_factors
+                .iter()
+                .map(|&f| Perturbation::OdometryNoise(f)),
+        );
+        for &f in &self.geometry_factors {
+            points.push(Perturbation::BeaconSpacing(f));
+        }
+        for &f in &self.geometry_factors {
+            points.push(Perturbation::CorridorWidth(f));
+        }
+        if has_fins {
+            for &f in &self.geometry_factors {
+                points.push(Perturbation::FinDepth(f));
+            }
+        }
+        points
+    }
+}
+
+/// One controller's closed-loop results at a point.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PointStats {
+    /// Seeds run.
+    pub runs: usize,
+    /// Seeds that reached the destination.
+    pub reached: usize,
+    /// Mean time over the seeds that reached (s; 0 when none did).
+    pub time_mean_s: f64,
+    /// Its standard deviation (s).
+    pub time_std_s: f64,
+    /// Decision steps with `p > δ`, over all seeds.
+    pub steps_over_delta: usize,
+    /// Share of all decision steps with `p > δ`.
+    pub share_steps_over_delta: f64,
+    /// Largest `p` at a decision step.
+    pub max_p: f64,
+}
+
+impl From<&MonteCarloStats> for PointStats {
+    fn from(s: &MonteCarloStats) -> Self {
+        Self {
+            runs: s.runs,
+            reached: s.reached,
+            time_mean_s: if s.reached > 0 { s.time_mean_s } else { 0.0 },
+            time_std_s: if s.reached > 0 { s.time_std_s } else { 0.0 },
+            steps_over_delta: s.summaries.iter().map(|m| m.steps_over_delta).sum(),
+            share_steps_over_delta: s.share_steps_over_delta,
+            max_p: s.max_p,
+        }
+    }
+}
+
+/// The result at one point.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RobustnessPoint {
+    /// What was perturbed.
+    pub perturbation: Perturbation,
+    /// Its label.
+    pub label: String,
+    /// Whether the DP on the fitted model has a law from the start.
+    pub law_from_start: bool,
+    /// Its certified bracket on the time from the start, `[lower, upper]` (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub certified_s: Option<[f64; 2]>,
+    /// Why there is no law from the start, if there is none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub no_law: Option<String>,
+    /// With the fit's floor lowered to [`RobustnessConfig::floor_check`]: whether that
+    /// model has a law from the start (`None`: not checked).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub law_with_low_floor: Option<bool>,
+    /// The DP law in the closed loop (when it has a law from the start).
+    pub dp: Option<PointStats>,
+    /// The paper's heuristic in the closed loop, same seeds (when the scenario has its
+    /// actions).
+    pub heuristic: Option<PointStats>,
+    /// Why the heuristic did not run, if it did not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heuristic_skipped: Option<String>,
+    /// Whether the point holds: a law from the start, every seed reached, no decision step
+    /// over `δ`, and a mean time no longer than the heuristic's.
+    pub holds: bool,
+}
+
+/// The whole sweep, as written to `robustness.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Robustness {
+    /// The base scenario's name.
+    pub scenario: String,
+    /// The settings.
+    pub config: RobustnessConfig,
+    /// One result per point, nominal first.
+    pub points: Vec<RobustnessPoint>,
+}
+
+impl Robustness {
+    /// Points that hold, out of all.
+    pub fn held(&self) -> (usize, usize) {
+        let held = self.points.iter().filter(|p| p.holds).count();
+        (held, self.points.len())
+    }
+}
+
+/// Runs the sweep. Deterministic: the same base, settings and seed give the same result.
+pub fn robustness(
+    base: &Scenario,
+    config: &RobustnessConfig,
+    progress: &dyn Progress,
+) -> Result<Robustness, ReproduceError> {
+    let points = config
+        .points(base)
+        .into_iter()
+        .map(|p| point(base, p, config, progress))
+        .collect::<Result<_, _>>()?;
+    Ok(Robustness {
+        scenario: base.name.clone(),
+        config: config.clone(),
+        points,
+    })
+}
+
+fn point(
+    base: &Scenario,
+    perturbation: Perturbation,
+    sweep: &RobustnessConfig,
+    progress: &dyn Progress,
+) -> Result<RobustnessPoint, ReproduceError> {
+    let config = &sweep.reproduce;
+    let label = perturbation.label();
+    let s = perturbation.apply(base);
+    progress.stage(
+        &format!("{label}: collect"),
+        crate::collect::run_count(&s, &config.collect) as u64,
+    );
+    let data = collect(&s, &config.collect, config.seed, progress)?;
+    let boot = fit::BootstrapConfig {
+        replicates: 0,
+        seed: config.seed,
+    };
+    let fitted = fit::fit_stage(&s, &data, config.w0_rule, boot)?;
+    let law = solve::solve_variant(&fitted.model, &s, config)
+        .map_err(|e| format!("dynamic programming: {e}"));
+    let law_with_low_floor = match sweep.floor_check {
+        Some(floor) => {
+            let (low, _) = fit::fit_scenario_model_with_floor(&s, &data, config.w0_rule, floor)?;
+            Some(solve::solve_variant(&low, &s, config).is_ok())
+        }
+        None => None,
+    };
+    let predictor = fit::model_predictor(&s, &fitted.model);
+    let candidates: Vec<Candidate> = vec![
+        evaluate::law_entry(
+            ControllerKey::Dp,
+            &law,
+            &s,
+            &predictor,
+            "DP law u*(p, d) on the fitted model",
+        ),
+        evaluate::heuristic_entry(&s),
+    ];
+    let evaluation = evaluate::evaluate(&s, &candidates, config, progress)?;
+    let stats = |k: ControllerKey| {
+        evaluation
+            .controllers
+            .iter()
+            .find(|c| c.key == k)
+            .map(|c| PointStats::from(&c.stats))
+    };
+    let (dp, heuristic) = (stats(ControllerKey::Dp), stats(ControllerKey::Heuristic));
+    let holds = match (&dp, &heuristic) {
+        (Some(d), Some(h)) => {
+            d.reached == d.runs
+                && d.steps_over_delta == 0
+                && (h.reached == 0 || d.time_mean_s <= h.time_mean_s)
+        }
+        (Some(d), None) => d.reached == d.runs && d.steps_over_delta == 0,
+        _ => false,
+    };
+    Ok(RobustnessPoint {
+        perturbation,
+        label,
+        law_from_start: law.is_ok(),
+        certified_s: law
+            .as_ref()
+            .ok()
+            .map(|v| [v.summary.v_lower_s, v.summary.v_upper_s]),
+        no_law: law.err(),
+        law_with_low_floor,
+        dp,
+        heuristic,
+        heuristic_skipped: evaluation
+            .skipped
+            .iter()
+            .find(|k| k.key == ControllerKey::Heuristic)
+            .map(|k| k.reason.clone()),
+        holds,
+    })
+}

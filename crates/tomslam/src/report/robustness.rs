@@ -1,0 +1,144 @@
+//! The robustness sweep's report ([`crate::pipeline::robustness`]): a Markdown table, the JSON
+//! results and a figure of the DP law's and the heuristic's times and violations per point.
+
+use super::plot::sweep::{SweepFigure, SweepSeries};
+use super::{ReportError, write_atomic};
+use crate::pipeline::robustness::{PointStats, Robustness};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+fn reached(s: &Option<PointStats>) -> String {
+    s.as_ref()
+        .map_or("—".to_owned(), |s| format!("{}/{}", s.reached, s.runs))
+}
+
+fn time(s: &Option<PointStats>) -> String {
+    match s {
+        Some(s) if s.reached > 0 => format!("{:.0} ± {:.0}", s.time_mean_s, s.time_std_s),
+        Some(_) => "never reached".to_owned(),
+        None => "—".to_owned(),
+    }
+}
+
+fn over(s: &Option<PointStats>) -> String {
+    s.as_ref().map_or("—".to_owned(), |s| {
+        format!(
+            "{} ({:.1} %)",
+            s.steps_over_delta,
+            100.0 * s.share_steps_over_delta
+        )
+    })
+}
+
+/// The sweep as a Markdown table, one row per point, with a summary line.
+pub fn to_markdown(r: &Robustness) -> String {
+    let (held, all) = r.held();
+    let mut md = format!(
+        "# Robustness of the paper's method around `{}`\n\n\
+         Each point changes one thing of the scenario and runs the whole method on it: collect, \
+         fit, solve the certified DP on the fitted model, then its law and the paper's heuristic \
+         over the same {} seeds. A point holds when the DP has a law from the start, the law \
+         reaches the destination on every seed with no decision step over δ, and it is no \
+         slower than the heuristic.{floor}\n\n**{held} of {all} points hold.**\n\n",
+        r.scenario,
+        r.config.reproduce.runs,
+        floor = r.config.floor_check.map_or(String::new(), |f| format!(
+            " The column *law, floor {f}* refits the point with the power laws' floor lowered \
+             from the paper's 0.0005 to {f} (below the floor every action maps p to the floor \
+             itself, so a drive that starts below it costs almost nothing in the model): where \
+             the law exists only with the paper's floor, it owes its existence to that rule."
+        ))
+    );
+    let f = r.config.floor_check.unwrap_or(f64::NAN);
+    md.push_str(&format!(
+        "| point | DP law from the start (certified s) | law, floor {f} | DP reached | DP time (s) | DP steps over δ | heuristic reached | heuristic time (s) | heuristic steps over δ | holds |\n|---|---|---|---|---|---|---|---|---|---|\n"
+    ));
+    for p in &r.points {
+        let law = match p.certified_s {
+            Some([lo, hi]) => format!("yes ({lo:.0}–{hi:.0})"),
+            None => "no".to_owned(),
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {law} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            p.label,
+            match p.law_with_low_floor {
+                Some(true) => "yes",
+                Some(false) => "no",
+                None => "—",
+            },
+            reached(&p.dp),
+            time(&p.dp),
+            over(&p.dp),
+            reached(&p.heuristic),
+            time(&p.heuristic),
+            over(&p.heuristic),
+            if p.holds { "yes" } else { "no" }
+        );
+    }
+    let reasons: Vec<_> = r
+        .points
+        .iter()
+        .filter_map(|p| p.no_law.as_ref().map(|n| (p, n)))
+        .collect();
+    if !reasons.is_empty() {
+        md.push_str("\nWhy there is no law from the start:\n\n");
+        for (p, n) in reasons {
+            let first = n.lines().next().unwrap_or_default();
+            let _ = writeln!(md, "- {}: {first}", p.label);
+        }
+    }
+    md
+}
+
+fn series(label: &str, r: &Robustness, pick: impl Fn(usize) -> Option<PointStats>) -> SweepSeries {
+    let n = r.points.len();
+    SweepSeries {
+        label: label.to_owned(),
+        time_s: (0..n)
+            .map(|i| {
+                pick(i)
+                    .filter(|s| s.reached > 0)
+                    .map(|s| (s.time_mean_s, s.time_std_s))
+            })
+            .collect(),
+        steps_over_delta: (0..n)
+            .map(|i| {
+                pick(i).map_or(f64::NAN, |s| {
+                    s.steps_over_delta as f64 / s.runs.max(1) as f64
+                })
+            })
+            .collect(),
+    }
+}
+
+/// The figure: time to the destination (mean ± sd over the seeds that reached) and decision
+/// steps over `δ` per run, for the DP law and the heuristic at every point (no marker where a
+/// controller did not run: no law from the start, or a scenario without the heuristic's
+/// actions).
+pub fn figure(r: &Robustness) -> SweepFigure {
+    SweepFigure {
+        title: format!(
+            "Robustness around `{}`: DP law on the fitted model vs the paper's heuristic",
+            r.scenario
+        ),
+        variants: r.points.iter().map(|p| p.label.clone()).collect(),
+        series: vec![
+            series("DP law (fitted model)", r, |i| r.points[i].dp.clone()),
+            series("paper's heuristic", r, |i| r.points[i].heuristic.clone()),
+        ],
+    }
+}
+
+/// Writes `robustness.json`, `robustness.md` and `robustness.{png,svg}` into `dir`, which must
+/// exist. Returns the files written.
+pub fn write_robustness(r: &Robustness, dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
+    let json = dir.join("robustness.json");
+    let bytes = serde_json::to_vec_pretty(r).map_err(|e| ReportError::Format(e.to_string()))?;
+    write_atomic(&json, &bytes)?;
+    let md = dir.join("robustness.md");
+    write_atomic(&md, to_markdown(r).as_bytes())?;
+    let mut files = vec![json, md];
+    files.extend(super::plot::save(&figure(r), &dir.join("robustness"))?);
+    Ok(files)
+}
