@@ -25,6 +25,8 @@ pub use fit::{FittedAction, FittedModel, MapKind};
 pub use plan::{DecisionTiming, OpenLoopPlan};
 pub use solve::{DpSummary, SolvedLaws, Variant};
 
+pub use robustness::LOW_FLOOR;
+
 use crate::collect::{CollectError, Transition, collect, run_count};
 use crate::mission::{MissionError, MissionLog, RunOptions, run_mission};
 use crate::model::fit::{FitError, W0Rule};
@@ -140,6 +142,12 @@ pub struct ReproduceResults {
     pub dp: Option<DpSummary>,
     /// Why the fitted model's DP has no value from the start, if it has none.
     pub dp_infeasible: Option<String>,
+    /// When the fitted model has a law from the start: whether the same data, refitted with
+    /// the power laws' floor lowered from the paper's 0.0005 to [`LOW_FLOOR`], still gives one.
+    /// `false` means the law owes its existence to the floor rule (below the floor every action
+    /// maps `p` to the floor, so drives that start below it are almost free in the model).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dp_with_low_floor: Option<bool>,
     /// The DP solution on the paper's published model (Section IV-A).
     pub dp_paper_model: Option<DpSummary>,
     /// Why that has no value from the start, if it has none.
@@ -256,6 +264,10 @@ pub fn reproduce(
             published: p.clone(),
         });
     }
+    let with_low_floor = laws
+        .fitted
+        .is_ok()
+        .then(|| has_law_with_floor(scenario, &data, config, LOW_FLOOR));
     let open_loop = plan::plan_stage(scenario, config);
     progress.tick();
     let sweep = evaluate::sweep_stage(scenario, config, progress)?;
@@ -273,14 +285,7 @@ pub fn reproduce(
         insert_regime_entry(&mut candidates, r, scenario, &predictor);
     }
     let mut evaluation = evaluate::evaluate(scenario, &candidates, config, progress)?;
-    let timings = Timings {
-        open_loop_plan_s: open_loop.as_ref().ok().map(|o| o.1),
-        planner_decisions: candidates
-            .iter()
-            .flatten()
-            .find_map(|e| e.timing.as_ref())
-            .and_then(|t| t.lock().ok().map(|t| *t)),
-    };
+    let timings = timings(open_loop.as_ref().ok().map(|o| o.1), &candidates);
     let open_loop = open_loop.map(|o| o.0);
     if let Ok(plan) = &open_loop {
         gaps_to_plan(&mut evaluation.controllers, plan);
@@ -297,6 +302,7 @@ pub fn reproduce(
     if let Some(r) = regimes {
         record_regimes(&mut results, r);
     }
+    record_floor_check(&mut results, with_low_floor.transpose()?);
     results.open_loop_infeasible = open_loop.as_ref().err().cloned();
     results.open_loop = open_loop.ok();
     let planner = findings::planner_findings(&results.controllers, results.open_loop.as_ref());
@@ -318,6 +324,40 @@ pub fn reproduce(
             timings,
         },
     ))
+}
+
+/// The planner's wall-clock times: the open-loop plan's, and its decisions' in the Monte Carlo.
+fn timings(open_loop_plan_s: Option<f64>, candidates: &[evaluate::Candidate]) -> Timings {
+    Timings {
+        open_loop_plan_s,
+        planner_decisions: candidates
+            .iter()
+            .flatten()
+            .find_map(|e| e.timing.as_ref())
+            .and_then(|t| t.lock().ok().map(|t| *t)),
+    }
+}
+
+/// Whether the model refitted from `data` with the power laws' floor at `p_floor` has a DP law
+/// from the start.
+pub fn has_law_with_floor(
+    scenario: &Scenario,
+    data: &[Transition],
+    config: &ReproduceConfig,
+    p_floor: f64,
+) -> Result<bool, FitError> {
+    let (low, _) = fit::fit_scenario_model_with_floor(scenario, data, config.w0_rule, p_floor)?;
+    Ok(solve::solve_variant(&low, scenario, config).is_ok())
+}
+
+/// The floor check's result and, when the law owes its existence to the floor, its finding.
+fn record_floor_check(results: &mut ReproduceResults, with_low_floor: Option<bool>) {
+    results.dp_with_low_floor = with_low_floor;
+    if with_low_floor == Some(false) {
+        results.findings.push(format!(
+            "The fitted model's law from the start exists only through the paper's floor rule: refitted with the floor at p = {LOW_FLOOR} instead of 0.0005, the same data give no law from the start. Below the floor every action maps p to the floor itself, so in the model a drive that starts below 0.0005 costs almost nothing; the law's plan shuttles near the start to use that, and SLAM does not follow it."
+        ));
+    }
 }
 
 /// The Section V option's models and laws (see [`fit::fit_regimes`], [`solve::solve_regimes`]).
@@ -436,6 +476,7 @@ fn assemble(
         fit: fitted.table.clone(),
         dp: laws.fitted.as_ref().ok().map(|v| v.summary.clone()),
         dp_infeasible: laws.fitted.as_ref().err().cloned(),
+        dp_with_low_floor: None,
         dp_paper_model: laws.published.as_ref().ok().map(|v| v.summary.clone()),
         dp_paper_model_infeasible: laws.published.as_ref().err().cloned(),
         paper_solver: laws.paper_solver.as_ref().ok().cloned(),

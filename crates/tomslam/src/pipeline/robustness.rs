@@ -258,10 +258,7 @@ fn point(
     let law = solve::solve_variant(&fitted.model, &s, config)
         .map_err(|e| format!("dynamic programming: {e}"));
     let law_with_low_floor = match sweep.floor_check {
-        Some(floor) => {
-            let (low, _) = fit::fit_scenario_model_with_floor(&s, &data, config.w0_rule, floor)?;
-            Some(solve::solve_variant(&low, &s, config).is_ok())
-        }
+        Some(floor) => Some(super::has_law_with_floor(&s, &data, config, floor)?),
         None => None,
     };
     let predictor = fit::model_predictor(&s, &fitted.model);

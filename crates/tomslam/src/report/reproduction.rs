@@ -441,6 +441,18 @@ fn dp_section(b: &mut Vec<Block>, r: &ReproduceResults) {
             (None, None) => format!("{name}: not solved."),
         }));
     }
+    if let Some(low) = r.dp_with_low_floor {
+        b.push(Block::Para(format!(
+            "Floor check: refitted from the same data with the power laws' floor at p = {} instead of the paper's 0.0005, the fitted model {} a law from the start{}.",
+            crate::pipeline::LOW_FLOOR,
+            if low { "still has" } else { "has no" },
+            if low {
+                ""
+            } else {
+                ": the law above owes its existence to the floor rule (below the floor every action maps p to the floor itself, so a drive that starts below it is almost free in the model)"
+            }
+        )));
+    }
 }
 
 fn sweep_section(b: &mut Vec<Block>, r: &ReproduceResults) {
