@@ -32,6 +32,12 @@ pub struct CalibrateArgs {
     /// before the destination, or the objective pays for it; 0 drops that term.
     #[arg(long, default_value_t = 1.05)]
     pub forward_margin: f64,
+    /// The fitted model's progress ratio at δ — the most a backward action lowers p per
+    /// metre, worst case, over the least a forward action raises it — must reach LAW_MARGIN,
+    /// or the objective pays for it (the paper's published model has 1.125; below 1 its DP has
+    /// no way to make progress by backing up); 0 drops that term.
+    #[arg(long, default_value_t = 0.0)]
+    pub law_margin: f64,
     /// Name of the calibrated scenario.
     #[arg(long, default_value = "calibrated")]
     pub name: String,
@@ -55,6 +61,7 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
     options.max_evals = args.max_evals;
     options.seed = args.seed;
     options.forward_margin = args.forward_margin;
+    options.law_margin = args.law_margin;
     let out = crate::common::OutDir::new(&args.out)?;
     let bar = Bar(progress(args.max_evals as u64, "calibrate"));
     let (calibration, config) = calibrate(&base, &options, &bar).context("calibration failed")?;
@@ -110,6 +117,11 @@ fn print_summary(c: &Calibration) -> Result<()> {
             a.paper_alpha,
             a.paper_beta,
             100.0 * a.max_rel_error
+        );
+    }
+    if let Some(r) = c.progress_ratio {
+        say!(
+            "  progress ratio at δ (backing up vs driving on, per metre, worst case): {r:.3} (paper's model 1.125)"
         );
     }
     for f in &c.forward {

@@ -7,11 +7,10 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 use tomslam::action::Heading;
-use tomslam::dp::certified::{DEFAULT_N_P, check_start, solve_certified_with_progress};
-use tomslam::dp::oracle::exact_min_time;
-use tomslam::dp::paper::{BeyondStart, PAPER_ITERATIONS, PaperOptions, solve_paper};
-use tomslam::dp::rollout::{Noise, RolloutTermination, rollout, summarize};
-use tomslam::dp::{ControlLaw, Problem, SolveOptions, Termination};
+use tomslam::dp::certified::DEFAULT_N_P;
+use tomslam::dp::paper::{BeyondStart, PAPER_ITERATIONS};
+use tomslam::dp::summary::{SolveSettings, SolveSummary, Solver, solve_and_summarise};
+use tomslam::dp::{ControlLaw, Problem, SolveOptions};
 use tomslam::model::Model;
 use tomslam::report::plot::heatmap::{law_heatmaps, write_heatmap};
 use tomslam::report::write_atomic;
@@ -89,35 +88,6 @@ pub struct SolveArgs {
     pub out: PathBuf,
 }
 
-#[derive(Serialize)]
-struct Summary {
-    solver: SolverKind,
-    model: String,
-    delta: f64,
-    d0_m: f64,
-    p0: f64,
-    n_p: usize,
-    n_d: usize,
-    v_start_upper_s: Option<f64>,
-    v_start_lower_s: Option<f64>,
-    v_start_paper_s: Option<f64>,
-    iterations: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    beyond_start: Option<BeyondStart>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    paper_iterations: Option<usize>,
-    residual: f64,
-    termination: Termination,
-    solve_time_s: f64,
-    rollout_time_s: f64,
-    rollout_termination: RolloutTermination,
-    rollout_violations: usize,
-    rollout_actions: Vec<String>,
-    rollout_summary: String,
-    exact_time_s: Option<f64>,
-    exact_actions: Option<String>,
-}
-
 /// Loads `paper` or a JSON file.
 pub fn load_model(spec: &str) -> Result<Model> {
     if spec == "paper" {
@@ -147,96 +117,24 @@ fn progress_bar(total: u64) -> Bar {
     Bar(indicatif::ProgressBar::new(total))
 }
 
-impl Summary {
-    /// The fields both solvers share; each solver fills in its own.
-    fn new(
-        args: &SolveArgs,
-        problem: &Problem,
-        (n_p, n_d): (usize, usize),
-        residual: f64,
-        termination: Termination,
-    ) -> Self {
-        Summary {
-            solver: args.solver,
-            model: args.model.clone(),
-            delta: problem.delta(),
-            d0_m: problem.d0_m(),
-            p0: problem.p0(),
-            n_p,
-            n_d,
-            v_start_upper_s: None,
-            v_start_lower_s: None,
-            v_start_paper_s: None,
-            iterations: None,
-            beyond_start: None,
-            paper_iterations: None,
-            residual,
-            termination,
-            solve_time_s: 0.0,
-            rollout_time_s: 0.0,
-            rollout_termination: RolloutTermination::MaxSteps,
-            rollout_violations: 0,
-            rollout_actions: vec![],
-            rollout_summary: String::new(),
-            exact_time_s: None,
-            exact_actions: None,
+impl SolveArgs {
+    /// The library's settings for these arguments.
+    fn settings(&self) -> SolveSettings {
+        SolveSettings {
+            solver: match self.solver {
+                SolverKind::Certified => Solver::Certified,
+                SolverKind::Paper => Solver::Paper,
+            },
+            n_p: self.np,
+            n_d: self.nd,
+            epsilon: self.epsilon,
+            beyond_start: match self.beyond_start {
+                BeyondStartArg::Clamp => BeyondStart::Clamp,
+                BeyondStartArg::Forbid => BeyondStart::Forbid,
+            },
+            exact: self.exact,
         }
     }
-}
-
-/// The certified solve: its law and the bracket on V(start).
-fn solve_with_certified(args: &SolveArgs, problem: &Problem) -> Result<(ControlLaw, Summary)> {
-    let opts = SolveOptions {
-        n_p: args.np.unwrap_or(DEFAULT_N_P),
-        n_d: args.nd,
-    };
-    let bar = progress_bar(4 * opts.n_p as u64 * 300);
-    let sol = solve_certified_with_progress(problem, &opts, &bar)?;
-    bar.0.finish_and_clear();
-    let (lo, up) = check_start(problem, &sol)?;
-    let summary = Summary {
-        v_start_upper_s: Some(up),
-        v_start_lower_s: Some(lo),
-        ..Summary::new(
-            args,
-            problem,
-            (sol.grid.n_p(), sol.grid.n_d()),
-            sol.upper_report.residual.max(sol.lower_report.residual),
-            sol.upper_report.termination,
-        )
-    };
-    Ok((sol.control_law(problem), summary))
-}
-
-/// The paper's value iteration: its law and its (unguaranteed) V(start).
-fn solve_with_paper(args: &SolveArgs, problem: &Problem) -> Result<(ControlLaw, Summary)> {
-    let (n_p, n_d) = (args.np.unwrap_or(100), args.nd.unwrap_or(100));
-    let options = PaperOptions {
-        n_p,
-        n_d,
-        epsilon: args.epsilon,
-        beyond_start: match args.beyond_start {
-            BeyondStartArg::Clamp => BeyondStart::Clamp,
-            BeyondStartArg::Forbid => BeyondStart::Forbid,
-        },
-        ..PaperOptions::default()
-    };
-    let sol = solve_paper(problem, &options)?;
-    let start = problem.start();
-    let summary = Summary {
-        v_start_paper_s: Some(sol.value_at(start.p, start.d_m)),
-        iterations: Some(sol.report.iterations),
-        beyond_start: Some(options.beyond_start),
-        paper_iterations: Some(PAPER_ITERATIONS),
-        ..Summary::new(
-            args,
-            problem,
-            (n_p, n_d),
-            sol.report.residual,
-            sol.report.termination,
-        )
-    };
-    Ok((sol.control_law(problem), summary))
 }
 
 /// When the start cannot reach the destination, adds what each action allows under the model
@@ -271,26 +169,17 @@ pub fn run(args: &SolveArgs) -> Result<()> {
     let model = load_model(&args.model)?;
     let problem = Problem::from_model(model, args.delta, args.d0, args.p0)?;
     let out = crate::common::OutDir::new(&args.out)?;
-    let names: Vec<String> = problem.model().action_names();
-    let start = problem.start();
-    let t0 = Instant::now();
-    let (law, mut summary) = match args.solver {
-        SolverKind::Certified => solve_with_certified(args, &problem),
-        SolverKind::Paper => solve_with_paper(args, &problem),
-    }
-    .map_err(|e| with_reach_hint(e, &problem))?;
-    summary.solve_time_s = t0.elapsed().as_secs_f64();
-    let r = rollout(&problem, &law, start, Noise::WorstCase, 100_000);
-    summary.rollout_time_s = r.time_s;
-    summary.rollout_termination = r.termination;
-    summary.rollout_violations = r.violations.len();
-    summary.rollout_actions = r.actions.iter().map(|&a| names[a].clone()).collect();
-    summary.rollout_summary = summarize(&names, &r.actions);
-    if args.exact {
-        let ex = exact_min_time(&problem, start, 50_000_000)?;
-        summary.exact_time_s = Some(ex.as_ref().map_or(f64::INFINITY, |e| e.time_s));
-        summary.exact_actions = ex.map(|e| summarize(&names, &e.actions));
-    }
+    let settings = args.settings();
+    let n_p = settings.n_p.unwrap_or(DEFAULT_N_P) as u64;
+    let bar = match settings.solver {
+        Solver::Certified => progress_bar(4 * n_p * 300),
+        Solver::Paper => Bar(indicatif::ProgressBar::hidden()),
+    };
+    let solved = solve_and_summarise(&problem, &args.model, &settings, &bar);
+    bar.0.finish_and_clear();
+    let (law, summary) = solved
+        .map_err(anyhow::Error::from)
+        .map_err(|e| with_reach_hint(e, &problem))?;
     write_outputs(args, out.path(), &law, &summary)?;
     out.commit()?;
     print_summary(args, &summary)
@@ -301,7 +190,7 @@ fn write_outputs(
     args: &SolveArgs,
     dir: &std::path::Path,
     law: &ControlLaw,
-    summary: &Summary,
+    summary: &SolveSummary,
 ) -> Result<()> {
     let mut csv = Vec::new();
     law.write_csv(&mut csv)?;
@@ -317,7 +206,7 @@ fn write_outputs(
     )
 }
 
-fn print_summary(args: &SolveArgs, summary: &Summary) -> Result<()> {
+fn print_summary(args: &SolveArgs, summary: &SolveSummary) -> Result<()> {
     match (summary.v_start_lower_s, summary.v_start_upper_s) {
         (Some(lo), Some(up)) => say!("V(start) ∈ [{lo}, {up}] s (certified bracket)"),
         _ => say!(

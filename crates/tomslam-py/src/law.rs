@@ -8,43 +8,13 @@ use numpy::IntoPyArray;
 use numpy::ndarray::Array2;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
-use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::Instant;
 use tomslam::action::Heading;
-use tomslam::dp::certified::{DEFAULT_N_P, check_start};
 use tomslam::dp::law::heading_str;
-use tomslam::dp::oracle::exact_min_time;
-use tomslam::dp::paper::{PaperOptions, solve_paper};
-use tomslam::dp::rollout::{Noise, RolloutTermination, rollout, summarize};
-use tomslam::dp::{ControlLaw, Problem, SolveOptions, Termination};
-
-/// `summary.json` of `tomslam solve`, field for field.
-#[derive(Clone, Serialize)]
-struct Summary {
-    solver: &'static str,
-    model: String,
-    delta: f64,
-    d0_m: f64,
-    p0: f64,
-    n_p: usize,
-    n_d: usize,
-    v_start_upper_s: Option<f64>,
-    v_start_lower_s: Option<f64>,
-    v_start_paper_s: Option<f64>,
-    iterations: Option<usize>,
-    residual: f64,
-    termination: Termination,
-    solve_time_s: f64,
-    rollout_time_s: f64,
-    rollout_termination: RolloutTermination,
-    rollout_violations: usize,
-    rollout_actions: Vec<String>,
-    rollout_summary: String,
-    exact_time_s: Option<f64>,
-    exact_actions: Option<String>,
-}
+use tomslam::dp::paper::BeyondStart;
+use tomslam::dp::summary::{SolveSettings, SolveSummary, Solver, solve_and_summarise};
+use tomslam::dp::{ControlLaw, Problem};
 
 /// A control law `u*(heading, p, d)` and its value function on the solver's grid, per heading.
 ///
@@ -57,7 +27,7 @@ struct Summary {
 pub struct PyControlLaw {
     /// The law.
     pub law: Arc<ControlLaw>,
-    summary: Summary,
+    summary: SolveSummary,
 }
 
 fn heading_arg(h: &str) -> PyResult<Heading> {
@@ -246,92 +216,6 @@ impl PyControlLaw {
     }
 }
 
-/// Which solver, its settings.
-struct SolveArgs {
-    solver: &'static str,
-    n_p: Option<usize>,
-    n_d: Option<usize>,
-    epsilon: f64,
-    exact: bool,
-    model_label: String,
-}
-
-fn empty_summary(args: &SolveArgs, problem: &Problem, grid: (usize, usize)) -> Summary {
-    Summary {
-        solver: args.solver,
-        model: args.model_label.clone(),
-        delta: problem.delta(),
-        d0_m: problem.d0_m(),
-        p0: problem.p0(),
-        n_p: grid.0,
-        n_d: grid.1,
-        v_start_upper_s: None,
-        v_start_lower_s: None,
-        v_start_paper_s: None,
-        iterations: None,
-        residual: 0.0,
-        termination: Termination::Converged,
-        solve_time_s: 0.0,
-        rollout_time_s: 0.0,
-        rollout_termination: RolloutTermination::MaxSteps,
-        rollout_violations: 0,
-        rollout_actions: vec![],
-        rollout_summary: String::new(),
-        exact_time_s: None,
-        exact_actions: None,
-    }
-}
-
-/// The solve, the rollout and the summary, as `tomslam solve` computes them.
-fn run_solve(args: &SolveArgs, problem: &Problem) -> Result<(ControlLaw, Summary), Failure> {
-    let t0 = Instant::now();
-    let (law, mut summary) = if args.solver == "certified" {
-        let opts = SolveOptions {
-            n_p: args.n_p.unwrap_or(DEFAULT_N_P),
-            n_d: args.n_d,
-        };
-        let sol = tomslam::dp::solve_certified(problem, &opts)?;
-        let (lo, up) = check_start(problem, &sol)?;
-        let mut s = empty_summary(args, problem, (sol.grid.n_p(), sol.grid.n_d()));
-        s.v_start_upper_s = Some(up);
-        s.v_start_lower_s = Some(lo);
-        s.residual = sol.upper_report.residual.max(sol.lower_report.residual);
-        s.termination = sol.upper_report.termination;
-        (sol.control_law(problem), s)
-    } else {
-        let (n_p, n_d) = (args.n_p.unwrap_or(100), args.n_d.unwrap_or(100));
-        let options = PaperOptions {
-            n_p,
-            n_d,
-            epsilon: args.epsilon,
-            ..PaperOptions::default()
-        };
-        let sol = solve_paper(problem, &options)?;
-        let start = problem.start();
-        let mut s = empty_summary(args, problem, (n_p, n_d));
-        s.v_start_paper_s = Some(sol.value_at(start.p, start.d_m));
-        s.iterations = Some(sol.report.iterations);
-        s.residual = sol.report.residual;
-        s.termination = sol.report.termination;
-        (sol.control_law(problem), s)
-    };
-    summary.solve_time_s = t0.elapsed().as_secs_f64();
-    let names = problem.model().action_names();
-    let start = problem.start();
-    let r = rollout(problem, &law, start, Noise::WorstCase, 100_000);
-    summary.rollout_time_s = r.time_s;
-    summary.rollout_termination = r.termination;
-    summary.rollout_violations = r.violations.len();
-    summary.rollout_actions = r.actions.iter().map(|&a| names[a].clone()).collect();
-    summary.rollout_summary = summarize(&names, &r.actions);
-    if args.exact {
-        let ex = exact_min_time(problem, start, 50_000_000)?;
-        summary.exact_time_s = Some(ex.as_ref().map_or(f64::INFINITY, |e| e.time_s));
-        summary.exact_actions = ex.map(|e| summarize(&names, &e.actions));
-    }
-    Ok((law, summary))
-}
-
 /// Solves the minimal-time problem `min T` subject to `p_k <= delta` on an error-growth model,
 /// as `tomslam solve` does, and returns the `ControlLaw` with its value function.
 ///
@@ -340,11 +224,12 @@ fn run_solve(args: &SolveArgs, problem: &Problem) -> Result<(ControlLaw, Summary
 /// model) or `"paper"` (value iteration of Section III-C, no guarantee). `n_p`, `n_d`: grid
 /// nodes (defaults as the command line: 2000 and an exact spacing for certified, 100 x 100
 /// for paper). `delta`, `d0`, `p0` override the model's problem. `epsilon` is the paper
-/// solver's tolerance (s). `exact` also runs the exact oracle from the start. Raises
-/// `SolveError` for a problem the solver cannot accept.
+/// solver's tolerance (s) and `beyond_start` its convention for successors beyond the start
+/// (`"clamp"`: the value at d0; `"forbid"`: inadmissible). `exact` also runs the exact oracle
+/// from the start. Raises `SolveError` for a problem the solver cannot accept.
 #[pyfunction]
 #[pyo3(signature = (model=None, *, solver="certified", n_p=None, n_d=None, delta=None,
-    d0=None, p0=None, epsilon=0.1, exact=false))]
+    d0=None, p0=None, epsilon=0.1, beyond_start="clamp", exact=false))]
 #[allow(clippy::too_many_arguments)] // keyword arguments of a Python function
 fn solve(
     py: Python<'_>,
@@ -356,11 +241,24 @@ fn solve(
     d0: Option<f64>,
     p0: Option<f64>,
     epsilon: f64,
+    beyond_start: &str,
     exact: bool,
 ) -> PyResult<PyControlLaw> {
+    let beyond_start = match beyond_start {
+        "clamp" => BeyondStart::Clamp,
+        "forbid" => BeyondStart::Forbid,
+        other => {
+            return Err(Failure::new(
+                Kind::Solve,
+                format!("beyond_start `{other}`: give \"clamp\" or \"forbid\""),
+            )
+            .with_field("beyond_start")
+            .into());
+        }
+    };
     let solver = match solver {
-        "certified" => "certified",
-        "paper" => "paper",
+        "certified" => Solver::Certified,
+        "paper" => Solver::Paper,
         other => {
             return Err(Failure::new(
                 Kind::Solve,
@@ -384,17 +282,22 @@ fn solve(
             model_arg(m)?,
         ),
     };
-    let args = SolveArgs {
+    let settings = SolveSettings {
         solver,
         n_p,
         n_d,
         epsilon,
+        beyond_start,
         exact,
-        model_label,
     };
-    let (law, summary) = crate::detached(py, || {
+    let (law, summary) = crate::detached(py, || -> Result<_, Failure> {
         let problem = Problem::from_model(model, delta, d0, p0)?;
-        run_solve(&args, &problem)
+        Ok(solve_and_summarise(
+            &problem,
+            &model_label,
+            &settings,
+            &tomslam::progress::Silent,
+        )?)
     })?;
     Ok(PyControlLaw {
         law: Arc::new(law),

@@ -23,7 +23,8 @@
 //! candidate seen is returned either way.
 
 use crate::collect::collect;
-use crate::model::{PMap, paper_model};
+use crate::model::reach::progress_ratio;
+use crate::model::{Model, PMap, paper_model};
 use crate::pipeline::fit::fit_scenario_model;
 use crate::progress::{Progress, Silent};
 use crate::scenario::{Scenario, ScenarioConfig, ScenarioError};
@@ -225,6 +226,11 @@ pub struct CalibrateOptions {
     /// before the destination; each that does not adds `(ln(forward_margin·δ / max p))²` to
     /// the objective. 0 turns the term off.
     pub forward_margin: f64,
+    /// The fitted model's [`progress_ratio`] at `δ` must reach `law_margin`, else
+    /// `(ln(law_margin / ratio))²` is added (a ratio at or below 0.01, or none, counts as 0.01):
+    /// the calibrated scenario's fitted model should be able to make progress by backing up,
+    /// as the paper's published one can (1.125). 0 turns the term off.
+    pub law_margin: f64,
 }
 
 impl CalibrateOptions {
@@ -240,6 +246,7 @@ impl CalibrateOptions {
             sd_tolerance: 1e-6,
             name: name.to_owned(),
             forward_margin: 1.05,
+            law_margin: 0.0,
         }
     }
 }
@@ -416,6 +423,8 @@ pub struct Calibration {
     pub termination: Termination,
     /// Per action, at the calibrated values.
     pub actions: Vec<ActionMatch>,
+    /// The fitted model's [`progress_ratio`] at `δ`, at the calibrated values.
+    pub progress_ratio: Option<f64>,
     /// Each forward action driven all the way, at the calibrated values.
     pub forward: Vec<ForwardPass>,
     /// Every evaluation, in order.
@@ -490,6 +499,18 @@ pub fn match_paper(
         Ok((m, _)) => m,
         Err(e) => return Ok(Err(e.to_string())),
     };
+    Ok(Ok(match_model(scenario, &model, p_lo, n_grid).0))
+}
+
+/// The fitted `model`'s increments against the published ones, per paper-named drive action,
+/// and its [`progress_ratio`] at `δ`.
+fn match_model(
+    scenario: &Scenario,
+    model: &Model,
+    p_lo: f64,
+    n_grid: usize,
+) -> (Vec<ActionMatch>, Option<f64>) {
+    let targets = paper_maps(scenario);
     let delta = scenario.task.delta;
     let grid = log_grid(p_lo, delta, n_grid);
     let fine = log_grid(REPORT_RANGE[0], REPORT_RANGE[1], 61);
@@ -528,7 +549,32 @@ pub fn match_paper(
                 .collect(),
         });
     }
-    Ok(Ok(out))
+    (out, progress_ratio(model, delta))
+}
+
+/// Collects the scenario's data with its own protocol and fits it as the pipeline does (`Err`
+/// inside: the data cannot be fitted).
+fn collect_and_fit(
+    scenario: &Scenario,
+    seed: u64,
+) -> Result<Result<Model, String>, CalibrateError> {
+    let data = collect(scenario, &scenario.collect, seed, &Silent).map_err(|e| {
+        CalibrateError::Collect {
+            knobs: format!("scenario `{}`", scenario.name),
+            message: e.to_string(),
+        }
+    })?;
+    let w0 = crate::pipeline::ReproduceConfig::full(scenario, seed).w0_rule;
+    Ok(fit_scenario_model(scenario, &data, w0)
+        .map(|(m, _)| m)
+        .map_err(|e| e.to_string()))
+}
+
+/// The penalty of a progress ratio below `margin`: `(ln(margin / ratio))₊²`, the ratio
+/// floored at 0.01.
+fn law_penalty(ratio: Option<f64>, margin: f64) -> f64 {
+    let r = ratio.unwrap_or(0.0).max(0.01);
+    (margin / r).ln().max(0.0).powi(2)
 }
 
 /// `J` from per-action matches: the mean squared log error over actions and grid points.
@@ -598,8 +644,16 @@ impl Objective<'_> {
             0.0
         };
         Ok(forward
-            + match match_paper(&checked, o.seed, o.p_lo, o.n_grid)? {
-                Ok(m) => objective_of(&m),
+            + match collect_and_fit(&checked, o.seed)? {
+                Ok(model) => {
+                    let (m, ratio) = match_model(&checked, &model, o.p_lo, o.n_grid);
+                    objective_of(&m)
+                        + if o.law_margin > 0.0 {
+                            law_penalty(ratio, o.law_margin)
+                        } else {
+                            0.0
+                        }
+                }
                 Err(why) => {
                     if let Ok(mut t) = self.tracker.lock() {
                         t.last_failure = Some(why);
@@ -732,6 +786,13 @@ fn check_options(base: &ScenarioConfig, o: &CalibrateOptions) -> Result<(), Cali
             "must be in [0, 10] (0: no forward-pass term)",
         ));
     }
+    if !(o.law_margin.is_finite() && (0.0..=10.0).contains(&o.law_margin)) {
+        return Err(bad(
+            "law_margin",
+            o.law_margin.to_string(),
+            "must be in [0, 10] (0: no progress-ratio term)",
+        ));
+    }
     if o.name.trim().is_empty() {
         return Err(bad("name", "\"\"".to_owned(), "give the scenario a name"));
     }
@@ -852,21 +913,20 @@ pub fn calibrate(
         history,
     } = search(base, options, progress)?;
     let config = candidate(base, &options.knobs, &best, &options.name)?;
-    let actions = match match_paper(
-        &config.validate()?,
-        options.seed,
-        options.p_lo,
-        options.n_grid,
-    )? {
-        Ok(a) => a,
-        Err(why) => return Err(CalibrateError::NoFeasibleCandidate(why)),
-    };
     let checked = config.validate()?;
+    let model =
+        collect_and_fit(&checked, options.seed)?.map_err(CalibrateError::NoFeasibleCandidate)?;
+    let (actions, ratio) = match_model(&checked, &model, options.p_lo, options.n_grid);
     let forward = forward_passes(&checked, options.seed)?;
     let fit_j = objective_of(&actions);
     let j = fit_j
         + if options.forward_margin > 0.0 {
             forward_penalty(&forward, checked.task.delta, options.forward_margin)
+        } else {
+            0.0
+        }
+        + if options.law_margin > 0.0 {
+            law_penalty(ratio, options.law_margin)
         } else {
             0.0
         };
@@ -895,6 +955,7 @@ pub fn calibrate(
             Termination::MaxEvaluations
         },
         actions,
+        progress_ratio: ratio,
         forward,
         history,
     };

@@ -262,6 +262,7 @@ def solve(
     d0: Optional[float] = None,
     p0: Optional[float] = None,
     epsilon: float = 0.1,
+    beyond_start: str = "clamp",
     exact: bool = False,
 ) -> ControlLaw:
     """The minimal-time DP, as ``tomslam solve``."""

@@ -23,6 +23,7 @@ pub mod law;
 pub mod oracle;
 pub mod paper;
 pub mod rollout;
+pub mod summary;
 
 pub use certified::{CertifiedSolution, SolveOptions, solve_certified};
 pub use law::{ControlLaw, Lookup};

@@ -73,3 +73,33 @@ pub fn describe_reach(model: &Model, delta: f64, p0: f64, d0_m: f64) -> String {
         .collect::<Vec<_>>()
         .join("\n  ")
 }
+
+/// The progress ratio at `δ`: the most any backward action lowers `p` per metre driven at
+/// `p = δ` in the worst case (`δ − f_i(δ) − w_i0`, per metre of its step), over the least any
+/// forward action raises it per metre (`f_i(δ) + w_i0 − δ`, per metre). Above 1, a cycle of
+/// driving back and forward again at `δ` loses less distance than it gains, so the model can
+/// make progress where `p` is at its limit; below 1 it cannot. `None` without both a forward
+/// and a backward action, or when no forward action raises `p` at `δ`.
+///
+/// The paper's published model has 1.125 (back7.5 against fwd7.5, with `w_i0 = 0`): a model
+/// error of a few 1e-4 per step on the backward actions takes it below 1.
+pub fn progress_ratio(model: &Model, delta: f64) -> Option<f64> {
+    let per_metre = |a: &super::ActionModel| {
+        let step = a.action.delta_d_m().abs();
+        (step > 0.0).then(|| (a.p_map.eval(delta) - delta + a.w0) / step)
+    };
+    let growth = model
+        .actions
+        .iter()
+        .filter(|a| matches!(a.action.motion, Motion::Forward { .. }))
+        .filter_map(per_metre)
+        .fold(f64::INFINITY, f64::min);
+    let shrink = model
+        .actions
+        .iter()
+        .filter(|a| matches!(a.action.motion, Motion::Backward { .. }))
+        .filter_map(per_metre)
+        .map(|c| -c)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (growth.is_finite() && growth > 0.0 && shrink.is_finite()).then(|| shrink / growth)
+}

@@ -175,3 +175,30 @@ fn bootstrap_is_deterministic_for_any_thread_count_and_wider_than_lm() {
     );
     assert!(none.iter().all(Option::is_none));
 }
+
+/// The progress ratio by hand on the published model: the best backward action per metre at
+/// δ is back7.5 (0.0175·0.015^0.6 / 1.125 m), the cheapest forward one fwd7.5
+/// (0.0098·0.015^0.49 / 1.125 m); w0 on either side moves it the way it should.
+#[test]
+fn progress_ratio_of_the_published_model_by_hand() {
+    use tomslam::model::reach::progress_ratio;
+    let m = paper_model();
+    let d: f64 = 0.015;
+    let shrink = 0.0175 * d.powf(0.6) / 1.125;
+    let growth = 0.0098 * d.powf(0.49) / 1.125;
+    let r = progress_ratio(&m, d).unwrap();
+    assert!((r - shrink / growth).abs() < 1e-12, "{r}");
+    assert!((1.12..1.13).contains(&r), "{r}");
+    // A model error on the backward actions eats the shrinking: the ratio falls below 1.
+    let mut noisy = m.clone();
+    for a in &mut noisy.actions {
+        if a.action.name.starts_with("back") {
+            a.w0 = 4e-4;
+        }
+    }
+    assert!(progress_ratio(&noisy, d).unwrap() < 1.0);
+    // Without backward actions there is no ratio.
+    let mut forward_only = m;
+    forward_only.actions.retain(|a| !a.action.name.starts_with("back"));
+    assert_eq!(progress_ratio(&forward_only, d), None);
+}
