@@ -31,8 +31,10 @@ pub struct ReproduceArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Model-error bound w_i0 of each action as this quantile (0..1) of its |residual|
-    /// (rotations: of their observed |Δp|); 1 takes the largest. Default 0.5. The report shows
-    /// each bound's coverage, the share of the action's transitions inside f(p_k) ± w_i0.
+    /// (rotations: of their observed |Δp|); 1 takes the largest, 0 is the paper's own
+    /// w_i0 = 0. Default: the scenario's `[fit] w0_quantile` (0.5 for `corridor`, 0 for
+    /// `paper`). The report shows each bound's coverage, the share of the action's
+    /// transitions inside f(p_k) ± w_i0.
     #[arg(long)]
     pub w0_quantile: Option<f64>,
     /// Bootstrap replicates over collection runs for the α, β confidence intervals (default

@@ -30,9 +30,10 @@ pub struct RobustnessArgs {
     #[arg(long, value_delimiter = ',', default_value = "0.9,1.1")]
     pub geometry: Vec<f64>,
     /// Model-error bound w_i0 of each action as this quantile (0..1) of its |residual|, as
-    /// in `reproduce`.
-    #[arg(long, default_value_t = 0.5)]
-    pub w0_quantile: f64,
+    /// in `reproduce` (default: the scenario's `[fit] w0_quantile`: 0 for `paper`, the paper's
+    /// own w_i0 = 0; 0.5 for `corridor`).
+    #[arg(long)]
+    pub w0_quantile: Option<f64>,
     /// Also refit every point with the power laws' floor lowered to this p (the paper's is
     /// 0.0005) and report whether that model still has a law from the start; 0 skips it.
     #[arg(long, default_value_t = tomslam::pipeline::robustness::LOW_FLOOR)]
@@ -59,11 +60,12 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
         "--runs {}: give between 1 and 10000 seeds",
         args.runs
     );
-    anyhow::ensure!(
-        (0.0..=1.0).contains(&args.w0_quantile),
-        "--w0-quantile {}: give a quantile between 0 and 1",
-        args.w0_quantile
-    );
+    if let Some(q) = args.w0_quantile {
+        anyhow::ensure!(
+            (0.0..=1.0).contains(&q),
+            "--w0-quantile {q}: give a quantile between 0 and 1"
+        );
+    }
     anyhow::ensure!(
         args.floor_check == 0.0 || (args.floor_check > 0.0 && args.floor_check < 0.015),
         "--floor-check {}: give a floor p between 0 and 0.015, or 0 to skip the check",
@@ -76,7 +78,9 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
     reproduce.runs = args.runs;
     reproduce.bootstrap = 0;
     reproduce.two_models = false;
-    reproduce.w0_rule = tomslam::model::fit::W0Rule::Quantile(args.w0_quantile);
+    if let Some(q) = args.w0_quantile {
+        reproduce.w0_rule = tomslam::model::fit::W0Rule::Quantile(q);
+    }
     let config = RobustnessConfig {
         reproduce,
         noise_factors: args.noise.clone(),

@@ -78,7 +78,7 @@ impl ReproduceConfig {
             n_p: 2000,
             n_d: None,
             sweep_lower_fractions: vec![0.2, 0.4, 0.6, 0.8],
-            w0_rule: W0Rule::Quantile(0.5),
+            w0_rule: W0Rule::Quantile(scenario.fit.w0_quantile),
             planner_margin: 0.0005,
             bootstrap: 200,
             two_models: true,

@@ -49,6 +49,8 @@ pub struct ScenarioConfig {
     pub collect: CollectConfig,
     /// The filter variant (see [`crate::ekf`]).
     pub filter: FilterConfig,
+    /// How `tomslam reproduce` fits the error models (see [`crate::model::fit`]).
+    pub fit: FitConfig,
 }
 
 // serde's `skip_serializing_if` passes a reference.
@@ -222,6 +224,23 @@ impl Default for CollectConfig {
     }
 }
 
+/// `[fit]`: how the reproduction fits the error-growth models to the collected data.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FitConfig {
+    /// The model-error bound `w_i0` of each action as this quantile (0..1) of its
+    /// `|residual|` (a rotation's: of its observed `|Δp|`): 0.5, the median, by default; 0 is
+    /// the paper's own assumption `w_i0 = 0` (Section IV-A); 1 takes the largest.
+    /// `reproduce --w0-quantile` overrides it.
+    pub w0_quantile: f64,
+}
+
+impl Default for FitConfig {
+    fn default() -> Self {
+        Self { w0_quantile: 0.5 }
+    }
+}
+
 /// `[filter]`: which EKF-SLAM variant the closed loop runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -291,6 +310,7 @@ impl Default for ScenarioConfig {
             mission: MissionConfig::default(),
             collect: CollectConfig::default(),
             filter: FilterConfig::default(),
+            fit: FitConfig::default(),
         }
     }
 }

@@ -14,7 +14,8 @@ mod validate;
 
 pub use config::{
     ActionConfig, ActionKind, AssociationConfig, CollectConfig, DistanceSource, FilterConfig,
-    Jacobians, MissionConfig, PathConfig, RobotConfig, ScenarioConfig, SensorConfig, WorldConfig,
+    FitConfig, Jacobians, MissionConfig, PathConfig, RobotConfig, ScenarioConfig, SensorConfig,
+    WorldConfig,
 };
 
 use crate::action::Action;
@@ -147,6 +148,8 @@ pub struct Scenario {
     pub collect: CollectConfig,
     /// The filter variant.
     pub filter: FilterConfig,
+    /// How the reproduction fits the error models.
+    pub fit: FitConfig,
 }
 
 impl Scenario {

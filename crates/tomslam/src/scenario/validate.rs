@@ -144,6 +144,13 @@ impl ScenarioConfig {
         let (sensor, association) = sensor(self, dt_s)?;
         let task = task(self)?;
         collect(self)?;
+        if !(self.fit.w0_quantile.is_finite() && (0.0..=1.0).contains(&self.fit.w0_quantile)) {
+            return Err(invalid(
+                "fit.w0_quantile",
+                self.fit.w0_quantile.to_string(),
+                "must be a quantile between 0 and 1",
+            ));
+        }
         let scenario = Scenario {
             name: self.name.clone(),
             world: world(self)?,
@@ -160,6 +167,7 @@ impl ScenarioConfig {
             collect: self.collect.clone(),
             // `[filter]` holds only an enum, which serde has already checked.
             filter: self.filter,
+            fit: self.fit,
         };
         limits(&scenario)?;
         Ok(scenario)

@@ -199,6 +199,8 @@ fn progress_ratio_of_the_published_model_by_hand() {
     assert!(progress_ratio(&noisy, d).unwrap() < 1.0);
     // Without backward actions there is no ratio.
     let mut forward_only = m;
-    forward_only.actions.retain(|a| !a.action.name.starts_with("back"));
+    forward_only
+        .actions
+        .retain(|a| !a.action.name.starts_with("back"));
     assert_eq!(progress_ratio(&forward_only, d), None);
 }

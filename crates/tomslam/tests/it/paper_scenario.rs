@@ -2,8 +2,10 @@
 //! regime, where driving all the way forward at any fixed speed passes `δ` before the
 //! destination, and the pipeline's own collection and fit give increments close to the
 //! published model's for every drive action over `p ∈ [0.003, 0.015]`. The target is
-//! 20 %; the embedded calibration reaches 20–38 % (its header), so the test holds it to 40 %
-//! and fails if a change makes it worse.
+//! 20 %; the embedded calibration reaches 14–28 % (its header), so the test holds it to 30 %
+//! and fails if a change makes it worse. With the paper's own `w_i0 = 0` (the scenario's
+//! `[fit]`), the fitted model has a law from the start that does not owe its existence to the
+//! floor rule; with the median bounds it has none (backing up then loses to driving on).
 
 use tomslam::action::Motion;
 use tomslam::calibrate::{REPORT_RANGE, match_paper};
@@ -62,7 +64,7 @@ fn every_fixed_speed_driven_all_the_way_forward_passes_delta_before_the_destinat
 }
 
 #[test]
-fn fitted_increments_are_within_40_percent_of_the_published_ones() {
+fn fitted_increments_are_within_30_percent_of_the_published_ones() {
     // The data `tomslam reproduce --scenario paper` (seed 1) fits: the scenario's collection.
     let s = Scenario::paper();
     let matches = match_paper(&s, 1, 0.002, 12).unwrap().unwrap();
@@ -78,10 +80,37 @@ fn fitted_increments_are_within_40_percent_of_the_published_ones() {
     }
     for m in &matches {
         assert!(
-            m.max_rel_error < 0.4,
+            m.max_rel_error < 0.3,
             "{}: fitted increment {:.1} % off the published one",
             m.action,
             100.0 * m.max_rel_error
         );
     }
+}
+
+#[test]
+fn with_the_papers_bounds_the_fitted_model_has_a_law_from_the_start_and_with_the_median_none() {
+    use tomslam::model::fit::W0Rule;
+    use tomslam::model::reach::progress_ratio;
+    use tomslam::pipeline::fit::{BootstrapConfig, fit_stage};
+    use tomslam::pipeline::{LOW_FLOOR, ReproduceConfig, has_law_with_floor, solve::solve_variant};
+    use tomslam::progress::Silent;
+    let s = Scenario::paper();
+    assert_eq!(s.fit.w0_quantile, 0.0);
+    assert_eq!(Scenario::corridor().fit.w0_quantile, 0.5);
+    let mut config = ReproduceConfig::quick(&s, 1);
+    assert_eq!(config.w0_rule, W0Rule::Quantile(0.0));
+    let data = tomslam::collect::collect(&s, &s.collect, 1, &Silent).unwrap();
+    let boot = BootstrapConfig {
+        replicates: 0,
+        seed: 1,
+    };
+    let fitted = fit_stage(&s, &data, config.w0_rule, boot).unwrap();
+    assert!(solve_variant(&fitted.model, &s, &config).is_ok());
+    assert!(has_law_with_floor(&s, &data, &config, LOW_FLOOR).unwrap());
+    assert!(progress_ratio(&fitted.model, s.task.delta).unwrap() > 1.0);
+    config.w0_rule = W0Rule::Quantile(0.5);
+    let median = fit_stage(&s, &data, config.w0_rule, boot).unwrap();
+    assert!(progress_ratio(&median.model, s.task.delta).unwrap() < 1.0);
+    assert!(solve_variant(&median.model, &s, &config).is_err());
 }

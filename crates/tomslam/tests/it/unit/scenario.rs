@@ -56,6 +56,9 @@ fn err_of(text: &str) -> String {
 #[test]
 fn bad_values_name_their_field() {
     assert!(err_of("[sensor]\nperiod_s = 0.0").contains("sensor.period_s"));
+    assert!(err_of("[fit]\nw0_quantile = 1.5").contains("fit.w0_quantile"));
+    assert!(err_of("[fit]\nw0_quantile = nan").contains("fit.w0_quantile"));
+    assert!(err_of("[fit]\nw0 = 0.5").contains("w0"));
     assert!(err_of("[sensor]\nperiod_s = nan").contains("sensor.period_s"));
     assert!(err_of("[sensor]\nfov_deg = 0.0").contains("sensor.fov_deg"));
     assert!(err_of("[robot]\nsigma_v_per_speed = -0.1").contains("robot.sigma_v_per_speed"));
