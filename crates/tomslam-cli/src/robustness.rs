@@ -22,12 +22,13 @@ pub struct RobustnessArgs {
     /// byte-identical robustness.json.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Factors on the odometry noise standard deviations, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "0.8,0.9,1.1,1.2")]
+    /// Factors on the odometry noise standard deviations, comma-separated (the option alone,
+    /// without values: none).
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "0.8,0.9,1.1,1.2")]
     pub noise: Vec<f64>,
     /// Factors on the geometry (beacon spacing, corridor width, and fin depth when the
-    /// scenario has fins), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "0.9,1.1")]
+    /// scenario has fins), comma-separated (the option alone, without values: none).
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "0.9,1.1")]
     pub geometry: Vec<f64>,
     /// Model-error bound w_i0 of each action as this quantile (0..1) of its |residual|, as
     /// in `reproduce` (default: the scenario's `[fit] w0_quantile`: 0 for `paper`, the paper's

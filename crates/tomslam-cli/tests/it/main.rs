@@ -9,6 +9,7 @@ mod cli_mcap;
 mod cli_outputs;
 mod cli_plan;
 mod cli_reproduce;
+mod cli_robustness;
 mod cli_simulate;
 mod cli_solve;
 mod cli_sweep;
