@@ -106,6 +106,28 @@ impl Failure {
         self
     }
 
+    /// The value of a keyword argument that takes one of a few names: the named option, or a
+    /// failure of `kind` naming the `field` and listing the names.
+    pub fn choice<T: Copy>(
+        kind: Kind,
+        field: &str,
+        value: &str,
+        options: &[(&str, T)],
+    ) -> Result<T, Failure> {
+        options
+            .iter()
+            .find(|(name, _)| *name == value)
+            .map(|(_, v)| *v)
+            .ok_or_else(|| {
+                let names: Vec<String> = options.iter().map(|(n, _)| format!("\"{n}\"")).collect();
+                Failure::new(
+                    kind,
+                    format!("{field} `{value}`: give {}", names.join(" or ")),
+                )
+                .with_field(field)
+            })
+    }
+
     /// The same failure, with context in front of the message.
     pub fn context(mut self, what: &str) -> Self {
         self.message = format!("{what}: {}", self.message);

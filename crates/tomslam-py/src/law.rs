@@ -244,30 +244,21 @@ fn solve(
     beyond_start: &str,
     exact: bool,
 ) -> PyResult<PyControlLaw> {
-    let beyond_start = match beyond_start {
-        "clamp" => BeyondStart::Clamp,
-        "forbid" => BeyondStart::Forbid,
-        other => {
-            return Err(Failure::new(
-                Kind::Solve,
-                format!("beyond_start `{other}`: give \"clamp\" or \"forbid\""),
-            )
-            .with_field("beyond_start")
-            .into());
-        }
-    };
-    let solver = match solver {
-        "certified" => Solver::Certified,
-        "paper" => Solver::Paper,
-        other => {
-            return Err(Failure::new(
-                Kind::Solve,
-                format!("solver `{other}`: give \"certified\" or \"paper\""),
-            )
-            .with_field("solver")
-            .into());
-        }
-    };
+    let beyond_start = Failure::choice(
+        Kind::Solve,
+        "beyond_start",
+        beyond_start,
+        &[
+            ("clamp", BeyondStart::Clamp),
+            ("forbid", BeyondStart::Forbid),
+        ],
+    )?;
+    let solver = Failure::choice(
+        Kind::Solve,
+        "solver",
+        solver,
+        &[("certified", Solver::Certified), ("paper", Solver::Paper)],
+    )?;
     let (model_label, model) = match model.filter(|m| !m.is_none()) {
         None => (
             "paper".to_owned(),

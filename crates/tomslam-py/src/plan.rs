@@ -320,18 +320,15 @@ fn plan_fn(
     seed: u64,
 ) -> PyResult<PyPlan> {
     let scenario = scenario_arg(scenario)?;
-    let prior_map = match map {
-        "scenario" => PriorMap::Scenario,
-        "mapped" => PriorMap::Mapped,
-        other => {
-            return Err(Failure::new(
-                Kind::Plan,
-                format!("map `{other}`: give \"scenario\" or \"mapped\""),
-            )
-            .with_field("map")
-            .into());
-        }
-    };
+    let prior_map = Failure::choice(
+        Kind::Plan,
+        "map",
+        map,
+        &[
+            ("scenario", PriorMap::Scenario),
+            ("mapped", PriorMap::Mapped),
+        ],
+    )?;
     let options = PlanOptions {
         margin,
         prior_map,

@@ -488,16 +488,9 @@ pub fn match_paper(
     if targets.is_empty() {
         return Err(CalibrateError::NoPaperActions);
     }
-    let data = collect(scenario, &scenario.collect, seed, &Silent).map_err(|e| {
-        CalibrateError::Collect {
-            knobs: format!("scenario `{}`", scenario.name),
-            message: e.to_string(),
-        }
-    })?;
-    let w0 = crate::pipeline::ReproduceConfig::full(scenario, seed).w0_rule;
-    let model = match fit_scenario_model(scenario, &data, w0) {
-        Ok((m, _)) => m,
-        Err(e) => return Ok(Err(e.to_string())),
+    let model = match collect_and_fit(scenario, seed)? {
+        Ok(m) => m,
+        Err(why) => return Ok(Err(why)),
     };
     Ok(Ok(match_model(scenario, &model, p_lo, n_grid).0))
 }
