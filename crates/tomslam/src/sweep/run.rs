@@ -2,7 +2,7 @@
 //! in parallel ([`run_many`], for a shard).
 
 use super::{RunKey, SweepError, SweepSpec};
-use crate::mission::{Outcome, RunOptions, run_mission};
+use crate::mission::{MissionError, Outcome, RunOptions, run_mission};
 use crate::progress::Progress;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -19,9 +19,12 @@ pub struct RunRecord {
     pub key: RunKey,
     /// The controller's own name, e.g. `hysteresis 0.15 m/s, 0.015/0.009`.
     pub controller_name: String,
-    /// How the run ended: `reached`, `time_limit` or `controller_stopped`.
+    /// How the run ended: `reached`, `time_limit`, `controller_stopped` or `filter_diverged`
+    /// (the EKF failed: its covariance stopped being one, or an innovation covariance was not
+    /// positive definite; the run's numbers are unknown, so its steps, rotations and largest
+    /// `p` are recorded as 0).
     pub outcome: String,
-    /// The controller's reason when it stopped (empty otherwise).
+    /// The controller's reason when it stopped, or the divergence (empty otherwise).
     pub stop_reason: String,
     /// Whether the destination was reached.
     pub reached: bool,
@@ -48,7 +51,9 @@ pub struct RunRecord {
 ///
 /// # Errors
 /// [`SweepError::UnknownKey`] if `key` is not a run of `spec`; [`SweepError::Run`] if the
-/// mission fails (an inadmissible action, a diverged filter).
+/// mission fails because of the controller (an inadmissible action). A failed filter is a
+/// result of the run's inputs (noise levels the EKF cannot represent), not a failure of the
+/// sweep: it is recorded with the outcome `filter_diverged`.
 pub fn run_one(spec: &SweepSpec, key: &RunKey) -> Result<RunRecord, SweepError> {
     let manifest = spec.manifest();
     let unknown = || SweepError::UnknownKey {
@@ -65,7 +70,7 @@ pub fn run_one(spec: &SweepSpec, key: &RunKey) -> Result<RunRecord, SweepError> 
     }
     let variant = &spec.variants[v];
     let mut controller = variant.controllers[c].make();
-    let log = run_mission(
+    let log = match run_mission(
         &variant.scenario,
         controller.as_mut(),
         &RunOptions {
@@ -73,11 +78,26 @@ pub fn run_one(spec: &SweepSpec, key: &RunKey) -> Result<RunRecord, SweepError> 
             record_scans: false,
             ..RunOptions::default()
         },
-    )
-    .map_err(|source| SweepError::Run {
-        key: key.to_string(),
-        source,
-    })?;
+    ) {
+        Ok(log) => log,
+        Err(
+            e @ (MissionError::FilterDiverged { time_s, .. } | MissionError::Filter { time_s, .. }),
+        ) => {
+            return Ok(diverged(
+                &manifest.fingerprint,
+                key,
+                &variant.scenario,
+                &e,
+                time_s,
+            ));
+        }
+        Err(source) => {
+            return Err(SweepError::Run {
+                key: key.to_string(),
+                source,
+            });
+        }
+    };
     let s = log.summary;
     let (outcome, stop_reason) = match s.outcome {
         Outcome::Reached => ("reached", String::new()),
@@ -101,6 +121,33 @@ pub fn run_one(spec: &SweepSpec, key: &RunKey) -> Result<RunRecord, SweepError> 
         delta: s.delta,
         final_d_m: s.final_d_m,
     })
+}
+
+/// The record of a run whose filter diverged at `time_s`.
+fn diverged(
+    fingerprint: &str,
+    key: &RunKey,
+    scenario: &crate::scenario::Scenario,
+    e: &MissionError,
+    time_s: f64,
+) -> RunRecord {
+    RunRecord {
+        fingerprint: fingerprint.to_owned(),
+        run_id: key.run_id(),
+        key: key.clone(),
+        controller_name: key.controller.clone(),
+        outcome: "filter_diverged".to_owned(),
+        stop_reason: e.to_string(),
+        reached: false,
+        time_s,
+        steps: 0,
+        rotations: 0,
+        max_p: 0.0,
+        max_p_scan: 0.0,
+        steps_over_delta: 0,
+        delta: scenario.task.delta,
+        final_d_m: scenario.d0_m(),
+    }
 }
 
 /// Runs `keys` in parallel (rayon), returning the records in the order of `keys`; `progress`

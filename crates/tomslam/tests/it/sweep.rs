@@ -332,3 +332,39 @@ fn the_example_spec_loads_and_sweep_types_cross_threads() {
     send_sync::<tomslam::sweep::Merged>();
     send_sync::<SweepError>();
 }
+
+#[test]
+fn a_run_whose_filter_fails_is_recorded_not_fatal() {
+    // Valid but extreme values: odometry noise at its limit with a nearly exact sensor make
+    // the filter's innovation covariance lose definiteness within seconds.
+    let text = r#"
+name = "extreme"
+scenarios = ["corridor"]
+controllers = ["script:fwd15*20"]
+seeds = [1]
+[grid]
+"robot.sigma_v_floor_m_per_s" = [0.0005, 10.0]
+"robot.sigma_w_floor_deg_per_s" = [1000.0]
+"sensor.sigma_range_m" = [1e-9]
+"sensor.sigma_bearing_deg" = [1e-9]
+"mission.time_limit_s" = [300]
+"#;
+    let spec = SweepSpec::from_toml_str(text, Path::new(".")).unwrap();
+    let runs = spec.runs();
+    let records = run_many(&spec, &runs, &Silent).unwrap();
+    assert_eq!(records.len(), 2);
+    let failed: Vec<_> = records
+        .iter()
+        .filter(|r| r.outcome == "filter_diverged")
+        .collect();
+    assert!(!failed.is_empty(), "{records:?}");
+    for r in &failed {
+        assert!(!r.reached && r.stop_reason.contains("EKF"), "{r:?}");
+        assert_eq!(r.run_id, r.key.run_id());
+        assert!(r.time_s > 0.0 && r.time_s < 300.0, "{r:?}");
+    }
+    // The whole set still merges, with the failed runs counted as not reached.
+    let merged = merge(spec.manifest(), records.clone()).unwrap();
+    assert_eq!(merged.records, records);
+    assert!(merged.summary.iter().map(|s| s.reached).sum::<usize>() < 2);
+}
