@@ -148,6 +148,11 @@ pub struct ReproduceResults {
     /// maps `p` to the floor, so drives that start below it are almost free in the model).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dp_with_low_floor: Option<bool>,
+    /// The fitted model's progress ratio at `δ` ([`crate::model::reach::progress_ratio`]):
+    /// above 1, backing up lowers `p` per metre faster than driving on raises it, worst case.
+    pub progress_ratio: Option<f64>,
+    /// The same for the paper's published model (1.125), when its actions are the scenario's.
+    pub paper_progress_ratio: Option<f64>,
     /// The DP solution on the paper's published model (Section IV-A).
     pub dp_paper_model: Option<DpSummary>,
     /// Why that has no value from the start, if it has none.
@@ -477,6 +482,12 @@ fn assemble(
         dp: laws.fitted.as_ref().ok().map(|v| v.summary.clone()),
         dp_infeasible: laws.fitted.as_ref().err().cloned(),
         dp_with_low_floor: None,
+        progress_ratio: crate::model::reach::progress_ratio(&fitted.model, delta),
+        paper_progress_ratio: laws
+            .published
+            .is_ok()
+            .then(|| crate::model::reach::progress_ratio(&crate::model::paper_model(), delta))
+            .flatten(),
         dp_paper_model: laws.published.as_ref().ok().map(|v| v.summary.clone()),
         dp_paper_model_infeasible: laws.published.as_ref().err().cloned(),
         paper_solver: laws.paper_solver.as_ref().ok().cloned(),

@@ -542,6 +542,24 @@ fn scenario_section(b: &mut Vec<Block>, scenario: &Scenario) {
     ));
 }
 
+/// The largest relative difference, over `p ∈ [0.003, 0.015]`, between a fitted increment and
+/// the published one, and its action.
+fn worst_increment_error(fit: &[FittedAction]) -> Option<(String, f64)> {
+    let grid: Vec<f64> = (0..=60)
+        .map(|i| 0.003 * 5f64.powf(f64::from(i) / 60.0))
+        .collect();
+    fit.iter()
+        .filter_map(|f| {
+            let (a, b, pa, pb) = (f.alpha?, f.beta?, f.paper_alpha?, f.paper_beta?);
+            let err = grid
+                .iter()
+                .map(|&p| ((a * p.powf(b)).abs() / (pa * p.powf(pb)).abs() - 1.0).abs())
+                .fold(0.0, f64::max);
+            Some((f.action.clone(), err))
+        })
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+}
+
 /// The fitted exponents beside the paper's, for the actions that have both.
 fn exponents(r: &ReproduceResults) -> String {
     r.fit
@@ -583,6 +601,54 @@ fn paper_solver_item(r: &ReproduceResults) -> String {
     }
 }
 
+/// The model-error bounds against the paper's `w_i0 = 0`, what they do to the progress ratio,
+/// and how far the DP law in SLAM is from its value on the model.
+fn bounds_items(r: &ReproduceResults) -> Vec<String> {
+    let mut items = Vec::new();
+    let rule = match r.config.w0_rule {
+        crate::model::fit::W0Rule::Quantile(0.0) => {
+            "w_i0 = 0, the paper's own assumption (Section IV-A)".to_owned()
+        }
+        crate::model::fit::W0Rule::Quantile(q) => format!(
+            "w_i0 = the {q} quantile of each action's |residual| (the paper assumes w_i0 = 0)"
+        ),
+        crate::model::fit::W0Rule::MaxAbs => {
+            "w_i0 = each action's largest |residual| (the paper assumes w_i0 = 0)".to_owned()
+        }
+    };
+    let ratio = match (r.progress_ratio, r.paper_progress_ratio) {
+        (Some(ours), Some(paper)) => format!(
+            " With them, backing up lowers p per metre at δ, worst case, {ours:.3} times as fast as driving on raises it (the published model: {paper:.3}); below 1 no cycle of backing up and driving on makes progress at δ."
+        ),
+        (Some(ours), None) => format!(
+            " With them, backing up lowers p per metre at δ, worst case, {ours:.3} times as fast as driving on raises it; below 1 no cycle of backing up and driving on makes progress at δ."
+        ),
+        _ => String::new(),
+    };
+    items.push(format!("Model-error bounds: {rule}.{ratio}"));
+    if let (Some(dp), Some(c)) = (&r.dp, r.controller(ControllerKey::Dp))
+        && c.stats.reached > 0
+    {
+        items.push(format!(
+                "The DP law takes {:.0} s in SLAM against its certified {:.0}–{:.0} s on the fitted model ({:.1} times as long). The model says p_k+1 depends on p_k alone, so a lower p now means a lower p later; in SLAM, p after backing up climbs back on the next advance to about what it was at the same place, so the law's turns back buy less than it plans for.",
+                c.stats.time_mean_s,
+                dp.v_lower_s,
+                dp.v_upper_s,
+                c.stats.time_mean_s / dp.v_upper_s
+            ));
+    }
+    if let Some(ratio) = r.ratio_dp_to_heuristic {
+        let over = r
+            .controller(ControllerKey::Heuristic)
+            .map_or(0.0, |h| 100.0 * h.stats.share_steps_over_delta);
+        items.push(format!(
+            "DP law / heuristic mean time: {ratio:.3} here, {:.3} in the paper. The paper does not report how often its heuristic passed δ; here {over:.1} % of its decision steps are over δ.",
+            r.paper_ratio_dp_to_heuristic
+        ));
+    }
+    items
+}
+
 fn differences_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceResults) {
     b.push(Block::Heading(
         2,
@@ -595,6 +661,12 @@ fn differences_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceRes
         scenario.world.beacons.len(),
         scenario.d0_m()
     )];
+    if let Some((action, err)) = worst_increment_error(&r.fit) {
+        items.push(format!(
+            "The fitted increments α|p|^β differ from the published ones by up to {:.0} % over p ∈ [0.003, 0.015] (largest for {action}; per action in the table of the fit section).",
+            100.0 * err
+        ));
+    }
     let exps = exponents(r);
     if !exps.is_empty() {
         items.push(format!(
@@ -607,6 +679,7 @@ fn differences_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceRes
             h.stats.rotations_mean, h.stats.time_mean_s
         ));
     }
+    items.extend(bounds_items(r));
     items.extend([
         paper_solver_item(r),
         "The paper's heuristic checks p only when an action ends, so it passes δ before turning back; its share of steps with p > δ is in the table. The DP law keeps p ≤ δ on the model, and in SLAM up to the model's error.".to_owned(),

@@ -39,6 +39,23 @@ fn reproduction_on_the_default_corridor() {
     assert!(dp.share_steps_over_delta < 0.1);
     assert!(heuristic.share_steps_over_delta > dp.share_steps_over_delta);
     assert!(dp.max_p < 1.1 * r.delta);
+    // The report's differences from the paper name the bound rule and the progress ratios.
+    let paper_ratio = r.paper_progress_ratio.unwrap();
+    assert!((paper_ratio - 1.125).abs() < 1e-3, "{paper_ratio}");
+    assert!(r.progress_ratio.is_some());
+    let md = tomslam::report::reproduction::to_markdown(&tomslam::report::reproduction::blocks(
+        &s,
+        &r,
+        &tomslam::pipeline::Timings::default(),
+    ));
+    assert!(
+        md.contains("Model-error bounds: w_i0 = the 0.5 quantile"),
+        "{md}"
+    );
+    assert!(
+        md.contains("differ from the published ones by up to"),
+        "{md}"
+    );
     // The local rules fail, as the paper's introduction argues.
     assert_eq!(get(ControllerKey::LookaheadMinError).reached, 0);
 
