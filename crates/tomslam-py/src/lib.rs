@@ -20,6 +20,7 @@ mod mission;
 mod outdir;
 mod plan;
 mod reproduce;
+mod robustness;
 mod scenario;
 mod sweep;
 
@@ -47,7 +48,8 @@ where
 }
 
 /// The Rust extension of the `tomslam` package: scenarios, closed-loop simulation, data
-/// collection, model fitting, the DP solvers, the covariance planner and the reproduction,
+/// collection, model fitting, the DP solvers, the covariance planner, the reproduction and
+/// the robustness sweep,
 /// bound from the tomslam library. Import `tomslam`, which re-exports everything here.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -58,6 +60,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     law::register(m)?;
     plan::register(m)?;
     reproduce::register(m)?;
+    robustness::register(m)?;
     sweep::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

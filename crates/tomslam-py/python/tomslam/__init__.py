@@ -14,7 +14,8 @@ Scenarios: :class:`Scenario` (``Scenario.embedded("corridor")``, ``from_toml``,
 ``from_file``, ``from_dict``, ``with_changes``). Closed loop: :func:`simulate`. The paper's
 pipeline: :func:`collect`, :func:`fit` (a :class:`Model`), :func:`solve` (a
 :class:`ControlLaw`), the covariance planner :func:`plan` (a :class:`Plan`), and everything
-with its report: :func:`reproduce`. Sweeps (controllers × scenario variants × seeds):
+with its report: :func:`reproduce`; the method at points around a scenario:
+:func:`robustness`. Sweeps (controllers × scenario variants × seeds):
 :func:`sweep`, serially or one task per run on a ``dask.distributed`` client, over
 :func:`sweep_runs`, :func:`sweep_run_one` and :func:`sweep_merge`. Errors raise
 :class:`TomslamError` or a subclass with the library's message; ``err.field`` names the
@@ -40,6 +41,7 @@ from ._native import (
     fit,
     plan,
     reproduce,
+    robustness,
     simulate,
     solve,
     sweep_manifest,
@@ -73,6 +75,7 @@ __all__ = [
     "fit",
     "plan",
     "reproduce",
+    "robustness",
     "simulate",
     "solve",
     "sweep",

@@ -25,6 +25,7 @@ __all__ = [
     "fit",
     "plan",
     "reproduce",
+    "robustness",
     "simulate",
     "solve",
     "sweep_manifest",
@@ -287,6 +288,20 @@ def reproduce(
     runs: Optional[int] = None,
 ) -> Dict[str, Any]:
     """The paper end to end with its report, as ``tomslam reproduce``; returns results.json."""
+
+def robustness(
+    scenario: _ScenarioLike = None,
+    *,
+    out: _PathLike = "robustness-out",
+    runs: int = 10,
+    seed: int = 1,
+    noise: Optional[List[float]] = None,
+    geometry: Optional[List[float]] = None,
+    w0_quantile: Optional[float] = None,
+    floor_check: Optional[float] = 0.0001,
+) -> Dict[str, Any]:
+    """The paper's whole method at points around a scenario, as ``tomslam robustness``;
+    returns robustness.json."""
 
 #: A sweep spec: TOML text (a string with a line break) or the path of a spec file.
 _SweepSpecLike = Union[str, "os.PathLike[str]"]

@@ -1,0 +1,111 @@
+//! `tomslam.robustness`: the paper's whole method at points around a scenario, as
+//! `tomslam robustness` runs it.
+
+use crate::errors::Failure;
+use crate::scenario::scenario_arg;
+use pyo3::prelude::*;
+use std::path::PathBuf;
+use tomslam::model::fit::W0Rule;
+use tomslam::pipeline::ReproduceConfig;
+use tomslam::pipeline::robustness::{LOW_FLOOR, RobustnessConfig, robustness as run_robustness};
+
+fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
+    match factors
+        .iter()
+        .find(|f| !(f.is_finite() && (0.1..=10.0).contains(*f)))
+    {
+        Some(f) => Err(
+            Failure::other(format!("{field} = {f}: give factors between 0.1 and 10"))
+                .with_field(field),
+        ),
+        None => Ok(()),
+    }
+}
+
+/// Runs the paper's whole method — collect, fit, certified DP, its law and the paper's
+/// heuristic over `runs` seeds — at points around `scenario` (default, as everywhere here, the
+/// corridor; `"paper"` for the paper's regime), one change at a time: odometry
+/// noise standard deviations scaled by each of `noise` (default 0.8, 0.9, 1.1, 1.2), beacon
+/// spacing and corridor width (and the fins' depth, where there are fins) by each of
+/// `geometry` (default 0.9, 1.1). Writes the folder
+/// `tomslam robustness --out DIR` writes (`robustness.json`, `robustness.md`,
+/// `robustness.{png,svg}`) and returns `robustness.json` as a dict.
+///
+/// `w0_quantile`: the model-error bound rule (default: the scenario's `[fit] w0_quantile`).
+/// `floor_check`: also refit with the power laws' floor at this p and record whether a law
+/// from the start remains (`None` skips it).
+#[pyfunction]
+#[pyo3(signature = (scenario=None, *, out=PathBuf::from("robustness-out"), runs=10, seed=1,
+    noise=None, geometry=None, w0_quantile=None, floor_check=Some(LOW_FLOOR)),
+    text_signature = "(scenario=None, *, out='robustness-out', runs=10, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001)")]
+#[allow(clippy::too_many_arguments)] // keyword arguments of a Python function
+fn robustness(
+    py: Python<'_>,
+    scenario: Option<&Bound<'_, PyAny>>,
+    out: PathBuf,
+    runs: usize,
+    seed: u64,
+    noise: Option<Vec<f64>>,
+    geometry: Option<Vec<f64>>,
+    w0_quantile: Option<f64>,
+    floor_check: Option<f64>,
+) -> PyResult<Py<PyAny>> {
+    let scenario = scenario_arg(scenario)?;
+    if !(1..=10_000).contains(&runs) {
+        return Err(
+            Failure::other(format!("runs = {runs}: give between 1 and 10000 seeds"))
+                .with_field("runs")
+                .into(),
+        );
+    }
+    let mut reproduce = ReproduceConfig::full(&scenario, seed);
+    let defaults = RobustnessConfig::new(reproduce.clone());
+    let noise = noise.unwrap_or(defaults.noise_factors);
+    let geometry = geometry.unwrap_or(defaults.geometry_factors);
+    check_factors("noise", &noise)?;
+    check_factors("geometry", &geometry)?;
+    reproduce.runs = runs;
+    reproduce.bootstrap = 0;
+    reproduce.two_models = false;
+    if let Some(q) = w0_quantile {
+        if !(0.0..=1.0).contains(&q) {
+            return Err(Failure::other(format!(
+                "w0_quantile = {q}: give a quantile between 0 and 1"
+            ))
+            .with_field("w0_quantile")
+            .into());
+        }
+        reproduce.w0_rule = W0Rule::Quantile(q);
+    }
+    if let Some(f) = floor_check
+        && !(f > 0.0 && f < scenario.task.delta)
+    {
+        return Err(Failure::other(format!(
+            "floor_check = {f}: give a floor p between 0 and delta, or None"
+        ))
+        .with_field("floor_check")
+        .into());
+    }
+    let config = RobustnessConfig {
+        reproduce,
+        noise_factors: noise,
+        geometry_factors: geometry,
+        floor_check,
+    };
+    let text = crate::detached(py, || {
+        let result = run_robustness(&scenario, &config, &tomslam::progress::Silent)?;
+        crate::outdir::write_folder(&out, |dir| {
+            Ok(tomslam::report::robustness::write_robustness(&result, dir)?)
+        })?;
+        let path = out.join("robustness.json");
+        std::fs::read_to_string(&path)
+            .map_err(|e| Failure::other(format!("reading {}: {e}", path.display())))
+    })?;
+    let json = py.import("json")?;
+    Ok(json.call_method1("loads", (text,))?.unbind())
+}
+
+/// Adds the function to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(robustness, m)?)
+}

@@ -1,0 +1,37 @@
+"""robustness: writes the command line's folder, returns robustness.json, refuses bad input."""
+
+import pytest
+
+import tomslam
+
+from conftest import read_json
+
+
+def test_robustness_writes_the_folder_and_returns_its_json(tmp_path):
+    out = tmp_path / "rob"
+    result = tomslam.robustness("paper", out=out, runs=1, noise=[1.2], geometry=[])
+    assert result == read_json(out / "robustness.json")
+    assert [p["label"] for p in result["points"]] == ["nominal", "odometry noise ×1.2"]
+    for p in result["points"]:
+        assert p["law_from_start"] == ("certified_s" in p)
+        assert p["heuristic"]["runs"] == 1
+    for name in ["robustness.md", "robustness.png", "robustness.svg"]:
+        assert (out / name).is_file(), name
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"noise": [0.0]}, "noise"),
+        ({"geometry": [float("nan")]}, "geometry"),
+        ({"runs": 0}, "runs"),
+        ({"w0_quantile": 1.5}, "w0_quantile"),
+        ({"floor_check": 0.5}, "floor_check"),
+    ],
+)
+def test_bad_settings_name_their_field_and_write_nothing(tmp_path, kwargs, field):
+    out = tmp_path / "rob"
+    with pytest.raises(tomslam.TomslamError) as e:
+        tomslam.robustness("paper", out=out, **kwargs)
+    assert e.value.field == field
+    assert not out.exists()
