@@ -137,7 +137,7 @@ impl PlanState {
     /// scenario positions whatever `prior` says — the filter maps them at `t = 0` anyway).
     pub fn start(scenario: &Scenario) -> Result<Self, EkfError> {
         let pose = nominal_pose(scenario, scenario.d0_m(), Heading::TowardGoal);
-        let mut filter = EkfSlam::new(pose, Matrix3::zeros());
+        let mut filter = EkfSlam::with_jacobians(pose, Matrix3::zeros(), scenario.filter.jacobians);
         let obs = predicted_scan(scenario, &filter, PriorMap::Scenario);
         filter.update(&obs, &scenario.sensor, scenario.association)?;
         Ok(Self {

@@ -453,3 +453,26 @@ fn conservative_start_has_no_plan() {
     .unwrap();
     assert!(report.outcome.plan().is_none(), "{:?}", report.outcome);
 }
+
+/// The plan's filter is the scenario's variant: with `[filter] jacobians = "first_estimates"`
+/// the predicted p at every decision step is the FEJ filter's p when the sequence runs as a
+/// script with noise-free truth.
+#[test]
+fn the_plan_predicts_with_the_scenarios_filter_variant() {
+    use tomslam::scenario::Jacobians;
+    let mut s = Scenario::corridor();
+    s.filter.jacobians = Jacobians::FirstEstimates;
+    let start = PlanState::start(&s).unwrap();
+    assert_eq!(start.filter.jacobians(), Jacobians::FirstEstimates);
+    let actions = names(&s, "fwd15*5,rotate,back10*2,rotate,fwd15*8");
+    let log = run_mission(&s, &mut script_of(&s, &actions), &noise_free(5)).unwrap();
+    let predicted = predict_sequence(&s, &start, &actions, PriorMap::Scenario).unwrap();
+    assert_eq!(predicted.len(), log.steps.len());
+    for (k, (pp, step)) in predicted.iter().zip(&log.steps).enumerate() {
+        assert!(
+            (pp - step.p).abs() <= 1e-6 * step.p.max(1e-12),
+            "step {k}: predicted {pp} vs FEJ filter {}",
+            step.p
+        );
+    }
+}
