@@ -86,3 +86,17 @@ where
         }
     }
 }
+
+/// The text of `name` in a folder `write_folder` wrote, for a function that returns that file
+/// as a dict.
+pub fn read_back(folder: &Path, name: &str) -> Result<String, Failure> {
+    let path = folder.join(name);
+    std::fs::read_to_string(&path)
+        .map_err(|e| Failure::other(format!("reading {}: {e}", path.display())))
+}
+
+/// `json.loads(text)`.
+pub fn json_loads(py: pyo3::Python<'_>, text: String) -> pyo3::PyResult<pyo3::Py<pyo3::PyAny>> {
+    use pyo3::types::PyAnyMethods;
+    Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
+}

@@ -48,12 +48,9 @@ fn reproduce(
                 &scenario, &results, &artefacts, dir,
             )?)
         })?;
-        let results = out.join("results.json");
-        std::fs::read_to_string(&results)
-            .map_err(|e| Failure::other(format!("reading {}: {e}", results.display())))
+        crate::outdir::read_back(&out, "results.json")
     })?;
-    let json = py.import("json")?;
-    Ok(json.call_method1("loads", (text,))?.unbind())
+    crate::outdir::json_loads(py, text)
 }
 
 /// Adds the function to the module.

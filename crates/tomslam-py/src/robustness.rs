@@ -97,12 +97,9 @@ fn robustness(
         crate::outdir::write_folder(&out, |dir| {
             Ok(tomslam::report::robustness::write_robustness(&result, dir)?)
         })?;
-        let path = out.join("robustness.json");
-        std::fs::read_to_string(&path)
-            .map_err(|e| Failure::other(format!("reading {}: {e}", path.display())))
+        crate::outdir::read_back(&out, "robustness.json")
     })?;
-    let json = py.import("json")?;
-    Ok(json.call_method1("loads", (text,))?.unbind())
+    crate::outdir::json_loads(py, text)
 }
 
 /// Adds the function to the module.

@@ -100,6 +100,7 @@ pub mod dominance;
 pub mod predict;
 pub mod realise;
 pub mod search;
+pub mod study;
 
 pub use controller::{Planner, PlannerStats};
 pub use predict::{

@@ -27,6 +27,37 @@ pub struct PlanFigure {
     pub limit: f64,
 }
 
+impl PlanFigure {
+    /// The figure of a plan study, if it found a plan.
+    pub fn of_study(
+        study: &crate::plan::study::PlanStudy,
+        scenario: &crate::scenario::Scenario,
+    ) -> Option<Self> {
+        let p = study.found.as_ref()?;
+        let delta = scenario.task.delta;
+        Some(Self {
+            title: format!(
+                "{}: open-loop plan, {:.0} s ({}{}), predicted vs realised p",
+                scenario.name,
+                p.duration_s,
+                study.report.outcome.kind(),
+                if study.options.prior_map == crate::plan::PriorMap::Scenario {
+                    ", prior map"
+                } else {
+                    ""
+                }
+            ),
+            predicted: p.steps.iter().map(|s| s.p).collect(),
+            realised_mean: study.stats.iter().map(|s| s[0]).collect(),
+            realised_min: study.stats.iter().map(|s| s[1]).collect(),
+            realised_max: study.stats.iter().map(|s| s[2]).collect(),
+            runs: study.runs(),
+            delta,
+            limit: delta - study.options.margin,
+        })
+    }
+}
+
 impl Figure for PlanFigure {
     fn size(&self) -> (u32, u32) {
         (1200, 600)
