@@ -3,7 +3,8 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
-use tomslam::model::fit::{W0Rule, fit_model, read_fit_rows};
+use tomslam::model::FloorRule;
+use tomslam::model::fit::{FitOptions, W0Rule, Weighting, fit_model_with, read_fit_rows};
 use tomslam::report::plot::fit_curves::fit_figure;
 use tomslam::report::{plot, write_atomic};
 
@@ -27,11 +28,40 @@ pub struct FitArgs {
     /// to the fit report.
     #[arg(long)]
     pub w0_quantile: Option<f64>,
+    /// How the regression weighs its rows: `uniform` (ordinary least squares on the
+    /// increments, the paper's) or `relative` (each residual divided by p_k, so that every
+    /// part of the range is fitted to the same relative accuracy; SLAM's model errors grow
+    /// with p).
+    #[arg(long, value_enum, default_value = "uniform")]
+    pub weighting: WeightingArg,
+    /// Give the fitted power laws a continuous floor: below --p-floor an action acts as from
+    /// it, and no action takes p under it (`"floor": "continuous"` in the model JSON). By
+    /// default the paper's rule: p below the floor maps to the floor.
+    #[arg(long)]
+    pub continuous_floor: bool,
     /// Output model JSON. Written beside it: the fit report `<stem>.fit.json` and the figure
     /// `<stem>.fit.png` / `<stem>.fit.svg` (data and fitted curve per action). All files are
     /// written atomically.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// The `--weighting` choices (see [`Weighting`]).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WeightingArg {
+    /// Ordinary least squares on the increments (the paper's).
+    Uniform,
+    /// Each residual divided by p_k.
+    Relative,
+}
+
+impl From<WeightingArg> for Weighting {
+    fn from(w: WeightingArg) -> Self {
+        match w {
+            WeightingArg::Uniform => Weighting::Uniform,
+            WeightingArg::Relative => Weighting::Relative,
+        }
+    }
 }
 
 /// Runs `tomslam fit`.
@@ -41,7 +71,17 @@ pub fn run(args: &FitArgs) -> Result<()> {
     let (rows, format) = read_fit_rows(std::io::BufReader::new(file))
         .with_context(|| format!("{}", args.data.display()))?;
     let rule = args.w0_quantile.map_or(W0Rule::MaxAbs, W0Rule::Quantile);
-    let (model, report) = fit_model(&base, &rows, args.p_floor, rule)
+    let options = FitOptions {
+        p_floor: args.p_floor,
+        w0_rule: rule,
+        weighting: args.weighting.into(),
+        floor: if args.continuous_floor {
+            FloorRule::Continuous
+        } else {
+            FloorRule::Paper
+        },
+    };
+    let (model, report) = fit_model_with(&base, &rows, &options)
         .with_context(|| format!("fitting {}", args.data.display()))?;
     write_atomic(&args.out, model.to_json().as_bytes())?;
     let report_path = args.out.with_extension("fit.json");

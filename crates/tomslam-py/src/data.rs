@@ -122,6 +122,7 @@ impl PyModel {
                         alpha,
                         beta,
                         p_floor,
+                        ..
                     } => [alpha, beta, p_floor][k],
                     _ => f64::NAN,
                 })

@@ -13,6 +13,9 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+/// Largest drive speed (m/s) a scenario or a model may ask for.
+pub const MAX_SPEED_M_PER_S: f64 = 10.0;
+
 /// Which way along the path the robot faces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

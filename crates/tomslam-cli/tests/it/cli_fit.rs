@@ -43,6 +43,28 @@ fn fits_a_collect_csv_and_writes_figure() {
         }
         ref m => panic!("{m:?}"),
     }
+    // The relative weighting and the continuous floor: the same curve, and the model says
+    // which floor rule it has.
+    let rel = dir.path().join("relative.json");
+    let o = tomslam()
+        .args(["fit", data.to_str().unwrap(), "--weighting", "relative"])
+        .args(["--continuous-floor", "--out", rel.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&rel).unwrap();
+    assert!(text.contains("\"floor\": \"continuous\""), "{text}");
+    let model = tomslam::model::Model::from_json(&text).unwrap();
+    match model.actions[i].p_map {
+        tomslam::model::PMap::PowerLaw { alpha, beta, .. } => {
+            assert!((alpha - 0.013).abs() < 1e-3 && (beta - 0.47).abs() < 2e-2);
+        }
+        ref m => panic!("{m:?}"),
+    }
+    for f in ["relative.fit.json", "relative.fit.png", "relative.fit.svg"] {
+        std::fs::remove_file(dir.path().join(f)).unwrap();
+    }
+    std::fs::remove_file(&rel).unwrap();
     // No temporary files left behind.
     let names: Vec<String> = std::fs::read_dir(dir.path())
         .unwrap()

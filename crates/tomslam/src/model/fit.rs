@@ -2,15 +2,19 @@
 //!
 //! Per action, the increments `y = p_{k+1} − p_k` are regressed on `x = p_k` with the model
 //! `y = α x^β` by Levenberg–Marquardt (`levenberg-marquardt` crate), started from the
-//! log-linear least-squares fit `ln|y| = ln|α| + β ln x`. Standard errors come from
-//! `s² (JᵀJ)⁻¹` with `s² = SSR / (n − 2)`; 95 % intervals use Student's t with `n − 2` degrees
-//! of freedom. The model-error bound `w_i0` of eq. (10) is the largest absolute residual, or a
+//! log-linear least-squares fit `ln|y| = ln|α| + β ln x`. The regression is ordinary least
+//! squares ([`Weighting::Uniform`], the paper's) or weighted least squares with each residual
+//! divided by `x` ([`Weighting::Relative`]): SLAM's one-step model errors have a spread that
+//! grows with `p`, so ordinary least squares lets the rows at high `p` set the curve, and the
+//! relative weighting fits every part of `[floor, δ]` to the same relative accuracy. Standard
+//! errors come from `s² (JᵀJ)⁻¹` of the weighted problem with `s² = SSR_w / (n − 2)`; 95 %
+//! intervals use Student's t with `n − 2` degrees of freedom. The model-error bound `w_i0` of eq. (10) is the largest absolute residual, or a
 //! chosen quantile of the absolute residuals; its empirical [`coverage`] (the share of the
 //! action's rows inside `f(p_k) ± w_i0`) is reported beside it. Rows with `p_k` below the floor
 //! are left to the floor rule and not fitted. Rotations are the identity (`f_9`), their
 //! `w_i0` taken from the observed changes by the same rule.
 
-use super::{ActionModel, Model, PMap};
+use super::{ActionModel, FloorRule, Model, PMap};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
 use nalgebra::{Dyn, Matrix2, OMatrix, OVector, U2, Vector2};
 use serde::{Deserialize, Serialize};
@@ -30,6 +34,29 @@ pub struct FitRow {
     /// Error bound after the action (CSV column `p_next`, alias `p_k1`).
     #[serde(alias = "p_k1")]
     pub p_next: f64,
+}
+
+/// How the regression weighs its rows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Weighting {
+    /// Ordinary least squares on the increments: minimises `Σ (α x^β − y)²` (the paper's
+    /// nonlinear regression; default).
+    #[default]
+    Uniform,
+    /// Weighted least squares with standard deviation proportional to `p_k`: minimises
+    /// `Σ ((α x^β − y) / x)²`, the relative error of each step's prediction.
+    Relative,
+}
+
+impl Weighting {
+    /// The scale each row's residual is multiplied by.
+    fn scale(self, x: f64) -> f64 {
+        match self {
+            Weighting::Uniform => 1.0,
+            Weighting::Relative => 1.0 / x,
+        }
+    }
 }
 
 /// How `w_i0` is taken from the residuals.
@@ -214,9 +241,9 @@ pub struct PowerFit {
     pub ci95: [[f64; 2]; 2],
     /// Number of rows fitted.
     pub n: usize,
-    /// Sum of squared residuals.
+    /// Sum of squared residuals (unweighted, in units of `p²`).
     pub ssr: f64,
-    /// Residual standard deviation `sqrt(SSR / (n − 2))`.
+    /// Residual standard deviation `sqrt(SSR / (n − 2))` (unweighted).
     pub residual_sd: f64,
     /// Largest absolute residual.
     pub max_abs_residual: f64,
@@ -253,7 +280,21 @@ impl std::fmt::Display for FitTermination {
 struct PowerProblem<'a> {
     x: &'a [f64],
     y: &'a [f64],
+    /// Per-row residual scale (the square root of the weight).
+    scale: Vec<f64>,
     p: Vector2<f64>,
+}
+
+impl PowerProblem<'_> {
+    /// Unweighted residuals `α x^β − y`.
+    fn raw_residuals(&self) -> Vec<f64> {
+        let (a, b) = (self.p[0], self.p[1]);
+        self.x
+            .iter()
+            .zip(self.y)
+            .map(|(x, y)| a * x.powf(b) - y)
+            .collect()
+    }
 }
 
 impl LeastSquaresProblem<f64, Dyn, U2> for PowerProblem<'_> {
@@ -268,19 +309,21 @@ impl LeastSquaresProblem<f64, Dyn, U2> for PowerProblem<'_> {
         self.p
     }
     fn residuals(&self) -> Option<OVector<f64, Dyn>> {
-        let (a, b) = (self.p[0], self.p[1]);
         Some(OVector::<f64, Dyn>::from_iterator(
             self.x.len(),
-            self.x.iter().zip(self.y).map(|(x, y)| a * x.powf(b) - y),
+            self.raw_residuals()
+                .into_iter()
+                .zip(&self.scale)
+                .map(|(r, s)| r * s),
         ))
     }
     fn jacobian(&self) -> Option<OMatrix<f64, Dyn, U2>> {
         let (a, b) = (self.p[0], self.p[1]);
         let mut j = OMatrix::<f64, Dyn, U2>::zeros(self.x.len());
-        for (r, x) in self.x.iter().enumerate() {
+        for (r, (x, s)) in self.x.iter().zip(&self.scale).enumerate() {
             let xb = x.powf(b);
-            j[(r, 0)] = xb;
-            j[(r, 1)] = a * xb * x.ln();
+            j[(r, 0)] = xb * s;
+            j[(r, 1)] = a * xb * x.ln() * s;
         }
         Some(j)
     }
@@ -309,12 +352,26 @@ pub fn t_quantile_975(nu: usize) -> f64 {
     }
 }
 
-/// Fits `y = α x^β` (all `x > 0`). `start` overrides the log-linear initial guess.
+/// Fits `y = α x^β` (all `x > 0`) by ordinary least squares. `start` overrides the
+/// log-linear initial guess.
 pub fn fit_power_law(
     action: &str,
     x: &[f64],
     y: &[f64],
     start: Option<(f64, f64)>,
+) -> Result<PowerFit, FitError> {
+    fit_power_law_weighted(action, x, y, start, Weighting::Uniform)
+}
+
+/// [`fit_power_law`] with the rows weighted by `weighting`. The residuals, `ssr`,
+/// `residual_sd` and `max_abs_residual` of the result are unweighted (model errors in units
+/// of `p`); the standard errors and intervals are those of the weighted problem.
+pub fn fit_power_law_weighted(
+    action: &str,
+    x: &[f64],
+    y: &[f64],
+    start: Option<(f64, f64)>,
+    weighting: Weighting,
 ) -> Result<PowerFit, FitError> {
     let n = x.len();
     if n < 3 {
@@ -336,6 +393,7 @@ pub fn fit_power_law(
     let problem = PowerProblem {
         x,
         y,
+        scale: x.iter().map(|x| weighting.scale(*x)).collect(),
         p: Vector2::new(start.0, start.1),
     };
     let (problem, report) = LevenbergMarquardt::new()
@@ -355,14 +413,15 @@ pub fn fit_power_law(
         }
     };
     let (alpha, beta) = (problem.p[0], problem.p[1]);
-    // Unwraps are of `Some` values returned by our own problem.
-    let residuals: Vec<f64> = problem
-        .residuals()
-        .map(|r| r.iter().copied().collect())
-        .unwrap_or_default();
+    let residuals = problem.raw_residuals();
     let ssr: f64 = residuals.iter().map(|r| r * r).sum();
+    let ssr_weighted: f64 = residuals
+        .iter()
+        .zip(&problem.scale)
+        .map(|(r, s)| (r * s).powi(2))
+        .sum();
     let dof = n - 2;
-    let s2 = ssr / dof as f64;
+    let s2 = ssr_weighted / dof as f64;
     let jac = problem
         .jacobian()
         .unwrap_or_else(|| OMatrix::<f64, Dyn, U2>::zeros(n));
@@ -380,7 +439,7 @@ pub fn fit_power_law(
         ],
         n,
         ssr,
-        residual_sd: s2.sqrt(),
+        residual_sd: (ssr / dof as f64).sqrt(),
         max_abs_residual: residuals.iter().fold(0.0, |m, r| m.max(r.abs())),
         residuals,
         evaluations: report.number_of_evaluations,
@@ -451,6 +510,52 @@ pub fn fit_model(
     p_floor: f64,
     w0_rule: W0Rule,
 ) -> Result<(Model, FitReport), FitError> {
+    let options = FitOptions {
+        p_floor,
+        w0_rule,
+        ..FitOptions::default()
+    };
+    fit_model_with(base, rows, &options)
+}
+
+/// The choices of [`fit_model_with`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitOptions {
+    /// Rows with `p_k` below it are not fitted; the fitted power laws have it as their floor.
+    pub p_floor: f64,
+    /// How `w_i0` is taken from the residuals.
+    pub w0_rule: W0Rule,
+    /// How the regression weighs its rows.
+    pub weighting: Weighting,
+    /// The fitted power laws' rule at the floor.
+    pub floor: FloorRule,
+}
+
+impl Default for FitOptions {
+    /// The paper's: floor 0.0005 with its rule, ordinary least squares, `w_i0` the largest
+    /// `|residual|`.
+    fn default() -> Self {
+        Self {
+            p_floor: super::PAPER_P_FLOOR,
+            w0_rule: W0Rule::MaxAbs,
+            weighting: Weighting::Uniform,
+            floor: FloorRule::Paper,
+        }
+    }
+}
+
+/// [`fit_model`] with every choice of [`FitOptions`].
+pub fn fit_model_with(
+    base: &Model,
+    rows: &[FitRow],
+    options: &FitOptions,
+) -> Result<(Model, FitReport), FitError> {
+    let FitOptions {
+        p_floor,
+        w0_rule,
+        weighting,
+        floor,
+    } = *options;
     if let W0Rule::Quantile(q) = w0_rule
         && !(0.0..=1.0).contains(&q)
     {
@@ -462,27 +567,7 @@ pub fn fit_model(
     if !(p_floor.is_finite() && p_floor > 0.0) {
         return Err(FitError::BadFloor(p_floor));
     }
-    let mut per: Vec<Vec<[f64; 2]>> = vec![Vec::new(); base.actions.len()];
-    for (k, r) in rows.iter().enumerate() {
-        let row = k + 1;
-        let Some(i) = base.action_index(&r.action) else {
-            return Err(FitError::UnknownAction {
-                row,
-                action: r.action.clone(),
-            });
-        };
-        for (field, value) in [("p_k", r.p_k), ("p_next", r.p_next)] {
-            if !(value.is_finite() && (0.0..=MAX_P).contains(&value)) {
-                return Err(FitError::BadRow {
-                    row,
-                    action: r.action.clone(),
-                    field,
-                    value,
-                });
-            }
-        }
-        per[i].push([r.p_k, r.p_next]);
-    }
+    let per = rows_per_action(base, rows)?;
     let mut model = base.clone();
     let mut report = FitReport {
         actions: Vec::new(),
@@ -504,12 +589,13 @@ pub fn fit_model(
         } else if !y.is_empty() && y.iter().all(|v| *v == 0.0) && x.len() >= 3 {
             (None, 0.0, PMap::Identity)
         } else {
-            let f = fit_power_law(&name, &x, &y, None)?;
+            let f = fit_power_law_weighted(&name, &x, &y, None, weighting)?;
             let w0 = choose_w0(&f.residuals, w0_rule);
             let map = PMap::PowerLaw {
                 alpha: f.alpha,
                 beta: f.beta,
                 p_floor,
+                floor,
             };
             (Some(f), w0, map)
         };
@@ -534,6 +620,33 @@ pub fn fit_model(
         base.description
     );
     Ok((model, report))
+}
+
+/// The rows `(p_k, p_{k+1})` of each action of `base`, in model order; an unknown action or
+/// a value that is not an error bound is an error naming the 1-based row.
+fn rows_per_action(base: &Model, rows: &[FitRow]) -> Result<Vec<Vec<[f64; 2]>>, FitError> {
+    let mut per: Vec<Vec<[f64; 2]>> = vec![Vec::new(); base.actions.len()];
+    for (k, r) in rows.iter().enumerate() {
+        let row = k + 1;
+        let Some(i) = base.action_index(&r.action) else {
+            return Err(FitError::UnknownAction {
+                row,
+                action: r.action.clone(),
+            });
+        };
+        for (field, value) in [("p_k", r.p_k), ("p_next", r.p_next)] {
+            if !(value.is_finite() && (0.0..=MAX_P).contains(&value)) {
+                return Err(FitError::BadRow {
+                    row,
+                    action: r.action.clone(),
+                    field,
+                    value,
+                });
+            }
+        }
+        per[i].push([r.p_k, r.p_next]);
+    }
+    Ok(per)
 }
 
 /// The empirical coverage of a bound: the share of `data` rows `(p_k, p_{k+1})` with

@@ -37,7 +37,9 @@
 //! * `motion.kind` is `forward` / `backward` (`speed_m_per_s > 0`) or `rotate`
 //!   (`rate_rad_per_s ≠ 0`, a 180° turn); `duration_s > 0` is `T(ū^i)`.
 //! * `p_map.kind`: `power_law` — `f(p) = max(0, p + α p^β)` for `p ≥ p_floor`, `f(p) = p_floor`
-//!   below (`p_floor` defaults to 0.0005, the paper's floor; `β > 0`); `identity` — `f(p) = p`;
+//!   below (`p_floor` defaults to 0.0005, the paper's floor; `β > 0`); with `"floor":
+//!   "continuous"`, `f(p) = max(p_floor, g(max(p, p_floor)))`, `g(p) = p + α p^β` instead
+//!   ([`FloorRule`]); `identity` — `f(p) = p`;
 //!   `tabulated` — piecewise linear through `points` (`[p, f(p)]`, strictly increasing `p`,
 //!   first `p = 0`, last `p ≥ δ`).
 //! * `w0` (default 0): the bound `w_i0 ≥ 0` on the model error of eq. (10).
@@ -59,6 +61,29 @@ fn default_p_floor() -> f64 {
     PAPER_P_FLOOR
 }
 
+/// What a power law does at and below its floor `p_floor`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FloorRule {
+    /// The paper's (Section IV-A): `f(p) = p_floor` for `p < p_floor`, `max(0, g(p))` above.
+    /// `f` jumps at the floor, from `p_floor` to `g(p_floor)`: a forward action from just
+    /// below the floor costs nothing in `p`, and a backward action may land below it, so a DP
+    /// on such a model can plan back-and-forth moves near `p = 0` that SLAM does not repay.
+    #[default]
+    Paper,
+    /// Continuous: `f(p) = max(p_floor, g(max(p, p_floor)))`. Below the floor an action acts
+    /// as from the floor, and no action takes `p` below it: the floor is the smallest error
+    /// bound the model knows, as the fit (which leaves rows below the floor out) knows it.
+    Continuous,
+}
+
+impl FloorRule {
+    /// Whether this is the paper's rule (the default, left out of JSON).
+    pub fn is_paper(&self) -> bool {
+        *self == FloorRule::Paper
+    }
+}
+
 /// The map `f_i` of eq. (9), on error-bound magnitudes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -74,6 +99,9 @@ pub enum PMap {
         /// Floor: `p < p_floor` maps to `p_floor` (default 0.0005).
         #[serde(default = "default_p_floor")]
         p_floor: f64,
+        /// What the map does at the floor (default: the paper's rule).
+        #[serde(default, skip_serializing_if = "FloorRule::is_paper")]
+        floor: FloorRule,
     },
     /// Piecewise-linear interpolation through `[p, f(p)]` points (strictly increasing `p`).
     Tabulated {
@@ -91,13 +119,15 @@ impl PMap {
                 alpha,
                 beta,
                 p_floor,
-            } => {
-                if p < *p_floor {
-                    *p_floor
-                } else {
-                    (p + alpha * p.powf(*beta)).max(0.0)
+                floor,
+            } => match floor {
+                FloorRule::Paper if p < *p_floor => *p_floor,
+                FloorRule::Paper => (p + alpha * p.powf(*beta)).max(0.0),
+                FloorRule::Continuous => {
+                    let q = p.max(*p_floor);
+                    (q + alpha * q.powf(*beta)).max(*p_floor)
                 }
-            }
+            },
             PMap::Tabulated { points } => {
                 let k = points.partition_point(|q| q[0] <= p);
                 let (a, b) = if k == 0 {
@@ -139,12 +169,24 @@ impl PMap {
                 alpha,
                 beta,
                 p_floor,
+                floor,
             } => {
                 if lo < *p_floor {
-                    c.push(*p_floor);
+                    // The constant part below the floor.
+                    c.push(match floor {
+                        FloorRule::Paper => *p_floor,
+                        FloorRule::Continuous => self.eval(*p_floor),
+                    });
                 }
                 if hi >= *p_floor {
                     Self::power_candidates(*alpha, *beta, lo.max(*p_floor), hi, &mut c);
+                }
+                if floor == &FloorRule::Continuous {
+                    // max(p_floor, ·) is nondecreasing, so it maps the extrema of g to
+                    // those of f.
+                    for v in &mut c {
+                        *v = v.max(*p_floor);
+                    }
                 }
             }
             PMap::Tabulated { points } => {
@@ -182,9 +224,16 @@ impl PMap {
                 alpha,
                 beta,
                 p_floor,
+                floor,
             } => {
                 if *p_floor > hi {
                     return true;
+                }
+                if floor == &FloorRule::Continuous {
+                    // Constant below the floor, max(p_floor, g) above: nondecreasing when g is.
+                    let mut c = Vec::new();
+                    Self::power_candidates(*alpha, *beta, *p_floor, hi, &mut c);
+                    return c.len() == 2 && c[1] >= c[0];
                 }
                 let g_floor = (p_floor + alpha * p_floor.powf(*beta)).max(0.0);
                 // The jump at the floor must go up, and the smooth part must not decrease.
@@ -211,6 +260,7 @@ impl PMap {
                 alpha,
                 beta,
                 p_floor,
+                ..
             } => {
                 if !alpha.is_finite() {
                     return Err(bad("alpha", *alpha, "must be finite"));
@@ -383,7 +433,7 @@ impl Model {
                     if !(speed_m_per_s.is_finite() && speed_m_per_s > 0.0) {
                         return bad("speed_m_per_s", speed_m_per_s, "must be finite and > 0");
                     }
-                    if speed_m_per_s > crate::scenario::MAX_SPEED_M_PER_S {
+                    if speed_m_per_s > crate::action::MAX_SPEED_M_PER_S {
                         return bad(
                             "speed_m_per_s",
                             speed_m_per_s,
@@ -488,6 +538,7 @@ pub fn paper_model() -> Model {
                     alpha,
                     beta: b,
                     p_floor: PAPER_P_FLOOR,
+                    floor: FloorRule::Paper,
                 }
             } else {
                 PMap::Identity

@@ -4,7 +4,7 @@
 use crate::action::Motion;
 use crate::collect::Transition;
 use crate::control::Predictor;
-use crate::model::fit::{FitError, FitReport, FitRow, W0Rule, fit_model};
+use crate::model::fit::{FitError, FitOptions, FitReport, FitRow, W0Rule, fit_model_with};
 use crate::model::{ActionModel, Model, PAPER_P_FLOOR, PMap, ProblemDefaults, paper_model};
 use crate::scenario::Scenario;
 use serde::Serialize;
@@ -140,6 +140,16 @@ pub fn fit_stage(
     })
 }
 
+/// The scenario's `[fit]` choices with the given floor and bound rule.
+pub fn fit_options(scenario: &Scenario, p_floor: f64, w0_rule: W0Rule) -> FitOptions {
+    FitOptions {
+        p_floor,
+        w0_rule,
+        weighting: scenario.fit.weighting,
+        floor: scenario.fit.floor,
+    }
+}
+
 /// The fitted model and its report (see [`fit_stage`]).
 pub fn fit_scenario_model(
     scenario: &Scenario,
@@ -166,7 +176,8 @@ pub fn fit_scenario_model_with_floor(
             p_next: t.p_k1,
         })
         .collect();
-    let (mut model, report) = fit_model(&base, &rows, p_floor, w0_rule)?;
+    let (mut model, report) =
+        fit_model_with(&base, &rows, &fit_options(scenario, p_floor, w0_rule))?;
     model.description = format!(
         "fitted to {} transitions of scenario `{}`",
         data.len(),
@@ -374,7 +385,12 @@ pub fn fit_regimes(
         if rows.is_empty() {
             return Ok((pooled.clone(), FitReport { actions: vec![] }));
         }
-        fit_model(pooled, &rows, PAPER_P_FLOOR, w0_rule).map_err(|e| e.to_string())
+        fit_model_with(
+            pooled,
+            &rows,
+            &fit_options(scenario, PAPER_P_FLOOR, w0_rule),
+        )
+        .map_err(|e| e.to_string())
     };
     let (new_ground, new_report) = fit_one(&split[0])?;
     let (revisit, revisit_report) = fit_one(&split[1])?;

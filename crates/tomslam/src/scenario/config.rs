@@ -4,6 +4,8 @@
 use super::ScenarioError;
 use crate::action::{Action, Motion};
 use crate::metric::ErrorMetric;
+use crate::model::FloorRule;
+use crate::model::fit::Weighting;
 use crate::world::{MotionNoise, SensorParams, World};
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -233,11 +235,24 @@ pub struct FitConfig {
     /// the paper's own assumption `w_i0 = 0` (Section IV-A); 1 takes the largest.
     /// `reproduce --w0-quantile` overrides it.
     pub w0_quantile: f64,
+    /// How the regression weighs its rows: `"uniform"` (ordinary least squares on the
+    /// increments, the paper's nonlinear regression; default) or `"relative"` (each residual
+    /// divided by `p_k`: every part of `[floor, δ]` fitted to the same relative accuracy; see
+    /// [`crate::model::fit`]).
+    pub weighting: Weighting,
+    /// The fitted power laws' rule at the floor 0.0005: `"paper"` (`p` below it maps to it,
+    /// the paper's `f_i`; default) or `"continuous"` (below it an action acts as from it, and
+    /// no action takes `p` under it; see [`crate::model::FloorRule`]).
+    pub floor: FloorRule,
 }
 
 impl Default for FitConfig {
     fn default() -> Self {
-        Self { w0_quantile: 0.5 }
+        Self {
+            w0_quantile: 0.5,
+            weighting: Weighting::Uniform,
+            floor: FloorRule::Paper,
+        }
     }
 }
 

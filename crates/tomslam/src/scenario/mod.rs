@@ -49,8 +49,7 @@ pub fn embedded_toml(name: &str) -> Option<&'static str> {
 pub const MAX_INTEGRATION_STEPS: u64 = 10_000_000;
 /// Largest path length and sensor range (m).
 pub const MAX_PATH_LENGTH_M: f64 = 100_000.0;
-/// Largest drive speed (m/s).
-pub const MAX_SPEED_M_PER_S: f64 = 10.0;
+pub use crate::action::MAX_SPEED_M_PER_S;
 
 /// An error reading or validating a scenario.
 #[derive(Debug, thiserror::Error)]

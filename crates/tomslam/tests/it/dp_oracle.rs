@@ -20,6 +20,7 @@ fn random_model(rng: &mut ChaCha8Rng, w0: f64) -> Model {
                 alpha: rng.random_range(0.02..0.2),
                 beta: rng.random_range(0.4..1.2),
                 p_floor: 0.01,
+                floor: Default::default(),
             },
             w0,
         });
@@ -30,6 +31,7 @@ fn random_model(rng: &mut ChaCha8Rng, w0: f64) -> Model {
             alpha: -rng.random_range(0.05..0.3),
             beta: rng.random_range(0.4..0.9),
             p_floor: 0.01,
+            floor: Default::default(),
         },
         w0,
     });

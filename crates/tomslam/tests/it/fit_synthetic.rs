@@ -4,7 +4,9 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use tomslam::model::fit::{FitError, LogFormat, fit_power_law, read_fit_rows};
+use tomslam::model::fit::{
+    FitError, LogFormat, Weighting, fit_power_law, fit_power_law_weighted, read_fit_rows,
+};
 
 /// 200 seeds, 40 rows, Gaussian noise: each 95 % interval covers the truth 181..197 times
 /// (the central 99 % of Binomial(200, 0.95)).
@@ -26,6 +28,66 @@ fn ci95_coverage_over_200_seeds() {
     }
     assert!((181..=197).contains(&cover_a), "α covered {cover_a}/200");
     assert!((181..=197).contains(&cover_b), "β covered {cover_b}/200");
+}
+
+/// Noise whose standard deviation is proportional to `x` (as SLAM's one-step model errors
+/// are, about): the relative weighting is weighted least squares with the right weights, so
+/// its 95 % intervals keep their coverage over 200 seeds, and it estimates β with a smaller
+/// spread across seeds than ordinary least squares does (Gauss–Markov). Its reported
+/// residuals are the unweighted model errors.
+#[test]
+fn relative_weighting_on_noise_proportional_to_p() {
+    let (alpha, beta) = (0.0205, 0.47);
+    let x: Vec<f64> = (0..60)
+        .map(|k| 0.0005 * 30f64.powf(k as f64 / 59.0))
+        .collect();
+    let noise = Normal::new(0.0, 0.08).unwrap();
+    let (mut cover_a, mut cover_b) = (0, 0);
+    let (mut sq_rel, mut sq_ols) = (0.0, 0.0);
+    for seed in 0..200 {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let y: Vec<f64> = x
+            .iter()
+            .map(|x| alpha * x.powf(beta) + x * noise.sample(&mut rng))
+            .collect();
+        let rel = fit_power_law_weighted("syn", &x, &y, None, Weighting::Relative).unwrap();
+        let ols = fit_power_law("syn", &x, &y, None).unwrap();
+        cover_a += usize::from(rel.ci95[0][0] <= alpha && alpha <= rel.ci95[0][1]);
+        cover_b += usize::from(rel.ci95[1][0] <= beta && beta <= rel.ci95[1][1]);
+        sq_rel += (rel.beta - beta).powi(2);
+        sq_ols += (ols.beta - beta).powi(2);
+        if seed == 0 {
+            let raw: Vec<f64> = x
+                .iter()
+                .zip(&y)
+                .map(|(x, y)| rel.alpha * x.powf(rel.beta) - y)
+                .collect();
+            for (r, e) in rel.residuals.iter().zip(&raw) {
+                assert!((r - e).abs() <= 1e-15, "{r} vs {e}");
+            }
+            let ssr: f64 = raw.iter().map(|r| r * r).sum();
+            assert!((rel.ssr - ssr).abs() <= 1e-12 * ssr);
+        }
+    }
+    assert!((181..=197).contains(&cover_a), "α covered {cover_a}/200");
+    assert!((181..=197).contains(&cover_b), "β covered {cover_b}/200");
+    assert!(
+        sq_rel < 0.7 * sq_ols,
+        "mean squared error of β: relative {:.2e}, uniform {:.2e}",
+        sq_rel / 200.0,
+        sq_ols / 200.0
+    );
+}
+
+#[test]
+fn both_weightings_recover_a_noiseless_power_law() {
+    let x: Vec<f64> = (1..=12).map(|k| 0.001 * k as f64).collect();
+    let y: Vec<f64> = x.iter().map(|x| -0.0175 * x.powf(0.6)).collect();
+    for w in [Weighting::Uniform, Weighting::Relative] {
+        let f = fit_power_law_weighted("syn", &x, &y, None, w).unwrap();
+        assert!((f.alpha + 0.0175).abs() < 1e-9, "{w:?}: α = {}", f.alpha);
+        assert!((f.beta - 0.6).abs() < 1e-7, "{w:?}: β = {}", f.beta);
+    }
 }
 
 #[test]

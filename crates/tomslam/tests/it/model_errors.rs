@@ -30,6 +30,7 @@ fn bad_problem_parameters() {
         alpha: f64::INFINITY,
         beta: 0.5,
         p_floor: 0.0005,
+        floor: Default::default(),
     };
     let e = Problem::new(nan, 0.015, 26.0, 0.0).unwrap_err();
     assert!(

@@ -1,11 +1,11 @@
 //! The embedded `paper` scenario (calibrated by `tomslam calibrate`, issue 12): the paper's
 //! regime, where driving all the way forward at any fixed speed passes `δ` before the
 //! destination, and the pipeline's own collection and fit give increments close to the
-//! published model's for every drive action over `p ∈ [0.003, 0.015]`. The issue's target is
-//! 20 %; the embedded calibration reaches 14–28 % (its header), so the test holds it to 30 %
-//! and fails if a change makes it worse. With the paper's own `w_i0 = 0` (the scenario's
-//! `[fit]`), the fitted model has a law from the start that does not owe its existence to the
-//! floor rule; with the median bounds it has none (backing up then loses to driving on).
+//! published model's for every drive action over `p ∈ [0.003, 0.015]`: within 20 % (the
+//! embedded calibration reaches 2–17 %, its header). With the paper's own `w_i0 = 0` (the
+//! scenario's `[fit]`) the fitted model has a law from the start that does not owe its
+//! existence to the floor (it remains with the floor at 1e-4); with the median bounds it has
+//! one too; with both, backing up beats driving on per metre at δ.
 
 use tomslam::action::Motion;
 use tomslam::calibrate::{REPORT_RANGE, match_paper};
@@ -26,6 +26,12 @@ fn the_paper_scenario_is_embedded_by_name_and_valid() {
     assert!(Scenario::embedded("nope").is_err());
     assert!((s.d0_m() - 26.0).abs() < 1e-12);
     assert_eq!(s.world.beacons.len(), 21);
+    assert_eq!(s.fit.weighting, tomslam::model::fit::Weighting::Relative);
+    assert_eq!(s.fit.floor, tomslam::model::FloorRule::Continuous);
+    assert_eq!(
+        Scenario::corridor().fit.floor,
+        tomslam::model::FloorRule::Paper
+    );
 }
 
 #[test]
@@ -64,7 +70,7 @@ fn every_fixed_speed_driven_all_the_way_forward_passes_delta_before_the_destinat
 }
 
 #[test]
-fn fitted_increments_are_within_30_percent_of_the_published_ones() {
+fn fitted_increments_are_within_20_percent_of_the_published_ones() {
     // The data `tomslam reproduce --scenario paper` (seed 1) fits: the scenario's collection.
     let s = Scenario::paper();
     let matches = match_paper(&s, 1, 0.002, 12).unwrap().unwrap();
@@ -80,7 +86,7 @@ fn fitted_increments_are_within_30_percent_of_the_published_ones() {
     }
     for m in &matches {
         assert!(
-            m.max_rel_error < 0.3,
+            m.max_rel_error < 0.2,
             "{}: fitted increment {:.1} % off the published one",
             m.action,
             100.0 * m.max_rel_error
@@ -89,7 +95,7 @@ fn fitted_increments_are_within_30_percent_of_the_published_ones() {
 }
 
 #[test]
-fn with_the_papers_bounds_the_fitted_model_has_a_law_from_the_start_and_with_the_median_none() {
+fn with_the_papers_bounds_and_with_the_median_the_fitted_model_has_a_law_from_the_start() {
     use tomslam::model::fit::W0Rule;
     use tomslam::model::reach::progress_ratio;
     use tomslam::pipeline::fit::{BootstrapConfig, fit_stage};
@@ -111,6 +117,6 @@ fn with_the_papers_bounds_the_fitted_model_has_a_law_from_the_start_and_with_the
     assert!(progress_ratio(&fitted.model, s.task.delta).unwrap() > 1.0);
     config.w0_rule = W0Rule::Quantile(0.5);
     let median = fit_stage(&s, &data, config.w0_rule, boot).unwrap();
-    assert!(progress_ratio(&median.model, s.task.delta).unwrap() < 1.0);
-    assert!(solve_variant(&median.model, &s, &config).is_err());
+    assert!(progress_ratio(&median.model, s.task.delta).unwrap() > 1.0);
+    assert!(solve_variant(&median.model, &s, &config).is_ok());
 }
