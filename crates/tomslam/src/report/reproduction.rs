@@ -629,13 +629,25 @@ fn bounds_items(r: &ReproduceResults) -> Vec<String> {
     if let (Some(dp), Some(c)) = (&r.dp, r.controller(ControllerKey::Dp))
         && c.stats.reached > 0
     {
+        let times = c.stats.time_mean_s / dp.v_upper_s;
+        let why = if times > 1.5 {
+            " The model says p_k+1 depends on p_k alone, so a lower p now means a lower p later; in SLAM, p after backing up climbs back on the next advance to about what it was at the same place, so the law's turns back buy less than it plans for."
+        } else {
+            " SLAM keeps to the model's time: the turns back buy what the law plans for."
+        };
+        let over = 100.0 * c.stats.share_steps_over_delta;
+        let bound = if over > 0.0 {
+            format!(
+                " It passes δ on {over:.1} % of its decision steps (largest p {:.4}): SLAM's one-step errors exceed the model-error bound the law was solved with.",
+                c.stats.max_p
+            )
+        } else {
+            String::new()
+        };
         items.push(format!(
-                "The DP law takes {:.0} s in SLAM against its certified {:.0}–{:.0} s on the fitted model ({:.1} times as long). The model says p_k+1 depends on p_k alone, so a lower p now means a lower p later; in SLAM, p after backing up climbs back on the next advance to about what it was at the same place, so the law's turns back buy less than it plans for.",
-                c.stats.time_mean_s,
-                dp.v_lower_s,
-                dp.v_upper_s,
-                c.stats.time_mean_s / dp.v_upper_s
-            ));
+            "The DP law takes {:.0} s in SLAM against its certified {:.0}–{:.0} s on the fitted model ({times:.1} times as long).{why}{bound}",
+            c.stats.time_mean_s, dp.v_lower_s, dp.v_upper_s,
+        ));
     }
     if let Some(ratio) = r.ratio_dp_to_heuristic {
         let over = r
