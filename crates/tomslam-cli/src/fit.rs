@@ -4,7 +4,9 @@ use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
 use tomslam::model::FloorRule;
-use tomslam::model::fit::{FitOptions, W0Rule, Weighting, fit_model_with, read_fit_rows};
+use tomslam::model::fit::{
+    BoundShape, FitOptions, W0Rule, Weighting, fit_model_with, read_fit_rows,
+};
 use tomslam::report::plot::fit_curves::fit_figure;
 use tomslam::report::{plot, write_atomic};
 
@@ -39,6 +41,12 @@ pub struct FitArgs {
     /// default the paper's rule: p below the floor maps to the floor.
     #[arg(long)]
     pub continuous_floor: bool,
+    /// Bound the forward actions' model error in proportion to p: w ≤ w1·p, with w1 the
+    /// largest upward error (p_k+1 − f(p_k))/p_k (or its --w0-quantile) over the fitted rows,
+    /// w0 = 0, and no bound on the backward actions and the rotation (they lower p). By
+    /// default the paper's constant bound |w| ≤ w0 on every action.
+    #[arg(long)]
+    pub forward_proportional_bound: bool,
     /// Output model JSON. Written beside it: the fit report `<stem>.fit.json` and the figure
     /// `<stem>.fit.png` / `<stem>.fit.svg` (data and fitted curve per action). All files are
     /// written atomically.
@@ -80,6 +88,11 @@ pub fn run(args: &FitArgs) -> Result<()> {
         } else {
             FloorRule::Paper
         },
+        bound: if args.forward_proportional_bound {
+            BoundShape::ForwardProportional
+        } else {
+            BoundShape::Constant
+        },
     };
     let (model, report) = fit_model_with(&base, &rows, &options)
         .with_context(|| format!("fitting {}", args.data.display()))?;
@@ -105,7 +118,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
     for a in &report.actions {
         match &a.fit {
             Some(f) => say!(
-                "{}: n = {}, α = {:.6} ± {:.2e}, β = {:.4} ± {:.2e}, residual sd {:.2e}, w0 = {:.2e}{}",
+                "{}: n = {}, α = {:.6} ± {:.2e}, β = {:.4} ± {:.2e}, residual sd {:.2e}, {}{}",
                 a.action,
                 f.n,
                 f.alpha,
@@ -113,14 +126,14 @@ pub fn run(args: &FitArgs) -> Result<()> {
                 f.beta,
                 f.std_err[1],
                 f.residual_sd,
-                a.w0,
+                bound(a.w0, a.w1),
                 covered(a.coverage)
             ),
             None if a.rows > 0 => say!(
-                "{}: {} rows, identity, w0 = {:.2e}{}",
+                "{}: {} rows, identity, {}{}",
                 a.action,
                 a.rows,
-                a.w0,
+                bound(a.w0, a.w1),
                 covered(a.coverage)
             ),
             None => say!("{}: {} rows, map kept", a.action, a.rows),
@@ -134,6 +147,15 @@ pub fn run(args: &FitArgs) -> Result<()> {
         svg.display()
     );
     Ok(())
+}
+
+/// "w0 = 1.00e-4", or "w0 = 0.00e0, w1 = 0.0125" with a bound proportional to p.
+fn bound(w0: f64, w1: f64) -> String {
+    if w1 > 0.0 {
+        format!("w0 = {w0:.2e}, w1 = {w1:.4}")
+    } else {
+        format!("w0 = {w0:.2e}")
+    }
 }
 
 /// ", covering 50.1 % of its rows", or nothing without rows.

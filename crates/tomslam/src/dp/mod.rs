@@ -215,13 +215,17 @@ pub enum DpError {
     /// The solver's second thread stopped abnormally (a bug: please report it).
     #[error("the certified solver's lower-bound thread stopped abnormally")]
     SolverThread,
-    /// The oracle needs `w_i0 = 0` for every action.
-    #[error("the exact oracle needs a deterministic model; action `{action}` has w0 = {w0}")]
+    /// The oracle needs `w_i0 = w_i1 = 0` for every action.
+    #[error(
+        "the exact oracle needs a deterministic model; action `{action}` has a model-error bound (w0 = {w0}, w1 = {w1})"
+    )]
     NotDeterministic {
         /// Action.
         action: String,
         /// Its `w0`.
         w0: f64,
+        /// Its `w1`.
+        w1: f64,
     },
     /// The oracle's label budget ran out.
     #[error("exact search stopped after {labels} labels without reaching the destination")]

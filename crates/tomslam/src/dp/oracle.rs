@@ -69,10 +69,11 @@ pub fn exact_min_time(
     max_labels: usize,
 ) -> Result<Option<Exact>, DpError> {
     let model = problem.model();
-    if let Some(a) = model.actions.iter().find(|a| a.w0 > 0.0) {
+    if let Some(a) = model.actions.iter().find(|a| a.w0 > 0.0 || a.w1 > 0.0) {
         return Err(DpError::NotDeterministic {
             action: a.action.name.clone(),
             w0: a.w0,
+            w1: a.w1,
         });
     }
     let delta = problem.delta();

@@ -179,7 +179,7 @@ fn p_successors(problem: &Problem, ps: &[f64]) -> Vec<Vec<Option<(usize, f64)>>>
                     if !am.action.allowed(h) {
                         return None;
                     }
-                    let mag = am.p_map.eval(p.abs()) + am.w0;
+                    let mag = am.p_map.eval(p.abs()) + am.w_at(p.abs());
                     if mag > delta {
                         return None;
                     }

@@ -131,10 +131,11 @@ pub fn rollout_with(
         }
         let w = match noise {
             Noise::Zero => 0.0,
-            Noise::WorstCase => am.w0,
+            Noise::WorstCase => am.w_at(s.p),
             Noise::Random { .. } => {
-                if am.w0 > 0.0 {
-                    rng.random_range(-am.w0..=am.w0)
+                let w = am.w_at(s.p);
+                if w > 0.0 {
+                    rng.random_range(-w..=w)
                 } else {
                     0.0
                 }

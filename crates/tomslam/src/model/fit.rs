@@ -15,6 +15,7 @@
 //! `w_i0` taken from the observed changes by the same rule.
 
 use super::{ActionModel, FloorRule, Model, PMap};
+use crate::action::Motion;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
 use nalgebra::{Dyn, Matrix2, OMatrix, OVector, U2, Vector2};
 use serde::{Deserialize, Serialize};
@@ -57,6 +58,23 @@ impl Weighting {
             Weighting::Relative => 1.0 / x,
         }
     }
+}
+
+/// The shape of the model-error bound the fit gives each action.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundShape {
+    /// `|w| ≤ w_i0`, the paper's eq. (10): `w_i0` by the [`W0Rule`] from `|residual|`.
+    #[default]
+    Constant,
+    /// For the forward actions `w ≤ w_i1 p`: `w_i1` by the [`W0Rule`] from the upward errors
+    /// `max(0, p_{k+1} − f(p_k)) / p_k` over the fitted rows, so that the share `q` of them
+    /// ends at or under `f(p_k) + w_i1 p_k` (one-sided coverage); `w_i0 = 0`. The backward
+    /// actions and the rotation get no bound (`w = 0`): only a forward action can carry `p`
+    /// over `δ` (in the collections of `paper` no backward step or rotation from `p ≥ 0.002`
+    /// ever raised `p`). A margin that grows with `p`, as SLAM's one-step errors do, placed
+    /// where it keeps the law within `δ`.
+    ForwardProportional,
 }
 
 /// How `w_i0` is taken from the residuals.
@@ -485,8 +503,12 @@ pub struct ActionFit {
     pub fit: Option<PowerFit>,
     /// `w_i0` chosen from the residuals.
     pub w0: f64,
+    /// `w_i1` chosen from the upward errors relative to `p_k`
+    /// ([`BoundShape::ForwardProportional`]).
+    #[serde(default)]
+    pub w1: f64,
     /// Share of the action's rows (all of them, below the floor too) whose `p_{k+1}` lies
-    /// within `f(p_k) ± w_i0` ([`coverage`]); `None` without rows.
+    /// within `f(p_k) ± (w_i0 + w_i1 p_k)` ([`coverage`]); `None` without rows.
     #[serde(default)]
     pub coverage: Option<f64>,
     /// The data `(p_k, p_{k+1})` used, for figures.
@@ -529,6 +551,8 @@ pub struct FitOptions {
     pub weighting: Weighting,
     /// The fitted power laws' rule at the floor.
     pub floor: FloorRule,
+    /// The shape of each action's model-error bound.
+    pub bound: BoundShape,
 }
 
 impl Default for FitOptions {
@@ -540,6 +564,7 @@ impl Default for FitOptions {
             w0_rule: W0Rule::MaxAbs,
             weighting: Weighting::Uniform,
             floor: FloorRule::Paper,
+            bound: BoundShape::Constant,
         }
     }
 }
@@ -555,6 +580,7 @@ pub fn fit_model_with(
         w0_rule,
         weighting,
         floor,
+        ..
     } = *options;
     if let W0Rule::Quantile(q) = w0_rule
         && !(0.0..=1.0).contains(&q)
@@ -578,26 +604,35 @@ pub fn fit_model_with(
         let rows_below_floor = data.len() - used.len();
         let x: Vec<f64> = used.iter().map(|d| d[0]).collect();
         let y: Vec<f64> = used.iter().map(|d| d[1] - d[0]).collect();
-        let (fit, w0, map) = if data.is_empty() {
-            (None, base.actions[i].w0, base.actions[i].p_map.clone())
+        let forward = matches!(base.actions[i].action.motion, Motion::Forward { .. });
+        let bound_of = |errors: &[(f64, f64)]| bound_from_errors(errors, options, forward);
+        let (fit, (w0, w1), map) = if data.is_empty() {
+            let b = &base.actions[i];
+            (None, (b.w0, b.w1), b.p_map.clone())
         } else if base.actions[i].action.is_rotation() {
             // A rotation keeps |p| (the paper's f_9(p) = −p, Section IV-A); a power law through
             // changes of both signs around zero is not identifiable. Its model errors are the
             // observed changes, every row's (no floor), bounded by the same rule.
-            let changes: Vec<f64> = data.iter().map(|d| d[1] - d[0]).collect();
-            (None, choose_w0(&changes, w0_rule), PMap::Identity)
+            let changes: Vec<(f64, f64)> = data.iter().map(|d| (d[0], d[0] - d[1])).collect();
+            (None, bound_of(&changes), PMap::Identity)
         } else if !y.is_empty() && y.iter().all(|v| *v == 0.0) && x.len() >= 3 {
-            (None, 0.0, PMap::Identity)
+            (None, (0.0, 0.0), PMap::Identity)
         } else {
             let f = fit_power_law_weighted(&name, &x, &y, None, weighting)?;
-            let w0 = choose_w0(&f.residuals, w0_rule);
+            let errors: Vec<(f64, f64)> = x.iter().copied().zip(f.residuals.clone()).collect();
             let map = PMap::PowerLaw {
                 alpha: f.alpha,
                 beta: f.beta,
                 p_floor,
                 floor,
             };
-            (Some(f), w0, map)
+            (Some(f), bound_of(&errors), map)
+        };
+        let action = ActionModel {
+            action: base.actions[i].action.clone(),
+            p_map: map,
+            w0,
+            w1,
         };
         report.actions.push(ActionFit {
             action: name,
@@ -605,14 +640,11 @@ pub fn fit_model_with(
             rows_below_floor,
             fit,
             w0,
-            coverage: coverage(&map, w0, &data),
+            w1,
+            coverage: coverage(&action, &data),
             data,
         });
-        model.actions[i] = ActionModel {
-            action: base.actions[i].action.clone(),
-            p_map: map,
-            w0,
-        };
+        model.actions[i] = action;
     }
     model.description = format!(
         "fitted from {} rows; base: {}",
@@ -620,6 +652,26 @@ pub fn fit_model_with(
         base.description
     );
     Ok((model, report))
+}
+
+/// The bound `(w_i0, w_i1)` from model errors `(p_k, r)`, `r = f(p_k) − p_{k+1}` (as the fit's
+/// residuals), by the options' rule and shape.
+fn bound_from_errors(errors: &[(f64, f64)], options: &FitOptions, forward: bool) -> (f64, f64) {
+    match options.bound {
+        BoundShape::Constant => {
+            let r: Vec<f64> = errors.iter().map(|e| e.1).collect();
+            (choose_w0(&r, options.w0_rule), 0.0)
+        }
+        BoundShape::ForwardProportional if forward => {
+            let up: Vec<f64> = errors
+                .iter()
+                .filter(|e| e.0 >= options.p_floor)
+                .map(|e| (-e.1).max(0.0) / e.0)
+                .collect();
+            (0.0, choose_w0(&up, options.w0_rule))
+        }
+        BoundShape::ForwardProportional => (0.0, 0.0),
+    }
 }
 
 /// The rows `(p_k, p_{k+1})` of each action of `base`, in model order; an unknown action or
@@ -650,10 +702,12 @@ fn rows_per_action(base: &Model, rows: &[FitRow]) -> Result<Vec<Vec<[f64; 2]>>, 
 }
 
 /// The empirical coverage of a bound: the share of `data` rows `(p_k, p_{k+1})` with
-/// `|f(p_k) − p_{k+1}| ≤ w0`; `None` for no rows. A bound from [`W0Rule::Quantile`]`(q)`
-/// covers about the share `q` of the fitted rows, so the DP's worst case over `|w| ≤ w0`
+/// `|f(p_k) − p_{k+1}| ≤ w0 + w1 p_k`; `None` for no rows. A bound from
+/// [`W0Rule::Quantile`]`(q)` covers about the share `q` of the fitted rows, so the DP's worst
+/// case over `|w| ≤ w0`
 /// (eq. 16) is not a worst case for the other `1 − q`.
-pub fn coverage(map: &PMap, w0: f64, data: &[[f64; 2]]) -> Option<f64> {
+pub fn coverage(action: &ActionModel, data: &[[f64; 2]]) -> Option<f64> {
+    let map = &action.p_map;
     if data.is_empty() {
         return None;
     }
@@ -663,7 +717,7 @@ pub fn coverage(map: &PMap, w0: f64, data: &[[f64; 2]]) -> Option<f64> {
         // `α p^β − (p_next − p)`, and the row that set `w0` must count as inside.
         .filter(|d| {
             let slack = 8.0 * f64::EPSILON * d[0].abs().max(d[1].abs());
-            (map.eval(d[0]) - d[1]).abs() <= w0 + slack
+            (map.eval(d[0]) - d[1]).abs() <= action.w_at(d[0]) + slack
         })
         .count();
     Some(inside as f64 / data.len() as f64)

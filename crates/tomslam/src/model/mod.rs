@@ -317,9 +317,23 @@ pub struct ActionModel {
     /// `w_i0 ≥ 0` of eq. (10) (units of `p`; default 0).
     #[serde(default)]
     pub w0: f64,
+    /// `w_i1 ≥ 0`: a part of the model-error bound proportional to `p`, so that
+    /// `|w_i| ≤ w_i0 + w_i1 p` (dimensionless; default 0, the paper's constant bound of
+    /// eq. 10). SLAM's one-step errors spread about in proportion to `p`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub w1: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl ActionModel {
+    /// The model-error bound at `p`: `w_i0 + w_i1 p`.
+    pub fn w_at(&self, p: f64) -> f64 {
+        self.w0 + self.w1 * p
+    }
+
     /// `g_i(d)` of eq. (11) (m).
     pub fn g(&self, d_m: f64) -> f64 {
         d_m + self.action.delta_d_m()
@@ -454,6 +468,9 @@ impl Model {
             if !(am.w0.is_finite() && am.w0 >= 0.0) {
                 return bad("w0", am.w0, "must be finite and >= 0");
             }
+            if !(am.w1.is_finite() && am.w1 >= 0.0) {
+                return bad("w1", am.w1, "must be finite and >= 0");
+            }
             am.p_map.validate(name)?;
         }
         Ok(())
@@ -497,9 +514,9 @@ impl Model {
             .all(|a| a.p_map.is_nondecreasing_on(delta))
     }
 
-    /// Whether any action has `w_i0 > 0`.
+    /// Whether any action has a model-error bound (`w_i0 > 0` or `w_i1 > 0`).
     pub fn has_noise(&self) -> bool {
-        self.actions.iter().any(|a| a.w0 > 0.0)
+        self.actions.iter().any(|a| a.w0 > 0.0 || a.w1 > 0.0)
     }
 
     /// Actions allowed (eqs. 22–23, heading part) with the given heading, by index.
@@ -547,6 +564,7 @@ pub fn paper_model() -> Model {
                 action,
                 p_map,
                 w0: 0.0,
+                w1: 0.0,
             }
         })
         .collect();

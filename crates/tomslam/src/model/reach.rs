@@ -26,7 +26,7 @@ pub fn reach(model: &Model, delta: f64, p0: f64, d0_m: f64) -> Vec<ActionReach> 
         .actions
         .iter()
         .map(|a| {
-            let worst = |p: f64| a.p_map.eval(p) + a.w0;
+            let worst = |p: f64| a.p_map.eval(p) + a.w_at(p);
             let forward_reach_m = match a.action.motion {
                 Motion::Forward { .. } => {
                     let step = -a.action.delta_d_m();
@@ -86,7 +86,7 @@ pub fn describe_reach(model: &Model, delta: f64, p0: f64, d0_m: f64) -> String {
 pub fn progress_ratio(model: &Model, delta: f64) -> Option<f64> {
     let per_metre = |a: &super::ActionModel| {
         let step = a.action.delta_d_m().abs();
-        (step > 0.0).then(|| (a.p_map.eval(delta) - delta + a.w0) / step)
+        (step > 0.0).then(|| (a.p_map.eval(delta) - delta + a.w_at(delta)) / step)
     };
     let growth = model
         .actions

@@ -53,7 +53,9 @@ pub struct FittedAction {
     pub residual_sd: Option<f64>,
     /// `w_i0`.
     pub w0: f64,
-    /// Share of the action's transitions within `f(p_k) ± w_i0`.
+    /// `w_i1`, the bound's part proportional to `p` (0 for the paper's constant bound).
+    pub w1: f64,
+    /// Share of the action's transitions within `f(p_k) ± (w_i0 + w_i1 p_k)`.
     pub coverage: Option<f64>,
     /// Percentile 95 % intervals of α and β from the bootstrap over collection runs.
     pub bootstrap: Option<BootstrapCi>,
@@ -110,6 +112,7 @@ pub fn base_model(scenario: &Scenario) -> Model {
                 action: a.clone(),
                 p_map: PMap::Identity,
                 w0: 0.0,
+                w1: 0.0,
             })
             .collect(),
     }
@@ -147,6 +150,7 @@ pub fn fit_options(scenario: &Scenario, p_floor: f64, w0_rule: W0Rule) -> FitOpt
         w0_rule,
         weighting: scenario.fit.weighting,
         floor: scenario.fit.floor,
+        bound: scenario.fit.bound,
     }
 }
 
@@ -305,6 +309,7 @@ fn fitted_actions(report: &FitReport, model: &Model) -> Vec<FittedAction> {
                 beta_ci95: r.fit.as_ref().map(|f| f.ci95[1]),
                 residual_sd: r.fit.as_ref().map(|f| f.residual_sd),
                 w0: am.w0,
+                w1: am.w1,
                 coverage: r.coverage,
                 bootstrap: None,
                 paper_alpha: paper.map(|p| p.0),

@@ -90,8 +90,8 @@ fn fit_table(fit: &[FittedAction]) -> Block {
             "α bootstrap 95 %",
             "β (95 % CI, LM)",
             "β bootstrap 95 %",
-            "w_0",
-            "coverage of ±w_0",
+            "bound w_0 + w_1 p",
+            "coverage of the bound",
             "paper α",
             "paper β",
         ]),
@@ -112,7 +112,11 @@ fn fit_table(fit: &[FittedAction]) -> Block {
                     boot.map_or("—".into(), |b| {
                         format!("[{:.3}, {:.3}]", b.beta_ci95[0], b.beta_ci95[1])
                     }),
-                    format!("{:.2e}", f.w0),
+                    if f.w1 > 0.0 {
+                        format!("{:.2e} + {:.4} p", f.w0, f.w1)
+                    } else {
+                        format!("{:.2e}", f.w0)
+                    },
                     f.coverage
                         .map_or("—".into(), |c| format!("{:.1} %", 100.0 * c)),
                     opt(f.paper_alpha, 5),
@@ -325,12 +329,9 @@ fn fit_section(b: &mut Vec<Block>, r: &ReproduceResults) {
     let c = &r.config.collect;
     b.push(Block::Heading(2, "Fitted error-growth models".to_owned()));
     b.push(Block::Para(format!(
-        "{} transitions from {} SLAM runs (protocol: every forward/backward speed pair, {} seed(s) each, {} decision steps per run, turning back above {}·δ and forward again below {}·δ). α is in magnitude form: negative where an action shrinks |p| — the paper's backward coefficients are shown negated for comparison. Rotations keep |p| (the paper's f_9(p) = −p). Each w_0 is {} of the action's model errors (for rotations, of the observed changes |p_k+1 − p_k|); the coverage column is the share of the action's transitions that lie inside f(p_k) ± w_0, so the DP's worst case over |w| ≤ w_0 (eq. 16) is exceeded by the rest. The LM intervals assume independent errors; the bootstrap intervals resample whole collection runs with replacement ({} replicates, refitting every action): where they are wider, consecutive transitions of a run are not independent (they share the run's map).",
+        "{} transitions from {} SLAM runs (protocol: every forward/backward speed pair, {} seed(s) each, {} decision steps per run, turning back above {}·δ and forward again below {}·δ). α is in magnitude form: negative where an action shrinks |p| — the paper's backward coefficients are shown negated for comparison. Rotations keep |p| (the paper's f_9(p) = −p). {} The coverage column is the share of the action's transitions that lie inside f(p_k) ± (w_0 + w_1 p_k), so the DP's worst case over the bound (eq. 16) is exceeded by the rest. The LM intervals assume independent errors; the bootstrap intervals resample whole collection runs with replacement ({} replicates, refitting every action): where they are wider, consecutive transitions of a run are not independent (they share the run's map).",
         r.transitions, r.collection_runs, c.seeds_per_pair, c.steps_per_run, c.upper_factor, c.lower_factor,
-        match r.config.w0_rule {
-            crate::model::fit::W0Rule::MaxAbs => "the largest absolute value".to_owned(),
-            crate::model::fit::W0Rule::Quantile(q) => format!("the {q} quantile of the absolute values"),
-        },
+        bound_rule(r),
         r.config.bootstrap
     )));
     b.push(fit_table(&r.fit));
@@ -601,11 +602,32 @@ fn paper_solver_item(r: &ReproduceResults) -> String {
     }
 }
 
+/// How the fit chose the model-error bounds, in words.
+fn bound_rule(r: &ReproduceResults) -> String {
+    let of = match r.config.w0_rule {
+        crate::model::fit::W0Rule::MaxAbs => "the largest".to_owned(),
+        crate::model::fit::W0Rule::Quantile(q) => format!("the {q} quantile"),
+    };
+    if r.fit.iter().any(|f| f.w1 > 0.0) {
+        format!(
+            "Each forward action's bound is w ≤ w_1 p with w_1 {of} of its upward errors (p_k+1 − f(p_k)) / p_k, and w_0 = 0; backing up and rotating, which lowered p in every collected transition, get no bound."
+        )
+    } else {
+        format!(
+            "Each w_0 is {of} of the action's absolute model errors (for rotations, of the observed changes |p_k+1 − p_k|)."
+        )
+    }
+}
+
 /// The model-error bounds against the paper's `w_i0 = 0`, what they do to the progress ratio,
 /// and how far the DP law in SLAM is from its value on the model.
 fn bounds_items(r: &ReproduceResults) -> Vec<String> {
     let mut items = Vec::new();
     let rule = match r.config.w0_rule {
+        _ if r.fit.iter().any(|f| f.w1 > 0.0) => format!(
+            "w_i0 = 0 as in the paper, plus a bound proportional to p on the forward actions only. {}",
+            bound_rule(r)
+        ),
         crate::model::fit::W0Rule::Quantile(0.0) => {
             "w_i0 = 0, the paper's own assumption (Section IV-A)".to_owned()
         }

@@ -5,7 +5,7 @@ use super::ScenarioError;
 use crate::action::{Action, Motion};
 use crate::metric::ErrorMetric;
 use crate::model::FloorRule;
-use crate::model::fit::Weighting;
+use crate::model::fit::{BoundShape, Weighting};
 use crate::world::{MotionNoise, SensorParams, World};
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -244,6 +244,11 @@ pub struct FitConfig {
     /// the paper's `f_i`; default) or `"continuous"` (below it an action acts as from it, and
     /// no action takes `p` under it; see [`crate::model::FloorRule`]).
     pub floor: FloorRule,
+    /// The shape of the model-error bound: `"constant"` (`|w| ≤ w_i0` for every action,
+    /// eq. 10; default) or `"forward_proportional"` (`w ≤ w_i1 p` for the forward actions,
+    /// with `w_i1` the `w0_quantile` of their upward errors relative to `p_k`, and no bound
+    /// on the others; see [`crate::model::fit::BoundShape`]).
+    pub bound: BoundShape,
 }
 
 impl Default for FitConfig {
@@ -252,6 +257,7 @@ impl Default for FitConfig {
             w0_quantile: 0.5,
             weighting: Weighting::Uniform,
             floor: FloorRule::Paper,
+            bound: BoundShape::Constant,
         }
     }
 }

@@ -157,6 +157,7 @@ fn exact_value_monotone_in_p_and_d_on_random_models() {
                         floor: Default::default(),
                     },
                     w0: 0.0,
+                    w1: 0.0,
                 },
                 ActionModel {
                     action: Action::backward("b", 0.5, 1.0),
@@ -167,11 +168,13 @@ fn exact_value_monotone_in_p_and_d_on_random_models() {
                         floor: Default::default(),
                     },
                     w0: 0.0,
+                    w1: 0.0,
                 },
                 ActionModel {
                     action: Action::rotate("rot", 1.0),
                     p_map: PMap::Identity,
                     w0: 0.0,
+                    w1: 0.0,
                 },
             ],
         };

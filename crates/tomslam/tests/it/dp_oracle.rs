@@ -23,6 +23,7 @@ fn random_model(rng: &mut ChaCha8Rng, w0: f64) -> Model {
                 floor: Default::default(),
             },
             w0,
+            w1: 0.0,
         });
     }
     actions.push(ActionModel {
@@ -34,11 +35,13 @@ fn random_model(rng: &mut ChaCha8Rng, w0: f64) -> Model {
             floor: Default::default(),
         },
         w0,
+        w1: 0.0,
     });
     actions.push(ActionModel {
         action: Action::rotate("rot", 1.0),
         p_map: PMap::Identity,
         w0: 0.0,
+        w1: 0.0,
     });
     Model {
         description: "random".into(),
@@ -86,8 +89,19 @@ fn bracket_contains_exact_and_rollout_lies_between() {
 #[test]
 fn noisy_models_worst_and_random_rollouts_stay_within_bound() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    for case in 0..15 {
-        let m = random_model(&mut rng, 0.01);
+    let mut proportional_checked = 0;
+    for case in 0..24 {
+        let mut m = random_model(&mut rng, 0.01);
+        if case % 2 == 1 {
+            // A bound proportional to p on the drive actions, as `[fit] bound =
+            // "forward_proportional"` gives (there on the forward actions only).
+            for am in &mut m.actions {
+                if matches!(am.p_map, PMap::PowerLaw { .. }) {
+                    am.w0 = 0.0;
+                    am.w1 = rng.random_range(0.01..0.08);
+                }
+            }
+        }
         let pb = Problem::new(m, 0.5, 4.0, 0.0).unwrap();
         let sol = solve_certified(
             &pb,
@@ -102,6 +116,7 @@ fn noisy_models_worst_and_random_rollouts_stay_within_bound() {
         if !up.is_finite() {
             continue;
         }
+        proportional_checked += usize::from(case % 2 == 1);
         for noise in [Noise::WorstCase, Noise::Zero, Noise::Random { seed: case }] {
             let r = rollout(&pb, &law, pb.start(), noise, 10_000);
             assert!(
@@ -121,7 +136,7 @@ fn noisy_models_worst_and_random_rollouts_stay_within_bound() {
                     };
                     let am = &pb.model().actions[a];
                     for k in 0..=20 {
-                        let w = am.w0 * (2.0 * k as f64 / 20.0 - 1.0);
+                        let w = am.w_at(g.p_nodes[i]) * (2.0 * k as f64 / 20.0 - 1.0);
                         let p = (am.p_map.eval(g.p_nodes[i]) + w).max(0.0);
                         let d = am.g(g.d_nodes[j]);
                         let nv = law.value(am.action.heading_after(h), p, d);
@@ -131,6 +146,10 @@ fn noisy_models_worst_and_random_rollouts_stay_within_bound() {
             }
         }
     }
+    assert!(
+        proportional_checked >= 5,
+        "{proportional_checked} proportional cases"
+    );
 }
 
 #[test]

@@ -3,9 +3,9 @@
 //! destination, and the pipeline's own collection and fit give increments close to the
 //! published model's for every drive action over `p ∈ [0.003, 0.015]`: within 20 % (the
 //! embedded calibration reaches 2–17 %, its header). With the paper's own `w_i0 = 0` (the
-//! scenario's `[fit]`) the fitted model has a law from the start that does not owe its
-//! existence to the floor (it remains with the floor at 1e-4); with the median bounds it has
-//! one too; with both, backing up beats driving on per metre at δ.
+//! scenario's `[fit]`, with a bound proportional to `p` on the forward actions) the fitted
+//! model has a law from the start that does not owe its existence to the floor (it remains
+//! with the floor at 1e-4).
 
 use tomslam::action::Motion;
 use tomslam::calibrate::{REPORT_RANGE, match_paper};
@@ -94,29 +94,68 @@ fn fitted_increments_are_within_20_percent_of_the_published_ones() {
     }
 }
 
+/// The scenario's bound: `w_i0 = 0` as in the paper, plus `w ≤ w_i1 p` on the forward actions
+/// with `w_i1` the 0.8 quantile of their upward errors relative to `p` — so at least 80 % of
+/// each forward action's fitted rows end at or under `f(p_k) + w_i1 p_k` — and none on
+/// backing up and rotating, which lower `p` in every collected transition from `p ≥ 0.002`.
+/// With it the fitted model has a law from the start, also with the floor at 1e-4; with the
+/// paper's bare `w_i0 = 0` it has one too, and backing up beats driving on at δ.
 #[test]
-fn with_the_papers_bounds_and_with_the_median_the_fitted_model_has_a_law_from_the_start() {
-    use tomslam::model::fit::W0Rule;
+fn the_forward_proportional_bound_covers_its_quantile_and_leaves_a_law_from_the_start() {
+    use tomslam::action::Motion;
+    use tomslam::model::fit::{BoundShape, W0Rule};
     use tomslam::model::reach::progress_ratio;
     use tomslam::pipeline::fit::{BootstrapConfig, fit_stage};
     use tomslam::pipeline::{LOW_FLOOR, ReproduceConfig, has_law_with_floor, solve::solve_variant};
     use tomslam::progress::Silent;
     let s = Scenario::paper();
-    assert_eq!(s.fit.w0_quantile, 0.0);
+    assert_eq!(s.fit.bound, BoundShape::ForwardProportional);
+    assert_eq!(s.fit.w0_quantile, 0.8);
+    assert_eq!(Scenario::corridor().fit.bound, BoundShape::Constant);
     assert_eq!(Scenario::corridor().fit.w0_quantile, 0.5);
     let mut config = ReproduceConfig::quick(&s, 1);
-    assert_eq!(config.w0_rule, W0Rule::Quantile(0.0));
+    assert_eq!(config.w0_rule, W0Rule::Quantile(0.8));
     let data = tomslam::collect::collect(&s, &s.collect, 1, &Silent).unwrap();
     let boot = BootstrapConfig {
         replicates: 0,
         seed: 1,
     };
     let fitted = fit_stage(&s, &data, config.w0_rule, boot).unwrap();
+    for am in &fitted.model.actions {
+        assert_eq!(am.w0, 0.0, "{}", am.action.name);
+        let forward = matches!(am.action.motion, Motion::Forward { .. });
+        assert_eq!(am.w1 > 0.0, forward, "{}: w1 = {}", am.action.name, am.w1);
+        let rows: Vec<_> = data
+            .iter()
+            .filter(|t| t.action == am.action.name && t.p_k >= 0.0005)
+            .collect();
+        if forward {
+            let under = rows
+                .iter()
+                .filter(|t| t.p_k1 <= am.p_map.eval(t.p_k) + am.w_at(t.p_k) + 1e-15)
+                .count();
+            let share = under as f64 / rows.len() as f64;
+            assert!(share >= 0.8, "{}: {share}", am.action.name);
+        } else if rows.iter().any(|t| t.p_k >= 0.002) {
+            assert!(
+                rows.iter()
+                    .filter(|t| t.p_k >= 0.002)
+                    .all(|t| t.p_k1 <= t.p_k),
+                "{} raised p",
+                am.action.name
+            );
+        }
+    }
     assert!(solve_variant(&fitted.model, &s, &config).is_ok());
     assert!(has_law_with_floor(&s, &data, &config, LOW_FLOOR).unwrap());
-    assert!(progress_ratio(&fitted.model, s.task.delta).unwrap() > 1.0);
-    config.w0_rule = W0Rule::Quantile(0.5);
-    let median = fit_stage(&s, &data, config.w0_rule, boot).unwrap();
-    assert!(progress_ratio(&median.model, s.task.delta).unwrap() > 1.0);
-    assert!(solve_variant(&median.model, &s, &config).is_ok());
+    config.w0_rule = W0Rule::Quantile(0.0);
+    let bare = fit_stage(&s, &data, config.w0_rule, boot).unwrap();
+    assert!(
+        bare.model
+            .actions
+            .iter()
+            .all(|a| a.w0 == 0.0 && a.w1 == 0.0)
+    );
+    assert!(progress_ratio(&bare.model, s.task.delta).unwrap() > 1.0);
+    assert!(solve_variant(&bare.model, &s, &config).is_ok());
 }

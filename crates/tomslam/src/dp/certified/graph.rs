@@ -34,8 +34,15 @@ fn d_successors(grid: &Grid, am: &ActionModel, up: bool) -> Vec<u32> {
         .collect()
 }
 
-/// The image `[inf, sup]` of each upper cell `[p_{a−1}, p_a]` under `f` (node 0: `{0}`).
+/// The image `[inf, sup]` of each upper cell `[p_{a−1}, p_a]` under `f` (node 0: `{0}`),
+/// widened by the bound's part proportional to `p` at its largest in the cell: every outcome
+/// `f(p) + w`, `|w| ≤ w_i0 + w_i1 p`, lies in `[inf − w_i0, sup + w_i0]`.
 pub fn upper_cell_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
+    widen_upper(grid, am, raw_upper_images(grid, am))
+}
+
+/// The images `[inf f, sup f]` of the upper cells, without the model error.
+pub(super) fn raw_upper_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
     (0..grid.n_p())
         .map(|a| {
             let lo = if a == 0 { 0.0 } else { grid.p_nodes[a - 1] };
@@ -45,14 +52,58 @@ pub fn upper_cell_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The image of each lower cell `[p_a, p_{a+1}]` (last node: `{δ}`).
+/// [`raw_upper_images`] widened by `±w_i1 p` at the cell's largest `p`.
+pub(super) fn widen_upper(
+    grid: &Grid,
+    am: &ActionModel,
+    mut raw: Vec<(f64, f64)>,
+) -> Vec<(f64, f64)> {
+    if am.w1 > 0.0 {
+        for (a, img) in raw.iter_mut().enumerate() {
+            let w = am.w1 * grid.p_nodes[a];
+            *img = (img.0 - w, img.1 + w);
+        }
+    }
+    raw
+}
+
+/// The lower cells' images from the raw upper ones (lower cell `a`, `[p_a, p_{a+1}]`, is upper
+/// cell `a + 1`; the last is `{p_last}`), shifted by `w_i1 p` over the cell.
+pub(super) fn lower_from_raw_upper(
+    grid: &Grid,
+    am: &ActionModel,
+    raw: &[(f64, f64)],
+) -> Vec<(f64, f64)> {
+    let n = grid.n_p();
+    let last = grid.p_nodes[n - 1];
+    raw[1..]
+        .iter()
+        .copied()
+        .chain(std::iter::once((
+            am.p_map.inf_on(last, last),
+            am.p_map.sup_on(last, last),
+        )))
+        .enumerate()
+        .map(|(a, (inf, sup))| {
+            let lo = grid.p_nodes[a];
+            let hi = grid.p_nodes[(a + 1).min(n - 1)];
+            (inf + am.w1 * lo, sup + am.w1 * hi)
+        })
+        .collect()
+}
+
+/// The image of each lower cell `[p_a, p_{a+1}]` (last node: `{δ}`) under `f + w_i1 p`: the
+/// worst outcomes `f(p) + w_i0 + w_i1 p` lie in `[inf + w_i0, sup + w_i0]`.
 pub fn lower_cell_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
     let n = grid.n_p();
     (0..n)
         .map(|a| {
             let lo = grid.p_nodes[a];
             let hi = grid.p_nodes[(a + 1).min(n - 1)];
-            (am.p_map.inf_on(lo, hi), am.p_map.sup_on(lo, hi))
+            (
+                am.p_map.inf_on(lo, hi) + am.w1 * lo,
+                am.p_map.sup_on(lo, hi) + am.w1 * hi,
+            )
         })
         .collect()
 }

@@ -7,7 +7,7 @@
 //! thread checks the other. Each pass is sequential, so the result does not depend on the
 //! thread count.
 
-use super::graph::{Edges, build_edges, upper_cell_images};
+use super::graph::{Edges, build_edges, lower_from_raw_upper, raw_upper_images, widen_upper};
 use super::label_setting::{Combine, Settled, label_setting, settle, to_public};
 use super::residual::bellman_residual;
 use crate::dp::SolverReport;
@@ -36,25 +36,12 @@ type Images = Vec<Vec<(f64, f64)>>;
 /// The cell images of both passes. Lower cell `a`, `[p_a, p_{a+1}]`, is upper cell `a + 1`:
 /// the images (the costly part of the setup) are computed once for both.
 fn images(problem: &Problem, grid: &Grid) -> (Images, Images) {
-    let n_p = grid.n_p();
-    let up: Vec<Vec<(f64, f64)>> = problem
-        .model()
-        .actions
-        .iter()
-        .map(|am| upper_cell_images(grid, am))
-        .collect();
-    let lo = problem
-        .model()
-        .actions
-        .iter()
-        .zip(&up)
-        .map(|(am, up)| {
-            let last = grid.p_nodes[n_p - 1];
-            let mut lo = up[1..].to_vec();
-            lo.push((am.p_map.inf_on(last, last), am.p_map.sup_on(last, last)));
-            lo
-        })
-        .collect();
+    let (mut up, mut lo) = (Vec::new(), Vec::new());
+    for am in &problem.model().actions {
+        let raw = raw_upper_images(grid, am);
+        lo.push(lower_from_raw_upper(grid, am, &raw));
+        up.push(widen_upper(grid, am, raw));
+    }
     (up, lo)
 }
 
