@@ -110,8 +110,8 @@ impl PyModel {
     }
 
     /// One row per action, as a dict of NumPy arrays: `action`, `kind` (`power_law`,
-    /// `identity` or `tabulated`), `alpha`, `beta`, `p_floor` (NaN unless a power law) and
-    /// `w0`.
+    /// `identity` or `tabulated`), `alpha`, `beta`, `p_floor` (NaN unless a power law), `w0`
+    /// and `w1` (the model-error bound `w0 + w1 p`).
     #[getter]
     fn coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let a = &self.model.actions;
@@ -143,6 +143,7 @@ impl PyModel {
             ("beta", Column::F64(power(1))),
             ("p_floor", Column::F64(power(2))),
             ("w0", Column::F64(a.iter().map(|m| m.w0).collect())),
+            ("w1", Column::F64(a.iter().map(|m| m.w1).collect())),
         ];
         to_dict(py, table)
     }

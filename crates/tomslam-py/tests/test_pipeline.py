@@ -56,6 +56,7 @@ def test_fit_equals_cli_and_round_trips(cli, collected, tmp_path):
     p = 0.004
     assert from_dict.next_p("fwd10", p) == pytest.approx(p + c["alpha"][i] * p ** c["beta"][i])
     assert dict(from_dict.w0)["fwd10"] == c["w0"][i]
+    assert c["w1"][i] == 0.0
 
 
 def test_fit_on_simulation_steps_equals_cli(cli, tmp_path):

@@ -158,7 +158,7 @@ class Model:
         """The action names, in model order."""
     @property
     def coefficients(self) -> _Table:
-        """Per action: action, kind, alpha, beta, p_floor (NaN unless a power law), w0."""
+        """Per action: action, kind, alpha, beta, p_floor (NaN unless a power law), w0, w1."""
     @property
     def w0(self) -> List[Tuple[str, float]]:
         """``(action, w0)`` per action."""

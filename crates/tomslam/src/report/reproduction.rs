@@ -626,7 +626,7 @@ fn bounds_items(r: &ReproduceResults) -> Vec<String> {
     let rule = match r.config.w0_rule {
         _ if r.fit.iter().any(|f| f.w1 > 0.0) => format!(
             "w_i0 = 0 as in the paper, plus a bound proportional to p on the forward actions only. {}",
-            bound_rule(r)
+            bound_rule(r).trim_end_matches('.')
         ),
         crate::model::fit::W0Rule::Quantile(0.0) => {
             "w_i0 = 0, the paper's own assumption (Section IV-A)".to_owned()
@@ -652,7 +652,9 @@ fn bounds_items(r: &ReproduceResults) -> Vec<String> {
         && c.stats.reached > 0
     {
         let times = c.stats.time_mean_s / dp.v_upper_s;
-        let why = if times > 1.5 {
+        let why = if c.stats.time_mean_s < 0.67 * dp.v_lower_s {
+            " SLAM is faster than the model's worst case: the law is certified against every step's model error at its bound, and SLAM's errors are mostly smaller."
+        } else if times > 1.5 {
             " The model says p_k+1 depends on p_k alone, so a lower p now means a lower p later; in SLAM, p after backing up climbs back on the next advance to about what it was at the same place, so the law's turns back buy less than it plans for."
         } else {
             " SLAM keeps to the model's time: the turns back buy what the law plans for."
@@ -667,7 +669,7 @@ fn bounds_items(r: &ReproduceResults) -> Vec<String> {
             String::new()
         };
         items.push(format!(
-            "The DP law takes {:.0} s in SLAM against its certified {:.0}–{:.0} s on the fitted model ({times:.1} times as long).{why}{bound}",
+            "The DP law takes {:.0} s in SLAM against its certified {:.0}–{:.0} s on the fitted model ({times:.2} times the upper bound).{why}{bound}",
             c.stats.time_mean_s, dp.v_lower_s, dp.v_upper_s,
         ));
     }
