@@ -45,8 +45,13 @@ pub struct FitArgs {
     /// largest upward error (p_k+1 − f(p_k))/p_k (or its --w0-quantile) over the fitted rows,
     /// w0 = 0, and no bound on the backward actions and the rotation (they lower p). By
     /// default the paper's constant bound |w| ≤ w0 on every action.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "forward_margin")]
     pub forward_proportional_bound: bool,
+    /// Keep the forward actions a margin proportional to p below δ instead: admissible at p
+    /// only if f(p) + m·p ≤ δ, with m the largest upward error (p_k+1 − f(p_k))/p_k (or its
+    /// --w0-quantile), and no model-error bound at all (w = 0, the paper's w_i0 = 0).
+    #[arg(long)]
+    pub forward_margin: bool,
     /// Output model JSON. Written beside it: the fit report `<stem>.fit.json` and the figure
     /// `<stem>.fit.png` / `<stem>.fit.svg` (data and fitted curve per action). All files are
     /// written atomically.
@@ -90,6 +95,8 @@ pub fn run(args: &FitArgs) -> Result<()> {
         },
         bound: if args.forward_proportional_bound {
             BoundShape::ForwardProportional
+        } else if args.forward_margin {
+            BoundShape::ForwardMargin
         } else {
             BoundShape::Constant
         },
@@ -126,14 +133,14 @@ pub fn run(args: &FitArgs) -> Result<()> {
                 f.beta,
                 f.std_err[1],
                 f.residual_sd,
-                bound(a.w0, a.w1),
+                bound(a.w0, a.w1, a.margin),
                 covered(a.coverage)
             ),
             None if a.rows > 0 => say!(
                 "{}: {} rows, identity, {}{}",
                 a.action,
                 a.rows,
-                bound(a.w0, a.w1),
+                bound(a.w0, a.w1, a.margin),
                 covered(a.coverage)
             ),
             None => say!("{}: {} rows, map kept", a.action, a.rows),
@@ -149,13 +156,17 @@ pub fn run(args: &FitArgs) -> Result<()> {
     Ok(())
 }
 
-/// "w0 = 1.00e-4", or "w0 = 0.00e0, w1 = 0.0125" with a bound proportional to p.
-fn bound(w0: f64, w1: f64) -> String {
+/// "w0 = 1.00e-4", with ", w1 = 0.0125" for a bound proportional to p and ", margin
+/// 0.0250" for an admissibility margin.
+fn bound(w0: f64, w1: f64, margin: f64) -> String {
+    let mut s = format!("w0 = {w0:.2e}");
     if w1 > 0.0 {
-        format!("w0 = {w0:.2e}, w1 = {w1:.4}")
-    } else {
-        format!("w0 = {w0:.2e}")
+        s += &format!(", w1 = {w1:.4}");
     }
+    if margin > 0.0 {
+        s += &format!(", margin {margin:.4}");
+    }
+    s
 }
 
 /// ", covering 50.1 % of its rows", or nothing without rows.

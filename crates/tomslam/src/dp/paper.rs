@@ -180,7 +180,7 @@ fn p_successors(problem: &Problem, ps: &[f64]) -> Vec<Vec<Option<(usize, f64)>>>
                         return None;
                     }
                     let mag = am.p_map.eval(p.abs()) + am.w_at(p.abs());
-                    if mag > delta {
+                    if mag + am.margin * p.abs() > delta {
                         return None;
                     }
                     let signed = am.action.heading_after(h).sign() * mag;

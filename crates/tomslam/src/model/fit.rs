@@ -75,6 +75,12 @@ pub enum BoundShape {
     /// ever raised `p`). A margin that grows with `p`, as SLAM's one-step errors do, placed
     /// where it keeps the law within `δ`.
     ForwardProportional,
+    /// No model-error bound (`w = 0`, the paper's `w_i0 = 0`), but an admissibility margin on
+    /// the forward actions: admissible at `p` only if `f(p) + m_i p ≤ δ`, with `m_i` from the
+    /// same upward errors as [`BoundShape::ForwardProportional`]'s `w_i1`. The value function
+    /// is the paper's, on the nominal model; the margin keeps a closed loop that re-decides at
+    /// every step within `δ` whenever a step's error stays under `m_i p`.
+    ForwardMargin,
 }
 
 /// How `w_i0` is taken from the residuals.
@@ -507,6 +513,9 @@ pub struct ActionFit {
     /// ([`BoundShape::ForwardProportional`]).
     #[serde(default)]
     pub w1: f64,
+    /// The admissibility margin `m_i` ([`BoundShape::ForwardMargin`]).
+    #[serde(default)]
+    pub margin: f64,
     /// Share of the action's rows (all of them, below the floor too) whose `p_{k+1}` lies
     /// within `f(p_k) ± (w_i0 + w_i1 p_k)` ([`coverage`]); `None` without rows.
     #[serde(default)]
@@ -606,9 +615,9 @@ pub fn fit_model_with(
         let y: Vec<f64> = used.iter().map(|d| d[1] - d[0]).collect();
         let forward = matches!(base.actions[i].action.motion, Motion::Forward { .. });
         let bound_of = |errors: &[(f64, f64)]| bound_from_errors(errors, options, forward);
-        let (fit, (w0, w1), map) = if data.is_empty() {
+        let (fit, (w0, w1, margin), map) = if data.is_empty() {
             let b = &base.actions[i];
-            (None, (b.w0, b.w1), b.p_map.clone())
+            (None, (b.w0, b.w1, b.margin), b.p_map.clone())
         } else if base.actions[i].action.is_rotation() {
             // A rotation keeps |p| (the paper's f_9(p) = −p, Section IV-A); a power law through
             // changes of both signs around zero is not identifiable. Its model errors are the
@@ -616,7 +625,7 @@ pub fn fit_model_with(
             let changes: Vec<(f64, f64)> = data.iter().map(|d| (d[0], d[0] - d[1])).collect();
             (None, bound_of(&changes), PMap::Identity)
         } else if !y.is_empty() && y.iter().all(|v| *v == 0.0) && x.len() >= 3 {
-            (None, (0.0, 0.0), PMap::Identity)
+            (None, (0.0, 0.0, 0.0), PMap::Identity)
         } else {
             let f = fit_power_law_weighted(&name, &x, &y, None, weighting)?;
             let errors: Vec<(f64, f64)> = x.iter().copied().zip(f.residuals.clone()).collect();
@@ -633,6 +642,7 @@ pub fn fit_model_with(
             p_map: map,
             w0,
             w1,
+            margin,
         };
         report.actions.push(ActionFit {
             action: name,
@@ -641,6 +651,7 @@ pub fn fit_model_with(
             fit,
             w0,
             w1,
+            margin,
             coverage: coverage(&action, &data),
             data,
         });
@@ -654,23 +665,29 @@ pub fn fit_model_with(
     Ok((model, report))
 }
 
-/// The bound `(w_i0, w_i1)` from model errors `(p_k, r)`, `r = f(p_k) − p_{k+1}` (as the fit's
+/// The bound `(w_i0, w_i1, m_i)` from model errors `(p_k, r)`, `r = f(p_k) − p_{k+1}` (as the fit's
 /// residuals), by the options' rule and shape.
-fn bound_from_errors(errors: &[(f64, f64)], options: &FitOptions, forward: bool) -> (f64, f64) {
+fn bound_from_errors(
+    errors: &[(f64, f64)],
+    options: &FitOptions,
+    forward: bool,
+) -> (f64, f64, f64) {
+    let upward = || {
+        let up: Vec<f64> = errors
+            .iter()
+            .filter(|e| e.0 >= options.p_floor)
+            .map(|e| (-e.1).max(0.0) / e.0)
+            .collect();
+        choose_w0(&up, options.w0_rule)
+    };
     match options.bound {
         BoundShape::Constant => {
             let r: Vec<f64> = errors.iter().map(|e| e.1).collect();
-            (choose_w0(&r, options.w0_rule), 0.0)
+            (choose_w0(&r, options.w0_rule), 0.0, 0.0)
         }
-        BoundShape::ForwardProportional if forward => {
-            let up: Vec<f64> = errors
-                .iter()
-                .filter(|e| e.0 >= options.p_floor)
-                .map(|e| (-e.1).max(0.0) / e.0)
-                .collect();
-            (0.0, choose_w0(&up, options.w0_rule))
-        }
-        BoundShape::ForwardProportional => (0.0, 0.0),
+        BoundShape::ForwardProportional if forward => (0.0, upward(), 0.0),
+        BoundShape::ForwardMargin if forward => (0.0, 0.0, upward()),
+        BoundShape::ForwardProportional | BoundShape::ForwardMargin => (0.0, 0.0, 0.0),
     }
 }
 

@@ -322,6 +322,14 @@ pub struct ActionModel {
     /// eq. 10). SLAM's one-step errors spread about in proportion to `p`.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub w1: f64,
+    /// `m_i ≥ 0`: an admissibility margin proportional to `p`. The action is admissible at
+    /// `p` only if every outcome stays at or under `δ − m_i p`, i.e. `f_i(p) + w_i0 + w_i1 p +
+    /// m_i p ≤ δ` (eq. 14 with a margin; dimensionless; default 0). Unlike `w_i1` it leaves the
+    /// dynamics and so the value function's cost-to-go alone: a closed loop that re-decides
+    /// from the measured `p` at every step keeps `p ≤ δ` as long as each step's model error
+    /// stays under `m_i p`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub margin: f64,
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -332,6 +340,12 @@ impl ActionModel {
     /// The model-error bound at `p`: `w_i0 + w_i1 p`.
     pub fn w_at(&self, p: f64) -> f64 {
         self.w0 + self.w1 * p
+    }
+
+    /// Whether the action is admissible at `p` under `δ` (eq. 14 with the margin): its worst
+    /// outcome `f(p) + w(p)` plus `m_i p` stays at or under `δ`.
+    pub fn admissible_at(&self, p: f64, delta: f64) -> bool {
+        self.p_map.eval(p) + self.w_at(p) + self.margin * p <= delta
     }
 
     /// `g_i(d)` of eq. (11) (m).
@@ -471,6 +485,9 @@ impl Model {
             if !(am.w1.is_finite() && am.w1 >= 0.0) {
                 return bad("w1", am.w1, "must be finite and >= 0");
             }
+            if !(am.margin.is_finite() && am.margin >= 0.0) {
+                return bad("margin", am.margin, "must be finite and >= 0");
+            }
             am.p_map.validate(name)?;
         }
         Ok(())
@@ -565,6 +582,7 @@ pub fn paper_model() -> Model {
                 p_map,
                 w0: 0.0,
                 w1: 0.0,
+                margin: 0.0,
             }
         })
         .collect();

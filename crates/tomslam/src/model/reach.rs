@@ -33,7 +33,7 @@ pub fn reach(model: &Model, delta: f64, p0: f64, d0_m: f64) -> Vec<ActionReach> 
                     let max_steps = (d0_m / step).ceil() as usize;
                     let mut p = p0;
                     let mut steps = 0;
-                    while steps < max_steps && worst(p) <= delta {
+                    while steps < max_steps && a.admissible_at(p, delta) {
                         p = worst(p);
                         steps += 1;
                     }

@@ -55,6 +55,8 @@ pub struct FittedAction {
     pub w0: f64,
     /// `w_i1`, the bound's part proportional to `p` (0 for the paper's constant bound).
     pub w1: f64,
+    /// `m_i`, the admissibility margin per unit `p` (0 without one).
+    pub margin: f64,
     /// Share of the action's transitions within `f(p_k) ± (w_i0 + w_i1 p_k)`.
     pub coverage: Option<f64>,
     /// Percentile 95 % intervals of α and β from the bootstrap over collection runs.
@@ -113,6 +115,7 @@ pub fn base_model(scenario: &Scenario) -> Model {
                 p_map: PMap::Identity,
                 w0: 0.0,
                 w1: 0.0,
+                margin: 0.0,
             })
             .collect(),
     }
@@ -310,6 +313,7 @@ fn fitted_actions(report: &FitReport, model: &Model) -> Vec<FittedAction> {
                 residual_sd: r.fit.as_ref().map(|f| f.residual_sd),
                 w0: am.w0,
                 w1: am.w1,
+                margin: am.margin,
                 coverage: r.coverage,
                 bootstrap: None,
                 paper_alpha: paper.map(|p| p.0),

@@ -91,6 +91,7 @@ fn fit_table(fit: &[FittedAction]) -> Block {
             "β (95 % CI, LM)",
             "β bootstrap 95 %",
             "bound w_0 + w_1 p",
+            "margin m (f + m p ≤ δ)",
             "coverage of the bound",
             "paper α",
             "paper β",
@@ -116,6 +117,11 @@ fn fit_table(fit: &[FittedAction]) -> Block {
                         format!("{:.2e} + {:.4} p", f.w0, f.w1)
                     } else {
                         format!("{:.2e}", f.w0)
+                    },
+                    if f.margin > 0.0 {
+                        format!("{:.4}", f.margin)
+                    } else {
+                        "—".into()
                     },
                     f.coverage
                         .map_or("—".into(), |c| format!("{:.1} %", 100.0 * c)),
@@ -608,7 +614,11 @@ fn bound_rule(r: &ReproduceResults) -> String {
         crate::model::fit::W0Rule::MaxAbs => "the largest".to_owned(),
         crate::model::fit::W0Rule::Quantile(q) => format!("the {q} quantile"),
     };
-    if r.fit.iter().any(|f| f.w1 > 0.0) {
+    if r.fit.iter().any(|f| f.margin > 0.0) {
+        format!(
+            "There is no model-error bound (w = 0, the paper's w_i0 = 0); each forward action is admissible at p only if f(p) + m p ≤ δ, with m {of} of its upward errors (p_k+1 − f(p_k)) / p_k; backing up and rotating, which lowered p in every collected transition, get no margin."
+        )
+    } else if r.fit.iter().any(|f| f.w1 > 0.0) {
         format!(
             "Each forward action's bound is w ≤ w_1 p with w_1 {of} of its upward errors (p_k+1 − f(p_k)) / p_k, and w_0 = 0; backing up and rotating, which lowered p in every collected transition, get no bound."
         )
@@ -624,6 +634,10 @@ fn bound_rule(r: &ReproduceResults) -> String {
 fn bounds_items(r: &ReproduceResults) -> Vec<String> {
     let mut items = Vec::new();
     let rule = match r.config.w0_rule {
+        _ if r.fit.iter().any(|f| f.margin > 0.0) => format!(
+            "w_i0 = 0 as in the paper, plus an admissibility margin proportional to p on the forward actions. {}",
+            bound_rule(r).trim_end_matches('.')
+        ),
         _ if r.fit.iter().any(|f| f.w1 > 0.0) => format!(
             "w_i0 = 0 as in the paper, plus a bound proportional to p on the forward actions only. {}",
             bound_rule(r).trim_end_matches('.')

@@ -158,6 +158,7 @@ fn exact_value_monotone_in_p_and_d_on_random_models() {
                     },
                     w0: 0.0,
                     w1: 0.0,
+                    margin: 0.0,
                 },
                 ActionModel {
                     action: Action::backward("b", 0.5, 1.0),
@@ -169,12 +170,14 @@ fn exact_value_monotone_in_p_and_d_on_random_models() {
                     },
                     w0: 0.0,
                     w1: 0.0,
+                    margin: 0.0,
                 },
                 ActionModel {
                     action: Action::rotate("rot", 1.0),
                     p_map: PMap::Identity,
                     w0: 0.0,
                     w1: 0.0,
+                    margin: 0.0,
                 },
             ],
         };

@@ -24,6 +24,7 @@ fn random_model(rng: &mut ChaCha8Rng, w0: f64) -> Model {
             },
             w0,
             w1: 0.0,
+            margin: 0.0,
         });
     }
     actions.push(ActionModel {
@@ -36,12 +37,14 @@ fn random_model(rng: &mut ChaCha8Rng, w0: f64) -> Model {
         },
         w0,
         w1: 0.0,
+        margin: 0.0,
     });
     actions.push(ActionModel {
         action: Action::rotate("rot", 1.0),
         p_map: PMap::Identity,
         w0: 0.0,
         w1: 0.0,
+        margin: 0.0,
     });
     Model {
         description: "random".into(),
@@ -92,13 +95,21 @@ fn noisy_models_worst_and_random_rollouts_stay_within_bound() {
     let mut proportional_checked = 0;
     for case in 0..24 {
         let mut m = random_model(&mut rng, 0.01);
-        if case % 2 == 1 {
+        if case % 3 == 1 {
             // A bound proportional to p on the drive actions, as `[fit] bound =
             // "forward_proportional"` gives (there on the forward actions only).
             for am in &mut m.actions {
                 if matches!(am.p_map, PMap::PowerLaw { .. }) {
                     am.w0 = 0.0;
                     am.w1 = rng.random_range(0.01..0.08);
+                }
+            }
+        } else if case % 3 == 2 {
+            // An admissibility margin on the drive actions, as `[fit] bound =
+            // "forward_margin"` gives.
+            for am in &mut m.actions {
+                if matches!(am.p_map, PMap::PowerLaw { .. }) {
+                    am.margin = rng.random_range(0.05..0.3);
                 }
             }
         }
@@ -116,7 +127,7 @@ fn noisy_models_worst_and_random_rollouts_stay_within_bound() {
         if !up.is_finite() {
             continue;
         }
-        proportional_checked += usize::from(case % 2 == 1);
+        proportional_checked += usize::from(case % 3 != 0);
         for noise in [Noise::WorstCase, Noise::Zero, Noise::Random { seed: case }] {
             let r = rollout(&pb, &law, pb.start(), noise, 10_000);
             assert!(
@@ -135,6 +146,8 @@ fn noisy_models_worst_and_random_rollouts_stay_within_bound() {
                         continue;
                     };
                     let am = &pb.model().actions[a];
+                    // The chosen action keeps the margin everywhere in the node's cell.
+                    assert!(am.admissible_at(g.p_nodes[i], pb.delta()), "{am:?}");
                     for k in 0..=20 {
                         let w = am.w_at(g.p_nodes[i]) * (2.0 * k as f64 / 20.0 - 1.0);
                         let p = (am.p_map.eval(g.p_nodes[i]) + w).max(0.0);

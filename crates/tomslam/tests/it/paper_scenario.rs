@@ -3,7 +3,8 @@
 //! destination, and the pipeline's own collection and fit give increments close to the
 //! published model's for every drive action over `p ∈ [0.003, 0.015]`: within 20 % (the
 //! embedded calibration reaches 2–17 %, its header). With the paper's own `w_i0 = 0` (the
-//! scenario's `[fit]`, with a bound proportional to `p` on the forward actions) the fitted
+//! scenario's `[fit]`, with an admissibility margin proportional to `p` on the forward
+//! actions) the fitted
 //! model has a law from the start that does not owe its existence to the floor (it remains
 //! with the floor at 1e-4).
 
@@ -94,14 +95,15 @@ fn fitted_increments_are_within_20_percent_of_the_published_ones() {
     }
 }
 
-/// The scenario's bound: `w_i0 = 0` as in the paper, plus `w ≤ w_i1 p` on the forward actions
-/// with `w_i1` the 0.8 quantile of their upward errors relative to `p` — so at least 80 % of
-/// each forward action's fitted rows end at or under `f(p_k) + w_i1 p_k` — and none on
-/// backing up and rotating, which lower `p` in every collected transition from `p ≥ 0.002`.
-/// With it the fitted model has a law from the start, also with the floor at 1e-4; with the
-/// paper's bare `w_i0 = 0` it has one too, and backing up beats driving on at δ.
+/// The scenario's bound: no model error (`w_i0 = 0`, as in the paper), but each forward action
+/// admissible only where `f(p) + m_i p ≤ δ`, with `m_i` the 0.9 quantile of its upward errors
+/// relative to `p` — so at least 90 % of each forward action's fitted rows end at or under
+/// `f(p_k) + m_i p_k` — and no margin on backing up and rotating, which lower `p` in every
+/// collected transition from `p ≥ 0.002`. With it the fitted model has a law from the start,
+/// also with the floor at 1e-4; with the paper's bare `w_i0 = 0` it has one too, and backing
+/// up beats driving on at δ.
 #[test]
-fn the_forward_proportional_bound_covers_its_quantile_and_leaves_a_law_from_the_start() {
+fn the_forward_margin_covers_its_quantile_and_leaves_a_law_from_the_start() {
     use tomslam::action::Motion;
     use tomslam::model::fit::{BoundShape, W0Rule};
     use tomslam::model::reach::progress_ratio;
@@ -109,12 +111,12 @@ fn the_forward_proportional_bound_covers_its_quantile_and_leaves_a_law_from_the_
     use tomslam::pipeline::{LOW_FLOOR, ReproduceConfig, has_law_with_floor, solve::solve_variant};
     use tomslam::progress::Silent;
     let s = Scenario::paper();
-    assert_eq!(s.fit.bound, BoundShape::ForwardProportional);
-    assert_eq!(s.fit.w0_quantile, 0.8);
+    assert_eq!(s.fit.bound, BoundShape::ForwardMargin);
+    assert_eq!(s.fit.w0_quantile, 0.9);
     assert_eq!(Scenario::corridor().fit.bound, BoundShape::Constant);
     assert_eq!(Scenario::corridor().fit.w0_quantile, 0.5);
     let mut config = ReproduceConfig::quick(&s, 1);
-    assert_eq!(config.w0_rule, W0Rule::Quantile(0.8));
+    assert_eq!(config.w0_rule, W0Rule::Quantile(0.9));
     let data = tomslam::collect::collect(&s, &s.collect, 1, &Silent).unwrap();
     let boot = BootstrapConfig {
         replicates: 0,
@@ -122,9 +124,15 @@ fn the_forward_proportional_bound_covers_its_quantile_and_leaves_a_law_from_the_
     };
     let fitted = fit_stage(&s, &data, config.w0_rule, boot).unwrap();
     for am in &fitted.model.actions {
-        assert_eq!(am.w0, 0.0, "{}", am.action.name);
+        assert_eq!((am.w0, am.w1), (0.0, 0.0), "{}", am.action.name);
         let forward = matches!(am.action.motion, Motion::Forward { .. });
-        assert_eq!(am.w1 > 0.0, forward, "{}: w1 = {}", am.action.name, am.w1);
+        assert_eq!(
+            am.margin > 0.0,
+            forward,
+            "{}: m = {}",
+            am.action.name,
+            am.margin
+        );
         let rows: Vec<_> = data
             .iter()
             .filter(|t| t.action == am.action.name && t.p_k >= 0.0005)
@@ -132,10 +140,10 @@ fn the_forward_proportional_bound_covers_its_quantile_and_leaves_a_law_from_the_
         if forward {
             let under = rows
                 .iter()
-                .filter(|t| t.p_k1 <= am.p_map.eval(t.p_k) + am.w_at(t.p_k) + 1e-15)
+                .filter(|t| t.p_k1 <= am.p_map.eval(t.p_k) + am.margin * t.p_k + 1e-15)
                 .count();
             let share = under as f64 / rows.len() as f64;
-            assert!(share >= 0.8, "{}: {share}", am.action.name);
+            assert!(share >= 0.9, "{}: {share}", am.action.name);
         } else if rows.iter().any(|t| t.p_k >= 0.002) {
             assert!(
                 rows.iter()
@@ -154,7 +162,7 @@ fn the_forward_proportional_bound_covers_its_quantile_and_leaves_a_law_from_the_
         bare.model
             .actions
             .iter()
-            .all(|a| a.w0 == 0.0 && a.w1 == 0.0)
+            .all(|a| a.w0 == 0.0 && a.margin == 0.0)
     );
     assert!(progress_ratio(&bare.model, s.task.delta).unwrap() > 1.0);
     assert!(solve_variant(&bare.model, &s, &config).is_ok());

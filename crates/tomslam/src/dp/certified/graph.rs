@@ -125,17 +125,20 @@ pub(super) fn build_edges(
         .map(|(am, images)| {
             let mut succ_lo = Vec::with_capacity(images.len());
             let mut succ_hi = Vec::with_capacity(images.len());
-            for &(inf, sup) in images {
+            for (a, &(inf, sup)) in images.iter().enumerate() {
                 let lo = (inf - am.w0).max(0.0);
                 let hi = sup + am.w0;
+                // The margin at the cell's largest p (upper cell a: [p_{a-1}, p_a]) and at its
+                // smallest (lower cell a: [p_a, p_{a+1}]): node a either way.
+                let margin = am.margin * grid.p_nodes[a];
                 let range = if up {
-                    // Every outcome must keep p <= delta (eq. 14).
-                    if hi > delta {
+                    // Every outcome must keep p <= delta - m p (eq. 14).
+                    if hi + margin > delta {
                         None
                     } else {
                         grid.p_up(lo).zip(grid.p_up(hi))
                     }
-                } else if inf + am.w0 > delta {
+                } else if inf + am.w0 + margin > delta {
                     // Not admissible anywhere in the cell.
                     None
                 } else {
