@@ -10,10 +10,10 @@ use tomslam::pipeline::{ReproduceConfig, ReproduceResults, reproduce};
 /// Options of `tomslam reproduce`.
 #[derive(Args)]
 pub struct ReproduceArgs {
-    /// Scenario: an embedded name — `corridor` (default: the fin corridor, where driving
-    /// forward at 7.5 cm/s stays within δ) or `paper` (calibrated towards the paper's
-    /// published error models; every speed driven all the way forward passes δ) — or a TOML
-    /// file.
+    /// Scenario: an embedded name — `paper` (default: calibrated towards the paper's
+    /// published error models; every speed driven all the way forward passes δ, so turning
+    /// back is necessary) or `corridor` (the fin corridor, where driving forward at 7.5 cm/s
+    /// stays within δ) — or a TOML file.
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Output folder: report.html, report.md, results.json, model.json, data.csv and the
@@ -31,9 +31,10 @@ pub struct ReproduceArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Model-error bound w_i0 of each action as this quantile (0..1) of its |residual|
-    /// (rotations: of their observed |Δp|); 1 takes the largest, 0 is the paper's own
-    /// w_i0 = 0. Default: the scenario's `[fit] w0_quantile` (0.5 for `corridor`, 0 for
-    /// `paper`). The report shows each bound's coverage, the share of the action's
+    /// (rotations: of their observed |Δp|), or with the scenario's `[fit] bound =
+    /// "forward_margin"` the quantile of the forward actions' margins; 1 takes the largest,
+    /// 0 is the paper's own w_i0 = 0. Default: the scenario's `[fit] w0_quantile` (0.5 for `corridor`; 0.9 for
+    /// `paper`, whose `[fit] bound` takes it as the quantile of its forward margins). The report shows each bound's coverage, the share of the action's
     /// transitions inside f(p_k) ± w_i0.
     #[arg(long)]
     pub w0_quantile: Option<f64>,
@@ -49,7 +50,7 @@ pub struct ReproduceArgs {
 
 /// Runs `tomslam reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
-    let scenario = load_scenario_or(args.scenario.as_deref(), "corridor")?;
+    let scenario = load_scenario_or(args.scenario.as_deref(), "paper")?;
     let mut config = if args.quick {
         ReproduceConfig::quick(&scenario, args.seed)
     } else {

@@ -30,9 +30,9 @@ pub struct RobustnessArgs {
     /// scenario has fins), comma-separated (the option alone, without values: none).
     #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "0.9,1.1")]
     pub geometry: Vec<f64>,
-    /// Model-error bound w_i0 of each action as this quantile (0..1) of its |residual|, as
-    /// in `reproduce` (default: the scenario's `[fit] w0_quantile`: 0 for `paper`, the paper's
-    /// own w_i0 = 0; 0.5 for `corridor`).
+    /// The quantile (0..1) of the model-error bound (or, with the scenario's `[fit] bound =
+    /// "forward_margin"`, of the forward margins), as in `reproduce` (default: the scenario's
+    /// `[fit] w0_quantile`: 0.9 for `paper`, 0.5 for `corridor`).
     #[arg(long)]
     pub w0_quantile: Option<f64>,
     /// Also refit every point with the power laws' floor lowered to this p (the paper's is

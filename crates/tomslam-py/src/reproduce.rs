@@ -1,15 +1,17 @@
 //! `tomslam.reproduce`: the paper end to end with its report, as `tomslam reproduce` runs it.
 
 use crate::errors::Failure;
-use crate::scenario::scenario_arg;
+use crate::scenario::scenario_arg_or;
 use pyo3::prelude::*;
 use std::path::PathBuf;
 use tomslam::pipeline::{ReproduceConfig, reproduce as run_reproduce};
+use tomslam::scenario::Scenario;
 
 /// Runs the whole paper on a scenario — collect SLAM data, fit the models, solve the DP, run
 /// the control law against the paper's heuristic and the baselines over `runs` seeds — and
 /// writes the folder `tomslam reproduce --out DIR` writes (`report.html`, `report.md`,
 /// `results.json`, `model.json`, `data.csv`, the figures). Returns `results.json` as a dict.
+/// `scenario`: as elsewhere; `None` is the embedded `paper` scenario, as for the CLI.
 ///
 /// `quick`: the small version the tests use (3 seeds, a coarser grid, a smaller sweep).
 /// `runs`: seeds per controller (default 20, or 3 with `quick`). The folder must be new,
@@ -25,7 +27,7 @@ fn reproduce(
     quick: bool,
     runs: Option<usize>,
 ) -> PyResult<Py<PyAny>> {
-    let scenario = scenario_arg(scenario)?;
+    let scenario = scenario_arg_or(scenario, Scenario::paper)?;
     let mut config = if quick {
         ReproduceConfig::quick(&scenario, seed)
     } else {

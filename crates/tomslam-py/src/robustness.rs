@@ -2,11 +2,12 @@
 //! `tomslam robustness` runs it.
 
 use crate::errors::Failure;
-use crate::scenario::scenario_arg;
+use crate::scenario::scenario_arg_or;
 use pyo3::prelude::*;
 use std::path::PathBuf;
 use tomslam::model::fit::W0Rule;
 use tomslam::pipeline::ReproduceConfig;
+use tomslam::scenario::Scenario;
 use tomslam::pipeline::robustness::{LOW_FLOOR, RobustnessConfig, robustness as run_robustness};
 
 fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
@@ -50,7 +51,7 @@ fn robustness(
     w0_quantile: Option<f64>,
     floor_check: Option<f64>,
 ) -> PyResult<Py<PyAny>> {
-    let scenario = scenario_arg(scenario)?;
+    let scenario = scenario_arg_or(scenario, Scenario::paper)?;
     if !(1..=10_000).contains(&runs) {
         return Err(
             Failure::other(format!("runs = {runs}: give between 1 and 10000 seeds"))

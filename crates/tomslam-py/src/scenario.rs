@@ -112,8 +112,16 @@ fn merge(base: &Bound<'_, PyDict>, changes: &Bound<'_, PyDict>) -> PyResult<()> 
 /// A scenario argument: a `Scenario`, an embedded name or a TOML file path (like
 /// `--scenario`), or None for the embedded corridor.
 pub fn scenario_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Arc<Scenario>> {
+    scenario_arg_or(obj, Scenario::corridor)
+}
+
+/// [`scenario_arg`] with another scenario for `None`.
+pub fn scenario_arg_or(
+    obj: Option<&Bound<'_, PyAny>>,
+    default: fn() -> Scenario,
+) -> PyResult<Arc<Scenario>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
-        return Ok(Arc::new(Scenario::corridor()));
+        return Ok(Arc::new(default()));
     };
     if let Ok(s) = obj.cast::<PyScenario>() {
         return Ok(s.get().scenario.clone());

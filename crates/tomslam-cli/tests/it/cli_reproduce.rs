@@ -6,7 +6,15 @@ use std::path::Path;
 fn reproduce(dir: &Path, threads: &str) {
     tomslam()
         .env("RAYON_NUM_THREADS", threads)
-        .args(["reproduce", "--quick", "--seed", "3", "--out"])
+        .args([
+            "reproduce",
+            "--quick",
+            "--scenario",
+            "corridor",
+            "--seed",
+            "3",
+            "--out",
+        ])
         .arg(dir)
         .assert()
         .success();

@@ -287,7 +287,8 @@ def reproduce(
     quick: bool = False,
     runs: Optional[int] = None,
 ) -> Dict[str, Any]:
-    """The paper end to end with its report, as ``tomslam reproduce``; returns results.json."""
+    """The paper end to end with its report, as ``tomslam reproduce`` (default scenario:
+    ``paper``); returns results.json."""
 
 def robustness(
     scenario: _ScenarioLike = None,
@@ -300,8 +301,8 @@ def robustness(
     w0_quantile: Optional[float] = None,
     floor_check: Optional[float] = 0.0001,
 ) -> Dict[str, Any]:
-    """The paper's whole method at points around a scenario, as ``tomslam robustness``;
-    returns robustness.json."""
+    """The paper's whole method at points around a scenario (default: ``paper``), as
+    ``tomslam robustness``; returns robustness.json."""
 
 #: A sweep spec: TOML text (a string with a line break) or the path of a spec file.
 _SweepSpecLike = Union[str, "os.PathLike[str]"]
