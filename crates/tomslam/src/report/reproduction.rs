@@ -717,6 +717,16 @@ fn differences_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceRes
             100.0 * err
         ));
     }
+    if scenario.fit.weighting == crate::model::fit::Weighting::Relative {
+        items.push(
+            "The regression is weighted least squares with each residual divided by p_k (`[fit] weighting = \"relative\"`); the paper's is ordinary nonlinear least squares. SLAM's one-step errors spread more at high p, so ordinary least squares lets the transitions near δ set the curve; the relative weighting fits every part of the range to the same relative accuracy.".to_owned(),
+        );
+    }
+    if scenario.fit.floor == crate::model::FloorRule::Continuous {
+        items.push(
+            "Below the floor 0.0005 the fitted power laws act as from the floor, and no action takes p under it (`[fit] floor = \"continuous\"`). The paper's rule maps p below the floor to the floor itself, so in its model a forward drive that starts just under 0.0005 costs nothing, and a DP law can plan back-and-forth moves near the start that SLAM does not repay.".to_owned(),
+        );
+    }
     let exps = exponents(r);
     if !exps.is_empty() {
         items.push(format!(
