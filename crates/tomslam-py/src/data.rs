@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 use std::path::PathBuf;
 use tomslam::dp::law::heading_str;
-use tomslam::model::fit::{FitReport, W0Rule, fit_model, read_fit_rows};
+use tomslam::model::fit::{FitOptions, FitReport, W0Rule, fit_model_with, read_fit_rows};
 use tomslam::model::{Model, PMap};
 
 /// An error-growth model: per action its kinematics, the map `p_{k+1} = f_i(p_k)` (for a
@@ -362,34 +362,54 @@ fn fit_data(data: &Bound<'_, PyAny>) -> PyResult<(Vec<u8>, String)> {
 /// give the transitions), or a CSV file path in either layout. `base` ("paper", a `Model` or
 /// a JSON path) gives the kinematics; actions without rows keep its maps. Rows with `p_k`
 /// below `p_floor` are not fitted. `w0_quantile` takes `w0` as that quantile (0..1) of the
-/// absolute residuals instead of their largest. Raises `ModelError` naming the row (`.row`)
-/// for bad data.
+/// absolute residuals instead of their largest. `weighting` (`"uniform"` or `"relative"`),
+/// `floor` (`"paper"` or `"continuous"`) and `bound` (`"constant"`, `"forward_proportional"`
+/// or `"forward_margin"`) are the choices of a scenario's `[fit]` section, by the same names.
+/// Raises `ModelError` naming the row (`.row`) for bad data, `ValueError` for an unknown
+/// choice.
 #[pyfunction]
-#[pyo3(signature = (data, *, base=None, p_floor=tomslam::model::PAPER_P_FLOOR, w0_quantile=None),
-    text_signature = "(data, *, base=None, p_floor=0.0005, w0_quantile=None)")]
+#[pyo3(signature = (data, *, base=None, p_floor=tomslam::model::PAPER_P_FLOOR, w0_quantile=None,
+    weighting="uniform", floor="paper", bound="constant"),
+    text_signature = "(data, *, base=None, p_floor=0.0005, w0_quantile=None, weighting='uniform', floor='paper', bound='constant')")]
+#[allow(clippy::too_many_arguments)]
 fn fit(
     py: Python<'_>,
     data: &Bound<'_, PyAny>,
     base: Option<&Bound<'_, PyAny>>,
     p_floor: f64,
     w0_quantile: Option<f64>,
+    weighting: &str,
+    floor: &str,
+    bound: &str,
 ) -> PyResult<PyModel> {
+    let options = FitOptions {
+        p_floor,
+        w0_rule: w0_quantile.map_or(W0Rule::MaxAbs, W0Rule::Quantile),
+        weighting: choice("weighting", weighting)?,
+        floor: choice("floor", floor)?,
+        bound: choice("bound", bound)?,
+    };
     let base = match base {
         Some(b) => model_arg(b)?,
         None => Model::preset("paper").map_err(Failure::from)?,
     };
     let (bytes, what) = fit_data(data)?;
-    let rule = w0_quantile.map_or(W0Rule::MaxAbs, W0Rule::Quantile);
     let (model, report) = crate::detached(py, || {
         let (rows, _) =
             read_fit_rows(bytes.as_slice()).map_err(|e| Failure::from(e).context(&what))?;
-        fit_model(&base, &rows, p_floor, rule)
+        fit_model_with(&base, &rows, &options)
             .map_err(|e| Failure::from(e).context(&format!("fitting {what}")))
     })?;
     Ok(PyModel {
         model,
         report: Some(report),
     })
+}
+
+/// One of a `[fit]` choice's names (as in scenario TOML), or a `ValueError` naming the option.
+fn choice<T: serde::de::DeserializeOwned>(option: &str, name: &str) -> PyResult<T> {
+    serde_json::from_value(serde_json::Value::String(name.to_owned()))
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("{option} = {name:?}: {e}")))
 }
 
 /// Adds the functions and class to the module.

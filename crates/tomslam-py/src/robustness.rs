@@ -7,8 +7,8 @@ use pyo3::prelude::*;
 use std::path::PathBuf;
 use tomslam::model::fit::W0Rule;
 use tomslam::pipeline::ReproduceConfig;
-use tomslam::scenario::Scenario;
 use tomslam::pipeline::robustness::{LOW_FLOOR, RobustnessConfig, robustness as run_robustness};
+use tomslam::scenario::Scenario;
 
 fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
     match factors

@@ -59,6 +59,23 @@ def test_fit_equals_cli_and_round_trips(cli, collected, tmp_path):
     assert c["w1"][i] == 0.0
 
 
+def test_fit_choices_equal_cli(cli, collected, tmp_path):
+    """The `[fit]` choices by their TOML names, as the CLI's flags give them."""
+    data, csv_path = collected
+    out = tmp_path / "margin.json"
+    cli("fit", csv_path, "--w0-quantile", 0.9, "--weighting", "relative",
+        "--continuous-floor", "--forward-margin", "--out", out)
+    got = tomslam.fit(data, w0_quantile=0.9, weighting="relative", floor="continuous",
+                      bound="forward_margin")
+    assert got == tomslam.Model.from_file(out)
+    assert '"floor": "continuous"' in got.to_json() and '"margin"' in got.to_json()
+    margins = [a.get("margin", 0.0) for a in json.loads(got.to_json())["actions"]]
+    assert [m > 0 for m in margins] == [n.startswith("fwd") for n in got.action_names]
+    for option, value in [("weighting", "heavy"), ("floor", "soft"), ("bound", "big")]:
+        with pytest.raises(ValueError, match=option):
+            tomslam.fit(data, **{option: value})
+
+
 def test_fit_on_simulation_steps_equals_cli(cli, tmp_path):
     cli("simulate", "--seed", 4, "--out", tmp_path / "run")
     cli("fit", tmp_path / "run" / "steps.csv", "--out", tmp_path / "m.json")

@@ -250,8 +250,12 @@ def fit(
     base: _ModelLike = None,
     p_floor: float = 0.0005,
     w0_quantile: Optional[float] = None,
+    weighting: str = "uniform",
+    floor: str = "paper",
+    bound: str = "constant",
 ) -> Model:
-    """Levenberg–Marquardt fit per action, as ``tomslam fit``."""
+    """Levenberg–Marquardt fit per action, as ``tomslam fit``; ``weighting``, ``floor`` and
+    ``bound`` are the choices of a scenario's ``[fit]``."""
 
 def solve(
     model: _ModelLike = None,
