@@ -37,6 +37,21 @@ fn bad_problem_parameters() {
         e.to_string().contains("fwd10") && e.to_string().contains("alpha"),
         "{e}"
     );
+    for (field, set) in [
+        (
+            "w1",
+            (|a: &mut tomslam::model::ActionModel| a.w1 = -0.1) as fn(&mut _),
+        ),
+        ("margin", |a| a.margin = f64::NAN),
+    ] {
+        let mut bad = m.clone();
+        set(&mut bad.actions[3]);
+        let e = Problem::new(bad, 0.015, 26.0, 0.0).unwrap_err();
+        assert!(
+            e.to_string().contains("fwd15") && e.to_string().contains(field),
+            "{e}"
+        );
+    }
     let pb = Problem::new(m, 0.015, 26.0, 0.0).unwrap();
     assert!(matches!(
         solve_certified(&pb, &SolveOptions { n_p: 1, n_d: None }),
