@@ -516,8 +516,8 @@ pub struct ActionFit {
     /// The admissibility margin `m_i` ([`BoundShape::ForwardMargin`]).
     #[serde(default)]
     pub margin: f64,
-    /// Share of the action's rows (all of them, below the floor too) whose `p_{k+1}` lies
-    /// within `f(p_k) ± (w_i0 + w_i1 p_k)` ([`coverage`]); `None` without rows.
+    /// Share of the action's rows (all of them, below the floor too) inside its bound
+    /// ([`coverage`]); `None` without rows.
     #[serde(default)]
     pub coverage: Option<f64>,
     /// The data `(p_k, p_{k+1})` used, for figures.
@@ -719,22 +719,30 @@ fn rows_per_action(base: &Model, rows: &[FitRow]) -> Result<Vec<Vec<[f64; 2]>>, 
 }
 
 /// The empirical coverage of a bound: the share of `data` rows `(p_k, p_{k+1})` with
-/// `|f(p_k) − p_{k+1}| ≤ w0 + w1 p_k`; `None` for no rows. A bound from
-/// [`W0Rule::Quantile`]`(q)` covers about the share `q` of the fitted rows, so the DP's worst
-/// case over `|w| ≤ w0`
-/// (eq. 16) is not a worst case for the other `1 − q`.
+/// `|f(p_k) − p_{k+1}| ≤ w0`; `None` for no rows. A bound from [`W0Rule::Quantile`]`(q)`
+/// covers about the share `q` of the fitted rows, so the DP's worst case over `|w| ≤ w0`
+/// (eq. 16) is not a worst case for the other `1 − q`. The one-sided bounds of
+/// [`BoundShape::ForwardProportional`] and [`BoundShape::ForwardMargin`] (an action with
+/// `w1 > 0` or a margin) count the rows that end at or under `f(p_k) + w1 p_k + m p_k`.
 pub fn coverage(action: &ActionModel, data: &[[f64; 2]]) -> Option<f64> {
     let map = &action.p_map;
     if data.is_empty() {
         return None;
     }
+    let one_sided = action.w1 > 0.0 || action.margin > 0.0;
     let inside = data
         .iter()
         // A few ulps of slack: `f(p) − p_next` rounds differently from the fit's residual
-        // `α p^β − (p_next − p)`, and the row that set `w0` must count as inside.
+        // `α p^β − (p_next − p)`, and the row that set the bound must count as inside.
         .filter(|d| {
             let slack = 8.0 * f64::EPSILON * d[0].abs().max(d[1].abs());
-            (map.eval(d[0]) - d[1]).abs() <= action.w_at(d[0]) + slack
+            let bound = action.w_at(d[0]) + action.margin * d[0] + slack;
+            let error = d[1] - map.eval(d[0]);
+            if one_sided {
+                error <= bound
+            } else {
+                error.abs() <= bound
+            }
         })
         .count();
     Some(inside as f64 / data.len() as f64)

@@ -57,7 +57,7 @@ pub struct FittedAction {
     pub w1: f64,
     /// `m_i`, the admissibility margin per unit `p` (0 without one).
     pub margin: f64,
-    /// Share of the action's transitions within `f(p_k) ± (w_i0 + w_i1 p_k)`.
+    /// Share of the action's transitions inside its bound ([`crate::model::fit::coverage`]).
     pub coverage: Option<f64>,
     /// Percentile 95 % intervals of α and β from the bootstrap over collection runs.
     pub bootstrap: Option<BootstrapCi>,

@@ -144,6 +144,15 @@ fn the_forward_margin_covers_its_quantile_and_leaves_a_law_from_the_start() {
                 .count();
             let share = under as f64 / rows.len() as f64;
             assert!(share >= 0.9, "{}: {share}", am.action.name);
+            // The report's coverage of a margin is this one-sided share, over all rows.
+            let reported = fitted
+                .report
+                .actions
+                .iter()
+                .find(|a| a.action == am.action.name)
+                .and_then(|a| a.coverage)
+                .unwrap();
+            assert!(reported > 0.85, "{}: coverage {reported}", am.action.name);
         } else if rows.iter().any(|t| t.p_k >= 0.002) {
             assert!(
                 rows.iter()
