@@ -179,10 +179,10 @@ fn p_successors(problem: &Problem, ps: &[f64]) -> Vec<Vec<Option<(usize, f64)>>>
                     if !am.action.allowed(h) {
                         return None;
                     }
-                    let mag = am.p_map.eval(p.abs()) + am.w_at(p.abs());
-                    if mag + am.margin * p.abs() > delta {
+                    if !am.admissible_at(p.abs(), delta) {
                         return None;
                     }
+                    let mag = am.p_map.eval(p.abs()) + am.w_at(p.abs());
                     let signed = am.action.heading_after(h).sign() * mag;
                     Some(interp(ps, signed))
                 })

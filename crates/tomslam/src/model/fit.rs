@@ -628,7 +628,8 @@ pub fn fit_model_with(
             (None, (0.0, 0.0, 0.0), PMap::Identity)
         } else {
             let f = fit_power_law_weighted(&name, &x, &y, None, weighting)?;
-            let errors: Vec<(f64, f64)> = x.iter().copied().zip(f.residuals.clone()).collect();
+            let errors: Vec<(f64, f64)> =
+                x.iter().copied().zip(f.residuals.iter().copied()).collect();
             let map = PMap::PowerLaw {
                 alpha: f.alpha,
                 beta: f.beta,

@@ -9,6 +9,7 @@ use super::plot::heatmap::{law_heatmaps, write_heatmap};
 use super::plot::timeseries::{Panel, Series, TimeSeriesFigure};
 use super::{ReportError, write_atomic};
 use crate::mission::MissionLog;
+use crate::model::fit::BoundShape;
 use crate::pipeline::{
     ControllerKey, FittedAction, PAPER_DP_TIME_S, PAPER_HEURISTIC_TIME_S, ReproduceArtefacts,
     ReproduceResults, Timings,
@@ -157,7 +158,7 @@ pub fn blocks(scenario: &Scenario, r: &ReproduceResults, timings: &Timings) -> V
     results_section(&mut b, r);
     planner_section(&mut b, r, timings);
     figures_section(&mut b, r);
-    fit_section(&mut b, r);
+    fit_section(&mut b, scenario, r);
     dp_section(&mut b, r);
     sweep_section(&mut b, r);
     scenario_section(&mut b, scenario);
@@ -331,13 +332,13 @@ fn figures_section(b: &mut Vec<Block>, r: &ReproduceResults) {
     ));
 }
 
-fn fit_section(b: &mut Vec<Block>, r: &ReproduceResults) {
+fn fit_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceResults) {
     let c = &r.config.collect;
     b.push(Block::Heading(2, "Fitted error-growth models".to_owned()));
     b.push(Block::Para(format!(
         "{} transitions from {} SLAM runs (protocol: every forward/backward speed pair, {} seed(s) each, {} decision steps per run, turning back above {}·δ and forward again below {}·δ). α is in magnitude form: negative where an action shrinks |p| — the paper's backward coefficients are shown negated for comparison. Rotations keep |p| (the paper's f_9(p) = −p). {} The coverage column is the share of the action's transitions that lie inside f(p_k) ± w_0 (for a bound w_1 p or a margin m p, one-sided: that end at or under f(p_k) + (w_1 + m) p_k), so the bound is exceeded by the rest. The LM intervals assume independent errors; the bootstrap intervals resample whole collection runs with replacement ({} replicates, refitting every action): where they are wider, consecutive transitions of a run are not independent (they share the run's map).",
         r.transitions, r.collection_runs, c.seeds_per_pair, c.steps_per_run, c.upper_factor, c.lower_factor,
-        bound_rule(r),
+        bound_rule(scenario, r),
         r.config.bootstrap
     )));
     b.push(fit_table(&r.fit));
@@ -608,40 +609,33 @@ fn paper_solver_item(r: &ReproduceResults) -> String {
     }
 }
 
-/// How the fit chose the model-error bounds, in words.
-fn bound_rule(r: &ReproduceResults) -> String {
+/// How the fit chose the model-error bounds (the scenario's `[fit] bound`), in words.
+fn bound_rule(scenario: &Scenario, r: &ReproduceResults) -> String {
     let of = match r.config.w0_rule {
         crate::model::fit::W0Rule::MaxAbs => "the largest".to_owned(),
         crate::model::fit::W0Rule::Quantile(q) => format!("the {q} quantile"),
     };
-    if r.fit.iter().any(|f| f.margin > 0.0) {
-        format!(
+    match scenario.fit.bound {
+        BoundShape::ForwardMargin => format!(
             "There is no model-error bound (w = 0, the paper's w_i0 = 0); each forward action is admissible at p only if f(p) + m p ≤ δ, with m {of} of its upward errors (p_k+1 − f(p_k)) / p_k; backing up and rotating, which lowered p in every collected transition, get no margin."
-        )
-    } else if r.fit.iter().any(|f| f.w1 > 0.0) {
-        format!(
-            "Each forward action's bound is w ≤ w_1 p with w_1 {of} of its upward errors (p_k+1 − f(p_k)) / p_k, and w_0 = 0; backing up and rotating, which lowered p in every collected transition, get no bound."
-        )
-    } else {
-        format!(
+        ),
+        BoundShape::ForwardProportional => format!(
+            "Each forward action's bound is w ≤ w_1 p with w_1 {of} of its upward errors (p_k+1 − f(p_k)) / p_k, and w_0 = 0 as in the paper; backing up and rotating, which lowered p in every collected transition, get no bound."
+        ),
+        BoundShape::Constant => format!(
             "Each w_0 is {of} of the action's absolute model errors (for rotations, of the observed changes |p_k+1 − p_k|)."
-        )
+        ),
     }
 }
 
 /// The model-error bounds against the paper's `w_i0 = 0`, what they do to the progress ratio,
 /// and how far the DP law in SLAM is from its value on the model.
-fn bounds_items(r: &ReproduceResults) -> Vec<String> {
+fn bounds_items(scenario: &Scenario, r: &ReproduceResults) -> Vec<String> {
     let mut items = Vec::new();
     let rule = match r.config.w0_rule {
-        _ if r.fit.iter().any(|f| f.margin > 0.0) => format!(
-            "w_i0 = 0 as in the paper, plus an admissibility margin proportional to p on the forward actions. {}",
-            bound_rule(r).trim_end_matches('.')
-        ),
-        _ if r.fit.iter().any(|f| f.w1 > 0.0) => format!(
-            "w_i0 = 0 as in the paper, plus a bound proportional to p on the forward actions only. {}",
-            bound_rule(r).trim_end_matches('.')
-        ),
+        _ if scenario.fit.bound != BoundShape::Constant => {
+            bound_rule(scenario, r).trim_end_matches('.').to_owned()
+        }
         crate::model::fit::W0Rule::Quantile(0.0) => {
             "w_i0 = 0, the paper's own assumption (Section IV-A)".to_owned()
         }
@@ -739,7 +733,7 @@ fn differences_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceRes
             h.stats.rotations_mean, h.stats.time_mean_s
         ));
     }
-    items.extend(bounds_items(r));
+    items.extend(bounds_items(scenario, r));
     items.extend([
         paper_solver_item(r),
         "The paper's heuristic checks p only when an action ends, so it passes δ before turning back; its share of steps with p > δ is in the table. The DP law keeps p ≤ δ on the model, and in SLAM up to the model's error.".to_owned(),

@@ -95,17 +95,7 @@ pub(super) fn lower_from_raw_upper(
 /// The image of each lower cell `[p_a, p_{a+1}]` (last node: `{δ}`) under `f + w_i1 p`: the
 /// worst outcomes `f(p) + w_i0 + w_i1 p` lie in `[inf + w_i0, sup + w_i0]`.
 pub fn lower_cell_images(grid: &Grid, am: &ActionModel) -> Vec<(f64, f64)> {
-    let n = grid.n_p();
-    (0..n)
-        .map(|a| {
-            let lo = grid.p_nodes[a];
-            let hi = grid.p_nodes[(a + 1).min(n - 1)];
-            (
-                am.p_map.inf_on(lo, hi) + am.w1 * lo,
-                am.p_map.sup_on(lo, hi) + am.w1 * hi,
-            )
-        })
-        .collect()
+    lower_from_raw_upper(grid, am, &raw_upper_images(grid, am))
 }
 
 #[inline(never)]
