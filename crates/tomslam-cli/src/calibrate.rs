@@ -16,7 +16,7 @@ pub struct CalibrateArgs {
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Knobs to fit, comma-separated: v_var_per_speed, w_var_per_speed, speed_noise_scale,
-    /// floor_noise_scale, sensor_noise_scale, max_range, fin_depth_scale.
+    /// floor_noise_scale, sensor_noise_scale, max_range, fin_depth_scale, fuse_min_travel.
     #[arg(
         long,
         default_value = "v_var_per_speed,w_var_per_speed,speed_noise_scale,floor_noise_scale,max_range"

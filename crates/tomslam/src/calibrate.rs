@@ -61,11 +61,13 @@ pub enum Knob {
     /// Factor on the depth of the beacon-recess fins (walls shorter than 1 m), relative to the
     /// base; below 0.01 the fins are removed.
     FinDepthScale,
+    /// `filter.fuse_min_travel_m` (m): the travel after which the filter fuses the next scan.
+    FuseMinTravel,
 }
 
 impl Knob {
     /// Every knob.
-    pub const ALL: [Knob; 7] = [
+    pub const ALL: [Knob; 8] = [
         Knob::VVarPerSpeed,
         Knob::WVarPerSpeed,
         Knob::SpeedNoiseScale,
@@ -73,6 +75,7 @@ impl Knob {
         Knob::SensorNoiseScale,
         Knob::MaxRange,
         Knob::FinDepthScale,
+        Knob::FuseMinTravel,
     ];
 
     /// The knob's name on the command line and in results.
@@ -85,6 +88,7 @@ impl Knob {
             Knob::SensorNoiseScale => "sensor_noise_scale",
             Knob::MaxRange => "max_range",
             Knob::FinDepthScale => "fin_depth_scale",
+            Knob::FuseMinTravel => "fuse_min_travel",
         }
     }
 
@@ -110,6 +114,7 @@ impl Knob {
             Knob::SensorNoiseScale => "factor on sensor.sigma_range_m and sensor.sigma_bearing_deg",
             Knob::MaxRange => "sensor.max_range_m (m)",
             Knob::FinDepthScale => "factor on the depth of the beacon-recess fins",
+            Knob::FuseMinTravel => "filter.fuse_min_travel_m (m)",
         }
     }
 
@@ -121,6 +126,7 @@ impl Knob {
             Knob::SpeedNoiseScale | Knob::FloorNoiseScale | Knob::SensorNoiseScale => [1e-3, 10.0],
             Knob::MaxRange => [1.0, 50.0],
             Knob::FinDepthScale => [0.0, 1.6],
+            Knob::FuseMinTravel => [0.005, 2.0],
         }
     }
 
@@ -139,6 +145,7 @@ impl Knob {
             | Knob::SensorNoiseScale
             | Knob::FinDepthScale => 1.0,
             Knob::MaxRange => 20.0,
+            Knob::FuseMinTravel => 0.1,
         }
     }
 
@@ -148,6 +155,7 @@ impl Knob {
             Knob::VVarPerSpeed => base.robot.sigma_v_var_per_speed_m_per_s,
             Knob::WVarPerSpeed => base.robot.sigma_w_var_per_speed_deg2_per_s_m,
             Knob::MaxRange => base.sensor.max_range_m,
+            Knob::FuseMinTravel => base.filter.fuse_min_travel_m,
             Knob::SpeedNoiseScale
             | Knob::FloorNoiseScale
             | Knob::SensorNoiseScale
@@ -177,6 +185,7 @@ impl Knob {
             Knob::FinDepthScale => {
                 config.world.walls = scale_fins(&base.world.walls, value);
             }
+            Knob::FuseMinTravel => config.filter.fuse_min_travel_m = value,
         }
     }
 }
@@ -256,7 +265,7 @@ impl CalibrateOptions {
 pub enum CalibrateError {
     /// A knob name that does not exist.
     #[error(
-        "unknown knob `{0}`; use v_var_per_speed, w_var_per_speed, speed_noise_scale, floor_noise_scale, sensor_noise_scale, max_range or fin_depth_scale"
+        "unknown knob `{0}`; use v_var_per_speed, w_var_per_speed, speed_noise_scale, floor_noise_scale, sensor_noise_scale, max_range, fin_depth_scale or fuse_min_travel"
     )]
     UnknownKnob(String),
     /// An option out of range.

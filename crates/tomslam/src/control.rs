@@ -8,6 +8,7 @@
 
 use crate::action::{Action, Heading, Motion};
 use crate::ekf::EkfSlam;
+use crate::ekf::gate::FusionGate;
 use serde::Serialize;
 
 /// What a controller sees at a decision step.
@@ -28,6 +29,9 @@ pub struct DecisionContext<'a> {
     pub actions: &'a [Action],
     /// The filter, for controllers that look at more than `p_k`.
     pub filter: &'a EkfSlam,
+    /// The odometry since the filter's last fused scan ([`crate::ekf::gate`]), for controllers
+    /// that predict the filter.
+    pub gate: FusionGate,
 }
 
 impl DecisionContext<'_> {

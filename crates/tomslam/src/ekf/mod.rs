@@ -83,6 +83,7 @@
 //! Both variants cost the same per scan (`benches/ekf.rs`, group `ekf_scan_period`).
 
 mod augment;
+pub mod gate;
 mod predict;
 mod update;
 

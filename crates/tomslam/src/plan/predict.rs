@@ -2,6 +2,7 @@
 //! [`EkfSlam::predict`] / [`EkfSlam::update`] (no second copy of the equations).
 
 use crate::action::Heading;
+use crate::ekf::gate::{FusionGate, GateThresholds};
 use crate::ekf::{EkfError, EkfSlam};
 use crate::geometry::Pose2;
 use crate::mission::steer;
@@ -50,6 +51,8 @@ pub struct PlanState {
     pub heading: Heading,
     /// Ticks of `dt` since the start of the mission.
     pub tick: u64,
+    /// Odometry since the last fused scan ([`crate::ekf::gate`]; zero when the gate is open).
+    pub gate: FusionGate,
 }
 
 /// Ticks between scans, `round(sensor.period_s / dt)` (at least 1), as in the closed loop.
@@ -145,6 +148,7 @@ impl PlanState {
             d_m: scenario.d0_m(),
             heading: Heading::TowardGoal,
             tick: 0,
+            gate: FusionGate::default(),
         })
     }
 
@@ -162,7 +166,8 @@ impl PlanState {
     /// loop runs it with noise-free motion: per `dt` tick the filter predicts with the
     /// steering rate of [`steer`] on the mean while driving (the nominal rate while rotating),
     /// and every `scan_every` ticks (counting from the mission start, so the phase carries
-    /// over) it fuses the [`predicted_scan`]. At the end the robot mean is put on the path at
+    /// over) it fuses the [`predicted_scan`] if the scenario's motion gate lets it through
+    /// ([`crate::ekf::gate`], the same gate on the same velocities). At the end the robot mean is put on the path at
     /// the new `d` ([`nominal_pose`]), so that it depends on the decision node only.
     ///
     /// The action is not checked against the heading; the search and the controller only
@@ -176,9 +181,11 @@ impl PlanState {
         let a = &scenario.actions[action];
         let dt = scenario.robot.dt_s;
         let every = scan_every(scenario);
+        let thresholds = GateThresholds::of(&scenario.filter);
         let mut filter = self.filter.clone();
         let (v, w_nominal) = a.velocity();
         let mut tick = self.tick;
+        let mut gate = self.gate;
         for _ in 0..action_ticks(scenario, action) {
             let w = if a.is_rotation() {
                 w_nominal
@@ -186,10 +193,12 @@ impl PlanState {
                 steer(scenario, &filter.pose(), self.heading)
             };
             filter.predict(v, w, dt, &scenario.robot.noise);
+            gate.advance(&thresholds, v, w, dt);
             tick += 1;
-            if tick.is_multiple_of(every) {
+            if tick.is_multiple_of(every) && gate.due(&thresholds) {
                 let obs = predicted_scan(scenario, &filter, prior);
                 filter.update(&obs, &scenario.sensor, scenario.association)?;
+                gate.fused();
             }
         }
         let d_m = self.d_m + a.delta_d_m();
@@ -200,6 +209,7 @@ impl PlanState {
             d_m,
             heading,
             tick,
+            gate,
         })
     }
 }

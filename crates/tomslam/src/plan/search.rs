@@ -4,6 +4,7 @@
 use super::dominance::{canonical_permutation, loewner_le, permuted};
 use super::predict::{PlanState, PriorMap, action_ticks, scan_every};
 use crate::action::{Heading, Motion};
+use crate::ekf::gate::FusionGate;
 use crate::scenario::Scenario;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -376,8 +377,9 @@ impl Label {
     }
 }
 
-/// Dominance key: decision node (distance offset, heading, tick phase) and mapped set.
-type NodeKey = (i64, usize, u64, Vec<usize>);
+/// Dominance key: decision node (distance offset, heading, tick phase, the motion gate's
+/// odometry since the last fused scan) and mapped set.
+type NodeKey = (i64, usize, u64, FusionGate, Vec<usize>);
 
 /// Shared, read-only context of one search.
 struct Ctx<'a> {
@@ -476,42 +478,56 @@ impl Ctx<'_> {
 }
 
 /// The predictive turn-back heuristic, for an incumbent when no forward-only mix is feasible:
-/// for each speed with a forward and a backward action and a few return levels, drive forward
-/// while the next predicted step stays within `δ − margin`, otherwise rotate, back up until
-/// the predicted `p` is below the return level (or the start is reached), rotate and go on.
-/// The fastest plan that reaches the destination is returned; each setting stops after
-/// `max_actions` actions.
+/// for each forward action, each backward action, a few turn levels and a few return levels
+/// (fractions of `δ − margin`), drive forward while the next predicted step stays
+/// within the turn level, otherwise rotate, back up until the predicted `p` is below the
+/// return level (or the start is reached), rotate and go on. A turn level under the limit
+/// leaves room for the rotation, which raises `p` too. The fastest plan that reaches the
+/// destination is returned; each setting stops after `max_actions` actions.
 fn turn_back(ctx: &Ctx<'_>, max_actions: usize, predictions: &mut usize) -> Option<Plan> {
     let scenario = ctx.scenario;
     let n = scenario.actions.len();
     let rotation = (0..n)
         .filter(|&i| ctx.info[i].rotation)
         .min_by_key(|&i| (ctx.info[i].ticks, i))?;
-    let mut best: Option<Plan> = None;
+    let backward: Vec<usize> = (0..n)
+        .filter(|&b| matches!(scenario.actions[b].motion, Motion::Backward { .. }))
+        .collect();
+    let mut settings = Vec::new();
     for f in (0..n).filter(|&i| ctx.info[i].forward) {
-        let speed = scenario.actions[f].delta_d_m().abs() / scenario.actions[f].duration_s;
-        let back = (0..n).find(|&b| {
-            let a = &scenario.actions[b];
-            matches!(a.motion, Motion::Backward { .. })
-                && (a.delta_d_m() / a.duration_s - speed).abs() < 1e-9
-        });
-        let Some(back) = back else { continue };
-        for level in [0.3, 0.5, 0.7] {
-            let moves = (f, back, rotation, level * ctx.limit);
-            if let Some(p) = turn_back_rollout(ctx, moves, max_actions, predictions)
-                && best.as_ref().is_none_or(|b| p.duration_s < b.duration_s)
-            {
-                best = Some(p);
+        for upper in [1.0, 0.9] {
+            for &back in &backward {
+                for level in [0.3, 0.5, 0.7] {
+                    settings.push((f, back, rotation, upper * ctx.limit, level * ctx.limit));
+                }
             }
+        }
+    }
+    // Independent rollouts, in parallel; the fastest wins, the first setting on a tie.
+    let results: Vec<(Option<Plan>, usize)> = settings
+        .into_par_iter()
+        .map(|moves| {
+            let mut count = 0;
+            let plan = turn_back_rollout(ctx, moves, max_actions, &mut count);
+            (plan, count)
+        })
+        .collect();
+    let mut best: Option<Plan> = None;
+    for (plan, count) in results {
+        *predictions += count;
+        if let Some(p) = plan
+            && best.as_ref().is_none_or(|b| p.duration_s < b.duration_s)
+        {
+            best = Some(p);
         }
     }
     best
 }
 
-/// One setting of [`turn_back`]: `(forward, backward, rotation, return level)`.
+/// One setting of [`turn_back`]: `(forward, backward, rotation, turn level, return level)`.
 fn turn_back_rollout(
     ctx: &Ctx<'_>,
-    (fwd, back, rotation, lower): (usize, usize, usize, f64),
+    (fwd, back, rotation, upper, lower): (usize, usize, usize, f64, f64),
     max_actions: usize,
     predictions: &mut usize,
 ) -> Option<Plan> {
@@ -536,9 +552,11 @@ fn turn_back_rollout(
         let just_rotated = actions.last() == Some(&rotation);
         let next = match state.heading {
             Heading::TowardGoal => match try_step(fwd, &state, predictions) {
-                Some(n) => Some((fwd, n)),
-                None if just_rotated => None,
-                None => try_step(rotation, &state, predictions).map(|n| (rotation, n)),
+                Some(n) if n.p(scenario) <= upper || just_rotated || ctx.reached(&n) => {
+                    Some((fwd, n))
+                }
+                _ if just_rotated => None,
+                _ => try_step(rotation, &state, predictions).map(|n| (rotation, n)),
             },
             Heading::TowardStart => {
                 let at_start = !ctx.within_limits(back, state.d_m, state.tick);
@@ -915,7 +933,7 @@ fn node_key(ctx: &Ctx<'_>, off: i64, s: &PlanState) -> NodeKey {
         .copied()
         .collect();
     mapped.sort_unstable();
-    (off, s.heading.index(), s.tick % ctx.every, mapped)
+    (off, s.heading.index(), s.tick % ctx.every, s.gate, mapped)
 }
 
 /// Inserts `label` unless a label at its node dominates it; removes the labels it

@@ -2,7 +2,7 @@
 //! [`Scenario`]: every number finite and in range, with errors naming the field, the value and
 //! what would be valid.
 
-use super::config::{ActionConfig, ActionKind, AssociationConfig, ScenarioConfig};
+use super::config::{ActionConfig, ActionKind, AssociationConfig, FilterConfig, ScenarioConfig};
 use super::{Robot, Scenario, ScenarioError, Steering, Task};
 use crate::action::{Action, Motion};
 use crate::geometry::{Polyline, Segment};
@@ -165,13 +165,31 @@ impl ScenarioConfig {
             actions: actions(self)?,
             task,
             collect: self.collect.clone(),
-            // `[filter]` holds only an enum, which serde has already checked.
-            filter: self.filter,
+            filter: filter(self)?,
             fit: self.fit,
         };
         limits(&scenario)?;
         Ok(scenario)
     }
+}
+
+/// `[filter]`: the enum serde has checked, and fusion thresholds that are finite, not negative
+/// and below a corridor's length (or a full turn).
+fn filter(c: &ScenarioConfig) -> Result<FilterConfig, ScenarioError> {
+    let f = c.filter;
+    at_most(
+        "filter.fuse_min_travel_m",
+        non_negative("filter.fuse_min_travel_m", f.fuse_min_travel_m)?,
+        1000.0,
+        "a scan fused only every kilometre",
+    )?;
+    at_most(
+        "filter.fuse_min_turn_deg",
+        non_negative("filter.fuse_min_turn_deg", f.fuse_min_turn_deg)?,
+        360.0,
+        "more than a full turn",
+    )?;
+    Ok(f)
 }
 
 /// `[world]`: finite wall ends and beacons, at least one beacon.

@@ -12,6 +12,7 @@ mod ekf_sim;
 mod ekf_update;
 // Closed loop and behaviour of the default scenario.
 mod behaviour;
+mod fusion_gate;
 mod mission;
 // Data collection, error-growth models and their fit.
 mod bounds;

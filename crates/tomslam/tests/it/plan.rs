@@ -208,6 +208,60 @@ fn search_matches_brute_force_on_short_instances() {
     assert!(infeasible_seen, "no infeasible instance was checked");
 }
 
+/// (b') With the motion gate on (fuse a scan only after 0.1 m of travel), the gate's count is
+/// part of the dominance key: the search still finds the brute-force optimum, and the gate
+/// changes the answer (standing still earns nothing, so some δ that the open gate can meet
+/// by rotating on the spot become infeasible or slower).
+#[test]
+fn search_matches_brute_force_with_a_motion_gate() {
+    let gated = |delta: f64| {
+        let mut s = short(delta);
+        s.filter.fuse_min_travel_m = 0.1;
+        s
+    };
+    let flat_out = {
+        let s = gated(1.0);
+        let start = PlanState::start(&s).unwrap();
+        let fwd15 = s.action_index("fwd15").unwrap();
+        predict_sequence(&s, &start, &[fwd15; 3], PriorMap::Scenario)
+            .unwrap()
+            .into_iter()
+            .fold(0.0, f64::max)
+    };
+    let mut differs = false;
+    for delta in [0.5, 0.3, 0.2, 0.1].map(|f| f * flat_out) {
+        let s = gated(delta);
+        let start = PlanState::start(&s).unwrap();
+        let brute = brute_force(&s, &start, delta, 0).map(|t| t as f64 * s.robot.dt_s);
+        let open = {
+            let s = short(delta);
+            let start = PlanState::start(&s).unwrap();
+            brute_force(&s, &start, delta, 0).map(|t| t as f64 * s.robot.dt_s)
+        };
+        differs |= brute != open;
+        let options = PlanOptions {
+            prior_map: PriorMap::Scenario,
+            max_expansions: 1_000_000,
+            ..PlanOptions::default()
+        };
+        let report = plan(&s, &start, &options, None).unwrap();
+        match (&report.outcome, brute) {
+            (PlanOutcome::Optimal { plan }, Some(b)) => {
+                assert!(
+                    (plan.duration_s - b).abs() < 1e-9,
+                    "δ {delta}: {plan:?} vs {b}"
+                );
+            }
+            (PlanOutcome::Infeasible, None) => {}
+            (o, b) => panic!("δ {delta}: search {o:?}, brute force {b:?}"),
+        }
+    }
+    assert!(
+        differs,
+        "the gate changed no optimum: the test has no power"
+    );
+}
+
 /// A state with its covariance lowered by zero-innovation observations (`a`) and one with it
 /// raised by process noise while standing still (`b`): same mean, `P_a ⪯ P_b`.
 fn ordered_pair(s: &Scenario, prefix: &[usize], idle_dt: &[f64]) -> (PlanState, PlanState) {
@@ -282,6 +336,7 @@ fn ctx_of<'a>(s: &'a Scenario, st: &'a PlanState, step: usize) -> DecisionContex
         delta: s.task.delta,
         actions: &s.actions,
         filter: &st.filter,
+        gate: st.gate,
     }
 }
 
