@@ -29,9 +29,9 @@ pub struct DecisionContext<'a> {
     pub actions: &'a [Action],
     /// The filter, for controllers that look at more than `p_k`.
     pub filter: &'a EkfSlam,
-    /// The odometry since the filter's last fused scan ([`crate::ekf::gate`]), for controllers
-    /// that predict the filter.
-    pub gate: FusionGate,
+    /// The filter's viewpoint gate ([`crate::ekf::gate`]), for controllers that predict the
+    /// filter.
+    pub gate: &'a FusionGate,
 }
 
 impl DecisionContext<'_> {

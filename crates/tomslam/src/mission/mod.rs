@@ -1,12 +1,13 @@
 //! The closed loop (Sections II-C and IV-C): at each decision step a controller picks an
 //! action from `p_k`, `d_k` and the heading; the action runs for its duration while the true
 //! robot moves, the filter predicts every `dt` and fuses a scan every sensor period (those the
-//! scenario's motion gate lets through, [`crate::ekf::gate`]; by default all); the loop
+//! observations the scenario's viewpoint gate lets through, [`crate::ekf::gate`]; by default
+//! all); the loop
 //! stops when the destination is reached (`d ≤ 0`) or at the time limit, which is a failure.
 
 use crate::action::Heading;
 use crate::control::{Controller, DecisionContext};
-use crate::ekf::gate::{FusionGate, GateThresholds};
+use crate::ekf::gate::{FusionGate, GateThreshold};
 use crate::ekf::{EkfError, EkfSlam, LandmarkEstimate};
 use crate::geometry::{Pose2, wrap_angle};
 use crate::scenario::{DistanceSource, Scenario};
@@ -248,8 +249,8 @@ struct Loop<'a> {
     /// Integration steps of `dt` since the start.
     tick: u64,
     scan_every: u64,
-    /// Which scans the filter fuses ([`crate::ekf::gate`]).
-    gate_thresholds: GateThresholds,
+    /// Which observations the filter fuses ([`crate::ekf::gate`]).
+    gate_threshold: GateThreshold,
     gate: FusionGate,
     heading: Heading,
     d_commanded: f64,
@@ -301,7 +302,7 @@ impl<'a> Loop<'a> {
             ekf: EkfSlam::with_jacobians(start_pose, Matrix3::zeros(), scenario.filter.jacobians),
             tick: 0,
             scan_every: (scenario.sensor.period_s / dt).round().max(1.0) as u64,
-            gate_thresholds: GateThresholds::of(&scenario.filter),
+            gate_threshold: GateThreshold::of(&scenario.filter),
             gate: FusionGate::default(),
             heading: Heading::TowardGoal,
             d_commanded: scenario.d0_m(),
@@ -315,9 +316,8 @@ impl<'a> Loop<'a> {
         self.tick as f64 * self.scenario.robot.dt_s
     }
 
-    /// One scan of the true world, fused by the filter; the gate starts counting anew.
+    /// One scan of the true world, fused by the filter (the observations the gate admits).
     fn scan(&mut self) -> Result<(), MissionError> {
-        self.gate.fused();
         let s = self.scenario;
         let time_s = self.time_s();
         let obs = scan(
@@ -326,9 +326,10 @@ impl<'a> Loop<'a> {
             &self.truth_sensor,
             &mut self.sensor_rng,
         );
+        let fused = self.gate.select(&self.gate_threshold, obs.clone());
         let report = self
             .ekf
-            .update(&obs, &self.filter_sensor, s.association)
+            .update(&fused, &self.filter_sensor, s.association)
             .map_err(|source| MissionError::Filter { time_s, source })?;
         self.check_health()?;
         self.max_p_scan = self
@@ -424,7 +425,7 @@ impl<'a> Loop<'a> {
             delta: s.task.delta,
             actions: &s.actions,
             filter: &self.ekf,
-            gate: self.gate,
+            gate: &self.gate,
         };
         let index = match controller.choose(&ctx) {
             Ok(i) => i,
@@ -467,9 +468,9 @@ impl<'a> Loop<'a> {
             self.robot
                 .step(v, w, dt, &self.truth_noise, &mut self.motion_rng);
             self.ekf.predict(v, w, dt, &self.filter_noise);
-            self.gate.advance(&self.gate_thresholds, v, w, dt);
+            self.gate.advance(&self.gate_threshold, v, dt);
             self.tick += 1;
-            if self.tick.is_multiple_of(self.scan_every) && self.gate.due(&self.gate_thresholds) {
+            if self.tick.is_multiple_of(self.scan_every) {
                 self.scan()?;
             }
         }

@@ -123,7 +123,7 @@ impl Controller for Planner {
             d_m: ctx.d_m,
             heading: ctx.heading,
             tick: (ctx.time_s / dt).round().max(0.0) as u64,
-            gate: ctx.gate,
+            gate: ctx.gate.clone(),
         };
         let warm = std::mem::take(&mut self.remaining);
         let mut options = self.options.clone();

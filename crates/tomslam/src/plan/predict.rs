@@ -2,7 +2,7 @@
 //! [`EkfSlam::predict`] / [`EkfSlam::update`] (no second copy of the equations).
 
 use crate::action::Heading;
-use crate::ekf::gate::{FusionGate, GateThresholds};
+use crate::ekf::gate::{FusionGate, GateThreshold};
 use crate::ekf::{EkfError, EkfSlam};
 use crate::geometry::Pose2;
 use crate::mission::steer;
@@ -51,7 +51,8 @@ pub struct PlanState {
     pub heading: Heading,
     /// Ticks of `dt` since the start of the mission.
     pub tick: u64,
-    /// Odometry since the last fused scan ([`crate::ekf::gate`]; zero when the gate is open).
+    /// The viewpoint gate's odometry and per-beacon record ([`crate::ekf::gate`]; empty when
+    /// the gate is open).
     pub gate: FusionGate,
 }
 
@@ -141,14 +142,18 @@ impl PlanState {
     pub fn start(scenario: &Scenario) -> Result<Self, EkfError> {
         let pose = nominal_pose(scenario, scenario.d0_m(), Heading::TowardGoal);
         let mut filter = EkfSlam::with_jacobians(pose, Matrix3::zeros(), scenario.filter.jacobians);
-        let obs = predicted_scan(scenario, &filter, PriorMap::Scenario);
+        let mut gate = FusionGate::default();
+        let obs = gate.select(
+            &GateThreshold::of(&scenario.filter),
+            predicted_scan(scenario, &filter, PriorMap::Scenario),
+        );
         filter.update(&obs, &scenario.sensor, scenario.association)?;
         Ok(Self {
             filter,
             d_m: scenario.d0_m(),
             heading: Heading::TowardGoal,
             tick: 0,
-            gate: FusionGate::default(),
+            gate,
         })
     }
 
@@ -166,8 +171,8 @@ impl PlanState {
     /// loop runs it with noise-free motion: per `dt` tick the filter predicts with the
     /// steering rate of [`steer`] on the mean while driving (the nominal rate while rotating),
     /// and every `scan_every` ticks (counting from the mission start, so the phase carries
-    /// over) it fuses the [`predicted_scan`] if the scenario's motion gate lets it through
-    /// ([`crate::ekf::gate`], the same gate on the same velocities). At the end the robot mean is put on the path at
+    /// over) it fuses the observations of the [`predicted_scan`] that the scenario's
+    /// viewpoint gate admits ([`crate::ekf::gate`], the same gate on the same velocities). At the end the robot mean is put on the path at
     /// the new `d` ([`nominal_pose`]), so that it depends on the decision node only.
     ///
     /// The action is not checked against the heading; the search and the controller only
@@ -181,11 +186,11 @@ impl PlanState {
         let a = &scenario.actions[action];
         let dt = scenario.robot.dt_s;
         let every = scan_every(scenario);
-        let thresholds = GateThresholds::of(&scenario.filter);
+        let threshold = GateThreshold::of(&scenario.filter);
         let mut filter = self.filter.clone();
         let (v, w_nominal) = a.velocity();
         let mut tick = self.tick;
-        let mut gate = self.gate;
+        let mut gate = self.gate.clone();
         for _ in 0..action_ticks(scenario, action) {
             let w = if a.is_rotation() {
                 w_nominal
@@ -193,12 +198,11 @@ impl PlanState {
                 steer(scenario, &filter.pose(), self.heading)
             };
             filter.predict(v, w, dt, &scenario.robot.noise);
-            gate.advance(&thresholds, v, w, dt);
+            gate.advance(&threshold, v, dt);
             tick += 1;
-            if tick.is_multiple_of(every) && gate.due(&thresholds) {
-                let obs = predicted_scan(scenario, &filter, prior);
+            if tick.is_multiple_of(every) {
+                let obs = gate.select(&threshold, predicted_scan(scenario, &filter, prior));
                 filter.update(&obs, &scenario.sensor, scenario.association)?;
-                gate.fused();
             }
         }
         let d_m = self.d_m + a.delta_d_m();

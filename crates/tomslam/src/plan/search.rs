@@ -4,7 +4,7 @@
 use super::dominance::{canonical_permutation, loewner_le, permuted};
 use super::predict::{PlanState, PriorMap, action_ticks, scan_every};
 use crate::action::{Heading, Motion};
-use crate::ekf::gate::FusionGate;
+use crate::ekf::gate::GateThreshold;
 use crate::scenario::Scenario;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -377,9 +377,9 @@ impl Label {
     }
 }
 
-/// Dominance key: decision node (distance offset, heading, tick phase, the motion gate's
-/// odometry since the last fused scan) and mapped set.
-type NodeKey = (i64, usize, u64, FusionGate, Vec<usize>);
+/// Dominance key: decision node (distance offset, heading, tick phase, the viewpoint gate's
+/// [`FusionGate::key`]) and mapped set.
+type NodeKey = (i64, usize, u64, Vec<u64>, Vec<usize>);
 
 /// Shared, read-only context of one search.
 struct Ctx<'a> {
@@ -389,6 +389,7 @@ struct Ctx<'a> {
     limit: f64,
     info: Vec<ActionInfo>,
     every: u64,
+    gate: GateThreshold,
     time_limit_ticks: u64,
 }
 
@@ -483,7 +484,8 @@ impl Ctx<'_> {
 /// within the turn level, otherwise rotate, back up until the predicted `p` is below the
 /// return level (or the start is reached), rotate and go on. A turn level under the limit
 /// leaves room for the rotation, which raises `p` too. The fastest plan that reaches the
-/// destination is returned; each setting stops after `max_actions` actions.
+/// destination is returned; a setting stops after `max_actions` actions, or when it turns
+/// back no nearer the destination than the time before.
 fn turn_back(ctx: &Ctx<'_>, max_actions: usize, predictions: &mut usize) -> Option<Plan> {
     let scenario = ctx.scenario;
     let n = scenario.actions.len();
@@ -535,6 +537,7 @@ fn turn_back_rollout(
     let mut state = ctx.root.clone();
     let mut actions = Vec::new();
     let mut record = vec![(state.p(scenario), state.d_m, state.heading, state.tick)];
+    let mut last_turn_d: Option<f64> = None;
     while !ctx.reached(&state) {
         if actions.len() >= max_actions {
             return None;
@@ -568,6 +571,14 @@ fn turn_back_rollout(
             }
         };
         let (a, n) = next?;
+        // A turn back no nearer the destination than the last one: the cycle makes no
+        // progress, and the setting would only spin until `max_actions`.
+        if a == rotation && state.heading == Heading::TowardGoal {
+            if last_turn_d.is_some_and(|d| state.d_m >= d - 1e-9) {
+                return None;
+            }
+            last_turn_d = Some(state.d_m);
+        }
         actions.push(a);
         record.push((n.p(scenario), n.d_m, n.heading, n.tick));
         state = n;
@@ -788,6 +799,7 @@ fn context<'a>(scenario: &'a Scenario, root: &'a PlanState, options: &PlanOption
         limit: scenario.task.delta - options.margin,
         info,
         every: scan_every(scenario),
+        gate: GateThreshold::of(&scenario.filter),
         time_limit_ticks: (scenario.task.time_limit_s / dt).ceil() as u64,
     }
 }
@@ -933,7 +945,13 @@ fn node_key(ctx: &Ctx<'_>, off: i64, s: &PlanState) -> NodeKey {
         .copied()
         .collect();
     mapped.sort_unstable();
-    (off, s.heading.index(), s.tick % ctx.every, s.gate, mapped)
+    (
+        off,
+        s.heading.index(),
+        s.tick % ctx.every,
+        s.gate.key(&ctx.gate),
+        mapped,
+    )
 }
 
 /// Inserts `label` unless a label at its node dominates it; removes the labels it

@@ -262,7 +262,7 @@ impl Default for FitConfig {
     }
 }
 
-/// `[filter]`: which EKF-SLAM variant the closed loop runs, and which scans it fuses.
+/// `[filter]`: which EKF-SLAM variant the closed loop runs, and which observations it fuses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FilterConfig {
@@ -270,16 +270,12 @@ pub struct FilterConfig {
     /// textbook EKF; default) or `"first_estimates"` (the first-estimates Jacobian EKF of
     /// Huang, Mourikis & Roumeliotis, consistent on long explorations; see [`crate::ekf`]).
     pub jacobians: Jacobians,
-    /// A scan is fused only once the robot has driven this far (m, odometry) since the last
-    /// fused scan, or turned `fuse_min_turn_deg`; 0 (default, with the turn 0 too): every
-    /// scan. See [`crate::ekf::gate`].
+    /// An observation of a beacon is fused only if the robot has driven at least this far
+    /// (m, odometry) since the filter last fused one of that beacon: repeated observations
+    /// from one viewpoint are not independent (see [`crate::ekf::gate`]). 0 (default): every
+    /// observation.
     #[serde(skip_serializing_if = "is_zero")]
     pub fuse_min_travel_m: f64,
-    /// A scan is fused only once the robot has turned this far (deg, odometry) since the last
-    /// fused scan, or driven `fuse_min_travel_m`; 0 (default): turning alone never makes one
-    /// due unless both thresholds are 0.
-    #[serde(skip_serializing_if = "is_zero")]
-    pub fuse_min_turn_deg: f64,
 }
 
 /// Where the EKF evaluates the Jacobians of its motion and observation models.

@@ -173,21 +173,15 @@ impl ScenarioConfig {
     }
 }
 
-/// `[filter]`: the enum serde has checked, and fusion thresholds that are finite, not negative
-/// and below a corridor's length (or a full turn).
+/// `[filter]`: the enum serde has checked, and a fusion threshold that is finite, not negative
+/// and below a kilometre.
 fn filter(c: &ScenarioConfig) -> Result<FilterConfig, ScenarioError> {
     let f = c.filter;
     at_most(
         "filter.fuse_min_travel_m",
         non_negative("filter.fuse_min_travel_m", f.fuse_min_travel_m)?,
         1000.0,
-        "a scan fused only every kilometre",
-    )?;
-    at_most(
-        "filter.fuse_min_turn_deg",
-        non_negative("filter.fuse_min_turn_deg", f.fuse_min_turn_deg)?,
-        360.0,
-        "more than a full turn",
+        "a beacon fused again only after a kilometre",
     )?;
     Ok(f)
 }

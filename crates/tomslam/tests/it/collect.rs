@@ -28,7 +28,7 @@ fn context<'a>(
         delta: s.task.delta,
         actions: &s.actions,
         filter,
-        gate: Default::default(),
+        gate: tomslam::ekf::gate::FusionGate::empty(),
     }
 }
 

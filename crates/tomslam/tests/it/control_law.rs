@@ -65,7 +65,7 @@ proptest! {
             delta: 0.015,
             actions: &scenario.actions,
             filter: &filter,
-            gate: Default::default(),
+            gate: tomslam::ekf::gate::FusionGate::empty(),
         };
         let i = c.choose(&ctx).unwrap();
         prop_assert!(scenario.actions[i].allowed(heading), "{} while {heading:?}", scenario.actions[i].name);
@@ -86,7 +86,7 @@ fn law_controller_follows_the_law_where_it_has_an_action() {
         delta: 0.015,
         actions: &scenario.actions,
         filter: &filter,
-        gate: Default::default(),
+        gate: tomslam::ekf::gate::FusionGate::empty(),
     };
     // The paper preset's optimal plan from the start begins with fwd15 (see tests/dp_paper.rs).
     let i = c.choose(&ctx).unwrap();
@@ -118,7 +118,7 @@ fn regime_controller_switches_at_the_furthest_point_reached() {
         delta: 0.015,
         actions: &scenario.actions,
         filter: &filter,
-        gate: Default::default(),
+        gate: tomslam::ekf::gate::FusionGate::empty(),
     };
     // At the start every forward action is new ground.
     let i = c.choose(&at(26.0, Heading::TowardGoal)).unwrap();

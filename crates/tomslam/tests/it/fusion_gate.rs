@@ -1,16 +1,16 @@
-//! The motion gate (`[filter] fuse_min_travel_m`, `fuse_min_turn_deg`): which scans the filter
-//! fuses, the same in the closed loop and in the planner's prediction.
+//! The viewpoint gate (`[filter] fuse_min_travel_m`): which observations the filter fuses, the
+//! same in the closed loop and in the planner's prediction.
 
 use tomslam::control::Script;
-use tomslam::ekf::gate::{FusionGate, GateThresholds};
+use tomslam::ekf::gate::{FusionGate, GateThreshold};
 use tomslam::mission::{RunOptions, run_mission};
 use tomslam::plan::{PlanState, PriorMap, predict_sequence};
 use tomslam::scenario::{FilterConfig, Scenario};
+use tomslam::world::Observation;
 
-fn gated(travel_m: f64, turn_deg: f64) -> Scenario {
+fn gated(travel_m: f64) -> Scenario {
     let mut s = Scenario::corridor();
     s.filter.fuse_min_travel_m = travel_m;
-    s.filter.fuse_min_turn_deg = turn_deg;
     s
 }
 
@@ -19,81 +19,112 @@ fn run(s: &Scenario, spec: &str, truth_noise_scale: f64) -> tomslam::mission::Mi
         seed: 4,
         truth_noise_scale,
         record_scans: true,
+        record_returns: true,
         ..RunOptions::default()
     };
     run_mission(s, &mut Script::parse(spec, &s.actions).unwrap(), &options).unwrap()
 }
 
+fn obs(beacon: usize) -> Observation {
+    Observation {
+        beacon,
+        range_m: 1.0,
+        bearing_rad: 0.0,
+    }
+}
+
 #[test]
-fn gate_counts_whole_micrometres_and_resets() {
-    let open = GateThresholds::of(&FilterConfig::default());
+fn gate_admits_a_beacon_again_after_the_travel() {
+    let open = GateThreshold::of(&FilterConfig::default());
     assert!(open.is_open());
     let mut g = FusionGate::default();
-    g.advance(&open, 1.0, 1.0, 1.0);
+    g.advance(&open, 1.0, 1.0);
+    assert_eq!(g.select(&open, vec![obs(0), obs(0)]).len(), 2);
     assert_eq!(g, FusionGate::default(), "an open gate keeps no state");
-    assert!(g.due(&open));
 
-    let travel = GateThresholds::of(&FilterConfig {
+    let t = GateThreshold::of(&FilterConfig {
         fuse_min_travel_m: 0.1,
         ..FilterConfig::default()
     });
-    assert_eq!(travel.travel_um, 100_000);
-    // 0.001 m a hundred times is exactly 0.1 m in whole micrometres (not in floating point).
+    assert_eq!(t.travel_um, 100_000);
     let mut g = FusionGate::default();
-    for k in 1..=100 {
-        assert!(!g.due(&travel), "due after {} steps", k - 1);
-        g.advance(&travel, -0.01, 0.3, 0.1);
-    }
-    assert!(g.due(&travel));
-    // Turning alone never makes a scan due when only travel is gated.
-    let mut spin = FusionGate::default();
-    spin.advance(&travel, 0.0, 100.0, 1.0);
-    assert!(!spin.due(&travel));
-    g.fused();
-    assert_eq!(g, FusionGate::default());
-
-    let turn = GateThresholds::of(&FilterConfig {
-        fuse_min_turn_deg: 10.0,
-        fuse_min_travel_m: 0.5,
-        ..FilterConfig::default()
-    });
-    spin.advance(&turn, 0.0, 0.0, 1.0);
-    assert!(spin.due(&turn), "10° turned on the spot");
-}
-
-/// Standing still (rotating on the spot) with only travel gated, the filter fuses the scan at
-/// t = 0 and nothing more; with the gate open it fuses every period, and ends more certain.
-#[test]
-fn standing_still_fuses_nothing_once_gated() {
-    let open = run(&Scenario::corridor(), "rotate,rotate", 1.0);
-    let stand = run(&gated(0.1, 0.0), "rotate,rotate", 1.0);
-    assert_eq!(open.scans.len(), 1 + 720 / 3);
-    assert_eq!(stand.scans.len(), 1);
-    let (p_open, p_stand) = (open.steps.last().unwrap().p, stand.steps.last().unwrap().p);
-    assert!(p_stand > 2.0 * p_open, "{p_stand} vs {p_open}");
-}
-
-/// Gated by 0.1 m and 10°, fused scans fall every 3 periods (0.9 s, 0.135 m) at 15 cm/s and
-/// every 7 periods (2.1 s, 10.5°) while rotating at 5°/s, counted from the last fused scan
-/// whatever action it fell in.
-#[test]
-fn gated_scans_fall_at_the_threshold() {
-    let log = run(&gated(0.1, 10.0), "fwd15,rotate", 1.0);
-    let times: Vec<f64> = log.scans.iter().map(|r| r.time_s).collect();
-    let drive: Vec<f64> = times.iter().copied().filter(|&t| t <= 15.0).collect();
-    let spin: Vec<f64> = times.iter().copied().filter(|&t| t > 15.0).collect();
-    let gaps = |ts: &[f64]| ts.windows(2).map(|w| w[1] - w[0]).collect::<Vec<f64>>();
-    assert_eq!(drive.len(), 1 + 16, "{drive:?}");
-    assert!(
-        gaps(&drive).iter().all(|g| (g - 0.9).abs() < 1e-9),
-        "{drive:?}"
+    assert_eq!(
+        g.select(&t, vec![obs(2), obs(5)]).len(),
+        2,
+        "never fused: admitted"
     );
-    assert_eq!(spin.len(), 17, "{spin:?}");
-    // The drive's last fused scan is at 14.4 s; its 0.09 m since then do not make a scan due.
-    assert!((spin[0] - 17.1).abs() < 1e-9, "{spin:?}");
+    assert_eq!(
+        g.key(&t),
+        vec![u64::MAX, u64::MAX, 0, u64::MAX, u64::MAX, 0]
+    );
+    // Backward driving counts too; 0.001 m a hundred times is exactly 0.1 m in whole
+    // micrometres (not in floating point).
+    for k in 1..=100 {
+        assert!(
+            g.select(&t, vec![obs(2)]).is_empty(),
+            "admitted after {} steps",
+            k - 1
+        );
+        g.advance(&t, -0.01, 0.1);
+    }
+    assert_eq!(g.key(&t)[2], 100_000);
+    let kept = g.select(&t, vec![obs(5), obs(7), obs(2)]);
+    assert_eq!(
+        kept.iter().map(|o| o.beacon).collect::<Vec<_>>(),
+        vec![5, 7, 2]
+    );
+    assert_eq!(g.key(&t)[2], 0);
+    // The key saturates at the threshold: further travel changes nothing the gate decides.
+    let mut far = g.clone();
+    g.advance(&t, 1.0, 0.1);
+    far.advance(&t, 1.0, 0.5);
+    assert_eq!(g.key(&t), far.key(&t));
+}
+
+/// A threshold under one period's travel at the slowest speed (0.01 m < 0.015 m) leaves every
+/// run that only drives exactly as it was; standing still, the filter fuses each beacon once,
+/// and the standing start that rotated on the spot before driving no longer pays.
+#[test]
+fn standing_still_earns_nothing_once_gated() {
+    let paper = Scenario::paper();
+    let mut gated = Scenario::paper();
+    gated.filter.fuse_min_travel_m = 0.01;
+    for spec in ["fwd5*6", "fwd15*4,rotate,back10*2"] {
+        let (a, b) = (run(&paper, spec, 1.0), run(&gated, spec, 1.0));
+        let p = |l: &tomslam::mission::MissionLog| l.steps.iter().map(|s| s.p).collect::<Vec<_>>();
+        if spec.contains("rotate") {
+            assert_ne!(p(&a), p(&b), "{spec}: the rotation re-observes nothing");
+        } else {
+            assert_eq!(p(&a), p(&b), "{spec}");
+        }
+    }
+    let stand = run(&gated, "rotate,rotate", 1.0);
+    let open = run(&paper, "rotate,rotate", 1.0);
+    let fused =
+        |l: &tomslam::mission::MissionLog| l.scans.iter().map(|r| r.observed).sum::<usize>();
+    let seen: std::collections::BTreeSet<usize> = stand
+        .scans
+        .iter()
+        .flat_map(|r| r.returns.iter().map(|o| o.beacon))
+        .collect();
+    assert_eq!(fused(&stand), seen.len(), "each beacon fused once");
+    assert!(fused(&open) > 20 * fused(&stand));
+    let start = |l: &tomslam::mission::MissionLog| l.summary.max_p;
+    let (drive, rotated) = (
+        run(&gated, "fwd15*12", 1.0),
+        run(&gated, "rotate,rotate,fwd15*12", 1.0),
+    );
+    let open_rotated = run(&paper, "rotate,rotate,fwd15*12", 1.0);
     assert!(
-        gaps(&spin).iter().all(|g| (g - 2.1).abs() < 1e-9),
-        "{spin:?}"
+        start(&open_rotated) < 0.5 * start(&drive),
+        "the open gate's standing start"
+    );
+    // Gated, the rotations map the beacons behind the start once each, worth a few percent.
+    assert!(
+        start(&rotated) >= 0.9 * start(&drive),
+        "{} vs {}",
+        start(&rotated),
+        start(&drive)
     );
 }
 
@@ -101,7 +132,7 @@ fn gated_scans_fall_at_the_threshold() {
 /// decision step of a turn-back script is the filter's.
 #[test]
 fn prediction_runs_the_same_gate() {
-    let s = gated(0.1, 10.0);
+    let s = gated(0.1);
     let spec = "fwd15*6,rotate,back10*3,rotate,fwd10*4,fwd15*5";
     let log = run(&s, spec, 0.0);
     let actions: Vec<usize> = spec
@@ -130,7 +161,7 @@ fn prediction_runs_the_same_gate() {
 fn bad_thresholds_name_their_field() {
     for (field, value) in [
         ("fuse_min_travel_m", "-0.1"),
-        ("fuse_min_turn_deg", "400.0"),
+        ("fuse_min_travel_m", "2000.0"),
         ("fuse_min_travel_m", "nan"),
     ] {
         let text = format!("[filter]\n{field} = {value}\n");

@@ -336,7 +336,7 @@ fn ctx_of<'a>(s: &'a Scenario, st: &'a PlanState, step: usize) -> DecisionContex
         delta: s.task.delta,
         actions: &s.actions,
         filter: &st.filter,
-        gate: st.gate,
+        gate: &st.gate,
     }
 }
 
