@@ -106,6 +106,17 @@ fn short(delta: f64) -> Scenario {
     .unwrap()
 }
 
+/// The largest predicted p of the flat-out plan (three actions at 15 cm/s) on a short
+/// corridor.
+fn flat_out(s: &Scenario) -> f64 {
+    let start = PlanState::start(s).unwrap();
+    let fwd15 = s.action_index("fwd15").unwrap();
+    predict_sequence(s, &start, &[fwd15; 3], PriorMap::Scenario)
+        .unwrap()
+        .into_iter()
+        .fold(0.0, f64::max)
+}
+
 /// Minimum time (ticks) over every action sequence the search is allowed: heading-allowed,
 /// never past the start, `p ≤ limit` at each decision step, non-destination nodes before the
 /// time limit.
@@ -135,6 +146,33 @@ fn brute_force(s: &Scenario, state: &PlanState, limit: f64, ticks: u64) -> Optio
     best
 }
 
+/// Asserts that the exact search (with `rollouts` incumbent rollouts) finds the brute-force
+/// optimum `brute` (s), or proves infeasibility where brute force found nothing; returns
+/// whether the instance was infeasible.
+fn search_matches(s: &Scenario, start: &PlanState, brute: Option<f64>, rollouts: usize) -> bool {
+    let delta = s.task.delta;
+    let options = PlanOptions {
+        prior_map: PriorMap::Scenario,
+        max_expansions: 1_000_000,
+        incumbent_rollouts: rollouts,
+        ..PlanOptions::default()
+    };
+    let report = plan(s, start, &options, None).unwrap();
+    match (&report.outcome, brute) {
+        (PlanOutcome::Optimal { plan }, Some(b)) => {
+            assert!(
+                (plan.duration_s - b).abs() < 1e-9,
+                "δ {delta}: {plan:?} vs {b}"
+            );
+            assert!(plan.steps.iter().all(|st| st.p <= delta));
+            assert_eq!(report.lower_bound_s, plan.duration_s);
+            false
+        }
+        (PlanOutcome::Infeasible, None) => true,
+        (o, b) => panic!("δ {delta}: search {o:?}, brute force {b:?}"),
+    }
+}
+
 /// (b) The pruned search finds the brute-force optimum, or proves infeasibility, on short
 /// instances; for some δ the constraint binds (the optimum is slower than flat out).
 #[test]
@@ -142,40 +180,14 @@ fn search_matches_brute_force_on_short_instances() {
     let mut bound_binds = false;
     let mut infeasible_seen = false;
     // δ relative to the largest p of the flat-out plan (three actions at 15 cm/s).
-    let flat_out = {
-        let s = short(1.0);
-        let start = PlanState::start(&s).unwrap();
-        let fwd15 = s.action_index("fwd15").unwrap();
-        predict_sequence(&s, &start, &[fwd15; 3], PriorMap::Scenario)
-            .unwrap()
-            .into_iter()
-            .fold(0.0, f64::max)
-    };
+    let flat_out = flat_out(&short(1.0));
     let fractions = [1e3, 0.5, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1, 1e-4];
     for delta in fractions.map(|f| f * flat_out) {
         let s = short(delta);
         let start = PlanState::start(&s).unwrap();
         let brute = brute_force(&s, &start, delta, 0).map(|t| t as f64 * s.robot.dt_s);
         for rollouts in [0, 48] {
-            let options = PlanOptions {
-                prior_map: PriorMap::Scenario,
-                max_expansions: 1_000_000,
-                incumbent_rollouts: rollouts,
-                ..PlanOptions::default()
-            };
-            let report = plan(&s, &start, &options, None).unwrap();
-            match (&report.outcome, brute) {
-                (PlanOutcome::Optimal { plan }, Some(b)) => {
-                    assert!(
-                        (plan.duration_s - b).abs() < 1e-9,
-                        "δ {delta}: {plan:?} vs {b}"
-                    );
-                    assert!(plan.steps.iter().all(|st| st.p <= delta));
-                    assert_eq!(report.lower_bound_s, plan.duration_s);
-                }
-                (PlanOutcome::Infeasible, None) => infeasible_seen = true,
-                (o, b) => panic!("δ {delta}: search {o:?}, brute force {b:?}"),
-            }
+            infeasible_seen |= search_matches(&s, &start, brute, rollouts);
         }
         eprintln!("δ = {delta:.3e}: brute-force optimum {brute:?} s");
         if let Some(b) = brute {
@@ -219,15 +231,7 @@ fn search_matches_brute_force_with_a_motion_gate() {
         s.filter.fuse_min_travel_m = 0.1;
         s
     };
-    let flat_out = {
-        let s = gated(1.0);
-        let start = PlanState::start(&s).unwrap();
-        let fwd15 = s.action_index("fwd15").unwrap();
-        predict_sequence(&s, &start, &[fwd15; 3], PriorMap::Scenario)
-            .unwrap()
-            .into_iter()
-            .fold(0.0, f64::max)
-    };
+    let flat_out = flat_out(&gated(1.0));
     let mut differs = false;
     for delta in [0.5, 0.3, 0.2, 0.1].map(|f| f * flat_out) {
         let s = gated(delta);
@@ -239,22 +243,7 @@ fn search_matches_brute_force_with_a_motion_gate() {
             brute_force(&s, &start, delta, 0).map(|t| t as f64 * s.robot.dt_s)
         };
         differs |= brute != open;
-        let options = PlanOptions {
-            prior_map: PriorMap::Scenario,
-            max_expansions: 1_000_000,
-            ..PlanOptions::default()
-        };
-        let report = plan(&s, &start, &options, None).unwrap();
-        match (&report.outcome, brute) {
-            (PlanOutcome::Optimal { plan }, Some(b)) => {
-                assert!(
-                    (plan.duration_s - b).abs() < 1e-9,
-                    "δ {delta}: {plan:?} vs {b}"
-                );
-            }
-            (PlanOutcome::Infeasible, None) => {}
-            (o, b) => panic!("δ {delta}: search {o:?}, brute force {b:?}"),
-        }
+        search_matches(&s, &start, brute, 48);
     }
     assert!(
         differs,
