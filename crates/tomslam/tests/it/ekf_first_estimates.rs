@@ -296,3 +296,34 @@ fn the_variants_differ_only_after_an_update_and_cloning_keeps_the_variant() {
     assert_eq!(clone.jacobians(), Jacobians::FirstEstimates);
     assert_eq!(std.jacobians(), Jacobians::Standard);
 }
+
+/// On `paper`, the standard EKF's covariance along a turn-back script shrinks as the truth's
+/// noise grows, although the filter's noise model stays the same: it linearises at noisy
+/// estimates and gains information the data do not hold (the known inconsistency of EKF-SLAM).
+/// The first-estimates filter barely moves. Measured: the mean largest p of seeds 1–3 is 0.87
+/// of the noise-free run's with the standard Jacobians and 0.995 with first estimates.
+#[test]
+fn the_standard_filter_gains_from_noisy_linearisation_and_first_estimates_do_not() {
+    use tomslam::control::Script;
+    use tomslam::mission::{RunOptions, run_mission};
+    use tomslam::scenario::Scenario;
+    let ratio = |jacobians: Jacobians| {
+        let mut s = Scenario::paper();
+        s.filter.jacobians = jacobians;
+        let max_p = |seed: u64, truth_noise_scale: f64| {
+            let mut c =
+                Script::parse("fwd15*8,rotate,back15*3,rotate,fwd15*5", &s.actions).unwrap();
+            let options = RunOptions {
+                seed,
+                truth_noise_scale,
+                ..RunOptions::default()
+            };
+            run_mission(&s, &mut c, &options).unwrap().summary.max_p
+        };
+        let noise_free = max_p(1, 0.0);
+        (1..=3).map(|seed| max_p(seed, 1.0)).sum::<f64>() / 3.0 / noise_free
+    };
+    let (standard, first) = (ratio(Jacobians::Standard), ratio(Jacobians::FirstEstimates));
+    assert!(standard < 0.93, "standard: {standard}");
+    assert!(first > 0.97, "first estimates: {first}");
+}
