@@ -24,6 +24,8 @@
 //! larger covariance); [`PriorMap::Scenario`] assumes the scenario's beacons are known in
 //! position, so a beacon not yet mapped is initialised by the normal update path when it is
 //! first predicted visible. Reports and controller names say when the prior map is used.
+//! The scenario's viewpoint gate ([`crate::ekf::gate`]) decides which of the predicted
+//! observations are fused, as in the closed loop; its per-beacon record is part of the state.
 //!
 //! **Nominal mean at the nodes.** After every predicted action the robot mean is set to the
 //! path pose at arc length `s = d0 − d` (heading along the path, reversed when facing the
@@ -51,8 +53,9 @@
 //!   and the speed-mix heuristic (multisets of forward actions that just cover `d`, fastest
 //!   total first) — and every child with `f ≥` the incumbent's time is skipped *before* its
 //!   covariance is predicted. A better plan found on the way becomes the incumbent.
-//! * **Dominance.** Label `a` dominates `b` at the same node (same `d`, heading and tick
-//!   phase) with the same mapped set when `t_a ≤ t_b` and `P_a ⪯ P_b` in the Loewner order
+//! * **Dominance.** Label `a` dominates `b` at the same node (same `d`, heading, tick
+//!   phase and gate key, [`crate::ekf::gate::FusionGate::key`]: the same observations will
+//!   be fused) with the same mapped set when `t_a ≤ t_b` and `P_a ⪯ P_b` in the Loewner order
 //!   (compared in canonical beacon order). Why this is safe: at the same node the means are
 //!   the same (nominal mean; the landmark means are the filter's and the scenario's, equal up
 //!   to rounding of about 1e-16 m), so every future action sees the same Jacobians and the

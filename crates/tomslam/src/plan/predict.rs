@@ -172,8 +172,9 @@ impl PlanState {
     /// steering rate of [`steer`] on the mean while driving (the nominal rate while rotating),
     /// and every `scan_every` ticks (counting from the mission start, so the phase carries
     /// over) it fuses the observations of the [`predicted_scan`] that the scenario's
-    /// viewpoint gate admits ([`crate::ekf::gate`], the same gate on the same velocities). At the end the robot mean is put on the path at
-    /// the new `d` ([`nominal_pose`]), so that it depends on the decision node only.
+    /// viewpoint gate admits ([`crate::ekf::gate`], the same gate on the same velocities).
+    /// At the end the robot mean is put on the path at the new `d` ([`nominal_pose`]), so
+    /// that it depends on the decision node only.
     ///
     /// The action is not checked against the heading; the search and the controller only
     /// predict allowed actions.
