@@ -24,6 +24,7 @@
 use crate::scenario::FilterConfig;
 use crate::world::Observation;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// The threshold of a [`FusionGate`]: travel (µm) before a beacon is fused again; 0 fuses
 /// every observation.
@@ -92,19 +93,20 @@ impl FusionGate {
             }
     }
 
-    /// The observations of `scan` the filter fuses now, in their order; records them as
-    /// fused.
-    pub fn select(
+    /// The observations of `scan` the filter fuses now, in their order (the whole scan,
+    /// borrowed, when the gate is open); records them as fused.
+    pub fn select<'a>(
         &mut self,
         threshold: &GateThreshold,
-        scan: Vec<Observation>,
-    ) -> Vec<Observation> {
+        scan: &'a [Observation],
+    ) -> Cow<'a, [Observation]> {
         if threshold.is_open() {
-            return scan;
+            return Cow::Borrowed(scan);
         }
         let kept: Vec<Observation> = scan
-            .into_iter()
+            .iter()
             .filter(|o| self.admits(threshold, o.beacon))
+            .copied()
             .collect();
         for o in &kept {
             if self.last_fused_um.len() <= o.beacon {
@@ -112,7 +114,7 @@ impl FusionGate {
             }
             self.last_fused_um[o.beacon] = Some(self.travel_um);
         }
-        kept
+        Cow::Owned(kept)
     }
 
     /// What decides the gate's future: per beacon, the travel since its last fused

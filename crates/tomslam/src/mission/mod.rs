@@ -326,7 +326,7 @@ impl<'a> Loop<'a> {
             &self.truth_sensor,
             &mut self.sensor_rng,
         );
-        let fused = self.gate.select(&self.gate_threshold, obs.clone());
+        let fused = self.gate.select(&self.gate_threshold, &obs);
         let report = self
             .ekf
             .update(&fused, &self.filter_sensor, s.association)

@@ -143,10 +143,8 @@ impl PlanState {
         let pose = nominal_pose(scenario, scenario.d0_m(), Heading::TowardGoal);
         let mut filter = EkfSlam::with_jacobians(pose, Matrix3::zeros(), scenario.filter.jacobians);
         let mut gate = FusionGate::default();
-        let obs = gate.select(
-            &GateThreshold::of(&scenario.filter),
-            predicted_scan(scenario, &filter, PriorMap::Scenario),
-        );
+        let scan = predicted_scan(scenario, &filter, PriorMap::Scenario);
+        let obs = gate.select(&GateThreshold::of(&scenario.filter), &scan);
         filter.update(&obs, &scenario.sensor, scenario.association)?;
         Ok(Self {
             filter,
@@ -202,7 +200,8 @@ impl PlanState {
             gate.advance(&threshold, v, dt);
             tick += 1;
             if tick.is_multiple_of(every) {
-                let obs = gate.select(&threshold, predicted_scan(scenario, &filter, prior));
+                let scan = predicted_scan(scenario, &filter, prior);
+                let obs = gate.select(&threshold, &scan);
                 filter.update(&obs, &scenario.sensor, scenario.association)?;
             }
         }

@@ -39,7 +39,7 @@ fn gate_admits_a_beacon_again_after_the_travel() {
     assert!(open.is_open());
     let mut g = FusionGate::default();
     g.advance(&open, 1.0, 1.0);
-    assert_eq!(g.select(&open, vec![obs(0), obs(0)]).len(), 2);
+    assert_eq!(g.select(&open, &[obs(0), obs(0)]).len(), 2);
     assert_eq!(g, FusionGate::default(), "an open gate keeps no state");
 
     let t = GateThreshold::of(&FilterConfig {
@@ -49,7 +49,7 @@ fn gate_admits_a_beacon_again_after_the_travel() {
     assert_eq!(t.travel_um, 100_000);
     let mut g = FusionGate::default();
     assert_eq!(
-        g.select(&t, vec![obs(2), obs(5)]).len(),
+        g.select(&t, &[obs(2), obs(5)]).len(),
         2,
         "never fused: admitted"
     );
@@ -61,14 +61,15 @@ fn gate_admits_a_beacon_again_after_the_travel() {
     // micrometres (not in floating point).
     for k in 1..=100 {
         assert!(
-            g.select(&t, vec![obs(2)]).is_empty(),
+            g.select(&t, &[obs(2)]).is_empty(),
             "admitted after {} steps",
             k - 1
         );
         g.advance(&t, -0.01, 0.1);
     }
     assert_eq!(g.key(&t)[2], 100_000);
-    let kept = g.select(&t, vec![obs(5), obs(7), obs(2)]);
+    let scan = [obs(5), obs(7), obs(2)];
+    let kept = g.select(&t, &scan);
     assert_eq!(
         kept.iter().map(|o| o.beacon).collect::<Vec<_>>(),
         vec![5, 7, 2]
