@@ -61,7 +61,7 @@ pub enum Knob {
     /// Factor on the depth of the beacon-recess fins (walls shorter than 1 m), relative to the
     /// base; below 0.01 the fins are removed.
     FinDepthScale,
-    /// `filter.fuse_min_travel_m` (m): the travel after which the filter fuses the next scan.
+    /// `filter.fuse_min_travel_m` (m): the travel after which the filter fuses a beacon again.
     FuseMinTravel,
 }
 
