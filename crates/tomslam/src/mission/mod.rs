@@ -1,6 +1,6 @@
 //! The closed loop (Sections II-C and IV-C): at each decision step a controller picks an
 //! action from `p_k`, `d_k` and the heading; the action runs for its duration while the true
-//! robot moves, the filter predicts every `dt` and fuses a scan every sensor period (those the
+//! robot moves, the filter predicts every `dt` and fuses a scan every sensor period (the
 //! observations the scenario's viewpoint gate lets through, [`crate::ekf::gate`]; by default
 //! all); the loop
 //! stops when the destination is reached (`d ≤ 0`) or at the time limit, which is a failure.
