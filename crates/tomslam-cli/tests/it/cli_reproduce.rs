@@ -24,8 +24,11 @@ fn reproduce(dir: &Path, threads: &str) {
 fn quick_pipeline_writes_a_consistent_deterministic_report() {
     let a = tempfile::tempdir().unwrap();
     let b = tempfile::tempdir().unwrap();
-    reproduce(a.path(), "2");
-    reproduce(b.path(), "1");
+    // The two runs at once: the test takes as long as the slower of them.
+    std::thread::scope(|scope| {
+        scope.spawn(|| reproduce(a.path(), "2"));
+        scope.spawn(|| reproduce(b.path(), "1"));
+    });
 
     // Same seed, any thread count: byte-identical results.
     let ra = std::fs::read(a.path().join("results.json")).unwrap();

@@ -106,6 +106,11 @@ fn short(delta: f64) -> Scenario {
     .unwrap()
 }
 
+/// The corridor's first 12 m, with its δ.
+fn first_12_m() -> Scenario {
+    Scenario::from_toml_str("[path]\npoints = [[0.0, 0.0], [12.0, 0.0]]\n").unwrap()
+}
+
 /// The largest predicted p of the flat-out plan (three actions at 15 cm/s) on a short
 /// corridor.
 fn flat_out(s: &Scenario) -> f64 {
@@ -339,7 +344,9 @@ proptest! {
         prefix in proptest::collection::vec(0usize..9, 0..5),
         tight in any::<bool>(),
     ) {
-        let s = Arc::new(if tight { short(1e-6) } else { Scenario::corridor() });
+        // The corridor's first 12 m: room for the longest prefix (4 × 2.25 m), and rollouts
+        // half as long as on the whole corridor.
+        let s = Arc::new(if tight { short(1e-6) } else { first_12_m() });
         let mut planner = Planner::new(s.clone(), PlanOptions {
             prior_map: PriorMap::Scenario,
             max_expansions: 10,
