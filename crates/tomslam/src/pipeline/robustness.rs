@@ -9,6 +9,11 @@
 //! the paper's heuristic in the closed loop over the same seeds. A point *holds* when the DP has
 //! a law from the start, the law reaches the destination on every seed with no decision step
 //! over `δ`, and it is no slower than the heuristic.
+//!
+//! Closed-loop times vary a lot from seed to seed (a few seeds that shuttle near `δ` take
+//! twice the median), so each point also carries the ratio of the DP law's mean time to the
+//! heuristic's with a 95 % interval from a paired bootstrap over the seeds
+//! ([`paired_time_ratio`]): where it contains 1, the seeds run cannot tell which is faster.
 
 use super::evaluate::{self, Candidate, ControllerKey};
 use super::{ReproduceConfig, ReproduceError, fit, solve};
@@ -16,6 +21,7 @@ use crate::collect::collect;
 use crate::mission::monte_carlo::MonteCarloStats;
 use crate::progress::Progress;
 use crate::scenario::Scenario;
+use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 
 /// What one point of the sweep changes in the base scenario.
@@ -151,6 +157,8 @@ pub struct PointStats {
     pub share_steps_over_delta: f64,
     /// Largest `p` at a decision step.
     pub max_p: f64,
+    /// Time to the destination per seed, in seed order (s; `None` where it did not reach).
+    pub times_s: Vec<Option<f64>>,
 }
 
 impl From<&MonteCarloStats> for PointStats {
@@ -163,6 +171,11 @@ impl From<&MonteCarloStats> for PointStats {
             steps_over_delta: s.summaries.iter().map(|m| m.steps_over_delta).sum(),
             share_steps_over_delta: s.share_steps_over_delta,
             max_p: s.max_p,
+            times_s: s
+                .summaries
+                .iter()
+                .map(|m| m.reached.then_some(m.time_s))
+                .collect(),
         }
     }
 }
@@ -194,9 +207,61 @@ pub struct RobustnessPoint {
     /// Why the heuristic did not run, if it did not.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub heuristic_skipped: Option<String>,
+    /// The DP law's mean time over the heuristic's on the seeds both reached, with its
+    /// paired-bootstrap interval (`None` when fewer than two seeds have both times).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_ratio: Option<TimeRatio>,
     /// Whether the point holds: a law from the start, every seed reached, no decision step
     /// over `δ`, and a mean time no longer than the heuristic's.
     pub holds: bool,
+}
+
+/// One controller's mean time over another's on the same seeds, with a 95 % interval.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TimeRatio {
+    /// Mean time of the first over mean time of the second, over the seeds both reached.
+    pub ratio: f64,
+    /// The 2.5 % and 97.5 % quantiles of the same ratio over [`RATIO_RESAMPLES`] resamples
+    /// of those seeds (drawn with replacement, each seed keeping both of its times).
+    pub ci95: [f64; 2],
+    /// Seeds on which both reached.
+    pub seeds: usize,
+}
+
+/// Resamples of the paired bootstrap in [`paired_time_ratio`].
+pub const RATIO_RESAMPLES: usize = 2000;
+
+/// The ratio of mean times `a / b` over the seeds where both have a time (`a[i]`, `b[i]` are
+/// the times of seed `i`), with a 95 % percentile interval from a paired bootstrap: each
+/// resample draws that many seeds with replacement and keeps both times of every seed drawn,
+/// so the interval reflects the seed-to-seed spread of the difference, not of each
+/// controller alone. Deterministic for a given `seed`. `None` with fewer than two such seeds
+/// or a zero mean.
+pub fn paired_time_ratio(a: &[Option<f64>], b: &[Option<f64>], seed: u64) -> Option<TimeRatio> {
+    let pairs: Vec<(f64, f64)> = a.iter().zip(b).filter_map(|(x, y)| x.zip(*y)).collect();
+    let n = pairs.len();
+    let ratio_of = |sum: (f64, f64)| (sum.1 > 0.0).then(|| sum.0 / sum.1);
+    let sum = |it: &mut dyn Iterator<Item = (f64, f64)>| {
+        it.fold((0.0, 0.0), |(sa, sb), (x, y)| (sa + x, sb + y))
+    };
+    if n < 2 {
+        return None;
+    }
+    let ratio = ratio_of(sum(&mut pairs.iter().copied()))?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut ratios: Vec<f64> = (0..RATIO_RESAMPLES)
+        .filter_map(|_| ratio_of(sum(&mut (0..n).map(|_| pairs[rng.random_range(0..n)]))))
+        .collect();
+    if ratios.is_empty() {
+        return None;
+    }
+    ratios.sort_by(f64::total_cmp);
+    let at = |q: f64| ratios[((ratios.len() - 1) as f64 * q).round() as usize];
+    Some(TimeRatio {
+        ratio,
+        ci95: [at(0.025), at(0.975)],
+        seeds: n,
+    })
 }
 
 /// The whole sweep, as written to `robustness.json`.
@@ -290,6 +355,10 @@ fn point(
         (Some(d), None) => d.reached == d.runs && d.steps_over_delta == 0,
         _ => false,
     };
+    let time_ratio = dp
+        .as_ref()
+        .zip(heuristic.as_ref())
+        .and_then(|(d, h)| paired_time_ratio(&d.times_s, &h.times_s, config.seed));
     Ok(RobustnessPoint {
         perturbation,
         label,
@@ -307,6 +376,7 @@ fn point(
             .iter()
             .find(|k| k.key == ControllerKey::Heuristic)
             .map(|k| k.reason.clone()),
+        time_ratio,
         holds,
     })
 }

@@ -30,6 +30,54 @@ fn over(s: &Option<PointStats>) -> String {
     })
 }
 
+fn ratio(p: &crate::pipeline::robustness::RobustnessPoint) -> String {
+    p.time_ratio.map_or("—".to_owned(), |r| {
+        format!("{:.2} [{:.2}, {:.2}]", r.ratio, r.ci95[0], r.ci95[1])
+    })
+}
+
+/// What the intervals say about the points where the DP law was slower.
+fn ratio_summary(r: &Robustness) -> String {
+    let slower: Vec<_> = r
+        .points
+        .iter()
+        .filter_map(|p| p.time_ratio.map(|t| (p, t)))
+        .filter(|(_, t)| t.ratio > 1.0)
+        .collect();
+    if slower.is_empty() {
+        return String::new();
+    }
+    let list = |pick: fn(&[f64; 2]) -> bool| {
+        slower
+            .iter()
+            .filter(|(_, t)| pick(&t.ci95))
+            .map(|(p, t)| format!("{} ({:.2})", p.label, t.ratio))
+            .collect::<Vec<_>>()
+    };
+    let clear = list(|ci| ci[0] > 1.0);
+    let unclear = list(|ci| ci[0] <= 1.0);
+    let mut out = String::from("\n\nThe DP law is slower than the heuristic at ");
+    if !clear.is_empty() {
+        let _ = write!(
+            out,
+            "{}, where the whole 95 % interval lies above 1",
+            clear.join(", ")
+        );
+    }
+    if !unclear.is_empty() {
+        if !clear.is_empty() {
+            out.push_str("; and at ");
+        }
+        let _ = write!(
+            out,
+            "{}, where the interval contains 1: on these seeds the two cannot be told apart",
+            unclear.join(", ")
+        );
+    }
+    out.push('.');
+    out
+}
+
 /// The sweep as a Markdown table, one row per point, with a summary line.
 pub fn to_markdown(r: &Robustness) -> String {
     let (held, all) = r.held();
@@ -39,9 +87,13 @@ pub fn to_markdown(r: &Robustness) -> String {
          fit, solve the certified DP on the fitted model, then its law and the paper's heuristic \
          over the same {} seeds. A point holds when the DP has a law from the start, the law \
          reaches the destination on every seed with no decision step over δ, and it is no \
-         slower than the heuristic.{floor}\n\n**{held} of {all} points hold.**\n\n",
+         slower than the heuristic. *DP / heuristic* is the ratio of their mean times over \
+         the seeds both reached, with a 95 % interval from a paired bootstrap over those seeds \
+         ({resamples} resamples).{floor}\n\n**{held} of {all} points hold.**{ratios}\n\n",
         r.scenario,
         r.config.reproduce.runs,
+        resamples = crate::pipeline::robustness::RATIO_RESAMPLES,
+        ratios = ratio_summary(r),
         floor = r.config.floor_check.map_or(String::new(), |f| format!(
             " The column *law, floor {f}* refits the point with the power laws' floor lowered \
              from the paper's 0.0005 to {f} (below the floor every action maps p to the floor \
@@ -51,7 +103,7 @@ pub fn to_markdown(r: &Robustness) -> String {
     );
     let f = r.config.floor_check.unwrap_or(f64::NAN);
     md.push_str(&format!(
-        "| point | DP law from the start (certified s) | law, floor {f} | DP reached | DP time (s) | DP steps over δ | heuristic reached | heuristic time (s) | heuristic steps over δ | holds |\n|---|---|---|---|---|---|---|---|---|---|\n"
+        "| point | DP law from the start (certified s) | law, floor {f} | DP reached | DP time (s) | DP steps over δ | heuristic reached | heuristic time (s) | heuristic steps over δ | DP / heuristic | holds |\n|---|---|---|---|---|---|---|---|---|---|---|\n"
     ));
     for p in &r.points {
         let law = match p.certified_s {
@@ -60,7 +112,7 @@ pub fn to_markdown(r: &Robustness) -> String {
         };
         let _ = writeln!(
             md,
-            "| {} | {law} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {law} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             p.label,
             match p.law_with_low_floor {
                 Some(true) => "yes",
@@ -73,6 +125,7 @@ pub fn to_markdown(r: &Robustness) -> String {
             reached(&p.heuristic),
             time(&p.heuristic),
             over(&p.heuristic),
+            ratio(p),
             if p.holds { "yes" } else { "no" }
         );
     }

@@ -2,9 +2,12 @@
 //! are what the configuration asks for, a point holds exactly when its closed-loop numbers say
 //! so, and the same seed gives the same result and the same files.
 
+use proptest::prelude::*;
+use rand::SeedableRng;
+use rand_distr::{Distribution, LogNormal};
 use tomslam::pipeline::ReproduceConfig;
 use tomslam::pipeline::robustness::{
-    Perturbation, PointStats, RobustnessConfig, RobustnessPoint, robustness,
+    Perturbation, PointStats, RobustnessConfig, RobustnessPoint, paired_time_ratio, robustness,
 };
 use tomslam::progress::Silent;
 use tomslam::report::robustness::{to_markdown, write_robustness};
@@ -103,6 +106,10 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
     assert!(p.law_with_low_floor.is_some());
     let h = p.heuristic.as_ref().unwrap();
     assert_eq!(h.runs, 1);
+    assert_eq!(h.times_s.len(), 1);
+    assert_eq!(h.times_s[0].is_some(), h.reached == 1);
+    // One seed: no interval.
+    assert!(p.time_ratio.is_none());
     let md = to_markdown(&a);
     assert!(md.contains("| nominal |"), "{md}");
     let dir = tempfile::tempdir().unwrap();
@@ -115,4 +122,82 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
         json,
         std::fs::read(again.path().join("robustness.json")).unwrap()
     );
+}
+
+#[test]
+fn the_time_ratio_pairs_seeds_and_drops_those_either_missed() {
+    let a = [Some(900.0), None, Some(1100.0), Some(1000.0)];
+    let b = [Some(1000.0), Some(800.0), None, Some(1000.0)];
+    let r = paired_time_ratio(&a, &b, 1).unwrap();
+    assert_eq!(r.seeds, 2);
+    assert!((r.ratio - 1900.0 / 2000.0).abs() < 1e-12);
+    assert_eq!(r, paired_time_ratio(&a, &b, 1).unwrap());
+    // Equal times on every seed: the ratio is 1 in every resample.
+    let same = [Some(700.0), Some(1300.0), Some(950.0)];
+    let r = paired_time_ratio(&same, &same, 7).unwrap();
+    assert_eq!((r.ratio, r.ci95), (1.0, [1.0, 1.0]));
+    // Fewer than two common seeds: nothing to resample.
+    assert!(paired_time_ratio(&[Some(1.0), None], &[None, Some(1.0)], 1).is_none());
+    assert!(paired_time_ratio(&[Some(1.0)], &[Some(2.0)], 1).is_none());
+}
+
+/// The interval covers the true ratio about 95 % of the time when each seed's two times are
+/// log-normal around a known ratio, and excludes 1 when the ratio is far from it (power).
+#[test]
+fn the_time_ratio_interval_covers_the_true_ratio_and_sees_a_real_difference() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    // A factor of mean 1 per seed: exp(N(−σ²/2, σ²)).
+    let sigma: f64 = 0.3;
+    let spread = LogNormal::new(-sigma * sigma / 2.0, sigma).unwrap();
+    let base = LogNormal::new(1200f64.ln(), 0.3).unwrap();
+    let trial = |rng: &mut rand_chacha::ChaCha8Rng, ratio: f64, n: usize, seed: u64| {
+        let b: Vec<Option<f64>> = (0..n).map(|_| Some(base.sample(rng))).collect();
+        let a: Vec<Option<f64>> = b
+            .iter()
+            .map(|t| t.map(|t| ratio * t * spread.sample(rng)))
+            .collect();
+        paired_time_ratio(&a, &b, seed).unwrap()
+    };
+    // The true ratio of means: E[a]/E[b] = ratio (the factor is independent of b).
+    let covered = (0..200)
+        .filter(|&k| {
+            let r = trial(&mut rng, 0.8, 40, k);
+            (r.ci95[0]..=r.ci95[1]).contains(&0.8)
+        })
+        .count();
+    assert!((175..=198).contains(&covered), "covered {covered} of 200");
+    // A 40 % difference over 20 seeds is seen nearly always; none, nearly never.
+    let seen = |rng: &mut rand_chacha::ChaCha8Rng, ratio: f64| {
+        (0..100)
+            .filter(|&k| {
+                let r = trial(rng, ratio, 20, k);
+                !(r.ci95[0]..=r.ci95[1]).contains(&1.0)
+            })
+            .count()
+    };
+    let (s14, s10) = (seen(&mut rng, 1.4), seen(&mut rng, 1.0));
+    assert!(s14 >= 95);
+    assert!(s10 <= 12);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    /// The ratio of sums is a weighted mean of the per-seed ratios, in the full sample and in
+    /// every resample: the estimate and both ends of the interval lie between the smallest
+    /// and the largest per-seed ratio, in order.
+    #[test]
+    fn the_time_ratio_lies_between_the_per_seed_ratios(
+        times in proptest::collection::vec((1.0f64..5000.0, 1.0f64..5000.0), 2..30),
+        seed in any::<u64>(),
+    ) {
+        let a: Vec<Option<f64>> = times.iter().map(|t| Some(t.0)).collect();
+        let b: Vec<Option<f64>> = times.iter().map(|t| Some(t.1)).collect();
+        let r = paired_time_ratio(&a, &b, seed).unwrap();
+        let per_seed: Vec<f64> = times.iter().map(|t| t.0 / t.1).collect();
+        let lo = per_seed.iter().copied().fold(f64::INFINITY, f64::min) * (1.0 - 1e-12);
+        let hi = per_seed.iter().copied().fold(0.0, f64::max) * (1.0 + 1e-12);
+        prop_assert!(lo <= r.ci95[0] && r.ci95[0] <= r.ci95[1] && r.ci95[1] <= hi);
+        prop_assert!(lo <= r.ratio && r.ratio <= hi);
+        prop_assert_eq!(r.seeds, times.len());
+    }
 }
