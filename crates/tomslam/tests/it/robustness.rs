@@ -88,6 +88,8 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
     let base = Scenario::paper();
     let mut reproduce = ReproduceConfig::quick(&base, 3);
     reproduce.runs = 1;
+    // A third of the collection runs: the test checks bookkeeping, not the fit.
+    reproduce.collect.seeds_per_pair = 1;
     let config = RobustnessConfig {
         reproduce,
         noise_factors: vec![],
