@@ -74,6 +74,18 @@ pub enum ControlError {
         /// Why.
         reason: String,
     },
+    /// A planning controller found no plan at this many decisions in a row and gave up.
+    #[error(
+        "no plan at {decisions} decisions in a row (the last at p = {p:.5}, d = {d_m:.2} m): the search finds no way to the destination within its budget and δ"
+    )]
+    GaveUp {
+        /// Consecutive decisions without a plan.
+        decisions: usize,
+        /// Error bound at the last of them.
+        p: f64,
+        /// Distance at the last of them (m).
+        d_m: f64,
+    },
     /// The controller was configured with an action name the scenario lacks.
     #[error("unknown action `{name}`; the scenario's actions are: {known}")]
     UnknownAction {

@@ -156,9 +156,10 @@ pub fn planner_findings(c: &[ControllerResult], open_loop: Option<&OpenLoopPlan>
                 plan.max_p.unwrap_or(f64::NAN),
                 plan.margin
             ),
+            None if plan.outcome == "infeasible" => "The covariance planner found no plan from the start (infeasible): no action sequence keeps the predicted p within δ − margin.".to_owned(),
             None => format!(
-                "The covariance planner found no plan from the start ({}): no action sequence keeps the predicted p within δ − margin.",
-                plan.outcome
+                "The covariance planner found no plan from the start ({}): none within its budget of {} expansions, with a proved lower bound of {:.0} s.",
+                plan.outcome, plan.expanded, plan.lower_bound_s
             ),
         });
     }
@@ -181,6 +182,10 @@ pub fn planner_findings(c: &[ControllerResult], open_loop: Option<&OpenLoopPlan>
         .filter(|r| r.stats.failures == 0 && r.stats.share_steps_over_delta == 0.0)
         .min_by(|a, b| a.stats.time_mean_s.total_cmp(&b.stats.time_mean_s));
     match safe_rival {
+        Some(r) if s.reached == 0 => line.push_str(&format!(
+            "; the fastest other controller that never exceeded δ, {}, took {:.0} s.",
+            r.description, r.stats.time_mean_s
+        )),
         Some(r) => line.push_str(&format!(
             "; the fastest other controller that never exceeded δ, {}, took {:.0} s (planner / it = {:.2}).",
             r.description,
@@ -190,6 +195,21 @@ pub fn planner_findings(c: &[ControllerResult], open_loop: Option<&OpenLoopPlan>
         None => line.push_str("; no other controller reached the destination on every seed without exceeding δ at a decision step."),
     }
     out.push(line);
+    let stopped: Vec<&str> = s
+        .summaries
+        .iter()
+        .filter_map(|m| match &m.outcome {
+            crate::mission::Outcome::ControllerStopped { reason } => Some(reason.as_str()),
+            _ => None,
+        })
+        .collect();
+    if let Some(first) = stopped.first() {
+        out.push(format!(
+            "{} of the planner's {} runs ended with the planner giving up (the first: {first}).",
+            stopped.len(),
+            s.runs
+        ));
+    }
     if let Some(n) = p.recoveries.filter(|&n| n > 0) {
         out.push(format!(
             "{n} of the planner's decision steps found no plan within δ − margin and took its fallback (the allowed action with the smallest predicted next p)."

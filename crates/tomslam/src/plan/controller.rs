@@ -46,6 +46,8 @@ pub struct Planner {
     scenario: Arc<Scenario>,
     options: PlanOptions,
     remaining: Vec<usize>,
+    /// Decisions in a row, in this run, answered by the fallback.
+    streak: usize,
     fallbacks: Arc<AtomicUsize>,
     stats: Arc<Mutex<PlannerStats>>,
 }
@@ -58,6 +60,7 @@ impl Planner {
             scenario,
             options,
             remaining: Vec::new(),
+            streak: 0,
             fallbacks: Default::default(),
             stats: Default::default(),
         })
@@ -143,6 +146,8 @@ impl Controller for Planner {
             .plan()
             .and_then(|p| p.actions.first().map(|&a| (a, p.actions[1..].to_vec())))
             .filter(|(a, _)| ctx.actions[*a].allowed(ctx.heading));
+        let limit = self.options.max_fallback_streak;
+        let gives_up = chosen.is_none() && limit > 0 && self.streak + 1 >= limit;
         {
             let mut s = self.stats.lock().unwrap_or_else(|e| e.into_inner());
             s.decisions += 1;
@@ -156,16 +161,25 @@ impl Controller for Planner {
             s.expanded_max = s.expanded_max.max(report.counters.expanded);
             s.predictions_total +=
                 report.counters.generated + report.counters.incumbent_predictions;
-            if chosen.is_none() {
+            if chosen.is_none() && !gives_up {
                 s.fallbacks += 1;
             }
         }
         match chosen {
             Some((a, rest)) => {
                 self.remaining = rest;
+                self.streak = 0;
                 Ok(a)
             }
             None => {
+                self.streak += 1;
+                if gives_up {
+                    return Err(ControlError::GaveUp {
+                        decisions: self.streak,
+                        p: ctx.p,
+                        d_m: ctx.d_m,
+                    });
+                }
                 self.fallbacks.fetch_add(1, Ordering::Relaxed);
                 self.fallback(ctx, &root)
             }
@@ -174,5 +188,6 @@ impl Controller for Planner {
 
     fn reset(&mut self) {
         self.remaining.clear();
+        self.streak = 0;
     }
 }

@@ -55,6 +55,14 @@ pub struct PlanOptions {
     pub replan_expansions: usize,
     /// Search strategy. Default [`SearchMode::Exact`].
     pub mode: SearchMode,
+    /// The receding-horizon [`super::Planner`] gives up, and the run ends without reaching,
+    /// after this many decisions in a row without a plan ([`ControlError::GaveUp`]); 0 never
+    /// gives up. Its fallback (the action with the smallest predicted next `p`) lowers `p`
+    /// but makes no progress, so where the search can find nothing a run would otherwise
+    /// take a failed search at every decision up to the time limit. Default 10.
+    ///
+    /// [`ControlError::GaveUp`]: crate::control::ControlError::GaveUp
+    pub max_fallback_streak: usize,
 }
 
 impl Default for PlanOptions {
@@ -66,6 +74,7 @@ impl Default for PlanOptions {
             incumbent_rollouts: 48,
             replan_expansions: 300,
             mode: SearchMode::Exact,
+            max_fallback_streak: 10,
         }
     }
 }

@@ -413,6 +413,60 @@ fn planner_closes_the_loop() {
     assert!(planner.name().contains("prior map"));
 }
 
+/// Where the search finds nothing (δ far below any reachable p), the planner takes its
+/// fallback at `max_fallback_streak − 1` decisions in a row and then gives up, ending the run
+/// with its reason; with no limit the same run goes on to the time limit.
+#[test]
+fn the_planner_gives_up_after_its_fallback_streak() {
+    let s = Arc::new(
+        Scenario::from_toml_str(
+            "[path]\npoints = [[0.0, 0.0], [5.0, 0.0]]\n[mission]\ndelta = 1e-6\ntime_limit_s = 400.0\n",
+        )
+        .unwrap(),
+    );
+    let run = |streak: usize| {
+        let mut planner = Planner::new(
+            s.clone(),
+            PlanOptions {
+                prior_map: PriorMap::Scenario,
+                max_expansions: 10,
+                max_fallback_streak: streak,
+                ..PlanOptions::default()
+            },
+        )
+        .unwrap();
+        let log = run_mission(
+            &s,
+            &mut planner,
+            &RunOptions {
+                seed: 1,
+                record_scans: false,
+                ..RunOptions::default()
+            },
+        )
+        .unwrap();
+        (
+            log,
+            planner.fallbacks().load(Ordering::Relaxed),
+            planner.stats(),
+        )
+    };
+    let (log, fallbacks, stats) = run(3);
+    match &log.summary.outcome {
+        tomslam::mission::Outcome::ControllerStopped { reason } => {
+            assert!(reason.contains("3 decisions in a row"), "{reason}");
+        }
+        other => panic!("expected the planner to give up, got {other:?}"),
+    }
+    assert!(!log.summary.reached);
+    assert_eq!(fallbacks, 2);
+    assert_eq!((stats.decisions, stats.fallbacks), (3, 2));
+    let (log, fallbacks, _) = run(0);
+    assert_eq!(log.summary.outcome, tomslam::mission::Outcome::TimeLimit);
+    assert!(fallbacks >= 10, "{fallbacks}");
+    assert!(log.summary.time_s >= s.task.time_limit_s);
+}
+
 /// (e) Same inputs, same report, for one and two rayon threads.
 #[test]
 fn plans_are_identical_for_any_thread_count() {
