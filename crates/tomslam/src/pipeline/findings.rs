@@ -205,7 +205,7 @@ pub fn planner_findings(c: &[ControllerResult], open_loop: Option<&OpenLoopPlan>
         .collect();
     if let Some(first) = stopped.first() {
         out.push(format!(
-            "{} of the planner's {} runs ended with the planner giving up (the first: {first}).",
+            "{} of the planner's {} runs ended with the planner stopping the run (the first: {first}).",
             stopped.len(),
             s.runs
         ));

@@ -146,8 +146,9 @@ impl Controller for Planner {
             .plan()
             .and_then(|p| p.actions.first().map(|&a| (a, p.actions[1..].to_vec())))
             .filter(|(a, _)| ctx.actions[*a].allowed(ctx.heading));
+        self.streak = if chosen.is_none() { self.streak + 1 } else { 0 };
         let limit = self.options.max_fallback_streak;
-        let gives_up = chosen.is_none() && limit > 0 && self.streak + 1 >= limit;
+        let gives_up = limit > 0 && self.streak >= limit;
         {
             let mut s = self.stats.lock().unwrap_or_else(|e| e.into_inner());
             s.decisions += 1;
@@ -168,11 +169,9 @@ impl Controller for Planner {
         match chosen {
             Some((a, rest)) => {
                 self.remaining = rest;
-                self.streak = 0;
                 Ok(a)
             }
             None => {
-                self.streak += 1;
                 if gives_up {
                     return Err(ControlError::GaveUp {
                         decisions: self.streak,
