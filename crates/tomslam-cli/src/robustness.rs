@@ -39,6 +39,12 @@ pub struct RobustnessArgs {
     /// 0.0005) and report whether that model still has a law from the start; 0 skips it.
     #[arg(long, default_value_t = tomslam::pipeline::robustness::LOW_FLOOR)]
     pub floor_check: f64,
+    /// Independent collections per point: each collects its SLAM data from its own seed
+    /// (`--seed`, `--seed`+1, …), fits and solves, and its law runs the same closed-loop
+    /// seeds; the DP / heuristic interval then comes from a bootstrap over collections and
+    /// seeds. 1 fits once per point, as the paper does.
+    #[arg(long, default_value_t = 1)]
+    pub collections: usize,
     /// Output folder for robustness.json, robustness.md and robustness.{png,svg}.
     #[arg(long, default_value = "robustness-out")]
     pub out: PathBuf,
@@ -72,6 +78,11 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
         "--floor-check {}: give a floor p between 0 and 0.015, or 0 to skip the check",
         args.floor_check
     );
+    anyhow::ensure!(
+        (1..=100).contains(&args.collections),
+        "--collections {}: give between 1 and 100 collections per point",
+        args.collections
+    );
     check_factors("noise", &args.noise)?;
     check_factors("geometry", &args.geometry)?;
     let scenario = load_scenario_or(Some(args.scenario.as_path()), "paper")?;
@@ -87,6 +98,7 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
         noise_factors: args.noise.clone(),
         geometry_factors: args.geometry.clone(),
         floor_check: (args.floor_check > 0.0).then_some(args.floor_check),
+        collections: args.collections,
     };
     let out = crate::common::OutDir::new(&args.out)?;
     let bar = Bar(progress(1, "robustness"));

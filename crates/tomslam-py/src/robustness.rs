@@ -35,10 +35,12 @@ fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
 /// `w0_quantile`: the model-error bound rule (default: the scenario's `[fit] w0_quantile`).
 /// `floor_check`: also refit with the power laws' floor at this p and record whether a law
 /// from the start remains (`None` skips it).
+/// `collections`: independent collections (fits and laws) per point, from collection seeds
+/// `seed`, `seed + 1`, …; the interval then comes from a bootstrap over collections and seeds.
 #[pyfunction]
 #[pyo3(signature = (scenario=None, *, out=PathBuf::from("robustness-out"), runs=10, seed=1,
-    noise=None, geometry=None, w0_quantile=None, floor_check=Some(LOW_FLOOR)),
-    text_signature = "(scenario=None, *, out='robustness-out', runs=10, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001)")]
+    noise=None, geometry=None, w0_quantile=None, floor_check=Some(LOW_FLOOR), collections=1),
+    text_signature = "(scenario=None, *, out='robustness-out', runs=10, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001, collections=1)")]
 #[allow(clippy::too_many_arguments)] // keyword arguments of a Python function
 fn robustness(
     py: Python<'_>,
@@ -50,6 +52,7 @@ fn robustness(
     geometry: Option<Vec<f64>>,
     w0_quantile: Option<f64>,
     floor_check: Option<f64>,
+    collections: usize,
 ) -> PyResult<Py<PyAny>> {
     let scenario = scenario_arg_or(scenario, Scenario::paper)?;
     if !(1..=10_000).contains(&runs) {
@@ -58,6 +61,13 @@ fn robustness(
                 .with_field("runs")
                 .into(),
         );
+    }
+    if !(1..=100).contains(&collections) {
+        return Err(Failure::other(format!(
+            "collections = {collections}: give between 1 and 100 collections per point"
+        ))
+        .with_field("collections")
+        .into());
     }
     let mut reproduce = ReproduceConfig::full(&scenario, seed);
     let defaults = RobustnessConfig::new(reproduce.clone());
@@ -92,6 +102,7 @@ fn robustness(
         noise_factors: noise,
         geometry_factors: geometry,
         floor_check,
+        collections,
     };
     let text = crate::detached(py, || {
         let result = run_robustness(&scenario, &config, &tomslam::progress::Silent)?;

@@ -25,6 +25,7 @@ def test_robustness_writes_the_folder_and_returns_its_json(tmp_path):
         ({"noise": [0.0]}, "noise"),
         ({"geometry": [float("nan")]}, "geometry"),
         ({"runs": 0}, "runs"),
+        ({"collections": 0}, "collections"),
         ({"w0_quantile": 1.5}, "w0_quantile"),
         ({"floor_check": 0.5}, "floor_check"),
     ],

@@ -11,6 +11,7 @@ fn bad_settings_name_the_option_and_write_nothing() {
         (vec!["--noise", "0"], "--noise"),
         (vec!["--geometry", "nan"], "--geometry"),
         (vec!["--runs", "0"], "--runs"),
+        (vec!["--collections", "0"], "--collections"),
         (vec!["--w0-quantile", "2"], "--w0-quantile"),
         (vec!["--floor-check", "0.5"], "--floor-check"),
         (vec!["--scenario", "nope"], "nope"),

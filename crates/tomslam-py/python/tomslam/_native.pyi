@@ -304,6 +304,7 @@ def robustness(
     geometry: Optional[List[float]] = None,
     w0_quantile: Optional[float] = None,
     floor_check: Optional[float] = 0.0001,
+    collections: int = 1,
 ) -> Dict[str, Any]:
     """The paper's whole method at points around a scenario (default: ``paper``), as
     ``tomslam robustness``; returns robustness.json."""

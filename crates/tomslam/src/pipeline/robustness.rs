@@ -14,11 +14,19 @@
 //! twice the median), so each point also carries the ratio of the DP law's mean time to the
 //! heuristic's with a 95 % interval from a paired bootstrap over the seeds
 //! ([`paired_time_ratio`]): where it contains 1, the seeds run cannot tell which is faster.
+//!
+//! That interval holds the fitted law fixed, but the law depends on the collected data too:
+//! on `paper` the DP law's nominal time over the heuristic's ranged from 0.69 to 0.95 over six
+//! collection seeds. With [`RobustnessConfig::collections`] > 1 every point collects, fits
+//! and solves that many times from independent collection seeds, runs every law on the same
+//! closed-loop seeds, and the interval comes from a bootstrap over both collections and seeds
+//! ([`crossed_time_ratio`]).
 
 use super::evaluate::{self, Candidate, ControllerKey};
 use super::{ReproduceConfig, ReproduceError, fit, solve};
 use crate::collect::collect;
-use crate::mission::monte_carlo::MonteCarloStats;
+use crate::control::Predictor;
+use crate::mission::monte_carlo::{self, MonteCarloStats};
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 use rand::{RngExt, SeedableRng};
@@ -102,6 +110,10 @@ pub struct RobustnessConfig {
     /// whether that model still has a law from the start: whether the law owes its
     /// existence to the floor rule. `None` skips the check.
     pub floor_check: Option<f64>,
+    /// Independent collections per point (at least 1): collection `c` collects its SLAM data
+    /// from base seed `seed + c` and gets its own fit and law; every law runs the same
+    /// closed-loop seeds. 1 is the paper's method as it is, one fit per point.
+    pub collections: usize,
 }
 
 impl RobustnessConfig {
@@ -113,6 +125,7 @@ impl RobustnessConfig {
             noise_factors: vec![0.8, 0.9, 1.1, 1.2],
             geometry_factors: vec![0.9, 1.1],
             floor_check: Some(LOW_FLOOR),
+            collections: 1,
         }
     }
 
@@ -212,8 +225,30 @@ pub struct RobustnessPoint {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time_ratio: Option<TimeRatio>,
     /// Whether the point holds: a law from the start, every seed reached, no decision step
-    /// over `δ`, and a mean time no longer than the heuristic's.
+    /// over `δ`, and a mean time no longer than the heuristic's (with several collections:
+    /// a law from the start at every one, and the DP statistics over all their runs).
     pub holds: bool,
+    /// Each collection's own result, when the sweep has more than one per point (empty
+    /// otherwise; [`Self::dp`] then pools all of them, collection by collection).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub collections: Vec<CollectionResult>,
+}
+
+/// One collection's fit and law at a point of a sweep with several collections per point.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CollectionResult {
+    /// Base seed of the collection.
+    pub seed: u64,
+    /// Its certified bracket on the time from the start, `[lower, upper]` (s), when the DP on
+    /// its fit has a law from the start.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub certified_s: Option<[f64; 2]>,
+    /// Its law in the closed loop.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dp: Option<PointStats>,
+    /// Its law's mean time over the heuristic's, on the seeds both reached.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_ratio: Option<f64>,
 }
 
 /// One controller's mean time over another's on the same seeds, with a 95 % interval.
@@ -264,6 +299,61 @@ pub fn paired_time_ratio(a: &[Option<f64>], b: &[Option<f64>], seed: u64) -> Opt
     })
 }
 
+/// The ratio of mean times of several laws (`rows[c][i]`: law `c` on seed `i`) over one
+/// controller (`b[i]`) on the same seeds, over every pair `(c, i)` where both have a time,
+/// with a 95 % percentile interval from a crossed bootstrap: each resample draws the laws and
+/// the seeds, each with replacement, and keeps every pair of a drawn law and a drawn seed. The
+/// interval so reflects how much the ratio depends on the law (the data it was fitted on) as
+/// well as on the seeds; the paired bootstrap over all pairs would treat the laws' runs as
+/// independent seeds and come out too narrow. Deterministic for a given `seed`. `None` with
+/// fewer than two such pairs or a zero mean; with one law, [`paired_time_ratio`].
+pub fn crossed_time_ratio(
+    rows: &[Vec<Option<f64>>],
+    b: &[Option<f64>],
+    seed: u64,
+) -> Option<TimeRatio> {
+    if let [row] = rows {
+        return paired_time_ratio(row, b, seed);
+    }
+    let (k, n) = (rows.len(), b.len());
+    let time = |c: usize, i: usize| rows[c].get(i).copied().flatten().zip(b[i]);
+    let ratio_of = |laws: &[usize], seeds: &[usize]| {
+        let (mut sa, mut sb, mut pairs) = (0.0, 0.0, 0usize);
+        for &c in laws {
+            for (x, y) in seeds.iter().filter_map(|&i| time(c, i)) {
+                sa += x;
+                sb += y;
+                pairs += 1;
+            }
+        }
+        (sb > 0.0).then(|| (sa / sb, pairs))
+    };
+    let every_law: Vec<usize> = (0..k).collect();
+    let every_seed: Vec<usize> = (0..n).collect();
+    let (ratio, pairs) = ratio_of(&every_law, &every_seed)?;
+    if pairs < 2 {
+        return None;
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut ratios: Vec<f64> = (0..RATIO_RESAMPLES)
+        .filter_map(|_| {
+            let laws: Vec<usize> = (0..k).map(|_| rng.random_range(0..k)).collect();
+            let seeds: Vec<usize> = (0..n).map(|_| rng.random_range(0..n)).collect();
+            ratio_of(&laws, &seeds).map(|r| r.0)
+        })
+        .collect();
+    if ratios.is_empty() {
+        return None;
+    }
+    ratios.sort_by(f64::total_cmp);
+    let at = |q: f64| ratios[((ratios.len() - 1) as f64 * q).round() as usize];
+    Some(TimeRatio {
+        ratio,
+        ci95: [at(0.025), at(0.975)],
+        seeds: pairs,
+    })
+}
+
 /// The whole sweep, as written to `robustness.json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Robustness {
@@ -301,6 +391,129 @@ pub fn robustness(
     })
 }
 
+/// One collection's fit and its law at a perturbed scenario `s`.
+struct Fitted {
+    law: Result<solve::Variant, String>,
+    law_with_low_floor: Option<bool>,
+    predictor: Predictor,
+}
+
+fn fit_one(
+    s: &Scenario,
+    label: &str,
+    seed: u64,
+    sweep: &RobustnessConfig,
+    progress: &dyn Progress,
+) -> Result<Fitted, ReproduceError> {
+    let config = &sweep.reproduce;
+    let stage = if sweep.collections > 1 {
+        format!("{label}: collect (seed {seed})")
+    } else {
+        format!("{label}: collect")
+    };
+    progress.stage(&stage, crate::collect::run_count(s, &config.collect) as u64);
+    let data = collect(s, &config.collect, seed, progress)?;
+    let boot = fit::BootstrapConfig {
+        replicates: 0,
+        seed,
+    };
+    let fitted = fit::fit_stage(s, &data, config.w0_rule, boot)?;
+    let law = solve::solve_variant(&fitted.model, s, config)
+        .map_err(|e| format!("dynamic programming: {e}"));
+    let law_with_low_floor = match sweep.floor_check {
+        Some(floor) => Some(super::has_law_with_floor(s, &data, config, floor)?),
+        None => None,
+    };
+    Ok(Fitted {
+        law,
+        law_with_low_floor,
+        predictor: fit::model_predictor(s, &fitted.model),
+    })
+}
+
+/// Runs one controller entry over the point's seeds (`None` when it was skipped, with the
+/// reason in the evaluation).
+fn run_entry(
+    s: &Scenario,
+    entry: Candidate,
+    config: &ReproduceConfig,
+    progress: &dyn Progress,
+) -> Result<evaluate::Evaluation, ReproduceError> {
+    Ok(evaluate::evaluate(s, &[entry], config, progress)?)
+}
+
+/// One collection at a point: its base seed, fit and law, and the law's closed-loop runs
+/// (`None` without a law from the start).
+struct Collected {
+    seed: u64,
+    fitted: Fitted,
+    runs: Option<MonteCarloStats>,
+}
+
+impl Collected {
+    fn certified(&self) -> Option<[f64; 2]> {
+        self.fitted
+            .law
+            .as_ref()
+            .ok()
+            .map(|v| [v.summary.v_lower_s, v.summary.v_upper_s])
+    }
+}
+
+/// Every collection of a point: collect, fit, solve and run the law.
+fn collections(
+    s: &Scenario,
+    label: &str,
+    sweep: &RobustnessConfig,
+    progress: &dyn Progress,
+) -> Result<Vec<Collected>, ReproduceError> {
+    let config = &sweep.reproduce;
+    (0..sweep.collections.max(1))
+        .map(|c| {
+            let seed = monte_carlo::seed_of(config.seed, c);
+            let fitted = fit_one(s, label, seed, sweep, progress)?;
+            let entry = evaluate::law_entry(
+                ControllerKey::Dp,
+                &fitted.law,
+                s,
+                &fitted.predictor,
+                "DP law u*(p, d) on the fitted model",
+            );
+            let runs = run_entry(s, entry, config, progress)?
+                .controllers
+                .into_iter()
+                .next()
+                .map(|c| c.stats);
+            Ok(Collected { seed, fitted, runs })
+        })
+        .collect()
+}
+
+/// Each collection's own result, for a sweep with several.
+fn collection_results(
+    all: &[Collected],
+    heuristic: Option<&PointStats>,
+    seed: u64,
+) -> Vec<CollectionResult> {
+    if all.len() < 2 {
+        return Vec::new();
+    }
+    all.iter()
+        .map(|c| {
+            let dp = c.runs.as_ref().map(PointStats::from);
+            let time_ratio = dp.as_ref().zip(heuristic).and_then(|(d, h)| {
+                paired_time_ratio(&d.times_s, &h.times_s, seed).map(|r| r.ratio)
+            });
+            CollectionResult {
+                seed: c.seed,
+                certified_s: c.certified(),
+                dp,
+                time_ratio,
+            }
+        })
+        .collect()
+}
+
 fn point(
     base: &Scenario,
     perturbation: Perturbation,
@@ -310,42 +523,19 @@ fn point(
     let config = &sweep.reproduce;
     let label = perturbation.label();
     let s = perturbation.apply(base);
-    progress.stage(
-        &format!("{label}: collect"),
-        crate::collect::run_count(&s, &config.collect) as u64,
-    );
-    let data = collect(&s, &config.collect, config.seed, progress)?;
-    let boot = fit::BootstrapConfig {
-        replicates: 0,
-        seed: config.seed,
-    };
-    let fitted = fit::fit_stage(&s, &data, config.w0_rule, boot)?;
-    let law = solve::solve_variant(&fitted.model, &s, config)
-        .map_err(|e| format!("dynamic programming: {e}"));
-    let law_with_low_floor = match sweep.floor_check {
-        Some(floor) => Some(super::has_law_with_floor(&s, &data, config, floor)?),
-        None => None,
-    };
-    let predictor = fit::model_predictor(&s, &fitted.model);
-    let candidates: Vec<Candidate> = vec![
-        evaluate::law_entry(
-            ControllerKey::Dp,
-            &law,
-            &s,
-            &predictor,
-            "DP law u*(p, d) on the fitted model",
-        ),
-        evaluate::heuristic_entry(&s),
-    ];
-    let evaluation = evaluate::evaluate(&s, &candidates, config, progress)?;
-    let stats = |k: ControllerKey| {
-        evaluation
-            .controllers
-            .iter()
-            .find(|c| c.key == k)
-            .map(|c| PointStats::from(&c.stats))
-    };
-    let (dp, heuristic) = (stats(ControllerKey::Dp), stats(ControllerKey::Heuristic));
+    let all = collections(&s, &label, sweep, progress)?;
+    let heuristic_run = run_entry(&s, evaluate::heuristic_entry(&s), config, progress)?;
+    let heuristic = heuristic_run
+        .controllers
+        .first()
+        .map(|c| PointStats::from(&c.stats));
+    let law_from_start = all.iter().all(|c| c.fitted.law.is_ok());
+    // Every run of every law, collection by collection; none when a collection has no law.
+    let pooled: Vec<_> = all
+        .iter()
+        .flat_map(|c| c.runs.iter().flat_map(|m| m.summaries.iter().cloned()))
+        .collect();
+    let dp = law_from_start.then(|| PointStats::from(&monte_carlo::stats(&pooled)));
     let holds = match (&dp, &heuristic) {
         (Some(d), Some(h)) => {
             d.reached == d.runs
@@ -355,23 +545,44 @@ fn point(
         (Some(d), None) => d.reached == d.runs && d.steps_over_delta == 0,
         _ => false,
     };
-    let time_ratio = dp
+    let rows: Vec<Vec<Option<f64>>> = all
+        .iter()
+        .filter_map(|c| c.runs.as_ref().map(|m| PointStats::from(m).times_s))
+        .collect();
+    let time_ratio = heuristic
         .as_ref()
-        .zip(heuristic.as_ref())
-        .and_then(|(d, h)| paired_time_ratio(&d.times_s, &h.times_s, config.seed));
+        .filter(|_| law_from_start)
+        .and_then(|h| crossed_time_ratio(&rows, &h.times_s, config.seed));
+    let brackets: Vec<[f64; 2]> = all.iter().filter_map(Collected::certified).collect();
+    let no_law = all.iter().find_map(|c| {
+        c.fitted.law.as_ref().err().map(|e| match all.len() {
+            1 => e.clone(),
+            _ => format!("collection seed {}: {e}", c.seed),
+        })
+    });
+    let low_floor: Vec<bool> = all
+        .iter()
+        .filter_map(|c| c.fitted.law_with_low_floor)
+        .collect();
     Ok(RobustnessPoint {
         perturbation,
         label,
-        law_from_start: law.is_ok(),
-        certified_s: law
-            .as_ref()
-            .ok()
-            .map(|v| [v.summary.v_lower_s, v.summary.v_upper_s]),
-        no_law: law.err(),
-        law_with_low_floor,
+        law_from_start,
+        certified_s: law_from_start.then(|| {
+            [
+                brackets.iter().map(|b| b[0]).fold(f64::INFINITY, f64::min),
+                brackets
+                    .iter()
+                    .map(|b| b[1])
+                    .fold(f64::NEG_INFINITY, f64::max),
+            ]
+        }),
+        no_law,
+        law_with_low_floor: (!low_floor.is_empty()).then(|| low_floor.iter().all(|&b| b)),
+        collections: collection_results(&all, heuristic.as_ref(), config.seed),
         dp,
         heuristic,
-        heuristic_skipped: evaluation
+        heuristic_skipped: heuristic_run
             .skipped
             .iter()
             .find(|k| k.key == ControllerKey::Heuristic)

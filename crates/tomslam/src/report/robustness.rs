@@ -78,6 +78,46 @@ fn ratio_summary(r: &Robustness) -> String {
     out
 }
 
+/// How the interval was drawn: over seeds alone, or over collections and seeds.
+fn bootstrap_text(r: &Robustness) -> String {
+    let k = r.config.collections;
+    if k > 1 {
+        let seed = r.config.reproduce.seed;
+        format!(
+            "a crossed bootstrap over the laws and the seeds. Every point collects, fits and \
+             solves {k} times, from collection seeds {seed} to {last}; the DP columns pool \
+             the runs of all {k} laws, and the interval reflects how much the result depends \
+             on the data the law was fitted on as well as on the closed-loop seeds",
+            last = seed.wrapping_add(k as u64 - 1)
+        )
+    } else {
+        "a paired bootstrap over those seeds. The law is fitted on one collection; the \
+         interval holds it fixed (`--collections` draws several)"
+            .to_owned()
+    }
+}
+
+/// Each point's per-collection ratios, when there are several collections.
+fn per_collection(r: &Robustness) -> String {
+    if r.config.collections < 2 {
+        return String::new();
+    }
+    let mut out = String::from("\nDP / heuristic of each collection's law, in seed order:\n\n");
+    for p in &r.points {
+        let each: Vec<String> = p
+            .collections
+            .iter()
+            .map(|c| match (c.time_ratio, &c.certified_s) {
+                (Some(t), _) => format!("{t:.2}"),
+                (None, None) => "no law".to_owned(),
+                (None, Some(_)) => "—".to_owned(),
+            })
+            .collect();
+        let _ = writeln!(out, "- {}: {}", p.label, each.join(", "));
+    }
+    out
+}
+
 /// The sweep as a Markdown table, one row per point, with a summary line.
 pub fn to_markdown(r: &Robustness) -> String {
     let (held, all) = r.held();
@@ -88,10 +128,11 @@ pub fn to_markdown(r: &Robustness) -> String {
          over the same {} seeds. A point holds when the DP has a law from the start, the law \
          reaches the destination on every seed with no decision step over δ, and it is no \
          slower than the heuristic. *DP / heuristic* is the ratio of their mean times over \
-         the seeds both reached, with a 95 % interval from a paired bootstrap over those seeds \
-         ({resamples} resamples).{floor}\n\n**{held} of {all} points hold.**{ratios}\n\n",
+         the seeds both reached, with a 95 % interval from {bootstrap} ({resamples} \
+         resamples).{floor}\n\n**{held} of {all} points hold.**{ratios}\n\n",
         r.scenario,
         r.config.reproduce.runs,
+        bootstrap = bootstrap_text(r),
         resamples = crate::pipeline::robustness::RATIO_RESAMPLES,
         ratios = ratio_summary(r),
         floor = r.config.floor_check.map_or(String::new(), |f| format!(
@@ -129,6 +170,7 @@ pub fn to_markdown(r: &Robustness) -> String {
             if p.holds { "yes" } else { "no" }
         );
     }
+    md.push_str(&per_collection(r));
     let reasons: Vec<_> = r
         .points
         .iter()

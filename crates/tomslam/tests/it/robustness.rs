@@ -7,7 +7,8 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, LogNormal};
 use tomslam::pipeline::ReproduceConfig;
 use tomslam::pipeline::robustness::{
-    Perturbation, PointStats, RobustnessConfig, RobustnessPoint, paired_time_ratio, robustness,
+    Perturbation, PointStats, RobustnessConfig, RobustnessPoint, crossed_time_ratio,
+    paired_time_ratio, robustness,
 };
 use tomslam::progress::Silent;
 use tomslam::report::robustness::{to_markdown, write_robustness};
@@ -95,6 +96,7 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
         noise_factors: vec![],
         geometry_factors: vec![],
         floor_check: Some(1e-4),
+        collections: 1,
     };
     let a = robustness(&base, &config, &Silent).unwrap();
     let b = robustness(&base, &config, &Silent).unwrap();
@@ -112,6 +114,8 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
     assert_eq!(h.times_s[0].is_some(), h.reached == 1);
     // One seed: no interval.
     assert!(p.time_ratio.is_none());
+    // One collection: no per-collection results.
+    assert!(p.collections.is_empty());
     let md = to_markdown(&a);
     assert!(md.contains("| nominal |"), "{md}");
     let dir = tempfile::tempdir().unwrap();
@@ -141,6 +145,118 @@ fn the_time_ratio_pairs_seeds_and_drops_those_either_missed() {
     // Fewer than two common seeds: nothing to resample.
     assert!(paired_time_ratio(&[Some(1.0), None], &[None, Some(1.0)], 1).is_none());
     assert!(paired_time_ratio(&[Some(1.0)], &[Some(2.0)], 1).is_none());
+}
+
+/// With several collections per point every collection gets its own seed, fit and law; the
+/// point pools their runs in collection order and holds by the pooled numbers.
+#[test]
+fn several_collections_fit_apart_and_pool_their_runs() {
+    let base = Scenario::paper();
+    let mut reproduce = ReproduceConfig::quick(&base, 5);
+    reproduce.runs = 2;
+    reproduce.collect.seeds_per_pair = 1;
+    let config = RobustnessConfig {
+        reproduce,
+        noise_factors: vec![],
+        geometry_factors: vec![],
+        floor_check: None,
+        collections: 2,
+    };
+    let r = robustness(&base, &config, &Silent).unwrap();
+    assert_eq!(r, robustness(&base, &config, &Silent).unwrap());
+    let p = &r.points[0];
+    assert_eq!(p.collections.len(), 2);
+    assert_eq!(
+        p.collections.iter().map(|c| c.seed).collect::<Vec<_>>(),
+        [5, 6]
+    );
+    assert_eq!(
+        p.law_from_start,
+        p.collections.iter().all(|c| c.certified_s.is_some())
+    );
+    assert_eq!(p.holds, holds_by_its_numbers(p));
+    if let Some(dp) = &p.dp {
+        assert_eq!(dp.runs, 4);
+        let pooled: Vec<Option<f64>> = p
+            .collections
+            .iter()
+            .flat_map(|c| c.dp.as_ref().unwrap().times_s.clone())
+            .collect();
+        assert_eq!(dp.times_s, pooled);
+        let over: usize = p
+            .collections
+            .iter()
+            .map(|c| c.dp.as_ref().unwrap().steps_over_delta)
+            .sum();
+        assert_eq!(dp.steps_over_delta, over);
+        // The bracket spans the collections' brackets.
+        let [lo, hi] = p.certified_s.unwrap();
+        for c in &p.collections {
+            let [a, b] = c.certified_s.unwrap();
+            assert!(lo <= a && b <= hi);
+        }
+    } else {
+        assert!(p.no_law.as_ref().unwrap().starts_with("collection seed"));
+    }
+    // The two collections' data differ, so their laws' certified values do.
+    assert_ne!(p.collections[0].certified_s, p.collections[1].certified_s);
+    let md = to_markdown(&r);
+    assert!(md.contains("crossed bootstrap"), "{md}");
+    assert!(md.contains("- nominal: "), "{md}");
+}
+
+#[test]
+fn the_crossed_ratio_with_one_law_is_the_paired_one_and_pools_every_pair() {
+    let a = vec![Some(900.0), None, Some(1100.0), Some(1000.0)];
+    let b = [Some(1000.0), Some(800.0), None, Some(1000.0)];
+    assert_eq!(
+        crossed_time_ratio(std::slice::from_ref(&a), &b, 3),
+        paired_time_ratio(&a, &b, 3)
+    );
+    let c = vec![Some(1200.0), Some(700.0), Some(1.0), None];
+    let r = crossed_time_ratio(&[a.clone(), c.clone()], &b, 3).unwrap();
+    // Pairs: law a on seeds 0 and 3, law c on seeds 0 and 1.
+    assert_eq!(r.seeds, 4);
+    assert!((r.ratio - (900.0 + 1000.0 + 1200.0 + 700.0) / 3800.0).abs() < 1e-12);
+    assert_eq!(Some(r), crossed_time_ratio(&[a, c], &b, 3));
+    assert!(crossed_time_ratio(&[vec![None], vec![Some(1.0)]], &[Some(1.0)], 1).is_none());
+}
+
+/// When each law (each collection's fit) has its own effect on the time, the crossed interval
+/// keeps about its coverage of the ratio over laws, while treating all the laws' runs as
+/// independent seeds (the paired bootstrap on the pooled pairs) gives intervals far too
+/// narrow.
+#[test]
+fn the_crossed_interval_covers_the_ratio_when_laws_differ_and_the_pooled_one_does_not() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let mean_one = |sigma: f64| LogNormal::new(-sigma * sigma / 2.0, sigma).unwrap();
+    let (law_effect, seed_effect) = (mean_one(0.15), mean_one(0.3));
+    let base = LogNormal::new(1200f64.ln(), 0.3).unwrap();
+    let (k, n, ratio) = (8, 20, 0.9);
+    let (mut crossed, mut pooled) = (0, 0);
+    for trial in 0..200 {
+        let b: Vec<Option<f64>> = (0..n).map(|_| Some(base.sample(&mut rng))).collect();
+        let rows: Vec<Vec<Option<f64>>> = (0..k)
+            .map(|_| {
+                let u = law_effect.sample(&mut rng);
+                b.iter()
+                    .map(|t| t.map(|t| ratio * u * t * seed_effect.sample(&mut rng)))
+                    .collect()
+            })
+            .collect();
+        let c = crossed_time_ratio(&rows, &b, trial).unwrap();
+        crossed += usize::from((c.ci95[0]..=c.ci95[1]).contains(&ratio));
+        let flat: Vec<Option<f64>> = rows.concat();
+        let again: Vec<Option<f64>> = (0..k).flat_map(|_| b.clone()).collect();
+        let p = paired_time_ratio(&flat, &again, trial).unwrap();
+        pooled += usize::from((p.ci95[0]..=p.ci95[1]).contains(&ratio));
+    }
+    // Measured: 189 and 136 of 200.
+    assert!(
+        (175..=198).contains(&crossed),
+        "crossed interval covered {crossed} of 200"
+    );
+    assert!(pooled <= 160, "pooled interval covered {pooled} of 200");
 }
 
 /// The interval covers the true ratio about 95 % of the time when each seed's two times are
