@@ -468,7 +468,7 @@ impl<'a> Loop<'a> {
             self.robot
                 .step(v, w, dt, &self.truth_noise, &mut self.motion_rng);
             self.ekf.predict(v, w, dt, &self.filter_noise);
-            self.gate.advance(&self.gate_threshold, v, dt);
+            self.gate.advance(&self.gate_threshold, v, w, dt);
             self.tick += 1;
             if self.tick.is_multiple_of(self.scan_every) {
                 self.scan()?;

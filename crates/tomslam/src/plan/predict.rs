@@ -197,7 +197,7 @@ impl PlanState {
                 steer(scenario, &filter.pose(), self.heading)
             };
             filter.predict(v, w, dt, &scenario.robot.noise);
-            gate.advance(&threshold, v, dt);
+            gate.advance(&threshold, v, w, dt);
             tick += 1;
             if tick.is_multiple_of(every) {
                 let scan = predicted_scan(scenario, &filter, prior);

@@ -276,6 +276,13 @@ pub struct FilterConfig {
     /// observation.
     #[serde(skip_serializing_if = "is_zero")]
     pub fuse_min_travel_m: f64,
+    /// With `fuse_min_travel_m` > 0, a beacon is also fused again once the robot has turned
+    /// at least this much (degrees, odometry `Σ|ω|·dt`) since the filter last fused it, as
+    /// SLAM front ends do (0.5 rad in Karto, slam_toolbox and GMapping); turning on the spot
+    /// then fuses each beacon in view once per this angle. 0 (default): turning never
+    /// re-admits a beacon, and a long turn on the spot fuses nothing.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub fuse_min_turn_deg: f64,
 }
 
 /// Where the EKF evaluates the Jacobians of its motion and observation models.

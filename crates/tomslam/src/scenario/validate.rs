@@ -173,8 +173,8 @@ impl ScenarioConfig {
     }
 }
 
-/// `[filter]`: the enum serde has checked, and a fusion threshold that is finite, not negative
-/// and below a kilometre.
+/// `[filter]`: the enum serde has checked, a fusion travel that is finite, not negative and
+/// below a kilometre, and a fusion turn below a full turn, only beside a travel threshold.
 fn filter(c: &ScenarioConfig) -> Result<FilterConfig, ScenarioError> {
     let f = c.filter;
     at_most(
@@ -183,6 +183,20 @@ fn filter(c: &ScenarioConfig) -> Result<FilterConfig, ScenarioError> {
         1000.0,
         "a beacon fused again only after a kilometre",
     )?;
+    at_most(
+        "filter.fuse_min_turn_deg",
+        non_negative("filter.fuse_min_turn_deg", f.fuse_min_turn_deg)?,
+        360.0,
+        "a full turn",
+    )?;
+    if f.fuse_min_turn_deg > 0.0 && f.fuse_min_travel_m == 0.0 {
+        return Err(invalid(
+            "filter.fuse_min_turn_deg",
+            f.fuse_min_turn_deg,
+            "needs filter.fuse_min_travel_m > 0: with no travel threshold every observation \
+             is fused anyway",
+        ));
+    }
     Ok(f)
 }
 

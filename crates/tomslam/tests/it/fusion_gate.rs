@@ -1,5 +1,5 @@
-//! The viewpoint gate (`[filter] fuse_min_travel_m`): which observations the filter fuses, the
-//! same in the closed loop and in the planner's prediction.
+//! The viewpoint gate (`[filter] fuse_min_travel_m` and `fuse_min_turn_deg`): which
+//! observations the filter fuses, the same in the closed loop and in the planner's prediction.
 
 use tomslam::control::Script;
 use tomslam::ekf::gate::{FusionGate, GateThreshold};
@@ -38,7 +38,7 @@ fn gate_admits_a_beacon_again_after_the_travel() {
     let open = GateThreshold::of(&FilterConfig::default());
     assert!(open.is_open());
     let mut g = FusionGate::default();
-    g.advance(&open, 1.0, 1.0);
+    g.advance(&open, 1.0, 0.5, 1.0);
     assert_eq!(g.select(&open, &[obs(0), obs(0)]).len(), 2);
     assert_eq!(g, FusionGate::default(), "an open gate keeps no state");
 
@@ -65,7 +65,7 @@ fn gate_admits_a_beacon_again_after_the_travel() {
             "admitted after {} steps",
             k - 1
         );
-        g.advance(&t, -0.01, 0.1);
+        g.advance(&t, -0.01, 0.0, 0.1);
     }
     assert_eq!(g.key(&t)[2], 100_000);
     let scan = [obs(5), obs(7), obs(2)];
@@ -77,8 +77,8 @@ fn gate_admits_a_beacon_again_after_the_travel() {
     assert_eq!(g.key(&t)[2], 0);
     // The key saturates at the threshold: further travel changes nothing the gate decides.
     let mut far = g.clone();
-    g.advance(&t, 1.0, 0.1);
-    far.advance(&t, 1.0, 0.5);
+    g.advance(&t, 1.0, 0.0, 0.1);
+    far.advance(&t, 1.0, 0.0, 0.5);
     assert_eq!(g.key(&t), far.key(&t));
 }
 
@@ -164,9 +164,133 @@ fn bad_thresholds_name_their_field() {
         ("fuse_min_travel_m", "-0.1"),
         ("fuse_min_travel_m", "2000.0"),
         ("fuse_min_travel_m", "nan"),
+        ("fuse_min_turn_deg", "-5.0"),
+        ("fuse_min_turn_deg", "400.0"),
+        ("fuse_min_turn_deg", "inf"),
     ] {
-        let text = format!("[filter]\n{field} = {value}\n");
+        let travel = if field == "fuse_min_travel_m" {
+            ""
+        } else {
+            "fuse_min_travel_m = 0.01\n"
+        };
+        let text = format!("[filter]\n{travel}{field} = {value}\n");
         let err = Scenario::from_toml_str(&text).unwrap_err().to_string();
         assert!(err.contains(&format!("filter.{field}")), "{err}");
     }
+    // A turn threshold without a travel threshold would gate nothing.
+    let err = Scenario::from_toml_str("[filter]\nfuse_min_turn_deg = 30.0\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("filter.fuse_min_turn_deg") && err.contains("fuse_min_travel_m"),
+        "{err}"
+    );
+}
+
+fn gate(travel_m: f64, turn_deg: f64) -> GateThreshold {
+    GateThreshold::of(&FilterConfig {
+        fuse_min_travel_m: travel_m,
+        fuse_min_turn_deg: turn_deg,
+        ..FilterConfig::default()
+    })
+}
+
+#[test]
+fn gate_admits_a_beacon_again_after_the_turn() {
+    let t = gate(0.1, 30.0);
+    assert_eq!(t.turn_urad, 523_599);
+    let mut g = FusionGate::default();
+    assert_eq!(g.select(&t, &[obs(1)]).len(), 1);
+    // Both senses of turn count; 5 deg/s for 0.1 s at a time.
+    let step = 5f64.to_radians();
+    let mut ticks = 0;
+    while g.select(&t, &[obs(1)]).is_empty() {
+        g.advance(&t, 0.0, if ticks % 2 == 0 { step } else { -step }, 0.1);
+        ticks += 1;
+        assert!(ticks < 100, "never admitted");
+    }
+    // 30 degrees at 0.5 degrees a tick: 60 ticks (rounding may add one).
+    assert!((60..=61).contains(&ticks), "admitted after {ticks} ticks");
+    // The key has travel and turn per beacon, each saturated at its threshold.
+    let key = g.key(&t);
+    assert_eq!(key.len(), 4);
+    assert_eq!(&key[..2], &[u64::MAX, u64::MAX]);
+    assert_eq!(&key[2..], &[0, 0]);
+    let (mut a, mut b) = (g.clone(), g.clone());
+    a.advance(&t, 0.0, 1.0, 1.0);
+    b.advance(&t, 0.0, 1.0, 5.0);
+    assert_eq!(a.key(&t), b.key(&t));
+    assert_eq!(a.key(&t)[3], t.turn_urad);
+    // Without a turn threshold turning counts for nothing and the key stays one per beacon.
+    let plain = gate(0.1, 0.0);
+    let mut g = FusionGate::default();
+    g.select(&plain, &[obs(0)]);
+    g.advance(&plain, 0.0, 10.0, 10.0);
+    assert!(g.select(&plain, &[obs(0)]).is_empty());
+    assert_eq!(g.key(&plain), vec![0]);
+}
+
+/// Turning on the spot with a travel gate alone fuses nothing after the first look, so the
+/// heading variance grows with every turn; with the turn rule the beacons in view are fused
+/// again every 30 degrees and p stays bounded.
+#[test]
+fn turning_on_the_spot_stays_bounded_with_the_turn_rule() {
+    let with = |turn_deg: f64| {
+        let mut s = Scenario::paper();
+        s.filter.fuse_min_travel_m = 0.01;
+        s.filter.fuse_min_turn_deg = turn_deg;
+        s
+    };
+    // The heading variance after the turns.
+    let p_after = |s: &Scenario, turns: usize| {
+        let spec = format!("fwd15*4,rotate*{turns}");
+        run(s, &spec, 1.0).steps.last().unwrap().pose_cov[5]
+    };
+    let (travel_only, turn_rule) = (with(0.0), with(30.0));
+    let (a2, a10) = (p_after(&travel_only, 2), p_after(&travel_only, 10));
+    let (b2, b10) = (p_after(&turn_rule, 2), p_after(&turn_rule, 10));
+    // Measured: 1.1e-4 then 3.5e-4 with the travel gate alone, 6.1e-5 then 5.9e-5 with the
+    // turn rule.
+    assert!(
+        a10 > 2.0 * a2,
+        "travel gate alone: {a2} after 2 turns, {a10} after 10"
+    );
+    assert!(
+        b10 < 1.2 * b2,
+        "turn rule: {b2} after 2 turns, {b10} after 10"
+    );
+    // Driving alone, the turn rule changes almost nothing: steering turns are small.
+    let drive = |s: &Scenario| run(s, "fwd15*6", 1.0).summary.max_p;
+    let (d0, d1) = (drive(&travel_only), drive(&turn_rule));
+    assert!((d1 - d0).abs() <= 0.05 * d0, "driving: {d0} vs {d1}");
+}
+
+/// The planner's prediction runs the turn rule as the filter does.
+#[test]
+fn prediction_runs_the_same_turn_rule() {
+    let mut s = gated(0.1);
+    s.filter.fuse_min_turn_deg = 30.0;
+    let spec = "fwd15*6,rotate,back10*3,rotate,fwd10*4";
+    let log = run(&s, spec, 0.0);
+    let actions: Vec<usize> = spec
+        .split(',')
+        .flat_map(|item| {
+            let (n, c) = item.split_once('*').unwrap_or((item, "1"));
+            std::iter::repeat_n(s.action_index(n).unwrap(), c.parse().unwrap())
+        })
+        .collect();
+    let start = PlanState::start(&s).unwrap();
+    let predicted = predict_sequence(&s, &start, &actions, PriorMap::Scenario).unwrap();
+    let plain = predict_sequence(&gated(0.1), &start, &actions, PriorMap::Scenario).unwrap();
+    for (k, (pp, step)) in predicted.iter().zip(&log.steps).enumerate() {
+        assert!(
+            (pp - step.p).abs() <= 1e-6 * step.p,
+            "step {k}: predicted {pp} vs filter {}",
+            step.p
+        );
+    }
+    assert!(
+        predicted.last() < plain.last(),
+        "the turns fuse more: smaller p"
+    );
 }

@@ -231,9 +231,17 @@ fn search_matches_brute_force_on_short_instances() {
 /// by rotating on the spot become infeasible or slower).
 #[test]
 fn search_matches_brute_force_with_a_motion_gate() {
+    // With and without the turn rule: its per-beacon turn must be part of the dominance key.
+    for turn_deg in [0.0, 30.0] {
+        search_matches_brute_force_with_a_gate(turn_deg);
+    }
+}
+
+fn search_matches_brute_force_with_a_gate(turn_deg: f64) {
     let gated = |delta: f64| {
         let mut s = short(delta);
         s.filter.fuse_min_travel_m = 0.1;
+        s.filter.fuse_min_turn_deg = turn_deg;
         s
     };
     let flat_out = flat_out(&gated(1.0));
@@ -252,7 +260,7 @@ fn search_matches_brute_force_with_a_motion_gate() {
     }
     assert!(
         differs,
-        "the gate changed no optimum: the test has no power"
+        "the gate (turn {turn_deg} deg) changed no optimum: the test has no power"
     );
 }
 
