@@ -15,8 +15,9 @@ pub struct RobustnessArgs {
     /// Base scenario: an embedded name (`paper`, `corridor`) or a TOML file.
     #[arg(long, default_value = "paper")]
     pub scenario: PathBuf,
-    /// Seeds per controller and point.
-    #[arg(long, default_value_t = 10)]
+    /// Seeds per controller and point (40: with ten, a DP / heuristic ratio within ±10 % of
+    /// 1 is seldom told apart from 1).
+    #[arg(long, default_value_t = 40)]
     pub runs: usize,
     /// Base seed of the collection and the closed-loop runs; the same seed gives a
     /// byte-identical robustness.json.

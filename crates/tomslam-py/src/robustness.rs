@@ -24,8 +24,8 @@ fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
 }
 
 /// Runs the paper's whole method — collect, fit, certified DP, its law and the paper's
-/// heuristic over `runs` seeds — at points around `scenario` (default, as everywhere here, the
-/// corridor; `"paper"` for the paper's regime), one change at a time: odometry
+/// heuristic over `runs` seeds — at points around `scenario` (default `"paper"`, as for
+/// `tomslam robustness`; `"corridor"` or a scenario of your own), one change at a time: odometry
 /// noise standard deviations scaled by each of `noise` (default 0.8, 0.9, 1.1, 1.2), beacon
 /// spacing and corridor width (and the fins' depth, where there are fins) by each of
 /// `geometry` (default 0.9, 1.1). Writes the folder
@@ -38,9 +38,9 @@ fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
 /// `collections`: independent collections (fits and laws) per point, from collection seeds
 /// `seed`, `seed + 1`, …; the interval then comes from a bootstrap over collections and seeds.
 #[pyfunction]
-#[pyo3(signature = (scenario=None, *, out=PathBuf::from("robustness-out"), runs=10, seed=1,
+#[pyo3(signature = (scenario=None, *, out=PathBuf::from("robustness-out"), runs=40, seed=1,
     noise=None, geometry=None, w0_quantile=None, floor_check=Some(LOW_FLOOR), collections=1),
-    text_signature = "(scenario=None, *, out='robustness-out', runs=10, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001, collections=1)")]
+    text_signature = "(scenario=None, *, out='robustness-out', runs=40, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001, collections=1)")]
 #[allow(clippy::too_many_arguments)] // keyword arguments of a Python function
 fn robustness(
     py: Python<'_>,

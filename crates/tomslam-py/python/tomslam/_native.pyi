@@ -298,7 +298,7 @@ def robustness(
     scenario: _ScenarioLike = None,
     *,
     out: _PathLike = "robustness-out",
-    runs: int = 10,
+    runs: int = 40,
     seed: int = 1,
     noise: Optional[List[float]] = None,
     geometry: Optional[List[float]] = None,
