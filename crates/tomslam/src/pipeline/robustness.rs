@@ -221,7 +221,9 @@ pub struct RobustnessPoint {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub heuristic_skipped: Option<String>,
     /// The DP law's mean time over the heuristic's on the seeds both reached, with its
-    /// paired-bootstrap interval (`None` when fewer than two seeds have both times).
+    /// interval: from the paired bootstrap over seeds ([`paired_time_ratio`]), or with
+    /// several collections the crossed one over laws and seeds ([`crossed_time_ratio`]).
+    /// `None` when fewer than two seeds have both times.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time_ratio: Option<TimeRatio>,
     /// Whether the point holds: a law from the start, every seed reached, no decision step
@@ -257,9 +259,11 @@ pub struct TimeRatio {
     /// Mean time of the first over mean time of the second, over the seeds both reached.
     pub ratio: f64,
     /// The 2.5 % and 97.5 % quantiles of the same ratio over [`RATIO_RESAMPLES`] resamples
-    /// of those seeds (drawn with replacement, each seed keeping both of its times).
+    /// of those seeds (drawn with replacement, each seed keeping both of its times; with
+    /// several laws, of the laws and the seeds).
     pub ci95: [f64; 2],
-    /// Seeds on which both reached.
+    /// Seeds on which both reached (with several laws: pairs of a law and a seed on which
+    /// both reached).
     pub seeds: usize,
 }
 
@@ -284,19 +288,24 @@ pub fn paired_time_ratio(a: &[Option<f64>], b: &[Option<f64>], seed: u64) -> Opt
     }
     let ratio = ratio_of(sum(&mut pairs.iter().copied()))?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let mut ratios: Vec<f64> = (0..RATIO_RESAMPLES)
+    let ratios: Vec<f64> = (0..RATIO_RESAMPLES)
         .filter_map(|_| ratio_of(sum(&mut (0..n).map(|_| pairs[rng.random_range(0..n)]))))
         .collect();
     if ratios.is_empty() {
         return None;
     }
-    ratios.sort_by(f64::total_cmp);
-    let at = |q: f64| ratios[((ratios.len() - 1) as f64 * q).round() as usize];
-    Some(TimeRatio {
+    Some(interval(ratio, ratios, n))
+}
+
+/// The estimate with the 2.5 % and 97.5 % quantiles of its resampled values (not empty).
+fn interval(ratio: f64, mut resampled: Vec<f64>, seeds: usize) -> TimeRatio {
+    resampled.sort_by(f64::total_cmp);
+    let at = |q: f64| resampled[((resampled.len() - 1) as f64 * q).round() as usize];
+    TimeRatio {
         ratio,
         ci95: [at(0.025), at(0.975)],
-        seeds: n,
-    })
+        seeds,
+    }
 }
 
 /// The ratio of mean times of several laws (`rows[c][i]`: law `c` on seed `i`) over one
@@ -335,7 +344,7 @@ pub fn crossed_time_ratio(
         return None;
     }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let mut ratios: Vec<f64> = (0..RATIO_RESAMPLES)
+    let ratios: Vec<f64> = (0..RATIO_RESAMPLES)
         .filter_map(|_| {
             let laws: Vec<usize> = (0..k).map(|_| rng.random_range(0..k)).collect();
             let seeds: Vec<usize> = (0..n).map(|_| rng.random_range(0..n)).collect();
@@ -345,13 +354,7 @@ pub fn crossed_time_ratio(
     if ratios.is_empty() {
         return None;
     }
-    ratios.sort_by(f64::total_cmp);
-    let at = |q: f64| ratios[((ratios.len() - 1) as f64 * q).round() as usize];
-    Some(TimeRatio {
-        ratio,
-        ci95: [at(0.025), at(0.975)],
-        seeds: pairs,
-    })
+    Some(interval(ratio, ratios, pairs))
 }
 
 /// The whole sweep, as written to `robustness.json`.

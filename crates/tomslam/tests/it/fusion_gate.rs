@@ -25,6 +25,16 @@ fn run(s: &Scenario, spec: &str, truth_noise_scale: f64) -> tomslam::mission::Mi
     run_mission(s, &mut Script::parse(spec, &s.actions).unwrap(), &options).unwrap()
 }
 
+/// The action indices of a script such as `fwd15*6,rotate`.
+fn script_actions(s: &Scenario, spec: &str) -> Vec<usize> {
+    spec.split(',')
+        .flat_map(|item| {
+            let (n, c) = item.split_once('*').unwrap_or((item, "1"));
+            std::iter::repeat_n(s.action_index(n).unwrap(), c.parse().unwrap())
+        })
+        .collect()
+}
+
 fn obs(beacon: usize) -> Observation {
     Observation {
         beacon,
@@ -136,13 +146,7 @@ fn prediction_runs_the_same_gate() {
     let s = gated(0.1);
     let spec = "fwd15*6,rotate,back10*3,rotate,fwd10*4,fwd15*5";
     let log = run(&s, spec, 0.0);
-    let actions: Vec<usize> = spec
-        .split(',')
-        .flat_map(|item| {
-            let (n, c) = item.split_once('*').unwrap_or((item, "1"));
-            std::iter::repeat_n(s.action_index(n).unwrap(), c.parse().unwrap())
-        })
-        .collect();
+    let actions = script_actions(&s, spec);
     let start = PlanState::start(&s).unwrap();
     let predicted = predict_sequence(&s, &start, &actions, PriorMap::Scenario).unwrap();
     assert_eq!(predicted.len(), log.steps.len());
@@ -272,13 +276,7 @@ fn prediction_runs_the_same_turn_rule() {
     s.filter.fuse_min_turn_deg = 30.0;
     let spec = "fwd15*6,rotate,back10*3,rotate,fwd10*4";
     let log = run(&s, spec, 0.0);
-    let actions: Vec<usize> = spec
-        .split(',')
-        .flat_map(|item| {
-            let (n, c) = item.split_once('*').unwrap_or((item, "1"));
-            std::iter::repeat_n(s.action_index(n).unwrap(), c.parse().unwrap())
-        })
-        .collect();
+    let actions = script_actions(&s, spec);
     let start = PlanState::start(&s).unwrap();
     let predicted = predict_sequence(&s, &start, &actions, PriorMap::Scenario).unwrap();
     let plain = predict_sequence(&gated(0.1), &start, &actions, PriorMap::Scenario).unwrap();
