@@ -9,6 +9,11 @@ fn reproduce(dir: &Path, threads: &str) {
         .args([
             "reproduce",
             "--quick",
+            // One closed-loop seed per controller: the collection, the fits and the solves,
+            // which no option shortens, are the rest of the work, and the test checks the
+            // files and their consistency, not the statistics.
+            "--runs",
+            "1",
             "--scenario",
             "corridor",
             "--seed",

@@ -11,9 +11,9 @@ fn reproduction_on_the_default_corridor() {
     let s = Scenario::corridor();
     let mut config = ReproduceConfig::full(&s, 1);
     config.bootstrap = 4;
-    // Six seeds, not twenty: the DP law's slow seeds and the local rules run for up to the
+    // Four seeds, not twenty: the DP law's slow seeds and the local rules run for up to the
     // time limit, which dominates the test's time (a third of the whole suite's at ten).
-    config.runs = 6;
+    config.runs = 4;
     let (r, _) = reproduce(&s, &config, &Silent).unwrap();
     let get = |k| &r.controller(k).unwrap().stats;
     let (dp, heuristic) = (get(ControllerKey::Dp), get(ControllerKey::Heuristic));
