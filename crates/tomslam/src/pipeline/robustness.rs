@@ -283,10 +283,7 @@ pub fn paired_time_ratio(a: &[Option<f64>], b: &[Option<f64>], seed: u64) -> Opt
     let sum = |it: &mut dyn Iterator<Item = (f64, f64)>| {
         it.fold((0.0, 0.0), |(sa, sb), (x, y)| (sa + x, sb + y))
     };
-    if n < 2 {
-        return None;
-    }
-    let ratio = ratio_of(sum(&mut pairs.iter().copied()))?;
+    let ratio = mean_ratio(a, b)?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let ratios: Vec<f64> = (0..RATIO_RESAMPLES)
         .filter_map(|_| ratio_of(sum(&mut (0..n).map(|_| pairs[rng.random_range(0..n)]))))
@@ -295,6 +292,19 @@ pub fn paired_time_ratio(a: &[Option<f64>], b: &[Option<f64>], seed: u64) -> Opt
         return None;
     }
     Some(interval(ratio, ratios, n))
+}
+
+/// The ratio of mean times `a / b` over the seeds where both have a time: the estimate of
+/// [`paired_time_ratio`], without its interval. `None` with fewer than two such seeds or a
+/// zero mean.
+fn mean_ratio(a: &[Option<f64>], b: &[Option<f64>]) -> Option<f64> {
+    let (mut sa, mut sb, mut n) = (0.0, 0.0, 0usize);
+    for (x, y) in a.iter().zip(b).filter_map(|(x, y)| x.zip(*y)) {
+        sa += x;
+        sb += y;
+        n += 1;
+    }
+    (n >= 2 && sb > 0.0).then(|| sa / sb)
 }
 
 /// The estimate with the 2.5 % and 97.5 % quantiles of its resampled values (not empty).
@@ -493,20 +503,17 @@ fn collections(
 }
 
 /// Each collection's own result, for a sweep with several.
-fn collection_results(
-    all: &[Collected],
-    heuristic: Option<&PointStats>,
-    seed: u64,
-) -> Vec<CollectionResult> {
+fn collection_results(all: &[Collected], heuristic: Option<&PointStats>) -> Vec<CollectionResult> {
     if all.len() < 2 {
         return Vec::new();
     }
     all.iter()
         .map(|c| {
             let dp = c.runs.as_ref().map(PointStats::from);
-            let time_ratio = dp.as_ref().zip(heuristic).and_then(|(d, h)| {
-                paired_time_ratio(&d.times_s, &h.times_s, seed).map(|r| r.ratio)
-            });
+            let time_ratio = dp
+                .as_ref()
+                .zip(heuristic)
+                .and_then(|(d, h)| mean_ratio(&d.times_s, &h.times_s));
             CollectionResult {
                 seed: c.seed,
                 certified_s: c.certified(),
@@ -582,7 +589,7 @@ fn point(
         }),
         no_law,
         law_with_low_floor: (!low_floor.is_empty()).then(|| low_floor.iter().all(|&b| b)),
-        collections: collection_results(&all, heuristic.as_ref(), config.seed),
+        collections: collection_results(&all, heuristic.as_ref()),
         dp,
         heuristic,
         heuristic_skipped: heuristic_run
