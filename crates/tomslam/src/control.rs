@@ -86,6 +86,18 @@ pub enum ControlError {
         /// Distance at the last of them (m).
         d_m: f64,
     },
+    /// A planning controller would have rotated on the spot more times in a row than its limit.
+    #[error(
+        "{rotations} rotations in a row on the spot (the last at p = {p:.5}, d = {d_m:.2} m): each new plan starts with another rotation, and the filter does not get from them what the prediction expects"
+    )]
+    Stalled {
+        /// Consecutive rotations already made.
+        rotations: usize,
+        /// Error bound at the decision that would have rotated again.
+        p: f64,
+        /// Distance at that decision (m).
+        d_m: f64,
+    },
     /// The controller was configured with an action name the scenario lacks.
     #[error("unknown action `{name}`; the scenario's actions are: {known}")]
     UnknownAction {

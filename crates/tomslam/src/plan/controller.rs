@@ -40,7 +40,9 @@ pub struct PlannerStats {
 /// action. When the search finds no plan (proved infeasible, or the budget ran out before a
 /// plan was found) it falls back to the allowed action with the smallest predicted next `p`
 /// (ties to the action listed first) — the safest single step the prediction knows — and
-/// counts the step in [`Planner::fallbacks`].
+/// counts the step in [`Planner::fallbacks`]. It stops the run after
+/// [`PlanOptions::max_fallback_streak`] decisions in a row without a plan, and rather than
+/// rotate on the spot more than [`PlanOptions::max_rotation_streak`] times in a row.
 #[derive(Clone)]
 pub struct Planner {
     scenario: Arc<Scenario>,
@@ -48,6 +50,8 @@ pub struct Planner {
     remaining: Vec<usize>,
     /// Decisions in a row, in this run, answered by the fallback.
     streak: usize,
+    /// Rotations in a row, in this run (no drive between them).
+    spin: usize,
     fallbacks: Arc<AtomicUsize>,
     stats: Arc<Mutex<PlannerStats>>,
 }
@@ -61,6 +65,7 @@ impl Planner {
             options,
             remaining: Vec::new(),
             streak: 0,
+            spin: 0,
             fallbacks: Default::default(),
             stats: Default::default(),
         })
@@ -84,6 +89,30 @@ impl Planner {
     /// The shared statistics cell, for callers that keep it past the controller's life.
     pub fn stats_handle(&self) -> Arc<Mutex<PlannerStats>> {
         self.stats.clone()
+    }
+
+    /// Counts `action` into the rotations in a row; stops the run instead of exceeding
+    /// [`PlanOptions::max_rotation_streak`].
+    fn check_spin(
+        &mut self,
+        ctx: &DecisionContext<'_>,
+        action: usize,
+    ) -> Result<usize, ControlError> {
+        if !ctx.actions[action].is_rotation() {
+            self.spin = 0;
+            return Ok(action);
+        }
+        let limit = self.options.max_rotation_streak;
+        if limit > 0 && self.spin >= limit {
+            self.remaining.clear();
+            return Err(ControlError::Stalled {
+                rotations: self.spin,
+                p: ctx.p,
+                d_m: ctx.d_m,
+            });
+        }
+        self.spin += 1;
+        Ok(action)
     }
 
     fn fallback(&self, ctx: &DecisionContext<'_>, root: &PlanState) -> Result<usize, ControlError> {
@@ -166,10 +195,10 @@ impl Controller for Planner {
                 s.fallbacks += 1;
             }
         }
-        match chosen {
+        let action = match chosen {
             Some((a, rest)) => {
                 self.remaining = rest;
-                Ok(a)
+                a
             }
             None => {
                 if gives_up {
@@ -180,13 +209,15 @@ impl Controller for Planner {
                     });
                 }
                 self.fallbacks.fetch_add(1, Ordering::Relaxed);
-                self.fallback(ctx, &root)
+                self.fallback(ctx, &root)?
             }
-        }
+        };
+        self.check_spin(ctx, action)
     }
 
     fn reset(&mut self) {
         self.remaining.clear();
         self.streak = 0;
+        self.spin = 0;
     }
 }

@@ -63,6 +63,15 @@ pub struct PlanOptions {
     ///
     /// [`ControlError::GaveUp`]: crate::control::ControlError::GaveUp
     pub max_fallback_streak: usize,
+    /// The receding-horizon [`super::Planner`] stops the run, which then ends without
+    /// reaching, when it would rotate on the spot more than this many times in a row
+    /// ([`ControlError::Stalled`]); 0 never stops. Where the filter gets less from a rotation
+    /// than the prediction expects, every new plan can start with another rotation, and the
+    /// robot turns on the spot up to the time limit (on `paper` with a viewpoint gate, 157–159
+    /// rotations at one place). Default 20: ten turns back and forth at one place.
+    ///
+    /// [`ControlError::Stalled`]: crate::control::ControlError::Stalled
+    pub max_rotation_streak: usize,
 }
 
 impl Default for PlanOptions {
@@ -75,6 +84,7 @@ impl Default for PlanOptions {
             replan_expansions: 300,
             mode: SearchMode::Exact,
             max_fallback_streak: 10,
+            max_rotation_streak: 20,
         }
     }
 }

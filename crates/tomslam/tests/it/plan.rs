@@ -475,6 +475,56 @@ fn the_planner_gives_up_after_its_fallback_streak() {
     assert!(log.summary.time_s >= s.task.time_limit_s);
 }
 
+/// The planner stops the run rather than rotate on the spot more than
+/// `max_rotation_streak` times in a row. With δ = 1e-6 no plan exists and the fallback (the
+/// allowed action with the smallest predicted next p) turns on the spot at every decision;
+/// with the fallback streak unlimited, only the rotation rule ends the run, after exactly
+/// that many rotations, with the robot still at the start. With the rule off the same run
+/// turns until the time limit.
+#[test]
+fn the_planner_stops_rather_than_rotate_on_the_spot_past_its_limit() {
+    let s = Arc::new(
+        Scenario::from_toml_str(
+            "[path]\npoints = [[0.0, 0.0], [5.0, 0.0]]\n[mission]\ndelta = 1e-6\ntime_limit_s = 400.0\n",
+        )
+        .unwrap(),
+    );
+    let run = |spin: usize| {
+        let mut planner = Planner::new(
+            s.clone(),
+            PlanOptions {
+                prior_map: PriorMap::Scenario,
+                max_expansions: 10,
+                max_fallback_streak: 0,
+                max_rotation_streak: spin,
+                ..PlanOptions::default()
+            },
+        )
+        .unwrap();
+        let opts = RunOptions {
+            seed: 1,
+            record_scans: false,
+            ..RunOptions::default()
+        };
+        run_mission(&s, &mut planner, &opts).unwrap()
+    };
+    let log = run(3);
+    match &log.summary.outcome {
+        tomslam::mission::Outcome::ControllerStopped { reason } => {
+            assert!(reason.contains("3 rotations in a row"), "{reason}");
+        }
+        other => panic!("expected the planner to stop, got {other:?}"),
+    }
+    assert!(!log.summary.reached);
+    assert_eq!(log.summary.rotations, 3);
+    assert_eq!(log.summary.steps, 3);
+    assert_eq!(log.summary.final_d_m, s.d0_m());
+    let log = run(0);
+    assert_eq!(log.summary.outcome, tomslam::mission::Outcome::TimeLimit);
+    assert!(log.summary.rotations > 3, "{}", log.summary.rotations);
+    assert_eq!(log.summary.rotations, log.summary.steps);
+}
+
 /// (e) Same inputs, same report, for one and two rayon threads.
 #[test]
 fn plans_are_identical_for_any_thread_count() {
