@@ -9,7 +9,7 @@ use tomslam::action::Heading;
 use tomslam::control::{Controller, DecisionContext, Script};
 use tomslam::ekf::EkfSlam;
 use tomslam::geometry::Pose2;
-use tomslam::mission::{RunOptions, run_mission};
+use tomslam::mission::{MissionLog, RunOptions, run_mission};
 use tomslam::plan::dominance::loewner_le;
 use tomslam::plan::{
     D_REACHED_M, PlanOptions, PlanOutcome, PlanState, Planner, PriorMap, SearchMode, detect, plan,
@@ -421,45 +421,48 @@ fn planner_closes_the_loop() {
     assert!(planner.name().contains("prior map"));
 }
 
+/// A 5 m path with δ = 1e-6: no plan exists anywhere, so the planner answers every decision
+/// with its fallback (the allowed action with the smallest predicted next p, a rotation).
+fn unplannable() -> Arc<Scenario> {
+    Arc::new(
+        Scenario::from_toml_str(
+            "[path]\npoints = [[0.0, 0.0], [5.0, 0.0]]\n[mission]\ndelta = 1e-6\ntime_limit_s = 400.0\n",
+        )
+        .unwrap(),
+    )
+}
+
+/// One seed-1 mission on [`unplannable`] with a planner of tiny budget and these limits;
+/// the log and the planner (for its counters).
+fn run_stuck_planner(fallback_streak: usize, rotation_streak: usize) -> (MissionLog, Planner) {
+    let s = unplannable();
+    let mut planner = Planner::new(
+        s.clone(),
+        PlanOptions {
+            prior_map: PriorMap::Scenario,
+            max_expansions: 10,
+            max_fallback_streak: fallback_streak,
+            max_rotation_streak: rotation_streak,
+            ..PlanOptions::default()
+        },
+    )
+    .unwrap();
+    let opts = RunOptions {
+        seed: 1,
+        record_scans: false,
+        ..RunOptions::default()
+    };
+    let log = run_mission(&s, &mut planner, &opts).unwrap();
+    (log, planner)
+}
+
 /// Where the search finds nothing (δ far below any reachable p), the planner takes its
 /// fallback at `max_fallback_streak − 1` decisions in a row and then gives up, ending the run
 /// with its reason; with no limit the same run goes on to the time limit.
 #[test]
 fn the_planner_gives_up_after_its_fallback_streak() {
-    let s = Arc::new(
-        Scenario::from_toml_str(
-            "[path]\npoints = [[0.0, 0.0], [5.0, 0.0]]\n[mission]\ndelta = 1e-6\ntime_limit_s = 400.0\n",
-        )
-        .unwrap(),
-    );
-    let run = |streak: usize| {
-        let mut planner = Planner::new(
-            s.clone(),
-            PlanOptions {
-                prior_map: PriorMap::Scenario,
-                max_expansions: 10,
-                max_fallback_streak: streak,
-                ..PlanOptions::default()
-            },
-        )
-        .unwrap();
-        let log = run_mission(
-            &s,
-            &mut planner,
-            &RunOptions {
-                seed: 1,
-                record_scans: false,
-                ..RunOptions::default()
-            },
-        )
-        .unwrap();
-        (
-            log,
-            planner.fallbacks().load(Ordering::Relaxed),
-            planner.stats(),
-        )
-    };
-    let (log, fallbacks, stats) = run(3);
+    let spin = PlanOptions::default().max_rotation_streak;
+    let (log, planner) = run_stuck_planner(3, spin);
     match &log.summary.outcome {
         tomslam::mission::Outcome::ControllerStopped { reason } => {
             assert!(reason.contains("3 decisions in a row"), "{reason}");
@@ -467,48 +470,23 @@ fn the_planner_gives_up_after_its_fallback_streak() {
         other => panic!("expected the planner to give up, got {other:?}"),
     }
     assert!(!log.summary.reached);
-    assert_eq!(fallbacks, 2);
+    assert_eq!(planner.fallbacks().load(Ordering::Relaxed), 2);
+    let stats = planner.stats();
     assert_eq!((stats.decisions, stats.fallbacks), (3, 2));
-    let (log, fallbacks, _) = run(0);
+    let (log, planner) = run_stuck_planner(0, spin);
     assert_eq!(log.summary.outcome, tomslam::mission::Outcome::TimeLimit);
+    let fallbacks = planner.fallbacks().load(Ordering::Relaxed);
     assert!(fallbacks >= 10, "{fallbacks}");
-    assert!(log.summary.time_s >= s.task.time_limit_s);
+    assert!(log.summary.time_s >= unplannable().task.time_limit_s);
 }
 
 /// The planner stops the run rather than rotate on the spot more than
-/// `max_rotation_streak` times in a row. With δ = 1e-6 no plan exists and the fallback (the
-/// allowed action with the smallest predicted next p) turns on the spot at every decision;
-/// with the fallback streak unlimited, only the rotation rule ends the run, after exactly
-/// that many rotations, with the robot still at the start. With the rule off the same run
-/// turns until the time limit.
+/// `max_rotation_streak` times in a row. With the fallback streak unlimited, only the
+/// rotation rule ends the run on [`unplannable`], after exactly that many rotations, with
+/// the robot still at the start. With the rule off the same run turns until the time limit.
 #[test]
 fn the_planner_stops_rather_than_rotate_on_the_spot_past_its_limit() {
-    let s = Arc::new(
-        Scenario::from_toml_str(
-            "[path]\npoints = [[0.0, 0.0], [5.0, 0.0]]\n[mission]\ndelta = 1e-6\ntime_limit_s = 400.0\n",
-        )
-        .unwrap(),
-    );
-    let run = |spin: usize| {
-        let mut planner = Planner::new(
-            s.clone(),
-            PlanOptions {
-                prior_map: PriorMap::Scenario,
-                max_expansions: 10,
-                max_fallback_streak: 0,
-                max_rotation_streak: spin,
-                ..PlanOptions::default()
-            },
-        )
-        .unwrap();
-        let opts = RunOptions {
-            seed: 1,
-            record_scans: false,
-            ..RunOptions::default()
-        };
-        run_mission(&s, &mut planner, &opts).unwrap()
-    };
-    let log = run(3);
+    let (log, _) = run_stuck_planner(0, 3);
     match &log.summary.outcome {
         tomslam::mission::Outcome::ControllerStopped { reason } => {
             assert!(reason.contains("3 rotations in a row"), "{reason}");
@@ -518,8 +496,8 @@ fn the_planner_stops_rather_than_rotate_on_the_spot_past_its_limit() {
     assert!(!log.summary.reached);
     assert_eq!(log.summary.rotations, 3);
     assert_eq!(log.summary.steps, 3);
-    assert_eq!(log.summary.final_d_m, s.d0_m());
-    let log = run(0);
+    assert_eq!(log.summary.final_d_m, unplannable().d0_m());
+    let (log, _) = run_stuck_planner(0, 0);
     assert_eq!(log.summary.outcome, tomslam::mission::Outcome::TimeLimit);
     assert!(log.summary.rotations > 3, "{}", log.summary.rotations);
     assert_eq!(log.summary.rotations, log.summary.steps);
