@@ -104,7 +104,6 @@ impl Planner {
         }
         let limit = self.options.max_rotation_streak;
         if limit > 0 && self.spin >= limit {
-            self.remaining.clear();
             return Err(ControlError::Stalled {
                 rotations: self.spin,
                 p: ctx.p,
