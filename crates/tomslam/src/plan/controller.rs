@@ -190,28 +190,31 @@ impl Controller for Planner {
             s.expanded_max = s.expanded_max.max(report.counters.expanded);
             s.predictions_total +=
                 report.counters.generated + report.counters.incumbent_predictions;
-            if chosen.is_none() && !gives_up {
-                s.fallbacks += 1;
-            }
         }
-        let action = match chosen {
+        let (action, fell_back) = match chosen {
             Some((a, rest)) => {
                 self.remaining = rest;
-                a
+                (a, false)
             }
-            None => {
-                if gives_up {
-                    return Err(ControlError::GaveUp {
-                        decisions: self.streak,
-                        p: ctx.p,
-                        d_m: ctx.d_m,
-                    });
-                }
-                self.fallbacks.fetch_add(1, Ordering::Relaxed);
-                self.fallback(ctx, &root)?
+            None if gives_up => {
+                return Err(ControlError::GaveUp {
+                    decisions: self.streak,
+                    p: ctx.p,
+                    d_m: ctx.d_m,
+                });
             }
+            None => (self.fallback(ctx, &root)?, true),
         };
-        self.check_spin(ctx, action)
+        // A fallback is counted once it is taken: not when the rotation rule stops the run.
+        let action = self.check_spin(ctx, action)?;
+        if fell_back {
+            self.fallbacks.fetch_add(1, Ordering::Relaxed);
+            self.stats
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .fallbacks += 1;
+        }
+        Ok(action)
     }
 
     fn reset(&mut self) {

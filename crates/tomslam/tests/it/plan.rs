@@ -483,10 +483,11 @@ fn the_planner_gives_up_after_its_fallback_streak() {
 /// The planner stops the run rather than rotate on the spot more than
 /// `max_rotation_streak` times in a row. With the fallback streak unlimited, only the
 /// rotation rule ends the run on [`unplannable`], after exactly that many rotations, with
-/// the robot still at the start. With the rule off the same run turns until the time limit.
+/// the robot still at the start; the fallback it did not take is not counted. With the rule
+/// off the same run turns until the time limit.
 #[test]
 fn the_planner_stops_rather_than_rotate_on_the_spot_past_its_limit() {
-    let (log, _) = run_stuck_planner(0, 3);
+    let (log, planner) = run_stuck_planner(0, 3);
     match &log.summary.outcome {
         tomslam::mission::Outcome::ControllerStopped { reason } => {
             assert!(reason.contains("3 rotations in a row"), "{reason}");
@@ -497,6 +498,9 @@ fn the_planner_stops_rather_than_rotate_on_the_spot_past_its_limit() {
     assert_eq!(log.summary.rotations, 3);
     assert_eq!(log.summary.steps, 3);
     assert_eq!(log.summary.final_d_m, unplannable().d0_m());
+    assert_eq!(planner.fallbacks().load(Ordering::Relaxed), 3);
+    let stats = planner.stats();
+    assert_eq!((stats.decisions, stats.fallbacks), (4, 3));
     let (log, _) = run_stuck_planner(0, 0);
     assert_eq!(log.summary.outcome, tomslam::mission::Outcome::TimeLimit);
     assert!(log.summary.rotations > 3, "{}", log.summary.rotations);
