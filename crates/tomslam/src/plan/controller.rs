@@ -177,44 +177,36 @@ impl Controller for Planner {
         self.streak = if chosen.is_none() { self.streak + 1 } else { 0 };
         let limit = self.options.max_fallback_streak;
         let gives_up = limit > 0 && self.streak >= limit;
-        {
-            let mut s = self.stats.lock().unwrap_or_else(|e| e.into_inner());
-            s.decisions += 1;
-            match report.outcome {
-                PlanOutcome::Optimal { .. } => s.optimal += 1,
-                PlanOutcome::Budget { .. } => s.budget += 1,
-                PlanOutcome::Infeasible => s.infeasible += 1,
-                PlanOutcome::Heuristic { .. } => s.heuristic += 1,
-            }
-            s.expanded_total += report.counters.expanded;
-            s.expanded_max = s.expanded_max.max(report.counters.expanded);
-            s.predictions_total +=
-                report.counters.generated + report.counters.incumbent_predictions;
-        }
-        let (action, fell_back) = match chosen {
+        let taken = match chosen {
             Some((a, rest)) => {
                 self.remaining = rest;
-                (a, false)
+                Ok((a, false))
             }
-            None if gives_up => {
-                return Err(ControlError::GaveUp {
-                    decisions: self.streak,
-                    p: ctx.p,
-                    d_m: ctx.d_m,
-                });
-            }
-            None => (self.fallback(ctx, &root)?, true),
-        };
-        // A fallback is counted once it is taken: not when the rotation rule stops the run.
-        let action = self.check_spin(ctx, action)?;
-        if fell_back {
-            self.fallbacks.fetch_add(1, Ordering::Relaxed);
-            self.stats
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .fallbacks += 1;
+            None if gives_up => Err(ControlError::GaveUp {
+                decisions: self.streak,
+                p: ctx.p,
+                d_m: ctx.d_m,
+            }),
+            None => self.fallback(ctx, &root).map(|a| (a, true)),
         }
-        Ok(action)
+        .and_then(|(a, fell_back)| Ok((self.check_spin(ctx, a)?, fell_back)));
+        let mut s = self.stats.lock().unwrap_or_else(|e| e.into_inner());
+        s.decisions += 1;
+        match report.outcome {
+            PlanOutcome::Optimal { .. } => s.optimal += 1,
+            PlanOutcome::Budget { .. } => s.budget += 1,
+            PlanOutcome::Infeasible => s.infeasible += 1,
+            PlanOutcome::Heuristic { .. } => s.heuristic += 1,
+        }
+        s.expanded_total += report.counters.expanded;
+        s.expanded_max = s.expanded_max.max(report.counters.expanded);
+        s.predictions_total += report.counters.generated + report.counters.incumbent_predictions;
+        // A fallback is counted once it is taken: not when the rotation rule stops the run.
+        if let Ok((_, true)) = taken {
+            s.fallbacks += 1;
+            self.fallbacks.fetch_add(1, Ordering::Relaxed);
+        }
+        taken.map(|(a, _)| a)
     }
 
     fn reset(&mut self) {
