@@ -46,6 +46,12 @@ pub struct RobustnessArgs {
     /// seeds. 1 fits once per point, as the paper does.
     #[arg(long, default_value_t = 1)]
     pub collections: usize,
+    /// Also run `reproduce`'s hysteresis sweep (every speed × rotate back above 1, 0.9, 0.8,
+    /// 0.7 δ × forward again at 0.2 … 0.8 δ) at every point on the same seeds and report its
+    /// fastest setting with no decision step over δ beside the heuristic (about 56 settings
+    /// per point; several times the sweep's run time).
+    #[arg(long)]
+    pub hysteresis_sweep: bool,
     /// Output folder for robustness.json, robustness.md and robustness.{png,svg}.
     #[arg(long, default_value = "robustness-out")]
     pub out: PathBuf,
@@ -100,6 +106,7 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
         geometry_factors: args.geometry.clone(),
         floor_check: (args.floor_check > 0.0).then_some(args.floor_check),
         collections: args.collections,
+        hysteresis_sweep: args.hysteresis_sweep,
     };
     let out = crate::common::OutDir::new(&args.out)?;
     let bar = Bar(progress(1, "robustness"));

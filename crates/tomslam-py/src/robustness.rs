@@ -37,10 +37,13 @@ fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
 /// from the start remains (`None` skips it).
 /// `collections`: independent collections (fits and laws) per point, from collection seeds
 /// `seed`, `seed + 1`, …; the interval then comes from a bootstrap over collections and seeds.
+/// `hysteresis_sweep`: also run the reproduction's hysteresis sweep at every point and report
+/// its fastest setting with no decision step over delta (`best_hysteresis`).
 #[pyfunction]
 #[pyo3(signature = (scenario=None, *, out=PathBuf::from("robustness-out"), runs=40, seed=1,
-    noise=None, geometry=None, w0_quantile=None, floor_check=Some(LOW_FLOOR), collections=1),
-    text_signature = "(scenario=None, *, out='robustness-out', runs=40, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001, collections=1)")]
+    noise=None, geometry=None, w0_quantile=None, floor_check=Some(LOW_FLOOR), collections=1,
+    hysteresis_sweep=false),
+    text_signature = "(scenario=None, *, out='robustness-out', runs=40, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001, collections=1, hysteresis_sweep=False)")]
 #[allow(clippy::too_many_arguments)] // keyword arguments of a Python function
 fn robustness(
     py: Python<'_>,
@@ -53,6 +56,7 @@ fn robustness(
     w0_quantile: Option<f64>,
     floor_check: Option<f64>,
     collections: usize,
+    hysteresis_sweep: bool,
 ) -> PyResult<Py<PyAny>> {
     let scenario = scenario_arg_or(scenario, Scenario::paper)?;
     if !(1..=10_000).contains(&runs) {
@@ -103,6 +107,7 @@ fn robustness(
         geometry_factors: geometry,
         floor_check,
         collections,
+        hysteresis_sweep,
     };
     let text = crate::detached(py, || {
         let result = run_robustness(&scenario, &config, &tomslam::progress::Silent)?;

@@ -19,6 +19,21 @@ def test_robustness_writes_the_folder_and_returns_its_json(tmp_path):
         assert (out / name).is_file(), name
 
 
+def test_the_hysteresis_sweep_adds_its_best_setting_within_delta(tmp_path):
+    out = tmp_path / "rob"
+    result = tomslam.robustness(
+        "paper", out=out, runs=1, noise=[], geometry=[], floor_check=None, hysteresis_sweep=True
+    )
+    (point,) = result["points"]
+    sweep = point["best_hysteresis"]
+    assert sweep["settings"] == 56
+    assert 0 <= sweep["within_delta"] <= sweep["settings"]
+    if "best" in sweep:
+        assert sweep["best"]["stats"]["steps_over_delta"] == 0
+        assert sweep["best"]["upper"] <= 0.015
+    assert "| settings within δ |" in (out / "robustness.md").read_text()
+
+
 @pytest.mark.parametrize(
     "kwargs, field",
     [

@@ -160,23 +160,36 @@ pub fn sweep_speeds(actions: &[Action]) -> Vec<f64> {
     v
 }
 
-/// The hysteresis sweep over speed × lower threshold (upper threshold `δ`), `config.runs` seeds
-/// each; empty when the scenario has no forward/backward pair of equal speed or no rotation.
+/// The hysteresis sweep over speed × upper threshold × lower threshold (each lower one under
+/// its upper one), `config.runs` seeds each; empty when the scenario has no forward/backward
+/// pair of equal speed or no rotation.
 pub fn sweep_stage(
     scenario: &Scenario,
     config: &ReproduceConfig,
     progress: &dyn Progress,
 ) -> Result<Vec<SweepEntry>, MissionError> {
     let delta = scenario.task.delta;
-    let settings: Vec<Hysteresis> = sweep_speeds(&scenario.actions)
-        .into_iter()
-        .flat_map(|v| {
+    // To 1e-9, so that 0.9 δ prints as 0.0135, not 0.013499999999999998.
+    let at = |fraction: f64| (fraction * delta * 1e9).round() / 1e9;
+    let thresholds: Vec<(f64, f64)> = config
+        .sweep_upper_fractions
+        .iter()
+        .flat_map(|&u| {
             config
                 .sweep_lower_fractions
                 .iter()
-                .map(move |&f| (v, f * delta))
+                .filter(move |&&l| l < u)
+                .map(move |&l| (at(u), at(l)))
         })
-        .filter_map(|(v, lower)| Hysteresis::new(&scenario.actions, v, delta, lower).ok())
+        .collect();
+    let settings: Vec<Hysteresis> = sweep_speeds(&scenario.actions)
+        .into_iter()
+        .flat_map(|v| {
+            thresholds
+                .iter()
+                .map(move |&(upper, lower)| (v, upper, lower))
+        })
+        .filter_map(|(v, upper, lower)| Hysteresis::new(&scenario.actions, v, upper, lower).ok())
         .collect();
     progress.stage("sweep", (settings.len() * config.runs) as u64);
     let mut sweep = Vec::with_capacity(settings.len());
@@ -275,7 +288,9 @@ pub fn heuristic_entry(scenario: &Scenario) -> Candidate {
     )
 }
 
-fn hysteresis_entry(
+/// A hysteresis setting's entry (the heuristic's rule at another speed and thresholds), or
+/// why it cannot run on these actions.
+pub fn hysteresis_entry(
     key: ControllerKey,
     actions: &[Action],
     (speed, upper, lower): (f64, f64, f64),
@@ -353,7 +368,7 @@ pub fn controller_list(
             &scenario.actions,
             (b.speed_m_per_s, b.upper, b.lower),
             format!(
-                "{what}: {} cm/s, rotate back above {}, forward again at {:.4}",
+                "{what}: {} cm/s, rotate back above {:.4}, forward again at {:.4}",
                 b.speed_m_per_s * 100.0,
                 b.upper,
                 b.lower

@@ -54,7 +54,13 @@ pub struct ReproduceConfig {
     pub n_p: usize,
     /// DP grid nodes on `d` (`None`: exact spacing chosen by the solver).
     pub n_d: Option<usize>,
-    /// Lower thresholds of the hysteresis sweep, as fractions of `δ`.
+    /// Upper thresholds of the hysteresis sweep (rotate back above), as fractions of `δ`.
+    /// The heuristic looks at `p` only when an action has ended, so with its upper threshold
+    /// at `δ` every turn back comes after a step that went over `δ`; lower ones can keep the
+    /// closed loop within `δ`, which makes the sweep's best setting within `δ` a baseline.
+    pub sweep_upper_fractions: Vec<f64>,
+    /// Lower thresholds of the hysteresis sweep (forward again at), as fractions of `δ`; a
+    /// setting is swept only where its lower threshold is under its upper one.
     pub sweep_lower_fractions: Vec<f64>,
     /// How `w_i0` is taken from the fit residuals.
     pub w0_rule: W0Rule,
@@ -77,6 +83,7 @@ impl ReproduceConfig {
             collect: scenario.collect.clone(),
             n_p: 2000,
             n_d: None,
+            sweep_upper_fractions: vec![1.0, 0.9, 0.8, 0.7],
             sweep_lower_fractions: vec![0.2, 0.4, 0.6, 0.8],
             w0_rule: W0Rule::Quantile(scenario.fit.w0_quantile),
             planner_margin: 0.0005,
@@ -92,6 +99,7 @@ impl ReproduceConfig {
             quick: true,
             runs: 3,
             n_p: 1200,
+            sweep_upper_fractions: vec![1.0, 0.8],
             sweep_lower_fractions: vec![0.3, 0.6],
             bootstrap: 20,
             ..Self::full(scenario, seed)

@@ -114,6 +114,12 @@ pub struct RobustnessConfig {
     /// from base seed `seed + c` and gets its own fit and law; every law runs the same
     /// closed-loop seeds. 1 is the paper's method as it is, one fit per point.
     pub collections: usize,
+    /// Also run the reproduction's hysteresis sweep (speed × upper × lower threshold) at
+    /// every point on the same seeds, and report its fastest setting that reached on every
+    /// seed with no decision step over `δ` ([`RobustnessPoint::best_hysteresis`]): the
+    /// paper's heuristic passes `δ` on about a fifth of its steps, this baseline on none.
+    /// It does not change whether a point holds.
+    pub hysteresis_sweep: bool,
 }
 
 impl RobustnessConfig {
@@ -126,6 +132,7 @@ impl RobustnessConfig {
             geometry_factors: vec![0.9, 1.1],
             floor_check: Some(LOW_FLOOR),
             collections: 1,
+            hysteresis_sweep: false,
         }
     }
 
@@ -234,6 +241,41 @@ pub struct RobustnessPoint {
     /// otherwise; [`Self::dp`] then pools all of them, collection by collection).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub collections: Vec<CollectionResult>,
+    /// The hysteresis sweep at this point, with [`RobustnessConfig::hysteresis_sweep`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub best_hysteresis: Option<SweepBaseline>,
+}
+
+/// The hysteresis sweep at a point: how many settings ran, and the fastest that stayed
+/// within `δ`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SweepBaseline {
+    /// Settings of the sweep run at the point.
+    pub settings: usize,
+    /// Settings that reached on every seed with no decision step over `δ`.
+    pub within_delta: usize,
+    /// The fastest of those, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub best: Option<BestHysteresis>,
+}
+
+/// The fastest setting of a point's hysteresis sweep within `δ`, run again on the point's
+/// seeds for its per-seed times.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BestHysteresis {
+    /// Driving speed (m/s).
+    pub speed_m_per_s: f64,
+    /// Rotate back above this `p`.
+    pub upper: f64,
+    /// Forward again at this `p`.
+    pub lower: f64,
+    /// Its closed-loop results.
+    pub stats: PointStats,
+    /// The DP law's mean time over this setting's, as [`RobustnessPoint::time_ratio`]
+    /// (paired over seeds, or crossed over laws and seeds); `None` without a law or with
+    /// fewer than two common seeds. The setting was picked on these seeds, which favours it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dp_ratio: Option<TimeRatio>,
 }
 
 /// One collection's fit and law at a point of a sweep with several collections per point.
@@ -574,6 +616,12 @@ fn point(
         .iter()
         .filter_map(|c| c.fitted.law_with_low_floor)
         .collect();
+    let best_hysteresis = if sweep.hysteresis_sweep {
+        let ratio_rows = law_from_start.then_some(rows.as_slice());
+        Some(sweep_baseline(&s, ratio_rows, config, progress)?)
+    } else {
+        None
+    };
     Ok(RobustnessPoint {
         perturbation,
         label,
@@ -599,5 +647,49 @@ fn point(
             .map(|k| k.reason.clone()),
         time_ratio,
         holds,
+        best_hysteresis,
+    })
+}
+
+/// The hysteresis sweep at the perturbed scenario `s` and its fastest setting within `δ`,
+/// run again for its per-seed times; `rows` are the DP laws' per-seed times (one row per
+/// collection) for the ratio.
+fn sweep_baseline(
+    s: &Scenario,
+    rows: Option<&[Vec<Option<f64>>]>,
+    config: &ReproduceConfig,
+    progress: &dyn Progress,
+) -> Result<SweepBaseline, ReproduceError> {
+    let sweep = evaluate::sweep_stage(s, config, progress)?;
+    let within_delta = sweep
+        .iter()
+        .filter(|e| e.failures == 0 && e.share_steps_over_delta == 0.0)
+        .count();
+    let best = match evaluate::best_of_sweep(&sweep) {
+        None => None,
+        Some(e) => {
+            let entry = evaluate::hysteresis_entry(
+                ControllerKey::BestHysteresis,
+                &s.actions,
+                (e.speed_m_per_s, e.upper, e.lower),
+                "best of the hysteresis sweep within δ".to_owned(),
+            );
+            let stats = run_entry(s, entry, config, progress)?
+                .controllers
+                .first()
+                .map(|c| PointStats::from(&c.stats));
+            stats.map(|stats| BestHysteresis {
+                speed_m_per_s: e.speed_m_per_s,
+                upper: e.upper,
+                lower: e.lower,
+                dp_ratio: rows.and_then(|r| crossed_time_ratio(r, &stats.times_s, config.seed)),
+                stats,
+            })
+        }
+    };
+    Ok(SweepBaseline {
+        settings: sweep.len(),
+        within_delta,
+        best,
     })
 }

@@ -160,7 +160,7 @@ fn evaluate_variant(
         planner_skipped: evaluation.skipped.first().map(|k| k.reason.clone()),
         best_hysteresis: best.as_ref().map(|b| {
             format!(
-                "{} cm/s, rotate back above {}, forward again at {:.4}",
+                "{} cm/s, rotate back above {:.4}, forward again at {:.4}",
                 b.speed_m_per_s * 100.0,
                 b.upper,
                 b.lower

@@ -482,7 +482,7 @@ fn sweep_section(b: &mut Vec<Block>, r: &ReproduceResults) {
             .map(|e| {
                 vec![
                     format!("{}", e.speed_m_per_s * 100.0),
-                    format!("{}", e.upper),
+                    format!("{:.4}", e.upper),
                     format!("{:.4}", e.lower),
                     s0(e.time_mean_s),
                     e.failures.to_string(),

@@ -171,6 +171,7 @@ pub fn to_markdown(r: &Robustness) -> String {
         );
     }
     md.push_str(&per_collection(r));
+    md.push_str(&sweep_table(r));
     let reasons: Vec<_> = r
         .points
         .iter()
@@ -184,6 +185,51 @@ pub fn to_markdown(r: &Robustness) -> String {
         }
     }
     md
+}
+
+/// The hysteresis sweep's best setting within `δ` at each point, when the sweep ran.
+fn sweep_table(r: &Robustness) -> String {
+    if !r.config.hysteresis_sweep {
+        return String::new();
+    }
+    let mut out = String::from(
+        "\nThe fastest setting of the hysteresis sweep (speed × rotate back above × forward \
+         again at) that reached on every seed with no decision step over δ, at each point on \
+         the same seeds. It was picked on those seeds, which favours it; it does not change \
+         whether a point holds.\n\n\
+         | point | settings within δ | best within δ | reached | time (s) | DP / it [95 %] |\n\
+         |---|---|---|---|---|---|\n",
+    );
+    for p in &r.points {
+        let Some(b) = &p.best_hysteresis else {
+            continue;
+        };
+        let (setting, stats, ratio) = match &b.best {
+            Some(h) => (
+                format!(
+                    "{} cm/s, {:.4} / {:.4}",
+                    (h.speed_m_per_s * 1e11).round() / 1e9,
+                    h.upper,
+                    h.lower
+                ),
+                Some(h.stats.clone()),
+                h.dp_ratio.map_or("—".to_owned(), |t| {
+                    format!("{:.2} [{:.2}, {:.2}]", t.ratio, t.ci95[0], t.ci95[1])
+                }),
+            ),
+            None => ("none".to_owned(), None, "—".to_owned()),
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {} of {} | {setting} | {} | {} | {ratio} |",
+            p.label,
+            b.within_delta,
+            b.settings,
+            reached(&stats),
+            time(&stats),
+        );
+    }
+    out
 }
 
 fn series(label: &str, r: &Robustness, pick: impl Fn(usize) -> Option<PointStats>) -> SweepSeries {
@@ -208,7 +254,8 @@ fn series(label: &str, r: &Robustness, pick: impl Fn(usize) -> Option<PointStats
 }
 
 /// The figure: time to the destination (mean ± sd over the seeds that reached) and decision
-/// steps over `δ` per run, for the DP law and the heuristic at every point (no marker where a
+/// steps over `δ` per run, for the DP law and the heuristic (and, with the hysteresis sweep,
+/// its best setting within `δ`) at every point (no marker where a
 /// controller did not run: no law from the start, or a scenario without the heuristic's
 /// actions).
 pub fn figure(r: &Robustness) -> SweepFigure {
@@ -218,10 +265,22 @@ pub fn figure(r: &Robustness) -> SweepFigure {
             r.scenario
         ),
         variants: r.points.iter().map(|p| p.label.clone()).collect(),
-        series: vec![
-            series("DP law (fitted model)", r, |i| r.points[i].dp.clone()),
-            series("paper's heuristic", r, |i| r.points[i].heuristic.clone()),
-        ],
+        series: {
+            let mut s = vec![
+                series("DP law (fitted model)", r, |i| r.points[i].dp.clone()),
+                series("paper's heuristic", r, |i| r.points[i].heuristic.clone()),
+            ];
+            if r.config.hysteresis_sweep {
+                s.push(series("best hysteresis within δ", r, |i| {
+                    r.points[i]
+                        .best_hysteresis
+                        .as_ref()
+                        .and_then(|b| b.best.as_ref())
+                        .map(|b| b.stats.clone())
+                }));
+            }
+            s
+        },
     }
 }
 

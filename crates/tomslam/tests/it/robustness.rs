@@ -6,6 +6,7 @@ use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_distr::{Distribution, LogNormal};
 use tomslam::pipeline::ReproduceConfig;
+use tomslam::pipeline::evaluate::sweep_stage;
 use tomslam::pipeline::robustness::{
     Perturbation, PointStats, RobustnessConfig, RobustnessPoint, crossed_time_ratio,
     paired_time_ratio, robustness,
@@ -97,6 +98,7 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
         geometry_factors: vec![],
         floor_check: Some(1e-4),
         collections: 1,
+        hysteresis_sweep: false,
     };
     let a = robustness(&base, &config, &Silent).unwrap();
     let b = robustness(&base, &config, &Silent).unwrap();
@@ -131,6 +133,71 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
 }
 
 #[test]
+fn the_sweep_baseline_is_the_fastest_setting_of_the_points_sweep_that_stays_within_delta() {
+    let base = Scenario::paper();
+    let mut reproduce = ReproduceConfig::quick(&base, 3);
+    reproduce.runs = 2;
+    reproduce.collect.seeds_per_pair = 1;
+    let config = RobustnessConfig {
+        reproduce: reproduce.clone(),
+        noise_factors: vec![],
+        geometry_factors: vec![],
+        floor_check: None,
+        collections: 1,
+        hysteresis_sweep: true,
+    };
+    let r = robustness(&base, &config, &Silent).unwrap();
+    let p = &r.points[0];
+    assert_eq!(p.holds, holds_by_its_numbers(p));
+    let b = p.best_hysteresis.as_ref().unwrap();
+    let sweep = sweep_stage(&base, &reproduce, &Silent).unwrap();
+    // Four speeds × rotate back above δ and 0.8 δ × forward again at 0.3 δ and 0.6 δ.
+    assert_eq!(b.settings, 16);
+    assert_eq!(b.settings, sweep.len());
+    let delta = base.task.delta;
+    for e in &sweep {
+        assert!(e.lower < e.upper, "{e:?}");
+        assert!(e.upper == delta || e.upper == 0.012, "{e:?}");
+    }
+    let within: Vec<_> = sweep
+        .iter()
+        .filter(|e| e.failures == 0 && e.share_steps_over_delta == 0.0)
+        .collect();
+    assert_eq!(b.within_delta, within.len());
+    match &b.best {
+        Some(h) => {
+            // Run again on the same seeds, it gives the sweep's numbers.
+            assert_eq!(h.stats.steps_over_delta, 0);
+            assert_eq!(h.stats.reached, h.stats.runs);
+            let fastest = within
+                .iter()
+                .map(|e| e.time_mean_s)
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(h.stats.time_mean_s, fastest);
+            assert!(within.iter().any(|e| e.speed_m_per_s == h.speed_m_per_s
+                && e.upper == h.upper
+                && e.lower == h.lower
+                && e.time_mean_s == fastest));
+            if p.dp.is_none() {
+                assert!(h.dp_ratio.is_none());
+            }
+        }
+        None => assert!(within.is_empty()),
+    }
+    let md = to_markdown(&r);
+    assert!(md.contains("| settings within δ |"), "{md}");
+    // Without the option, no sweep and no table.
+    let plain = RobustnessConfig {
+        hysteresis_sweep: false,
+        ..config
+    };
+    let q = robustness(&base, &plain, &Silent).unwrap();
+    assert!(q.points[0].best_hysteresis.is_none());
+    assert_eq!(q.points[0].dp, p.dp);
+    assert!(!to_markdown(&q).contains("| settings within δ |"));
+}
+
+#[test]
 fn the_time_ratio_pairs_seeds_and_drops_those_either_missed() {
     let a = [Some(900.0), None, Some(1100.0), Some(1000.0)];
     let b = [Some(1000.0), Some(800.0), None, Some(1000.0)];
@@ -161,6 +228,7 @@ fn several_collections_fit_apart_and_pool_their_runs() {
         geometry_factors: vec![],
         floor_check: None,
         collections: 2,
+        hysteresis_sweep: false,
     };
     let r = robustness(&base, &config, &Silent).unwrap();
     assert_eq!(r, robustness(&base, &config, &Silent).unwrap());
