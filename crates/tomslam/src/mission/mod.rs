@@ -5,7 +5,7 @@
 //! all); the loop
 //! stops when the destination is reached (`d ≤ 0`) or at the time limit, which is a failure.
 
-use crate::action::Heading;
+use crate::action::{Action, Heading, Motion};
 use crate::control::{Controller, DecisionContext};
 use crate::ekf::gate::{FusionGate, GateThreshold};
 use crate::ekf::{EkfError, EkfSlam, LandmarkEstimate};
@@ -195,6 +195,11 @@ pub struct MissionSummary {
     pub steps: usize,
     /// Rotations among them.
     pub rotations: usize,
+    /// Rotations before the first drive: turns on the spot at the start.
+    pub rotations_at_start: usize,
+    /// Backward drives among them (after a rotation, back towards the start): the turn-backs
+    /// of the paper's premise.
+    pub backward_steps: usize,
     /// Largest `p_k` at a decision step.
     pub max_p: f64,
     /// Largest `p` over all scans (between decision steps).
@@ -489,6 +494,13 @@ impl<'a> Loop<'a> {
             .last()
             .map_or((0.0, s.d0_m()), |l| (l.time_s, l.d_m));
         let decided = &self.steps[..self.steps.len().saturating_sub(1)];
+        let motion = |name: &str| s.action_index(name).map(|i| &s.actions[i]);
+        let count = |records: &[StepRecord], kind: fn(&Action) -> bool| {
+            records
+                .iter()
+                .filter(|r| motion(&r.action).is_some_and(kind))
+                .count()
+        };
         let summary = MissionSummary {
             controller: controller.name(),
             seed: self.options.seed,
@@ -496,13 +508,15 @@ impl<'a> Loop<'a> {
             outcome,
             time_s: final_time_s,
             steps: decided.len(),
-            rotations: decided
-                .iter()
-                .filter(|r| {
-                    s.action_index(&r.action)
-                        .is_some_and(|i| s.actions[i].is_rotation())
-                })
-                .count(),
+            rotations: count(decided, Action::is_rotation),
+            rotations_at_start: count(
+                decided
+                    .iter()
+                    .position(|r| motion(&r.action).is_some_and(|a| !a.is_rotation()))
+                    .map_or(decided, |first| &decided[..first]),
+                Action::is_rotation,
+            ),
+            backward_steps: count(decided, |a| matches!(a.motion, Motion::Backward { .. })),
             max_p: self.steps.iter().map(|r| r.p).fold(0.0, f64::max),
             max_p_scan: self.max_p_scan,
             steps_over_delta: self.steps.iter().filter(|r| r.p > delta).count(),

@@ -113,11 +113,19 @@ fn sweep_findings(out: &mut Vec<String>, c: &[ControllerResult], sweep: &[SweepE
         .min_by(|x, y| x.time_mean_s.total_cmp(&y.time_mean_s));
     out.push(match safe {
         Some(e) => format!(
-            "Among sweep settings that never exceeded δ at a decision step, the fastest ({} cm/s, rotate back above {:.4}, forward again at {:.4}) took {:.0} s on average.",
+            "Among sweep settings that never exceeded δ at a decision step, the fastest ({} cm/s, rotate back above {:.4}, forward again at {:.4}) took {:.0} s on average{}.",
             e.speed_m_per_s * 100.0,
             e.upper,
             e.lower,
-            e.time_mean_s
+            e.time_mean_s,
+            if d.reached == d.runs && e.time_mean_s > 0.0 {
+                format!(
+                    "; the DP law took {:.2} times as long (the setting was picked on these seeds, which favours it)",
+                    d.time_mean_s / e.time_mean_s
+                )
+            } else {
+                String::new()
+            }
         ),
         None => "No setting of the hysteresis sweep reached the destination on every seed without exceeding δ at some decision step.".to_owned(),
     });

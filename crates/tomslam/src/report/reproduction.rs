@@ -8,8 +8,9 @@ use super::mission::{map_figure, pose_error_figure};
 use super::plot::heatmap::{law_heatmaps, write_heatmap};
 use super::plot::timeseries::{Panel, Series, TimeSeriesFigure};
 use super::{ReportError, write_atomic};
-use crate::mission::MissionLog;
+use crate::mission::{MissionLog, MissionSummary};
 use crate::model::fit::BoundShape;
+use crate::pipeline::evaluate::ControllerResult;
 use crate::pipeline::{
     ControllerKey, FittedAction, PAPER_DP_TIME_S, PAPER_HEURISTIC_TIME_S, ReproduceArtefacts,
     ReproduceResults, Timings,
@@ -734,12 +735,74 @@ fn differences_section(b: &mut Vec<Block>, scenario: &Scenario, r: &ReproduceRes
         ));
     }
     items.extend(bounds_items(scenario, r));
+    items.extend(turn_back_item(scenario, &r.controllers));
     items.extend([
         paper_solver_item(r),
         "The paper's heuristic checks p only when an action ends, so it passes δ before turning back; its share of steps with p > δ is in the table. The DP law keeps p ≤ δ on the model, and in SLAM up to the model's error.".to_owned(),
         "The figures are drawn from one seed (the base seed); the table is over all seeds.".to_owned(),
     ]);
     b.push(Block::List(items));
+}
+
+/// Whether the fastest of `controllers` that kept within `δ` (reached on every seed, no
+/// decision step over `δ`) turned back, as the paper's premise says it must, and if not,
+/// whether it turned on the spot at the start instead (the report's differences from the
+/// paper); `None` when no controller kept within `δ`.
+pub fn turn_back_item(scenario: &Scenario, controllers: &[ControllerResult]) -> Option<String> {
+    let within: Vec<_> = controllers
+        .iter()
+        .filter(|c| {
+            c.stats.runs > 0
+                && c.stats.reached == c.stats.runs
+                && c.stats.share_steps_over_delta == 0.0
+        })
+        .collect();
+    let fastest = within
+        .iter()
+        .min_by(|a, b| a.stats.time_mean_s.total_cmp(&b.stats.time_mean_s))?;
+    let per_run = |c: &ControllerResult, f: fn(&MissionSummary) -> usize| {
+        c.stats.summaries.iter().map(f).sum::<usize>() as f64 / c.stats.runs as f64
+    };
+    let backward = per_run(fastest, |m| m.backward_steps);
+    let turning = within
+        .iter()
+        .filter(|c| per_run(c, |m| m.backward_steps) > 0.0)
+        .count();
+    let lead = format!(
+        "The paper's premise is that the robot must turn back from time to time to keep p ≤ δ. Of the {} controllers here that reached on every seed with no decision step over δ, {turning} drove backward. The fastest of them — {} — took {:.0} s and",
+        within.len(),
+        fastest.description,
+        fastest.stats.time_mean_s
+    );
+    if backward > 0.0 {
+        return Some(format!(
+            "{lead} turned back too ({backward:.1} backward drives per run), as the premise says."
+        ));
+    }
+    let at_start = per_run(fastest, |m| m.rotations_at_start);
+    if at_start == 0.0 {
+        return Some(format!(
+            "{lead} never drove backward: in this scenario the fastest way within δ does not turn back."
+        ));
+    }
+    let rotation_s = scenario
+        .actions
+        .iter()
+        .find(|a| a.is_rotation())
+        .map_or(0.0, |a| a.duration_s);
+    let dp = controllers
+        .iter()
+        .find(|c| c.key == ControllerKey::Dp)
+        .map(|c| per_run(c, |m| m.backward_steps))
+        .filter(|&b| b > 0.0)
+        .map_or(String::new(), |b| {
+            format!(" The DP law on it turns back instead ({b:.1} backward drives per run).")
+        });
+    Some(format!(
+        "{lead} never drove backward. {at_start:.1} of its {:.1} rotations per run were on the spot at the start, before its first drive: about {:.0} scans of the first beacons from a pose known almost exactly, which map them well enough that p then grows slowly all the way. A p-only model cannot represent that, since a rotation leaves p where it is.{dp}",
+        fastest.stats.rotations_mean,
+        at_start * rotation_s / scenario.sensor.period_s
+    ))
 }
 
 fn escape(s: &str) -> String {

@@ -61,6 +61,31 @@ fn exhausted_script_is_a_failure_not_a_success() {
 }
 
 #[test]
+fn the_summary_counts_turns_on_the_spot_at_the_start_and_backward_drives() {
+    let s = Scenario::corridor();
+    let spec = "rotate,rotate,fwd15*2,rotate,back15*3,rotate,fwd15";
+    let mut c = Script::parse(spec, &s.actions).unwrap();
+    let m = run_mission(&s, &mut c, &opts(1)).unwrap().summary;
+    assert_eq!(m.steps, 10);
+    assert_eq!(m.rotations, 4);
+    assert_eq!(m.rotations_at_start, 2);
+    assert_eq!(m.backward_steps, 3);
+    // Only turns: every rotation is at the start. Only drives: none is.
+    let mut turns = Script::parse("rotate*3", &s.actions).unwrap();
+    let m = run_mission(&s, &mut turns, &opts(1)).unwrap().summary;
+    assert_eq!(
+        (m.rotations, m.rotations_at_start, m.backward_steps),
+        (3, 3, 0)
+    );
+    let mut drives = Script::parse("fwd15*2,rotate,back15", &s.actions).unwrap();
+    let m = run_mission(&s, &mut drives, &opts(1)).unwrap().summary;
+    assert_eq!(
+        (m.rotations, m.rotations_at_start, m.backward_steps),
+        (1, 0, 1)
+    );
+}
+
+#[test]
 fn time_limit_is_reported_as_failure() {
     let mut s = Scenario::corridor();
     s.task.time_limit_s = 100.0;

@@ -2,8 +2,11 @@
 //! heuristic, the local rules and the covariance planner, with the model-error bounds honest
 //! about their coverage.
 
+use tomslam::mission::{MissionSummary, Outcome};
+use tomslam::pipeline::evaluate::ControllerResult;
 use tomslam::pipeline::{ControllerKey, ReproduceConfig, reproduce};
 use tomslam::progress::Silent;
+use tomslam::report::reproduction::turn_back_item;
 use tomslam::scenario::Scenario;
 
 #[test]
@@ -14,6 +17,9 @@ fn reproduction_on_the_default_corridor() {
     // Four seeds, not twenty: the DP law's slow seeds and the local rules run for up to the
     // time limit, which dominates the test's time (a third of the whole suite's at ten).
     config.runs = 4;
+    // The corridor's fastest hysteresis within δ drives forward only: thresholds under δ
+    // add sweep time and change nothing asserted here.
+    config.sweep_upper_fractions = vec![1.0];
     let (r, _) = reproduce(&s, &config, &Silent).unwrap();
     let get = |k| &r.controller(k).unwrap().stats;
     let (dp, heuristic) = (get(ControllerKey::Dp), get(ControllerKey::Heuristic));
@@ -54,6 +60,25 @@ fn reproduction_on_the_default_corridor() {
     );
     assert!(
         md.contains("differ from the published ones by up to"),
+        "{md}"
+    );
+    // The differences say whether the fastest controller within δ turned back: here the
+    // planner, which drives forward only.
+    let planner_result = r.controller(ControllerKey::Planner).unwrap();
+    let summaries = &planner_result.stats.summaries;
+    assert!(summaries.iter().all(|m| m.backward_steps == 0));
+    assert!(summaries.iter().all(|m| m.rotations_at_start == 0));
+    assert!(
+        md.contains(&format!(
+            "The fastest of them — {} — took",
+            planner_result.description
+        )),
+        "{md}"
+    );
+    assert!(
+        md.contains(
+            "never drove backward: in this scenario the fastest way within δ does not turn back"
+        ),
         "{md}"
     );
     // The local rules fail, as the paper's introduction argues.
@@ -113,4 +138,93 @@ fn a_scenario_without_the_heuristics_speed_skips_it_with_a_reason() {
         r.controller(ControllerKey::BestHysteresis).is_some()
             || r.controller(ControllerKey::FastestHysteresis).is_some()
     );
+}
+
+/// One run's summary: reached in `time_s` with these rotations (`at_start` of them before
+/// the first drive), backward drives and steps over δ.
+fn run(
+    time_s: f64,
+    (rotations, at_start): (usize, usize),
+    backward: usize,
+    over: usize,
+) -> MissionSummary {
+    MissionSummary {
+        controller: String::new(),
+        seed: 1,
+        outcome: Outcome::Reached,
+        reached: true,
+        time_s,
+        steps: 20,
+        rotations,
+        rotations_at_start: at_start,
+        backward_steps: backward,
+        max_p: 0.014,
+        max_p_scan: 0.014,
+        steps_over_delta: over,
+        delta: 0.015,
+        final_d_m: 0.0,
+    }
+}
+
+fn result(key: ControllerKey, description: &str, runs: &[MissionSummary]) -> ControllerResult {
+    ControllerResult {
+        key,
+        description: description.to_owned(),
+        stats: tomslam::mission::monte_carlo::stats(runs),
+        recoveries: None,
+        gap_to_plan_s: None,
+    }
+}
+
+#[test]
+fn the_differences_say_whether_the_fastest_controller_within_delta_turned_back() {
+    let s = Scenario::paper();
+    let standing = result(
+        ControllerKey::Planner,
+        "the planner",
+        &[run(252.0, (2, 2), 0, 0), run(252.0, (2, 2), 0, 0)],
+    );
+    let dp = result(
+        ControllerKey::Dp,
+        "the DP law",
+        &[run(900.0, (8, 0), 3, 0), run(1000.0, (8, 0), 5, 0)],
+    );
+    // Fast, but over δ: not a candidate.
+    let heuristic = result(
+        ControllerKey::Heuristic,
+        "the heuristic",
+        &[run(200.0, (0, 0), 0, 4), run(200.0, (0, 0), 0, 0)],
+    );
+    let text = turn_back_item(&s, &[standing.clone(), dp.clone(), heuristic.clone()]).unwrap();
+    assert!(text.contains("Of the 2 controllers"), "{text}");
+    assert!(text.contains("1 drove backward"), "{text}");
+    assert!(text.contains("— the planner — took 252 s"), "{text}");
+    // Two rotations of 36 s, a scan every 0.3 s.
+    assert!(
+        text.contains("2.0 of its 2.0 rotations per run were on the spot at the start"),
+        "{text}"
+    );
+    assert!(text.contains("about 240 scans"), "{text}");
+    assert!(
+        text.contains("The DP law on it turns back instead (4.0 backward drives per run)"),
+        "{text}"
+    );
+    // Without the planner the fastest within δ is the DP law, which turns back.
+    let text = turn_back_item(&s, &[dp.clone(), heuristic.clone()]).unwrap();
+    assert!(
+        text.contains(
+            "— the DP law — took 950 s and turned back too (4.0 backward drives per run)"
+        ),
+        "{text}"
+    );
+    // A controller that only drives forward.
+    let forward = result(
+        ControllerKey::Planner,
+        "the planner",
+        &[run(180.0, (0, 0), 0, 0)],
+    );
+    let text = turn_back_item(&s, &[forward, dp]).unwrap();
+    assert!(text.contains("does not turn back"), "{text}");
+    // Nothing within δ: nothing to say.
+    assert!(turn_back_item(&s, &[heuristic]).is_none());
 }
