@@ -52,6 +52,11 @@ pub struct RobustnessArgs {
     /// per point; several times the sweep's run time).
     #[arg(long)]
     pub hysteresis_sweep: bool,
+    /// Also run the receding-horizon covariance planner at every point on the same seeds and
+    /// report its time, its steps over δ and whether it turns back (slow where its searches
+    /// find no plan and it falls back: several seconds per run).
+    #[arg(long)]
+    pub planner: bool,
     /// Output folder for robustness.json, robustness.md and robustness.{png,svg}.
     #[arg(long, default_value = "robustness-out")]
     pub out: PathBuf,
@@ -107,6 +112,7 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
         floor_check: (args.floor_check > 0.0).then_some(args.floor_check),
         collections: args.collections,
         hysteresis_sweep: args.hysteresis_sweep,
+        planner: args.planner,
     };
     let out = crate::common::OutDir::new(&args.out)?;
     let bar = Bar(progress(1, "robustness"));

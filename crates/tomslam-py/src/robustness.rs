@@ -39,11 +39,12 @@ fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
 /// `seed`, `seed + 1`, …; the interval then comes from a bootstrap over collections and seeds.
 /// `hysteresis_sweep`: also run the reproduction's hysteresis sweep at every point and report
 /// its fastest setting with no decision step over delta (`best_hysteresis`).
+/// `planner`: also run the receding-horizon covariance planner at every point (`planner`).
 #[pyfunction]
 #[pyo3(signature = (scenario=None, *, out=PathBuf::from("robustness-out"), runs=40, seed=1,
     noise=None, geometry=None, w0_quantile=None, floor_check=Some(LOW_FLOOR), collections=1,
-    hysteresis_sweep=false),
-    text_signature = "(scenario=None, *, out='robustness-out', runs=40, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001, collections=1, hysteresis_sweep=False)")]
+    hysteresis_sweep=false, planner=false),
+    text_signature = "(scenario=None, *, out='robustness-out', runs=40, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001, collections=1, hysteresis_sweep=False, planner=False)")]
 #[allow(clippy::too_many_arguments)] // keyword arguments of a Python function
 fn robustness(
     py: Python<'_>,
@@ -57,6 +58,7 @@ fn robustness(
     floor_check: Option<f64>,
     collections: usize,
     hysteresis_sweep: bool,
+    planner: bool,
 ) -> PyResult<Py<PyAny>> {
     let scenario = scenario_arg_or(scenario, Scenario::paper)?;
     if !(1..=10_000).contains(&runs) {
@@ -108,6 +110,7 @@ fn robustness(
         floor_check,
         collections,
         hysteresis_sweep,
+        planner,
     };
     let text = crate::detached(py, || {
         let result = run_robustness(&scenario, &config, &tomslam::progress::Silent)?;

@@ -19,10 +19,17 @@ def test_robustness_writes_the_folder_and_returns_its_json(tmp_path):
         assert (out / name).is_file(), name
 
 
-def test_the_hysteresis_sweep_adds_its_best_setting_within_delta(tmp_path):
+def test_the_baselines_add_the_planner_and_the_best_hysteresis_within_delta(tmp_path):
     out = tmp_path / "rob"
     result = tomslam.robustness(
-        "paper", out=out, runs=1, noise=[], geometry=[], floor_check=None, hysteresis_sweep=True
+        "paper",
+        out=out,
+        runs=1,
+        noise=[],
+        geometry=[],
+        floor_check=None,
+        hysteresis_sweep=True,
+        planner=True,
     )
     (point,) = result["points"]
     sweep = point["best_hysteresis"]
@@ -31,7 +38,12 @@ def test_the_hysteresis_sweep_adds_its_best_setting_within_delta(tmp_path):
     if "best" in sweep:
         assert sweep["best"]["stats"]["steps_over_delta"] == 0
         assert sweep["best"]["upper"] <= 0.015
-    assert "| settings within δ |" in (out / "robustness.md").read_text()
+    planner = point["planner"]["stats"]
+    assert planner["runs"] == 1
+    assert planner["rotations_at_start_per_run"] <= planner["rotations_per_run"]
+    md = (out / "robustness.md").read_text()
+    assert "| settings within δ |" in md
+    assert "| DP / planner [95 %] |" in md
 
 
 @pytest.mark.parametrize(

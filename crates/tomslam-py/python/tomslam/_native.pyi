@@ -306,11 +306,13 @@ def robustness(
     floor_check: Optional[float] = 0.0001,
     collections: int = 1,
     hysteresis_sweep: bool = False,
+    planner: bool = False,
 ) -> Dict[str, Any]:
     """The paper's whole method at points around a scenario (default: ``paper``), as
     ``tomslam robustness``; returns robustness.json. ``hysteresis_sweep`` also runs the
     hysteresis sweep at every point and reports its fastest setting within delta
-    (``best_hysteresis``)."""
+    (``best_hysteresis``); ``planner`` also runs the covariance planner at every point
+    (``planner``)."""
 
 #: A sweep spec: TOML text (a string with a line break) or the path of a spec file.
 _SweepSpecLike = Union[str, "os.PathLike[str]"]

@@ -325,7 +325,9 @@ fn lookahead_entry(
     })
 }
 
-fn planner_entry(scenario: &Scenario, config: &ReproduceConfig) -> Candidate {
+/// The receding-horizon covariance planner's entry (margin `config.planner_margin`, the
+/// scenario's beacons as a prior map), or why it cannot run.
+pub fn planner_entry(scenario: &Scenario, config: &ReproduceConfig) -> Candidate {
     let key = ControllerKey::Planner;
     let p = planner(scenario, config).map_err(|reason| Skipped { key, reason })?;
     let timing = Arc::new(Mutex::new(DecisionTiming::default()));

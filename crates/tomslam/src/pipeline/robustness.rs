@@ -120,6 +120,11 @@ pub struct RobustnessConfig {
     /// paper's heuristic passes `δ` on about a fifth of its steps, this baseline on none.
     /// It does not change whether a point holds.
     pub hysteresis_sweep: bool,
+    /// Also run the receding-horizon covariance planner ([`crate::plan`]) at every point on
+    /// the same seeds ([`RobustnessPoint::planner`]): the fastest controller within `δ` in
+    /// the reproduction, and whether it turns back there. It does not change whether a
+    /// point holds.
+    pub planner: bool,
 }
 
 impl RobustnessConfig {
@@ -133,6 +138,7 @@ impl RobustnessConfig {
             floor_check: Some(LOW_FLOOR),
             collections: 1,
             hysteresis_sweep: false,
+            planner: false,
         }
     }
 
@@ -179,10 +185,19 @@ pub struct PointStats {
     pub max_p: f64,
     /// Time to the destination per seed, in seed order (s; `None` where it did not reach).
     pub times_s: Vec<Option<f64>>,
+    /// Backward drives per run, the turn-backs of the paper's premise.
+    pub backward_per_run: f64,
+    /// Rotations per run.
+    pub rotations_per_run: f64,
+    /// Rotations per run made on the spot at the start, before the first drive.
+    pub rotations_at_start_per_run: f64,
 }
 
 impl From<&MonteCarloStats> for PointStats {
     fn from(s: &MonteCarloStats) -> Self {
+        let per_run = |f: fn(&crate::mission::MissionSummary) -> usize| {
+            s.summaries.iter().map(f).sum::<usize>() as f64 / s.runs.max(1) as f64
+        };
         Self {
             runs: s.runs,
             reached: s.reached,
@@ -196,6 +211,9 @@ impl From<&MonteCarloStats> for PointStats {
                 .iter()
                 .map(|m| m.reached.then_some(m.time_s))
                 .collect(),
+            backward_per_run: per_run(|m| m.backward_steps),
+            rotations_per_run: per_run(|m| m.rotations),
+            rotations_at_start_per_run: per_run(|m| m.rotations_at_start),
         }
     }
 }
@@ -244,6 +262,24 @@ pub struct RobustnessPoint {
     /// The hysteresis sweep at this point, with [`RobustnessConfig::hysteresis_sweep`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub best_hysteresis: Option<SweepBaseline>,
+    /// The covariance planner at this point, with [`RobustnessConfig::planner`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub planner: Option<PlannerPoint>,
+}
+
+/// The covariance planner at a point of the sweep, on the point's seeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PlannerPoint {
+    /// Its closed-loop results (`None` when it could not run, with the reason in
+    /// [`Self::skipped`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stats: Option<PointStats>,
+    /// Why it did not run, if it did not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub skipped: Option<String>,
+    /// The DP law's mean time over the planner's, as [`RobustnessPoint::time_ratio`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dp_ratio: Option<TimeRatio>,
 }
 
 /// The hysteresis sweep at a point: how many settings ran, and the fastest that stayed
@@ -616,12 +652,8 @@ fn point(
         .iter()
         .filter_map(|c| c.fitted.law_with_low_floor)
         .collect();
-    let best_hysteresis = if sweep.hysteresis_sweep {
-        let ratio_rows = law_from_start.then_some(rows.as_slice());
-        Some(sweep_baseline(&s, ratio_rows, config, progress)?)
-    } else {
-        None
-    };
+    let (planner, best_hysteresis) =
+        baselines(&s, law_from_start.then_some(&rows[..]), sweep, progress)?;
     Ok(RobustnessPoint {
         perturbation,
         label,
@@ -648,7 +680,40 @@ fn point(
         time_ratio,
         holds,
         best_hysteresis,
+        planner,
     })
+}
+
+/// The optional baselines at the perturbed scenario `s`: the covariance planner and the
+/// hysteresis sweep's best setting within `δ`, each against the DP laws' per-seed times
+/// `rows` (one row per collection; `None` without a law from the start).
+fn baselines(
+    s: &Scenario,
+    rows: Option<&[Vec<Option<f64>>]>,
+    sweep: &RobustnessConfig,
+    progress: &dyn Progress,
+) -> Result<(Option<PlannerPoint>, Option<SweepBaseline>), ReproduceError> {
+    let config = &sweep.reproduce;
+    let planner = if sweep.planner {
+        let run = run_entry(s, evaluate::planner_entry(s, config), config, progress)?;
+        let stats = run.controllers.first().map(|c| PointStats::from(&c.stats));
+        Some(PlannerPoint {
+            dp_ratio: stats
+                .as_ref()
+                .zip(rows)
+                .and_then(|(p, r)| crossed_time_ratio(r, &p.times_s, config.seed)),
+            stats,
+            skipped: run.skipped.first().map(|k| k.reason.clone()),
+        })
+    } else {
+        None
+    };
+    let best_hysteresis = if sweep.hysteresis_sweep {
+        Some(sweep_baseline(s, rows, config, progress)?)
+    } else {
+        None
+    };
+    Ok((planner, best_hysteresis))
 }
 
 /// The hysteresis sweep at the perturbed scenario `s` and its fastest setting within `δ`,

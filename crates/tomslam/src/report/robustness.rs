@@ -172,6 +172,7 @@ pub fn to_markdown(r: &Robustness) -> String {
     }
     md.push_str(&per_collection(r));
     md.push_str(&sweep_table(r));
+    md.push_str(&planner_table(r));
     let reasons: Vec<_> = r
         .points
         .iter()
@@ -232,6 +233,50 @@ fn sweep_table(r: &Robustness) -> String {
     out
 }
 
+/// The covariance planner at each point, when it ran: its results, whether it turns back,
+/// and the DP law's time against it.
+fn planner_table(r: &Robustness) -> String {
+    if !r.config.planner {
+        return String::new();
+    }
+    let mut out = String::from(
+        "\nThe receding-horizon covariance planner at each point on the same seeds, and whether \
+         it turns back (backward drives per run) or turns on the spot at the start instead. It \
+         does not change whether a point holds.\n\n\
+         | point | planner reached | time (s) | steps over δ | backward drives / run | rotations / run (at the start) | DP / planner [95 %] |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for p in &r.points {
+        let Some(pl) = &p.planner else {
+            continue;
+        };
+        let turns = pl.stats.as_ref().map_or("—".to_owned(), |s| {
+            format!(
+                "{:.1} ({:.1})",
+                s.rotations_per_run, s.rotations_at_start_per_run
+            )
+        });
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {turns} | {} |",
+            p.label,
+            match (&pl.stats, &pl.skipped) {
+                (None, Some(why)) => format!("not run: {why}"),
+                _ => reached(&pl.stats),
+            },
+            time(&pl.stats),
+            over(&pl.stats),
+            pl.stats
+                .as_ref()
+                .map_or("—".to_owned(), |s| format!("{:.1}", s.backward_per_run)),
+            pl.dp_ratio.map_or("—".to_owned(), |t| {
+                format!("{:.2} [{:.2}, {:.2}]", t.ratio, t.ci95[0], t.ci95[1])
+            }),
+        );
+    }
+    out
+}
+
 fn series(label: &str, r: &Robustness, pick: impl Fn(usize) -> Option<PointStats>) -> SweepSeries {
     let n = r.points.len();
     SweepSeries {
@@ -254,8 +299,8 @@ fn series(label: &str, r: &Robustness, pick: impl Fn(usize) -> Option<PointStats
 }
 
 /// The figure: time to the destination (mean ± sd over the seeds that reached) and decision
-/// steps over `δ` per run, for the DP law and the heuristic (and, with the hysteresis sweep,
-/// its best setting within `δ`) at every point (no marker where a
+/// steps over `δ` per run, for the DP law and the heuristic (and, when they ran, the
+/// covariance planner and the hysteresis sweep's best setting within `δ`) at every point (no marker where a
 /// controller did not run: no law from the start, or a scenario without the heuristic's
 /// actions).
 pub fn figure(r: &Robustness) -> SweepFigure {
@@ -270,6 +315,11 @@ pub fn figure(r: &Robustness) -> SweepFigure {
                 series("DP law (fitted model)", r, |i| r.points[i].dp.clone()),
                 series("paper's heuristic", r, |i| r.points[i].heuristic.clone()),
             ];
+            if r.config.planner {
+                s.push(series("covariance planner", r, |i| {
+                    r.points[i].planner.as_ref().and_then(|p| p.stats.clone())
+                }));
+            }
             if r.config.hysteresis_sweep {
                 s.push(series("best hysteresis within δ", r, |i| {
                     r.points[i]

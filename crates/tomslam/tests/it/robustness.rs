@@ -99,6 +99,7 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
         floor_check: Some(1e-4),
         collections: 1,
         hysteresis_sweep: false,
+        planner: false,
     };
     let a = robustness(&base, &config, &Silent).unwrap();
     let b = robustness(&base, &config, &Silent).unwrap();
@@ -133,7 +134,7 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
 }
 
 #[test]
-fn the_sweep_baseline_is_the_fastest_setting_of_the_points_sweep_that_stays_within_delta() {
+fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_within_delta() {
     let base = Scenario::paper();
     let mut reproduce = ReproduceConfig::quick(&base, 3);
     reproduce.runs = 2;
@@ -145,6 +146,7 @@ fn the_sweep_baseline_is_the_fastest_setting_of_the_points_sweep_that_stays_with
         floor_check: None,
         collections: 1,
         hysteresis_sweep: true,
+        planner: true,
     };
     let r = robustness(&base, &config, &Silent).unwrap();
     let p = &r.points[0];
@@ -186,15 +188,27 @@ fn the_sweep_baseline_is_the_fastest_setting_of_the_points_sweep_that_stays_with
     }
     let md = to_markdown(&r);
     assert!(md.contains("| settings within δ |"), "{md}");
+    // The planner ran on the point's seeds; its per-run counts are those of its runs.
+    let planner = p.planner.as_ref().unwrap();
+    let ps = planner.stats.as_ref().unwrap();
+    assert_eq!(ps.runs, 2);
+    assert!(ps.rotations_at_start_per_run <= ps.rotations_per_run);
+    assert!(md.contains("| DP / planner [95 %] |"), "{md}");
+    if p.dp.is_none() {
+        assert!(planner.dp_ratio.is_none());
+    }
     // Without the option, no sweep and no table.
     let plain = RobustnessConfig {
         hysteresis_sweep: false,
+        planner: false,
         ..config
     };
     let q = robustness(&base, &plain, &Silent).unwrap();
     assert!(q.points[0].best_hysteresis.is_none());
+    assert!(q.points[0].planner.is_none());
     assert_eq!(q.points[0].dp, p.dp);
     assert!(!to_markdown(&q).contains("| settings within δ |"));
+    assert!(!to_markdown(&q).contains("| DP / planner [95 %] |"));
 }
 
 #[test]
@@ -229,6 +243,7 @@ fn several_collections_fit_apart_and_pool_their_runs() {
         floor_check: None,
         collections: 2,
         hysteresis_sweep: false,
+        planner: false,
     };
     let r = robustness(&base, &config, &Silent).unwrap();
     assert_eq!(r, robustness(&base, &config, &Silent).unwrap());
