@@ -21,6 +21,11 @@
 //! and solves that many times from independent collection seeds, runs every law on the same
 //! closed-loop seeds, and the interval comes from a bootstrap over both collections and seeds
 //! ([`crossed_time_ratio`]).
+//!
+//! Two baselines can run beside the heuristic on the same seeds, neither changing whether a
+//! point holds: the reproduction's hysteresis sweep, of which the fastest setting with no
+//! decision step over `δ` is kept ([`RobustnessConfig::hysteresis_sweep`]), and the
+//! covariance planner, with whether it turns back ([`RobustnessConfig::planner`]).
 
 use super::evaluate::{self, Candidate, ControllerKey};
 use super::{ReproduceConfig, ReproduceError, fit, solve};
