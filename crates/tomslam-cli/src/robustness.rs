@@ -57,6 +57,10 @@ pub struct RobustnessArgs {
     /// find no plan and it falls back: several seconds per run).
     #[arg(long)]
     pub planner: bool,
+    /// Also run each point's DP law after a standing start of this many rotations on the spot
+    /// (a p-only model cannot plan it), with a verdict of its own; 0 leaves it out.
+    #[arg(long, default_value_t = 2)]
+    pub standing_start: usize,
     /// Output folder for robustness.json, robustness.md and robustness.{png,svg}.
     #[arg(long, default_value = "robustness-out")]
     pub out: PathBuf,
@@ -95,6 +99,11 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
         "--collections {}: give between 1 and 100 collections per point",
         args.collections
     );
+    anyhow::ensure!(
+        args.standing_start <= 100,
+        "--standing-start {}: give at most 100 rotations",
+        args.standing_start
+    );
     check_factors("noise", &args.noise)?;
     check_factors("geometry", &args.geometry)?;
     let scenario = load_scenario_or(Some(args.scenario.as_path()), "paper")?;
@@ -113,6 +122,7 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
         collections: args.collections,
         hysteresis_sweep: args.hysteresis_sweep,
         planner: args.planner,
+        standing_start: args.standing_start,
     };
     let out = crate::common::OutDir::new(&args.out)?;
     let bar = Bar(progress(1, "robustness"));

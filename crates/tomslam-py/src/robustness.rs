@@ -40,11 +40,13 @@ fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
 /// `hysteresis_sweep`: also run the reproduction's hysteresis sweep at every point and report
 /// its fastest setting with no decision step over delta (`best_hysteresis`).
 /// `planner`: also run the receding-horizon covariance planner at every point (`planner`).
+/// `standing_start`: also run each point's DP law after this many rotations on the spot at
+/// the start (`dp_standing_start`, with a verdict of its own); 0 leaves it out.
 #[pyfunction]
 #[pyo3(signature = (scenario=None, *, out=PathBuf::from("robustness-out"), runs=40, seed=1,
     noise=None, geometry=None, w0_quantile=None, floor_check=Some(LOW_FLOOR), collections=1,
-    hysteresis_sweep=false, planner=false),
-    text_signature = "(scenario=None, *, out='robustness-out', runs=40, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001, collections=1, hysteresis_sweep=False, planner=False)")]
+    hysteresis_sweep=false, planner=false, standing_start=2),
+    text_signature = "(scenario=None, *, out='robustness-out', runs=40, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001, collections=1, hysteresis_sweep=False, planner=False, standing_start=2)")]
 #[allow(clippy::too_many_arguments)] // keyword arguments of a Python function
 fn robustness(
     py: Python<'_>,
@@ -59,6 +61,7 @@ fn robustness(
     collections: usize,
     hysteresis_sweep: bool,
     planner: bool,
+    standing_start: usize,
 ) -> PyResult<Py<PyAny>> {
     let scenario = scenario_arg_or(scenario, Scenario::paper)?;
     if !(1..=10_000).contains(&runs) {
@@ -67,6 +70,13 @@ fn robustness(
                 .with_field("runs")
                 .into(),
         );
+    }
+    if standing_start > 100 {
+        return Err(Failure::other(format!(
+            "standing_start = {standing_start}: give at most 100 rotations"
+        ))
+        .with_field("standing_start")
+        .into());
     }
     if !(1..=100).contains(&collections) {
         return Err(Failure::other(format!(
@@ -111,6 +121,7 @@ fn robustness(
         collections,
         hysteresis_sweep,
         planner,
+        standing_start,
     };
     let text = crate::detached(py, || {
         let result = run_robustness(&scenario, &config, &tomslam::progress::Silent)?;

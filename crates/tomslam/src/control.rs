@@ -616,3 +616,72 @@ impl Controller for RegimeLawController {
         self.d_min_m = f64::INFINITY;
     }
 }
+
+/// A *standing start*: turn on the spot `rotations` times before the first drive, then hand
+/// every decision to the inner controller (a DP law, say).
+///
+/// Standing at the start, whose pose is known exactly, the filter fuses every scan of the
+/// first beacons while it turns (a 36 s rotation at a 0.3 s scan period is 120 scans), and maps
+/// them far better than one pass does; `p` then grows much more slowly for the rest of the
+/// corridor. The covariance planner finds this manoeuvre on its own. A p-only model cannot:
+/// a rotation leaves `p` where it is, so no DP on it plans one. This wrapper adds it in front
+/// of such a law, which then acts on the slower growth through its feedback on `p`.
+pub struct StandingStart {
+    inner: Box<dyn Controller>,
+    rotate: usize,
+    rotations: usize,
+    done: usize,
+}
+
+impl StandingStart {
+    /// Turns `rotations` times with the first rotation of `actions`, then runs `inner`.
+    ///
+    /// # Errors
+    /// [`ControlError::UnknownAction`] when `actions` holds no rotation.
+    pub fn new(
+        inner: Box<dyn Controller>,
+        actions: &[Action],
+        rotations: usize,
+    ) -> Result<Self, ControlError> {
+        let rotate = actions
+            .iter()
+            .position(Action::is_rotation)
+            .ok_or_else(|| ControlError::UnknownAction {
+                name: "a rotation for the standing start".to_owned(),
+                known: actions
+                    .iter()
+                    .map(|a| a.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })?;
+        Ok(Self {
+            inner,
+            rotate,
+            rotations,
+            done: 0,
+        })
+    }
+}
+
+impl Controller for StandingStart {
+    fn name(&self) -> String {
+        format!(
+            "{}, after {} rotations at the start",
+            self.inner.name(),
+            self.rotations
+        )
+    }
+
+    fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        if self.done < self.rotations {
+            self.done += 1;
+            return Ok(self.rotate);
+        }
+        self.inner.choose(ctx)
+    }
+
+    fn reset(&mut self) {
+        self.done = 0;
+        self.inner.reset();
+    }
+}

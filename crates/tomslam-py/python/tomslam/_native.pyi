@@ -307,12 +307,14 @@ def robustness(
     collections: int = 1,
     hysteresis_sweep: bool = False,
     planner: bool = False,
+    standing_start: int = 2,
 ) -> Dict[str, Any]:
     """The paper's whole method at points around a scenario (default: ``paper``), as
     ``tomslam robustness``; returns robustness.json. ``hysteresis_sweep`` also runs the
     hysteresis sweep at every point and reports its fastest setting within delta
     (``best_hysteresis``); ``planner`` also runs the covariance planner at every point
-    (``planner``)."""
+    (``planner``); ``standing_start`` runs each point's DP law after that many rotations on
+    the spot at the start (``dp_standing_start``; 0: not)."""
 
 #: A sweep spec: TOML text (a string with a line break) or the path of a spec file.
 _SweepSpecLike = Union[str, "os.PathLike[str]"]

@@ -46,6 +46,9 @@ pub enum ControllerKey {
     /// Two DP laws, on models of new ground and of revisits, chosen online (Section V;
     /// [`crate::control::RegimeLawController`]).
     DpTwoModels,
+    /// The DP law on the fitted model after a standing start: rotations on the spot before
+    /// the first drive ([`crate::control::StandingStart`]).
+    DpStandingStart,
 }
 
 impl ControllerKey {
@@ -67,6 +70,7 @@ impl std::fmt::Display for ControllerKey {
             ControllerKey::LookaheadMinError => "lookahead_min_error",
             ControllerKey::Planner => "planner",
             ControllerKey::DpTwoModels => "dp_two_models",
+            ControllerKey::DpStandingStart => "dp_standing_start",
         })
     }
 }
@@ -288,6 +292,42 @@ pub fn heuristic_entry(scenario: &Scenario) -> Candidate {
     )
 }
 
+/// `entry` after a standing start of `rotations` turns on the spot
+/// ([`crate::control::StandingStart`]), under `key`; the reason, when the scenario has no
+/// rotation or `entry` itself cannot run.
+pub fn standing_start_entry(
+    key: ControllerKey,
+    entry: Candidate,
+    scenario: &Scenario,
+    rotations: usize,
+) -> Candidate {
+    let skipped = |reason: String| Skipped { key, reason };
+    let inner = entry.map_err(|s| skipped(s.reason))?;
+    // Checked once here, so that `make` cannot fail.
+    if !scenario.actions.iter().any(Action::is_rotation) {
+        return Err(skipped("the scenario has no rotation".to_owned()));
+    }
+    let actions = scenario.actions.clone();
+    let make = inner.make;
+    Ok(ControllerEntry {
+        key,
+        description: format!(
+            "{}, after a standing start ({rotations} rotations on the spot)",
+            inner.description
+        ),
+        recoveries: inner.recoveries,
+        timing: None,
+        make: Box::new(move || {
+            let c = make();
+            match crate::control::StandingStart::new(c, &actions, rotations) {
+                Ok(s) => Box::new(s) as Box<dyn Controller>,
+                // Not reached: the scenario's rotation was checked above.
+                Err(_) => make(),
+            }
+        }),
+    })
+}
+
 /// A hysteresis setting's entry (the heuristic's rule at another speed and thresholds), or
 /// why it cannot run on these actions.
 pub fn hysteresis_entry(
@@ -354,7 +394,8 @@ pub struct SweepChoice<'a> {
 }
 
 /// The controllers of the reproduction, in report order: the receding-horizon planner, the DP
-/// laws on the fitted and on the published model, the paper's heuristic, the best of the
+/// law on the fitted model (and, with [`ReproduceConfig::standing_start`], the same law after a
+/// standing start), the DP law on the published model, the paper's heuristic, the best of the
 /// hysteresis sweep within `δ` and the fastest regardless of `δ`, and the two one-step
 /// look-ahead rules (which predict with the fitted model).
 pub fn controller_list(
@@ -394,7 +435,7 @@ pub fn controller_list(
         "fastest of the hysteresis sweep, ignoring δ",
         "the fastest setting of the sweep is the best one within δ",
     );
-    vec![
+    let mut list = vec![
         planner_entry(scenario, config),
         law_entry(
             ControllerKey::Dp,
@@ -425,7 +466,25 @@ pub fn controller_list(
             predictor,
             "one-step look-ahead (Feder et al.): smallest predicted next p",
         ),
-    ]
+    ];
+    if config.standing_start > 0 {
+        let law = law_entry(
+            ControllerKey::DpStandingStart,
+            &laws.fitted,
+            scenario,
+            predictor,
+            "DP law u*(p, d) on the fitted model",
+        );
+        let entry = standing_start_entry(
+            ControllerKey::DpStandingStart,
+            law,
+            scenario,
+            config.standing_start,
+        );
+        // Beside the law it starts.
+        list.insert(2, entry);
+    }
+    list
 }
 
 /// Runs every controller of `candidates` over the same `config.runs` seeds; skipped ones are

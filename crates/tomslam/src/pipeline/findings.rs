@@ -39,9 +39,43 @@ pub fn findings(
         100.0 * h.share_steps_over_delta
     ));
     dp_findings(&mut out, c, h, fitted, delta);
+    standing_start_findings(&mut out, c, h);
     sweep_findings(&mut out, c, sweep);
     lookahead_findings(&mut out, c);
     out
+}
+
+/// Backward drives per run: the turn-backs.
+fn backward_per_run(s: &MonteCarloStats) -> f64 {
+    s.summaries.iter().map(|m| m.backward_steps).sum::<usize>() as f64 / s.runs.max(1) as f64
+}
+
+/// The DP law after a standing start, against the same law without it and the heuristic.
+fn standing_start_findings(out: &mut Vec<String>, c: &[ControllerResult], h: &MonteCarloStats) {
+    let (Some(st), Some(d)) = (
+        c.iter().find(|r| r.key == ControllerKey::DpStandingStart),
+        stats(c, ControllerKey::Dp),
+    ) else {
+        return;
+    };
+    let s = &st.stats;
+    let ratio = if s.reached > 0 && h.reached > 0 {
+        format!(
+            ", {:.2} of the heuristic's time",
+            s.time_mean_s / h.time_mean_s
+        )
+    } else {
+        String::new()
+    };
+    out.push(format!(
+        "The {}: {} ({:.1} % of decision steps over δ, {:.1} backward drives per run{ratio}); without the standing start, {} ({:.1} backward drives per run). Turning on the spot at the start, from a pose known exactly, the filter maps the first beacons from every scan, and p then grows more slowly; the law, feeding back on p, turns back less. A p-only model cannot plan the manoeuvre, since a rotation leaves p where it is.",
+        st.description,
+        outcome(s),
+        100.0 * s.share_steps_over_delta,
+        backward_per_run(s),
+        outcome(d),
+        backward_per_run(d),
+    ));
 }
 
 fn dp_findings(

@@ -68,6 +68,9 @@ pub struct ReproduceConfig {
     pub planner_margin: f64,
     /// Bootstrap replicates over collection runs for the α, β intervals (0: none).
     pub bootstrap: usize,
+    /// Rotations on the spot of the standing start before the DP law on the fitted model, in
+    /// its extra row ([`ControllerKey::DpStandingStart`]); 0 leaves the row out.
+    pub standing_start: usize,
     /// Also fit models of new ground and of revisits and run their two DP laws switched
     /// online (Section V; [`crate::control::RegimeLawController`]).
     pub two_models: bool,
@@ -87,6 +90,7 @@ impl ReproduceConfig {
             sweep_lower_fractions: vec![0.2, 0.4, 0.6, 0.8],
             w0_rule: W0Rule::Quantile(scenario.fit.w0_quantile),
             planner_margin: 0.0005,
+            standing_start: 2,
             bootstrap: 200,
             two_models: true,
         }

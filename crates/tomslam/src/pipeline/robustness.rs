@@ -130,6 +130,11 @@ pub struct RobustnessConfig {
     /// the reproduction, and whether it turns back there. It does not change whether a
     /// point holds.
     pub planner: bool,
+    /// Also run each collection's DP law after a standing start of this many rotations on
+    /// the spot ([`crate::control::StandingStart`]), on the same seeds, with a verdict of its
+    /// own ([`RobustnessPoint::dp_standing_start`]); 0 leaves it out. It does not change
+    /// whether a point holds, which is the paper's method's verdict.
+    pub standing_start: usize,
 }
 
 impl RobustnessConfig {
@@ -144,6 +149,7 @@ impl RobustnessConfig {
             collections: 1,
             hysteresis_sweep: false,
             planner: false,
+            standing_start: 2,
         }
     }
 
@@ -270,6 +276,26 @@ pub struct RobustnessPoint {
     /// The covariance planner at this point, with [`RobustnessConfig::planner`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub planner: Option<PlannerPoint>,
+    /// The DP laws after a standing start, with [`RobustnessConfig::standing_start`] > 0 and
+    /// a law from the start.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dp_standing_start: Option<StandingStartPoint>,
+}
+
+/// The DP laws of a point after a standing start, pooled over the collections as
+/// [`RobustnessPoint::dp`] is.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StandingStartPoint {
+    /// Rotations on the spot before the law takes over.
+    pub rotations: usize,
+    /// The closed-loop results.
+    pub stats: PointStats,
+    /// Its mean time over the heuristic's, as [`RobustnessPoint::time_ratio`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_ratio: Option<TimeRatio>,
+    /// Whether it meets the point's target: every seed reached, no decision step over `δ`,
+    /// and no slower than the heuristic.
+    pub holds: bool,
 }
 
 /// The covariance planner at a point of the sweep, on the point's seeds.
@@ -544,6 +570,8 @@ struct Collected {
     seed: u64,
     fitted: Fitted,
     runs: Option<MonteCarloStats>,
+    /// The same law after a standing start, when the sweep asks for it.
+    standing: Option<MonteCarloStats>,
 }
 
 impl Collected {
@@ -580,7 +608,34 @@ fn collections(
                 .into_iter()
                 .next()
                 .map(|c| c.stats);
-            Ok(Collected { seed, fitted, runs })
+            let standing = if sweep.standing_start > 0 {
+                let law = evaluate::law_entry(
+                    ControllerKey::DpStandingStart,
+                    &fitted.law,
+                    s,
+                    &fitted.predictor,
+                    "DP law u*(p, d) on the fitted model",
+                );
+                let entry = evaluate::standing_start_entry(
+                    ControllerKey::DpStandingStart,
+                    law,
+                    s,
+                    sweep.standing_start,
+                );
+                run_entry(s, entry, config, progress)?
+                    .controllers
+                    .into_iter()
+                    .next()
+                    .map(|c| c.stats)
+            } else {
+                None
+            };
+            Ok(Collected {
+                seed,
+                fitted,
+                runs,
+                standing,
+            })
         })
         .collect()
 }
@@ -659,6 +714,8 @@ fn point(
         .collect();
     let (planner, best_hysteresis) =
         baselines(&s, law_from_start.then_some(&rows[..]), sweep, progress)?;
+    let dp_standing_start =
+        standing_start_point(&all, heuristic.as_ref(), sweep).filter(|_| law_from_start);
     Ok(RobustnessPoint {
         perturbation,
         label,
@@ -686,6 +743,35 @@ fn point(
         holds,
         best_hysteresis,
         planner,
+        dp_standing_start,
+    })
+}
+
+/// Every collection's law after the standing start, pooled; `None` when it did not run.
+fn standing_start_point(
+    all: &[Collected],
+    heuristic: Option<&PointStats>,
+    sweep: &RobustnessConfig,
+) -> Option<StandingStartPoint> {
+    let runs: Vec<&MonteCarloStats> = all.iter().filter_map(|c| c.standing.as_ref()).collect();
+    if runs.is_empty() || runs.len() != all.len() {
+        return None;
+    }
+    let pooled: Vec<_> = runs
+        .iter()
+        .flat_map(|m| m.summaries.iter().cloned())
+        .collect();
+    let stats = PointStats::from(&monte_carlo::stats(&pooled));
+    let rows: Vec<Vec<Option<f64>>> = runs.iter().map(|m| PointStats::from(*m).times_s).collect();
+    let holds = stats.reached == stats.runs
+        && stats.steps_over_delta == 0
+        && heuristic.is_none_or(|h| h.reached == 0 || stats.time_mean_s <= h.time_mean_s);
+    Some(StandingStartPoint {
+        rotations: sweep.standing_start,
+        time_ratio: heuristic
+            .and_then(|h| crossed_time_ratio(&rows, &h.times_s, sweep.reproduce.seed)),
+        stats,
+        holds,
     })
 }
 

@@ -171,6 +171,7 @@ pub fn to_markdown(r: &Robustness) -> String {
         );
     }
     md.push_str(&per_collection(r));
+    md.push_str(&standing_start_table(r));
     md.push_str(&sweep_table(r));
     md.push_str(&planner_table(r));
     let reasons: Vec<_> = r
@@ -186,6 +187,55 @@ pub fn to_markdown(r: &Robustness) -> String {
         }
     }
     md
+}
+
+/// Each point's DP law after a standing start, when it ran: its results, whether it turns
+/// back, and whether it meets the point's target.
+fn standing_start_table(r: &Robustness) -> String {
+    let n = r.config.standing_start;
+    if n == 0 {
+        return String::new();
+    }
+    let held = r
+        .points
+        .iter()
+        .filter(|p| p.dp_standing_start.as_ref().is_some_and(|s| s.holds))
+        .count();
+    let mut out = format!(
+        "\nThe same DP laws after a standing start: {n} rotations on the spot before the first \
+         drive, then the law (a p-only model cannot plan this, since a rotation leaves p where \
+         it is). Same seeds, same target; the paper's method's verdict above is unchanged. \
+         **It meets the target at {held} of {} points.**\n\n\
+         | point | reached | time (s) | steps over δ | backward drives / run | / heuristic [95 %] | holds |\n\
+         |---|---|---|---|---|---|---|\n",
+        r.points.len()
+    );
+    for p in &r.points {
+        let stats = p.dp_standing_start.as_ref().map(|s| s.stats.clone());
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            p.label,
+            reached(&stats),
+            time(&stats),
+            over(&stats),
+            stats
+                .as_ref()
+                .map_or("—".to_owned(), |s| format!("{:.1}", s.backward_per_run)),
+            p.dp_standing_start
+                .as_ref()
+                .and_then(|s| s.time_ratio)
+                .map_or("—".to_owned(), |t| {
+                    format!("{:.2} [{:.2}, {:.2}]", t.ratio, t.ci95[0], t.ci95[1])
+                }),
+            match &p.dp_standing_start {
+                Some(s) if s.holds => "yes",
+                Some(_) => "no",
+                None => "— (no law)",
+            }
+        );
+    }
+    out
 }
 
 /// The hysteresis sweep's best setting within `δ` at each point, when the sweep ran.
@@ -299,8 +349,9 @@ fn series(label: &str, r: &Robustness, pick: impl Fn(usize) -> Option<PointStats
 }
 
 /// The figure: time to the destination (mean ± sd over the seeds that reached) and decision
-/// steps over `δ` per run, for the DP law and the heuristic (and, when they ran, the
-/// covariance planner and the hysteresis sweep's best setting within `δ`) at every point (no marker where a
+/// steps over `δ` per run, for the DP law and the heuristic (and, when they ran, the DP law
+/// after a standing start, the covariance planner and the hysteresis sweep's best setting
+/// within `δ`) at every point (no marker where a
 /// controller did not run: no law from the start, or a scenario without the heuristic's
 /// actions).
 pub fn figure(r: &Robustness) -> SweepFigure {
@@ -315,6 +366,14 @@ pub fn figure(r: &Robustness) -> SweepFigure {
                 series("DP law (fitted model)", r, |i| r.points[i].dp.clone()),
                 series("paper's heuristic", r, |i| r.points[i].heuristic.clone()),
             ];
+            if r.config.standing_start > 0 {
+                s.push(series("DP law after a standing start", r, |i| {
+                    r.points[i]
+                        .dp_standing_start
+                        .as_ref()
+                        .map(|s| s.stats.clone())
+                }));
+            }
             if r.config.planner {
                 s.push(series("covariance planner", r, |i| {
                     r.points[i].planner.as_ref().and_then(|p| p.stats.clone())

@@ -1,7 +1,9 @@
 //! Closed-loop runner: outcomes, admissibility, determinism.
 
 use tomslam::action::Heading;
-use tomslam::control::{ControlError, Controller, DecisionContext, Hysteresis, Script};
+use tomslam::control::{
+    ControlError, Controller, DecisionContext, Hysteresis, Script, StandingStart,
+};
 use tomslam::mission::{MissionError, Outcome, RunOptions, run_mission};
 use tomslam::report::mission::steps_csv;
 use tomslam::scenario::Scenario;
@@ -83,6 +85,45 @@ fn the_summary_counts_turns_on_the_spot_at_the_start_and_backward_drives() {
         (m.rotations, m.rotations_at_start, m.backward_steps),
         (1, 0, 1)
     );
+}
+
+#[test]
+fn a_standing_start_turns_on_the_spot_then_hands_over_and_starts_again_on_reset() {
+    let s = Scenario::corridor();
+    let inner = Script::parse("fwd15*2", &s.actions).unwrap();
+    let mut c = StandingStart::new(Box::new(inner), &s.actions, 2).unwrap();
+    assert!(
+        c.name().ends_with(", after 2 rotations at the start"),
+        "{}",
+        c.name()
+    );
+    let log = run_mission(&s, &mut c, &opts(1)).unwrap();
+    let actions: Vec<&str> = log.steps.iter().map(|r| r.action.as_str()).collect();
+    assert_eq!(&actions[..4], ["rotate", "rotate", "fwd15", "fwd15"]);
+    assert_eq!(log.summary.rotations_at_start, 2);
+    // The inner script has run out: the run stops there, as the script alone would.
+    assert!(matches!(
+        log.summary.outcome,
+        Outcome::ControllerStopped { .. }
+    ));
+    c.reset();
+    let again = run_mission(&s, &mut c, &opts(1)).unwrap();
+    assert_eq!(
+        steps_csv(&again.steps).unwrap(),
+        steps_csv(&log.steps).unwrap()
+    );
+    // Without a rotation in the action set there is no standing start.
+    let drives: Vec<_> = s
+        .actions
+        .iter()
+        .filter(|a| !a.is_rotation())
+        .cloned()
+        .collect();
+    let inner = Script::parse("fwd15", &drives).unwrap();
+    assert!(matches!(
+        StandingStart::new(Box::new(inner), &drives, 2),
+        Err(ControlError::UnknownAction { .. })
+    ));
 }
 
 #[test]

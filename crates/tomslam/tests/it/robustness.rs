@@ -100,6 +100,7 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
         collections: 1,
         hysteresis_sweep: false,
         planner: false,
+        standing_start: 0,
     };
     let a = robustness(&base, &config, &Silent).unwrap();
     let b = robustness(&base, &config, &Silent).unwrap();
@@ -147,6 +148,7 @@ fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_wit
         collections: 1,
         hysteresis_sweep: true,
         planner: true,
+        standing_start: 2,
     };
     let r = robustness(&base, &config, &Silent).unwrap();
     let p = &r.points[0];
@@ -197,15 +199,39 @@ fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_wit
     if p.dp.is_none() {
         assert!(planner.dp_ratio.is_none());
     }
+    // The same law after the standing start: two turns on the spot at the start of every
+    // run, a verdict by its own numbers.
+    match &p.dp_standing_start {
+        Some(st) => {
+            assert!(p.law_from_start);
+            assert_eq!(st.rotations, 2);
+            assert_eq!(st.stats.runs, 2);
+            assert!(st.stats.rotations_at_start_per_run >= 2.0);
+            let h = p.heuristic.as_ref().unwrap();
+            assert_eq!(
+                st.holds,
+                st.stats.reached == st.stats.runs
+                    && st.stats.steps_over_delta == 0
+                    && (h.reached == 0 || st.stats.time_mean_s <= h.time_mean_s)
+            );
+            assert!(
+                md.contains("The same DP laws after a standing start"),
+                "{md}"
+            );
+        }
+        None => assert!(!p.law_from_start),
+    }
     // Without the option, no sweep and no table.
     let plain = RobustnessConfig {
         hysteresis_sweep: false,
         planner: false,
+        standing_start: 0,
         ..config
     };
     let q = robustness(&base, &plain, &Silent).unwrap();
     assert!(q.points[0].best_hysteresis.is_none());
     assert!(q.points[0].planner.is_none());
+    assert!(q.points[0].dp_standing_start.is_none());
     assert_eq!(q.points[0].dp, p.dp);
     assert!(!to_markdown(&q).contains("| settings within δ |"));
     assert!(!to_markdown(&q).contains("| DP / planner [95 %] |"));
@@ -244,6 +270,7 @@ fn several_collections_fit_apart_and_pool_their_runs() {
         collections: 2,
         hysteresis_sweep: false,
         planner: false,
+        standing_start: 0,
     };
     let r = robustness(&base, &config, &Silent).unwrap();
     assert_eq!(r, robustness(&base, &config, &Silent).unwrap());
