@@ -9,12 +9,13 @@
 //! | `law:CONTROL_LAW.csv` | a DP control law written by `tomslam solve` |
 //! | `planner[:MARGIN]` | the receding-horizon covariance planner, the scenario's beacons as a prior map |
 //! | `planner-mapped[:MARGIN]` | the same planner, assuming only the beacons mapped so far |
+//! | `standing-start:N:SPEC` | `N` rotations on the spot at the start, then the controller `SPEC` ([`crate::control::StandingStart`]) |
 //!
 //! [`ControllerSpec::parse`] checks a spec against a scenario once (reading a law file, say)
 //! and [`ControllerSpec::make`] then makes fresh controllers, one per Monte Carlo run, on any
 //! thread.
 
-use crate::control::{ControlError, Controller, Hysteresis, LawController, Script};
+use crate::control::{ControlError, Controller, Hysteresis, LawController, Script, StandingStart};
 use crate::dp::DpError;
 use crate::dp::law::{ControlLaw, LawMismatch, Lookup};
 use crate::plan::{PlanError, PlanOptions, Planner, PriorMap};
@@ -24,7 +25,17 @@ use std::sync::Arc;
 
 /// The spec forms, for messages.
 pub const SPEC_FORMS: &str = "hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS, \
-                              law:CONTROL_LAW.csv, planner[:MARGIN] or planner-mapped[:MARGIN]";
+                              law:CONTROL_LAW.csv, planner[:MARGIN], planner-mapped[:MARGIN] \
+                              or standing-start:N:SPEC";
+
+/// The prefix of a standing start, `standing-start:`.
+pub const STANDING_START: &str = "standing-start:";
+
+/// Splits `standing-start:N:SPEC` into `N` as written and the inner `SPEC`; `None` for any
+/// other spec (or one without the second colon).
+pub fn split_standing_start(spec: &str) -> Option<(&str, &str)> {
+    spec.strip_prefix(STANDING_START)?.split_once(':')
+}
 
 /// Why a controller spec cannot be used with a scenario.
 #[derive(Debug, thiserror::Error)]
@@ -95,6 +106,15 @@ pub enum ControllerSpec {
     Law(LawController),
     /// The receding-horizon covariance planner.
     Planner(Planner),
+    /// Rotations on the spot at the start, then another controller.
+    StandingStart {
+        /// Rotations before the inner controller takes over.
+        rotations: usize,
+        /// The controller after them.
+        inner: Box<ControllerSpec>,
+        /// The scenario's actions, for the rotation.
+        actions: Vec<crate::action::Action>,
+    },
 }
 
 impl ControllerSpec {
@@ -109,6 +129,9 @@ impl ControllerSpec {
             spec: spec.to_owned(),
             error,
         };
+        if spec.starts_with(STANDING_START) {
+            return standing_start(spec, scenario, force);
+        }
         Ok(match kind {
             "hysteresis" if !spec.contains(':') => {
                 ControllerSpec::Hysteresis(Hysteresis::paper(&scenario.actions).map_err(control)?)
@@ -138,8 +161,65 @@ impl ControllerSpec {
             ControllerSpec::Script(s) => Box::new(s.clone()),
             ControllerSpec::Law(l) => Box::new(l.clone()),
             ControllerSpec::Planner(p) => Box::new(p.clone()),
+            ControllerSpec::StandingStart {
+                rotations,
+                inner,
+                actions,
+            } => match StandingStart::new(inner.make(), actions, *rotations) {
+                Ok(c) => Box::new(c),
+                // Not reached: `parse` checked that the actions hold a rotation.
+                Err(_) => inner.make(),
+            },
         }
     }
+}
+
+/// Most rotations of a standing start.
+pub const MAX_STANDING_ROTATIONS: usize = 100;
+
+/// `standing-start:N:SPEC`.
+fn standing_start(
+    spec: &str,
+    scenario: &Scenario,
+    force: bool,
+) -> Result<ControllerSpec, SpecError> {
+    let syntax = |reason: String| SpecError::Syntax {
+        spec: spec.to_owned(),
+        reason,
+    };
+    let Some((n, inner)) = split_standing_start(spec) else {
+        return Err(syntax(
+            "expected standing-start:N:SPEC, e.g. standing-start:2:hysteresis".to_owned(),
+        ));
+    };
+    let rotations = n
+        .trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|r| (1..=MAX_STANDING_ROTATIONS).contains(r))
+        .ok_or_else(|| {
+            syntax(format!(
+                "N = `{n}`: give a whole number of rotations from 1 to {MAX_STANDING_ROTATIONS}"
+            ))
+        })?;
+    if inner.starts_with(STANDING_START) {
+        return Err(syntax(
+            "one standing start is enough: SPEC cannot be another".to_owned(),
+        ));
+    }
+    let inner = ControllerSpec::parse(inner, scenario, force)?;
+    // Checked here, so that `make` cannot fail.
+    StandingStart::new(inner.make(), &scenario.actions, rotations).map_err(|error| {
+        SpecError::Control {
+            spec: spec.to_owned(),
+            error,
+        }
+    })?;
+    Ok(ControllerSpec::StandingStart {
+        rotations,
+        inner: Box::new(inner),
+        actions: scenario.actions.clone(),
+    })
 }
 
 /// `hysteresis:SPEED,UPPER,LOWER`.

@@ -522,7 +522,12 @@ fn controller_entries(specs: &[String], base: &Path) -> Result<Vec<ControllerEnt
         .iter()
         .enumerate()
         .map(|(i, spec)| {
-            let Some(file) = spec.strip_prefix("law:") else {
+            // A law inside a standing start is resolved the same way.
+            let (prefix, inner) = match crate::controllers::split_standing_start(spec) {
+                Some((n, inner)) => (format!("{}{n}:", crate::controllers::STANDING_START), inner),
+                None => (String::new(), spec.as_str()),
+            };
+            let Some(file) = inner.strip_prefix("law:") else {
                 return Ok(ControllerEntry {
                     written: spec.clone(),
                     resolved: spec.clone(),
@@ -538,7 +543,7 @@ fn controller_entries(specs: &[String], base: &Path) -> Result<Vec<ControllerEnt
             })?;
             Ok(ControllerEntry {
                 written: spec.clone(),
-                resolved: format!("law:{}", path.display()),
+                resolved: format!("{prefix}law:{}", path.display()),
                 law_digest: Some(hex(&Sha256::digest(&bytes))),
             })
         })

@@ -49,3 +49,42 @@ fn bad_specs_say_what_is_wrong() {
         "{law}"
     );
 }
+
+#[test]
+fn a_standing_start_turns_first_then_runs_its_inner_controller() {
+    let s = Scenario::paper();
+    let spec = ControllerSpec::parse("standing-start:2:hysteresis", &s, false).unwrap();
+    assert!(matches!(
+        spec,
+        ControllerSpec::StandingStart { rotations: 2, .. }
+    ));
+    let mut c = spec.make();
+    assert!(c.name().starts_with("hysteresis("), "{}", c.name());
+    let options = tomslam::mission::RunOptions {
+        seed: 1,
+        ..Default::default()
+    };
+    let log = tomslam::mission::run_mission(&s, c.as_mut(), &options).unwrap();
+    assert_eq!(log.steps[0].action, "rotate");
+    assert_eq!(log.steps[1].action, "rotate");
+    assert_eq!(log.steps[2].action, "fwd15");
+    assert_eq!(log.summary.rotations_at_start, 2);
+    for (bad, says) in [
+        ("standing-start:0:hysteresis", "from 1 to 100"),
+        ("standing-start:two:hysteresis", "N = `two`"),
+        ("standing-start:2", "standing-start:N:SPEC"),
+        (
+            "standing-start:2:standing-start:1:hysteresis",
+            "one standing start",
+        ),
+    ] {
+        let e = parse(bad).err().unwrap().to_string();
+        assert!(e.contains(says), "{bad}: {e}");
+    }
+    // The inner spec's own error, naming it.
+    let e = parse("standing-start:2:bang-bang")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("bang-bang"), "{e}");
+}
