@@ -40,6 +40,17 @@ pub struct MonteCarloStats {
     pub summaries: Vec<MissionSummary>,
 }
 
+impl MonteCarloStats {
+    /// The mean per run of a count in the runs' summaries (backward drives, say); 0 with no
+    /// runs.
+    pub fn per_run(&self, count: impl Fn(&MissionSummary) -> usize) -> f64 {
+        if self.summaries.is_empty() {
+            return 0.0;
+        }
+        self.summaries.iter().map(count).sum::<usize>() as f64 / self.summaries.len() as f64
+    }
+}
+
 /// Seeds used for run `i` of a Monte Carlo evaluation with base seed `base`.
 pub fn seed_of(base: u64, i: usize) -> u64 {
     base.wrapping_add(i as u64)

@@ -45,11 +45,6 @@ pub fn findings(
     out
 }
 
-/// Backward drives per run: the turn-backs.
-fn backward_per_run(s: &MonteCarloStats) -> f64 {
-    s.summaries.iter().map(|m| m.backward_steps).sum::<usize>() as f64 / s.runs.max(1) as f64
-}
-
 /// The DP law after a standing start, against the same law without it and the heuristic.
 fn standing_start_findings(out: &mut Vec<String>, c: &[ControllerResult], h: &MonteCarloStats) {
     let (Some(st), Some(d)) = (
@@ -72,9 +67,9 @@ fn standing_start_findings(out: &mut Vec<String>, c: &[ControllerResult], h: &Mo
         st.description,
         outcome(s),
         100.0 * s.share_steps_over_delta,
-        backward_per_run(s),
+        s.per_run(|m| m.backward_steps),
         outcome(d),
-        backward_per_run(d),
+        d.per_run(|m| m.backward_steps),
     ));
 }
 

@@ -206,9 +206,6 @@ pub struct PointStats {
 
 impl From<&MonteCarloStats> for PointStats {
     fn from(s: &MonteCarloStats) -> Self {
-        let per_run = |f: fn(&crate::mission::MissionSummary) -> usize| {
-            s.summaries.iter().map(f).sum::<usize>() as f64 / s.runs.max(1) as f64
-        };
         Self {
             runs: s.runs,
             reached: s.reached,
@@ -222,9 +219,9 @@ impl From<&MonteCarloStats> for PointStats {
                 .iter()
                 .map(|m| m.reached.then_some(m.time_s))
                 .collect(),
-            backward_per_run: per_run(|m| m.backward_steps),
-            rotations_per_run: per_run(|m| m.rotations),
-            rotations_at_start_per_run: per_run(|m| m.rotations_at_start),
+            backward_per_run: s.per_run(|m| m.backward_steps),
+            rotations_per_run: s.per_run(|m| m.rotations),
+            rotations_at_start_per_run: s.per_run(|m| m.rotations_at_start),
         }
     }
 }

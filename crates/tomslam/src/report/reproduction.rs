@@ -8,7 +8,7 @@ use super::mission::{map_figure, pose_error_figure};
 use super::plot::heatmap::{law_heatmaps, write_heatmap};
 use super::plot::timeseries::{Panel, Series, TimeSeriesFigure};
 use super::{ReportError, write_atomic};
-use crate::mission::{MissionLog, MissionSummary};
+use crate::mission::MissionLog;
 use crate::model::fit::BoundShape;
 use crate::pipeline::evaluate::ControllerResult;
 use crate::pipeline::{
@@ -760,13 +760,10 @@ pub fn turn_back_item(scenario: &Scenario, controllers: &[ControllerResult]) -> 
     let fastest = within
         .iter()
         .min_by(|a, b| a.stats.time_mean_s.total_cmp(&b.stats.time_mean_s))?;
-    let per_run = |c: &ControllerResult, f: fn(&MissionSummary) -> usize| {
-        c.stats.summaries.iter().map(f).sum::<usize>() as f64 / c.stats.runs as f64
-    };
-    let backward = per_run(fastest, |m| m.backward_steps);
+    let backward = fastest.stats.per_run(|m| m.backward_steps);
     let turning = within
         .iter()
-        .filter(|c| per_run(c, |m| m.backward_steps) > 0.0)
+        .filter(|c| c.stats.per_run(|m| m.backward_steps) > 0.0)
         .count();
     let lead = format!(
         "The paper's premise is that the robot must turn back from time to time to keep p ≤ δ. Of the {} controllers here that reached on every seed with no decision step over δ, {turning} drove backward. The fastest of them — {} — took {:.0} s and",
@@ -779,7 +776,7 @@ pub fn turn_back_item(scenario: &Scenario, controllers: &[ControllerResult]) -> 
             "{lead} turned back too ({backward:.1} backward drives per run), as the premise says."
         ));
     }
-    let at_start = per_run(fastest, |m| m.rotations_at_start);
+    let at_start = fastest.stats.per_run(|m| m.rotations_at_start);
     if at_start == 0.0 {
         return Some(format!(
             "{lead} never drove backward: in this scenario the fastest way within δ does not turn back."
@@ -793,7 +790,7 @@ pub fn turn_back_item(scenario: &Scenario, controllers: &[ControllerResult]) -> 
     let dp = controllers
         .iter()
         .find(|c| c.key == ControllerKey::Dp)
-        .map(|c| per_run(c, |m| m.backward_steps))
+        .map(|c| c.stats.per_run(|m| m.backward_steps))
         .filter(|&b| b > 0.0)
         .map_or(String::new(), |b| {
             format!(" The DP law on it turns back instead ({b:.1} backward drives per run).")
