@@ -120,11 +120,13 @@ fn a_scenario_without_the_heuristics_speed_skips_it_with_a_reason() {
     let mut rc = ReproduceConfig::quick(&s, 1);
     rc.runs = 1;
     rc.collect.seeds_per_pair = 1;
-    // Only what the assertions need: no bootstrap, no Section V option, a one-point sweep.
+    // Only what the assertions need: no bootstrap, no Section V option, no standing start, a
+    // one-point sweep.
     rc.bootstrap = 0;
     rc.two_models = false;
     rc.sweep_upper_fractions = vec![1.0];
     rc.sweep_lower_fractions = vec![0.6];
+    rc.standing_start = 0;
     let (r, _) = reproduce(&s, &rc, &Silent).unwrap();
     assert!(r.controller(ControllerKey::Heuristic).is_none());
     let skipped = r

@@ -138,7 +138,8 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
 fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_within_delta() {
     let base = Scenario::paper();
     let mut reproduce = ReproduceConfig::quick(&base, 3);
-    reproduce.runs = 2;
+    // One seed: the planner's searches are most of the test's time.
+    reproduce.runs = 1;
     reproduce.collect.seeds_per_pair = 1;
     let config = RobustnessConfig {
         reproduce: reproduce.clone(),
@@ -193,7 +194,7 @@ fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_wit
     // The planner ran on the point's seeds; its per-run counts are those of its runs.
     let planner = p.planner.as_ref().unwrap();
     let ps = planner.stats.as_ref().unwrap();
-    assert_eq!(ps.runs, 2);
+    assert_eq!(ps.runs, 1);
     assert!(ps.rotations_at_start_per_run <= ps.rotations_per_run);
     assert!(md.contains("| DP / planner [95 %] |"), "{md}");
     if p.dp.is_none() {
@@ -205,7 +206,7 @@ fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_wit
         Some(st) => {
             assert!(p.law_from_start);
             assert_eq!(st.rotations, 2);
-            assert_eq!(st.stats.runs, 2);
+            assert_eq!(st.stats.runs, 1);
             assert!(st.stats.rotations_at_start_per_run >= 2.0);
             let h = p.heuristic.as_ref().unwrap();
             assert_eq!(
