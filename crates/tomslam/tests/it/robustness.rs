@@ -136,10 +136,15 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
 
 #[test]
 fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_within_delta() {
-    let base = Scenario::paper();
+    // `paper` cut to its first 10 m: the planner's searches are most of the test's time.
+    let text = tomslam::scenario::PAPER_TOML.replace(
+        "points = [[0.0, 0.0], [26.0, 0.0]]",
+        "points = [[0.0, 0.0], [10.0, 0.0]]",
+    );
+    assert_ne!(text, tomslam::scenario::PAPER_TOML);
+    let base = Scenario::from_toml_str(&text).unwrap();
     let mut reproduce = ReproduceConfig::quick(&base, 3);
-    // One seed: the planner's searches are most of the test's time.
-    reproduce.runs = 1;
+    reproduce.runs = 2;
     reproduce.collect.seeds_per_pair = 1;
     let config = RobustnessConfig {
         reproduce: reproduce.clone(),
@@ -154,6 +159,8 @@ fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_wit
     let r = robustness(&base, &config, &Silent).unwrap();
     let p = &r.points[0];
     assert_eq!(p.holds, holds_by_its_numbers(p));
+    // On 10 m the fitted model has a law from the start, so the standing start runs too.
+    assert!(p.law_from_start);
     let b = p.best_hysteresis.as_ref().unwrap();
     let sweep = sweep_stage(&base, &reproduce, &Silent).unwrap();
     // Four speeds × rotate back above δ and 0.8 δ × forward again at 0.3 δ and 0.6 δ.
@@ -194,7 +201,7 @@ fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_wit
     // The planner ran on the point's seeds; its per-run counts are those of its runs.
     let planner = p.planner.as_ref().unwrap();
     let ps = planner.stats.as_ref().unwrap();
-    assert_eq!(ps.runs, 1);
+    assert_eq!(ps.runs, 2);
     assert!(ps.rotations_at_start_per_run <= ps.rotations_per_run);
     assert!(md.contains("| DP / planner [95 %] |"), "{md}");
     if p.dp.is_none() {
@@ -206,7 +213,7 @@ fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_wit
         Some(st) => {
             assert!(p.law_from_start);
             assert_eq!(st.rotations, 2);
-            assert_eq!(st.stats.runs, 1);
+            assert_eq!(st.stats.runs, 2);
             assert!(st.stats.rotations_at_start_per_run >= 2.0);
             let h = p.heuristic.as_ref().unwrap();
             assert_eq!(
