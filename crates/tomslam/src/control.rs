@@ -643,7 +643,30 @@ impl StandingStart {
         actions: &[Action],
         rotations: usize,
     ) -> Result<Self, ControlError> {
-        let rotate = actions
+        Ok(Self::with_rotation(
+            inner,
+            Self::rotation_of(actions)?,
+            rotations,
+        ))
+    }
+
+    /// Turns `rotations` times with action `rotate` (an index into the scenario's actions,
+    /// from [`Self::rotation_of`]), then runs `inner`.
+    pub fn with_rotation(inner: Box<dyn Controller>, rotate: usize, rotations: usize) -> Self {
+        Self {
+            inner,
+            rotate,
+            rotations,
+            done: 0,
+        }
+    }
+
+    /// The index of the first rotation of `actions`, the one a standing start turns with.
+    ///
+    /// # Errors
+    /// [`ControlError::UnknownAction`] when `actions` holds no rotation.
+    pub fn rotation_of(actions: &[Action]) -> Result<usize, ControlError> {
+        actions
             .iter()
             .position(Action::is_rotation)
             .ok_or_else(|| ControlError::UnknownAction {
@@ -653,13 +676,7 @@ impl StandingStart {
                     .map(|a| a.name.as_str())
                     .collect::<Vec<_>>()
                     .join(", "),
-            })?;
-        Ok(Self {
-            inner,
-            rotate,
-            rotations,
-            done: 0,
-        })
+            })
     }
 }
 

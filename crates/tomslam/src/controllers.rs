@@ -112,8 +112,8 @@ pub enum ControllerSpec {
         rotations: usize,
         /// The controller after them.
         inner: Box<ControllerSpec>,
-        /// The scenario's actions, for the rotation.
-        actions: Vec<crate::action::Action>,
+        /// The scenario's action index of the rotation.
+        rotate: usize,
     },
 }
 
@@ -164,12 +164,12 @@ impl ControllerSpec {
             ControllerSpec::StandingStart {
                 rotations,
                 inner,
-                actions,
-            } => match StandingStart::new(inner.make(), actions, *rotations) {
-                Ok(c) => Box::new(c),
-                // Not reached: `parse` checked that the actions hold a rotation.
-                Err(_) => inner.make(),
-            },
+                rotate,
+            } => Box::new(StandingStart::with_rotation(
+                inner.make(),
+                *rotate,
+                *rotations,
+            )),
         }
     }
 }
@@ -208,17 +208,15 @@ fn standing_start(
         ));
     }
     let inner = ControllerSpec::parse(inner, scenario, force)?;
-    // Checked here, so that `make` cannot fail.
-    StandingStart::new(inner.make(), &scenario.actions, rotations).map_err(|error| {
-        SpecError::Control {
+    let rotate =
+        StandingStart::rotation_of(&scenario.actions).map_err(|error| SpecError::Control {
             spec: spec.to_owned(),
             error,
-        }
-    })?;
+        })?;
     Ok(ControllerSpec::StandingStart {
         rotations,
         inner: Box::new(inner),
-        actions: scenario.actions.clone(),
+        rotate,
     })
 }
 

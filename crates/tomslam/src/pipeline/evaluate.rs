@@ -303,11 +303,8 @@ pub fn standing_start_entry(
 ) -> Candidate {
     let skipped = |reason: String| Skipped { key, reason };
     let inner = entry.map_err(|s| skipped(s.reason))?;
-    // Checked once here, so that `make` cannot fail.
-    if !scenario.actions.iter().any(Action::is_rotation) {
-        return Err(skipped("the scenario has no rotation".to_owned()));
-    }
-    let actions = scenario.actions.clone();
+    let rotate = crate::control::StandingStart::rotation_of(&scenario.actions)
+        .map_err(|e| skipped(e.to_string()))?;
     let make = inner.make;
     Ok(ControllerEntry {
         key,
@@ -318,12 +315,11 @@ pub fn standing_start_entry(
         recoveries: inner.recoveries,
         timing: None,
         make: Box::new(move || {
-            let c = make();
-            match crate::control::StandingStart::new(c, &actions, rotations) {
-                Ok(s) => Box::new(s) as Box<dyn Controller>,
-                // Not reached: the scenario's rotation was checked above.
-                Err(_) => make(),
-            }
+            Box::new(crate::control::StandingStart::with_rotation(
+                make(),
+                rotate,
+                rotations,
+            ))
         }),
     })
 }
