@@ -62,14 +62,22 @@ fn standing_start_findings(out: &mut Vec<String>, c: &[ControllerResult], h: &Mo
     } else {
         String::new()
     };
+    let (back_st, back_d) = (
+        s.per_run(|m| m.backward_steps),
+        d.per_run(|m| m.backward_steps),
+    );
+    let pays = s.failures == 0 && d.failures == 0 && s.time_mean_s < d.time_mean_s;
+    let why = if pays {
+        "Turning on the spot at the start, from a pose known exactly, the filter maps the first beacons from every scan, and p then grows more slowly; the law, feeding back on p, turns back less. A p-only model cannot plan the manoeuvre, since a rotation leaves p where it is."
+    } else {
+        "Here standing still does not pay: the filter gains too little from turning on the spot to repay it (with a viewpoint gate, `[filter] fuse_min_travel_m`, a turn on the spot fuses only the beacons it brings into view, and leaves its heading noise behind)."
+    };
     out.push(format!(
-        "The {}: {} ({:.1} % of decision steps over δ, {:.1} backward drives per run{ratio}); without the standing start, {} ({:.1} backward drives per run). Turning on the spot at the start, from a pose known exactly, the filter maps the first beacons from every scan, and p then grows more slowly; the law, feeding back on p, turns back less. A p-only model cannot plan the manoeuvre, since a rotation leaves p where it is.",
+        "The {}: {} ({:.1} % of decision steps over δ, {back_st:.1} backward drives per run{ratio}); without the standing start, {} ({back_d:.1} backward drives per run). {why}",
         st.description,
         outcome(s),
         100.0 * s.share_steps_over_delta,
-        s.per_run(|m| m.backward_steps),
         outcome(d),
-        d.per_run(|m| m.backward_steps),
     ));
 }
 

@@ -301,6 +301,9 @@ pub fn reproduce(
     if let Some(r) = &regimes {
         insert_regime_entry(&mut candidates, r, scenario, &predictor);
     }
+    if let Ok((plan, _)) = &open_loop {
+        skip_planner_without_plan(&mut candidates, plan);
+    }
     let mut evaluation = evaluate::evaluate(scenario, &candidates, config, progress)?;
     let timings = timings(open_loop.as_ref().ok().map(|o| o.1), &candidates);
     let open_loop = open_loop.map(|o| o.0);
@@ -396,6 +399,28 @@ fn insert_regime_entry(
         .position(|c| matches!(c, Ok(e) if e.key == ControllerKey::Dp))
         .map_or(candidates.len(), |i| i + 1);
     candidates.insert(after_dp, evaluate::regime_entry(&laws, scenario, predictor));
+}
+
+/// Where the search found no plan from the start, the receding-horizon planner would begin
+/// every run with its fallback and give up after `max_fallback_streak` decisions, each a whole
+/// failed search (on `paper` with its viewpoint gate: every run, 20 minutes of search on two
+/// cores): its closed loop is skipped with that reason instead.
+fn skip_planner_without_plan(candidates: &mut [evaluate::Candidate], plan: &OpenLoopPlan) {
+    if plan.time_s.is_some() {
+        return;
+    }
+    let key = ControllerKey::Planner;
+    for c in candidates.iter_mut() {
+        if matches!(c, Ok(e) if e.key == key) {
+            *c = Err(evaluate::Skipped {
+                key,
+                reason: format!(
+                    "the search found no plan from the start ({}, {} expansions, proved lower bound {:.0} s), so every closed-loop run would start with the fallback",
+                    plan.outcome, plan.expanded, plan.lower_bound_s
+                ),
+            });
+        }
+    }
 }
 
 /// The Section V option's fits and DP summaries, and its finding, into the results.

@@ -97,11 +97,14 @@ fn gate_admits_a_beacon_again_after_the_travel() {
 /// and the standing start that rotated on the spot before driving no longer pays.
 #[test]
 fn standing_still_earns_nothing_once_gated() {
-    let paper = Scenario::paper();
-    let mut gated = Scenario::paper();
-    gated.filter.fuse_min_travel_m = 0.01;
+    // `paper` carries this gate; `ungated` is the same scenario with the gate open.
+    let gated = Scenario::paper();
+    assert_eq!(gated.filter.fuse_min_travel_m, 0.01);
+    assert_eq!(gated.filter.fuse_min_turn_deg, 0.0);
+    let mut ungated = Scenario::paper();
+    ungated.filter.fuse_min_travel_m = 0.0;
     for spec in ["fwd5*6", "fwd15*4,rotate,back10*2"] {
-        let (a, b) = (run(&paper, spec, 1.0), run(&gated, spec, 1.0));
+        let (a, b) = (run(&ungated, spec, 1.0), run(&gated, spec, 1.0));
         let p = |l: &tomslam::mission::MissionLog| l.steps.iter().map(|s| s.p).collect::<Vec<_>>();
         if spec.contains("rotate") {
             assert_ne!(p(&a), p(&b), "{spec}: the rotation re-observes nothing");
@@ -110,7 +113,7 @@ fn standing_still_earns_nothing_once_gated() {
         }
     }
     let stand = run(&gated, "rotate,rotate", 1.0);
-    let open = run(&paper, "rotate,rotate", 1.0);
+    let open = run(&ungated, "rotate,rotate", 1.0);
     let fused =
         |l: &tomslam::mission::MissionLog| l.scans.iter().map(|r| r.observed).sum::<usize>();
     let seen: std::collections::BTreeSet<usize> = stand
@@ -125,7 +128,7 @@ fn standing_still_earns_nothing_once_gated() {
         run(&gated, "fwd15*12", 1.0),
         run(&gated, "rotate,rotate,fwd15*12", 1.0),
     );
-    let open_rotated = run(&paper, "rotate,rotate,fwd15*12", 1.0);
+    let open_rotated = run(&ungated, "rotate,rotate,fwd15*12", 1.0);
     assert!(
         start(&open_rotated) < 0.5 * start(&drive),
         "the open gate's standing start"

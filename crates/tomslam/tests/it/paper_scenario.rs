@@ -98,8 +98,8 @@ fn fitted_increments_are_within_20_percent_of_the_published_ones() {
 /// The scenario's bound: no model error (`w_i0 = 0`, as in the paper), but each forward action
 /// admissible only where `f(p) + m_i p ≤ δ`, with `m_i` the 0.9 quantile of its upward errors
 /// relative to `p` — so at least 90 % of each forward action's fitted rows end at or under
-/// `f(p_k) + m_i p_k` — and no margin on backing up and rotating, which lower `p` in every
-/// collected transition from `p ≥ 0.002`. With it the fitted model has a law from the start,
+/// `f(p_k) + m_i p_k` — and no margin on backing up, which lowers `p` in every collected
+/// transition from `p ≥ 0.002`, nor on rotating, which changes it by under 1e-4 of itself. With it the fitted model has a law from the start,
 /// also with the floor at 1e-4; with the paper's bare `w_i0 = 0` it has one too, and backing
 /// up beats driving on at δ.
 #[test]
@@ -153,6 +153,17 @@ fn the_forward_margin_covers_its_quantile_and_leaves_a_law_from_the_start() {
                 .and_then(|a| a.coverage)
                 .unwrap();
             assert!(reported > 0.85, "{}: coverage {reported}", am.action.name);
+        } else if matches!(am.action.motion, Motion::Rotate { .. }) {
+            // Under the viewpoint gate a turn on the spot fuses only the beacons it brings
+            // into view, so its heading noise can raise p, but by little: the pose's largest
+            // variance is a position's (measured: at most 3.8e-5 of p from p ≥ 0.002).
+            assert!(
+                rows.iter()
+                    .filter(|t| t.p_k >= 0.002)
+                    .all(|t| t.p_k1 <= t.p_k * (1.0 + 1e-4)),
+                "{} raised p by more than 1e-4 of it",
+                am.action.name
+            );
         } else if rows.iter().any(|t| t.p_k >= 0.002) {
             assert!(
                 rows.iter()

@@ -116,7 +116,10 @@ fn a_scenario_without_the_heuristics_speed_skips_it_with_a_reason() {
             a.speed_m_per_s = Some(0.12);
         }
     }
-    let s = config.validate().unwrap();
+    let mut s = config.validate().unwrap();
+    // The sweep's settings reach in under 1000 s; the runs that never reach (the look-ahead
+    // rules, the DP's slow seeds) stop at this limit instead of 6000 s.
+    s.task.time_limit_s = 1500.0;
     let mut rc = ReproduceConfig::quick(&s, 1);
     rc.runs = 1;
     rc.collect.seeds_per_pair = 1;
