@@ -20,9 +20,10 @@ def test_robustness_writes_the_folder_and_returns_its_json(tmp_path):
 
 
 def test_the_baselines_add_the_planner_and_the_best_hysteresis_within_delta(tmp_path):
+    # The corridor: on `paper` the planner finds no plan from the start and is skipped.
     out = tmp_path / "rob"
     result = tomslam.robustness(
-        "paper",
+        "corridor",
         out=out,
         runs=1,
         noise=[],
@@ -38,6 +39,7 @@ def test_the_baselines_add_the_planner_and_the_best_hysteresis_within_delta(tmp_
     if "best" in sweep:
         assert sweep["best"]["stats"]["steps_over_delta"] == 0
         assert sweep["best"]["upper"] <= 0.015
+    assert "skipped" not in point["planner"]
     planner = point["planner"]["stats"]
     assert planner["runs"] == 1
     assert planner["rotations_at_start_per_run"] <= planner["rotations_per_run"]

@@ -620,12 +620,14 @@ impl Controller for RegimeLawController {
 /// A *standing start*: turn on the spot `rotations` times before the first drive, then hand
 /// every decision to the inner controller (a DP law, say).
 ///
-/// Standing at the start, whose pose is known exactly, the filter fuses every scan of the
-/// first beacons while it turns (a 36 s rotation at a 0.3 s scan period is 120 scans), and maps
-/// them far better than one pass does; `p` then grows much more slowly for the rest of the
-/// corridor. The covariance planner finds this manoeuvre on its own. A p-only model cannot:
-/// a rotation leaves `p` where it is, so no DP on it plans one. This wrapper adds it in front
-/// of such a law, which then acts on the slower growth through its feedback on `p`.
+/// Standing at the start, whose pose is known exactly, a filter that fuses every scan maps
+/// the first beacons while it turns (a 36 s rotation at a 0.3 s scan period is 120 scans) far
+/// better than one pass does; `p` then grows much more slowly for the rest of the corridor,
+/// and the covariance planner finds this manoeuvre on its own. A p-only model cannot: a
+/// rotation leaves `p` where it is, so no DP on it plans one. This wrapper adds it in front of
+/// such a law, which then acts on the slower growth through its feedback on `p`. Behind a
+/// viewpoint gate without its turn rule ([`crate::ekf::gate`], as on `paper`) a turn on the
+/// spot fuses only the beacons it brings into view, and the standing start does not pay.
 pub struct StandingStart {
     inner: Box<dyn Controller>,
     rotate: usize,

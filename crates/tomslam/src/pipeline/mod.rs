@@ -401,23 +401,31 @@ fn insert_regime_entry(
     candidates.insert(after_dp, evaluate::regime_entry(&laws, scenario, predictor));
 }
 
-/// Where the search found no plan from the start, the receding-horizon planner would begin
-/// every run with its fallback and give up after `max_fallback_streak` decisions, each a whole
-/// failed search (on `paper` with its viewpoint gate: every run, 20 minutes of search on two
-/// cores): its closed loop is skipped with that reason instead.
+/// Why the receding-horizon planner's closed loop is not worth running, if it is not: where
+/// the search found no plan from the start, the planner would begin every run with its
+/// fallback and give up after `max_fallback_streak` decisions, each a whole failed search (on
+/// `paper`, whose viewpoint gate makes every fast way turn back: 20 minutes of search on two
+/// cores for 20 runs).
+pub fn planner_skip_reason(plan: &OpenLoopPlan) -> Option<String> {
+    plan.time_s.is_none().then(|| {
+        format!(
+            "the search found no plan from the start ({}, {} expansions, proved lower bound {:.0} s), so every closed-loop run would start with the fallback",
+            plan.outcome, plan.expanded, plan.lower_bound_s
+        )
+    })
+}
+
+/// [`planner_skip_reason`] applied to the planner's entry among `candidates`.
 fn skip_planner_without_plan(candidates: &mut [evaluate::Candidate], plan: &OpenLoopPlan) {
-    if plan.time_s.is_some() {
+    let Some(reason) = planner_skip_reason(plan) else {
         return;
-    }
+    };
     let key = ControllerKey::Planner;
     for c in candidates.iter_mut() {
         if matches!(c, Ok(e) if e.key == key) {
             *c = Err(evaluate::Skipped {
                 key,
-                reason: format!(
-                    "the search found no plan from the start ({}, {} expansions, proved lower bound {:.0} s), so every closed-loop run would start with the fallback",
-                    plan.outcome, plan.expanded, plan.lower_bound_s
-                ),
+                reason: reason.clone(),
             });
         }
     }

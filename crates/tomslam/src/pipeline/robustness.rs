@@ -28,7 +28,7 @@
 //! covariance planner, with whether it turns back ([`RobustnessConfig::planner`]).
 
 use super::evaluate::{self, Candidate, ControllerKey};
-use super::{ReproduceConfig, ReproduceError, fit, solve};
+use super::{ReproduceConfig, ReproduceError, fit, plan, solve};
 use crate::collect::collect;
 use crate::control::Predictor;
 use crate::mission::monte_carlo::{self, MonteCarloStats};
@@ -783,7 +783,17 @@ fn baselines(
 ) -> Result<(Option<PlannerPoint>, Option<SweepBaseline>), ReproduceError> {
     let config = &sweep.reproduce;
     let planner = if sweep.planner {
-        let run = run_entry(s, evaluate::planner_entry(s, config), config, progress)?;
+        let entry = match plan::plan_stage(s, config)
+            .ok()
+            .and_then(|(open_loop, _)| super::planner_skip_reason(&open_loop))
+        {
+            Some(reason) => Err(evaluate::Skipped {
+                key: ControllerKey::Planner,
+                reason,
+            }),
+            None => evaluate::planner_entry(s, config),
+        };
+        let run = run_entry(s, entry, config, progress)?;
         let stats = run.controllers.first().map(|c| PointStats::from(&c.stats));
         Some(PlannerPoint {
             dp_ratio: stats

@@ -145,6 +145,34 @@ fn a_scenario_without_the_heuristics_speed_skips_it_with_a_reason() {
     );
 }
 
+/// Without a plan from the start the planner's closed loop is skipped, and the reason names
+/// the search's outcome and bound; with one it runs.
+#[test]
+fn the_planner_is_skipped_only_without_a_plan_from_the_start() {
+    use tomslam::pipeline::{OpenLoopPlan, planner_skip_reason};
+    let mut plan = OpenLoopPlan {
+        outcome: "budget".to_owned(),
+        time_s: None,
+        lower_bound_s: 195.0,
+        gap_s: None,
+        actions: String::new(),
+        max_p: None,
+        margin: 0.0005,
+        prior_map: true,
+        expanded: 1500,
+        generated: 7500,
+    };
+    let reason = planner_skip_reason(&plan).unwrap();
+    assert!(
+        reason
+            .contains("no plan from the start (budget, 1500 expansions, proved lower bound 195 s)"),
+        "{reason}"
+    );
+    plan.time_s = Some(210.0);
+    plan.gap_s = Some(15.0);
+    assert_eq!(planner_skip_reason(&plan), None);
+}
+
 /// One run's summary: reached in `time_s` with these rotations (`at_start` of them before
 /// the first drive), backward drives and steps over δ.
 fn run(
