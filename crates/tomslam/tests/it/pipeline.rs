@@ -20,6 +20,8 @@ fn reproduction_on_the_default_corridor() {
     // The corridor's fastest hysteresis within δ drives forward only: thresholds under δ
     // add sweep time and change nothing asserted here.
     config.sweep_upper_fractions = vec![1.0];
+    // Nothing here is asserted of the standing start's row.
+    config.standing_start = 0;
     let (r, _) = reproduce(&s, &config, &Silent).unwrap();
     let get = |k| &r.controller(k).unwrap().stats;
     let (dp, heuristic) = (get(ControllerKey::Dp), get(ControllerKey::Heuristic));
