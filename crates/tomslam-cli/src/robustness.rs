@@ -53,8 +53,9 @@ pub struct RobustnessArgs {
     #[arg(long)]
     pub hysteresis_sweep: bool,
     /// Also run the receding-horizon covariance planner at every point on the same seeds and
-    /// report its time, its steps over δ and whether it turns back (slow where its searches
-    /// find no plan and it falls back: several seconds per run).
+    /// report its time, its steps over δ and whether it turns back; where its search finds
+    /// no plan from the start (as on `paper`) it is skipped with that reason (slow where later
+    /// searches find no plan and it falls back: several seconds per run).
     #[arg(long)]
     pub planner: bool,
     /// Also run each point's DP law after a standing start of this many rotations on the spot

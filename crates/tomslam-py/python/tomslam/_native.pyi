@@ -313,7 +313,8 @@ def robustness(
     ``tomslam robustness``; returns robustness.json. ``hysteresis_sweep`` also runs the
     hysteresis sweep at every point and reports its fastest setting within delta
     (``best_hysteresis``); ``planner`` also runs the covariance planner at every point
-    (``planner``); ``standing_start`` runs each point's DP law after that many rotations on
+    (``planner``; ``planner["skipped"]`` says why where its search finds no plan from the
+    start); ``standing_start`` runs each point's DP law after that many rotations on
     the spot at the start (``dp_standing_start``; 0: not)."""
 
 #: A sweep spec: TOML text (a string with a line break) or the path of a spec file.
