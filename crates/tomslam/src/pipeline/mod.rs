@@ -301,9 +301,7 @@ pub fn reproduce(
     if let Some(r) = &regimes {
         insert_regime_entry(&mut candidates, r, scenario, &predictor);
     }
-    if let Ok((plan, _)) = &open_loop {
-        skip_planner_without_plan(&mut candidates, plan);
-    }
+    skip_planner_without_plan(&mut candidates, &open_loop);
     let mut evaluation = evaluate::evaluate(scenario, &candidates, config, progress)?;
     let timings = timings(open_loop.as_ref().ok().map(|o| o.1), &candidates);
     let open_loop = open_loop.map(|o| o.0);
@@ -415,9 +413,17 @@ pub fn planner_skip_reason(plan: &OpenLoopPlan) -> Option<String> {
     })
 }
 
-/// [`planner_skip_reason`] applied to the planner's entry among `candidates`.
-fn skip_planner_without_plan(candidates: &mut [evaluate::Candidate], plan: &OpenLoopPlan) {
-    let Some(reason) = planner_skip_reason(plan) else {
+/// [`planner_skip_reason`] applied to the planner's entry among `candidates`, given the plan
+/// stage's result (and its wall time).
+fn skip_planner_without_plan(
+    candidates: &mut [evaluate::Candidate],
+    open_loop: &Result<(OpenLoopPlan, f64), String>,
+) {
+    let Some(reason) = open_loop
+        .as_ref()
+        .ok()
+        .and_then(|(plan, _)| planner_skip_reason(plan))
+    else {
         return;
     };
     let key = ControllerKey::Planner;
