@@ -24,8 +24,9 @@
 //! below one scan period's travel at the slowest speed leaves every scan taken while driving
 //! whole. With the travel threshold 0 (the default) the gate is open and every observation
 //! is fused. The embedded `paper` scenario uses 0.01 m without the turn rule, so that its
-//! turn-backs, not standing still, re-observe the beacons. The closed loop ([`crate::mission`]) and the planner's prediction
-//! ([`crate::plan`]) run the same gate on the velocities they give the filter's prediction.
+//! turn-backs, not standing still, re-observe the beacons. The closed loop
+//! ([`crate::mission`]) and the planner's prediction ([`crate::plan`]) run the same gate on
+//! the velocities they give the filter's prediction.
 
 use crate::scenario::FilterConfig;
 use crate::world::Observation;
