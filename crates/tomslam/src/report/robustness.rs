@@ -351,9 +351,8 @@ fn series(label: &str, r: &Robustness, pick: impl Fn(usize) -> Option<PointStats
 /// The figure: time to the destination (mean ± sd over the seeds that reached) and decision
 /// steps over `δ` per run, for the DP law and the heuristic (and, when they ran, the DP law
 /// after a standing start, the covariance planner and the hysteresis sweep's best setting
-/// within `δ`) at every point (no marker where a
-/// controller did not run: no law from the start, or a scenario without the heuristic's
-/// actions).
+/// within `δ`) at every point (no marker where a controller did not run: no law from the
+/// start, or a scenario without the heuristic's actions; no series for one that ran nowhere).
 pub fn figure(r: &Robustness) -> SweepFigure {
     SweepFigure {
         title: format!(
@@ -388,6 +387,12 @@ pub fn figure(r: &Robustness) -> SweepFigure {
                         .map(|b| b.stats.clone())
                 }));
             }
+            // A baseline that ran at no point (the planner without a plan from the start,
+            // say) would only add a legend entry.
+            s.retain(|x| {
+                x.time_s.iter().any(Option::is_some)
+                    || x.steps_over_delta.iter().any(|v| v.is_finite())
+            });
             s
         },
     }

@@ -29,6 +29,10 @@ pub struct SweepFigure {
     pub series: Vec<SweepSeries>,
 }
 
+/// Empty room right of the last variant, in variants, where the legend stands clear of the
+/// markers (it covered the last variant's with five series).
+const LEGEND_SLOTS: f64 = 0.8;
+
 /// A panel's value of a series at a variant: `(mean, half-width of the error bar)`.
 type PanelValue = dyn Fn(&SweepSeries, usize) -> Option<(f64, f64)>;
 
@@ -86,7 +90,10 @@ impl SweepFigure {
             .margin(10)
             .x_label_area_size(if with_x_labels { 40 } else { 10 })
             .y_label_area_size(80)
-            .build_cartesian_2d(-0.5..(nv as f64 - 0.5), padded(lo, hi.max(lo), 0.08))
+            .build_cartesian_2d(
+                -0.5..(nv as f64 - 0.5 + LEGEND_SLOTS),
+                padded(lo, hi.max(lo), 0.08),
+            )
             .map_err(de)?;
         let mut mesh = chart.configure_mesh();
         mesh.y_desc(y_label)
@@ -123,7 +130,7 @@ impl SweepFigure {
 
 impl Figure for SweepFigure {
     fn size(&self) -> (u32, u32) {
-        let w = (300 * self.variants.len() as u32 + 160).clamp(900, 3000);
+        let w = (300 * self.variants.len() as u32 + 400).clamp(900, 3240);
         (w, 700)
     }
 
