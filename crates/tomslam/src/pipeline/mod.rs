@@ -413,26 +413,29 @@ pub fn planner_skip_reason(plan: &OpenLoopPlan) -> Option<String> {
     })
 }
 
-/// [`planner_skip_reason`] applied to the planner's entry among `candidates`, given the plan
-/// stage's result (and its wall time).
+/// The planner's entry left out, with [`planner_skip_reason`], given the plan stage's result
+/// (and its wall time); `None` where it should run.
+pub fn planner_skipped(
+    open_loop: &Result<(OpenLoopPlan, f64), String>,
+) -> Option<evaluate::Skipped> {
+    let (plan, _) = open_loop.as_ref().ok()?;
+    planner_skip_reason(plan).map(|reason| evaluate::Skipped {
+        key: ControllerKey::Planner,
+        reason,
+    })
+}
+
+/// [`planner_skipped`] applied to the planner's entry among `candidates`.
 fn skip_planner_without_plan(
     candidates: &mut [evaluate::Candidate],
     open_loop: &Result<(OpenLoopPlan, f64), String>,
 ) {
-    let Some(reason) = open_loop
-        .as_ref()
-        .ok()
-        .and_then(|(plan, _)| planner_skip_reason(plan))
-    else {
+    let Some(skipped) = planner_skipped(open_loop) else {
         return;
     };
-    let key = ControllerKey::Planner;
     for c in candidates.iter_mut() {
-        if matches!(c, Ok(e) if e.key == key) {
-            *c = Err(evaluate::Skipped {
-                key,
-                reason: reason.clone(),
-            });
+        if matches!(c, Ok(e) if e.key == skipped.key) {
+            *c = Err(skipped.clone());
         }
     }
 }

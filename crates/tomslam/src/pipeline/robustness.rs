@@ -783,14 +783,8 @@ fn baselines(
 ) -> Result<(Option<PlannerPoint>, Option<SweepBaseline>), ReproduceError> {
     let config = &sweep.reproduce;
     let planner = if sweep.planner {
-        let entry = match plan::plan_stage(s, config)
-            .ok()
-            .and_then(|(open_loop, _)| super::planner_skip_reason(&open_loop))
-        {
-            Some(reason) => Err(evaluate::Skipped {
-                key: ControllerKey::Planner,
-                reason,
-            }),
+        let entry = match super::planner_skipped(&plan::plan_stage(s, config)) {
+            Some(skipped) => Err(skipped),
             None => evaluate::planner_entry(s, config),
         };
         let run = run_entry(s, entry, config, progress)?;
