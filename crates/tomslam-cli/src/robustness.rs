@@ -27,10 +27,16 @@ pub struct RobustnessArgs {
     /// without values: none).
     #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "0.8,0.9,1.1,1.2")]
     pub noise: Vec<f64>,
-    /// Factors on the geometry (beacon spacing, corridor width, and fin depth when the
-    /// scenario has fins), comma-separated (the option alone, without values: none).
+    /// Factors on the geometry (beacon spacing over the same stretch of corridor, corridor
+    /// width, and fin depth when the scenario has fins), comma-separated (the option alone,
+    /// without values: none).
     #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "0.9,1.1")]
     pub geometry: Vec<f64>,
+    /// Also stretch the beacon row about the start by these factors, comma-separated: every
+    /// beacon's distance along the corridor from the start scaled, so the row's end moves too
+    /// (×0.9 on `paper` ends it 0.8 m short of the destination); default none.
+    #[arg(long, value_delimiter = ',', num_args = 0..)]
+    pub stretch: Vec<f64>,
     /// The quantile (0..1) of the model-error bound (or, with the scenario's `[fit] bound =
     /// "forward_margin"`, of the forward margins), as in `reproduce` (default: the scenario's
     /// `[fit] w0_quantile`: 0.9 for `paper`, 0.5 for `corridor`).
@@ -107,6 +113,7 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
     );
     check_factors("noise", &args.noise)?;
     check_factors("geometry", &args.geometry)?;
+    check_factors("stretch", &args.stretch)?;
     let scenario = load_scenario_or(Some(args.scenario.as_path()), "paper")?;
     let mut reproduce = ReproduceConfig::full(&scenario, args.seed);
     reproduce.runs = args.runs;
@@ -119,6 +126,7 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
         reproduce,
         noise_factors: args.noise.clone(),
         geometry_factors: args.geometry.clone(),
+        stretch_factors: args.stretch.clone(),
         floor_check: (args.floor_check > 0.0).then_some(args.floor_check),
         collections: args.collections,
         hysteresis_sweep: args.hysteresis_sweep,

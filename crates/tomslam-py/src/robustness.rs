@@ -27,8 +27,8 @@ fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
 /// heuristic over `runs` seeds — at points around `scenario` (default `"paper"`, as for
 /// `tomslam robustness`; `"corridor"` or a scenario of your own), one change at a time: odometry
 /// noise standard deviations scaled by each of `noise` (default 0.8, 0.9, 1.1, 1.2), beacon
-/// spacing and corridor width (and the fins' depth, where there are fins) by each of
-/// `geometry` (default 0.9, 1.1). Writes the folder
+/// spacing (over the same stretch of corridor) and corridor width (and the fins' depth, where
+/// there are fins) by each of `geometry` (default 0.9, 1.1). Writes the folder
 /// `tomslam robustness --out DIR` writes (`robustness.json`, `robustness.md`,
 /// `robustness.{png,svg}`) and returns `robustness.json` as a dict.
 ///
@@ -117,6 +117,7 @@ fn robustness(
         reproduce,
         noise_factors: noise,
         geometry_factors: geometry,
+        stretch_factors: Vec::new(),
         floor_check,
         collections,
         hysteresis_sweep,

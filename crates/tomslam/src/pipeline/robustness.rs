@@ -2,8 +2,10 @@
 //! on a knife edge?
 //!
 //! Each point of the sweep perturbs one thing of the base scenario — the odometry noise (its
-//! standard deviations ×0.8 … ×1.2), the beacon spacing, the corridor width or the depth of the
-//! beacon recesses (±10 %) — and runs the paper's method on it from scratch, as
+//! standard deviations ×0.8 … ×1.2), the beacon spacing (over the same stretch of corridor),
+//! the corridor width or the depth of the beacon recesses (±10 %) — and, on request, stretches
+//! the beacon row about the start, which also moves its end — and runs the paper's method on
+//! it from scratch, as
 //! [`super::reproduce`] does: collect SLAM data with the scenario's protocol, fit the
 //! per-action models (Section III-A), solve the certified DP (Section III), and run its law and
 //! the paper's heuristic in the closed loop over the same seeds. A point *holds* when the DP has
@@ -45,8 +47,16 @@ pub enum Perturbation {
     Nominal,
     /// Every odometry noise standard deviation scaled by the factor (variances by its square).
     OdometryNoise(f64),
-    /// Beacon spacing scaled by the factor: each beacon's distance along `x` from the start.
+    /// Beacon spacing scaled by the factor over the same stretch of corridor
+    /// ([`respace_beacons`]): the first and the last beacon stay, and as many beacons stand
+    /// evenly between them as make the gaps nearest the factor times the mean gap (on `paper`
+    /// ×0.9 gives 23 beacons 1.36 m apart, ×1.1 19 beacons 1.67 m apart; 21 at 1.5 m). The
+    /// density of the map changes, not where it ends.
     BeaconSpacing(f64),
+    /// Every beacon's distance along `x` from the start scaled by the factor: the spacing and
+    /// the extent of the beacon row change together, so ×0.9 on `paper` ends the row 0.8 m
+    /// short of the destination. Not in the default sweep ([`RobustnessConfig::stretch_factors`]).
+    BeaconStretch(f64),
     /// Corridor width scaled by the factor: every wall's and beacon's offset across the
     /// corridor (along `y`) from the start.
     CorridorWidth(f64),
@@ -62,7 +72,8 @@ impl Perturbation {
             Perturbation::Nominal => base.clone(),
             Perturbation::OdometryNoise(f) => super::variants::scale_noise(base, f),
             Perturbation::FinDepth(f) => super::variants::scale_fins(base, f),
-            Perturbation::BeaconSpacing(f) => {
+            Perturbation::BeaconSpacing(f) => respace_beacons(base, f),
+            Perturbation::BeaconStretch(f) => {
                 let mut s = base.clone();
                 for b in &mut s.world.beacons {
                     b.x = origin.x + (b.x - origin.x) * f;
@@ -90,10 +101,38 @@ impl Perturbation {
             Perturbation::Nominal => "nominal".to_owned(),
             Perturbation::OdometryNoise(f) => format!("odometry noise ×{f}"),
             Perturbation::BeaconSpacing(f) => format!("beacon spacing ×{f}"),
+            Perturbation::BeaconStretch(f) => format!("beacon row stretched ×{f}"),
             Perturbation::CorridorWidth(f) => format!("corridor width ×{f}"),
             Perturbation::FinDepth(f) => format!("fin depth ×{f}"),
         }
     }
+}
+
+/// `base` with its beacons respaced by `factor` over the same stretch along `x`: the first
+/// and the last beacon (in `x`) stay, and `round((n − 1) / factor) + 1` beacons stand evenly
+/// between them (at least two), `n` being the base's count. Their offsets across the corridor
+/// (`y`) repeat the base's in `x` order with its shortest period (alternately left and right
+/// on `paper`). Walls stay where they are, so in a scenario whose beacons sit in recesses
+/// they leave them. With fewer than two beacons nothing changes.
+pub fn respace_beacons(base: &Scenario, factor: f64) -> Scenario {
+    let mut s = base.clone();
+    let mut row = base.world.beacons.clone();
+    if row.len() < 2 || !(factor.is_finite() && factor > 0.0) {
+        return s;
+    }
+    row.sort_by(|a, b| a.x.total_cmp(&b.x));
+    let (first, last) = (row[0].x, row[row.len() - 1].x);
+    let gaps = ((row.len() - 1) as f64 / factor).round().max(1.0) as usize;
+    let period = (1..row.len())
+        .find(|&p| row.iter().enumerate().all(|(i, b)| b.y == row[i % p].y))
+        .unwrap_or(row.len());
+    s.world.beacons = (0..=gaps)
+        .map(|k| {
+            let x = first + (last - first) * k as f64 / gaps as f64;
+            nalgebra::Point2::new(x, row[k % period].y)
+        })
+        .collect();
+    s
 }
 
 /// The default floor of [`RobustnessConfig::floor_check`].
@@ -110,6 +149,8 @@ pub struct RobustnessConfig {
     /// Factors on the geometry: beacon spacing, corridor width and (when the scenario has
     /// fins) fin depth.
     pub geometry_factors: Vec<f64>,
+    /// Factors of [`Perturbation::BeaconStretch`], after the geometry points (default none).
+    pub stretch_factors: Vec<f64>,
     /// Also refit every point with the power laws' floor lowered to this `p` (instead of the
     /// paper's 0.0005, below which every action maps `p` to the floor itself) and record
     /// whether that model still has a law from the start: whether the law owes its
@@ -145,6 +186,7 @@ impl RobustnessConfig {
             reproduce,
             noise_factors: vec![0.8, 0.9, 1.1, 1.2],
             geometry_factors: vec![0.9, 1.1],
+            stretch_factors: Vec::new(),
             floor_check: Some(LOW_FLOOR),
             collections: 1,
             hysteresis_sweep: false,
@@ -173,6 +215,11 @@ impl RobustnessConfig {
                 points.push(Perturbation::FinDepth(f));
             }
         }
+        points.extend(
+            self.stretch_factors
+                .iter()
+                .map(|&f| Perturbation::BeaconStretch(f)),
+        );
         points
     }
 }

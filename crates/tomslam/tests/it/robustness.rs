@@ -16,24 +16,41 @@ use tomslam::report::robustness::{to_markdown, write_robustness};
 use tomslam::scenario::Scenario;
 
 #[test]
-fn beacon_spacing_scales_the_gaps_along_the_corridor_only() {
+fn beacon_spacing_respaces_the_same_stretch_of_corridor() {
     let base = Scenario::paper();
-    let s = Perturbation::BeaconSpacing(1.1).apply(&base);
-    assert_eq!(s.world.walls, base.world.walls);
-    for (w, (a, b)) in base
-        .world
-        .beacons
-        .windows(2)
-        .zip(s.world.beacons.windows(2).map(|w| (w[0], w[1])))
-    {
-        assert!(((b.x - a.x) - 1.1 * (w[1].x - w[0].x)).abs() < 1e-12);
-        assert_eq!((a.y, b.y), (w[0].y, w[1].y));
+    let (first, last) = (base.world.beacons[0].x, base.world.beacons[20].x);
+    for (factor, count) in [(0.9, 23), (1.1, 19), (1.0, 21)] {
+        let s = Perturbation::BeaconSpacing(factor).apply(&base);
+        assert_eq!(s.world.walls, base.world.walls);
+        assert_eq!(s.robot, base.robot);
+        let b = &s.world.beacons;
+        assert_eq!(b.len(), count, "×{factor}");
+        // The row still runs from the first beacon to the last: only its density changed.
+        assert_eq!((b[0].x, b[count - 1].x), (first, last));
+        let gap = (last - first) / (count - 1) as f64;
+        assert!(((gap / 1.5) - factor).abs() < 0.015, "×{factor}: gap {gap}");
+        for (k, w) in b.windows(2).enumerate() {
+            assert!(((w[1].x - w[0].x) - gap).abs() < 1e-9);
+            // Alternately left and right, as in the base.
+            assert_eq!(w[0].y, base.world.beacons[k % 2].y);
+            assert_eq!(w[1].y, -w[0].y);
+        }
     }
-    // The start (x = 0) stays where it is: a beacon there would not move.
+    assert_eq!(Perturbation::BeaconSpacing(1.0).apply(&base), base);
+}
+
+#[test]
+fn beacon_stretch_scales_every_distance_from_the_start() {
+    let base = Scenario::paper();
+    let s = Perturbation::BeaconStretch(0.9).apply(&base);
+    assert_eq!(s.world.walls, base.world.walls);
     let origin = base.path.points()[0];
     for (a, b) in base.world.beacons.iter().zip(&s.world.beacons) {
-        assert!(((b.x - origin.x) - 1.1 * (a.x - origin.x)).abs() < 1e-12);
+        assert!(((b.x - origin.x) - 0.9 * (a.x - origin.x)).abs() < 1e-12);
+        assert_eq!(a.y, b.y);
     }
+    // At ×0.9 the row ends short of the destination (26 m): no beacon at or past it.
+    assert!(s.world.beacons.iter().all(|b| b.x < 26.0 - 0.5));
 }
 
 #[test]
@@ -74,6 +91,17 @@ fn points_are_one_perturbation_at_a_time_with_fins_only_where_there_are_fins() {
     let corridor = config.points(&Scenario::corridor());
     assert_eq!(corridor.len(), 1 + 4 + 2 + 2 + 2);
     assert!(corridor.contains(&Perturbation::FinDepth(1.1)));
+    // The stretch is asked for, and comes last.
+    assert!(
+        !paper
+            .iter()
+            .any(|p| matches!(p, Perturbation::BeaconStretch(_)))
+    );
+    let mut stretched = config.clone();
+    stretched.stretch_factors = vec![0.9];
+    let points = stretched.points(&Scenario::paper());
+    assert_eq!(points.len(), 1 + 4 + 2 + 2 + 1);
+    assert_eq!(points.last(), Some(&Perturbation::BeaconStretch(0.9)));
 }
 
 fn holds_by_its_numbers(p: &RobustnessPoint) -> bool {
@@ -96,6 +124,7 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
         reproduce,
         noise_factors: vec![],
         geometry_factors: vec![],
+        stretch_factors: vec![],
         floor_check: Some(1e-4),
         collections: 1,
         hysteresis_sweep: false,
@@ -150,6 +179,7 @@ fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_wit
         reproduce: reproduce.clone(),
         noise_factors: vec![],
         geometry_factors: vec![],
+        stretch_factors: vec![],
         floor_check: None,
         collections: 1,
         hysteresis_sweep: true,
@@ -274,6 +304,7 @@ fn several_collections_fit_apart_and_pool_their_runs() {
         reproduce,
         noise_factors: vec![],
         geometry_factors: vec![],
+        stretch_factors: vec![],
         floor_check: None,
         collections: 2,
         hysteresis_sweep: false,
