@@ -28,7 +28,9 @@ fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
 /// `tomslam robustness`; `"corridor"` or a scenario of your own), one change at a time: odometry
 /// noise standard deviations scaled by each of `noise` (default 0.8, 0.9, 1.1, 1.2), beacon
 /// spacing (over the same stretch of corridor) and corridor width (and the fins' depth, where
-/// there are fins) by each of `geometry` (default 0.9, 1.1). Writes the folder
+/// there are fins) by each of `geometry` (default 0.9, 1.1), and the beacon row stretched
+/// about the start (which also moves its end) by each of `stretch` (default none). Writes the
+/// folder
 /// `tomslam robustness --out DIR` writes (`robustness.json`, `robustness.md`,
 /// `robustness.{png,svg}`) and returns `robustness.json` as a dict.
 ///
@@ -44,9 +46,9 @@ fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
 /// the start (`dp_standing_start`, with a verdict of its own); 0 leaves it out.
 #[pyfunction]
 #[pyo3(signature = (scenario=None, *, out=PathBuf::from("robustness-out"), runs=40, seed=1,
-    noise=None, geometry=None, w0_quantile=None, floor_check=Some(LOW_FLOOR), collections=1,
+    noise=None, geometry=None, stretch=None, w0_quantile=None, floor_check=Some(LOW_FLOOR), collections=1,
     hysteresis_sweep=false, planner=false, standing_start=2),
-    text_signature = "(scenario=None, *, out='robustness-out', runs=40, seed=1, noise=None, geometry=None, w0_quantile=None, floor_check=0.0001, collections=1, hysteresis_sweep=False, planner=False, standing_start=2)")]
+    text_signature = "(scenario=None, *, out='robustness-out', runs=40, seed=1, noise=None, geometry=None, stretch=None, w0_quantile=None, floor_check=0.0001, collections=1, hysteresis_sweep=False, planner=False, standing_start=2)")]
 #[allow(clippy::too_many_arguments)] // keyword arguments of a Python function
 fn robustness(
     py: Python<'_>,
@@ -56,6 +58,7 @@ fn robustness(
     seed: u64,
     noise: Option<Vec<f64>>,
     geometry: Option<Vec<f64>>,
+    stretch: Option<Vec<f64>>,
     w0_quantile: Option<f64>,
     floor_check: Option<f64>,
     collections: usize,
@@ -90,7 +93,9 @@ fn robustness(
     let noise = noise.unwrap_or(defaults.noise_factors);
     let geometry = geometry.unwrap_or(defaults.geometry_factors);
     check_factors("noise", &noise)?;
+    let stretch = stretch.unwrap_or(defaults.stretch_factors);
     check_factors("geometry", &geometry)?;
+    check_factors("stretch", &stretch)?;
     reproduce.runs = runs;
     reproduce.bootstrap = 0;
     reproduce.two_models = false;
@@ -117,7 +122,7 @@ fn robustness(
         reproduce,
         noise_factors: noise,
         geometry_factors: geometry,
-        stretch_factors: Vec::new(),
+        stretch_factors: stretch,
         floor_check,
         collections,
         hysteresis_sweep,

@@ -53,6 +53,7 @@ def test_the_baselines_add_the_planner_and_the_best_hysteresis_within_delta(tmp_
     [
         ({"noise": [0.0]}, "noise"),
         ({"geometry": [float("nan")]}, "geometry"),
+        ({"stretch": [20.0]}, "stretch"),
         ({"runs": 0}, "runs"),
         ({"collections": 0}, "collections"),
         ({"w0_quantile": 1.5}, "w0_quantile"),

@@ -10,6 +10,7 @@ fn bad_settings_name_the_option_and_write_nothing() {
     for (args, needle) in [
         (vec!["--noise", "0"], "--noise"),
         (vec!["--geometry", "nan"], "--geometry"),
+        (vec!["--stretch", "0.01"], "--stretch"),
         (vec!["--runs", "0"], "--runs"),
         (vec!["--collections", "0"], "--collections"),
         (vec!["--w0-quantile", "2"], "--w0-quantile"),

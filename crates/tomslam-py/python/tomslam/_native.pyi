@@ -302,6 +302,7 @@ def robustness(
     seed: int = 1,
     noise: Optional[List[float]] = None,
     geometry: Optional[List[float]] = None,
+    stretch: Optional[List[float]] = None,
     w0_quantile: Optional[float] = None,
     floor_check: Optional[float] = 0.0001,
     collections: int = 1,
@@ -310,7 +311,9 @@ def robustness(
     standing_start: int = 2,
 ) -> Dict[str, Any]:
     """The paper's whole method at points around a scenario (default: ``paper``), as
-    ``tomslam robustness``; returns robustness.json. ``hysteresis_sweep`` also runs the
+    ``tomslam robustness``; returns robustness.json. ``geometry`` respaces the beacons over
+    the same stretch of corridor (and scales the width); ``stretch`` also stretches the beacon
+    row about the start, which moves its end. ``hysteresis_sweep`` also runs the
     hysteresis sweep at every point and reports its fastest setting within delta
     (``best_hysteresis``); ``planner`` also runs the covariance planner at every point
     (``planner``; ``planner["skipped"]`` says why where its search finds no plan from the
