@@ -662,11 +662,16 @@ fn bounds_items(scenario: &Scenario, r: &ReproduceResults) -> Vec<String> {
     {
         let times = c.stats.time_mean_s / dp.v_upper_s;
         let why = if c.stats.time_mean_s < 0.67 * dp.v_lower_s {
-            " SLAM is faster than the model's worst case: the law is certified against every step's model error at its bound, and SLAM's errors are mostly smaller."
+            " SLAM is faster than the model's worst case: the law is certified against every step's model error at its bound, and SLAM's errors are mostly smaller.".to_owned()
+        } else if c.stats.time_mean_s < dp.v_lower_s {
+            format!(
+                " SLAM is faster than the certified time on average: the model gives every run the same p, while SLAM's p grows differently from seed to seed (its runs took {:.0}–{:.0} s), and the law, feeding back on p, drives on further where it grows slowly.",
+                c.stats.time_min_s, c.stats.time_max_s
+            )
         } else if times > 1.5 {
-            " The model says p_k+1 depends on p_k alone, so a lower p now means a lower p later; in SLAM, p after backing up climbs back on the next advance to about what it was at the same place, so the law's turns back buy less than it plans for."
+            " The model says p_k+1 depends on p_k alone, so a lower p now means a lower p later; in SLAM, p after backing up climbs back on the next advance to about what it was at the same place, so the law's turns back buy less than it plans for.".to_owned()
         } else {
-            " SLAM keeps to the model's time: the turns back buy what the law plans for."
+            " SLAM keeps to the model's time: the turns back buy what the law plans for.".to_owned()
         };
         let over = 100.0 * c.stats.share_steps_over_delta;
         let bound = if over > 0.0 {
