@@ -33,7 +33,7 @@ pub struct ReproduceArgs {
     /// Model-error bound w_i0 of each action as this quantile (0..1) of its |residual|
     /// (rotations: of their observed |Δp|), or with the scenario's `[fit] bound =
     /// "forward_margin"` the quantile of the forward actions' margins; 1 takes the largest,
-    /// 0 is the paper's own w_i0 = 0. Default: the scenario's `[fit] w0_quantile` (0.5 for `corridor`; 0.9 for
+    /// 0 is the paper's own w_i0 = 0. Default: the scenario's `[fit] w0_quantile` (0.5 for `corridor`; 0.95 for
     /// `paper`, whose `[fit] bound` takes it as the quantile of its forward margins). The report shows each bound's coverage, the share of the action's
     /// transitions inside f(p_k) ± w_i0.
     #[arg(long)]

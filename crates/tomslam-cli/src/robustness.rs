@@ -39,7 +39,7 @@ pub struct RobustnessArgs {
     pub stretch: Vec<f64>,
     /// The quantile (0..1) of the model-error bound (or, with the scenario's `[fit] bound =
     /// "forward_margin"`, of the forward margins), as in `reproduce` (default: the scenario's
-    /// `[fit] w0_quantile`: 0.9 for `paper`, 0.5 for `corridor`).
+    /// `[fit] w0_quantile`: 0.95 for `paper`, 0.5 for `corridor`).
     #[arg(long)]
     pub w0_quantile: Option<f64>,
     /// Also refit every point with the power laws' floor lowered to this p (the paper's is

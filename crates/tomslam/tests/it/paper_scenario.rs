@@ -96,8 +96,8 @@ fn fitted_increments_are_within_20_percent_of_the_published_ones() {
 }
 
 /// The scenario's bound: no model error (`w_i0 = 0`, as in the paper), but each forward action
-/// admissible only where `f(p) + m_i p ≤ δ`, with `m_i` the 0.9 quantile of its upward errors
-/// relative to `p` — so at least 90 % of each forward action's fitted rows end at or under
+/// admissible only where `f(p) + m_i p ≤ δ`, with `m_i` the 0.95 quantile of its upward errors
+/// relative to `p` — so at least 95 % of each forward action's fitted rows end at or under
 /// `f(p_k) + m_i p_k` — and no margin on backing up, which lowers `p` in every collected
 /// transition from `p ≥ 0.002`, nor on rotating, which changes it by under 1e-4 of itself. With it the fitted model has a law from the start,
 /// also with the floor at 1e-4; with the paper's bare `w_i0 = 0` it has one too, and backing
@@ -112,11 +112,11 @@ fn the_forward_margin_covers_its_quantile_and_leaves_a_law_from_the_start() {
     use tomslam::progress::Silent;
     let s = Scenario::paper();
     assert_eq!(s.fit.bound, BoundShape::ForwardMargin);
-    assert_eq!(s.fit.w0_quantile, 0.9);
+    assert_eq!(s.fit.w0_quantile, 0.95);
     assert_eq!(Scenario::corridor().fit.bound, BoundShape::Constant);
     assert_eq!(Scenario::corridor().fit.w0_quantile, 0.5);
     let mut config = ReproduceConfig::quick(&s, 1);
-    assert_eq!(config.w0_rule, W0Rule::Quantile(0.9));
+    assert_eq!(config.w0_rule, W0Rule::Quantile(0.95));
     let data = tomslam::collect::collect(&s, &s.collect, 1, &Silent).unwrap();
     let boot = BootstrapConfig {
         replicates: 0,
@@ -143,7 +143,7 @@ fn the_forward_margin_covers_its_quantile_and_leaves_a_law_from_the_start() {
                 .filter(|t| t.p_k1 <= am.p_map.eval(t.p_k) + am.margin * t.p_k + 1e-15)
                 .count();
             let share = under as f64 / rows.len() as f64;
-            assert!(share >= 0.9, "{}: {share}", am.action.name);
+            assert!(share >= 0.95, "{}: {share}", am.action.name);
             // The report's coverage of a margin is this one-sided share, over all rows.
             let reported = fitted
                 .report
@@ -152,7 +152,7 @@ fn the_forward_margin_covers_its_quantile_and_leaves_a_law_from_the_start() {
                 .find(|a| a.action == am.action.name)
                 .and_then(|a| a.coverage)
                 .unwrap();
-            assert!(reported > 0.85, "{}: coverage {reported}", am.action.name);
+            assert!(reported > 0.9, "{}: coverage {reported}", am.action.name);
         } else if matches!(am.action.motion, Motion::Rotate { .. }) {
             // Under the viewpoint gate a turn on the spot fuses only the beacons it brings
             // into view, so its heading noise can raise p, but by little: the pose's largest
