@@ -97,6 +97,27 @@ fn bootstrap_text(r: &Robustness) -> String {
     }
 }
 
+/// How the sweep's beacon-row points change the map, for the points it has.
+fn geometry_text(r: &Robustness) -> String {
+    use crate::pipeline::robustness::Perturbation;
+    let has = |f: fn(&Perturbation) -> bool| r.points.iter().any(|p| f(&p.perturbation));
+    let mut out = String::new();
+    if has(|p| matches!(p, Perturbation::BeaconSpacing(_))) {
+        out.push_str(
+            " *Beacon spacing* changes the map's density over the same stretch of corridor: \
+             the first and the last beacon stay, and as many beacons stand evenly between them \
+             as make the gaps nearest the factor times the old gap.",
+        );
+    }
+    if has(|p| matches!(p, Perturbation::BeaconStretch(_))) {
+        out.push_str(
+            " A *stretched* beacon row has every beacon's distance from the start scaled, so \
+             the row's end moves too: shortened, it may end before the destination.",
+        );
+    }
+    out
+}
+
 /// Each point's per-collection ratios, when there are several collections.
 fn per_collection(r: &Robustness) -> String {
     if r.config.collections < 2 {
@@ -129,12 +150,13 @@ pub fn to_markdown(r: &Robustness) -> String {
          reaches the destination on every seed with no decision step over δ, and it is no \
          slower than the heuristic. *DP / heuristic* is the ratio of their mean times over \
          the seeds both reached, with a 95 % interval from {bootstrap} ({resamples} \
-         resamples).{floor}\n\n**{held} of {all} points hold.**{ratios}\n\n",
+         resamples).{geometry}{floor}\n\n**{held} of {all} points hold.**{ratios}\n\n",
         r.scenario,
         r.config.reproduce.runs,
         bootstrap = bootstrap_text(r),
         resamples = crate::pipeline::robustness::RATIO_RESAMPLES,
         ratios = ratio_summary(r),
+        geometry = geometry_text(r),
         floor = r.config.floor_check.map_or(String::new(), |f| format!(
             " The column *law, floor {f}* refits the point with the power laws' floor lowered \
              from the paper's 0.0005 to {f} (below the floor every action maps p to the floor \

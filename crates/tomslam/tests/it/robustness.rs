@@ -151,6 +151,28 @@ fn a_small_sweep_is_deterministic_and_holds_by_its_numbers() {
     assert!(p.collections.is_empty());
     let md = to_markdown(&a);
     assert!(md.contains("| nominal |"), "{md}");
+    // The table says how the beacon-row points change the map, only when it has them.
+    assert!(
+        !md.contains("*Beacon spacing*") && !md.contains("*stretched*"),
+        "{md}"
+    );
+    let mut rows = a.clone();
+    for kind in [
+        Perturbation::BeaconSpacing(0.9),
+        Perturbation::BeaconStretch(0.9),
+    ] {
+        let mut q = rows.points[0].clone();
+        q.perturbation = kind;
+        q.label = kind.label();
+        rows.points.push(q);
+    }
+    let md = to_markdown(&rows);
+    assert!(
+        md.contains("*Beacon spacing* changes the map's density"),
+        "{md}"
+    );
+    assert!(md.contains("A *stretched* beacon row"), "{md}");
+    assert!(md.contains("| beacon row stretched ×0.9 |"), "{md}");
     let dir = tempfile::tempdir().unwrap();
     let files = write_robustness(&a, dir.path()).unwrap();
     assert_eq!(files.len(), 4);
