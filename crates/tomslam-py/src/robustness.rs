@@ -92,8 +92,8 @@ fn robustness(
     let defaults = RobustnessConfig::new(reproduce.clone());
     let noise = noise.unwrap_or(defaults.noise_factors);
     let geometry = geometry.unwrap_or(defaults.geometry_factors);
-    check_factors("noise", &noise)?;
     let stretch = stretch.unwrap_or(defaults.stretch_factors);
+    check_factors("noise", &noise)?;
     check_factors("geometry", &geometry)?;
     check_factors("stretch", &stretch)?;
     reproduce.runs = runs;

@@ -18,8 +18,8 @@
 //! ([`paired_time_ratio`]): where it contains 1, the seeds run cannot tell which is faster.
 //!
 //! That interval holds the fitted law fixed, but the law depends on the collected data too:
-//! on `paper` the DP law's nominal time over the heuristic's ranged from 0.69 to 0.95 over six
-//! collection seeds. With [`RobustnessConfig::collections`] > 1 every point collects, fits
+//! on `paper` the DP law's time over the heuristic's at odometry noise ×1.1 ranges from 0.64
+//! to 0.94 over six collection seeds (0.69 to 0.95 at nominal before its viewpoint gate). With [`RobustnessConfig::collections`] > 1 every point collects, fits
 //! and solves that many times from independent collection seeds, runs every law on the same
 //! closed-loop seeds, and the interval comes from a bootstrap over both collections and seeds
 //! ([`crossed_time_ratio`]).
