@@ -27,8 +27,10 @@ pub struct PlanArgs {
     /// Scenario: an embedded name (`corridor`, `paper`) or a TOML file (default: the embedded corridor; see `tomslam scenario list`).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
-    /// Safety margin: the plan keeps the predicted p ≤ δ − margin at every decision step.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    /// Safety margin: the plan keeps the predicted p ≤ δ − margin at every decision step (0
+    /// gives the exact minimum-time plan for the prediction; the default is the margin of the
+    /// `planner` controller, which measured best in closed loop on the corridor).
+    #[arg(long, default_value_t = tomslam::plan::DEFAULT_MARGIN, allow_hyphen_values = true)]
     pub margin: f64,
     /// Which beacons the prediction may assume.
     #[arg(long, value_enum, default_value_t = MapArg::Scenario)]

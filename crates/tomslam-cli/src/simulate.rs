@@ -17,9 +17,10 @@ pub struct SimulateArgs {
     /// forward again at 0.009), `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, or
     /// `script:fwd15*8,rotate,back15*4` (action names with repeat counts), or
     /// `law:DIR/control_law.csv` (a DP control law written by `tomslam solve`; its action
-    /// names must be the scenario's), or `planner:MARGIN` (replan at every decision step on
+    /// names must be the scenario's), or `planner[:MARGIN]` (replan at every decision step on
     /// the filter's covariance with the scenario's beacons as a prior map, keeping the
-    /// predicted p ≤ δ − MARGIN; `planner-mapped:MARGIN` assumes only mapped beacons).
+    /// predicted p ≤ δ − MARGIN, by default 0.0005; `planner-mapped[:MARGIN]` assumes only
+    /// mapped beacons).
     #[arg(long, default_value = "hysteresis")]
     pub controller: String,
     /// Use a `law:` table even if it does not fit the scenario (solved for another δ or d0,

@@ -164,14 +164,15 @@ impl PyPlan {
 /// recursion, as `tomslam plan` does, and runs it open loop in SLAM over `runs` seeds (run i
 /// uses seed + i) for the realised p.
 ///
-/// `margin`: the plan keeps the predicted p <= delta - margin. `map`: `"scenario"` (the
+/// `margin`: the plan keeps the predicted p <= delta - margin (default 0.0005, the margin of
+/// the `planner` controller). `map`: `"scenario"` (the
 /// scenario's beacons are a prior map) or `"mapped"` (only beacons the filter has mapped;
 /// conservative). `budget`: labels expanded before the search stops with the best plan and
 /// its gap (deterministic). Raises `PlanError` naming a bad option.
 #[pyfunction(name = "plan")]
-#[pyo3(signature = (scenario=None, *, margin=0.0, map="scenario",
+#[pyo3(signature = (scenario=None, *, margin=tomslam::plan::DEFAULT_MARGIN, map="scenario",
     budget=PlanOptions::default().max_expansions, runs=20, seed=1),
-    text_signature = "(scenario=None, *, margin=0.0, map='scenario', budget=1500, runs=20, seed=1)")]
+    text_signature = "(scenario=None, *, margin=0.0005, map='scenario', budget=1500, runs=20, seed=1)")]
 fn plan_fn(
     py: Python<'_>,
     scenario: Option<&Bound<'_, PyAny>>,

@@ -7,7 +7,7 @@
 //! | `hysteresis:SPEED_M_PER_S,UPPER,LOWER` | another hysteresis setting |
 //! | `script:NAME*COUNT,NAME,...` | a fixed action script, e.g. `script:fwd10*12,rotate,back10*6` |
 //! | `law:CONTROL_LAW.csv` | a DP control law written by `tomslam solve` |
-//! | `planner[:MARGIN]` | the receding-horizon covariance planner, the scenario's beacons as a prior map |
+//! | `planner[:MARGIN]` | the receding-horizon covariance planner, the scenario's beacons as a prior map; the predicted `p` kept `MARGIN` below `δ` (default [`crate::plan::DEFAULT_MARGIN`], 0.0005) |
 //! | `planner-mapped[:MARGIN]` | the same planner, assuming only the beacons mapped so far |
 //! | `standing-start:N:SPEC` | `N` rotations on the spot at the start, then the controller `SPEC` ([`crate::control::StandingStart`]) |
 //!
@@ -246,7 +246,7 @@ fn hysteresis(spec: &str, rest: &str, scenario: &Scenario) -> Result<Hysteresis,
 /// `planner[:MARGIN]` or `planner-mapped[:MARGIN]`.
 fn planner(spec: &str, kind: &str, rest: &str, scenario: &Scenario) -> Result<Planner, SpecError> {
     let margin = if rest.is_empty() {
-        0.0
+        crate::plan::DEFAULT_MARGIN
     } else {
         rest.trim().parse::<f64>().map_err(|_| SpecError::Syntax {
             spec: spec.to_owned(),

@@ -275,7 +275,7 @@ def solve(
 def plan(
     scenario: _ScenarioLike = None,
     *,
-    margin: float = 0.0,
+    margin: float = 0.0005,
     map: str = "scenario",
     budget: int = 1500,
     runs: int = 20,

@@ -32,7 +32,8 @@ pub struct PlannerStats {
     pub predictions_total: usize,
 }
 
-/// The receding-horizon planner as a [`Controller`] (spec `planner` or `planner:MARGIN`).
+/// The receding-horizon planner as a [`Controller`] (spec `planner:MARGIN`, or `planner` for
+/// the margin [`super::DEFAULT_MARGIN`]); its name always shows the margin.
 ///
 /// At each decision step it builds the [`PlanState`] from the filter in the
 /// [`DecisionContext`] (the tick phase from `ctx.time_s`), runs [`plan`] with the previous
@@ -136,11 +137,7 @@ impl Planner {
 
 impl Controller for Planner {
     fn name(&self) -> String {
-        let mut name = if self.options.margin == 0.0 {
-            "planner".to_owned()
-        } else {
-            format!("planner:{}", self.options.margin)
-        };
+        let mut name = format!("planner:{}", self.options.margin);
         if self.options.prior_map == PriorMap::Scenario {
             name.push_str(" (prior map)");
         }

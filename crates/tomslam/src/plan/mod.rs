@@ -112,6 +112,6 @@ pub use predict::{
 };
 pub use realise::{Realisation, realise};
 pub use search::{
-    D_QUANTUM_M, D_REACHED_M, IncumbentSource, Plan, PlanError, PlanOptions, PlanOutcome,
-    PlanReport, PlannedStep, SearchCounters, SearchMode, plan,
+    D_QUANTUM_M, D_REACHED_M, DEFAULT_MARGIN, IncumbentSource, Plan, PlanError, PlanOptions,
+    PlanOutcome, PlanReport, PlannedStep, SearchCounters, SearchMode, plan,
 };

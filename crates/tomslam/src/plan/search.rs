@@ -20,6 +20,16 @@ pub const D_QUANTUM_M: f64 = 1e-6;
 /// `d ≤ D_REACHED_M` counts as the destination, as in the closed loop.
 pub const D_REACHED_M: f64 = 1e-9;
 
+/// The margin below `δ` of the controller spec `planner` and of `tomslam plan` when none is
+/// given (units of `p`). The closed loop replans from the filter's actual covariance, which
+/// drifts from the noise-free prediction; a plan that runs right up to `δ` then has to be
+/// repaired with slower actions or a turn back. Measured on `corridor`, seeds 1–10, the
+/// mean time to the destination with every decision step within `δ`: margin 0 takes 234.9 s
+/// (±45.1), 0.00025 takes 211.5 s, 0.0005 takes 210.0 s on every seed, 0.001 takes 240.6 s
+/// (`tomslam sweep` over `planner:M`). [`PlanOptions::default`] keeps margin 0: the exact
+/// minimum-time plan for the prediction.
+pub const DEFAULT_MARGIN: f64 = 0.0005;
+
 /// Search strategy.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
