@@ -30,7 +30,7 @@ pub struct VariantsArgs {
 
 fn table(results: &[VariantResult]) -> String {
     let mut md = String::from(
-        "| variant | planner reached | planner time (s) | planner steps over δ | best hysteresis within δ | its time (s) | planner holds |\n|---|---|---|---|---|---|---|\n",
+        "| variant | planner reached | planner time (s) | planner steps over δ | best hysteresis within δ (picked on training seeds) | its time on the same seeds as the planner (s) | planner holds |\n|---|---|---|---|---|---|---|\n",
     );
     for r in results {
         let (reached, time, over) = match &r.planner {

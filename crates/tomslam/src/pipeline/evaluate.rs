@@ -165,8 +165,9 @@ pub fn sweep_speeds(actions: &[Action]) -> Vec<f64> {
 }
 
 /// The hysteresis sweep over speed × upper threshold × lower threshold (each lower one under
-/// its upper one), `config.runs` seeds each; empty when the scenario has no forward/backward
-/// pair of equal speed or no rotation.
+/// its upper one), `config.runs` seeds each from [`ReproduceConfig::sweep_training_seed`]
+/// (training seeds, apart from the evaluation seeds); empty when the scenario has no
+/// forward/backward pair of equal speed or no rotation.
 pub fn sweep_stage(
     scenario: &Scenario,
     config: &ReproduceConfig,
@@ -199,7 +200,13 @@ pub fn sweep_stage(
     let mut sweep = Vec::with_capacity(settings.len());
     for h in settings {
         let make = || -> Box<dyn Controller> { Box::new(h.clone()) };
-        let stats = monte_carlo(scenario, make, config.runs, config.seed, progress)?;
+        let stats = monte_carlo(
+            scenario,
+            make,
+            config.runs,
+            config.sweep_training_seed(),
+            progress,
+        )?;
         sweep.push(SweepEntry {
             speed_m_per_s: h.speed_m_per_s,
             upper: h.upper,
@@ -421,14 +428,14 @@ pub fn controller_list(
     let best_entry = sweep_entry(
         ControllerKey::BestHysteresis,
         sweep.best,
-        "best of the hysteresis sweep within δ",
-        "no setting of the hysteresis sweep reached the destination on every seed without exceeding δ at a decision step",
+        "best of the hysteresis sweep within δ (picked on the training seeds)",
+        "no setting of the hysteresis sweep reached the destination on every training seed without exceeding δ at a decision step",
     );
     let fastest = sweep.fastest.filter(|f| Some(*f) != sweep.best);
     let fastest_entry = sweep_entry(
         ControllerKey::FastestHysteresis,
         fastest,
-        "fastest of the hysteresis sweep, ignoring δ",
+        "fastest of the hysteresis sweep, ignoring δ (picked on the training seeds)",
         "the fastest setting of the sweep is the best one within δ",
     );
     let mut list = vec![

@@ -148,23 +148,40 @@ fn sweep_findings(out: &mut Vec<String>, c: &[ControllerResult], sweep: &[SweepE
         .iter()
         .filter(|e| e.failures == 0 && e.share_steps_over_delta == 0.0)
         .min_by(|x, y| x.time_mean_s.total_cmp(&y.time_mean_s));
-    out.push(match safe {
-        Some(e) => format!(
-            "Among sweep settings that never exceeded δ at a decision step, the fastest ({} cm/s, rotate back above {:.4}, forward again at {:.4}) took {:.0} s on average{}.",
-            e.speed_m_per_s * 100.0,
-            e.upper,
-            e.lower,
-            e.time_mean_s,
-            if d.reached == d.runs && e.time_mean_s > 0.0 {
+    out.push(match (safe, stats(c, ControllerKey::BestHysteresis)) {
+        (Some(e), evaluated) => {
+            let held = evaluated.map_or(String::new(), |v| {
+                let over = v.per_run(|r| r.steps_over_delta) * v.runs as f64;
+                let kept = if v.reached == v.runs && over == 0.0 {
+                    "reaching on every seed within δ".to_owned()
+                } else {
+                    format!(
+                        "{} of {} reached, {over:.0} decision steps over δ",
+                        v.reached, v.runs
+                    )
+                };
+                let ratio = if d.reached == d.runs && v.reached > 0 && v.time_mean_s > 0.0 {
+                    format!(
+                        "; the DP law took {:.2} times as long",
+                        d.time_mean_s / v.time_mean_s
+                    )
+                } else {
+                    String::new()
+                };
                 format!(
-                    "; the DP law took {:.2} times as long (the setting was picked on these seeds, which favours it)",
-                    d.time_mean_s / e.time_mean_s
+                    "; on the evaluation seeds, with every other controller, it took {:.0} s, {kept}{ratio}",
+                    v.time_mean_s
                 )
-            } else {
-                String::new()
-            }
-        ),
-        None => "No setting of the hysteresis sweep reached the destination on every seed without exceeding δ at some decision step.".to_owned(),
+            });
+            format!(
+                "Among sweep settings that never exceeded δ at a decision step on the sweep's own training seeds, the fastest ({} cm/s, rotate back above {:.4}, forward again at {:.4}) took {:.0} s on average there{held}.",
+                e.speed_m_per_s * 100.0,
+                e.upper,
+                e.lower,
+                e.time_mean_s,
+            )
+        }
+        (None, _) => "No setting of the hysteresis sweep reached the destination on every training seed without exceeding δ at some decision step.".to_owned(),
     });
 }
 

@@ -58,6 +58,7 @@ pub struct ReproduceConfig {
     /// The heuristic looks at `p` only when an action has ended, so with its upper threshold
     /// at `δ` every turn back comes after a step that went over `δ`; lower ones can keep the
     /// closed loop within `δ`, which makes the sweep's best setting within `δ` a baseline.
+    /// The full run steps by 0.025 δ near `δ`, where the best setting within `δ` lies.
     pub sweep_upper_fractions: Vec<f64>,
     /// Lower thresholds of the hysteresis sweep (forward again at), as fractions of `δ`; a
     /// setting is swept only where its lower threshold is under its upper one.
@@ -76,7 +77,18 @@ pub struct ReproduceConfig {
     pub two_models: bool,
 }
 
+/// The hysteresis sweep picks its settings on seeds of its own: run `i` of a setting uses
+/// seed `seed + SWEEP_TRAINING_SEED_OFFSET + i`, apart from the seeds `seed + i` on which every
+/// controller of the results table, the settings picked included, is evaluated. A setting
+/// picked and reported on the same seeds would be favoured by the draw.
+pub const SWEEP_TRAINING_SEED_OFFSET: u64 = 1 << 32;
+
 impl ReproduceConfig {
+    /// Base seed of the hysteresis sweep's training runs ([`SWEEP_TRAINING_SEED_OFFSET`]).
+    pub fn sweep_training_seed(&self) -> u64 {
+        self.seed.wrapping_add(SWEEP_TRAINING_SEED_OFFSET)
+    }
+
     /// The full default run for a scenario (20 seeds).
     pub fn full(scenario: &Scenario, seed: u64) -> Self {
         Self {
@@ -86,8 +98,8 @@ impl ReproduceConfig {
             collect: scenario.collect.clone(),
             n_p: 2000,
             n_d: None,
-            sweep_upper_fractions: vec![1.0, 0.9, 0.8, 0.7],
-            sweep_lower_fractions: vec![0.2, 0.4, 0.6, 0.8],
+            sweep_upper_fractions: vec![1.0, 0.975, 0.95, 0.925, 0.9, 0.85, 0.8, 0.7],
+            sweep_lower_fractions: vec![0.1, 0.2, 0.4, 0.6, 0.8],
             w0_rule: W0Rule::Quantile(scenario.fit.w0_quantile),
             planner_margin: 0.0005,
             standing_start: 2,
@@ -190,8 +202,11 @@ pub struct ReproduceResults {
     /// Controllers the scenario could not support, with the reason (omitted when empty).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub skipped: Vec<Skipped>,
-    /// The hysteresis sweep.
+    /// The hysteresis sweep, on its training seeds.
     pub sweep: Vec<SweepEntry>,
+    /// First seed of the sweep's training runs ([`ReproduceConfig::sweep_training_seed`];
+    /// `runs` seeds from there).
+    pub sweep_training_seed: u64,
     /// The DP law with the fewest failures, then the shortest mean time.
     pub best_dp: ControllerKey,
     /// Mean time of that DP law / mean time of the paper's heuristic, in our runs (`None`
@@ -553,6 +568,7 @@ fn assemble(
         controllers: evaluation.controllers,
         skipped: evaluation.skipped,
         sweep,
+        sweep_training_seed: config.sweep_training_seed(),
         best_dp: best,
         ratio_dp_to_heuristic: ratio,
         paper_ratio_dp_to_heuristic: PAPER_DP_TIME_S / PAPER_HEURISTIC_TIME_S,

@@ -161,8 +161,9 @@ pub struct RobustnessConfig {
     /// closed-loop seeds. 1 is the paper's method as it is, one fit per point.
     pub collections: usize,
     /// Also run the reproduction's hysteresis sweep (speed × upper × lower threshold) at
-    /// every point on the same seeds, and report its fastest setting that reached on every
-    /// seed with no decision step over `δ` ([`RobustnessPoint::best_hysteresis`]): the
+    /// every point on its training seeds ([`ReproduceConfig::sweep_training_seed`]), and
+    /// report its fastest setting that reached on every training seed with no decision step
+    /// over `δ`, run again on the point's seeds ([`RobustnessPoint::best_hysteresis`]): the
     /// paper's heuristic passes `δ` on about a fifth of its steps, this baseline on none.
     /// It does not change whether a point holds.
     pub hysteresis_sweep: bool,
@@ -370,8 +371,8 @@ pub struct SweepBaseline {
     pub best: Option<BestHysteresis>,
 }
 
-/// The fastest setting of a point's hysteresis sweep within `δ`, run again on the point's
-/// seeds for its per-seed times.
+/// The fastest setting of a point's hysteresis sweep within `δ` on the sweep's training seeds,
+/// run again on the point's seeds for its per-seed times.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BestHysteresis {
     /// Driving speed (m/s).
@@ -384,7 +385,8 @@ pub struct BestHysteresis {
     pub stats: PointStats,
     /// The DP law's mean time over this setting's, as [`RobustnessPoint::time_ratio`]
     /// (paired over seeds, or crossed over laws and seeds); `None` without a law or with
-    /// fewer than two common seeds. The setting was picked on these seeds, which favours it.
+    /// fewer than two common seeds. The setting was picked on the sweep's training seeds, not
+    /// on these.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dp_ratio: Option<TimeRatio>,
 }

@@ -1,7 +1,8 @@
 //! The planner on scenario variants (issue: robust, not knife-edge): the corridor with its
 //! beacon-recess fins 10 % deeper and 10 % shallower, odometry noise ×0.8 and ×1.2 (standard
 //! deviations), no fins at all, and a corridor with a 20° bend half way. On each, the
-//! receding-horizon planner and the hysteresis sweep run over the same seeds; the planner
+//! hysteresis sweep picks its best setting within `δ` on training seeds of its own, and the
+//! receding-horizon planner and that setting run over the same evaluation seeds; the planner
 //! should never exceed `δ` at a decision step and be at least as fast as the best fixed-speed
 //! hysteresis that keeps `p ≤ δ` on every seed.
 
@@ -105,8 +106,11 @@ pub struct VariantResult {
     pub planner_skipped: Option<String>,
     /// The fastest hysteresis setting that reached on every seed within `δ`: description.
     pub best_hysteresis: Option<String>,
-    /// Its mean time (s).
+    /// Its mean time on the evaluation seeds (s; the sweep picks it on training seeds of its
+    /// own, [`ReproduceConfig::sweep_training_seed`]).
     pub best_hysteresis_time_s: Option<f64>,
+    /// Its statistics on the evaluation seeds, beside the planner's.
+    pub best_hysteresis_evaluated: Option<MonteCarloStats>,
     /// Whether the planner met the bar: every seed reached, no step over `δ`, no slower than
     /// the best safe hysteresis (or there is none).
     pub planner_holds: bool,
@@ -145,19 +149,45 @@ fn evaluate_variant(
             reason,
         }),
     };
-    let evaluation = evaluate(s, std::slice::from_ref(&candidate), config, progress)?;
-    let planner = evaluation.controllers.first().map(|c| c.stats.clone());
+    // The sweep picked its setting on its training seeds; it runs again here on the
+    // evaluation seeds, beside the planner.
+    let hysteresis: Candidate = match &best {
+        Some(b) => super::evaluate::hysteresis_entry(
+            ControllerKey::BestHysteresis,
+            &s.actions,
+            (b.speed_m_per_s, b.upper, b.lower),
+            "best of the hysteresis sweep within δ".to_owned(),
+        ),
+        None => Err(super::evaluate::Skipped {
+            key: ControllerKey::BestHysteresis,
+            reason: "no setting of the sweep stayed within δ".to_owned(),
+        }),
+    };
+    let evaluation = evaluate(s, &[candidate, hysteresis], config, progress)?;
+    let of = |k: ControllerKey| {
+        evaluation
+            .controllers
+            .iter()
+            .find(|c| c.key == k)
+            .map(|c| c.stats.clone())
+    };
+    let planner = of(ControllerKey::Planner);
+    let hysteresis = of(ControllerKey::BestHysteresis);
     let planner_holds = planner.as_ref().is_some_and(|p| {
         p.failures == 0
             && p.share_steps_over_delta == 0.0
-            && best
+            && hysteresis
                 .as_ref()
                 .is_none_or(|b| p.time_mean_s <= b.time_mean_s + 1e-9)
     });
     Ok(VariantResult {
         variant,
         planner,
-        planner_skipped: evaluation.skipped.first().map(|k| k.reason.clone()),
+        planner_skipped: evaluation
+            .skipped
+            .iter()
+            .find(|k| k.key == ControllerKey::Planner)
+            .map(|k| k.reason.clone()),
         best_hysteresis: best.as_ref().map(|b| {
             format!(
                 "{} cm/s, rotate back above {:.4}, forward again at {:.4}",
@@ -166,7 +196,8 @@ fn evaluate_variant(
                 b.lower
             )
         }),
-        best_hysteresis_time_s: best.as_ref().map(|b| b.time_mean_s),
+        best_hysteresis_time_s: hysteresis.as_ref().map(|h| h.time_mean_s),
+        best_hysteresis_evaluated: hysteresis,
         planner_holds,
     })
 }

@@ -469,6 +469,10 @@ fn sweep_section(b: &mut Vec<Block>, r: &ReproduceResults) {
         2,
         "Baseline sweep: fixed-speed hysteresis".to_owned(),
     ));
+    b.push(Block::Para(format!(
+        "Every setting runs on {} training seeds of its own (from seed {}), apart from the evaluation seeds of the results table; the best setting within δ and the fastest one are picked here and then run again, with every other controller, on the evaluation seeds, so that the draw that picked them does not also report them. The upper thresholds step by 0.025 δ near δ, where the best setting within δ lies.",
+        r.config.runs, r.sweep_training_seed
+    )));
     b.push(Block::Table(
         header(&[
             "speed (cm/s)",

@@ -5,6 +5,8 @@
 use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_distr::{Distribution, LogNormal};
+use tomslam::control::{Controller, Hysteresis};
+use tomslam::mission::monte_carlo::monte_carlo;
 use tomslam::pipeline::ReproduceConfig;
 use tomslam::pipeline::evaluate::sweep_stage;
 use tomslam::pipeline::robustness::{
@@ -230,18 +232,27 @@ fn the_baselines_are_the_planner_and_the_fastest_setting_of_the_points_sweep_wit
     assert_eq!(b.within_delta, within.len());
     match &b.best {
         Some(h) => {
-            // Run again on the same seeds, it gives the sweep's numbers.
-            assert_eq!(h.stats.steps_over_delta, 0);
-            assert_eq!(h.stats.reached, h.stats.runs);
+            // Picked on the sweep's training seeds: the fastest setting within δ there.
             let fastest = within
                 .iter()
                 .map(|e| e.time_mean_s)
                 .fold(f64::INFINITY, f64::min);
-            assert_eq!(h.stats.time_mean_s, fastest);
             assert!(within.iter().any(|e| e.speed_m_per_s == h.speed_m_per_s
                 && e.upper == h.upper
                 && e.lower == h.lower
                 && e.time_mean_s == fastest));
+            // Evaluated on the point's seeds, apart from the training ones.
+            let setting =
+                Hysteresis::new(&base.actions, h.speed_m_per_s, h.upper, h.lower).unwrap();
+            let make = || -> Box<dyn Controller> { Box::new(setting.clone()) };
+            let evaluated =
+                monte_carlo(&base, make, reproduce.runs, reproduce.seed, &Silent).unwrap();
+            assert_ne!(reproduce.sweep_training_seed(), reproduce.seed);
+            assert_eq!(h.stats.runs, reproduce.runs);
+            assert_eq!(h.stats.reached, evaluated.reached);
+            if evaluated.reached > 0 {
+                assert_eq!(h.stats.time_mean_s, evaluated.time_mean_s);
+            }
             if p.dp.is_none() {
                 assert!(h.dp_ratio.is_none());
             }
