@@ -97,6 +97,22 @@
 //! ([`PriorMap::Mapped`]) finds no plan from the start — only the two beacons seen at
 //! `t = 0` are known — and its fallback rotates in place: on this corridor only the prior
 //! map reaches the destination.
+//!
+//! # Where the prediction has no plan: `paper`
+//!
+//! The prediction runs the filter's equations with zero innovations at the nominal mean, so
+//! its Jacobians stay on the path and never move with the estimate, as they would in a
+//! linearisation at the true state. What a turn back earns in the prediction is then what a
+//! consistent linearisation earns, and on `paper` that is little: `fwd5` driven all the way
+//! ends at a predicted `p` of 0.0175 (δ = 0.015), and one excursion (rotate, `back15` five
+//! times, rotate) after 7.5, 15 or 21 m lowers the predicted `p` at the destination by 0.3–5.5 %;
+//! on `corridor` the same excursion lowers it by 7–38 % (`tests/it/plan_revisits.rs`). Turning
+//! back whenever the next `fwd5` would pass 0.013–0.015, and backing up 2 to 40 steps of
+//! `back5` or `back15` each time, stalls 2–3.5 m short of the destination. So the search on
+//! `paper` ends at its budget without a plan, and the reproduction leaves the closed loop out
+//! (`pipeline::planner_skip_reason`). The standard EKF in SLAM, which linearises at the estimates a
+//! loop has just corrected, gains far more from the same turn-backs; that is the regime the
+//! DP law and the hysteresis controllers use there.
 
 pub mod controller;
 pub mod dominance;
