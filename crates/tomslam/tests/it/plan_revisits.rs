@@ -2,10 +2,13 @@
 //! behind lowers the predicted `p` ahead by a few per cent, on `corridor` by a third. The
 //! prediction runs the filter's own recursion with zero innovations at the nominal mean, so
 //! its Jacobians never move with the estimate: what a loop earns there is what a consistent
-//! linearisation earns.
+//! linearisation earns. In SLAM the first-estimates filter realises the predicted numbers;
+//! the standard filter, linearised at its moving estimates, gains about twice as much.
 
+use tomslam::control::Script;
+use tomslam::mission::{RunOptions, run_mission};
 use tomslam::plan::{PlanState, PriorMap};
-use tomslam::scenario::Scenario;
+use tomslam::scenario::{Jacobians, Scenario};
 
 /// Predicted `p` at the destination for `fwd5` all the way, and for `fwd5` with one
 /// excursion after `turn_after` actions: rotate, `back15` five times, rotate.
@@ -59,5 +62,63 @@ fn a_turn_back_earns_little_in_the_prediction_on_paper_and_much_on_the_corridor(
     assert!(
         gain_corridor > 0.25,
         "corridor: a turn back lowers p by {gain_corridor}"
+    );
+}
+
+/// Mean over seeds 1–8 of the largest `p` at a decision step of SLAM running `script`.
+fn realised_max_p(s: &Scenario, script: &str) -> f64 {
+    let seeds = 1..=8u64;
+    let n = seeds.clone().count() as f64;
+    seeds
+        .map(|seed| {
+            let mut c = Script::parse(script, &s.actions).unwrap();
+            let options = RunOptions {
+                seed,
+                record_scans: false,
+                ..RunOptions::default()
+            };
+            let log = run_mission(s, &mut c, &options).unwrap();
+            assert!(log.summary.reached, "{script}, seed {seed}");
+            log.steps.iter().map(|k| k.p).fold(0.0, f64::max)
+        })
+        .sum::<f64>()
+        / n
+}
+
+#[test]
+fn in_slam_the_first_estimates_filter_realises_the_predicted_gain_and_the_standard_one_twice_it() {
+    // fwd5 all the way, and with the excursion of `destination_p` after 15 m; p grows on the
+    // way, so the largest p at a decision step is the one at the destination.
+    let straight = "fwd5*35";
+    let excursion = "fwd5*20,rotate,back15*5,rotate,fwd5*35";
+    let paper = Scenario::paper();
+    let (predicted_straight, predicted_excursion) = destination_p(&paper, 20);
+    let mut fej = paper.clone();
+    fej.filter.jacobians = Jacobians::FirstEstimates;
+    let (a, b) = (
+        realised_max_p(&fej, straight),
+        realised_max_p(&fej, excursion),
+    );
+    // Measured (seeds 1–8): 0.01760 and 0.01651, against the prediction's 0.01750 and 0.01654.
+    assert!(
+        (a / predicted_straight - 1.0).abs() < 0.02,
+        "{a} vs {predicted_straight}"
+    );
+    assert!(
+        (b / predicted_excursion - 1.0).abs() < 0.02,
+        "{b} vs {predicted_excursion}"
+    );
+    let fej_gain = 1.0 - b / a;
+    let (a, b) = (
+        realised_max_p(&paper, straight),
+        realised_max_p(&paper, excursion),
+    );
+    // Measured: 0.01677 and 0.01446. The standard filter ends lower with no turn back at all,
+    // and gains more than twice as much from the excursion (13.8 % against 6.2 %).
+    assert!(a < 0.98 * predicted_straight, "{a} vs {predicted_straight}");
+    let standard_gain = 1.0 - b / a;
+    assert!(
+        standard_gain > 1.5 * fej_gain,
+        "standard {standard_gain} vs first estimates {fej_gain}"
     );
 }
