@@ -1,4 +1,4 @@
-//! `tomslam consistency`: the time-resolved NEES of both filter variants over seeded Monte
+//! `tomslam consistency`: the time-resolved NEES of every filter variant (the ideal EKF included) over seeded Monte
 //! Carlo runs of the closed loop, against the 95 % χ² band.
 
 use crate::common::{Bar, controller_prototype, load_scenario, progress};
@@ -22,7 +22,7 @@ pub struct ConsistencyArgs {
     /// runs make the share of scans in band depend on which seeds they are.
     #[arg(long, default_value_t = 200)]
     pub runs: usize,
-    /// Base seed: run i uses seed + i, the same for both variants.
+    /// Base seed: run i uses seed + i, the same for every variant.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Output folder for nees.csv, nees.json and nees.{png,svg}.

@@ -1,54 +1,38 @@
 //! scratch
-use tomslam::plan::{PlanState, PriorMap};
-use tomslam::scenario::Scenario;
+use tomslam::control::Script;
+use tomslam::mission::{RunOptions, run_mission};
+use tomslam::scenario::{Jacobians, Scenario};
 
 fn main() {
-    let s = Scenario::paper();
-    let start = PlanState::start(&s).unwrap();
-    let rot = s.action_index("rotate").unwrap();
-    for f in ["fwd5"] {
-        let f = s.action_index(f).unwrap();
-        for b in ["back5", "back15"] {
-            let b = s.action_index(b).unwrap();
-            for k in [2usize, 4, 8, 16, 40] {
-                for u in [0.0130, 0.0140, 0.0145, 0.0150] {
-                    let mut st = start.clone();
-                    let mut maxp: f64 = 0.0;
-                    let mut turns = 0;
-                    let mut ok = true;
-                    while st.d_m > 1e-9 {
-                        let nx = st.after(&s, f, PriorMap::Scenario).unwrap();
-                        if nx.p(&s) <= u {
-                            st = nx;
-                            maxp = maxp.max(st.p(&s));
-                            continue;
-                        }
-                        turns += 1;
-                        if turns > 40 {
-                            ok = false;
-                            break;
-                        }
-                        st = st.after(&s, rot, PriorMap::Scenario).unwrap();
-                        maxp = maxp.max(st.p(&s));
-                        for _ in 0..k {
-                            if st.d_m + s.actions[b].delta_d_m() > s.d0_m() + 1e-9 {
-                                break;
-                            }
-                            st = st.after(&s, b, PriorMap::Scenario).unwrap();
-                            maxp = maxp.max(st.p(&s));
-                        }
-                        st = st.after(&s, rot, PriorMap::Scenario).unwrap();
-                        maxp = maxp.max(st.p(&s));
-                    }
-                    println!(
-                        "back {} x{k} upper {u}: {} turns {turns} time {:.0} max p {:.5} at d {:.2}",
-                        s.actions[b].name,
-                        if ok { "reached" } else { "gave up" },
-                        st.time_s(&s),
-                        maxp,
-                        st.d_m
-                    );
+    for j in [
+        Jacobians::Standard,
+        Jacobians::FirstEstimates,
+        Jacobians::Ideal,
+    ] {
+        let mut s = Scenario::paper();
+        s.filter.jacobians = j;
+        for scale in [0.0, 0.1, 0.3, 1.0] {
+            for script in ["fwd5*35", "fwd5*20,rotate,back15*5,rotate,fwd5*35"] {
+                let mut acc = 0.0;
+                let mut last_y = 0.0;
+                let n = 8;
+                for seed in 1..=n {
+                    let mut c = Script::parse(script, &s.actions).unwrap();
+                    let o = RunOptions {
+                        seed,
+                        record_scans: true,
+                        truth_noise_scale: scale,
+                        ..RunOptions::default()
+                    };
+                    let log = run_mission(&s, &mut c, &o).unwrap();
+                    acc += log.steps.iter().map(|k| k.p).fold(0.0, f64::max);
+                    last_y += log.scans.last().map(|r| r.truth.y_m.abs()).unwrap_or(0.0);
                 }
+                println!(
+                    "{j} {script} truth noise x{scale}: mean p at destination {:.5}, mean |true y| at end {:.3}",
+                    acc / n as f64,
+                    last_y / n as f64
+                );
             }
         }
     }

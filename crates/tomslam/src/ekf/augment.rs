@@ -1,8 +1,8 @@
 //! Landmark initialisation (state augmentation) with full cross-covariances.
 
-use super::EkfSlam;
 use super::update::upper;
-use crate::world::{inverse_observation, inverse_observation_jacobians};
+use super::{EkfSlam, Jacobians};
+use crate::world::{inverse_observation, inverse_observation_jacobians, observation};
 use nalgebra::{DMatrix, Matrix2, Vector2};
 
 impl EkfSlam {
@@ -16,7 +16,14 @@ impl EkfSlam {
     pub(super) fn augment(&mut self, z: &Vector2<f64>, r: &Matrix2<f64>, label: Option<usize>) {
         let pose = self.pose();
         let lm = inverse_observation(&pose, z);
-        let (g_v, g_z) = inverse_observation_jacobians(&pose, z);
+        // The ideal EKF: the Jacobians at the true pose and the true beacon's range and
+        // bearing from it.
+        let (g_v, g_z) = match (self.jacobians, self.true_observation_point(label)) {
+            (Jacobians::Ideal, Some((truth, beacon))) => {
+                inverse_observation_jacobians(&truth, &observation(&truth, &beacon))
+            }
+            _ => inverse_observation_jacobians(&pose, z),
+        };
         let n = self.x.len();
 
         // Read through the upper triangle: during a scan the lower one is stale.

@@ -60,6 +60,13 @@
 //!   invariant EKF carries the covariance of a Lie-group error, which every reader of `P_rr`
 //!   would have to map back at the estimate.
 //!
+//! * [`Jacobians::Ideal`] — the ideal EKF, a simulation-only diagnostic: the motion
+//!   Jacobians at the true pose before each step, the observation Jacobians (and those of a
+//!   landmark's initialisation) at the true pose and the true beacon position, which the
+//!   simulation hands in ([`EkfSlam::set_true_pose`], [`EkfSlam::set_true_beacons`]). It is
+//!   what the standard EKF would be if its linearisation points were exact, the usual
+//!   reference of consistency; without the truth it falls back to the estimate.
+//!
 //! # What the variants do in this project
 //!
 //! Measured with `tests/it/ekf_consistency_loop.rs` (50 seeded closed-loop runs, share of
@@ -84,6 +91,7 @@
 
 mod augment;
 pub mod gate;
+mod ideal;
 mod predict;
 mod update;
 
@@ -201,6 +209,8 @@ pub struct EkfSlam {
     first_estimates: Vec<Point2<f64>>,
     /// Reused work space of the update (six columns of length `n`).
     scratch: Vec<f64>,
+    /// The truth the ideal EKF linearises at ([`Jacobians::Ideal`]; unused by the others).
+    truth: ideal::Truth,
 }
 
 impl EkfSlam {
@@ -229,6 +239,7 @@ impl EkfSlam {
             propagated_pose: initial_pose,
             first_estimates: Vec::new(),
             scratch: Vec::new(),
+            truth: ideal::Truth::default(),
         }
     }
 

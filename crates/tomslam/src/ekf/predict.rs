@@ -14,16 +14,22 @@ impl EkfSlam {
     /// `Σ = diag(σ_v², σ_ω²)` from [`MotionNoise::sigmas`]. `F` is [`motion_jacobians`]' at
     /// the updated pose, or with [`Jacobians::FirstEstimates`]
     /// [`first_estimates_motion_jacobian`] of the previous and the new propagated pose; `F_u`
-    /// is always taken at the updated pose.
+    /// is always taken at the updated pose. The ideal EKF ([`Jacobians::Ideal`]) takes both
+    /// at the true pose before the step, when it has been given one.
     pub fn predict(&mut self, v_m_per_s: f64, w_rad_per_s: f64, dt_s: f64, noise: &MotionNoise) {
         let pose = self.pose();
-        let (f_at_estimate, f_u) = motion_jacobians(&pose, v_m_per_s, w_rad_per_s, dt_s);
+        let (f_at_estimate, f_u) = motion_jacobians(
+            &self.motion_linearisation(pose),
+            v_m_per_s,
+            w_rad_per_s,
+            dt_s,
+        );
         let (sigma_v, sigma_w) = noise.sigmas(v_m_per_s, w_rad_per_s);
         let sigma = Matrix2::new(sigma_v * sigma_v, 0.0, 0.0, sigma_w * sigma_w);
 
         let new_pose = unicycle(&pose, v_m_per_s, w_rad_per_s, dt_s);
         let f = match self.jacobians {
-            Jacobians::Standard => f_at_estimate,
+            Jacobians::Standard | Jacobians::Ideal => f_at_estimate,
             Jacobians::FirstEstimates => {
                 first_estimates_motion_jacobian(&self.propagated_pose, &new_pose)
             }

@@ -213,6 +213,12 @@ impl EkfSlam {
     ) -> Result<(Matrix2x3<f64>, Matrix2<f64>), EkfError> {
         match self.jacobians {
             Jacobians::Standard => Ok(observation_jacobians(pose, lm)),
+            Jacobians::Ideal => {
+                let (at_pose, at_lm) = self
+                    .true_observation_point(self.labels[j])
+                    .unwrap_or((*pose, *lm));
+                Ok(observation_jacobians(&at_pose, &at_lm))
+            }
             Jacobians::FirstEstimates => {
                 let (at_pose, at_lm) = (&self.propagated_pose, &self.first_estimates[j]);
                 let range_m = (at_lm - at_pose.position()).norm();

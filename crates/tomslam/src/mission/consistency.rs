@@ -491,7 +491,8 @@ pub struct ConsistencyReport {
     pub variants: Vec<VariantNees>,
 }
 
-/// [`nees_monte_carlo`] for both variants ([`Jacobians::ALL`]).
+/// [`nees_monte_carlo`] for every variant, the ideal EKF included as the reference
+/// ([`Jacobians::WITH_IDEAL`]).
 pub fn compare_variants<F>(
     scenario: &Scenario,
     make: F,
@@ -501,8 +502,11 @@ pub fn compare_variants<F>(
 where
     F: Fn() -> Box<dyn Controller> + Sync,
 {
-    progress.stage("NEES runs", (Jacobians::ALL.len() * options.runs) as u64);
-    let variants = Jacobians::ALL
+    progress.stage(
+        "NEES runs",
+        (Jacobians::WITH_IDEAL.len() * options.runs) as u64,
+    );
+    let variants = Jacobians::WITH_IDEAL
         .iter()
         .map(|&j| nees_monte_carlo(scenario, &make, j, options, progress))
         .collect::<Result<Vec<_>, _>>()?;

@@ -304,7 +304,17 @@ impl<'a> Loop<'a> {
             motion_rng,
             sensor_rng,
             robot: TrueRobot { pose: start_pose },
-            ekf: EkfSlam::with_jacobians(start_pose, Matrix3::zeros(), scenario.filter.jacobians),
+            ekf: {
+                let mut ekf = EkfSlam::with_jacobians(
+                    start_pose,
+                    Matrix3::zeros(),
+                    scenario.filter.jacobians,
+                );
+                if scenario.filter.jacobians == crate::ekf::Jacobians::Ideal {
+                    ekf.set_true_beacons(scenario.world.beacons.clone().into());
+                }
+                ekf
+            },
             tick: 0,
             scan_every: (scenario.sensor.period_s / dt).round().max(1.0) as u64,
             gate_threshold: GateThreshold::of(&scenario.filter),
@@ -332,6 +342,8 @@ impl<'a> Loop<'a> {
             &mut self.sensor_rng,
         );
         let fused = self.gate.select(&self.gate_threshold, &obs);
+        // For the ideal EKF (a simulation-only reference): the true pose at the scan.
+        self.ekf.set_true_pose(self.robot.pose);
         let report = self
             .ekf
             .update(&fused, &self.filter_sensor, s.association)
@@ -470,8 +482,11 @@ impl<'a> Loop<'a> {
             } else {
                 steer(s, &self.ekf.pose(), self.heading)
             };
+            let before = self.robot.pose;
             self.robot
                 .step(v, w, dt, &self.truth_noise, &mut self.motion_rng);
+            // For the ideal EKF: the true pose the step started from.
+            self.ekf.set_true_pose(before);
             self.ekf.predict(v, w, dt, &self.filter_noise);
             self.gate.advance(&self.gate_threshold, v, w, dt);
             self.tick += 1;

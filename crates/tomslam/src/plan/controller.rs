@@ -146,8 +146,11 @@ impl Controller for Planner {
 
     fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
         let dt = self.scenario.robot.dt_s;
+        // The prediction knows no truth: an ideal EKF predicts at its estimate.
+        let mut filter = ctx.filter.clone();
+        filter.clear_truth();
         let root = PlanState {
-            filter: ctx.filter.clone(),
+            filter,
             d_m: ctx.d_m,
             heading: ctx.heading,
             tick: (ctx.time_s / dt).round().max(0.0) as u64,

@@ -100,19 +100,21 @@
 //!
 //! # Where the prediction has no plan: `paper`
 //!
-//! The prediction runs the filter's equations with zero innovations at the nominal mean, so
-//! its Jacobians stay on the path and never move with the estimate, as they would in a
-//! linearisation at the true state. What a turn back earns in the prediction is then what a
-//! consistent linearisation earns, and on `paper` that is little: `fwd5` driven all the way
-//! ends at a predicted `p` of 0.0175 (δ = 0.015), and one excursion (rotate, `back15` five
-//! times, rotate) after 7.5, 15 or 21 m lowers the predicted `p` at the destination by 0.3–5.5 %;
-//! on `corridor` the same excursion lowers it by 7–38 % (`tests/it/plan_revisits.rs`). Turning
-//! back whenever the next `fwd5` would pass 0.013–0.015, and backing up 2 to 40 steps of
-//! `back5` or `back15` each time, stalls 2–3.5 m short of the destination. So the search on
-//! `paper` ends at its budget without a plan, and the reproduction leaves the closed loop out
-//! (`pipeline::planner_skip_reason`). The standard EKF in SLAM, which linearises at the estimates a
-//! loop has just corrected, gains far more from the same turn-backs; that is the regime the
-//! DP law and the hysteresis controllers use there.
+//! The prediction runs the filter's equations with zero innovations along the nominal path.
+//! On `paper` a turn back then earns little: `fwd5` driven all the way ends at a predicted
+//! `p` of 0.0175 (δ = 0.015), and one excursion (rotate, `back15` five times, rotate) after
+//! 7.5, 15 or 21 m lowers the predicted `p` at the destination by 0.3–5.5 %; on `corridor`
+//! the same excursion lowers it by 7–38 % (`tests/it/plan_revisits.rs`). Turning back
+//! whenever the next `fwd5` would pass 0.013–0.015, and backing up 2 to 40 steps of `back5`
+//! or `back15` each time, still ends 0.5–3.5 m short of the destination after 40 turn-backs.
+//! So the search on `paper` ends at its budget without a plan, and the reproduction leaves
+//! the closed loop out (`pipeline::planner_skip_reason`).
+//!
+//! In SLAM the same excursion lowers `p` at the destination by about 11 % with the standard
+//! filter and with the ideal EKF (Jacobians at the true state, [`crate::ekf::Jacobians::Ideal`]),
+//! and by 5.4 % with first estimates, whose numbers are the prediction's. With a noise-free
+//! truth all three filters are the prediction; the realised trajectory's noise is what makes
+//! the loop pay, and a noise-free prediction along the nominal path cannot see it.
 
 pub mod controller;
 pub mod dominance;

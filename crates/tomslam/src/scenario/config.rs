@@ -267,8 +267,9 @@ impl Default for FitConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct FilterConfig {
     /// Where the filter evaluates its Jacobians: `"standard"` (at the latest estimate, the
-    /// textbook EKF; default) or `"first_estimates"` (the first-estimates Jacobian EKF of
-    /// Huang, Mourikis & Roumeliotis, consistent on long explorations; see [`crate::ekf`]).
+    /// textbook EKF; default), `"first_estimates"` (the first-estimates Jacobian EKF of
+    /// Huang, Mourikis & Roumeliotis, consistent on long explorations; see [`crate::ekf`]) or
+    /// `"ideal"` (at the true state: a simulation-only reference).
     pub jacobians: Jacobians,
     /// An observation of a beacon is fused only if the robot has driven at least this far
     /// (m, odometry) since the filter last fused one of that beacon: repeated observations
@@ -297,17 +298,32 @@ pub enum Jacobians {
     /// observation Jacobians at the robot's propagated pose and each landmark's first
     /// estimate.
     FirstEstimates,
+    /// The ideal EKF, a simulation-only diagnostic: every Jacobian at the true state (the true
+    /// pose before each motion step and at each scan, the true beacon positions), which only a
+    /// simulation knows. It is the reference of consistency (Huang & Dissanayake 2007; Huang,
+    /// Mourikis & Roumeliotis 2008). Where the truth is not given, as in the planner's
+    /// prediction, it linearises at the estimate like [`Jacobians::Standard`].
+    Ideal,
 }
 
 impl Jacobians {
-    /// Both variants, standard first.
+    /// The variants a robot can run, standard first.
     pub const ALL: [Jacobians; 2] = [Jacobians::Standard, Jacobians::FirstEstimates];
 
-    /// The name used in scenario files and reports: `standard` or `first_estimates`.
+    /// [`Jacobians::ALL`] and the ideal EKF, the reference of consistency in simulation.
+    pub const WITH_IDEAL: [Jacobians; 3] = [
+        Jacobians::Standard,
+        Jacobians::FirstEstimates,
+        Jacobians::Ideal,
+    ];
+
+    /// The name used in scenario files and reports: `standard`, `first_estimates` or
+    /// `ideal`.
     pub fn name(self) -> &'static str {
         match self {
             Jacobians::Standard => "standard",
             Jacobians::FirstEstimates => "first_estimates",
+            Jacobians::Ideal => "ideal",
         }
     }
 }

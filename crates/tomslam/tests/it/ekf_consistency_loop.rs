@@ -200,6 +200,26 @@ fn turn_backs_are_consistent_with_both_filters() {
     }
 }
 
+/// The ideal EKF, the reference of consistency: consistent on the turn-backs, and a filter
+/// with its process noise halved or doubled is not.
+#[test]
+fn the_ideal_filter_is_consistent_on_the_turn_backs_and_fails_its_power_checks() {
+    let s = Scenario::corridor();
+    let v = measure(&s, Some(TURN_BACKS), Jacobians::Ideal, &options(RUNS));
+    assert_consistent(&v, "turn-backs, ideal");
+    for q in [0.5, 2.0] {
+        let o = NeesOptions {
+            filter_noise_scale: q,
+            ..options(RUNS)
+        };
+        let p = pose(&measure(&s, Some(TURN_BACKS), Jacobians::Ideal, &o));
+        assert!(
+            !p.consistent,
+            "power check: ideal with Q x{q} passed: {p:?}"
+        );
+    }
+}
+
 /// The four mis-tuned filters of the power checks: process noise ×0.5, ×2; sensor noise
 /// ×0.5, ×2 (variances, filter only).
 const MISTUNED: [(f64, f64); 4] = [(0.5, 1.0), (2.0, 1.0), (1.0, 0.5), (1.0, 2.0)];

@@ -63,7 +63,7 @@ fn null_space_residual(
     let mut worst = 0.0f64;
     for k in 0..updated.len() {
         let (h_pose, lm) = match jacobians {
-            Jacobians::Standard => (updated[k], current_landmark(k)),
+            Jacobians::Standard | Jacobians::Ideal => (updated[k], current_landmark(k)),
             Jacobians::FirstEstimates => (propagated[k], l0),
         };
         let (h_p, h_l) = observation_jacobians(&h_pose, &lm);
@@ -71,7 +71,7 @@ fn null_space_residual(
         worst = worst.max(block.abs().max());
         let (v, w) = commands[k];
         let step = match jacobians {
-            Jacobians::Standard => motion_jacobians(&updated[k], v, w, DT_S).0,
+            Jacobians::Standard | Jacobians::Ideal => motion_jacobians(&updated[k], v, w, DT_S).0,
             Jacobians::FirstEstimates => {
                 first_estimates_motion_jacobian(&propagated[k], &propagated[k + 1])
             }
@@ -131,7 +131,7 @@ impl Reference {
         let (f_x, f_u) = motion_jacobians(&pose, v, w, DT_S);
         let new = unicycle(&pose, v, w, DT_S);
         let f = match self.jacobians {
-            Jacobians::Standard => f_x,
+            Jacobians::Standard | Jacobians::Ideal => f_x,
             Jacobians::FirstEstimates => first_estimates_motion_jacobian(&self.propagated, &new),
         };
         let mut phi = DMatrix::identity(n, n);
@@ -172,7 +172,7 @@ impl Reference {
         let zhat = observation(&pose, &lm);
         let nu = DVector::from_vec(vec![z[0] - zhat[0], wrap_angle(z[1] - zhat[1])]);
         let (h_p, h_l) = match self.jacobians {
-            Jacobians::Standard => observation_jacobians(&pose, &lm),
+            Jacobians::Standard | Jacobians::Ideal => observation_jacobians(&pose, &lm),
             Jacobians::FirstEstimates => observation_jacobians(&self.propagated, &self.first[j]),
         };
         let mut h = DMatrix::zeros(2, n);

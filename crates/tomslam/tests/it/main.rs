@@ -7,6 +7,7 @@ mod unit;
 mod ekf_consistency;
 mod ekf_consistency_loop;
 mod ekf_first_estimates;
+mod ekf_ideal;
 mod ekf_jacobians;
 mod ekf_sim;
 mod ekf_update;

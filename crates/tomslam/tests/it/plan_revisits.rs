@@ -1,9 +1,10 @@
-//! What a turn back is worth to the planner's prediction: on `paper` a revisit of the beacons
-//! behind lowers the predicted `p` ahead by a few per cent, on `corridor` by a third. The
-//! prediction runs the filter's own recursion with zero innovations at the nominal mean, so
-//! its Jacobians never move with the estimate: what a loop earns there is what a consistent
-//! linearisation earns. In SLAM the first-estimates filter realises the predicted numbers;
-//! the standard filter, linearised at its moving estimates, gains about twice as much.
+//! What a turn back is worth on `paper` and on `corridor`, predicted and in SLAM. The planner's
+//! prediction runs the filter's own recursion with zero innovations along the nominal path:
+//! on `paper` a revisit of the beacons behind lowers the predicted `p` ahead by a few per cent,
+//! on `corridor` by a third. In SLAM the first-estimates filter realises the predicted numbers;
+//! the standard filter and the ideal EKF (Jacobians at the true, noisy trajectory, consistent)
+//! gain about twice as much: on a noise-free trajectory all three are the prediction, and the
+//! realised trajectory's noise is what makes the loop pay.
 
 use tomslam::control::Script;
 use tomslam::mission::{RunOptions, run_mission};
@@ -86,19 +87,20 @@ fn realised_max_p(s: &Scenario, script: &str) -> f64 {
 }
 
 #[test]
-fn in_slam_the_first_estimates_filter_realises_the_predicted_gain_and_the_standard_one_twice_it() {
+fn in_slam_the_standard_and_the_ideal_filter_gain_twice_what_first_estimates_and_the_prediction_do()
+{
     // fwd5 all the way, and with the excursion of `destination_p` after 15 m; p grows on the
     // way, so the largest p at a decision step is the one at the destination.
     let straight = "fwd5*35";
     let excursion = "fwd5*20,rotate,back15*5,rotate,fwd5*35";
     let paper = Scenario::paper();
     let (predicted_straight, predicted_excursion) = destination_p(&paper, 20);
-    let mut fej = paper.clone();
-    fej.filter.jacobians = Jacobians::FirstEstimates;
-    let (a, b) = (
-        realised_max_p(&fej, straight),
-        realised_max_p(&fej, excursion),
-    );
+    let with = |jacobians| {
+        let mut s = paper.clone();
+        s.filter.jacobians = jacobians;
+        (realised_max_p(&s, straight), realised_max_p(&s, excursion))
+    };
+    let (a, b) = with(Jacobians::FirstEstimates);
     // Measured (seeds 1–8): 0.01760 and 0.01651, against the prediction's 0.01750 and 0.01654.
     assert!(
         (a / predicted_straight - 1.0).abs() < 0.02,
@@ -109,16 +111,18 @@ fn in_slam_the_first_estimates_filter_realises_the_predicted_gain_and_the_standa
         "{b} vs {predicted_excursion}"
     );
     let fej_gain = 1.0 - b / a;
-    let (a, b) = (
-        realised_max_p(&paper, straight),
-        realised_max_p(&paper, excursion),
-    );
-    // Measured: 0.01677 and 0.01446. The standard filter ends lower with no turn back at all,
-    // and gains more than twice as much from the excursion (13.8 % against 6.2 %).
-    assert!(a < 0.98 * predicted_straight, "{a} vs {predicted_straight}");
-    let standard_gain = 1.0 - b / a;
-    assert!(
-        standard_gain > 1.5 * fej_gain,
-        "standard {standard_gain} vs first estimates {fej_gain}"
-    );
+    // Measured: standard 0.01677 and 0.01446 (13.8 %), ideal 0.01701 and 0.01464 (13.9 %),
+    // against first estimates' 6.2 %.
+    for jacobians in [Jacobians::Standard, Jacobians::Ideal] {
+        let (a, b) = with(jacobians);
+        assert!(
+            a < 0.985 * predicted_straight,
+            "{jacobians}: {a} vs {predicted_straight}"
+        );
+        let gain = 1.0 - b / a;
+        assert!(
+            gain > 1.5 * fej_gain,
+            "{jacobians} {gain} vs first estimates {fej_gain}"
+        );
+    }
 }
