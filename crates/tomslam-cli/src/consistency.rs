@@ -1,5 +1,5 @@
-//! `tomslam consistency`: the time-resolved NEES of every filter variant (the ideal EKF included) over seeded Monte
-//! Carlo runs of the closed loop, against the 95 % χ² band.
+//! `tomslam consistency`: the time-resolved NEES of every filter variant (the ideal EKF
+//! included) over seeded Monte Carlo runs of the closed loop, against the 95 % χ² band.
 
 use crate::common::{Bar, controller_prototype, load_scenario, progress};
 use anyhow::{Result, bail};

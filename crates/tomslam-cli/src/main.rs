@@ -88,7 +88,8 @@ enum Command {
     /// writes the calibrated scenario.
     Calibrate(calibrate::CalibrateArgs),
     /// Check the filter's consistency: the mean NEES over seeded runs, per scan, against the
-    /// 95 % χ² band, for the standard, the first-estimates and the ideal EKF (Jacobians at the true state, a simulation-only reference).
+    /// 95 % χ² band, for the standard, the first-estimates and the ideal EKF (Jacobians at the
+    /// true state, a simulation-only reference).
     Consistency(consistency::ConsistencyArgs),
     /// Run a sweep: controllers × scenario variants (a grid of scenario fields) × seeds,
     /// whole or one shard of it (`--shard I/N`, for Slurm job arrays or Kubernetes indexed
