@@ -62,7 +62,10 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
     options.seed = args.seed;
     options.forward_margin = args.forward_margin;
     options.law_margin = args.law_margin;
-    let out = crate::common::OutDir::new(&args.out)?;
+    let out = crate::common::out_dir(
+        &args.out,
+        &crate::common::inputs(args.scenario.as_deref(), []),
+    )?;
     let bar = Bar(progress(args.max_evals as u64, "calibrate"));
     let (calibration, config) = calibrate(&base, &options, &bar).context("calibration failed")?;
     bar.0.finish_and_clear();

@@ -24,6 +24,11 @@ pub struct CollectArgs {
 /// Runs `tomslam collect`.
 pub fn run(args: &CollectArgs) -> Result<()> {
     let scenario = load_scenario(args.scenario.as_deref())?;
+    tomslam::output::check_file(
+        "--out",
+        &args.out,
+        &crate::common::inputs(args.scenario.as_deref(), []),
+    )?;
     let runs = tomslam::collect::run_count(&scenario, &scenario.collect);
     let bar = Bar(progress(runs as u64, "collect"));
     let rows = tomslam::collect::collect(&scenario, &scenario.collect, args.seed, &bar)?;

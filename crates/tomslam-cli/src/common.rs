@@ -82,118 +82,36 @@ pub fn controller_prototype(
     Ok(ControllerSpec::parse(spec, scenario, force)?)
 }
 
-/// Marks a folder as written by tomslam, so that a later run may replace it whole.
-const MARKER: &str = ".tomslam-output";
+pub use tomslam::output::{Inputs, OutDir};
 
-/// Staging folders of this process, removed if it is interrupted (SIGINT, SIGTERM).
-static STAGING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
-
-/// Removes the staging folders of this process when it is interrupted, then exits with 130.
+/// Removes the staging files and folders of this process when it is interrupted (SIGINT,
+/// SIGTERM), then exits with 130.
 pub fn remove_partial_output_on_interrupt() -> Result<()> {
     ctrlc::set_handler(|| {
-        if let Ok(dirs) = STAGING.lock() {
-            for d in dirs.iter() {
-                let _ = std::fs::remove_dir_all(d);
-            }
-        }
+        tomslam::output::remove_staging();
         std::process::exit(130);
     })
     .context("installing the interrupt handler")
 }
 
-/// An output folder written whole or not at all: every file goes into a staging folder beside
-/// the target, which [`OutDir::commit`] renames into place (replacing an earlier tomslam
-/// output there); on an error or an interrupt the staging folder is removed, so the target
-/// never holds a mix of two runs or a half-written one.
-pub struct OutDir {
-    target: PathBuf,
-    staging: PathBuf,
-    committed: bool,
+/// Prepares the output folder `--out target` (see [`tomslam::output`]): new, empty or an
+/// earlier tomslam output holding only its own files, and none of `inputs`.
+pub fn out_dir(target: &Path, inputs: &Inputs) -> Result<OutDir> {
+    Ok(OutDir::new("--out", target, inputs)?)
 }
 
-impl OutDir {
-    /// Prepares `target`: it must be new, empty, or an earlier tomslam output folder.
-    pub fn new(target: &Path) -> Result<Self> {
-        let name = target
-            .file_name()
-            .with_context(|| format!("--out {}: give a folder name", target.display()))?;
-        let parent = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        std::fs::create_dir_all(&parent)
-            .with_context(|| format!("cannot create {}", parent.display()))?;
-        if target.exists() {
-            let ours = target.join(MARKER).exists();
-            let empty = std::fs::read_dir(target)
-                .with_context(|| format!("--out {}: not a readable folder", target.display()))?
-                .next()
-                .is_none();
-            if !ours && !empty {
-                bail!(
-                    "--out {}: the folder exists and holds files tomslam did not write; give a new or empty folder",
-                    target.display()
-                );
-            }
-        }
-        let staging = parent.join(format!(
-            ".{}.partial-{}",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&staging);
-        std::fs::create_dir(&staging)
-            .with_context(|| format!("cannot create {}", staging.display()))?;
-        if let Ok(mut dirs) = STAGING.lock() {
-            dirs.push(staging.clone());
-        }
-        Ok(Self {
-            target: target.to_path_buf(),
-            staging,
-            committed: false,
-        })
-    }
-
-    /// Where to write the files.
-    pub fn path(&self) -> &Path {
-        &self.staging
-    }
-
-    /// The final path of a file written under [`OutDir::path`].
-    pub fn final_path(&self, file: &Path) -> PathBuf {
-        file.strip_prefix(&self.staging)
-            .map_or_else(|_| file.to_path_buf(), |rel| self.target.join(rel))
-    }
-
-    /// Moves the finished folder into place; returns the target.
-    pub fn commit(mut self) -> Result<PathBuf> {
-        std::fs::write(self.staging.join(MARKER), b"written by tomslam\n")
-            .context("marking the output folder")?;
-        let old = self.staging.with_extension("old");
-        if self.target.exists() {
-            std::fs::rename(&self.target, &old)
-                .with_context(|| format!("cannot replace {}", self.target.display()))?;
-        }
-        std::fs::rename(&self.staging, &self.target)
-            .with_context(|| format!("cannot create {}", self.target.display()))?;
-        let _ = std::fs::remove_dir_all(&old);
-        self.committed = true;
-        if let Ok(mut dirs) = STAGING.lock() {
-            dirs.retain(|d| d != &self.staging);
-        }
-        Ok(self.target.clone())
-    }
+/// The law file of a `law:FILE` controller spec (also inside `standing-start:N:`), if any.
+pub fn law_file(spec: &str) -> Option<PathBuf> {
+    let inner = tomslam::controllers::split_standing_start(spec).map_or(spec, |(_, s)| s);
+    inner.strip_prefix("law:").map(PathBuf::from)
 }
 
-impl Drop for OutDir {
-    fn drop(&mut self) {
-        if !self.committed {
-            let _ = std::fs::remove_dir_all(&self.staging);
-            if let Ok(mut dirs) = STAGING.lock() {
-                dirs.retain(|d| d != &self.staging);
-            }
-        }
-    }
+/// The inputs of a command reading `--scenario` (if a file) and the given other files.
+pub fn inputs<'a>(
+    scenario: Option<&'a Path>,
+    others: impl IntoIterator<Item = &'a Path>,
+) -> Inputs {
+    Inputs::new().with(scenario.into_iter().chain(others))
 }
 
 /// A progress bar as the library's [`Progress`] sink.

@@ -36,6 +36,11 @@ pub fn run(args: &ConsistencyArgs) -> Result<()> {
         bail!("--runs {}: give between 1 and 100000 runs", args.runs);
     }
     let scenario = load_scenario(args.scenario.as_deref())?;
+    let law = crate::common::law_file(&args.controller);
+    let out = crate::common::out_dir(
+        &args.out,
+        &crate::common::inputs(args.scenario.as_deref(), law.as_deref()),
+    )?;
     let prototype = controller_prototype(&args.controller, &scenario, false)?;
     let options = NeesOptions {
         runs: args.runs,
@@ -45,7 +50,6 @@ pub fn run(args: &ConsistencyArgs) -> Result<()> {
     let bar = Bar(progress(2 * args.runs as u64, "NEES runs"));
     let report = compare_variants(&scenario, || prototype.make(), &options, &bar)?;
     bar.0.finish_and_clear();
-    let out = crate::common::OutDir::new(&args.out)?;
     let files: Vec<PathBuf> = tomslam::report::consistency::write_consistency(&report, out.path())?
         .iter()
         .map(|f| out.final_path(f))

@@ -2,7 +2,7 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use tomslam::model::FloorRule;
 use tomslam::model::fit::{
     BoundShape, FitOptions, W0Rule, Weighting, fit_model_with, read_fit_rows,
@@ -81,6 +81,7 @@ impl From<WeightingArg> for Weighting {
 pub fn run(args: &FitArgs) -> Result<()> {
     let base = crate::solve::load_model(&args.base)?;
     let file = tomslam::input::open_bounded(&args.data, tomslam::input::MAX_TABLE_BYTES)?;
+    check_outputs(args)?;
     let (rows, format) = read_fit_rows(std::io::BufReader::new(file))
         .with_context(|| format!("{}", args.data.display()))?;
     let rule = args.w0_quantile.map_or(W0Rule::MaxAbs, W0Rule::Quantile);
@@ -153,6 +154,24 @@ pub fn run(args: &FitArgs) -> Result<()> {
         png.display(),
         svg.display()
     );
+    Ok(())
+}
+
+/// Checks, before any work, that `--out` and the files written beside it may be written
+/// (see [`tomslam::output`]): none is the data or the base model, a device or a link.
+fn check_outputs(args: &FitArgs) -> Result<()> {
+    let inputs = crate::common::Inputs::new().with([args.data.as_path(), Path::new(&args.base)]);
+    for (option, path) in [
+        ("--out", args.out.clone()),
+        (
+            "--out (its fit report)",
+            args.out.with_extension("fit.json"),
+        ),
+        ("--out (its figure)", args.out.with_extension("fit.png")),
+        ("--out (its figure)", args.out.with_extension("fit.svg")),
+    ] {
+        tomslam::output::check_file(option, &path, &inputs)?;
+    }
     Ok(())
 }
 

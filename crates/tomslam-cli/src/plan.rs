@@ -51,6 +51,10 @@ pub struct PlanArgs {
 /// Runs `tomslam plan`.
 pub fn run(args: &PlanArgs) -> Result<()> {
     let scenario = load_scenario(args.scenario.as_deref())?;
+    let out = crate::common::out_dir(
+        &args.out,
+        &crate::common::inputs(args.scenario.as_deref(), []),
+    )?;
     let options = PlanOptions {
         margin: args.margin,
         prior_map: match args.map {
@@ -64,7 +68,6 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     let planned = study(&scenario, options, args.runs, args.seed, &bar);
     bar.0.finish_and_clear();
     let planned = planned?;
-    let out = crate::common::OutDir::new(&args.out)?;
     let dir = out.path().to_path_buf();
     let csv_path = dir.join("plan.csv");
     write_atomic(&csv_path, &planned.csv().context("formatting plan.csv")?)?;

@@ -78,7 +78,10 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         config.bootstrap = b;
     }
     config.two_models = !args.no_two_models;
-    let out = crate::common::OutDir::new(&args.out)?;
+    let out = crate::common::out_dir(
+        &args.out,
+        &crate::common::inputs(args.scenario.as_deref(), []),
+    )?;
     let t0 = Instant::now();
     let bar = Bar(progress(1, "reproduce"));
     let (results, artefacts) =

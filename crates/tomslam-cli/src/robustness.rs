@@ -133,7 +133,10 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
         planner: args.planner,
         standing_start: args.standing_start,
     };
-    let out = crate::common::OutDir::new(&args.out)?;
+    let out = crate::common::out_dir(
+        &args.out,
+        &crate::common::inputs(Some(args.scenario.as_path()), []),
+    )?;
     let bar = Bar(progress(1, "robustness"));
     let result = robustness(&scenario, &config, &bar).context("robustness sweep failed")?;
     bar.0.finish_and_clear();

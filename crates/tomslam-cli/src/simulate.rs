@@ -41,28 +41,28 @@ pub struct SimulateArgs {
     pub mcap: Option<PathBuf>,
 }
 
-/// Writes the MCAP recording to `path` through a temporary file renamed into place.
+/// Writes the MCAP recording to `path` through a staging file renamed into place (see
+/// [`tomslam::output`]).
 fn write_mcap_file(path: &Path, scenario: &Scenario, log: &MissionLog) -> Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".partial");
-    let tmp = PathBuf::from(tmp);
-    let file = std::fs::File::create(&tmp)
-        .with_context(|| format!("--mcap {}: cannot create the file", path.display()))?;
-    let written = tomslam::report::mcap::write_mcap(std::io::BufWriter::new(file), scenario, log)
-        .map_err(anyhow::Error::from)
-        .and_then(|w| w.into_inner().map_err(|e| anyhow::anyhow!("{}", e.error())))
-        .and_then(|f| Ok(f.sync_all()?));
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e.context(format!("--mcap {}", path.display())));
-    }
-    std::fs::rename(&tmp, path).with_context(|| format!("--mcap {}", path.display()))
+    tomslam::output::write_file_with(path, |w| {
+        tomslam::report::mcap::write_mcap(w, scenario, log)
+            .map(|_| ())
+            .map_err(std::io::Error::other)
+    })
+    .with_context(|| format!("--mcap {}", path.display()))
 }
 
 /// Runs `tomslam simulate`.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let scenario = load_scenario(args.scenario.as_deref())?;
     let mut controller = controller_from_spec(&args.controller, &scenario, args.force)?;
+    let law = crate::common::law_file(&args.controller);
+    let mut inputs = crate::common::inputs(args.scenario.as_deref(), law.as_deref());
+    if let Some(path) = &args.mcap {
+        tomslam::output::check_file("--mcap", path, &inputs)?;
+        inputs.add_other_output(path);
+    }
+    let out = crate::common::out_dir(&args.out, &inputs)?;
     let bar = crate::common::Bar(progress(1, "simulate"));
     let log = run_mission_with_progress(
         &scenario,
@@ -79,7 +79,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     )
     .context("mission failed")?;
     bar.0.finish_and_clear();
-    let out = crate::common::OutDir::new(&args.out)?;
     let files: Vec<PathBuf> = tomslam::report::mission::write_run(&scenario, &log, out.path())?
         .iter()
         .map(|f| out.final_path(f))

@@ -168,7 +168,7 @@ fn with_reach_hint(e: anyhow::Error, problem: &Problem) -> anyhow::Error {
 pub fn run(args: &SolveArgs) -> Result<()> {
     let model = load_model(&args.model)?;
     let problem = Problem::from_model(model, args.delta, args.d0, args.p0)?;
-    let out = crate::common::OutDir::new(&args.out)?;
+    let out = crate::common::out_dir(&args.out, &crate::common::Inputs::new().with([&args.model]))?;
     let settings = args.settings();
     let n_p = settings.n_p.unwrap_or(DEFAULT_N_P) as u64;
     let bar = match settings.solver {

@@ -1,12 +1,12 @@
 //! `tomslam sweep`: run a sweep spec, whole or one shard of it, and merge shards.
 
-use crate::common::{Bar, OutDir, progress};
+use crate::common::{Bar, Inputs, OutDir, out_dir, progress};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use tomslam::report::write_atomic;
-use tomslam::sweep::{Merged, RunRecord, Shard, SweepManifest, SweepSpec, merge, run_many};
+use tomslam::sweep::{Merged, RunKey, RunRecord, Shard, SweepManifest, SweepSpec, merge, run_many};
 
 /// Options of `tomslam sweep`.
 #[derive(Args)]
@@ -77,14 +77,18 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let spec = SweepSpec::from_file(spec_path)
         .with_context(|| format!("sweep spec {}", spec_path.display()))?;
     let manifest = spec.manifest();
+    let out = out_dir(
+        &args.out,
+        &Inputs::new().with(
+            std::iter::once(spec_path.as_path())
+                .chain(spec.input_files().iter().map(PathBuf::as_path)),
+        ),
+    )?;
     let keys = match shard {
         Some(s) => manifest.shard(s),
         None => manifest.runs(),
     };
-    let bar = Bar(progress(keys.len() as u64, "sweep"));
-    let records = run_many(&spec, &keys, &bar)?;
-    bar.0.finish_and_clear();
-    let out = OutDir::new(&args.out)?;
+    let records = run_with_estimate(&spec, &keys)?;
     match shard {
         Some(s) => {
             let file = ShardFile {
@@ -115,6 +119,60 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     Ok(())
 }
 
+/// Runs `keys`, printing their count first and, after the first run, an estimate of the
+/// time the rest will take.
+fn run_with_estimate(spec: &SweepSpec, keys: &[RunKey]) -> Result<Vec<RunRecord>> {
+    let manifest = spec.manifest();
+    let variants = manifest.scenarios.len() * manifest.assignment_count();
+    eprintln!(
+        "sweep {}: {} runs ({variants} variants × {} controllers × {} seeds{})",
+        manifest.name,
+        keys.len(),
+        manifest.controllers.len(),
+        manifest.seeds.len(),
+        if keys.len() == manifest.len() {
+            String::new()
+        } else {
+            format!(", this shard's share of {}", manifest.len())
+        }
+    );
+    let Some((first, rest)) = keys.split_first() else {
+        return Ok(Vec::new());
+    };
+    let t0 = std::time::Instant::now();
+    let mut records = run_many(
+        spec,
+        std::slice::from_ref(first),
+        &tomslam::progress::Silent,
+    )?;
+    let one = t0.elapsed().as_secs_f64();
+    if !rest.is_empty() {
+        let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+        let estimate = one * rest.len() as f64 / threads as f64;
+        eprintln!(
+            "  the first run took {one:.2} s: about {} more on {threads} threads (runs differ; this is a rough guide)",
+            duration(estimate)
+        );
+    }
+    let bar = Bar(progress(rest.len() as u64, "sweep"));
+    records.extend(run_many(spec, rest, &bar)?);
+    bar.0.finish_and_clear();
+    Ok(records)
+}
+
+/// `42 s`, `12 min`, `3.5 h` or `2.1 days`.
+fn duration(seconds: f64) -> String {
+    if seconds < 120.0 {
+        format!("{seconds:.0} s")
+    } else if seconds < 7200.0 {
+        format!("{:.0} min", seconds / 60.0)
+    } else if seconds < 172_800.0 {
+        format!("{:.1} h", seconds / 3600.0)
+    } else {
+        format!("{:.1} days", seconds / 86_400.0)
+    }
+}
+
 fn write_merged(merged: &Merged, out: OutDir) -> Result<()> {
     let files = merged.write(out.path())?;
     let files: Vec<PathBuf> = files.iter().map(|f| out.final_path(f)).collect();
@@ -132,12 +190,13 @@ fn read_shard(dir: &Path) -> Result<ShardFile> {
     } else {
         dir.to_path_buf()
     };
-    let text = std::fs::read_to_string(&file).with_context(|| {
-        format!(
-            "cannot read {} (give folders written by `tomslam sweep SPEC --shard I/N`)",
-            file.display()
-        )
-    })?;
+    let text = tomslam::input::read_text_bounded(&file, tomslam::input::MAX_TABLE_BYTES)
+        .with_context(|| {
+            format!(
+                "cannot read {} (give folders written by `tomslam sweep SPEC --shard I/N`)",
+                file.display()
+            )
+        })?;
     let shard: ShardFile = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a sweep shard file", file.display()))?;
     if shard.format != SHARD_FORMAT {
@@ -147,11 +206,16 @@ fn read_shard(dir: &Path) -> Result<ShardFile> {
             shard.format
         );
     }
+    shard
+        .manifest
+        .check()
+        .with_context(|| format!("{}", file.display()))?;
     Ok(shard)
 }
 
 /// `tomslam sweep merge DIR... --out DIR`.
 fn merge_shards(dirs: &[PathBuf], out: &Path) -> Result<()> {
+    let out = out_dir(out, &Inputs::new().with(dirs))?;
     let mut manifest: Option<(SweepManifest, &Path)> = None;
     let mut records = Vec::new();
     for dir in dirs {
@@ -175,5 +239,5 @@ fn merge_shards(dirs: &[PathBuf], out: &Path) -> Result<()> {
         bail!("give at least one shard folder");
     };
     let merged = merge(&manifest, records).context("cannot merge the shards")?;
-    write_merged(&merged, OutDir::new(out)?)
+    write_merged(&merged, out)
 }

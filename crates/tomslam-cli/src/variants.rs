@@ -66,12 +66,15 @@ pub fn run(args: &VariantsArgs) -> Result<()> {
         args.runs
     );
     let scenario = load_scenario(args.scenario.as_deref())?;
+    let out = crate::common::out_dir(
+        &args.out,
+        &crate::common::inputs(args.scenario.as_deref(), []),
+    )?;
     let mut config = ReproduceConfig::full(&scenario, args.seed);
     config.runs = args.runs;
     let bar = Bar(progress(1, "variants"));
     let results = evaluate_variants(&scenario, &config, &bar).context("variants failed")?;
     bar.0.finish_and_clear();
-    let out = crate::common::OutDir::new(&args.out)?;
     let dir = out.path().to_path_buf();
     let md = table(&results);
     write_atomic(

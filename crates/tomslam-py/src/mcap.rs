@@ -2,7 +2,7 @@
 //! writes it.
 
 use crate::errors::Failure;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use tomslam::mission::{MissionLog, RunOptions};
 use tomslam::report::mcap::{export_options, write_mcap};
 use tomslam::scenario::Scenario;
@@ -20,23 +20,19 @@ pub fn run_options(scenario: &Scenario, seed: u64, mcap: bool) -> RunOptions {
     }
 }
 
-/// Writes the MCAP recording to `path` through a temporary file renamed into place.
+/// Checks, before the mission, that `path` may be written (see [`tomslam::output`]): new or a
+/// regular file, not a device, FIFO, folder or symbolic link.
+pub fn check(path: &Path) -> Result<(), Failure> {
+    tomslam::output::check_file("mcap =", path, &tomslam::output::Inputs::new())
+        .map_err(|e| Failure::other(e.to_string()))
+}
+
+/// Writes the MCAP recording to `path` through a staging file renamed into place.
 pub fn write_file(path: &Path, scenario: &Scenario, log: &MissionLog) -> Result<(), Failure> {
-    let what =
-        |e: &dyn std::fmt::Display| Failure::other(format!("mcap = {}: {e}", path.display()));
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".partial");
-    let tmp = PathBuf::from(tmp);
-    let written = std::fs::File::create(&tmp)
-        .map_err(|e| what(&format!("cannot create the file: {e}")))
-        .and_then(|file| {
-            write_mcap(std::io::BufWriter::new(file), scenario, log).map_err(|e| what(&e))
-        })
-        .and_then(|w| w.into_inner().map_err(|e| what(e.error())))
-        .and_then(|f| f.sync_all().map_err(|e| what(&e)));
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e);
-    }
-    std::fs::rename(&tmp, path).map_err(|e| what(&e))
+    tomslam::output::write_file_with(path, |w| {
+        write_mcap(w, scenario, log)
+            .map(|_| ())
+            .map_err(std::io::Error::other)
+    })
+    .map_err(|e| Failure::other(format!("mcap = {}: {e}", path.display())))
 }

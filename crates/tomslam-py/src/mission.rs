@@ -248,6 +248,9 @@ fn simulate(
         ControllerArg::Spec(s) => (s, None),
         ControllerArg::Law(l) => (String::new(), Some(l.get().law.clone())),
     };
+    if let Some(path) = &mcap {
+        crate::mcap::check(path)?;
+    }
     let log = crate::detached(py, || {
         let mut c = match &law {
             None => ControllerSpec::parse(&spec, &scenario, force)?.make(),

@@ -23,6 +23,8 @@
 //! * [`mission`] — the closed loop of Section IV-C, its Monte Carlo evaluation and the
 //!   filter-consistency (NEES) experiment;
 //! * [`input`] — reading input files with a bound on their size;
+//! * [`output`] — the output policy: staged files and folders that never replace a device, a
+//!   link, an input or a file tomslam did not write;
 //! * [`collect`] — SLAM runs that log error-bound transitions for model fitting (Section III-A);
 //! * [`plan`] — the covariance planner: the filter's own prediction along candidate actions and
 //!   an optimal search over them, and the receding-horizon controller built on it;
@@ -39,6 +41,7 @@
 
 pub mod geometry;
 pub mod input;
+pub mod output;
 pub mod progress;
 
 pub mod action;

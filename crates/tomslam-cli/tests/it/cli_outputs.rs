@@ -12,15 +12,24 @@ fn simulate(out: &std::path::Path) -> std::process::Output {
 }
 
 #[test]
-fn a_rerun_replaces_the_whole_folder() {
+fn a_rerun_replaces_its_own_files_and_keeps_a_users_file() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     assert!(simulate(&out).status.success());
-    std::fs::write(out.join("stale.csv"), "from an earlier run").unwrap();
+    let manifest = std::fs::read_to_string(out.join(".tomslam-manifest")).unwrap();
+    assert!(manifest.lines().any(|l| l == "summary.json"), "{manifest}");
+    // A rerun into its own output replaces it.
     assert!(simulate(&out).status.success());
-    assert!(
-        !out.join("stale.csv").exists(),
-        "a stale file survived the rerun"
+    assert!(out.join("summary.json").exists());
+    // A file the user put there is never deleted: the run is refused.
+    std::fs::write(out.join("notes.csv"), "mine").unwrap();
+    let o = simulate(&out);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--out") && err.contains("notes.csv"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.csv")).unwrap(),
+        "mine"
     );
     assert!(out.join("summary.json").exists());
     // Nothing but the output folder is left beside it.
@@ -29,6 +38,22 @@ fn a_rerun_replaces_the_whole_folder() {
         .map(|e| e.unwrap().file_name())
         .collect();
     assert_eq!(names, vec![std::ffi::OsString::from("run")]);
+}
+
+/// A folder from an older tomslam (a marker but no list of its files) is not emptied.
+#[test]
+fn a_folder_without_a_manifest_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join(".tomslam-output"), "written by tomslam\n").unwrap();
+    std::fs::write(dir.path().join("summary.json"), "{}").unwrap();
+    let o = simulate(dir.path());
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("older tomslam"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("summary.json")).unwrap(),
+        "{}"
+    );
 }
 
 #[test]

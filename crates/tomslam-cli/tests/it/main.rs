@@ -8,6 +8,7 @@ mod cli_fit;
 mod cli_mcap;
 mod cli_outputs;
 mod cli_plan;
+mod cli_policy;
 mod cli_reproduce;
 mod cli_robustness;
 mod cli_simulate;

@@ -28,15 +28,13 @@ pub enum ReportError {
     Plot(#[from] plot::PlotError),
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder that is renamed into
-/// place, so a reader never sees a half-written file.
+/// Writes `bytes` to `path` through a staging file in the same folder that is renamed into
+/// place, so a reader never sees a half-written file; a target that exists and is not a
+/// regular file (a device, a FIFO, a folder, a symbolic link) is refused (see
+/// [`crate::output::write_file`]).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
-    let io = |e: std::io::Error| ReportError::Io {
+    crate::output::write_file(path, bytes).map_err(|e| ReportError::Io {
         path: path.display().to_string(),
         message: e.to_string(),
-    };
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    })
 }

@@ -61,6 +61,7 @@ const MISSING_SHOWN: usize = 5;
 /// [`SweepError::UnknownKey`] for a key not in the sweep, [`SweepError::Duplicate`] for a run
 /// given twice, [`SweepError::Incomplete`] naming missing runs.
 pub fn merge(manifest: &SweepManifest, records: Vec<RunRecord>) -> Result<Merged, SweepError> {
+    manifest.check()?;
     let runs = manifest.runs();
     let mut slots: Vec<Option<RunRecord>> = vec![None; runs.len()];
     for r in records {

@@ -44,13 +44,18 @@ use crate::mission::MissionError;
 use crate::report::ReportError;
 use crate::scenario::ScenarioError;
 
-/// Largest number of runs a sweep may have.
-pub const MAX_RUNS: usize = 10_000_000;
+/// Largest number of runs a sweep may have (10⁵: at about a second per mission, a day on
+/// four cores; shard a larger study into several sweeps).
+pub const MAX_RUNS: usize = 100_000;
+
+/// Largest number of scenario variants (scenarios × grid assignments) a sweep may have: each
+/// is validated, and kept, when the spec is read.
+pub const MAX_VARIANTS: usize = 1_000;
 
 /// Why a sweep cannot be read, run or merged.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
-    /// The spec file could not be read.
+    /// The spec file (or a file it names) could not be read.
     #[error("cannot read sweep spec {path}: {message}")]
     Io {
         /// The file.
@@ -137,6 +142,9 @@ pub enum SweepError {
         /// The first missing keys, as text.
         examples: String,
     },
+    /// A manifest (from a shard file) describes no sweep this version could have made.
+    #[error("sweep manifest: {0}")]
+    BadManifest(String),
     /// An output could not be written.
     #[error(transparent)]
     Report(#[from] ReportError),

@@ -1,7 +1,7 @@
 //! The sweep spec: parsed, every variant validated and every controller spec checked once;
 //! its manifest, which lists the runs and identifies the spec; run keys, run ids and shards.
 
-use super::{MAX_RUNS, SweepError};
+use super::{MAX_RUNS, MAX_VARIANTS, SweepError};
 use crate::controllers::ControllerSpec;
 use crate::scenario::{EMBEDDED, Scenario, ScenarioConfig, ScenarioError};
 use serde::{Deserialize, Serialize};
@@ -160,14 +160,67 @@ pub struct SweepManifest {
 }
 
 impl SweepManifest {
-    /// Number of grid assignments (1 without a grid).
+    /// Number of grid assignments (1 without a grid; saturating at `usize::MAX`).
     pub fn assignment_count(&self) -> usize {
-        self.grid.iter().map(|a| a.values.len()).product()
+        self.grid
+            .iter()
+            .fold(1usize, |n, a| n.saturating_mul(a.values.len()))
     }
 
-    /// Number of runs.
+    /// Number of runs (saturating at `usize::MAX`).
     pub fn len(&self) -> usize {
-        self.scenarios.len() * self.assignment_count() * self.controllers.len() * self.seeds.len()
+        self.scenarios
+            .len()
+            .saturating_mul(self.assignment_count())
+            .saturating_mul(self.controllers.len())
+            .saturating_mul(self.seeds.len())
+    }
+
+    /// Checks that the manifest is one a sweep spec could have made: at least one scenario,
+    /// controller and seed, non-empty grid axes, at most [`MAX_VARIANTS`] variants and
+    /// [`MAX_RUNS`] runs. A manifest read back from a file is checked before its runs are
+    /// listed.
+    ///
+    /// # Errors
+    /// [`SweepError::BadManifest`] naming what is wrong.
+    pub fn check(&self) -> Result<(), SweepError> {
+        let bad = |m: String| Err(SweepError::BadManifest(m));
+        if self.scenarios.is_empty() || self.controllers.is_empty() || self.seeds.is_empty() {
+            return bad("it lists no scenario, controller or seed".to_owned());
+        }
+        if let Some(a) = self.grid.iter().find(|a| a.values.is_empty()) {
+            return bad(format!("grid axis `{}` has no values", a.field));
+        }
+        let variants = self.scenarios.len().saturating_mul(self.assignment_count());
+        if variants > MAX_VARIANTS {
+            return bad(format!(
+                "{variants} variants, more than the limit of {MAX_VARIANTS}"
+            ));
+        }
+        if self.len() > MAX_RUNS {
+            return bad(format!(
+                "{} runs, more than the limit of {MAX_RUNS}",
+                self.len()
+            ));
+        }
+        Ok(())
+    }
+
+    /// Run `i` of [`SweepManifest::runs`] (`i < len()`), computed without listing the others.
+    pub fn run(&self, i: usize) -> RunKey {
+        let seeds = self.seeds.len().max(1);
+        let controllers = self.controllers.len().max(1);
+        let seed = self.seeds[i % seeds];
+        let rest = i / seeds;
+        let controller = self.controllers[rest % controllers].clone();
+        let v = rest / controllers;
+        let assignments = self.assignment_count().max(1);
+        RunKey {
+            scenario: self.scenarios[v / assignments].clone(),
+            params: self.assignment(v % assignments),
+            controller,
+            seed,
+        }
     }
 
     /// Whether the sweep has no runs (never, for a manifest made by [`SweepSpec`]).
@@ -225,13 +278,12 @@ impl SweepManifest {
         runs
     }
 
-    /// The runs of one shard, in run order.
+    /// The runs of one shard, in run order (computed one by one: the other shards' runs are
+    /// not listed).
     pub fn shard(&self, shard: Shard) -> Vec<RunKey> {
-        self.runs()
-            .into_iter()
-            .enumerate()
-            .filter(|(i, _)| i % shard.count == shard.index)
-            .map(|(_, k)| k)
+        (shard.index..self.len())
+            .step_by(shard.count.max(1))
+            .map(|i| self.run(i))
             .collect()
     }
 
@@ -272,6 +324,8 @@ pub struct SweepSpec {
     manifest: SweepManifest,
     /// In the manifest's variant order.
     pub(crate) variants: Vec<Variant>,
+    /// The scenario and law files the spec names.
+    inputs: Vec<PathBuf>,
 }
 
 /// The file as written.
@@ -313,10 +367,11 @@ impl SweepSpec {
     /// # Errors
     /// [`SweepError`], naming the field, the scenario and grid value, or the controller.
     pub fn from_file(path: &Path) -> Result<Self, SweepError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SweepError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = crate::input::read_text_bounded(path, crate::input::MAX_DOCUMENT_BYTES)
+            .map_err(|e| SweepError::Io {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
         let base = path.parent().unwrap_or(Path::new(""));
         let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
         Self::parse(&text, base, stem)
@@ -329,6 +384,12 @@ impl SweepSpec {
     /// As [`SweepSpec::from_file`].
     pub fn from_toml_str(text: &str, base_dir: &Path) -> Result<Self, SweepError> {
         Self::parse(text, base_dir, None)
+    }
+
+    /// The scenario and law files the spec names (resolved against its folder), for a caller
+    /// that must not write over them.
+    pub fn input_files(&self) -> &[PathBuf] {
+        &self.inputs
     }
 
     /// The manifest: name, fingerprint, scenarios, grid, controllers, seeds.
@@ -356,17 +417,34 @@ impl SweepSpec {
         let controllers = controller_entries(&file.controllers, base)?;
         let bases = scenario_bases(&file.scenarios, base)?;
         let assignment_count: usize = grid.iter().map(|a| a.values.len()).product();
-        let total = bases
-            .len()
-            .saturating_mul(assignment_count)
+        let variant_count = bases.len().saturating_mul(assignment_count);
+        if variant_count > MAX_VARIANTS {
+            return Err(invalid(
+                "grid",
+                format!(
+                    "the sweep has {variant_count} scenario variants ({} scenarios × {assignment_count} grid assignments); at most {MAX_VARIANTS} are allowed",
+                    bases.len()
+                ),
+            ));
+        }
+        let total = variant_count
             .saturating_mul(controllers.len())
             .saturating_mul(seeds.len());
         if total > MAX_RUNS {
             return Err(invalid(
                 "grid",
-                format!("the sweep has {total} runs; at most {MAX_RUNS} are allowed"),
+                format!(
+                    "the sweep has {total} runs ({variant_count} variants × {} controllers × {} seeds); at most {MAX_RUNS} are allowed: split it into several sweeps",
+                    controllers.len(),
+                    seeds.len()
+                ),
             ));
         }
+        let inputs = bases
+            .iter()
+            .filter_map(|b| b.file.clone())
+            .chain(controllers.iter().filter_map(|c| c.law_file.clone()))
+            .collect();
         let mut manifest = SweepManifest {
             name,
             fingerprint: String::new(),
@@ -383,7 +461,11 @@ impl SweepSpec {
             }
         }
         manifest.fingerprint = fingerprint(&manifest, &bases, &controllers);
-        Ok(Self { manifest, variants })
+        Ok(Self {
+            manifest,
+            variants,
+            inputs,
+        })
     }
 }
 
@@ -414,7 +496,7 @@ fn seeds(value: &toml::Value) -> Result<Vec<u64>, SweepError> {
             let first = t
                 .get("first")
                 .map_or(Ok(1), |v| whole("seeds.first".into(), v))?;
-            if count as usize > MAX_RUNS {
+            if usize::try_from(count).map_or(true, |c| c > MAX_RUNS) {
                 return Err(invalid(
                     "seeds.count",
                     format!("{count}: at most {MAX_RUNS} seeds"),
@@ -473,6 +555,12 @@ fn grid_axes(grid: &toml::Table) -> Result<Vec<GridAxis>, SweepError> {
     let mut flat = Vec::new();
     walk("", grid, &mut flat);
     flat.sort_by(|a, b| a.0.cmp(&b.0));
+    if let Some(w) = flat.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(invalid(
+            format!("grid.\"{}\"", w[0].0),
+            "the field is given twice (as a quoted dotted key and as a table or dotted key); give each field once",
+        ));
+    }
     let mut axes = Vec::new();
     for (field, v) in flat {
         let shown = format!("grid.\"{field}\"");
@@ -506,6 +594,7 @@ struct ControllerEntry {
     written: String,
     resolved: String,
     law_digest: Option<String>,
+    law_file: Option<PathBuf>,
 }
 
 fn controller_entries(specs: &[String], base: &Path) -> Result<Vec<ControllerEntry>, SweepError> {
@@ -532,19 +621,25 @@ fn controller_entries(specs: &[String], base: &Path) -> Result<Vec<ControllerEnt
                     written: spec.clone(),
                     resolved: spec.clone(),
                     law_digest: None,
+                    law_file: None,
                 });
             };
             let path = base.join(file);
-            let bytes = std::fs::read(&path).map_err(|e| {
-                invalid(
-                    format!("controllers[{i}]"),
-                    format!("`{spec}`: cannot read {}: {e}", path.display()),
-                )
-            })?;
+            let cannot = |e: &dyn std::fmt::Display| {
+                invalid(format!("controllers[{i}]"), format!("`{spec}`: {e}"))
+            };
+            let mut bytes = Vec::new();
+            std::io::Read::read_to_end(
+                &mut crate::input::open_bounded(&path, crate::input::MAX_TABLE_BYTES)
+                    .map_err(|e| cannot(&e))?,
+                &mut bytes,
+            )
+            .map_err(|e| cannot(&format!("cannot read {}: {e}", path.display())))?;
             Ok(ControllerEntry {
                 written: spec.clone(),
                 resolved: format!("{prefix}law:{}", path.display()),
                 law_digest: Some(hex(&Sha256::digest(&bytes))),
+                law_file: Some(path),
             })
         })
         .collect()
@@ -557,6 +652,8 @@ struct ScenarioBase {
     table: toml::Table,
     /// The parsed config as TOML, for the fingerprint.
     canonical: String,
+    /// The file it was read from (none for an embedded scenario).
+    file: Option<PathBuf>,
 }
 
 /// Whether a scenario entry names a file rather than an embedded scenario.
@@ -578,14 +675,10 @@ fn scenario_bases(entries: &[String], base: &Path) -> Result<Vec<ScenarioBase>, 
             assignment: String::new(),
             source,
         };
-        let text = if is_file_entry(entry) {
-            let path: PathBuf = base.join(entry);
-            std::fs::read_to_string(&path).map_err(|e| {
-                invalid(
-                    format!("scenarios[{i}]"),
-                    format!("cannot read {}: {e}", path.display()),
-                )
-            })?
+        let file = is_file_entry(entry).then(|| base.join(entry));
+        let text = if let Some(path) = &file {
+            crate::input::read_text_bounded(path, crate::input::MAX_DOCUMENT_BYTES)
+                .map_err(|e| invalid(format!("scenarios[{i}]"), e.to_string()))?
         } else {
             match crate::scenario::embedded_toml(entry) {
                 Some(t) => t.to_owned(),
@@ -619,6 +712,7 @@ fn scenario_bases(entries: &[String], base: &Path) -> Result<Vec<ScenarioBase>, 
             entry: entry.clone(),
             canonical: config.to_toml_string().map_err(wrap)?,
             table,
+            file,
         });
     }
     Ok(out)

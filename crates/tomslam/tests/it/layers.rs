@@ -7,7 +7,7 @@ use std::path::Path;
 
 /// Layers from the bottom; modules in one layer may not use each other.
 const LAYERS: &[&[&str]] = &[
-    &["geometry", "input", "progress"],
+    &["geometry", "input", "output", "progress"],
     &["action", "metric"],
     &["world"],
     &["model"],

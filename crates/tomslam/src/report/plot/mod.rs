@@ -66,22 +66,40 @@ pub fn save(fig: &impl Figure, stem: &Path) -> Result<[PathBuf; 2], PlotError> {
         file: file.display().to_string(),
         message,
     };
+    for target in [&png, &svg] {
+        crate::output::check_regular_or_absent("figure", target)
+            .map_err(|e| fail(target, e.to_string()))?;
+    }
     let tmp_png = stem.with_extension("tmp.png");
-    {
+    let drawn = (|| {
         let root = BitMapBackend::new(&tmp_png, fig.size()).into_drawing_area();
         root.fill(&WHITE).map_err(|e| fail(&png, e.to_string()))?;
         fig.draw(&root).map_err(|e| fail(&png, e))?;
         root.present().map_err(|e| fail(&png, e.to_string()))?;
+        drop(root);
+        crate::output::check_regular_or_absent("figure", &png)
+            .map_err(|e| fail(&png, e.to_string()))?;
+        std::fs::rename(&tmp_png, &png).map_err(|e| fail(&png, e.to_string()))
+    })();
+    if drawn.is_err() {
+        let _ = std::fs::remove_file(&tmp_png);
     }
-    std::fs::rename(&tmp_png, &png).map_err(|e| fail(&png, e.to_string()))?;
+    drawn?;
     let tmp_svg = stem.with_extension("tmp.svg");
-    {
+    let drawn = (|| {
         let root = SVGBackend::new(&tmp_svg, fig.size()).into_drawing_area();
         root.fill(&WHITE).map_err(|e| fail(&svg, e.to_string()))?;
         fig.draw(&root).map_err(|e| fail(&svg, e))?;
         root.present().map_err(|e| fail(&svg, e.to_string()))?;
+        drop(root);
+        crate::output::check_regular_or_absent("figure", &svg)
+            .map_err(|e| fail(&svg, e.to_string()))?;
+        std::fs::rename(&tmp_svg, &svg).map_err(|e| fail(&svg, e.to_string()))
+    })();
+    if drawn.is_err() {
+        let _ = std::fs::remove_file(&tmp_svg);
     }
-    std::fs::rename(&tmp_svg, &svg).map_err(|e| fail(&svg, e.to_string()))?;
+    drawn?;
     Ok([png, svg])
 }
 
