@@ -759,6 +759,8 @@ fn check_options(base: &ScenarioConfig, o: &CalibrateOptions) -> Result<(), Cali
             ),
         ));
     }
+    // The base scenario first, so that a bad δ is named as its field, not as `p_lo`'s bound.
+    base.validate()?;
     let delta = base.mission.delta;
     if !(o.p_lo.is_finite() && o.p_lo > 0.0 && o.p_lo < delta) {
         return Err(bad(

@@ -187,7 +187,7 @@ impl ControlLaw {
     /// Writes the CSV table (module docs).
     pub fn write_csv<W: std::io::Write>(&self, w: W) -> Result<(), csv::Error> {
         let mut wr = csv::Writer::from_writer(w);
-        wr.write_record(["heading", "p", "d", "action", "value"])?;
+        wr.write_record(LAW_COLUMNS)?;
         for h in Heading::ALL {
             let hs = heading_str(h);
             for (i, p) in self.p_nodes[h.index()].iter().enumerate() {
@@ -213,6 +213,17 @@ impl ControlLaw {
     ) -> Result<Self, DpError> {
         let bad = |line: usize, reason: String| DpError::BadTable { line, reason };
         let mut rd = csv::Reader::from_reader(r);
+        let header = rd.headers().map_err(|e| bad(1, e.to_string()))?;
+        if header.iter().ne(LAW_COLUMNS) {
+            return Err(bad(
+                1,
+                format!(
+                    "the header is `{}`; a control law has the columns `{}` in that order (as `tomslam solve` writes them)",
+                    header.iter().collect::<Vec<_>>().join(","),
+                    LAW_COLUMNS.join(",")
+                ),
+            ));
+        }
         let mut rows: [Vec<(f64, f64, u8, f64)>; 2] = [Vec::new(), Vec::new()];
         for (k, rec) in rd.records().enumerate() {
             let line = k + 2;
@@ -265,6 +276,9 @@ impl ControlLaw {
         ))
     }
 }
+
+/// The columns of a control-law CSV, in order.
+pub const LAW_COLUMNS: [&str; 5] = ["heading", "p", "d", "action", "value"];
 
 /// One parsed table row: `(p, d, action, value)`.
 type Cell = (f64, f64, u8, f64);

@@ -49,6 +49,17 @@ pub fn embedded_toml(name: &str) -> Option<&'static str> {
 pub const MAX_INTEGRATION_STEPS: u64 = 10_000_000;
 /// Largest path length and sensor range (m).
 pub const MAX_PATH_LENGTH_M: f64 = 100_000.0;
+/// Largest number of beacons: the filter's state holds three numbers for the robot and two
+/// per mapped beacon, and its update costs the square of that (500 beacons: a state of 1003).
+pub const MAX_BEACONS: usize = 500;
+/// Largest number of actions in the action set `U` (each one a column of every DP node).
+pub const MAX_ACTIONS: usize = 64;
+/// Largest number of walls (each one tested by every laser return).
+pub const MAX_WALLS: usize = 10_000;
+/// Largest number of path points.
+pub const MAX_PATH_POINTS: usize = 10_000;
+/// Largest bound `δ` on `p` (the range `fit` accepts for `p`).
+pub const MAX_DELTA: f64 = 1.0e6;
 pub use crate::action::MAX_SPEED_M_PER_S;
 
 /// An error reading or validating a scenario.

@@ -79,6 +79,18 @@ fn at_most(field: &str, x: f64, max: f64, what: &str) -> Result<f64, ScenarioErr
     Ok(x)
 }
 
+/// Checks that a list has at most `max` entries.
+fn count(field: &str, n: usize, max: usize, what: &str) -> Result<(), ScenarioError> {
+    if n > max {
+        return Err(invalid(
+            field,
+            format!("{n} entries"),
+            format!("give at most {max} {what}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Whether `x` is a whole multiple of `unit` (up to rounding).
 fn whole_multiple(x: f64, unit: f64) -> bool {
     let r = x / unit;
@@ -202,6 +214,18 @@ fn filter(c: &ScenarioConfig) -> Result<FilterConfig, ScenarioError> {
 
 /// `[world]`: finite wall ends and beacons, at least one beacon.
 fn world(c: &ScenarioConfig) -> Result<World, ScenarioError> {
+    count(
+        "world.walls",
+        c.world.walls.len(),
+        super::MAX_WALLS,
+        "walls",
+    )?;
+    count(
+        "world.beacons",
+        c.world.beacons.len(),
+        super::MAX_BEACONS,
+        "beacons (tomslam::scenario::MAX_BEACONS: the filter's update grows with the square of the map)",
+    )?;
     let mut walls = Vec::with_capacity(c.world.walls.len());
     for (i, w) in c.world.walls.iter().enumerate() {
         let f = format!("world.walls[{i}]");
@@ -225,6 +249,12 @@ fn world(c: &ScenarioConfig) -> Result<World, ScenarioError> {
 
 /// `[path]`: at least two finite points and a positive length.
 fn path(c: &ScenarioConfig) -> Result<Polyline, ScenarioError> {
+    count(
+        "path.points",
+        c.path.points.len(),
+        super::MAX_PATH_POINTS,
+        "points",
+    )?;
     if c.path.points.len() < 2 {
         return Err(invalid(
             "path.points",
@@ -294,10 +324,25 @@ fn robot_noise(c: &ScenarioConfig) -> Result<(f64, MotionNoise), ScenarioError> 
 fn steering(c: &ScenarioConfig) -> Result<Steering, ScenarioError> {
     let r = &c.robot;
     Ok(Steering {
-        gain_per_s: non_negative("robot.steering_gain_per_s", r.steering_gain_per_s)?,
-        lookahead_m: positive("robot.steering_lookahead_m", r.steering_lookahead_m)?,
-        max_rate_rad_per_s: non_negative("robot.max_steering_deg_per_s", r.max_steering_deg_per_s)?
-            .to_radians(),
+        gain_per_s: at_most(
+            "robot.steering_gain_per_s",
+            non_negative("robot.steering_gain_per_s", r.steering_gain_per_s)?,
+            1000.0,
+            "a heading error corrected a thousand times a second",
+        )?,
+        lookahead_m: at_most(
+            "robot.steering_lookahead_m",
+            positive("robot.steering_lookahead_m", r.steering_lookahead_m)?,
+            super::MAX_PATH_LENGTH_M,
+            "the length of a path in metres",
+        )?,
+        max_rate_rad_per_s: at_most(
+            "robot.max_steering_deg_per_s",
+            non_negative("robot.max_steering_deg_per_s", r.max_steering_deg_per_s)?,
+            36_000.0,
+            "a hundred turns a second",
+        )?
+        .to_radians(),
     })
 }
 
@@ -324,13 +369,30 @@ fn sensor(c: &ScenarioConfig, dt_s: f64) -> Result<(SensorParams, Association), 
             format!("must be a whole multiple of robot.dt_s = {dt_s}"),
         ));
     }
-    let sigma_range_m = positive("sensor.sigma_range_m", s.sigma_range_m)?;
-    let sigma_bearing_rad = positive("sensor.sigma_bearing_deg", s.sigma_bearing_deg)?.to_radians();
+    let sigma_range_m = at_most(
+        "sensor.sigma_range_m",
+        positive("sensor.sigma_range_m", s.sigma_range_m)?,
+        1000.0,
+        "a noise level beyond any real range sensor, in metres",
+    )?;
+    let sigma_bearing_rad = at_most(
+        "sensor.sigma_bearing_deg",
+        positive("sensor.sigma_bearing_deg", s.sigma_bearing_deg)?,
+        360.0,
+        "a full turn",
+    )?
+    .to_radians();
+    // Checked whatever the association: a scenario switched to nearest neighbour later (a
+    // sweep axis) must not meet a bad gate then.
+    let gate_chi2 = at_most(
+        "sensor.gate_chi2",
+        positive("sensor.gate_chi2", s.gate_chi2)?,
+        1.0e6,
+        "a gate that accepts every observation",
+    )?;
     let association = match s.association {
         AssociationConfig::KnownIdentity => Association::KnownIdentity,
-        AssociationConfig::NearestNeighbour => Association::NearestNeighbour {
-            gate_chi2: positive("sensor.gate_chi2", s.gate_chi2)?,
-        },
+        AssociationConfig::NearestNeighbour => Association::NearestNeighbour { gate_chi2 },
     };
     let sensor = SensorParams {
         max_range_m,
@@ -351,6 +413,12 @@ fn actions(c: &ScenarioConfig) -> Result<Vec<Action>, ScenarioError> {
             "the action set U must not be empty",
         ));
     }
+    count(
+        "actions",
+        c.actions.len(),
+        super::MAX_ACTIONS,
+        "actions (tomslam::scenario::MAX_ACTIONS)",
+    )?;
     let mut actions = Vec::with_capacity(c.actions.len());
     for (i, a) in c.actions.iter().enumerate() {
         let action = action(a, i)?;
@@ -381,7 +449,12 @@ fn task(c: &ScenarioConfig) -> Result<Task, ScenarioError> {
     let m = &c.mission;
     Ok(Task {
         metric: m.metric,
-        delta: positive("mission.delta", m.delta)?,
+        delta: at_most(
+            "mission.delta",
+            positive("mission.delta", m.delta)?,
+            super::MAX_DELTA,
+            "the largest p tomslam fits",
+        )?,
         time_limit_s: positive("mission.time_limit_s", m.time_limit_s)?,
         distance: m.distance,
     })
@@ -413,7 +486,12 @@ fn collect(config: &ScenarioConfig) -> Result<(), ScenarioError> {
             ));
         }
     }
-    let upper = positive("collect.upper_factor", c.upper_factor)?;
+    let upper = at_most(
+        "collect.upper_factor",
+        positive("collect.upper_factor", c.upper_factor)?,
+        100.0,
+        "a hundred times δ",
+    )?;
     let lower = positive("collect.lower_factor", c.lower_factor)?;
     if lower >= upper {
         return Err(invalid(
