@@ -102,8 +102,13 @@ pub fn run(args: &FitArgs) -> Result<()> {
             BoundShape::Constant
         },
     };
-    let (model, report) = fit_model_with(&base, &rows, &options)
-        .with_context(|| format!("fitting {}", args.data.display()))?;
+    let (model, report) = fit_model_with(&base, &rows, &options).with_context(|| {
+        format!(
+            "fitting {} (rows with p_k below --p-floor {:e} are not fitted)",
+            args.data.display(),
+            args.p_floor
+        )
+    })?;
     write_atomic(&args.out, model.to_json().as_bytes())?;
     let report_path = args.out.with_extension("fit.json");
     write_atomic(
@@ -160,6 +165,17 @@ pub fn run(args: &FitArgs) -> Result<()> {
 /// Checks, before any work, that `--out` and the files written beside it may be written
 /// (see [`tomslam::output`]): none is the data or the base model, a device or a link.
 fn check_outputs(args: &FitArgs) -> Result<()> {
+    anyhow::ensure!(
+        args.p_floor.is_finite() && args.p_floor > 0.0 && args.p_floor <= 1e6,
+        "--p-floor {:e}: give a floor p greater than 0 and at most 1e6 (the range of p)",
+        args.p_floor
+    );
+    if let Some(q) = args.w0_quantile {
+        anyhow::ensure!(
+            (0.0..=1.0).contains(&q),
+            "--w0-quantile {q}: give a quantile between 0 and 1"
+        );
+    }
     let inputs = crate::common::Inputs::new().with([args.data.as_path(), Path::new(&args.base)]);
     for (option, path) in [
         ("--out", args.out.clone()),

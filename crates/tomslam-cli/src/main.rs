@@ -99,8 +99,17 @@ enum Command {
     Bench(bench::BenchArgs),
 }
 
+/// `cmd` and its subcommands, reading a value such as `-0.5` as a value (so that the range
+/// check names the option) rather than as an unknown option.
+fn negative_numbers(cmd: clap::Command) -> clap::Command {
+    cmd.allow_negative_numbers(true)
+        .mut_subcommands(negative_numbers)
+}
+
 fn run() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+    use clap::{CommandFactory, FromArgMatches};
+    let matches = negative_numbers(Cli::command()).get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     common::remove_partial_output_on_interrupt()?;
     match cli.command {
         Command::Reproduce(a) => reproduce::run(&a),

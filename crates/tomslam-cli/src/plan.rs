@@ -48,8 +48,23 @@ pub struct PlanArgs {
     pub out: PathBuf,
 }
 
+/// Largest `--runs`.
+const MAX_RUNS: usize = 10_000;
+/// Largest `--budget` (expansions; the default is 1500).
+const MAX_BUDGET: usize = 100_000;
+
 /// Runs `tomslam plan`.
 pub fn run(args: &PlanArgs) -> Result<()> {
+    anyhow::ensure!(
+        (1..=MAX_RUNS).contains(&args.runs),
+        "--runs {}: give between 1 and {MAX_RUNS} SLAM runs of the plan (its realised p needs at least one)",
+        args.runs
+    );
+    anyhow::ensure!(
+        (1..=MAX_BUDGET).contains(&args.budget),
+        "--budget {}: give between 1 and {MAX_BUDGET} expansions",
+        args.budget
+    );
     let scenario = load_scenario(args.scenario.as_deref())?;
     let out = crate::common::out_dir(
         &args.out,

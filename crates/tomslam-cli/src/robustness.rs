@@ -74,14 +74,26 @@ pub struct RobustnessArgs {
 }
 
 fn check_factors(flag: &str, factors: &[f64]) -> Result<()> {
-    for &f in factors {
+    anyhow::ensure!(
+        factors.len() <= MAX_FACTORS,
+        "--{flag}: {} factors; give at most {MAX_FACTORS}",
+        factors.len()
+    );
+    for (i, &f) in factors.iter().enumerate() {
         anyhow::ensure!(
             f.is_finite() && (0.1..=10.0).contains(&f),
             "--{flag} {f}: give factors between 0.1 and 10"
         );
+        anyhow::ensure!(
+            !factors[..i].contains(&f),
+            "--{flag}: the factor {f} is given twice; give each once"
+        );
     }
     Ok(())
 }
+
+/// Largest number of factors in each of `--noise`, `--geometry` and `--stretch`.
+const MAX_FACTORS: usize = 20;
 
 /// Runs `tomslam robustness`.
 pub fn run(args: &RobustnessArgs) -> Result<()> {
