@@ -41,6 +41,7 @@ mod hardening;
 mod parsers;
 // The structure of the library.
 mod layers;
+mod limits;
 // Sweeps and exports.
 mod export_mcap;
 mod sweep;

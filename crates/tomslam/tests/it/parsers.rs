@@ -1,5 +1,5 @@
 //! Property tests of every input parser (issue: hardening, the proptest twins of the fuzz
-//! targets): on arbitrary text, and on valid inputs with one line or field mutated, each parser
+//! targets, sweep specs included): on arbitrary text, and on valid inputs with one line or field mutated, each parser
 //! answers with a value or a typed error — it never panics, and whatever it accepts is finite.
 
 use proptest::prelude::*;
@@ -9,6 +9,7 @@ use tomslam::dp::law::{ControlLaw, Lookup};
 use tomslam::model::Model;
 use tomslam::model::fit::read_fit_rows;
 use tomslam::scenario::{CORRIDOR_TOML, Scenario};
+use tomslam::sweep::SweepSpec;
 
 /// Text that looks like the inputs: digits, separators, signs, exponents, `nan`, `inf`.
 fn noisy() -> impl Strategy<Value = String> {
@@ -101,6 +102,27 @@ proptest! {
         let spec = format!("{kind}{text}");
         if let Ok(ControllerSpec::Script(s)) = ControllerSpec::parse(&spec, corridor(), false) {
             prop_assert!(!s.is_empty());
+        }
+    }
+}
+
+proptest! {
+    // Fewer cases: a spec that parses validates each of its variants.
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn sweep_spec_never_panics(line in 0usize..8, text in noisy()) {
+        let valid = "name = \"p\"\nscenarios = [\"corridor\"]\ncontrollers = [\"hysteresis\", \"script:fwd15*2\"]\nseeds = { count = 2, first = 1 }\n[grid]\n\"robot.sigma_v_per_speed\" = [0.10, 0.13]\n";
+        let empty = tempfile::tempdir().unwrap();
+        for input in [text.clone(), mutate_line(valid, line, &text)] {
+            if let Ok(spec) = SweepSpec::from_toml_str(&input, empty.path()) {
+                let m = spec.manifest();
+                prop_assert!(m.check().is_ok());
+                prop_assert!(!m.is_empty() && m.len() <= tomslam::sweep::MAX_RUNS);
+                let runs = spec.runs();
+                prop_assert_eq!(runs.len(), m.len());
+                prop_assert_eq!(&m.run(m.len() - 1), runs.last().unwrap());
+            }
         }
     }
 }
