@@ -5,6 +5,7 @@ mod common;
 mod cli_calibrate;
 mod cli_consistency;
 mod cli_fit;
+mod cli_limits;
 mod cli_mcap;
 mod cli_outputs;
 mod cli_plan;

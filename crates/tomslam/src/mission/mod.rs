@@ -117,7 +117,24 @@ pub enum MissionError {
         /// The filter's error.
         source: EkfError,
     },
+    /// The filter's map grew past [`MAX_LANDMARKS`].
+    #[error(
+        "at t = {time_s:.1} s the filter's map holds {count} landmarks, more than the limit of {limit} (tomslam::mission::MAX_LANDMARKS); with nearest-neighbour association a tight sensor.gate_chi2 starts new landmarks for beacons already mapped"
+    )]
+    TooManyLandmarks {
+        /// Simulated time (s).
+        time_s: f64,
+        /// Landmarks in the state.
+        count: usize,
+        /// The limit.
+        limit: usize,
+    },
 }
+
+/// Largest number of landmarks in the filter's state: twice the most beacons a scenario may
+/// have ([`crate::scenario::MAX_BEACONS`]); only nearest-neighbour association can map a
+/// beacon more than once.
+pub const MAX_LANDMARKS: usize = 2 * crate::scenario::MAX_BEACONS;
 
 /// The six distinct entries of the symmetric `P_rr`: `[xx, xy, xφ, yy, yφ, φφ]`.
 pub fn pose_cov_entries(p: &Matrix3<f64>) -> [f64; 6] {
@@ -336,6 +353,13 @@ impl<'a> Loop<'a> {
             .ekf
             .update(&fused, &self.filter_sensor, s.association)
             .map_err(|source| MissionError::Filter { time_s, source })?;
+        if self.ekf.landmark_count() > MAX_LANDMARKS {
+            return Err(MissionError::TooManyLandmarks {
+                time_s,
+                count: self.ekf.landmark_count(),
+                limit: MAX_LANDMARKS,
+            });
+        }
         self.check_health()?;
         self.max_p_scan = self
             .max_p_scan

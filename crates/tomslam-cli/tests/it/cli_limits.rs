@@ -1,0 +1,154 @@
+//! Options and inputs out of range are refused before any work, with a message naming the
+//! option and what would be valid.
+
+use crate::common::tomslam;
+
+/// Runs `tomslam ARGS` in `dir`, expecting a failure; returns stderr.
+fn refused(dir: &std::path::Path, args: &[&str]) -> String {
+    let t0 = std::time::Instant::now();
+    let o = tomslam().current_dir(dir).args(args).output().unwrap();
+    assert!(!o.status.success(), "{args:?} was accepted");
+    assert!(
+        t0.elapsed().as_secs_f64() < 20.0,
+        "{args:?} refused only after long work"
+    );
+    String::from_utf8(o.stderr).unwrap()
+}
+
+fn data(dir: &std::path::Path) {
+    std::fs::write(
+        dir.join("d.csv"),
+        "action,p_k,p_k1\nfwd15,0.001,0.0011\nfwd15,0.002,0.0021\nfwd15,0.003,0.0031\n",
+    )
+    .unwrap();
+}
+
+#[test]
+fn a_negative_number_is_a_value_whose_range_names_the_option() {
+    let dir = tempfile::tempdir().unwrap();
+    data(dir.path());
+    let e = refused(
+        dir.path(),
+        &["fit", "d.csv", "--w0-quantile", "-0.5", "--out", "m.json"],
+    );
+    assert!(e.contains("--w0-quantile -0.5: give a quantile"), "{e}");
+    let e = refused(dir.path(), &["robustness", "--noise", "-0.5", "--out", "r"]);
+    assert!(e.contains("--noise -0.5"), "{e}");
+}
+
+#[test]
+fn fit_names_its_floor() {
+    let dir = tempfile::tempdir().unwrap();
+    data(dir.path());
+    let e = refused(
+        dir.path(),
+        &["fit", "d.csv", "--p-floor", "1e300", "--out", "m.json"],
+    );
+    assert!(e.contains("--p-floor 1e300"), "{e}");
+    // A floor above an action's data: the message says which option dropped the rows.
+    let e = refused(
+        dir.path(),
+        &["fit", "d.csv", "--p-floor", "0.5", "--out", "m.json"],
+    );
+    assert!(e.contains("--p-floor") && e.contains("usable rows"), "{e}");
+    assert!(!dir.path().join("m.json").exists());
+}
+
+#[test]
+fn plan_runs_and_budget_are_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, named) in [
+        (&["plan", "--runs", "0", "--out", "p"][..], "--runs 0"),
+        (
+            &["plan", "--runs", "1000000000", "--out", "p"][..],
+            "--runs 1000000000",
+        ),
+        (
+            &["plan", "--budget", "1000000000", "--out", "p"][..],
+            "--budget 1000000000",
+        ),
+        (&["plan", "--budget", "0", "--out", "p"][..], "--budget 0"),
+    ] {
+        let e = refused(dir.path(), args);
+        assert!(e.contains(named) && e.contains("give between 1 and"), "{e}");
+    }
+    assert!(!dir.path().join("p").exists());
+}
+
+#[test]
+fn repeated_robustness_factors_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = refused(
+        dir.path(),
+        &["robustness", "--geometry", "0.9,1.1,0.9", "--out", "r"],
+    );
+    assert!(
+        e.contains("--geometry: the factor 0.9 is given twice"),
+        "{e}"
+    );
+}
+
+#[test]
+fn calibrate_names_the_scenario_field_of_a_nan_delta() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = tomslam()
+        .args(["scenario", "show", "corridor"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(s.stdout).unwrap();
+    assert!(text.contains("delta = 0.015"));
+    std::fs::write(
+        dir.path().join("s.toml"),
+        text.replacen("delta = 0.015", "delta = nan", 1),
+    )
+    .unwrap();
+    let e = refused(
+        dir.path(),
+        &["calibrate", "--scenario", "s.toml", "--out", "c"],
+    );
+    assert!(e.contains("mission.delta") && !e.contains("p_lo"), "{e}");
+}
+
+#[test]
+fn outputs_in_a_missing_folder_are_refused_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = refused(dir.path(), &["collect", "--out", "no/such/data.csv"]);
+    assert!(
+        e.contains("--out no/such/data.csv") && e.contains("does not exist"),
+        "{e}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn sweep_merge_reads_its_shards_through_the_input_guard() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = refused(dir.path(), &["sweep", "merge", "/dev/zero", "--out", "m"]);
+    assert!(e.contains("/dev/zero is not a regular file"), "{e}");
+    assert!(!dir.path().join("m").exists());
+}
+
+#[test]
+fn a_sweep_prints_its_run_count_and_an_estimate_first() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("spec.toml"),
+        "scenarios = [\"corridor\"]\ncontrollers = [\"script:fwd15*2\"]\nseeds = [1, 2]\n",
+    )
+    .unwrap();
+    let o = tomslam()
+        .current_dir(dir.path())
+        .args(["sweep", "spec.toml", "--out", "s"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let e = String::from_utf8(o.stderr).unwrap();
+    assert!(
+        e.contains("2 runs (1 variants × 1 controllers × 2 seeds)"),
+        "{e}"
+    );
+    assert!(
+        e.contains("the first run took") && e.contains("more on"),
+        "{e}"
+    );
+}
