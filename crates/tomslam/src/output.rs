@@ -327,6 +327,9 @@ where
     let option = "output";
     check_regular_or_absent(option, path)?;
     let (file, tmp) = create_staging_file(path)?;
+    if let Ok(mut staged) = STAGING.lock() {
+        staged.push(tmp.clone());
+    }
     let result = (|| {
         let mut w = std::io::BufWriter::new(file);
         write(&mut w).map_err(|e| io_err(path, &e))?;
@@ -339,17 +342,20 @@ where
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
+    forget_staging(&tmp);
     result
 }
 
-/// Staging folders of this process, removed by [`remove_staging`].
+/// Staging files and folders of this process, removed by [`remove_staging`].
 static STAGING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
-/// Removes the staging folders of this process (for an interrupt handler).
+/// Removes the staging files and folders of this process (for an interrupt handler).
 pub fn remove_staging() {
-    if let Ok(dirs) = STAGING.lock() {
-        for d in dirs.iter() {
-            let _ = std::fs::remove_dir_all(d);
+    if let Ok(staged) = STAGING.lock() {
+        for p in staged.iter() {
+            if std::fs::remove_dir_all(p).is_err() {
+                let _ = std::fs::remove_file(p);
+            }
         }
     }
 }
