@@ -294,14 +294,71 @@ fn staging_name(target: &Path, what: &str) -> PathBuf {
     parent_of(target).join(format!(".{name}.{what}-{}-{n}", std::process::id()))
 }
 
-/// Creates a new staging file beside `target`, never opening an existing one.
-fn create_staging_file(target: &Path) -> Result<(File, PathBuf), OutputError> {
-    loop {
-        let tmp = staging_name(target, "partial");
-        match File::options().write(true).create_new(true).open(&tmp) {
-            Ok(f) => return Ok((f, tmp)),
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-            Err(e) => return Err(io_err(target, &e)),
+/// A staging file beside its target, for a writer that needs a path (a figure backend): a
+/// new file `.NAME.partial-PID-N.EXT` (the target's extension kept, for writers that choose
+/// the format by it), renamed over the target by [`StagedFile::commit`] and removed if dropped
+/// uncommitted or on an interrupt ([`remove_staging`]).
+pub struct StagedFile {
+    tmp: PathBuf,
+    target: PathBuf,
+    done: bool,
+}
+
+impl StagedFile {
+    /// Creates the staging file for `target`, which must be new or a regular file.
+    ///
+    /// # Errors
+    /// [`OutputError::NotRegular`] or [`OutputError::Io`].
+    pub fn new(target: &Path) -> Result<(Self, File), OutputError> {
+        check_regular_or_absent("output", target)?;
+        let ext = target
+            .extension()
+            .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+        loop {
+            let mut tmp = staging_name(target, "partial").into_os_string();
+            tmp.push(&ext);
+            let tmp = PathBuf::from(tmp);
+            match File::options().write(true).create_new(true).open(&tmp) {
+                Ok(f) => {
+                    if let Ok(mut staged) = STAGING.lock() {
+                        staged.push(tmp.clone());
+                    }
+                    let staged = Self {
+                        tmp,
+                        target: target.to_path_buf(),
+                        done: false,
+                    };
+                    return Ok((staged, f));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                Err(e) => return Err(io_err(target, &e)),
+            }
+        }
+    }
+
+    /// The staging file's path.
+    pub fn path(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Renames the staging file over the target, checked again first.
+    ///
+    /// # Errors
+    /// [`OutputError`]; the staging file is removed.
+    pub fn commit(mut self) -> Result<(), OutputError> {
+        check_regular_or_absent("output", &self.target)?;
+        std::fs::rename(&self.tmp, &self.target).map_err(|e| io_err(&self.target, &e))?;
+        self.done = true;
+        forget_staging(&self.tmp);
+        Ok(())
+    }
+}
+
+impl Drop for StagedFile {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_file(&self.tmp);
+            forget_staging(&self.tmp);
         }
     }
 }
@@ -314,9 +371,9 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_file_with(path, |f| f.write_all(bytes))
 }
 
-/// Writes `path` with `write` through a staging file beside it, renamed into place once
-/// written and synced. A target that exists and is not a regular file is refused, before and
-/// again just before the rename; on any error the staging file is removed.
+/// Writes `path` with `write` through a staging file beside it ([`StagedFile`]), renamed into
+/// place once written and synced. A target that exists and is not a regular file is refused,
+/// before and again just before the rename; on any error the staging file is removed.
 ///
 /// # Errors
 /// [`OutputError`], naming the path; an error of `write` is an [`OutputError::Io`].
@@ -324,26 +381,13 @@ pub fn write_file_with<F>(path: &Path, write: F) -> Result<(), OutputError>
 where
     F: FnOnce(&mut std::io::BufWriter<File>) -> std::io::Result<()>,
 {
-    let option = "output";
-    check_regular_or_absent(option, path)?;
-    let (file, tmp) = create_staging_file(path)?;
-    if let Ok(mut staged) = STAGING.lock() {
-        staged.push(tmp.clone());
-    }
-    let result = (|| {
-        let mut w = std::io::BufWriter::new(file);
-        write(&mut w).map_err(|e| io_err(path, &e))?;
-        let f = w.into_inner().map_err(|e| io_err(path, e.error()))?;
-        f.sync_all().map_err(|e| io_err(path, &e))?;
-        drop(f);
-        check_regular_or_absent(option, path)?;
-        std::fs::rename(&tmp, path).map_err(|e| io_err(path, &e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    forget_staging(&tmp);
-    result
+    let (staged, file) = StagedFile::new(path)?;
+    let mut w = std::io::BufWriter::new(file);
+    write(&mut w).map_err(|e| io_err(path, &e))?;
+    let f = w.into_inner().map_err(|e| io_err(path, e.error()))?;
+    f.sync_all().map_err(|e| io_err(path, &e))?;
+    drop(f);
+    staged.commit()
 }
 
 /// Staging files and folders of this process, removed by [`remove_staging`].

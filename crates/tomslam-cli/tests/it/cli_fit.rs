@@ -17,6 +17,9 @@ fn fits_a_collect_csv_and_writes_figure() {
     let data = dir.path().join("transitions.csv");
     std::fs::write(&data, csv).unwrap();
     let out = dir.path().join("fitted.json");
+    // A file of the user's named as the figure's temporary file once was is not touched.
+    let mine = dir.path().join("fitted.fit.tmp.png");
+    std::fs::write(&mine, "mine").unwrap();
     let o = tomslam()
         .args([
             "fit",
@@ -65,12 +68,19 @@ fn fits_a_collect_csv_and_writes_figure() {
         std::fs::remove_file(dir.path().join(f)).unwrap();
     }
     std::fs::remove_file(&rel).unwrap();
+    assert_eq!(std::fs::read_to_string(&mine).unwrap(), "mine");
+    std::fs::remove_file(&mine).unwrap();
     // No temporary files left behind.
     let names: Vec<String> = std::fs::read_dir(dir.path())
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert!(names.iter().all(|n| !n.contains("tmp")), "{names:?}");
+    assert!(
+        names
+            .iter()
+            .all(|n| !n.contains("tmp") && !n.contains("partial")),
+        "{names:?}"
+    );
 }
 
 #[test]

@@ -56,8 +56,10 @@ pub trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
 }
 
-/// Writes `fig` as `<stem>.png` and `<stem>.svg`, each first to a temporary file that is
-/// renamed into place only once complete, so no half-drawn figure is left behind.
+/// Writes `fig` as `<stem>.png` and `<stem>.svg`, each first to a new staging file beside it
+/// ([`crate::output::StagedFile`]) that is renamed into place only once complete, so no
+/// half-drawn figure is left behind and no other file is overwritten; a target that exists and
+/// is not a regular file is refused.
 pub fn save(fig: &impl Figure, stem: &Path) -> Result<[PathBuf; 2], PlotError> {
     ensure_fonts();
     let png = stem.with_extension("png");
@@ -70,36 +72,26 @@ pub fn save(fig: &impl Figure, stem: &Path) -> Result<[PathBuf; 2], PlotError> {
         crate::output::check_regular_or_absent("figure", target)
             .map_err(|e| fail(target, e.to_string()))?;
     }
-    let tmp_png = stem.with_extension("tmp.png");
-    let drawn = (|| {
-        let root = BitMapBackend::new(&tmp_png, fig.size()).into_drawing_area();
+    {
+        let (staged, _) =
+            crate::output::StagedFile::new(&png).map_err(|e| fail(&png, e.to_string()))?;
+        let root = BitMapBackend::new(staged.path(), fig.size()).into_drawing_area();
         root.fill(&WHITE).map_err(|e| fail(&png, e.to_string()))?;
         fig.draw(&root).map_err(|e| fail(&png, e))?;
         root.present().map_err(|e| fail(&png, e.to_string()))?;
         drop(root);
-        crate::output::check_regular_or_absent("figure", &png)
-            .map_err(|e| fail(&png, e.to_string()))?;
-        std::fs::rename(&tmp_png, &png).map_err(|e| fail(&png, e.to_string()))
-    })();
-    if drawn.is_err() {
-        let _ = std::fs::remove_file(&tmp_png);
+        staged.commit().map_err(|e| fail(&png, e.to_string()))?;
     }
-    drawn?;
-    let tmp_svg = stem.with_extension("tmp.svg");
-    let drawn = (|| {
-        let root = SVGBackend::new(&tmp_svg, fig.size()).into_drawing_area();
+    {
+        let (staged, _) =
+            crate::output::StagedFile::new(&svg).map_err(|e| fail(&svg, e.to_string()))?;
+        let root = SVGBackend::new(staged.path(), fig.size()).into_drawing_area();
         root.fill(&WHITE).map_err(|e| fail(&svg, e.to_string()))?;
         fig.draw(&root).map_err(|e| fail(&svg, e))?;
         root.present().map_err(|e| fail(&svg, e.to_string()))?;
         drop(root);
-        crate::output::check_regular_or_absent("figure", &svg)
-            .map_err(|e| fail(&svg, e.to_string()))?;
-        std::fs::rename(&tmp_svg, &svg).map_err(|e| fail(&svg, e.to_string()))
-    })();
-    if drawn.is_err() {
-        let _ = std::fs::remove_file(&tmp_svg);
+        staged.commit().map_err(|e| fail(&svg, e.to_string()))?;
     }
-    drawn?;
     Ok([png, svg])
 }
 
