@@ -61,6 +61,11 @@ fn time_mission(
 
 /// Runs `tomslam bench`.
 pub fn run(args: &BenchArgs) -> Result<()> {
+    anyhow::ensure!(
+        (1..=1000).contains(&args.repeat),
+        "--repeat {}: give between 1 and 1000 repetitions",
+        args.repeat
+    );
     if let Some(BenchWhat::Solve) = args.what {
         return crate::solve::bench_solve();
     }
@@ -92,7 +97,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         per_scan,
         ekf.landmark_count()
     );
-    let repeat = args.repeat.max(1);
+    let repeat = args.repeat;
     let (wall, sim_time) = time_mission(&scenario, repeat, || {
         Ok(Box::new(Hysteresis::paper(&scenario.actions)?))
     })?;

@@ -76,6 +76,18 @@ fn plan_runs_and_budget_are_bounded() {
 }
 
 #[test]
+fn solve_and_bench_bound_their_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = refused(dir.path(), &["solve", "--delta", "1e300", "--out", "l"]);
+    assert!(e.contains("delta = 1e300: must be at most 1e6"), "{e}");
+    let e = refused(dir.path(), &["solve", "--d0", "1e9", "--out", "l"]);
+    assert!(e.contains("d0 = 1000000000: must be at most"), "{e}");
+    let e = refused(dir.path(), &["bench", "--repeat", "0"]);
+    assert!(e.contains("--repeat 0: give between 1 and 1000"), "{e}");
+    assert!(!dir.path().join("l").exists());
+}
+
+#[test]
 fn repeated_robustness_factors_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let e = refused(

@@ -114,6 +114,13 @@ impl std::fmt::Display for Termination {
     }
 }
 
+/// `x` as `Display` writes it, or in scientific notation when that is long (1e300 has 301
+/// digits).
+fn brief(x: f64) -> String {
+    let s = x.to_string();
+    if s.len() > 24 { format!("{x:e}") } else { s }
+}
+
 /// Errors of the DP layer.
 #[derive(Debug, Error)]
 pub enum DpError {
@@ -121,7 +128,7 @@ pub enum DpError {
     #[error(transparent)]
     Model(#[from] ModelError),
     /// A problem parameter is out of range.
-    #[error("{field} = {value}: {reason}")]
+    #[error("{field} = {}: {reason}", brief(*value))]
     BadParameter {
         /// Parameter.
         field: &'static str,
@@ -265,8 +272,15 @@ impl Problem {
         if !(delta.is_finite() && delta > 0.0) {
             return Err(bad("delta", delta, "must be finite and > 0"));
         }
+        // The largest p a model is fitted over, and the longest path a scenario may have.
+        if delta > 1.0e6 {
+            return Err(bad("delta", delta, "must be at most 1e6 (the range of p)"));
+        }
         if !(d0_m.is_finite() && d0_m > 0.0) {
             return Err(bad("d0", d0_m, "must be finite and > 0 (m)"));
+        }
+        if d0_m > 1.0e5 {
+            return Err(bad("d0", d0_m, "must be at most 1e5 m (100 km)"));
         }
         if !(p0.is_finite() && p0 >= 0.0) {
             return Err(bad("p0", p0, "must be finite and >= 0"));
