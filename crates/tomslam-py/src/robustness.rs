@@ -11,16 +11,28 @@ use tomslam::pipeline::robustness::{LOW_FLOOR, RobustnessConfig, robustness as r
 use tomslam::scenario::Scenario;
 
 fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
-    match factors
-        .iter()
-        .find(|f| !(f.is_finite() && (0.1..=10.0).contains(*f)))
-    {
-        Some(f) => Err(
-            Failure::other(format!("{field} = {f}: give factors between 0.1 and 10"))
-                .with_field(field),
-        ),
-        None => Ok(()),
+    if factors.len() > 20 {
+        return Err(Failure::other(format!(
+            "{field}: {} factors; give at most 20",
+            factors.len()
+        ))
+        .with_field(field));
     }
+    for (i, f) in factors.iter().enumerate() {
+        if !(f.is_finite() && (0.1..=10.0).contains(f)) {
+            return Err(
+                Failure::other(format!("{field} = {f}: give factors between 0.1 and 10"))
+                    .with_field(field),
+            );
+        }
+        if factors[..i].contains(f) {
+            return Err(Failure::other(format!(
+                "{field}: the factor {f} is given twice; give each once"
+            ))
+            .with_field(field));
+        }
+    }
+    Ok(())
 }
 
 /// Runs the paper's whole method — collect, fit, certified DP, its law and the paper's

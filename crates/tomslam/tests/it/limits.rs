@@ -406,3 +406,24 @@ proptest! {
         prop_assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 }
+
+/// With nearest-neighbour association and a gate so tight that every observation starts a new
+/// landmark, the map passes its limit and the mission ends with an error naming the gate
+/// (instead of an update whose cost grows with the square of an unbounded map).
+#[test]
+fn a_map_past_its_landmark_limit_ends_the_mission() {
+    let mut s = corridor_with("sensor.association", "\"nearest_neighbour\"").unwrap();
+    if let tomslam::world::Association::NearestNeighbour { gate_chi2 } = &mut s.association {
+        *gate_chi2 = 1e-12;
+    }
+    let mut c = tomslam::control::Script::parse("fwd15*100", &s.actions).unwrap();
+    let t0 = std::time::Instant::now();
+    let e = tomslam::mission::run_mission(&s, &mut c, &tomslam::mission::RunOptions::default())
+        .unwrap_err();
+    assert!(
+        matches!(e, tomslam::mission::MissionError::TooManyLandmarks { .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("sensor.gate_chi2"), "{e}");
+    assert!(t0.elapsed().as_secs_f64() < 30.0);
+}
