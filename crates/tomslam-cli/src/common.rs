@@ -106,12 +106,14 @@ pub fn law_file(spec: &str) -> Option<PathBuf> {
     inner.strip_prefix("law:").map(PathBuf::from)
 }
 
-/// The inputs of a command reading `--scenario` (if a file) and the given other files.
+/// The inputs of a command reading `--scenario` (if a file, not an embedded name) and the
+/// given other files.
 pub fn inputs<'a>(
     scenario: Option<&'a Path>,
     others: impl IntoIterator<Item = &'a Path>,
 ) -> Inputs {
-    Inputs::new().with(scenario.into_iter().chain(others))
+    let file = scenario.filter(|p| embedded_name(p).is_none());
+    Inputs::new().with(file.into_iter().chain(others))
 }
 
 /// A progress bar as the library's [`Progress`] sink.

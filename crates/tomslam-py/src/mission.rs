@@ -112,7 +112,8 @@ pub struct PySimulation {
 impl PySimulation {
     /// Writes the folder `tomslam simulate --out DIR` writes: `steps.csv`, `scans.csv`,
     /// `summary.json`, `map.{png,svg}` and `pose_error.{png,svg}`. The folder must be new,
-    /// empty or an earlier tomslam output (which is replaced whole). Returns the files.
+    /// empty or an earlier tomslam output holding only the files it wrote (which are
+    /// replaced). Returns the files.
     fn save(&self, py: Python<'_>, out: PathBuf) -> PyResult<Vec<PathBuf>> {
         let (scenario, log) = (&self.scenario, &self.log);
         Ok(crate::detached(py, || {

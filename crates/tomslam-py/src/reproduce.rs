@@ -15,7 +15,7 @@ use tomslam::scenario::Scenario;
 ///
 /// `quick`: the small version the tests use (3 seeds, a coarser grid, a smaller sweep).
 /// `runs`: seeds per controller (default 20, or 3 with `quick`). The folder must be new,
-/// empty or an earlier tomslam output, which is replaced whole.
+/// empty or an earlier tomslam output holding only the files it wrote, which are replaced.
 #[pyfunction]
 #[pyo3(signature = (scenario=None, *, out=PathBuf::from("reproduce-out"), seed=1, quick=false, runs=None),
     text_signature = "(scenario=None, *, out='reproduce-out', seed=1, quick=False, runs=None)")]

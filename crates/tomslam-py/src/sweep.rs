@@ -162,7 +162,7 @@ fn sweep_run_one<'py>(
 /// Merges run records (in any order; every run exactly once, all of this sweep) into the
 /// sweep's result and, with `out`, writes the folder `tomslam sweep` writes (`runs.csv`,
 /// `runs.json`, `summary.csv`, `summary.md`, `sweep.png`, `sweep.svg`: the same bytes). The
-/// folder must be new, empty or an earlier tomslam output.
+/// folder must be new, empty or an earlier tomslam output holding only the files it wrote.
 ///
 /// `manifest_or_spec`: a manifest dict (`sweep_manifest`) or a spec as for `sweep_source`.
 /// Returns `{"manifest", "records" (in run order), "summary" (one row per variant ×
