@@ -53,12 +53,13 @@ pub fn model_arg(obj: &Bound<'_, PyAny>) -> PyResult<Model> {
 
 impl PyModel {
     fn read(path: &std::path::Path) -> Result<Self, Failure> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            Failure::new(
-                Kind::Model,
-                format!("reading model file {}: {e}", path.display()),
-            )
-        })?;
+        let text = tomslam::input::read_text_bounded(path, tomslam::input::MAX_DOCUMENT_BYTES)
+            .map_err(|e| {
+                Failure::new(
+                    Kind::Model,
+                    format!("reading model file {}: {e}", path.display()),
+                )
+            })?;
         Self::parse(&text).map_err(|f| f.context(&format!("model file {}", path.display())))
     }
 }
@@ -349,8 +350,13 @@ fn fit_data(data: &Bound<'_, PyAny>) -> PyResult<(Vec<u8>, String)> {
             "data: give a dict of columns (as collect() returns), a Simulation, or a CSV file path",
         )
     })?;
-    let bytes = std::fs::read(&path)
-        .map_err(|e| Failure::new(Kind::Model, format!("reading {}: {e}", path.display())))?;
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut tomslam::input::open_bounded(&path, tomslam::input::MAX_TABLE_BYTES)
+            .map_err(|e| Failure::new(Kind::Model, e.to_string()))?,
+        &mut bytes,
+    )
+    .map_err(|e| Failure::new(Kind::Model, format!("reading {}: {e}", path.display())))?;
     Ok((bytes, path.display().to_string()))
 }
 

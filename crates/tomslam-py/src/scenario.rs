@@ -47,12 +47,13 @@ impl PyScenario {
     }
 
     fn read_file(path: &std::path::Path) -> Result<Self, Failure> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            Failure::from(tomslam::scenario::ScenarioError::Io {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })
-        })?;
+        let text = tomslam::input::read_text_bounded(path, tomslam::input::MAX_DOCUMENT_BYTES)
+            .map_err(|e| {
+                Failure::from(tomslam::scenario::ScenarioError::Io {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                })
+            })?;
         Self::parse_toml(&text).map_err(|f| f.context(&format!("scenario {}", path.display())))
     }
 

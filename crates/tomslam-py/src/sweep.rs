@@ -58,12 +58,13 @@ fn source(spec: &Bound<'_, PyAny>, base_dir: Option<PathBuf>) -> PyResult<Source
     let path: PathBuf = spec.extract().map_err(|_| {
         Failure::other("spec: give the TOML text of a sweep spec or the path of a spec file")
     })?;
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        Failure::from(SweepError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })
-    })?;
+    let text = tomslam::input::read_text_bounded(&path, tomslam::input::MAX_DOCUMENT_BYTES)
+        .map_err(|e| {
+            Failure::from(SweepError::Io {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })
+        })?;
     let named = toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.contains_key("name"));
     let text = match path.file_stem() {
         Some(stem) if !named => {
