@@ -58,6 +58,9 @@ pub const MAX_ACTIONS: usize = 64;
 pub const MAX_WALLS: usize = 10_000;
 /// Largest number of path points.
 pub const MAX_PATH_POINTS: usize = 10_000;
+/// Largest number of transitions a scenario's collection protocol may log (10⁷, about 1 GB
+/// of rows in memory).
+pub const MAX_COLLECT_TRANSITIONS: usize = 10_000_000;
 /// Largest bound `δ` on `p` (the range `fit` accepts for `p`).
 pub const MAX_DELTA: f64 = 1.0e6;
 pub use crate::action::MAX_SPEED_M_PER_S;

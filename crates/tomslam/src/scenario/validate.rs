@@ -143,6 +143,24 @@ fn limits(s: &Scenario) -> Result<(), ScenarioError> {
             ),
         ));
     }
+    // The collection protocol: a run per forward × backward pair and seed, each logging
+    // `steps_per_run` transitions, all kept in memory.
+    let count = |f: fn(&Motion) -> bool| s.actions.iter().filter(|a| f(&a.motion)).count();
+    let runs = count(|m| matches!(m, Motion::Forward { .. }))
+        * count(|m| matches!(m, Motion::Backward { .. }))
+        * s.collect.seeds_per_pair;
+    let transitions = runs.saturating_mul(s.collect.steps_per_run);
+    if transitions > super::MAX_COLLECT_TRANSITIONS {
+        return Err(invalid(
+            "collect.steps_per_run",
+            s.collect.steps_per_run,
+            format!(
+                "{runs} collection runs (forward × backward actions × collect.seeds_per_pair) of {} steps log {transitions} transitions, more than the limit of {} (tomslam::scenario::MAX_COLLECT_TRANSITIONS); lower seeds_per_pair or steps_per_run",
+                s.collect.steps_per_run,
+                super::MAX_COLLECT_TRANSITIONS
+            ),
+        ));
+    }
     Ok(())
 }
 

@@ -101,6 +101,18 @@ fn list_sizes_are_capped_before_any_work() {
 }
 
 #[test]
+fn the_collection_protocol_is_bounded() {
+    // 4 forward × 4 backward actions × 1000 seeds × 100000 steps: 1.6·10⁹ rows in memory.
+    let mut table: toml::Table = CORRIDOR_TOML.parse().unwrap();
+    let collect = table["collect"].as_table_mut().unwrap();
+    collect.insert("seeds_per_pair".into(), toml::Value::Integer(1000));
+    collect.insert("steps_per_run".into(), toml::Value::Integer(100_000));
+    let e = Scenario::from_toml_str(&toml::to_string(&table).unwrap()).unwrap_err();
+    assert_eq!(field_of(&e), "collect.steps_per_run", "{e}");
+    assert!(e.to_string().contains("MAX_COLLECT_TRANSITIONS"), "{e}");
+}
+
+#[test]
 fn law_csv_headers_are_checked() {
     let names: Vec<String> = Scenario::corridor()
         .actions
