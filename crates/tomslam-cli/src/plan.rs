@@ -66,6 +66,12 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         args.budget
     );
     let scenario = load_scenario(args.scenario.as_deref())?;
+    anyhow::ensure!(
+        args.margin.is_finite() && (0.0..scenario.task.delta).contains(&args.margin),
+        "--margin {}: give a margin p in [0, δ) with δ = {}",
+        args.margin,
+        scenario.task.delta
+    );
     let out = crate::common::out_dir(
         &args.out,
         &crate::common::inputs(args.scenario.as_deref(), []),

@@ -166,6 +166,12 @@ fn with_reach_hint(e: anyhow::Error, problem: &Problem) -> anyhow::Error {
 
 /// Runs `tomslam solve`.
 pub fn run(args: &SolveArgs) -> Result<()> {
+    // Checked whatever the solver, so that a bad value is never silently ignored.
+    anyhow::ensure!(
+        args.epsilon.is_finite() && args.epsilon > 0.0 && args.epsilon <= 1.0e4,
+        "--epsilon {:e}: give a tolerance in seconds greater than 0 and at most 1e4",
+        args.epsilon
+    );
     let model = load_model(&args.model)?;
     let problem = Problem::from_model(model, args.delta, args.d0, args.p0)?;
     let out = crate::common::out_dir(&args.out, &crate::common::Inputs::new().with([&args.model]))?;

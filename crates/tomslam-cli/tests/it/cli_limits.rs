@@ -72,6 +72,13 @@ fn plan_runs_and_budget_are_bounded() {
         let e = refused(dir.path(), args);
         assert!(e.contains(named) && e.contains("give between 1 and"), "{e}");
     }
+    for (margin, shown) in [("-0.5", "-0.5"), ("nan", "NaN"), ("1", "1")] {
+        let e = refused(dir.path(), &["plan", "--margin", margin, "--out", "p"]);
+        assert!(
+            e.contains(&format!("--margin {shown}: give a margin")),
+            "{e}"
+        );
+    }
     assert!(!dir.path().join("p").exists());
 }
 
@@ -82,6 +89,13 @@ fn solve_and_bench_bound_their_numbers() {
     assert!(e.contains("delta = 1e300: must be at most 1e6"), "{e}");
     let e = refused(dir.path(), &["solve", "--d0", "1e9", "--out", "l"]);
     assert!(e.contains("d0 = 1000000000: must be at most"), "{e}");
+    for eps in ["nan", "-1", "1e300"] {
+        let e = refused(dir.path(), &["solve", "--epsilon", eps, "--out", "l"]);
+        assert!(
+            e.contains("--epsilon") && e.contains("give a tolerance"),
+            "{e}"
+        );
+    }
     let e = refused(dir.path(), &["bench", "--repeat", "0"]);
     assert!(e.contains("--repeat 0: give between 1 and 1000"), "{e}");
     assert!(!dir.path().join("l").exists());
