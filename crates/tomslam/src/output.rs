@@ -14,7 +14,7 @@
 //! * **Inputs are never outputs**: an output path equal to one of the command's input paths
 //!   (compared after canonicalisation; an output that does not exist yet is compared by its
 //!   canonical parent folder and file name), or an output folder containing an input, is
-//!   refused before any work ([`Inputs`]).
+//!   refused before any work ([`Inputs`]); so is an output that is a hard link to an input.
 //! * **Nothing is left behind**: every staging file or folder is removed on every error path,
 //!   including a target that turns out to be a folder; [`remove_staging`] removes those of the
 //!   process when it is interrupted.
@@ -175,6 +175,21 @@ fn canonical(path: &Path) -> PathBuf {
     out
 }
 
+/// The device and inode of an existing file (a hard link is the same file under another
+/// name); `None` elsewhere.
+fn file_id(path: &Path) -> Option<(u64, u64)> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = path;
+        None
+    }
+}
+
 /// The input paths of a command, canonicalised once, against which its outputs are checked.
 /// Paths that do not exist (an embedded scenario's name, a default) are skipped.
 #[derive(Clone, Debug, Default)]
@@ -217,9 +232,10 @@ impl Inputs {
     /// The input (as given) that `output` is, if any.
     fn same_as(&self, output: &Path) -> Option<(&Path, &'static str)> {
         let out = canonical(output);
+        let out_id = file_id(output);
         self.paths
             .iter()
-            .find(|(_, c, _)| *c == out)
+            .find(|(_, c, _)| *c == out || (out_id.is_some() && file_id(c) == out_id))
             .map(|(p, _, w)| (p.as_path(), *w))
     }
 

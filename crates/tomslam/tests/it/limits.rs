@@ -309,6 +309,14 @@ fn an_output_is_never_an_input() {
     let e = output::check_dir("--out", dir.path(), &inputs).unwrap_err();
     assert!(e.to_string().contains("contains the input"), "{e}");
     assert!(output::check_file("--out", &dir.path().join("m.json"), &inputs).is_ok());
+    // A hard link to the input is the input.
+    #[cfg(unix)]
+    {
+        let link = dir.path().join("linked.csv");
+        std::fs::hard_link(&data, &link).unwrap();
+        let e = output::check_file("--out", &link, &inputs).unwrap_err();
+        assert!(matches!(e, OutputError::IsInput { .. }), "{e}");
+    }
 }
 
 #[test]
