@@ -57,3 +57,30 @@ def test_wrong_python_types_raise_type_errors():
         tomslam.fit(12)
     with pytest.raises(OverflowError):
         tomslam.simulate(seed=-1)
+
+
+def test_outputs_never_replace_a_device_a_link_or_a_users_file(tmp_path):
+    # The command line's output policy (tomslam::output): checked before the mission.
+    with pytest.raises(tomslam.TomslamError, match="character device"):
+        tomslam.simulate(controller="script:fwd15", mcap="/dev/null")
+    mine = tmp_path / "mine.txt"
+    mine.write_text("mine")
+    link = tmp_path / "link.mcap"
+    link.symlink_to(mine)
+    with pytest.raises(tomslam.TomslamError, match="symbolic link"):
+        tomslam.simulate(controller="script:fwd15", mcap=link)
+    assert mine.read_text() == "mine"
+    run = tomslam.simulate(controller="script:fwd15")
+    out = tmp_path / "out"
+    run.save(out)
+    assert (out / ".tomslam-manifest").is_file()
+    (out / "notes.txt").write_text("mine")
+    with pytest.raises(tomslam.TomslamError, match="notes.txt"):
+        run.save(out)
+    assert (out / "notes.txt").read_text() == "mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.mcap", "mine.txt", "out"]
+
+
+def test_repeated_robustness_factors_are_refused(tmp_path):
+    with pytest.raises(tomslam.TomslamError, match="given twice"):
+        tomslam.robustness("paper", out=tmp_path / "r", runs=1, noise=[1.2, 1.2])
