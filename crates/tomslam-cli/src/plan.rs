@@ -50,9 +50,34 @@ pub struct PlanArgs {
     pub out: PathBuf,
 }
 
+/// Largest `--runs`.
+const MAX_RUNS: usize = 10_000;
+/// Largest `--budget` (expansions; the default is 1500).
+const MAX_BUDGET: usize = 100_000;
+
 /// Runs `tomslam plan`.
 pub fn run(args: &PlanArgs) -> Result<()> {
+    anyhow::ensure!(
+        (1..=MAX_RUNS).contains(&args.runs),
+        "--runs {}: give between 1 and {MAX_RUNS} SLAM runs of the plan (its realised p needs at least one)",
+        args.runs
+    );
+    anyhow::ensure!(
+        (1..=MAX_BUDGET).contains(&args.budget),
+        "--budget {}: give between 1 and {MAX_BUDGET} expansions",
+        args.budget
+    );
     let scenario = load_scenario(args.scenario.as_deref())?;
+    anyhow::ensure!(
+        args.margin.is_finite() && (0.0..scenario.task.delta).contains(&args.margin),
+        "--margin {}: give a margin p in [0, δ) with δ = {}",
+        args.margin,
+        scenario.task.delta
+    );
+    let out = crate::common::out_dir(
+        &args.out,
+        &crate::common::inputs(args.scenario.as_deref(), []),
+    )?;
     let options = PlanOptions {
         margin: args.margin,
         prior_map: match args.map {
@@ -66,7 +91,6 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     let planned = study(&scenario, options, args.runs, args.seed, &bar);
     bar.0.finish_and_clear();
     let planned = planned?;
-    let out = crate::common::OutDir::new(&args.out)?;
     let dir = out.path().to_path_buf();
     let csv_path = dir.join("plan.csv");
     write_atomic(&csv_path, &planned.csv().context("formatting plan.csv")?)?;

@@ -74,14 +74,26 @@ pub struct RobustnessArgs {
 }
 
 fn check_factors(flag: &str, factors: &[f64]) -> Result<()> {
-    for &f in factors {
+    anyhow::ensure!(
+        factors.len() <= MAX_FACTORS,
+        "--{flag}: {} factors; give at most {MAX_FACTORS}",
+        factors.len()
+    );
+    for (i, &f) in factors.iter().enumerate() {
         anyhow::ensure!(
             f.is_finite() && (0.1..=10.0).contains(&f),
             "--{flag} {f}: give factors between 0.1 and 10"
         );
+        anyhow::ensure!(
+            !factors[..i].contains(&f),
+            "--{flag}: the factor {f} is given twice; give each once"
+        );
     }
     Ok(())
 }
+
+/// Largest number of factors in each of `--noise`, `--geometry` and `--stretch`.
+const MAX_FACTORS: usize = 20;
 
 /// Runs `tomslam robustness`.
 pub fn run(args: &RobustnessArgs) -> Result<()> {
@@ -133,7 +145,10 @@ pub fn run(args: &RobustnessArgs) -> Result<()> {
         planner: args.planner,
         standing_start: args.standing_start,
     };
-    let out = crate::common::OutDir::new(&args.out)?;
+    let out = crate::common::out_dir(
+        &args.out,
+        &crate::common::inputs(Some(args.scenario.as_path()), []),
+    )?;
     let bar = Bar(progress(1, "robustness"));
     let result = robustness(&scenario, &config, &bar).context("robustness sweep failed")?;
     bar.0.finish_and_clear();
