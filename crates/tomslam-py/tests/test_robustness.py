@@ -34,10 +34,13 @@ def test_the_baselines_add_the_planner_and_the_best_hysteresis_within_delta(tmp_
     )
     (point,) = result["points"]
     sweep = point["best_hysteresis"]
-    assert sweep["settings"] == 56
+    # Four speeds × eight upper × five lower thresholds, each lower under its upper.
+    assert sweep["settings"] == 152
     assert 0 <= sweep["within_delta"] <= sweep["settings"]
     if "best" in sweep:
-        assert sweep["best"]["stats"]["steps_over_delta"] == 0
+        # Picked on the sweep's training seeds, run again on the point's seed.
+        assert sweep["within_delta"] >= 1
+        assert sweep["best"]["stats"]["runs"] == 1
         assert sweep["best"]["upper"] <= 0.015
     assert "skipped" not in point["planner"]
     planner = point["planner"]["stats"]
