@@ -180,7 +180,7 @@ impl PyControlLaw {
     fn save(&self, py: Python<'_>, out: PathBuf) -> PyResult<Vec<PathBuf>> {
         let title = format!("{} solver", self.summary.solver);
         Ok(crate::detached(py, || {
-            crate::outdir::write_folder(&out, |dir| {
+            crate::outdir::write_folder("out =", &out, &tomslam::output::Inputs::new(), |dir| {
                 use tomslam::report::plot::heatmap::{law_heatmaps, write_heatmap};
                 use tomslam::report::write_atomic;
                 let csv = dir.join("control_law.csv");

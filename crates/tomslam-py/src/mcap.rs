@@ -20,13 +20,6 @@ pub fn run_options(scenario: &Scenario, seed: u64, mcap: bool) -> RunOptions {
     }
 }
 
-/// Checks, before the mission, that `path` may be written (see [`tomslam::output`]): new or a
-/// regular file, not a device, FIFO, folder or symbolic link.
-pub fn check(path: &Path) -> Result<(), Failure> {
-    tomslam::output::check_file("mcap =", path, &tomslam::output::Inputs::new())
-        .map_err(|e| Failure::other(e.to_string()))
-}
-
 /// Writes the MCAP recording to `path` through a staging file renamed into place.
 pub fn write_file(path: &Path, scenario: &Scenario, log: &MissionLog) -> Result<(), Failure> {
     tomslam::output::write_file_with(path, |w| {

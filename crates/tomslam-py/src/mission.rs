@@ -117,7 +117,7 @@ impl PySimulation {
     fn save(&self, py: Python<'_>, out: PathBuf) -> PyResult<Vec<PathBuf>> {
         let (scenario, log) = (&self.scenario, &self.log);
         Ok(crate::detached(py, || {
-            crate::outdir::write_folder(&out, |dir| {
+            crate::outdir::write_folder("out =", &out, &tomslam::output::Inputs::new(), |dir| {
                 Ok(tomslam::report::mission::write_run(scenario, log, dir)?)
             })
         })?)
@@ -225,6 +225,7 @@ fn simulate(
     truth_noise_scale: f64,
     mcap: Option<PathBuf>,
 ) -> PyResult<PySimulation> {
+    let scenario_file = crate::outdir::scenario_file(scenario);
     let scenario = scenario_arg(scenario)?;
     let options = RunOptions {
         filter_noise_scale,
@@ -250,7 +251,9 @@ fn simulate(
         ControllerArg::Law(l) => (String::new(), Some(l.get().law.clone())),
     };
     if let Some(path) = &mcap {
-        crate::mcap::check(path)?;
+        let law_file = crate::outdir::law_file(&spec);
+        let inputs = crate::outdir::inputs(scenario_file.iter().chain(&law_file));
+        crate::outdir::check_file("mcap =", path, &inputs)?;
     }
     let log = crate::detached(py, || {
         let mut c = match &law {

@@ -1,26 +1,76 @@
-//! Output folders written whole or not at all, with the command line's rules (the library's
-//! [`tomslam::output`] policy): the target must be new, empty or an earlier tomslam output
-//! holding only the files its manifest lists, which are replaced; files go into a staging
-//! folder beside it that is renamed into place at the end, and removed on an error.
+//! Outputs written with the command line's rules (the library's [`tomslam::output`] policy),
+//! checked before the work as the command line checks `--out` and `--mcap`: an output folder
+//! must be new, empty or an earlier tomslam output holding only the files its manifest lists
+//! (which are replaced), and no output may be, or be a folder holding, one of the call's
+//! input files. Files go into a staging folder beside the target that is renamed into place
+//! at the end, and removed on an error.
 
 use crate::errors::Failure;
+use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
-use tomslam::output::{Inputs, OutDir};
+use tomslam::output::{Inputs, OutDir, OutputError};
 
-fn failure(e: &tomslam::output::OutputError) -> Failure {
-    Failure::other(e.to_string())
+/// The failure of an output check: a `TomslamError` with the policy's message, naming the
+/// argument (`option` is `out =`, `mcap =`, …; `.field` is the argument's name).
+fn failure(option: &str, e: &OutputError) -> Failure {
+    let failure = Failure::other(e.to_string());
+    match option.trim_end_matches(['=', ' ']) {
+        "" => failure,
+        name => failure.with_field(name),
+    }
 }
 
-/// Writes the folder `target` with `write(staging_dir)`, which returns the files it wrote;
-/// returns their final paths.
-pub fn write_folder<F>(target: &Path, write: F) -> Result<Vec<PathBuf>, Failure>
+/// The input file of a scenario argument, if it names one: a path (or a string that is not
+/// an embedded scenario's name) that exists. A `Scenario` object or an embedded name reads
+/// no file.
+pub fn scenario_file(obj: Option<&Bound<'_, PyAny>>) -> Option<PathBuf> {
+    let obj = obj.filter(|o| !o.is_none())?;
+    if obj.cast::<crate::scenario::PyScenario>().is_ok() {
+        return None;
+    }
+    let path: PathBuf = obj.extract().ok()?;
+    path.exists().then_some(path)
+}
+
+/// The law file of a `law:FILE` controller spec (also inside `standing-start:N:`), if any.
+pub fn law_file(spec: &str) -> Option<PathBuf> {
+    let inner = tomslam::controllers::split_standing_start(spec).map_or(spec, |(_, s)| s);
+    inner.strip_prefix("law:").map(PathBuf::from)
+}
+
+/// The inputs of a call: the given files (those that do not exist are skipped).
+pub fn inputs<P: AsRef<Path>>(files: impl IntoIterator<Item = P>) -> Inputs {
+    Inputs::new().with(files)
+}
+
+/// Checks, before the work, that the folder `target` (the argument `option`, e.g. `out =`)
+/// may be written: see [`tomslam::output::check_dir`].
+pub fn check_folder(option: &str, target: &Path, inputs: &Inputs) -> Result<(), Failure> {
+    tomslam::output::check_dir(option, target, inputs).map_err(|e| failure(option, &e))
+}
+
+/// Checks, before the work, that the single file `path` (the argument `option`, e.g.
+/// `mcap =`) may be written: see [`tomslam::output::check_file`].
+pub fn check_file(option: &str, path: &Path, inputs: &Inputs) -> Result<(), Failure> {
+    tomslam::output::check_file(option, path, inputs).map_err(|e| failure(option, &e))
+}
+
+/// Writes the folder `target` (the argument `option`) with `write(staging_dir)`, which
+/// returns the files it wrote; returns their final paths. The folder is checked again against
+/// `inputs` when it is prepared and when it is committed.
+pub fn write_folder<F>(
+    option: &str,
+    target: &Path,
+    inputs: &Inputs,
+    write: F,
+) -> Result<Vec<PathBuf>, Failure>
 where
     F: FnOnce(&Path) -> Result<Vec<PathBuf>, Failure>,
 {
-    let out = OutDir::new("out =", target, &Inputs::new()).map_err(|e| failure(&e))?;
+    let out = OutDir::new(option, target, inputs).map_err(|e| failure(option, &e))?;
     let files = write(out.path())?;
     let files: Vec<PathBuf> = files.iter().map(|f| out.final_path(f)).collect();
-    out.commit().map_err(|e| failure(&e))?;
+    out.commit().map_err(|e| failure(option, &e))?;
     Ok(files)
 }
 
@@ -33,7 +83,6 @@ pub fn read_back(folder: &Path, name: &str) -> Result<String, Failure> {
 }
 
 /// `json.loads(text)`.
-pub fn json_loads(py: pyo3::Python<'_>, text: String) -> pyo3::PyResult<pyo3::Py<pyo3::PyAny>> {
-    use pyo3::types::PyAnyMethods;
+pub fn json_loads(py: Python<'_>, text: String) -> PyResult<Py<PyAny>> {
     Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
 }

@@ -123,7 +123,7 @@ impl PyPlan {
     fn save(&self, py: Python<'_>, out: PathBuf) -> PyResult<Vec<PathBuf>> {
         let planned = &self.planned;
         Ok(crate::detached(py, || {
-            crate::outdir::write_folder(&out, |dir| {
+            crate::outdir::write_folder("out =", &out, &tomslam::output::Inputs::new(), |dir| {
                 use tomslam::report::write_atomic;
                 let csv = dir.join("plan.csv");
                 let bytes = planned

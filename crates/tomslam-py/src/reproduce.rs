@@ -27,6 +27,7 @@ fn reproduce(
     quick: bool,
     runs: Option<usize>,
 ) -> PyResult<Py<PyAny>> {
+    let inputs = crate::outdir::inputs(crate::outdir::scenario_file(scenario));
     let scenario = scenario_arg_or(scenario, Scenario::paper)?;
     let mut config = if quick {
         ReproduceConfig::quick(&scenario, seed)
@@ -43,9 +44,10 @@ fn reproduce(
         }
         config.runs = n;
     }
+    crate::outdir::check_folder("out =", &out, &inputs)?;
     let text = crate::detached(py, || {
         let (results, artefacts) = run_reproduce(&scenario, &config, &tomslam::progress::Silent)?;
-        crate::outdir::write_folder(&out, |dir| {
+        crate::outdir::write_folder("out =", &out, &inputs, |dir| {
             Ok(tomslam::report::reproduction::write_report(
                 &scenario, &results, &artefacts, dir,
             )?)

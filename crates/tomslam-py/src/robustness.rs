@@ -78,6 +78,7 @@ fn robustness(
     planner: bool,
     standing_start: usize,
 ) -> PyResult<Py<PyAny>> {
+    let inputs = crate::outdir::inputs(crate::outdir::scenario_file(scenario));
     let scenario = scenario_arg_or(scenario, Scenario::paper)?;
     if !(1..=10_000).contains(&runs) {
         return Err(
@@ -141,9 +142,10 @@ fn robustness(
         planner,
         standing_start,
     };
+    crate::outdir::check_folder("out =", &out, &inputs)?;
     let text = crate::detached(py, || {
         let result = run_robustness(&scenario, &config, &tomslam::progress::Silent)?;
-        crate::outdir::write_folder(&out, |dir| {
+        crate::outdir::write_folder("out =", &out, &inputs, |dir| {
             Ok(tomslam::report::robustness::write_robustness(&result, dir)?)
         })?;
         crate::outdir::read_back(&out, "robustness.json")

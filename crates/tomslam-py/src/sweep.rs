@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde::de::DeserializeOwned;
 use std::path::{Path, PathBuf};
+use tomslam::output::Inputs;
 use tomslam::sweep::{RunKey, RunRecord, SweepError, SweepManifest, SweepSpec, merge, run_one};
 
 impl From<SweepError> for Failure {
@@ -27,10 +28,12 @@ impl From<SweepError> for Failure {
     }
 }
 
-/// A sweep spec as self-contained text and the folder its relative files are found in.
+/// A sweep spec as self-contained text, the folder its relative files are found in and the
+/// spec file it was read from (none for text).
 struct Source {
     text: String,
     base_dir: PathBuf,
+    file: Option<PathBuf>,
 }
 
 /// Quotes `s` as a TOML basic string.
@@ -53,6 +56,7 @@ fn source(spec: &Bound<'_, PyAny>, base_dir: Option<PathBuf>) -> PyResult<Source
         return Ok(Source {
             text,
             base_dir: absolute(&base),
+            file: None,
         });
     }
     let path: PathBuf = spec.extract().map_err(|_| {
@@ -76,6 +80,7 @@ fn source(spec: &Bound<'_, PyAny>, base_dir: Option<PathBuf>) -> PyResult<Source
     Ok(Source {
         text,
         base_dir: absolute(&base_dir.unwrap_or_else(|| parent.to_path_buf())),
+        file: Some(path),
     })
 }
 
@@ -83,6 +88,18 @@ impl Source {
     fn parse(&self) -> Result<SweepSpec, Failure> {
         Ok(SweepSpec::from_toml_str(&self.text, &self.base_dir)?)
     }
+}
+
+/// The inputs of a sweep, as `tomslam sweep` checks its `--out` against them: the spec file
+/// (if the spec was given as a path) and the scenario and law files it names.
+fn sweep_inputs(source: &Source, spec: &SweepSpec) -> Inputs {
+    crate::outdir::inputs(
+        source
+            .file
+            .iter()
+            .map(PathBuf::as_path)
+            .chain(spec.input_files().iter().map(PathBuf::as_path)),
+    )
 }
 
 /// Deserialises `obj` into `T`, naming the entry that does not fit.
@@ -160,10 +177,30 @@ fn sweep_run_one<'py>(
     to_python(py, &record)
 }
 
+/// Checks, before any run, that the sweep may write its merged result into the folder `out`,
+/// as `tomslam sweep SPEC --out DIR` checks it: the folder must be new, empty or an earlier
+/// tomslam output holding only the files it wrote, and must not be or hold the spec file or a
+/// scenario or law file it names. `spec` and `base_dir` as for `sweep_source`. Raises
+/// `TomslamError` naming `out` (`.field` is `"out"`); returns None.
+#[pyfunction]
+#[pyo3(signature = (spec, out, *, base_dir=None))]
+fn sweep_check_out(
+    spec: &Bound<'_, PyAny>,
+    out: PathBuf,
+    base_dir: Option<PathBuf>,
+) -> PyResult<()> {
+    let source = source(spec, base_dir)?;
+    let parsed = source.parse()?;
+    crate::outdir::check_folder("out =", &out, &sweep_inputs(&source, &parsed))?;
+    Ok(())
+}
+
 /// Merges run records (in any order; every run exactly once, all of this sweep) into the
 /// sweep's result and, with `out`, writes the folder `tomslam sweep` writes (`runs.csv`,
 /// `runs.json`, `summary.csv`, `summary.md`, `sweep.png`, `sweep.svg`: the same bytes). The
-/// folder must be new, empty or an earlier tomslam output holding only the files it wrote.
+/// folder must be new, empty or an earlier tomslam output holding only the files it wrote;
+/// with a spec, it must not be or hold the spec file or a file the spec names. It is checked
+/// before the records are merged.
 ///
 /// `manifest_or_spec`: a manifest dict (`sweep_manifest`) or a spec as for `sweep_source`.
 /// Returns `{"manifest", "records" (in run order), "summary" (one row per variant ×
@@ -178,19 +215,25 @@ fn sweep_merge<'py>(
     out: Option<PathBuf>,
     base_dir: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let manifest: SweepManifest = if manifest_or_spec.is_instance_of::<PyDict>() {
-        from_object(manifest_or_spec, "sweep manifest")?
+    let (manifest, inputs): (SweepManifest, Inputs) = if manifest_or_spec.is_instance_of::<PyDict>()
+    {
+        (
+            from_object(manifest_or_spec, "sweep manifest")?,
+            Inputs::new(),
+        )
     } else {
-        source(manifest_or_spec, base_dir)?
-            .parse()?
-            .manifest()
-            .clone()
+        let source = source(manifest_or_spec, base_dir)?;
+        let spec = source.parse()?;
+        (spec.manifest().clone(), sweep_inputs(&source, &spec))
     };
+    if let Some(out) = &out {
+        crate::outdir::check_folder("out =", out, &inputs)?;
+    }
     let records: Vec<RunRecord> = from_object(records, "run records")?;
     let (merged, files) = crate::detached(py, || {
         let merged = merge(&manifest, records)?;
         let files = match &out {
-            Some(out) => Some(crate::outdir::write_folder(out, |dir| {
+            Some(out) => Some(crate::outdir::write_folder("out =", out, &inputs, |dir| {
                 Ok(merged.write(dir)?)
             })?),
             None => None,
@@ -209,5 +252,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_manifest, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_runs, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_run_one, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_check_out, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_merge, m)?)
 }

@@ -28,6 +28,7 @@ __all__ = [
     "robustness",
     "simulate",
     "solve",
+    "sweep_check_out",
     "sweep_manifest",
     "sweep_merge",
     "sweep_run_one",
@@ -342,6 +343,12 @@ def sweep_run_one(
     spec: _SweepSpecLike, key: Mapping[str, Any], base_dir: Optional[_PathLike] = None
 ) -> Dict[str, Any]:
     """Runs one run of the sweep (GIL released) and returns its record."""
+
+def sweep_check_out(
+    spec: _SweepSpecLike, out: _PathLike, *, base_dir: Optional[_PathLike] = None
+) -> None:
+    """Checks, before any run, that the merged result may be written into ``out`` (as
+    ``tomslam sweep`` checks ``--out``); raises ``TomslamError`` naming ``out``."""
 
 def sweep_merge(
     manifest_or_spec: Union[Mapping[str, Any], _SweepSpecLike],

@@ -50,10 +50,15 @@ def sweep(
     (The ``tomslam`` package must be installed in the workers' Python environment.)
     """
     text, base = _native.sweep_source(spec, base_dir)
+    if out is not None:
+        # As `tomslam sweep` checks --out: before any run, against the spec and its files.
+        _native.sweep_check_out(spec, out, base_dir=base_dir)
     keys: List[Dict[str, Any]] = _native.sweep_runs(text, base)
     if client is None:
         records = [_native.sweep_run_one(text, k, base) for k in keys]
     else:
         futures = client.map(run_key, keys, spec=text, base_dir=str(base))
         records = client.gather(futures)
-    return _native.sweep_merge(_native.sweep_manifest(text, base), list(records), out)
+    if out is None:
+        return _native.sweep_merge(_native.sweep_manifest(text, base), list(records))
+    return _native.sweep_merge(spec, list(records), out, base_dir=base_dir)
