@@ -62,8 +62,8 @@ const MISSING_SHOWN: usize = 5;
 /// given twice, [`SweepError::Incomplete`] naming missing runs.
 pub fn merge(manifest: &SweepManifest, records: Vec<RunRecord>) -> Result<Merged, SweepError> {
     manifest.check()?;
-    let runs = manifest.runs();
-    let mut slots: Vec<Option<RunRecord>> = vec![None; runs.len()];
+    let total = manifest.len();
+    let mut slots: Vec<Option<RunRecord>> = vec![None; total];
     for r in records {
         if r.fingerprint != manifest.fingerprint {
             return Err(SweepError::ForeignRecord {
@@ -84,20 +84,23 @@ pub fn merge(manifest: &SweepManifest, records: Vec<RunRecord>) -> Result<Merged
         }
         slots[i] = Some(r);
     }
-    let missing: Vec<String> = slots
-        .iter()
-        .zip(&runs)
-        .filter(|(s, _)| s.is_none())
-        .map(|(_, k)| format!("{k} (run id {})", k.run_id()))
-        .collect();
+    let missing: Vec<usize> = (0..total).filter(|&i| slots[i].is_none()).collect();
     if !missing.is_empty() {
-        let mut examples = missing[..missing.len().min(MISSING_SHOWN)].join("; ");
+        let mut examples = missing
+            .iter()
+            .take(MISSING_SHOWN)
+            .map(|&i| {
+                let k = manifest.run(i);
+                format!("{k} (run id {})", k.run_id())
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
         if missing.len() > MISSING_SHOWN {
             examples.push_str("; …");
         }
         return Err(SweepError::Incomplete {
             count: missing.len(),
-            total: runs.len(),
+            total,
             examples,
         });
     }
@@ -114,7 +117,7 @@ fn summarise(manifest: &SweepManifest, records: &[RunRecord]) -> Vec<SummaryRow>
     let per_variant = manifest.controllers.len() * manifest.seeds.len();
     let seeds = manifest.seeds.len();
     let mut rows = Vec::new();
-    for (v, (scenario, params)) in manifest.variants().into_iter().enumerate() {
+    for (v, (scenario, params)) in manifest.variants().enumerate() {
         for (c, controller) in manifest.controllers.iter().enumerate() {
             let start = v * per_variant + c * seeds;
             let group = &records[start..start + seeds];
@@ -309,7 +312,6 @@ impl Merged {
         let nc = m.controllers.len();
         let variants: Vec<String> = m
             .variants()
-            .iter()
             .map(|(s, params)| {
                 // With one scenario its name says nothing; the assignment is the variant.
                 let mut parts: Vec<String> = if m.scenarios.len() > 1 || params.is_empty() {

@@ -49,7 +49,8 @@ use crate::scenario::ScenarioError;
 pub const MAX_RUNS: usize = 100_000;
 
 /// Largest number of scenario variants (scenarios × grid assignments) a sweep may have: each
-/// is validated, and kept, when the spec is read.
+/// is validated when the spec is read (one at a time; none is kept, a run makes its variant
+/// again from its index).
 pub const MAX_VARIANTS: usize = 1_000;
 
 /// Why a sweep cannot be read, run or merged.

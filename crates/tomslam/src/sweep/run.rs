@@ -1,11 +1,14 @@
 //! Running sweep runs: one at a time ([`run_one`], for an engine that schedules runs) or many
 //! in parallel ([`run_many`], for a shard).
 
+use super::spec::Variant;
 use super::{RunKey, SweepError, SweepSpec};
 use crate::mission::{MissionError, Outcome, RunOptions, run_mission};
 use crate::progress::Progress;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::sync::OnceLock;
 
 /// The result of one run: its key and the mission's summary numbers.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -55,6 +58,12 @@ pub struct RunRecord {
 /// result of the run's inputs (noise levels the EKF cannot represent), not a failure of the
 /// sweep: it is recorded with the outcome `filter_diverged`.
 pub fn run_one(spec: &SweepSpec, key: &RunKey) -> Result<RunRecord, SweepError> {
+    let (v, c) = locate(spec, key)?;
+    run_in(spec, &spec.variant(v)?, c, key)
+}
+
+/// The variant and controller positions of `key` in `spec`.
+fn locate(spec: &SweepSpec, key: &RunKey) -> Result<(usize, usize), SweepError> {
     let manifest = spec.manifest();
     let unknown = || SweepError::UnknownKey {
         key: key.to_string(),
@@ -68,7 +77,17 @@ pub fn run_one(spec: &SweepSpec, key: &RunKey) -> Result<RunRecord, SweepError> 
     if !manifest.seeds.contains(&key.seed) {
         return Err(unknown());
     }
-    let variant = &spec.variants[v];
+    Ok((v, c))
+}
+
+/// Runs `key` (controller `c` of `variant`, the key's variant).
+fn run_in(
+    spec: &SweepSpec,
+    variant: &Variant,
+    c: usize,
+    key: &RunKey,
+) -> Result<RunRecord, SweepError> {
+    let manifest = spec.manifest();
     let mut controller = variant.controllers[c].make();
     let log = match run_mission(
         &variant.scenario,
@@ -151,7 +170,9 @@ fn diverged(
 }
 
 /// Runs `keys` in parallel (rayon), returning the records in the order of `keys`; `progress`
-/// ticks once per finished run. The records do not depend on the number of threads.
+/// ticks once per finished run. The records do not depend on the number of threads. Each
+/// variant among the keys is made once, by the first of its runs to start, and shared by the
+/// others.
 ///
 /// # Errors
 /// The first error of [`run_one`], in key order.
@@ -161,9 +182,23 @@ pub fn run_many(
     progress: &dyn Progress,
 ) -> Result<Vec<RunRecord>, SweepError> {
     progress.stage("sweep", keys.len() as u64);
+    let variants: HashMap<usize, OnceLock<Option<Variant>>> = keys
+        .iter()
+        .filter_map(|k| spec.manifest().variant_index(k))
+        .map(|v| (v, OnceLock::new()))
+        .collect();
     keys.par_iter()
         .map(|k| {
-            let r = run_one(spec, k);
+            let r = locate(spec, k).and_then(|(v, c)| {
+                match variants
+                    .get(&v)
+                    .and_then(|cell| cell.get_or_init(|| spec.variant(v).ok()).as_ref())
+                {
+                    Some(variant) => run_in(spec, variant, c, k),
+                    // Not made: make it again for its error.
+                    None => run_in(spec, &spec.variant(v)?, c, k),
+                }
+            });
             progress.tick();
             r
         })

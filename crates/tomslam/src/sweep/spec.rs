@@ -206,18 +206,18 @@ impl SweepManifest {
         Ok(())
     }
 
-    /// Run `i` of [`SweepManifest::runs`] (`i < len()`), computed without listing the others.
+    /// Run `i` of [`SweepManifest::runs`] (`i < len()`), computed from the index alone, in
+    /// mixed radix (variant, controller, seed; the seed varying fastest).
     pub fn run(&self, i: usize) -> RunKey {
         let seeds = self.seeds.len().max(1);
         let controllers = self.controllers.len().max(1);
         let seed = self.seeds[i % seeds];
         let rest = i / seeds;
         let controller = self.controllers[rest % controllers].clone();
-        let v = rest / controllers;
-        let assignments = self.assignment_count().max(1);
+        let (scenario, params) = self.variant(rest / controllers);
         RunKey {
-            scenario: self.scenarios[v / assignments].clone(),
-            params: self.assignment(v % assignments),
+            scenario,
+            params,
             controller,
             seed,
         }
@@ -248,34 +248,38 @@ impl SweepManifest {
         params
     }
 
-    /// The variants (scenario name, assignment) in run order.
-    pub fn variants(&self) -> Vec<(String, Vec<Param>)> {
-        let assignments: Vec<Vec<Param>> = (0..self.assignment_count())
-            .map(|i| self.assignment(i))
-            .collect();
-        self.scenarios
-            .iter()
-            .flat_map(|s| assignments.iter().map(move |a| (s.clone(), a.clone())))
-            .collect()
+    /// Number of scenario variants: scenarios × grid assignments (saturating).
+    pub fn variant_count(&self) -> usize {
+        self.scenarios.len().saturating_mul(self.assignment_count())
     }
 
-    /// Every run, in the fixed order: scenario, grid assignment (first axis slowest),
-    /// controller, seed.
+    /// Variant `v` (`v < variant_count()`): its scenario name and grid assignment, computed
+    /// from the index alone (scenario slowest, then the grid axes in mixed radix, the first
+    /// axis slowest).
+    pub fn variant(&self, v: usize) -> (String, Vec<Param>) {
+        let assignments = self.assignment_count().max(1);
+        (
+            self.scenarios[v / assignments].clone(),
+            self.assignment(v % assignments),
+        )
+    }
+
+    /// The variants (scenario name, assignment) in run order, each made when it is reached:
+    /// nothing is listed in advance.
+    pub fn variants(&self) -> impl ExactSizeIterator<Item = (String, Vec<Param>)> + '_ {
+        (0..self.variant_count()).map(|v| self.variant(v))
+    }
+
+    /// Every run's key, in the fixed order (scenario, grid assignment with the first axis
+    /// slowest, controller, seed), each made from its index by [`SweepManifest::run`] when it
+    /// is reached.
+    pub fn run_keys(&self) -> impl ExactSizeIterator<Item = RunKey> + '_ {
+        (0..self.len()).map(|i| self.run(i))
+    }
+
+    /// Every run, in the fixed order of [`SweepManifest::run_keys`], collected into a list.
     pub fn runs(&self) -> Vec<RunKey> {
-        let mut runs = Vec::with_capacity(self.len());
-        for (scenario, params) in self.variants() {
-            for controller in &self.controllers {
-                for &seed in &self.seeds {
-                    runs.push(RunKey {
-                        scenario: scenario.clone(),
-                        params: params.clone(),
-                        controller: controller.clone(),
-                        seed,
-                    });
-                }
-            }
-        }
-        runs
+        self.run_keys().collect()
     }
 
     /// The runs of one shard, in run order (computed one by one: the other shards' runs are
@@ -319,11 +323,16 @@ pub(crate) struct Variant {
 }
 
 /// A sweep spec, parsed and checked: every scenario variant validated, every controller spec
-/// parsed against every variant. Shared by reference between threads.
+/// parsed against every variant, one variant at a time. It keeps the scenarios' tables and the
+/// controller specs, not the variants: a variant is made again from its index
+/// ([`SweepManifest::variant`]) when one of its runs is made, so the spec's memory does not
+/// grow with the number of variants or runs. Shared by reference between threads.
 pub struct SweepSpec {
     manifest: SweepManifest,
-    /// In the manifest's variant order.
-    pub(crate) variants: Vec<Variant>,
+    /// The scenarios, in the manifest's order.
+    bases: Vec<ScenarioBase>,
+    /// The controller specs, in the manifest's order.
+    controllers: Vec<ControllerEntry>,
     /// The scenario and law files the spec names.
     inputs: Vec<PathBuf>,
 }
@@ -402,10 +411,30 @@ impl SweepSpec {
         self.manifest.runs()
     }
 
-    /// The checked scenario of `key`'s variant, if `key` is a run of this sweep.
-    pub fn scenario(&self, key: &RunKey) -> Option<&Scenario> {
+    /// The checked scenario of `key`'s variant, if `key` is a run of this sweep (made from the
+    /// scenario's table and the key's assignment).
+    pub fn scenario(&self, key: &RunKey) -> Option<Scenario> {
         let v = self.manifest.variant_index(key)?;
-        Some(&self.variants[v].scenario)
+        self.variant_scenario(v).ok()
+    }
+
+    /// The checked scenario of variant `v`.
+    fn variant_scenario(&self, v: usize) -> Result<Scenario, SweepError> {
+        let assignments = self.manifest.assignment_count().max(1);
+        variant_scenario(
+            &self.bases[v / assignments],
+            &self.manifest.assignment(v % assignments),
+        )
+    }
+
+    /// Variant `v` with its controllers parsed (`v < variant_count()`).
+    pub(crate) fn variant(&self, v: usize) -> Result<Variant, SweepError> {
+        let assignments = self.manifest.assignment_count().max(1);
+        make_variant(
+            &self.bases[v / assignments],
+            &self.manifest.assignment(v % assignments),
+            &self.controllers,
+        )
     }
 
     fn parse(text: &str, base: &Path, stem: Option<String>) -> Result<Self, SweepError> {
@@ -453,17 +482,17 @@ impl SweepSpec {
             controllers: file.controllers.clone(),
             seeds,
         };
-        let mut variants = Vec::with_capacity(bases.len() * assignment_count);
+        // Every variant is checked here, one at a time, and not kept.
         for b in &bases {
             for i in 0..assignment_count {
-                let params = manifest.assignment(i);
-                variants.push(make_variant(b, &params, &controllers)?);
+                make_variant(b, &manifest.assignment(i), &controllers)?;
             }
         }
         manifest.fingerprint = fingerprint(&manifest, &bases, &controllers);
         Ok(Self {
             manifest,
-            variants,
+            bases,
+            controllers,
             inputs,
         })
     }
@@ -740,12 +769,9 @@ fn set_dotted(table: &mut toml::Table, field: &str, value: toml::Value) -> Resul
     Ok(())
 }
 
-fn make_variant(
-    base: &ScenarioBase,
-    params: &[Param],
-    controllers: &[ControllerEntry],
-) -> Result<Variant, SweepError> {
-    let assignment = if params.is_empty() {
+/// The text of an assignment for messages: ` with a = 1, b = 2` (empty without a grid).
+fn assignment_text(params: &[Param]) -> String {
+    if params.is_empty() {
         String::new()
     } else {
         let parts: Vec<String> = params
@@ -753,10 +779,14 @@ fn make_variant(
             .map(|p| format!("{} = {}", p.field, p.value))
             .collect();
         format!(" with {}", parts.join(", "))
-    };
+    }
+}
+
+/// The scenario of `base` with the grid assignment `params` applied, validated.
+fn variant_scenario(base: &ScenarioBase, params: &[Param]) -> Result<Scenario, SweepError> {
     let wrap = |source| SweepError::Scenario {
         scenario: base.entry.clone(),
-        assignment: assignment.clone(),
+        assignment: assignment_text(params),
         source,
     };
     let mut table = base.table.clone();
@@ -771,7 +801,17 @@ fn make_variant(
             .map_err(|reason| invalid(format!("grid.\"{}\"", p.field), reason))?;
     }
     let text = toml::to_string(&table).map_err(|e| wrap(ScenarioError::Parse(e.to_string())))?;
-    let scenario = Scenario::from_toml_str(&text).map_err(wrap)?;
+    Scenario::from_toml_str(&text).map_err(wrap)
+}
+
+/// The variant of `base` with the grid assignment `params`: its scenario, and every
+/// controller spec parsed against it.
+fn make_variant(
+    base: &ScenarioBase,
+    params: &[Param],
+    controllers: &[ControllerEntry],
+) -> Result<Variant, SweepError> {
+    let scenario = variant_scenario(base, params)?;
     let variant = variant_label(&base.name, params);
     let controllers = controllers
         .iter()

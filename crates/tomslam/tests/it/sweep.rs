@@ -368,3 +368,32 @@ seeds = [1]
     assert_eq!(merged.records, records);
     assert!(merged.summary.iter().map(|s| s.reached).sum::<usize>() < 2);
 }
+
+#[test]
+fn variants_and_keys_are_made_from_their_index() {
+    // 2 scenarios × 3 × 2 grid values: 12 variants, each made from its index alone, in the
+    // order of the runs (scenario slowest, then the grid axes, the first axis slowest).
+    let spec = SweepSpec::from_toml_str(
+        "scenarios = [\"corridor\", \"paper\"]\ncontrollers = [\"script:fwd15*2\"]\nseeds = [1, 2]\n\
+         [grid]\n\"mission.time_limit_s\" = [100, 200, 300]\n\"robot.sigma_v_per_speed\" = [0.1, 0.12]\n",
+        Path::new("."),
+    )
+    .unwrap();
+    let m = spec.manifest();
+    assert_eq!(m.variant_count(), 12);
+    assert_eq!(m.variants().len(), 12);
+    let runs = spec.runs();
+    assert_eq!(m.run_keys().len(), runs.len());
+    assert!(m.run_keys().eq(runs.iter().cloned()));
+    for (v, (scenario, params)) in m.variants().enumerate() {
+        assert_eq!((scenario.clone(), params.clone()), m.variant(v));
+        // Two runs (seeds) per variant, its keys carrying the variant.
+        for k in &runs[2 * v..2 * v + 2] {
+            assert_eq!((&k.scenario, &k.params), (&scenario, &params));
+        }
+    }
+    assert_eq!(m.variant(7).0, "paper");
+    assert_eq!(m.variant(7).1[0].value, "100");
+    assert_eq!(m.variant(7).1[1].value, "0.12");
+    assert_eq!(spec.scenario(&runs[5]).unwrap().task.time_limit_s, 200.0);
+}
