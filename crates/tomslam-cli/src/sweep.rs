@@ -119,8 +119,9 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     Ok(())
 }
 
-/// Runs `keys`, printing their count first and, after the first run, an estimate of the
-/// time the rest will take.
+/// Runs `keys`, printing first their count and an upper bound of their simulated time (each
+/// run at most its variant's mission time limit) and, after the first run, an estimate of the
+/// wall time the rest will take.
 fn run_with_estimate(spec: &SweepSpec, keys: &[RunKey]) -> Result<Vec<RunRecord>> {
     let manifest = spec.manifest();
     let variants = manifest.scenarios.len() * manifest.assignment_count();
@@ -139,6 +140,11 @@ fn run_with_estimate(spec: &SweepSpec, keys: &[RunKey]) -> Result<Vec<RunRecord>
     let Some((first, rest)) = keys.split_first() else {
         return Ok(Vec::new());
     };
+    let bound_h = spec.simulated_time_bound_s(keys)? / 3600.0;
+    eprintln!(
+        "  simulated time at most {bound_h:.2} h ({} runs × their variant's mission time limit, mission.time_limit_s); the wall-time estimate follows after the first run",
+        keys.len()
+    );
     let t0 = std::time::Instant::now();
     let mut records = run_many(
         spec,

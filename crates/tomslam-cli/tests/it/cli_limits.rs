@@ -177,4 +177,36 @@ fn a_sweep_prints_its_run_count_and_an_estimate_first() {
         e.contains("the first run took") && e.contains("more on"),
         "{e}"
     );
+    // Before any run: the a-priori bound, 2 runs × the corridor's 6000 s limit = 3.33 h.
+    let bound = e
+        .find("simulated time at most 3.33 h (2 runs × their variant's mission time limit")
+        .unwrap_or_else(|| panic!("no a-priori bound: {e}"));
+    assert!(
+        e[bound..].contains("the wall-time estimate follows after the first run"),
+        "{e}"
+    );
+    assert!(bound < e.find("the first run took").unwrap(), "{e}");
+}
+
+#[test]
+fn a_sweep_bounds_its_simulated_time_by_each_variants_time_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("spec.toml"),
+        "scenarios = [\"corridor\"]\ncontrollers = [\"script:fwd15*2\"]\nseeds = [1, 2, 3]\n\
+         [grid]\n\"mission.time_limit_s\" = [600, 1200]\n",
+    )
+    .unwrap();
+    let o = tomslam()
+        .current_dir(dir.path())
+        .args(["sweep", "spec.toml", "--shard", "0/2", "--out", "s"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let e = String::from_utf8(o.stderr).unwrap();
+    // Shard 0/2 of 6 runs: runs 0, 2 (600 s) and 4 (1200 s): 2400 s = 0.67 h.
+    assert!(
+        e.contains("simulated time at most 0.67 h (3 runs × their variant's mission time limit"),
+        "{e}"
+    );
 }

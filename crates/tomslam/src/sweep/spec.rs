@@ -418,6 +418,34 @@ impl SweepSpec {
         self.variant_scenario(v).ok()
     }
 
+    /// An upper bound of the simulated time of the runs `keys` (s): the sum of the mission
+    /// time limits (`mission.time_limit_s`) of their variants, which no run exceeds. Each
+    /// variant's scenario is made once.
+    ///
+    /// # Errors
+    /// [`SweepError::UnknownKey`] for a key that is not a run of this sweep.
+    pub fn simulated_time_bound_s(&self, keys: &[RunKey]) -> Result<f64, SweepError> {
+        let mut limits: std::collections::HashMap<usize, f64> = std::collections::HashMap::new();
+        let mut total = 0.0;
+        for key in keys {
+            let unknown = || SweepError::UnknownKey {
+                key: key.to_string(),
+            };
+            self.manifest.index_of(key).ok_or_else(unknown)?;
+            let v = self.manifest.variant_index(key).ok_or_else(unknown)?;
+            let limit = match limits.get(&v) {
+                Some(&l) => l,
+                None => {
+                    let l = self.variant_scenario(v)?.task.time_limit_s;
+                    limits.insert(v, l);
+                    l
+                }
+            };
+            total += limit;
+        }
+        Ok(total)
+    }
+
     /// The checked scenario of variant `v`.
     fn variant_scenario(&self, v: usize) -> Result<Scenario, SweepError> {
         let assignments = self.manifest.assignment_count().max(1);

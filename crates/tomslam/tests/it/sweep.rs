@@ -370,7 +370,7 @@ seeds = [1]
 }
 
 #[test]
-fn variants_and_keys_are_made_from_their_index() {
+fn variants_and_keys_are_made_from_their_index_and_bound_the_simulated_time() {
     // 2 scenarios × 3 × 2 grid values: 12 variants, each made from its index alone, in the
     // order of the runs (scenario slowest, then the grid axes, the first axis slowest).
     let spec = SweepSpec::from_toml_str(
@@ -395,5 +395,12 @@ fn variants_and_keys_are_made_from_their_index() {
     assert_eq!(m.variant(7).0, "paper");
     assert_eq!(m.variant(7).1[0].value, "100");
     assert_eq!(m.variant(7).1[1].value, "0.12");
+    // Each run's simulated time is at most its variant's time limit: 2 scenarios × 2 seeds ×
+    // 2 values × (100 + 200 + 300) s.
+    assert_eq!(spec.simulated_time_bound_s(&runs).unwrap(), 4800.0);
+    assert_eq!(spec.simulated_time_bound_s(&runs[..3]).unwrap(), 300.0);
     assert_eq!(spec.scenario(&runs[5]).unwrap().task.time_limit_s, 200.0);
+    let mut foreign = runs[0].clone();
+    foreign.seed = 99;
+    assert!(spec.simulated_time_bound_s(&[foreign]).is_err());
 }
