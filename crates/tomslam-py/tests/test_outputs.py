@@ -101,8 +101,9 @@ def test_an_output_folder_holding_a_foreign_file_is_refused_before_the_work(
         lambda: tomslam.sweep(spec, out=out),
         lambda: tomslam.sweep_check_out(spec, out),
     ]
+    foreign = r"out = .*out: the folder exists and holds files tomslam did not write \(notes\.txt\)"
     for call in calls:
-        err = refused(call, r"out = .*out: the folder exists and holds files tomslam did not write \(notes\.txt\)")
+        err = refused(call, foreign)
         assert err.field == "out"
     assert snapshot(tmp_path) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "scen.toml", "spec.toml"]

@@ -17,7 +17,8 @@ pipeline: :func:`collect`, :func:`fit` (a :class:`Model`), :func:`solve` (a
 with its report: :func:`reproduce`; the method at points around a scenario:
 :func:`robustness`. Sweeps (controllers × scenario variants × seeds):
 :func:`sweep`, serially or one task per run on a ``dask.distributed`` client, over
-:func:`sweep_runs`, :func:`sweep_run_one` and :func:`sweep_merge`. Errors raise
+:func:`sweep_runs`, :func:`sweep_run_one` and :func:`sweep_merge` (:func:`sweep_check_out`
+checks an output folder before the runs). Errors raise
 :class:`TomslamError` or a subclass with the library's message; ``err.field`` names the
 field (``"sensor.fov_deg"``) and ``err.row`` the data row where the library names one. Long
 calls release the GIL.
@@ -44,6 +45,7 @@ from ._native import (
     robustness,
     simulate,
     solve,
+    sweep_check_out,
     sweep_manifest,
     sweep_merge,
     sweep_run_one,
@@ -79,6 +81,7 @@ __all__ = [
     "simulate",
     "solve",
     "sweep",
+    "sweep_check_out",
     "sweep_manifest",
     "sweep_merge",
     "sweep_run_one",
