@@ -153,6 +153,25 @@ impl FusionGate {
         Cow::Owned(kept)
     }
 
+    /// [`FusionGate::select`] in place: keeps in `scan` the observations the filter fuses
+    /// now, in their order, and records them as fused (without allocating).
+    pub fn retain_fused(&mut self, threshold: &GateThreshold, scan: &mut Vec<Observation>) {
+        if threshold.is_open() {
+            return;
+        }
+        scan.retain(|o| self.admits(threshold, o.beacon));
+        let mark = GateMark {
+            travel_um: self.travel_um,
+            turn_urad: self.turn_urad,
+        };
+        for o in scan.iter() {
+            if self.last_fused.len() <= o.beacon {
+                self.last_fused.resize(o.beacon + 1, None);
+            }
+            self.last_fused[o.beacon] = Some(mark);
+        }
+    }
+
     /// What decides the gate's future: per beacon, the travel since its last fused
     /// observation, saturated at the threshold (`u64::MAX` for never fused), and, with a turn
     /// threshold, the turn since, saturated likewise (two entries per beacon). Two states

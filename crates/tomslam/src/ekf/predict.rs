@@ -1,5 +1,6 @@
 //! Prediction, eq. (5), touching only the robot rows and columns of `P`.
 
+use super::update::upper;
 use super::{EkfSlam, Jacobians};
 use crate::geometry::Pose2;
 use crate::world::{MotionNoise, motion_jacobians, unicycle};
@@ -15,36 +16,87 @@ impl EkfSlam {
     /// the updated pose, or with [`Jacobians::FirstEstimates`]
     /// [`first_estimates_motion_jacobian`] of the previous and the new propagated pose; `F_u`
     /// is always taken at the updated pose.
+    ///
+    /// This is [`EkfSlam::predict_steps`] with one step.
     pub fn predict(&mut self, v_m_per_s: f64, w_rad_per_s: f64, dt_s: f64, noise: &MotionNoise) {
-        let pose = self.pose();
-        let (f_at_estimate, f_u) = motion_jacobians(&pose, v_m_per_s, w_rad_per_s, dt_s);
-        let (sigma_v, sigma_w) = noise.sigmas(v_m_per_s, w_rad_per_s);
-        let sigma = Matrix2::new(sigma_v * sigma_v, 0.0, 0.0, sigma_w * sigma_w);
+        self.predict_steps(&[(v_m_per_s, w_rad_per_s, dt_s)], noise);
+    }
 
-        let new_pose = unicycle(&pose, v_m_per_s, w_rad_per_s, dt_s);
-        let f = match self.jacobians {
-            Jacobians::Standard => f_at_estimate,
-            Jacobians::FirstEstimates => {
-                first_estimates_motion_jacobian(&self.propagated_pose, &new_pose)
-            }
-        };
-        self.propagated_pose = new_pose;
-        self.x
-            .fixed_rows_mut::<3>(0)
-            .copy_from(&new_pose.to_vector());
+    /// Several prediction steps `(v, ω, dt)` in a row, the same recursion as calling
+    /// [`EkfSlam::predict`] once per step, evaluated in another order.
+    ///
+    /// Per step the mean, the Jacobians `F_k`, `F_u,k` and the robot block
+    /// `P_rr ← F_k·P_rr·F_kᵀ + F_u,k·Σ_k·F_u,kᵀ` are exactly those of [`EkfSlam::predict`]
+    /// (same expressions, same order, so `P_rr` and the mean come out bit for bit the same).
+    /// The robot–map block, `P_rm ← F_k·P_rm` per step, is linear in `P_rm`, so it is applied
+    /// once as `P_rm ← F_c·P_rm` with `F_c = F_k⋯F_1`: one `O(n)` pass over the robot rows
+    /// instead of one per step (equal to the per-step result up to rounding, about `1e-16`
+    /// relative per step).
+    pub fn predict_steps(&mut self, steps: &[(f64, f64, f64)], noise: &MotionNoise) {
+        let mut next = steps.iter().copied();
+        self.predict_steps_with(
+            steps.len(),
+            noise,
+            |_| next.next().unwrap_or((0.0, 0.0, 0.0)),
+            true,
+        );
+    }
 
-        let p_rr = self.p.fixed_view::<3, 3>(0, 0).into_owned();
-        let mut new_rr = f * p_rr * f.transpose() + f_u * sigma * f_u.transpose();
-        new_rr = 0.5 * (new_rr + new_rr.transpose());
-        self.p.fixed_view_mut::<3, 3>(0, 0).copy_from(&new_rr);
+    /// [`EkfSlam::predict_steps`] with each step's `(v, ω, dt)` chosen by `control` from the
+    /// mean pose before it (the pose [`EkfSlam::pose`] returns then), as a path-following
+    /// loop steers. With `mirror` false only the upper triangle of `P` is written (the lower
+    /// one of the robot–map block goes stale, as inside [`EkfSlam::update`]; see
+    /// [`EkfSlam::mirror_covariance`]).
+    pub(crate) fn predict_steps_with(
+        &mut self,
+        count: usize,
+        noise: &MotionNoise,
+        mut control: impl FnMut(&Pose2) -> (f64, f64, f64),
+        mirror: bool,
+    ) {
+        if count == 0 {
+            return;
+        }
+        // Read through the upper triangle: the lower one may be stale (see `mirror`).
+        let mut p_rr = Matrix3::from_fn(|a, b| upper(&self.p, a, b));
+        let mut f_c: Option<Matrix3<f64>> = None;
+        for _ in 0..count {
+            let pose = self.pose();
+            let (v_m_per_s, w_rad_per_s, dt_s) = control(&pose);
+            let (f_at_estimate, f_u) = motion_jacobians(&pose, v_m_per_s, w_rad_per_s, dt_s);
+            let (sigma_v, sigma_w) = noise.sigmas(v_m_per_s, w_rad_per_s);
+            let sigma = Matrix2::new(sigma_v * sigma_v, 0.0, 0.0, sigma_w * sigma_w);
+
+            let new_pose = unicycle(&pose, v_m_per_s, w_rad_per_s, dt_s);
+            let f = match self.jacobians {
+                Jacobians::Standard => f_at_estimate,
+                Jacobians::FirstEstimates => {
+                    first_estimates_motion_jacobian(&self.propagated_pose, &new_pose)
+                }
+            };
+            self.propagated_pose = new_pose;
+            self.x
+                .fixed_rows_mut::<3>(0)
+                .copy_from(&new_pose.to_vector());
+
+            let new_rr = f * p_rr * f.transpose() + f_u * sigma * f_u.transpose();
+            p_rr = 0.5 * (new_rr + new_rr.transpose());
+            // One step applies `F` itself (not `F·I`), so that a single step is bit for bit
+            // the textbook prediction.
+            f_c = Some(f_c.map_or(f, |c| f * c));
+        }
+        self.p.fixed_view_mut::<3, 3>(0, 0).copy_from(&p_rr);
+        let Some(f_c) = f_c else { return };
 
         let n = self.p.nrows();
         for j in 3..n {
             let col: Vector3<f64> = self.p.fixed_view::<3, 1>(0, j).into_owned();
-            let new_col = f * col;
+            let new_col = f_c * col;
             self.p.fixed_view_mut::<3, 1>(0, j).copy_from(&new_col);
-            for i in 0..3 {
-                self.p[(j, i)] = new_col[i];
+            if mirror {
+                for i in 0..3 {
+                    self.p[(j, i)] = new_col[i];
+                }
             }
         }
     }

@@ -55,6 +55,24 @@ impl EkfSlam {
         sensor: &SensorParams,
         association: Association,
     ) -> Result<ScanReport, EkfError> {
+        // During the scan only the upper triangle of P is kept current (every read below goes
+        // through `upper`); it is mirrored once at the end, also when an error stops the scan.
+        let result = self.update_upper(obs, sensor, association);
+        mirror_upper(&mut self.p);
+        result
+    }
+
+    /// [`EkfSlam::update`] without the final mirror: only the upper triangle of `P` is
+    /// current afterwards, until [`EkfSlam::mirror_covariance`]. For a caller that runs many
+    /// scans in a row (the planner's prediction) and reads `P` only at the end; every step of
+    /// the filter reads `P` through its upper triangle, so the result is bit for bit that of
+    /// [`EkfSlam::update`] once mirrored.
+    pub(crate) fn update_upper(
+        &mut self,
+        obs: &[Observation],
+        sensor: &SensorParams,
+        association: Association,
+    ) -> Result<ScanReport, EkfError> {
         for o in obs {
             if !o.range_m.is_finite() || !o.bearing_rad.is_finite() {
                 return Err(EkfError::NonFiniteMeasurement {
@@ -77,11 +95,13 @@ impl EkfSlam {
             0.0,
             sensor.sigma_bearing_rad * sensor.sigma_bearing_rad,
         );
-        // During the scan only the upper triangle of P is kept current (every read below goes
-        // through `upper`); it is mirrored once at the end, also when an error stops the scan.
-        let result = self.sequential(obs, &r, association);
+        self.sequential(obs, &r, association)
+    }
+
+    /// Copies the upper triangle of `P` onto the lower one, after
+    /// [`EkfSlam::update_upper`] or `predict_steps_with(…, false)`.
+    pub(crate) fn mirror_covariance(&mut self) {
         mirror_upper(&mut self.p);
-        result
     }
 
     /// The sequential per-observation loop of [`EkfSlam::update`].
@@ -245,7 +265,7 @@ impl EkfSlam {
         // a = P·Hᵀ (n×2), K = a·S⁻¹, c = K·S − a (zero for the optimal gain up to rounding),
         // stored column-wise so that the loops below vectorise.
         let mut scratch = std::mem::take(&mut self.scratch);
-        scratch.clear();
+        // Every entry is written before it is read: no need to clear.
         scratch.resize(6 * n, 0.0);
         let (a0, rest) = scratch.split_at_mut(n);
         let (a1, rest) = rest.split_at_mut(n);
@@ -253,11 +273,31 @@ impl EkfSlam {
         let (k1, rest) = rest.split_at_mut(n);
         let (c0, c1) = rest.split_at_mut(n);
         {
-            let p = &self.p;
+            // Row i of P's columns 0, 1, 2, l, l + 1, read through the upper triangle: for
+            // i ≥ 3 the robot entries sit at the top of column i, the landmark ones in
+            // columns l, l + 1 (i ≤ l) or in column i (i > l + 1).
+            let data = self.p.as_slice();
             let (hp, hl) = (&inn.h_p, &inn.h_l);
+            let row = |i: usize| -> [f64; 5] {
+                if i < 3 || i == l + 1 {
+                    let p = &self.p;
+                    [
+                        upper(p, i, 0),
+                        upper(p, i, 1),
+                        upper(p, i, 2),
+                        upper(p, i, l),
+                        upper(p, i, l + 1),
+                    ]
+                } else if i <= l {
+                    let c = &data[i * n..i * n + 3];
+                    [c[0], c[1], c[2], data[l * n + i], data[(l + 1) * n + i]]
+                } else {
+                    let c = &data[i * n..(i + 1) * n];
+                    [c[0], c[1], c[2], c[l], c[l + 1]]
+                }
+            };
             for i in 0..n {
-                let (p0, p1, p2) = (upper(p, i, 0), upper(p, i, 1), upper(p, i, 2));
-                let (pl0, pl1) = (upper(p, i, l), upper(p, i, l + 1));
+                let [p0, p1, p2, pl0, pl1] = row(i);
                 a0[i] = p0 * hp[(0, 0)]
                     + p1 * hp[(0, 1)]
                     + p2 * hp[(0, 2)]
@@ -285,19 +325,37 @@ impl EkfSlam {
         // Upper triangle, column by column (contiguous in column-major storage):
         // P_ij += K_i·c_j − a_i·K_j, which equals the Joseph form entry. The lower triangle is
         // mirrored once per scan by `update`.
+        // Two columns at a time, sharing the loads of K and a; every entry gets exactly the
+        // operations of the one-column loop.
         let data = self.p.as_mut_slice();
-        for jj in 0..n {
-            let (k0j, k1j, c0j, c1j) = (k0[jj], k1[jj], c0[jj], c1[jj]);
-            let col = &mut data[jj * n..jj * n + jj + 1];
-            let m = col.len();
-            for ((((pij, &k0i), &k1i), &a0i), &a1i) in col
+        let mut jj = 0;
+        while jj + 1 < n {
+            let (head, tail) = data.split_at_mut((jj + 1) * n);
+            let col_a = &mut head[jj * n..jj * n + jj + 1];
+            let col_b = &mut tail[..jj + 2];
+            let (k0a, k1a, c0a, c1a) = (k0[jj], k1[jj], c0[jj], c1[jj]);
+            let (k0b, k1b, c0b, c1b) = (k0[jj + 1], k1[jj + 1], c0[jj + 1], c1[jj + 1]);
+            let m = jj + 1;
+            for (((((pa, pb), &k0i), &k1i), &a0i), &a1i) in col_a
                 .iter_mut()
+                .zip(col_b[..m].iter_mut())
                 .zip(&k0[..m])
                 .zip(&k1[..m])
                 .zip(&a0[..m])
                 .zip(&a1[..m])
             {
-                *pij += k0i * c0j + k1i * c1j - a0i * k0j - a1i * k1j;
+                *pa += k0i * c0a + k1i * c1a - a0i * k0a - a1i * k1a;
+                *pb += k0i * c0b + k1i * c1b - a0i * k0b - a1i * k1b;
+            }
+            let i = jj + 1;
+            col_b[i] += k0[i] * c0b + k1[i] * c1b - a0[i] * k0b - a1[i] * k1b;
+            jj += 2;
+        }
+        if jj < n {
+            let (k0j, k1j, c0j, c1j) = (k0[jj], k1[jj], c0[jj], c1[jj]);
+            let col = &mut data[jj * n..jj * n + jj + 1];
+            for (i, pij) in col.iter_mut().enumerate() {
+                *pij += k0[i] * c0j + k1[i] * c1j - a0[i] * k0j - a1[i] * k1j;
             }
         }
         self.scratch = scratch;

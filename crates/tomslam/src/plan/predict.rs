@@ -102,36 +102,97 @@ pub fn detect(
 /// [`crate::sim::sensor::scan`], each with `z = h(mean pose, landmark mean)` — zero
 /// innovation, so the update leaves the mean where it is and changes only the covariance.
 pub fn predicted_scan(scenario: &Scenario, filter: &EkfSlam, prior: PriorMap) -> Vec<Observation> {
-    let pose = filter.pose();
-    let x = filter.state();
-    let labels = filter.landmark_labels();
-    // (beacon, state index or none, reference point), sorted by beacon then state order.
-    let mut candidates: Vec<(usize, Option<usize>, Point2<f64>)> = labels
-        .iter()
-        .enumerate()
-        .filter_map(|(j, b)| b.map(|b| (b, Some(j), Point2::new(x[3 + 2 * j], x[4 + 2 * j]))))
-        .collect();
-    if prior == PriorMap::Scenario {
-        for (b, &p) in scenario.world.beacons.iter().enumerate() {
-            if !labels.contains(&Some(b)) {
-                candidates.push((b, None, p));
-            }
+    let mut out = Vec::new();
+    ScanPredictor::new(scenario, prior).scan(scenario, filter, &mut out);
+    out
+}
+
+/// [`predicted_scan`] with its buffers kept between scans: the candidates in beacon order
+/// (rebuilt only when the filter maps a landmark) and a cheap conservative test that drops
+/// the candidates plainly out of range or out of the field of view before [`detect`] is
+/// asked (it only ever drops points `detect` would refuse, so the scan is the same).
+struct ScanPredictor {
+    prior: PriorMap,
+    /// `(beacon, state index or none)`, sorted by beacon then state order.
+    order: Vec<(usize, Option<usize>)>,
+    /// The landmark count `order` was built for (`None`: not built yet).
+    built_for: Option<usize>,
+    /// Squared range beyond which a point is plainly out of range.
+    far2: f64,
+    /// `cos(fov/2)` less a margin: a point whose bearing cosine is below it is plainly
+    /// outside the field of view (`None` when the field of view is the full circle).
+    cos_half_fov: Option<f64>,
+}
+
+impl ScanPredictor {
+    fn new(scenario: &Scenario, prior: PriorMap) -> Self {
+        let sensor = &scenario.sensor;
+        // Margins far above the rounding of `detect`'s norm and atan2 (about 1e-15).
+        let far = sensor.max_range_m * (1.0 + 1e-9) + 1e-9;
+        let half = 0.5 * sensor.fov_rad;
+        Self {
+            prior,
+            order: Vec::new(),
+            built_for: None,
+            far2: far * far,
+            cos_half_fov: (half < PI - 1e-6).then(|| half.cos() - 1e-9),
         }
     }
-    candidates.sort_by_key(|c| (c.0, c.1));
-    candidates
-        .into_iter()
-        .filter_map(|(beacon, _, point)| {
-            detect(&scenario.world, &scenario.sensor, &pose, point).map(|_| {
+
+    fn rebuild(&mut self, scenario: &Scenario, labels: &[Option<usize>]) {
+        self.order.clear();
+        self.order.extend(
+            labels
+                .iter()
+                .enumerate()
+                .filter_map(|(j, b)| b.map(|b| (b, Some(j)))),
+        );
+        if self.prior == PriorMap::Scenario {
+            for b in 0..scenario.world.beacons.len() {
+                if !labels.contains(&Some(b)) {
+                    self.order.push((b, None));
+                }
+            }
+        }
+        self.order.sort_unstable();
+        self.built_for = Some(labels.len());
+    }
+
+    /// The predicted scan of `filter` into `out` (cleared first).
+    fn scan(&mut self, scenario: &Scenario, filter: &EkfSlam, out: &mut Vec<Observation>) {
+        out.clear();
+        let labels = filter.landmark_labels();
+        if self.built_for != Some(labels.len()) {
+            self.rebuild(scenario, labels);
+        }
+        let pose = filter.pose();
+        let x = filter.state();
+        let (sin, cos) = pose.heading_rad.sin_cos();
+        for &(beacon, j) in &self.order {
+            let point = match j {
+                Some(j) => Point2::new(x[3 + 2 * j], x[4 + 2 * j]),
+                None => scenario.world.beacons[beacon],
+            };
+            let (dx, dy) = (point.x - pose.x_m, point.y - pose.y_m);
+            let q = dx * dx + dy * dy;
+            if q > self.far2 {
+                continue;
+            }
+            if let Some(c) = self.cos_half_fov
+                && dx * cos + dy * sin < c * q.sqrt()
+            {
+                continue;
+            }
+            if detect(&scenario.world, &scenario.sensor, &pose, point).is_some() {
                 let z = observation(&pose, &point);
-                Observation {
+                out.push(Observation {
                     beacon,
                     range_m: z[0],
                     bearing_rad: z[1],
-                }
-            })
-        })
-        .collect()
+                });
+            }
+        }
+    }
 }
 
 impl PlanState {
@@ -176,7 +237,82 @@ impl PlanState {
     ///
     /// The action is not checked against the heading; the search and the controller only
     /// predict allowed actions.
+    ///
+    /// This is [`PlanState::after_per_tick`]'s recursion evaluated with fewer passes over
+    /// `P`: the predictions between two scans are composed ([`EkfSlam::predict_steps`]:
+    /// the robot block per tick as always, the robot–map block once per scan), the lower
+    /// triangle of `P` is mirrored once per action instead of once per scan and per tick,
+    /// and the predicted scans reuse their buffers. The mean, the steering, the gate and
+    /// every observation are the same; the covariance equals the per-tick one up to rounding
+    /// (`tests/it/plan_predict.rs` holds it to 1e-12 relative).
     pub fn after(
+        &self,
+        scenario: &Scenario,
+        action: usize,
+        prior: PriorMap,
+    ) -> Result<PlanState, EkfError> {
+        let a = &scenario.actions[action];
+        let dt = scenario.robot.dt_s;
+        let every = scan_every(scenario);
+        let threshold = GateThreshold::of(&scenario.filter);
+        let mut filter = self.filter.clone();
+        let (v, w_nominal) = a.velocity();
+        let rotation = a.is_rotation();
+        let heading = self.heading;
+        let mut tick = self.tick;
+        let mut gate = self.gate.clone();
+        let mut predictor = ScanPredictor::new(scenario, prior);
+        let mut scan = Vec::new();
+        let mut left = action_ticks(scenario, action);
+        let result = loop {
+            if left == 0 {
+                break Ok(());
+            }
+            // Ticks up to the next scan (or the end of the action).
+            let k = (every - tick % every).min(left);
+            filter.predict_steps_with(
+                k as usize,
+                &scenario.robot.noise,
+                |pose| {
+                    let w = if rotation {
+                        w_nominal
+                    } else {
+                        steer(scenario, pose, heading)
+                    };
+                    gate.advance(&threshold, v, w, dt);
+                    (v, w, dt)
+                },
+                false,
+            );
+            tick += k;
+            left -= k;
+            if tick.is_multiple_of(every) {
+                predictor.scan(scenario, &filter, &mut scan);
+                gate.retain_fused(&threshold, &mut scan);
+                if let Err(e) = filter.update_upper(&scan, &scenario.sensor, scenario.association) {
+                    break Err(e);
+                }
+            }
+        };
+        filter.mirror_covariance();
+        result?;
+        let d_m = self.d_m + a.delta_d_m();
+        let heading = a.heading_after(self.heading);
+        filter.set_pose(nominal_pose(scenario, d_m, heading));
+        Ok(PlanState {
+            filter,
+            d_m,
+            heading,
+            tick,
+            gate,
+        })
+    }
+
+    /// [`PlanState::after`] as the plain per-tick recursion: per tick one
+    /// [`EkfSlam::predict`], per scan one [`predicted_scan`], [`FusionGate::select`] and
+    /// [`EkfSlam::update`]. [`PlanState::after`] computes the same; this is its reference in
+    /// the tests and the benchmarks.
+    pub fn after_per_tick(
         &self,
         scenario: &Scenario,
         action: usize,
