@@ -1,4 +1,5 @@
-//! `tomslam bench`: speed of the EKF and of a whole default mission.
+//! `tomslam bench`: speed of the EKF, of the planner's prediction and of a whole default
+//! mission.
 
 use anyhow::Result;
 use clap::Args;
@@ -6,6 +7,7 @@ use std::time::Instant;
 use tomslam::control::Hysteresis;
 use tomslam::ekf::EkfSlam;
 use tomslam::mission::{RunOptions, run_mission};
+use tomslam::plan::{PlanState, PriorMap};
 use tomslam::scenario::Scenario;
 use tomslam::sim::{TrueRobot, scan};
 
@@ -59,6 +61,29 @@ fn time_mission(
     Ok((median(times), sim_time))
 }
 
+/// Median wall time (µs) of one predicted `fwd15` action (15 s) from halfway down the
+/// corridor (six `fwd15` from the start, prior map), with [`PlanState::after`] and with the
+/// plain per-tick recursion [`PlanState::after_per_tick`], alternating; and the state size.
+fn time_prediction(scenario: &Scenario, rounds: usize) -> Result<(f64, f64, usize)> {
+    let fwd15 = scenario
+        .action_index("fwd15")
+        .ok_or_else(|| anyhow::anyhow!("scenario {} has no fwd15", scenario.name))?;
+    let mut mid = PlanState::start(scenario)?;
+    for _ in 0..6 {
+        mid = mid.after(scenario, fwd15, PriorMap::Scenario)?;
+    }
+    let (mut fast, mut plain) = (Vec::new(), Vec::new());
+    for _ in 0..rounds {
+        let t0 = Instant::now();
+        std::hint::black_box(mid.after(scenario, fwd15, PriorMap::Scenario)?);
+        fast.push(t0.elapsed().as_secs_f64() * 1e6);
+        let t0 = Instant::now();
+        std::hint::black_box(mid.after_per_tick(scenario, fwd15, PriorMap::Scenario)?);
+        plain.push(t0.elapsed().as_secs_f64() * 1e6);
+    }
+    Ok((median(fast), median(plain), mid.filter.covariance().nrows()))
+}
+
 /// Runs `tomslam bench`.
 pub fn run(args: &BenchArgs) -> Result<()> {
     if let Some(BenchWhat::Solve) = args.what {
@@ -92,6 +117,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         per_scan,
         ekf.landmark_count()
     );
+    for scenario in [Scenario::paper(), Scenario::corridor()] {
+        let (fast, plain, n) = time_prediction(&scenario, 400)?;
+        say!(
+            "planner prediction on {}: {fast:.0} µs per predicted 15 s action from midway (state of {n}; the per-tick recursion {plain:.0} µs, {:.2}× slower)",
+            scenario.name,
+            plain / fast
+        );
+    }
     let repeat = args.repeat.max(1);
     let (wall, sim_time) = time_mission(&scenario, repeat, || {
         Ok(Box::new(Hysteresis::paper(&scenario.actions)?))

@@ -1,10 +1,22 @@
-//! The covariance planner: one predicted action from the corridor start (prior map), and the
-//! open-loop plan from the start with the default budget.
+//! The covariance planner: one predicted action from the corridor start (prior map), one
+//! from halfway down the corridor on `corridor` and on `paper` (with the plain per-tick
+//! recursion beside it), and the open-loop plan from the start with the default budget.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tomslam::plan::{PlanOptions, PlanState, PriorMap, plan};
 use tomslam::scenario::Scenario;
+
+/// Six `fwd15` actions (13.5 m) from the start: halfway down the corridor, about a dozen
+/// landmarks mapped.
+fn midway(s: &Scenario, start: &PlanState) -> PlanState {
+    let fwd15 = s.action_index("fwd15").expect("fwd15");
+    let mut mid = start.clone();
+    for _ in 0..6 {
+        mid = mid.after(s, fwd15, PriorMap::Scenario).expect("predict");
+    }
+    mid
+}
 
 fn bench(c: &mut Criterion) {
     let s = Scenario::corridor();
@@ -14,13 +26,18 @@ fn bench(c: &mut Criterion) {
     g.bench_function("predict_fwd15_from_start", |b| {
         b.iter(|| black_box(&start).after(&s, fwd15, PriorMap::Scenario))
     });
-    // Halfway down the corridor, with about a dozen landmarks mapped.
-    let mut mid = start.clone();
-    for _ in 0..6 {
-        mid = mid.after(&s, fwd15, PriorMap::Scenario).expect("predict");
-    }
+    let mid = midway(&s, &start);
     g.bench_function("predict_fwd15_midway", |b| {
         b.iter(|| black_box(&mid).after(&s, fwd15, PriorMap::Scenario))
+    });
+    let paper = Scenario::paper();
+    let paper_mid = midway(&paper, &PlanState::start(&paper).expect("start state"));
+    let paper_fwd15 = paper.action_index("fwd15").expect("fwd15");
+    g.bench_function("paper_predict_fwd15_midway", |b| {
+        b.iter(|| black_box(&paper_mid).after(&paper, paper_fwd15, PriorMap::Scenario))
+    });
+    g.bench_function("paper_predict_fwd15_midway_per_tick", |b| {
+        b.iter(|| black_box(&paper_mid).after_per_tick(&paper, paper_fwd15, PriorMap::Scenario))
     });
     g.sample_size(10);
     let options = PlanOptions {

@@ -324,36 +324,13 @@ impl EkfSlam {
 
         // Upper triangle, column by column (contiguous in column-major storage):
         // P_ij += K_i·c_j − a_i·K_j, which equals the Joseph form entry. The lower triangle is
-        // mirrored once per scan by `update`.
-        // Two columns at a time, sharing the loads of K and a; every entry gets exactly the
-        // operations of the one-column loop.
+        // mirrored once per scan by `update` (once per action by the planner).
         let data = self.p.as_mut_slice();
-        let mut jj = 0;
-        while jj + 1 < n {
-            let (head, tail) = data.split_at_mut((jj + 1) * n);
-            let col_a = &mut head[jj * n..jj * n + jj + 1];
-            let col_b = &mut tail[..jj + 2];
-            let (k0a, k1a, c0a, c1a) = (k0[jj], k1[jj], c0[jj], c1[jj]);
-            let (k0b, k1b, c0b, c1b) = (k0[jj + 1], k1[jj + 1], c0[jj + 1], c1[jj + 1]);
-            let m = jj + 1;
-            for (((((pa, pb), &k0i), &k1i), &a0i), &a1i) in col_a
-                .iter_mut()
-                .zip(col_b[..m].iter_mut())
-                .zip(&k0[..m])
-                .zip(&k1[..m])
-                .zip(&a0[..m])
-                .zip(&a1[..m])
-            {
-                *pa += k0i * c0a + k1i * c1a - a0i * k0a - a1i * k1a;
-                *pb += k0i * c0b + k1i * c1b - a0i * k0b - a1i * k1b;
-            }
-            let i = jj + 1;
-            col_b[i] += k0[i] * c0b + k1[i] * c1b - a0[i] * k0b - a1[i] * k1b;
-            jj += 2;
-        }
-        if jj < n {
+        for jj in 0..n {
             let (k0j, k1j, c0j, c1j) = (k0[jj], k1[jj], c0[jj], c1[jj]);
-            let col = &mut data[jj * n..jj * n + jj + 1];
+            let m = jj + 1;
+            let col = &mut data[jj * n..jj * n + m];
+            let (k0, k1, a0, a1) = (&k0[..m], &k1[..m], &a0[..m], &a1[..m]);
             for (i, pij) in col.iter_mut().enumerate() {
                 *pij += k0[i] * c0j + k1[i] * c1j - a0[i] * k0j - a1[i] * k1j;
             }
