@@ -11,7 +11,16 @@ use std::f64::consts::PI;
 /// difference taken across the ±π seam is small rather than close to 2π.
 pub fn wrap_angle(angle_rad: f64) -> f64 {
     let two_pi = 2.0 * PI;
-    let mut a = (angle_rad + PI).rem_euclid(two_pi) - PI;
+    let t = angle_rad + PI;
+    // `rem_euclid` returns `t` itself for `t` in [0, 2π) (the remainder is exact); skipping
+    // it there (the common case, an angle already wrapped) gives the same bits without the
+    // cost of `fmod`.
+    let r = if (0.0..two_pi).contains(&t) {
+        t
+    } else {
+        t.rem_euclid(two_pi)
+    };
+    let mut a = r - PI;
     // `rem_euclid` can round up to exactly 2π for tiny negative inputs.
     if a >= PI {
         a -= two_pi;

@@ -328,11 +328,16 @@ impl EkfSlam {
         let data = self.p.as_mut_slice();
         for jj in 0..n {
             let (k0j, k1j, c0j, c1j) = (k0[jj], k1[jj], c0[jj], c1[jj]);
-            let m = jj + 1;
-            let col = &mut data[jj * n..jj * n + m];
-            let (k0, k1, a0, a1) = (&k0[..m], &k1[..m], &a0[..m], &a1[..m]);
-            for (i, pij) in col.iter_mut().enumerate() {
-                *pij += k0[i] * c0j + k1[i] * c1j - a0[i] * k0j - a1[i] * k1j;
+            let col = &mut data[jj * n..jj * n + jj + 1];
+            let m = col.len();
+            for ((((pij, &k0i), &k1i), &a0i), &a1i) in col
+                .iter_mut()
+                .zip(&k0[..m])
+                .zip(&k1[..m])
+                .zip(&a0[..m])
+                .zip(&a1[..m])
+            {
+                *pij += k0i * c0j + k1i * c1j - a0i * k0j - a1i * k1j;
             }
         }
         self.scratch = scratch;

@@ -7,7 +7,7 @@ use crate::ekf::{EkfError, EkfSlam};
 use crate::geometry::Pose2;
 use crate::mission::steer;
 use crate::scenario::Scenario;
-use crate::world::{Observation, SensorParams, World, observation};
+use crate::world::{Observation, SensorParams, World};
 use nalgebra::{Matrix3, Point2};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -183,12 +183,14 @@ impl ScanPredictor {
             {
                 continue;
             }
-            if detect(&scenario.world, &scenario.sensor, &pose, point).is_some() {
-                let z = observation(&pose, &point);
+            if let Some((_, bearing_rad)) = detect(&scenario.world, &scenario.sensor, &pose, point)
+            {
+                // `z = h(pose, point)`: `detect`'s bearing is `h`'s, the same expression on the
+                // same numbers; `h`'s range is the `hypot` of the same difference.
                 out.push(Observation {
                     beacon,
-                    range_m: z[0],
-                    bearing_rad: z[1],
+                    range_m: dx.hypot(dy),
+                    bearing_rad,
                 });
             }
         }
