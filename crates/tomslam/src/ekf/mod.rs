@@ -4,7 +4,9 @@
 //! covariance `P` (eq. 4), stored as dynamic `DVector`/`DMatrix` because it grows as
 //! landmarks are mapped; the small blocks use fixed-size matrices.
 //!
-//! * [`EkfSlam::predict`](crate::ekf::EkfSlam::predict) — eq. (5), robot rows and columns only.
+//! * [`EkfSlam::predict`](crate::ekf::EkfSlam::predict) — eq. (5), robot rows and columns only;
+//!   [`EkfSlam::predict_steps`](crate::ekf::EkfSlam::predict_steps) runs several in a row with
+//!   one pass over the robot–map block.
 //! * [`EkfSlam::update`](crate::ekf::EkfSlam::update) — eqs. (6)–(7), one observation at a time, Joseph form; new
 //!   landmarks are initialised with full cross-covariances.
 //!

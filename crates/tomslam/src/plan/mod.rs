@@ -27,6 +27,17 @@
 //! The scenario's viewpoint gate ([`crate::ekf::gate`]) decides which of the predicted
 //! observations are fused, as in the closed loop; its per-beacon record is part of the state.
 //!
+//! **Evaluation order.** [`PlanState::after`] evaluates this recursion with fewer passes
+//! over `P` than one [`EkfSlam::predict`](crate::ekf::EkfSlam::predict) per tick and one
+//! [`EkfSlam::update`](crate::ekf::EkfSlam::update) per scan would take: the ticks between two
+//! scans go through [`EkfSlam::predict_steps`](crate::ekf::EkfSlam::predict_steps) (the mean
+//! and the robot block per tick, bit for bit as per tick; the robot–map block once per scan
+//! with the product of the tick Jacobians), the update keeps only the upper triangle of `P`
+//! current and it is mirrored once per action, and the predicted scans reuse their buffers.
+//! [`PlanState::after_per_tick`] is the plain per-tick form; `tests/it/plan_predict.rs`
+//! holds the two to the same mean, map and gate and the same covariance to 1e-12 relative
+//! (both Jacobian variants, with and without the gate, with beacons mapped mid-action).
+//!
 //! **Nominal mean at the nodes.** After every predicted action the robot mean is set to the
 //! path pose at arc length `s = d0 − d` (heading along the path, reversed when facing the
 //! start; [`nominal_pose`]). The mean at a decision node then depends on the node only —
@@ -87,13 +98,22 @@
 //! and answers the first action; with no plan it falls back to the allowed action with the
 //! smallest predicted next `p`, counted in a shared counter.
 
-//! # Measured (corridor, release build, two shared cores)
+//! # Measured (corridor and `paper`, release build, two shared cores)
 //!
-//! One predicted 15 s action costs 0.17–0.27 ms (prior map, 5–19 landmarks). From the start
-//! the speed-mix incumbent is 210 s (14 actions); the default budget (1500 expansions,
-//! about 0.7–0.9 s) stops at `Budget` with a proved lower bound of 195 s; the exact search
-//! proves 210 s optimal after about 8500 expansions (about 5.6 s). In closed loop the
-//! warm-started replanning takes about 0.07 s per decision. Conservative planning
+//! One predicted 15 s action (prior map) costs 110–170 µs on the corridor (state of 7–37)
+//! and 80–200 µs on `paper` (9–39), 1.3–1.5× less than the plain per-tick evaluation
+//! before it, measured alternating in one session (`tomslam bench` prints both; absolute
+//! times move with the load of the shared machine). From halfway down (six `fwd15` from
+//! the start): 150 µs on the corridor (state of 25) and 148 µs on `paper` (27), against 210
+//! and 210 µs. Of the 148 µs about 60 are the update's Joseph form over the whole upper
+//! triangle of `P` (176 observations per action, `O(n²)` each, exact and kept); the rest is
+//! the per-tick and per-observation work of the filter's own equations (steering,
+//! Jacobians, innovations, detection). From the start the speed-mix incumbent is 210 s (14
+//! actions); the default budget (1500 expansions, about 0.75 s, 1.0 s with the per-tick
+//! prediction) stops at `Budget` with a proved lower bound of 195 s; the exact search
+//! proves 210 s optimal after about 8500 expansions (about 5.6 s with the per-tick
+//! prediction). In closed loop the warm-started replanning took about 0.07 s per decision
+//! with the per-tick prediction. Conservative planning
 //! ([`PriorMap::Mapped`]) finds no plan from the start — only the two beacons seen at
 //! `t = 0` are known — and its fallback rotates in place: on this corridor only the prior
 //! map reaches the destination.
