@@ -1,5 +1,5 @@
-//! `tomslam consistency`: the time-resolved NEES of both filter variants over seeded Monte
-//! Carlo runs of the closed loop, against the 95 % χ² band.
+//! `tomslam consistency`: the time-resolved NEES of every filter variant (the ideal EKF
+//! included) over seeded Monte Carlo runs of the closed loop, against the 95 % χ² band.
 
 use crate::common::{Bar, controller_prototype, load_scenario, progress};
 use anyhow::{Result, bail};
@@ -22,7 +22,7 @@ pub struct ConsistencyArgs {
     /// runs make the share of scans in band depend on which seeds they are.
     #[arg(long, default_value_t = 200)]
     pub runs: usize,
-    /// Base seed: run i uses seed + i, the same for both variants.
+    /// Base seed: run i uses seed + i, the same for every variant.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Output folder for nees.csv, nees.json and nees.{png,svg}.
@@ -36,6 +36,11 @@ pub fn run(args: &ConsistencyArgs) -> Result<()> {
         bail!("--runs {}: give between 1 and 100000 runs", args.runs);
     }
     let scenario = load_scenario(args.scenario.as_deref())?;
+    let law = crate::common::law_file(&args.controller);
+    let out = crate::common::out_dir(
+        &args.out,
+        &crate::common::inputs(args.scenario.as_deref(), law.as_deref()),
+    )?;
     let prototype = controller_prototype(&args.controller, &scenario, false)?;
     let options = NeesOptions {
         runs: args.runs,
@@ -45,7 +50,6 @@ pub fn run(args: &ConsistencyArgs) -> Result<()> {
     let bar = Bar(progress(2 * args.runs as u64, "NEES runs"));
     let report = compare_variants(&scenario, || prototype.make(), &options, &bar)?;
     bar.0.finish_and_clear();
-    let out = crate::common::OutDir::new(&args.out)?;
     let files: Vec<PathBuf> = tomslam::report::consistency::write_consistency(&report, out.path())?
         .iter()
         .map(|f| out.final_path(f))

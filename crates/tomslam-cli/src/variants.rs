@@ -30,7 +30,7 @@ pub struct VariantsArgs {
 
 fn table(results: &[VariantResult]) -> String {
     let mut md = String::from(
-        "| variant | planner reached | planner time (s) | planner steps over δ | best hysteresis within δ | its time (s) | planner holds |\n|---|---|---|---|---|---|---|\n",
+        "| variant | planner reached | planner time (s) | planner steps over δ | best hysteresis within δ (picked on training seeds) | its time on the same seeds as the planner (s) | planner holds |\n|---|---|---|---|---|---|---|\n",
     );
     for r in results {
         let (reached, time, over) = match &r.planner {
@@ -66,12 +66,15 @@ pub fn run(args: &VariantsArgs) -> Result<()> {
         args.runs
     );
     let scenario = load_scenario(args.scenario.as_deref())?;
+    let out = crate::common::out_dir(
+        &args.out,
+        &crate::common::inputs(args.scenario.as_deref(), []),
+    )?;
     let mut config = ReproduceConfig::full(&scenario, args.seed);
     config.runs = args.runs;
     let bar = Bar(progress(1, "variants"));
     let results = evaluate_variants(&scenario, &config, &bar).context("variants failed")?;
     bar.0.finish_and_clear();
-    let out = crate::common::OutDir::new(&args.out)?;
     let dir = out.path().to_path_buf();
     let md = table(&results);
     write_atomic(

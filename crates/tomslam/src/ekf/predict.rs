@@ -15,7 +15,8 @@ impl EkfSlam {
     /// `Σ = diag(σ_v², σ_ω²)` from [`MotionNoise::sigmas`]. `F` is [`motion_jacobians`]' at
     /// the updated pose, or with [`Jacobians::FirstEstimates`]
     /// [`first_estimates_motion_jacobian`] of the previous and the new propagated pose; `F_u`
-    /// is always taken at the updated pose.
+    /// is always taken at the updated pose. The ideal EKF ([`Jacobians::Ideal`]) takes both
+    /// at the true pose before the step, when it has been given one.
     ///
     /// This is [`EkfSlam::predict_steps`] with one step.
     pub fn predict(&mut self, v_m_per_s: f64, w_rad_per_s: f64, dt_s: f64, noise: &MotionNoise) {
@@ -31,7 +32,8 @@ impl EkfSlam {
     /// The robot–map block, `P_rm ← F_k·P_rm` per step, is linear in `P_rm`, so it is applied
     /// once as `P_rm ← F_c·P_rm` with `F_c = F_k⋯F_1`: one `O(n)` pass over the robot rows
     /// instead of one per step (equal to the per-step result up to rounding, about `1e-16`
-    /// relative per step).
+    /// relative per step). The ideal EKF's true pose, when given, is used at every step, as
+    /// by repeated [`EkfSlam::predict`] calls without a new one in between.
     pub fn predict_steps(&mut self, steps: &[(f64, f64, f64)], noise: &MotionNoise) {
         let mut next = steps.iter().copied();
         self.predict_steps_with(
@@ -63,13 +65,18 @@ impl EkfSlam {
         for _ in 0..count {
             let pose = self.pose();
             let (v_m_per_s, w_rad_per_s, dt_s) = control(&pose);
-            let (f_at_estimate, f_u) = motion_jacobians(&pose, v_m_per_s, w_rad_per_s, dt_s);
+            let (f_at_estimate, f_u) = motion_jacobians(
+                &self.motion_linearisation(pose),
+                v_m_per_s,
+                w_rad_per_s,
+                dt_s,
+            );
             let (sigma_v, sigma_w) = noise.sigmas(v_m_per_s, w_rad_per_s);
             let sigma = Matrix2::new(sigma_v * sigma_v, 0.0, 0.0, sigma_w * sigma_w);
 
             let new_pose = unicycle(&pose, v_m_per_s, w_rad_per_s, dt_s);
             let f = match self.jacobians {
-                Jacobians::Standard => f_at_estimate,
+                Jacobians::Standard | Jacobians::Ideal => f_at_estimate,
                 Jacobians::FirstEstimates => {
                     first_estimates_motion_jacobian(&self.propagated_pose, &new_pose)
                 }

@@ -117,7 +117,24 @@ pub enum MissionError {
         /// The filter's error.
         source: EkfError,
     },
+    /// The filter's map grew past [`MAX_LANDMARKS`].
+    #[error(
+        "at t = {time_s:.1} s the filter's map holds {count} landmarks, more than the limit of {limit} (tomslam::mission::MAX_LANDMARKS); with nearest-neighbour association a tight sensor.gate_chi2 starts new landmarks for beacons already mapped"
+    )]
+    TooManyLandmarks {
+        /// Simulated time (s).
+        time_s: f64,
+        /// Landmarks in the state.
+        count: usize,
+        /// The limit.
+        limit: usize,
+    },
 }
+
+/// Largest number of landmarks in the filter's state: twice the most beacons a scenario may
+/// have ([`crate::scenario::MAX_BEACONS`]); only nearest-neighbour association can map a
+/// beacon more than once.
+pub const MAX_LANDMARKS: usize = 2 * crate::scenario::MAX_BEACONS;
 
 /// The six distinct entries of the symmetric `P_rr`: `[xx, xy, xφ, yy, yφ, φφ]`.
 pub fn pose_cov_entries(p: &Matrix3<f64>) -> [f64; 6] {
@@ -304,7 +321,17 @@ impl<'a> Loop<'a> {
             motion_rng,
             sensor_rng,
             robot: TrueRobot { pose: start_pose },
-            ekf: EkfSlam::with_jacobians(start_pose, Matrix3::zeros(), scenario.filter.jacobians),
+            ekf: {
+                let mut ekf = EkfSlam::with_jacobians(
+                    start_pose,
+                    Matrix3::zeros(),
+                    scenario.filter.jacobians,
+                );
+                if scenario.filter.jacobians == crate::ekf::Jacobians::Ideal {
+                    ekf.set_true_beacons(scenario.world.beacons.clone().into());
+                }
+                ekf
+            },
             tick: 0,
             scan_every: (scenario.sensor.period_s / dt).round().max(1.0) as u64,
             gate_threshold: GateThreshold::of(&scenario.filter),
@@ -332,10 +359,19 @@ impl<'a> Loop<'a> {
             &mut self.sensor_rng,
         );
         let fused = self.gate.select(&self.gate_threshold, &obs);
+        // For the ideal EKF (a simulation-only reference): the true pose at the scan.
+        self.ekf.set_true_pose(self.robot.pose);
         let report = self
             .ekf
             .update(&fused, &self.filter_sensor, s.association)
             .map_err(|source| MissionError::Filter { time_s, source })?;
+        if self.ekf.landmark_count() > MAX_LANDMARKS {
+            return Err(MissionError::TooManyLandmarks {
+                time_s,
+                count: self.ekf.landmark_count(),
+                limit: MAX_LANDMARKS,
+            });
+        }
         self.check_health()?;
         self.max_p_scan = self
             .max_p_scan
@@ -470,8 +506,11 @@ impl<'a> Loop<'a> {
             } else {
                 steer(s, &self.ekf.pose(), self.heading)
             };
+            let before = self.robot.pose;
             self.robot
                 .step(v, w, dt, &self.truth_noise, &mut self.motion_rng);
+            // For the ideal EKF: the true pose the step started from.
+            self.ekf.set_true_pose(before);
             self.ekf.predict(v, w, dt, &self.filter_noise);
             self.gate.advance(&self.gate_threshold, v, w, dt);
             self.tick += 1;

@@ -1,8 +1,9 @@
 //! The planner's fast prediction is the filter's own recursion: `EkfSlam::predict_steps`
-//! against per-tick `EkfSlam::predict`, `PlanState::after` against the plain per-tick
-//! `PlanState::after_per_tick` (standard and first-estimates Jacobians, with and without the
-//! viewpoint gate, with landmarks initialised part way through an action), and the predicted
-//! scan against the sensor's predicate applied to every candidate.
+//! against per-tick `EkfSlam::predict` (standard, first-estimates and ideal Jacobians),
+//! `PlanState::after` against the plain per-tick `PlanState::after_per_tick` (standard and
+//! first-estimates Jacobians, with and without the viewpoint gate, with landmarks initialised
+//! part way through an action), and the predicted scan against the sensor's predicate
+//! applied to every candidate.
 
 use nalgebra::{DMatrix, Matrix3, Point2};
 use tomslam::ekf::EkfSlam;
@@ -56,8 +57,14 @@ fn predict_steps_is_the_per_tick_prediction() {
     let steps: Vec<(f64, f64, f64)> = (0..12)
         .map(|k| (0.15 - 0.01 * k as f64, 0.05 * (k as f64 - 5.0), 0.1))
         .collect();
-    for jacobians in [Jacobians::Standard, Jacobians::FirstEstimates] {
-        let start = mapped_filter(jacobians);
+    for jacobians in [
+        Jacobians::Standard,
+        Jacobians::FirstEstimates,
+        Jacobians::Ideal,
+    ] {
+        let mut start = mapped_filter(jacobians);
+        // The ideal EKF linearises the motion at a true pose it is given (kept for every step).
+        start.set_true_pose(Pose2::new(0.9, 0.05, 0.25));
         for count in [1, 3, steps.len()] {
             let mut per_tick = start.clone();
             for &(v, w, dt) in &steps[..count] {
