@@ -298,16 +298,29 @@ impl PlanState {
         };
         filter.mirror_covariance();
         result?;
+        Ok(self.arrived(scenario, a, filter, tick, gate))
+    }
+
+    /// The state at the end of `a` from this one: `d` and the heading moved on, and the mean
+    /// put on the path there ([`nominal_pose`]).
+    fn arrived(
+        &self,
+        scenario: &Scenario,
+        a: &crate::action::Action,
+        mut filter: EkfSlam,
+        tick: u64,
+        gate: FusionGate,
+    ) -> PlanState {
         let d_m = self.d_m + a.delta_d_m();
         let heading = a.heading_after(self.heading);
         filter.set_pose(nominal_pose(scenario, d_m, heading));
-        Ok(PlanState {
+        PlanState {
             filter,
             d_m,
             heading,
             tick,
             gate,
-        })
+        }
     }
 
     /// [`PlanState::after`] as the plain per-tick recursion: per tick one
@@ -343,16 +356,7 @@ impl PlanState {
                 filter.update(&obs, &scenario.sensor, scenario.association)?;
             }
         }
-        let d_m = self.d_m + a.delta_d_m();
-        let heading = a.heading_after(self.heading);
-        filter.set_pose(nominal_pose(scenario, d_m, heading));
-        Ok(PlanState {
-            filter,
-            d_m,
-            heading,
-            tick,
-            gate,
-        })
+        Ok(self.arrived(scenario, a, filter, tick, gate))
     }
 }
 
