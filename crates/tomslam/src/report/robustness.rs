@@ -267,9 +267,10 @@ fn sweep_table(r: &Robustness) -> String {
     }
     let mut out = String::from(
         "\nThe fastest setting of the hysteresis sweep (speed × rotate back above × forward \
-         again at) that reached on every seed with no decision step over δ, at each point on \
-         the same seeds. It was picked on those seeds, which favours it; it does not change \
-         whether a point holds.\n\n\
+         again at) that reached on every seed with no decision step over δ, picked at each \
+         point on the sweep's own training seeds and run again on the point's seeds (the \
+         columns *reached*, *time* and *DP / it*); it does not change whether a point \
+         holds.\n\n\
          | point | settings within δ | best within δ | reached | time (s) | DP / it [95 %] |\n\
          |---|---|---|---|---|---|\n",
     );
