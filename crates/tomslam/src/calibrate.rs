@@ -37,7 +37,7 @@ use std::sync::Mutex;
 const FIN_MAX_LENGTH_M: f64 = 1.0;
 /// Cost of a candidate whose data cannot be fitted (an action without enough rows).
 const INFEASIBLE_COST: f64 = 100.0;
-/// Range of `p` over which the per-action errors are reported (the acceptance range).
+/// Range of `p` over which the per-action errors are reported (the range the calibration is judged on).
 pub const REPORT_RANGE: [f64; 2] = [0.003, 0.015];
 
 /// A simulator parameter the calibration may change.

@@ -53,7 +53,7 @@ pub struct State {
     pub d_m: f64,
 }
 
-/// Why an iterative solve stopped (STYLE.md point 3).
+/// Why an iterative solve stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Termination {
@@ -65,7 +65,7 @@ pub enum Termination {
 }
 
 /// What a solver did and why it stopped: the one report type of the certified and the paper
-/// solver (STYLE.md point 3).
+/// solver.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SolverReport {
     /// Sweeps over the grid: value iteration's Step 3 count; 1 for a label-setting pass, which

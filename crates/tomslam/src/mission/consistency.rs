@@ -1,4 +1,4 @@
-//! Filter consistency over seeded Monte Carlo runs of the closed loop (TESTING.md, EKF-SLAM):
+//! Filter consistency over seeded Monte Carlo runs of the closed loop (EKF-SLAM):
 //! the time-resolved, run-averaged normalised estimation error squared (NEES) against its χ²
 //! band.
 //!
@@ -34,7 +34,7 @@ use serde::Serialize;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 use std::collections::BTreeMap;
 
-/// Share of epochs that must lie inside the band (TESTING.md: ≥ 90 %).
+/// Share of epochs that must lie inside the band (≥ 90 %).
 pub const IN_BAND_TARGET: f64 = 0.9;
 
 /// Probability mass of the band (two-sided, 95 %).

@@ -279,7 +279,7 @@ pub struct PowerFit {
     pub termination: FitTermination,
 }
 
-/// Why a successful Levenberg–Marquardt fit stopped (STYLE.md point 3).
+/// Why a successful Levenberg–Marquardt fit stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FitTermination {

@@ -1,4 +1,4 @@
-//! The planner on scenario variants (issue: robust, not knife-edge): the corridor with its
+//! The planner on scenario variants (robust, not knife-edge): the corridor with its
 //! beacon-recess fins 10 % deeper and 10 % shallower, odometry noise ×0.8 and ×1.2 (standard
 //! deviations), no fins at all, and a corridor with a 20° bend half way. On each, the
 //! hysteresis sweep picks its best setting within `δ` on training seeds of its own, and the

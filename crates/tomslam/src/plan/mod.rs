@@ -102,7 +102,7 @@
 //!
 //! One predicted 15 s action (prior map) costs 110–170 µs on the corridor (state of 7–37)
 //! and 80–200 µs on `paper` (9–39), 1.3–1.5× less than the plain per-tick evaluation
-//! before it, measured alternating in one session (`tomslam bench` prints both; absolute
+//! before it, measured alternating in one run (`tomslam bench` prints both; absolute
 //! times move with the load of the shared machine). From halfway down (six `fwd15` from
 //! the start): 150 µs on the corridor (state of 25) and 148 µs on `paper` (27), against 210
 //! and 210 µs. Of the 148 µs about 60 are the update's Joseph form over the whole upper

@@ -1,4 +1,4 @@
-//! Invariants of the certified solution (TESTING.md, dynamic programming): the Bellman
+//! Invariants of the certified solution (dynamic programming): the Bellman
 //! operator applied once more in the test, monotonicity in `d` and `p`, and the control-law
 //! CSV round trip.
 

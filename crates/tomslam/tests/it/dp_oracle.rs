@@ -1,5 +1,5 @@
 //! Certified bracket vs the exact oracle on random small deterministic models, plus the
-//! robust max vs brute force and the invariants of TESTING.md.
+//! robust max vs brute force and the solution's invariants.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,4 +1,4 @@
-//! Statistical consistency of the filter (TESTING.md, EKF-SLAM): pose NEES over seeded Monte
+//! Statistical consistency of the filter (EKF-SLAM): pose NEES over seeded Monte
 //! Carlo runs with a power check, NIS over one run, and a characterisation of the standard
 //! EKF's over-confidence on long runs.
 
@@ -202,7 +202,7 @@ fn monte_carlo(legs: &[Leg], filter_noise: &MotionNoise) -> [Verdict; 3] {
 }
 
 #[test]
-fn bands_match_testing_md() {
+fn bands_match_the_chi2_quantiles() {
     let (lo, hi) = band(50, 3);
     assert!(
         (lo - 2.360).abs() < 1e-3 && (hi - 3.716).abs() < 1e-3,

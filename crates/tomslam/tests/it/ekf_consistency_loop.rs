@@ -1,4 +1,4 @@
-//! Time-resolved consistency of the filter in the real closed loop (TESTING.md, EKF-SLAM):
+//! Time-resolved consistency of the filter in the real closed loop (EKF-SLAM):
 //! the run-averaged NEES after every scan over `N = 50` seeded runs of `run_mission`, against
 //! the per-epoch 95 % χ² band, for the pose (3 dof), position (2), heading (1) and three
 //! landmarks (2), on three mission shapes — the default mission (the paper's heuristic), a
@@ -121,7 +121,7 @@ fn pose(v: &VariantNees) -> tomslam::mission::consistency::NeesVerdict {
 }
 
 #[test]
-fn bands_match_testing_md() {
+fn bands_match_the_chi2_quantiles() {
     for (runs, dof, low, high) in [
         (50, 3, 2.360, 3.716),
         (50, 2, 1.484, 2.591),
@@ -272,7 +272,7 @@ fn power_checks_fail_in_both_directions_on_the_default_mission() {
 /// enough there (see the module docs).
 const LONG_RUNS: usize = 200;
 
-/// The target: on the long slow exploration the first-estimates filter is in band on
+/// The target: on the long slow exploration the first-estimates filter is in band on
 /// at least 90 % of epochs for the pose, position, heading and the three landmarks, over
 /// 200 runs (seeds 1..=200, a band four times narrower than for 50 runs). Measured: pose
 /// 97.4 % (mean 3.11), position 98.5 % (2.11), heading 99.2 % (0.97).

@@ -1,4 +1,4 @@
-//! NIST StRD DanWood and fit error cases (TESTING.md).
+//! NIST StRD DanWood and fit error cases.
 
 use tomslam::model::fit::{FitError, FitRow, W0Rule, fit_model, fit_power_law, t_quantile_975};
 use tomslam::model::paper_model;

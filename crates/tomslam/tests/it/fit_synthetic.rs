@@ -1,5 +1,5 @@
 //! Synthetic recovery of the power law with noise (confidence-interval coverage), must-error
-//! cases and the log reader (TESTING.md, model fitting).
+//! cases and the log reader (model fitting).
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

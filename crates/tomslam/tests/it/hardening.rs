@@ -1,4 +1,4 @@
-//! Bad input at the library's edges (issue: hardening): the fit refuses empty data, absurd
+//! Bad input at the library's edges: the fit refuses empty data, absurd
 //! values and a zero floor; a control law is checked against the scenario; a script is never
 //! expanded; a diverging filter ends the mission with a typed error.
 

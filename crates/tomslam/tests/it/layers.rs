@@ -1,4 +1,4 @@
-//! The library's modules form layers that point one way (STYLE.md point 17): a module may use
+//! The library's modules form layers that point one way: a module may use
 //! only modules of lower layers. The order is the paper's pipeline; adding a module means
 //! adding it here, in its layer.
 

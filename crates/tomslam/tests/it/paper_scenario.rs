@@ -1,4 +1,4 @@
-//! The embedded `paper` scenario (calibrated by `tomslam calibrate`, issue 12): the paper's
+//! The embedded `paper` scenario (calibrated by `tomslam calibrate`): the paper's
 //! regime, where driving all the way forward at any fixed speed passes `δ` before the
 //! destination, and the pipeline's own collection and fit give increments close to the
 //! published model's for every drive action over `p ∈ [0.003, 0.015]`: within 20 % (the

@@ -1,4 +1,4 @@
-//! Property tests of every input parser (issue: hardening, the proptest twins of the fuzz
+//! Property tests of every input parser (hardening: the proptest twins of the fuzz
 //! targets, sweep specs included): on arbitrary text, and on valid inputs with one line or field mutated, each parser
 //! answers with a value or a typed error — it never panics, and whatever it accepts is finite.
 
