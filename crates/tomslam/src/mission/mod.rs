@@ -8,7 +8,7 @@
 use crate::action::{Action, Heading, Motion};
 use crate::control::{Controller, DecisionContext};
 use crate::ekf::gate::{FusionGate, GateThreshold};
-use crate::ekf::{EkfError, EkfSlam, LandmarkEstimate};
+use crate::ekf::{EkfError, EkfSlam, Jacobians, LandmarkEstimate};
 use crate::geometry::{Pose2, wrap_angle};
 use crate::scenario::{DistanceSource, Scenario};
 use crate::sim::{TrueRobot, scan};
@@ -327,7 +327,7 @@ impl<'a> Loop<'a> {
                     Matrix3::zeros(),
                     scenario.filter.jacobians,
                 );
-                if scenario.filter.jacobians == crate::ekf::Jacobians::Ideal {
+                if scenario.filter.jacobians == Jacobians::Ideal {
                     ekf.set_true_beacons(scenario.world.beacons.clone().into());
                 }
                 ekf
@@ -360,7 +360,9 @@ impl<'a> Loop<'a> {
         );
         let fused = self.gate.select(&self.gate_threshold, &obs);
         // For the ideal EKF (a simulation-only reference): the true pose at the scan.
-        self.ekf.set_true_pose(self.robot.pose);
+        if self.ekf.jacobians() == Jacobians::Ideal {
+            self.ekf.set_true_pose(self.robot.pose);
+        }
         let report = self
             .ekf
             .update(&fused, &self.filter_sensor, s.association)
@@ -510,7 +512,9 @@ impl<'a> Loop<'a> {
             self.robot
                 .step(v, w, dt, &self.truth_noise, &mut self.motion_rng);
             // For the ideal EKF: the true pose the step started from.
-            self.ekf.set_true_pose(before);
+            if self.ekf.jacobians() == Jacobians::Ideal {
+                self.ekf.set_true_pose(before);
+            }
             self.ekf.predict(v, w, dt, &self.filter_noise);
             self.gate.advance(&self.gate_threshold, v, w, dt);
             self.tick += 1;

@@ -151,12 +151,12 @@ fn sweep_findings(out: &mut Vec<String>, c: &[ControllerResult], sweep: &[SweepE
     out.push(match (safe, stats(c, ControllerKey::BestHysteresis)) {
         (Some(e), evaluated) => {
             let held = evaluated.map_or(String::new(), |v| {
-                let over = v.per_run(|r| r.steps_over_delta) * v.runs as f64;
-                let kept = if v.reached == v.runs && over == 0.0 {
+                let over: usize = v.summaries.iter().map(|r| r.steps_over_delta).sum();
+                let kept = if v.reached == v.runs && over == 0 {
                     "reaching on every seed within δ".to_owned()
                 } else {
                     format!(
-                        "{} of {} reached, {over:.0} decision steps over δ",
+                        "{} of {} reached, {over} decision steps over δ",
                         v.reached, v.runs
                     )
                 };
