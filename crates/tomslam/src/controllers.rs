@@ -9,6 +9,7 @@
 //! | `law:CONTROL_LAW.csv` | a DP control law written by `tomslam solve` |
 //! | `planner[:MARGIN]` | the receding-horizon covariance planner, the scenario's beacons as a prior map; the predicted `p` kept `MARGIN` below `δ` (default [`crate::plan::DEFAULT_MARGIN`], 0.0005) |
 //! | `planner-mapped[:MARGIN]` | the same planner, assuming only the beacons mapped so far |
+//! | `excursion:NEW,REVISIT,BACK,LOWER[,MARGIN]` | the excursion rule ([`crate::plan::excursion`]): `NEW` on new ground, `REVISIT` on ground already driven, turn back when the predicted next `p` passes `δ − MARGIN`, back up with `BACK` until `p ≤ LOWER · δ` |
 //! | `standing-start:N:SPEC` | `N` rotations on the spot at the start, then the controller `SPEC` ([`crate::control::StandingStart`]) |
 //!
 //! [`ControllerSpec::parse`] checks a spec against a scenario once (reading a law file, say)
@@ -18,6 +19,7 @@
 use crate::control::{ControlError, Controller, Hysteresis, LawController, Script, StandingStart};
 use crate::dp::DpError;
 use crate::dp::law::{ControlLaw, LawMismatch, Lookup};
+use crate::plan::excursion::{Excursion, ExcursionSetting};
 use crate::plan::{PlanError, PlanOptions, Planner, PriorMap};
 use crate::scenario::Scenario;
 use std::path::Path;
@@ -25,8 +27,8 @@ use std::sync::Arc;
 
 /// The spec forms, for messages.
 pub const SPEC_FORMS: &str = "hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS, \
-                              law:CONTROL_LAW.csv, planner[:MARGIN], planner-mapped[:MARGIN] \
-                              or standing-start:N:SPEC";
+                              law:CONTROL_LAW.csv, planner[:MARGIN], planner-mapped[:MARGIN], \
+                              excursion:NEW,REVISIT,BACK,LOWER[,MARGIN] or standing-start:N:SPEC";
 
 /// The prefix of a standing start, `standing-start:`.
 pub const STANDING_START: &str = "standing-start:";
@@ -106,6 +108,8 @@ pub enum ControllerSpec {
     Law(LawController),
     /// The receding-horizon covariance planner.
     Planner(Planner),
+    /// The excursion rule.
+    Excursion(Excursion),
     /// Rotations on the spot at the start, then another controller.
     StandingStart {
         /// Rotations before the inner controller takes over.
@@ -143,6 +147,7 @@ impl ControllerSpec {
             "planner" | "planner-mapped" => {
                 ControllerSpec::Planner(planner(spec, kind, rest, scenario)?)
             }
+            "excursion" => ControllerSpec::Excursion(excursion(spec, rest, scenario)?),
             "law" if !rest.is_empty() => {
                 ControllerSpec::Law(law_controller(spec, Path::new(rest), scenario, force)?)
             }
@@ -161,6 +166,7 @@ impl ControllerSpec {
             ControllerSpec::Script(s) => Box::new(s.clone()),
             ControllerSpec::Law(l) => Box::new(l.clone()),
             ControllerSpec::Planner(p) => Box::new(p.clone()),
+            ControllerSpec::Excursion(e) => Box::new(e.clone()),
             ControllerSpec::StandingStart {
                 rotations,
                 inner,
@@ -240,6 +246,40 @@ fn hysteresis(spec: &str, rest: &str, scenario: &Scenario) -> Result<Hysteresis,
             spec: spec.to_owned(),
             error,
         }
+    })
+}
+
+/// `excursion:NEW,REVISIT,BACK,LOWER[,MARGIN]`.
+fn excursion(spec: &str, rest: &str, scenario: &Scenario) -> Result<Excursion, SpecError> {
+    let syntax = |reason: &str| SpecError::Syntax {
+        spec: spec.to_owned(),
+        reason: format!(
+            "{reason}; expected excursion:NEW,REVISIT,BACK,LOWER[,MARGIN], e.g. excursion:fwd5,fwd15,back10,0.5"
+        ),
+    };
+    let parts: Vec<&str> = rest.split(',').map(str::trim).collect();
+    if !(4..=5).contains(&parts.len()) {
+        return Err(syntax("four or five fields"));
+    }
+    let number = |s: &str, what: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| syntax(&format!("{what} = `{s}` is not a number")))
+    };
+    let setting = ExcursionSetting {
+        new_ground: parts[0].to_owned(),
+        revisit: parts[1].to_owned(),
+        back: parts[2].to_owned(),
+        lower: number(parts[3], "LOWER")?,
+        margin: match parts.get(4) {
+            Some(m) => number(m, "MARGIN")?,
+            None => crate::plan::DEFAULT_MARGIN,
+        },
+    };
+    Excursion::new(Arc::new(scenario.clone()), setting).map_err(|error| SpecError::Control {
+        spec: spec.to_owned(),
+        error,
     })
 }
 

@@ -257,6 +257,7 @@ pub fn steer(scenario: &Scenario, estimate: &Pose2, heading: Heading) -> f64 {
 }
 
 /// The state of one closed-loop run between decision steps.
+#[derive(Clone)]
 struct Loop<'a> {
     scenario: &'a Scenario,
     options: &'a RunOptions,
@@ -629,4 +630,6 @@ pub fn run_mission_with_progress(
 }
 
 pub mod consistency;
+pub mod continuation;
+pub use continuation::{Continuation, ResumePoint};
 pub mod monte_carlo;

@@ -15,6 +15,7 @@ use crate::control::{
 };
 use crate::mission::MissionError;
 use crate::mission::monte_carlo::{MonteCarloStats, monte_carlo};
+use crate::plan::excursion::{Excursion, ExcursionSetting};
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 use serde::Serialize;
@@ -49,6 +50,9 @@ pub enum ControllerKey {
     /// The DP law on the fitted model after a standing start: rotations on the spot before
     /// the first drive ([`crate::control::StandingStart`]).
     DpStandingStart,
+    /// The fastest setting of the excursion-rule sweep ([`crate::plan::excursion`]) that
+    /// reached on every training seed without exceeding `δ` at a decision step.
+    BestExcursion,
 }
 
 impl ControllerKey {
@@ -71,6 +75,7 @@ impl std::fmt::Display for ControllerKey {
             ControllerKey::Planner => "planner",
             ControllerKey::DpTwoModels => "dp_two_models",
             ControllerKey::DpStandingStart => "dp_standing_start",
+            ControllerKey::BestExcursion => "best_excursion",
         })
     }
 }
@@ -111,6 +116,19 @@ pub struct SweepEntry {
     pub upper: f64,
     /// Turn forward again at this `p`.
     pub lower: f64,
+    /// Mean time over the runs that reached (s).
+    pub time_mean_s: f64,
+    /// Runs that did not reach.
+    pub failures: usize,
+    /// Share of decision steps with `p > δ`.
+    pub share_steps_over_delta: f64,
+}
+
+/// One setting of the excursion-rule sweep and what it measured on the training seeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ExcursionEntry {
+    /// The rule.
+    pub setting: ExcursionSetting,
     /// Mean time over the runs that reached (s).
     pub time_mean_s: f64,
     /// Runs that did not reach.
@@ -217,6 +235,128 @@ pub fn sweep_stage(
         });
     }
     Ok(sweep)
+}
+
+/// Fractions of `δ` down to which the excursion rules of the sweep back up.
+pub const EXCURSION_LOWER_FRACTIONS: [f64; 2] = [0.5, 0.7];
+
+/// The excursion rules of the sweep, a grid fixed by the action set alone: new ground with the
+/// slowest or the second slowest forward action; ground already driven with the same action or
+/// the fastest; backing up with the slowest, a middle or the fastest backward action; down to
+/// each of [`EXCURSION_LOWER_FRACTIONS`] of `δ`; the margin [`crate::plan::DEFAULT_MARGIN`].
+/// Empty without a forward, a backward and a rotation action.
+pub fn excursion_grid(actions: &[Action]) -> Vec<ExcursionSetting> {
+    let by_speed = |want: fn(&Motion) -> Option<f64>| {
+        let mut v: Vec<(f64, &str)> = actions
+            .iter()
+            .filter_map(|a| want(&a.motion).map(|s| (s, a.name.as_str())))
+            .collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        v.into_iter().map(|(_, n)| n.to_owned()).collect::<Vec<_>>()
+    };
+    let fwd = by_speed(|m| match m {
+        Motion::Forward { speed_m_per_s } => Some(*speed_m_per_s),
+        _ => None,
+    });
+    let back = by_speed(|m| match m {
+        Motion::Backward { speed_m_per_s } => Some(*speed_m_per_s),
+        _ => None,
+    });
+    if fwd.is_empty() || back.is_empty() || !actions.iter().any(Action::is_rotation) {
+        return Vec::new();
+    }
+    let mut news: Vec<&String> = fwd.iter().take(2).collect();
+    news.dedup();
+    let mut backs: Vec<&String> = vec![&back[0], &back[back.len() / 2], &back[back.len() - 1]];
+    backs.dedup();
+    let mut out = Vec::new();
+    for new in news {
+        let mut revisits = vec![new, &fwd[fwd.len() - 1]];
+        revisits.dedup();
+        for revisit in revisits {
+            for &b in &backs {
+                for lower in EXCURSION_LOWER_FRACTIONS {
+                    out.push(ExcursionSetting {
+                        new_ground: new.clone(),
+                        revisit: revisit.clone(),
+                        back: b.clone(),
+                        lower,
+                        margin: crate::plan::DEFAULT_MARGIN,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The excursion-rule sweep over [`excursion_grid`], `config.runs` seeds each from the
+/// training seeds [`ReproduceConfig::sweep_training_seed`], like the hysteresis sweep.
+pub fn excursion_sweep_stage(
+    scenario: &Scenario,
+    config: &ReproduceConfig,
+    progress: &dyn Progress,
+) -> Result<Vec<ExcursionEntry>, MissionError> {
+    let shared = Arc::new(scenario.clone());
+    let rules: Vec<Excursion> = excursion_grid(&scenario.actions)
+        .into_iter()
+        .filter_map(|s| Excursion::new(shared.clone(), s).ok())
+        .collect();
+    progress.stage("excursion sweep", (rules.len() * config.runs) as u64);
+    let mut out = Vec::with_capacity(rules.len());
+    for rule in rules {
+        let make = || -> Box<dyn Controller> { Box::new(rule.clone()) };
+        let stats = monte_carlo(
+            scenario,
+            make,
+            config.runs,
+            config.sweep_training_seed(),
+            progress,
+        )?;
+        out.push(ExcursionEntry {
+            setting: rule.setting().clone(),
+            time_mean_s: stats.time_mean_s,
+            failures: stats.failures,
+            share_steps_over_delta: stats.share_steps_over_delta,
+        });
+    }
+    Ok(out)
+}
+
+/// The fastest excursion rule that reached on every training seed with no decision step over
+/// `δ`.
+pub fn best_of_excursions(sweep: &[ExcursionEntry]) -> Option<&ExcursionEntry> {
+    sweep
+        .iter()
+        .filter(|e| e.failures == 0 && e.share_steps_over_delta == 0.0)
+        .min_by(|a, b| a.time_mean_s.total_cmp(&b.time_mean_s))
+}
+
+/// The best excursion rule's entry, or why there is none.
+fn excursion_entry(scenario: &Scenario, best: Option<&ExcursionEntry>) -> Candidate {
+    let key = ControllerKey::BestExcursion;
+    let Some(best) = best else {
+        return Err(Skipped {
+            key,
+            reason: "no excursion rule of the sweep reached the destination on every training seed without exceeding δ at a decision step".to_owned(),
+        });
+    };
+    let rule =
+        Excursion::new(Arc::new(scenario.clone()), best.setting.clone()).map_err(|e| Skipped {
+            key,
+            reason: e.to_string(),
+        })?;
+    let s = &best.setting;
+    Ok(ControllerEntry {
+        key,
+        description: format!(
+            "best excursion rule within δ (picked on the training seeds): {} on new ground, {} on ground driven, turn back when the predicted next p passes δ − {}, back up with {} to {} δ",
+            s.new_ground, s.revisit, s.margin, s.back, s.lower
+        ),
+        recoveries: None,
+        timing: None,
+        make: Box::new(move || Box::new(rule.clone())),
+    })
 }
 
 /// The fastest sweep setting that reached on every seed with no decision step over `δ`.
@@ -394,6 +534,8 @@ pub struct SweepChoice<'a> {
     pub best: Option<&'a SweepEntry>,
     /// [`fastest_of_sweep`].
     pub fastest: Option<&'a SweepEntry>,
+    /// [`best_of_excursions`].
+    pub excursion: Option<&'a ExcursionEntry>,
 }
 
 /// The controllers of the reproduction, in report order: the receding-horizon planner, the DP
@@ -457,6 +599,7 @@ pub fn controller_list(
         heuristic_entry(scenario),
         best_entry,
         fastest_entry,
+        excursion_entry(scenario, sweep.excursion),
         lookahead_entry(
             ControllerKey::LookaheadProgress,
             LookaheadRule::MaxProgress,

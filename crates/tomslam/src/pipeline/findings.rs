@@ -41,8 +41,35 @@ pub fn findings(
     dp_findings(&mut out, c, h, fitted, delta);
     standing_start_findings(&mut out, c, h);
     sweep_findings(&mut out, c, sweep);
+    excursion_findings(&mut out, c);
     lookahead_findings(&mut out, c);
     out
+}
+
+/// The best excursion rule against the best hysteresis within `δ` and the DP law, on the
+/// evaluation seeds.
+fn excursion_findings(out: &mut Vec<String>, c: &[ControllerResult]) {
+    let Some(e) = c.iter().find(|r| r.key == ControllerKey::BestExcursion) else {
+        return;
+    };
+    let s = &e.stats;
+    let over: usize = s.summaries.iter().map(|r| r.steps_over_delta).sum();
+    let ratio = |key: ControllerKey, what: &str| {
+        stats(c, key)
+            .filter(|o| o.reached == o.runs && s.reached > 0 && o.time_mean_s > 0.0)
+            .map(|o| format!(", {:.2} of {what}", s.time_mean_s / o.time_mean_s))
+            .unwrap_or_default()
+    };
+    out.push(format!(
+        "The excursion rule picked on the training seeds ({}): {} ({} of {} reached, {over} decision steps over δ, {:.1} rotations per run){}{}. It drives slowly on new ground and fast over ground already driven, and turns back when the filter's own one-step prediction would pass δ − margin: it uses the furthest point reached and the filter's covariance, which a p-only model cannot represent.",
+        s.controller,
+        outcome(s),
+        s.reached,
+        s.runs,
+        s.rotations_mean,
+        ratio(ControllerKey::BestHysteresis, "the best hysteresis's time"),
+        ratio(ControllerKey::Dp, "the DP law's"),
+    ));
 }
 
 /// The DP law after a standing start, against the same law without it and the heuristic.

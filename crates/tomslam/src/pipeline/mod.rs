@@ -204,6 +204,8 @@ pub struct ReproduceResults {
     pub skipped: Vec<Skipped>,
     /// The hysteresis sweep, on its training seeds.
     pub sweep: Vec<SweepEntry>,
+    /// The excursion-rule sweep ([`evaluate::excursion_grid`]), on the same training seeds.
+    pub excursion_sweep: Vec<evaluate::ExcursionEntry>,
     /// First seed of the sweep's training runs ([`ReproduceConfig::sweep_training_seed`];
     /// `runs` seeds from there).
     pub sweep_training_seed: u64,
@@ -302,11 +304,12 @@ pub fn reproduce(
         .then(|| has_law_with_floor(scenario, &data, config, LOW_FLOOR));
     let open_loop = plan::plan_stage(scenario, config);
     progress.tick();
-    let sweep = evaluate::sweep_stage(scenario, config, progress)?;
+    let (sweep, excursions) = baseline_sweeps(scenario, config, progress)?;
     let predictor = fit::model_predictor(scenario, &fitted.model);
     let best_sweep = evaluate::SweepChoice {
         best: evaluate::best_of_sweep(&sweep),
         fastest: evaluate::fastest_of_sweep(&sweep),
+        excursion: evaluate::best_of_excursions(&excursions),
     };
     let regimes = config.two_models.then(|| {
         fit::fit_regimes(scenario, &data, &fitted.model, config.w0_rule)
@@ -324,14 +327,12 @@ pub fn reproduce(
         gaps_to_plan(&mut evaluation.controllers, plan);
     }
     let best = best_dp(&evaluation.controllers).unwrap_or(ControllerKey::Dp);
-    let mut keys = vec![ControllerKey::Planner, best, ControllerKey::Heuristic];
-    if best != ControllerKey::Dp {
-        keys.push(ControllerKey::Dp);
-    }
+    let keys = recorded_keys(best);
     let recorded = record_runs(scenario, &candidates, &keys, config.seed, progress)?;
     let mut results = assemble(
         scenario, config, &data, runs, &fitted, &laws, evaluation, sweep, best,
     );
+    results.excursion_sweep = excursions;
     if let Some(r) = regimes {
         record_regimes(&mut results, r);
     }
@@ -356,6 +357,28 @@ pub fn reproduce(
             runs: recorded,
             timings,
         },
+    ))
+}
+
+/// The controllers whose runs are recorded for the figures: the planner, the best DP law, the
+/// heuristic, and the DP law on the fitted model when it is not the best.
+fn recorded_keys(best: ControllerKey) -> Vec<ControllerKey> {
+    let mut keys = vec![ControllerKey::Planner, best, ControllerKey::Heuristic];
+    if best != ControllerKey::Dp {
+        keys.push(ControllerKey::Dp);
+    }
+    keys
+}
+
+/// The hysteresis sweep and the excursion-rule sweep, on the training seeds.
+fn baseline_sweeps(
+    scenario: &Scenario,
+    config: &ReproduceConfig,
+    progress: &dyn Progress,
+) -> Result<(Vec<SweepEntry>, Vec<evaluate::ExcursionEntry>), MissionError> {
+    Ok((
+        evaluate::sweep_stage(scenario, config, progress)?,
+        evaluate::excursion_sweep_stage(scenario, config, progress)?,
     ))
 }
 
@@ -568,6 +591,7 @@ fn assemble(
         controllers: evaluation.controllers,
         skipped: evaluation.skipped,
         sweep,
+        excursion_sweep: Vec::new(),
         sweep_training_seed: config.sweep_training_seed(),
         best_dp: best,
         ratio_dp_to_heuristic: ratio,

@@ -135,9 +135,28 @@
 //! and by 5.4 % with first estimates, whose numbers are the prediction's. With a noise-free
 //! truth all three filters are the prediction; the realised trajectory's noise is what makes
 //! the loop pay, and a noise-free prediction along the nominal path cannot see it.
+//!
+//! Sampled futures do see it: a [`crate::mission::Continuation`] resumes the closed loop from a
+//! filter with fresh motion and sensor noise (the truth starting at the estimate), and over 8
+//! seeds it gives the same excursion's gain as SLAM, about 11 % (`tests/it/plan_excursion.rs`).
+//! Resetting the mean to the nominal path after every sampled action, which would keep the
+//! dominance exact, breaks it: the filter's landmark estimates have moved with the innovations,
+//! and the reset makes it over-confident (p at the destination 0.007 instead of 0.017).
+//!
+//! # A rule where the search has no plan: [`excursion`]
+//!
+//! The excursion rule drives slowly on new ground and fast over ground already driven, turns
+//! back when the filter's own one-step prediction would pass `δ − margin`, and backs up until
+//! `p` is down to a fraction of `δ`. The reproduction sweeps a grid of such rules on its
+//! training seeds and runs the best on the evaluation seeds beside the other controllers.
+//!
+//! A lookahead over such macro-actions in sampled continuations, with the DP law's value as
+//! the cost-to-go, did worse than the DP law alone: the p-only model's value function is not
+//! the SLAM's cost-to-go.
 
 pub mod controller;
 pub mod dominance;
+pub mod excursion;
 pub mod predict;
 pub mod realise;
 pub mod search;

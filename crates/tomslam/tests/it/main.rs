@@ -33,6 +33,7 @@ mod robustness;
 // The covariance planner.
 mod plan;
 mod plan_dominance;
+mod plan_excursion;
 mod plan_predict;
 mod plan_revisits;
 // Calibration of the simulator to the published model.

@@ -1,0 +1,140 @@
+//! A sampled continuation of a run: the closed loop of [`super::run_mission`] resumed from a
+//! decision step's filter, with a fresh noise seed and a true world drawn from what the
+//! filter knows, for planners that predict the filter along *noisy* futures.
+//!
+//! The noise-free prediction of [`crate::plan::PlanState::after`] runs the filter's equations
+//! with zero innovations along the nominal path. In SLAM the realised trajectory's noise moves
+//! the linearisation points, and on `paper` a turn back then earns about twice what the
+//! noise-free prediction says (see [`crate::plan`]). A [`Continuation`] samples such a future
+//! instead: the true robot starts at the filter's mean pose, the true beacons are the
+//! scenario's, and from there the truth moves with the scenario's motion noise, the sensor
+//! draws its noise, and the filter (a copy of the decision step's, same Jacobians, same
+//! viewpoint gate) runs exactly as in the closed loop — the same `Loop` code.
+
+use super::{Loop, MissionError, RunOptions};
+use crate::action::Heading;
+use crate::control::{ControlError, Controller, DecisionContext};
+use crate::ekf::gate::FusionGate;
+use crate::ekf::{EkfSlam, Jacobians};
+use crate::scenario::Scenario;
+use crate::sim::TrueRobot;
+
+/// Where a [`Continuation`] starts: a decision step of a run, as a controller sees it.
+#[derive(Clone, Debug)]
+pub struct ResumePoint<'f> {
+    /// The filter at the decision step (copied; its truth, if any, is not used).
+    pub filter: &'f EkfSlam,
+    /// The viewpoint gate's record.
+    pub gate: &'f FusionGate,
+    /// Ticks of `dt` since the mission start.
+    pub tick: u64,
+    /// Which way the robot faces.
+    pub heading: Heading,
+    /// Commanded distance to the destination (m).
+    pub d_m: f64,
+}
+
+/// One sampled future of a run from a [`ResumePoint`]: step it action by action. A clone
+/// continues with the same noise streams from where the original stands.
+#[derive(Clone)]
+pub struct Continuation<'a> {
+    run: Loop<'a>,
+}
+
+impl<'a> Continuation<'a> {
+    /// A continuation from `at` with the noise of `options.seed` (and its scales); the true
+    /// robot starts at the filter's mean pose, the true beacons are the scenario's.
+    pub fn new(scenario: &'a Scenario, options: &'a RunOptions, at: &ResumePoint<'_>) -> Self {
+        let mut run = Loop::new(scenario, options);
+        let mut ekf = at.filter.clone();
+        ekf.clear_truth();
+        if ekf.jacobians() == Jacobians::Ideal {
+            ekf.set_true_beacons(scenario.world.beacons.clone().into());
+        }
+        run.robot = TrueRobot { pose: ekf.pose() };
+        run.ekf = ekf;
+        run.gate = at.gate.clone();
+        run.tick = at.tick;
+        run.heading = at.heading;
+        run.d_commanded = at.d_m;
+        Self { run }
+    }
+
+    /// Runs `action` (an index into the scenario's actions; not checked against the heading)
+    /// to its end; `Ok(false)` if the mission's time limit passed part way through it.
+    pub fn step(&mut self, action: usize) -> Result<bool, MissionError> {
+        self.run.execute(action)
+    }
+
+    /// The error bound `p` now (the scenario's metric).
+    pub fn p(&self) -> f64 {
+        self.run
+            .scenario
+            .task
+            .metric
+            .eval(self.run.ekf.covariance())
+    }
+
+    /// Commanded distance to the destination now (m).
+    pub fn d_m(&self) -> f64 {
+        self.run.d_commanded
+    }
+
+    /// The heading now.
+    pub fn heading(&self) -> Heading {
+        self.run.heading
+    }
+
+    /// Ticks of `dt` since the mission start.
+    pub fn tick(&self) -> u64 {
+        self.run.tick
+    }
+
+    /// The filter now.
+    pub fn filter(&self) -> &EkfSlam {
+        &self.run.ekf
+    }
+
+    /// The viewpoint gate now.
+    pub fn gate(&self) -> &FusionGate {
+        &self.run.gate
+    }
+
+    /// Simulated time now (s).
+    pub fn time_s(&self) -> f64 {
+        self.run.time_s()
+    }
+
+    /// Asks `controller` for the next action at this point, as the closed loop would (the
+    /// decision-step index is `step`), and checks that the heading allows it.
+    pub fn decide(
+        &self,
+        controller: &mut dyn Controller,
+        step: usize,
+    ) -> Result<usize, ControlError> {
+        let s = self.run.scenario;
+        let ctx = DecisionContext {
+            step,
+            time_s: self.time_s(),
+            p: self.p(),
+            d_m: self.d_m(),
+            heading: self.heading(),
+            delta: s.task.delta,
+            actions: &s.actions,
+            filter: &self.run.ekf,
+            gate: &self.run.gate,
+        };
+        let a = controller.choose(&ctx)?;
+        match s.actions.get(a) {
+            Some(action) if action.allowed(ctx.heading) => Ok(a),
+            _ => Err(ControlError::NoAdmissibleAction {
+                p: ctx.p,
+                d_m: ctx.d_m,
+                heading: ctx.heading,
+                reason: format!(
+                    "the controller answered action {a}, which the heading does not allow"
+                ),
+            }),
+        }
+    }
+}

@@ -1,0 +1,234 @@
+//! The excursion rule: drive on while the predicted next `p` allows it, else turn back and
+//! back up until `p` has come down — a closed-loop rule, not a plan.
+//!
+//! A baseline for the turn-back regime (`paper`) that uses what the DP law cannot see: the
+//! filter's own one-step prediction ([`PlanState::after`]) and the furthest point reached.
+//!
+//! * Facing the destination, it drives with the *new-ground* action when the step would pass
+//!   the furthest point reached so far, and with the *revisit* action while the step ends on
+//!   ground already driven. Before each drive it predicts the step noise-free from the
+//!   filter's state; if the predicted `p` after it passes `δ − margin`, it tries the slower
+//!   forward actions in turn, and if none keeps within, it rotates to turn back. The last
+//!   step to the destination needs only `p ≤ δ`.
+//! * Facing the start, it backs up with the *backward* action while the filter's `p` is above
+//!   `lower · δ`, at most [`MAX_BACK_STEPS`] times and never past the start, then rotates.
+//!
+//! Spec `excursion:NEW,REVISIT,BACK,LOWER[,MARGIN]`, e.g. `excursion:fwd5,fwd15,back10,0.5`
+//! (margin default [`super::DEFAULT_MARGIN`]).
+
+use super::predict::{PlanState, PriorMap};
+use crate::action::{Action, Heading, Motion};
+use crate::control::{ControlError, Controller, DecisionContext};
+use crate::scenario::Scenario;
+use serde::Serialize;
+use std::sync::Arc;
+
+/// Most backward actions of one excursion.
+pub const MAX_BACK_STEPS: usize = 8;
+
+/// The numbers and action names of an excursion rule.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ExcursionSetting {
+    /// Forward action on new ground.
+    pub new_ground: String,
+    /// Forward action on ground already driven.
+    pub revisit: String,
+    /// Backward action of the excursions.
+    pub back: String,
+    /// Back up until `p ≤ lower · δ` (a fraction of `δ`, in `(0, 1)`).
+    pub lower: f64,
+    /// Turn back when the predicted next `p` passes `δ − margin`.
+    pub margin: f64,
+}
+
+impl std::fmt::Display for ExcursionSetting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "excursion:{},{},{},{},{}",
+            self.new_ground, self.revisit, self.back, self.lower, self.margin
+        )
+    }
+}
+
+/// The excursion rule as a [`Controller`] (see the module doc).
+#[derive(Clone)]
+pub struct Excursion {
+    scenario: Arc<Scenario>,
+    setting: ExcursionSetting,
+    new_ground: usize,
+    revisit: usize,
+    back: usize,
+    /// Forward actions by decreasing speed.
+    forwards: Vec<usize>,
+    rotate: usize,
+    /// Smallest `d` reached in this run (the furthest point).
+    frontier: f64,
+    /// Backward actions taken in the current excursion.
+    backed: usize,
+}
+
+fn speed(a: &Action) -> f64 {
+    match a.motion {
+        Motion::Forward { speed_m_per_s } | Motion::Backward { speed_m_per_s } => speed_m_per_s,
+        Motion::Rotate { .. } => 0.0,
+    }
+}
+
+impl Excursion {
+    /// The rule `setting` on `scenario`; the names must be a forward, a forward and a backward
+    /// action of the scenario, which must also have a rotation.
+    pub fn new(scenario: Arc<Scenario>, setting: ExcursionSetting) -> Result<Self, ControlError> {
+        let find = |name: &str, want: fn(&Action) -> bool, what: &str| {
+            let i = scenario
+                .action_index(name)
+                .ok_or_else(|| ControlError::UnknownAction {
+                    name: name.to_owned(),
+                    known: scenario
+                        .actions
+                        .iter()
+                        .map(|a| a.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                })?;
+            if want(&scenario.actions[i]) {
+                Ok(i)
+            } else {
+                Err(ControlError::NoAdmissibleAction {
+                    p: 0.0,
+                    d_m: scenario.d0_m(),
+                    heading: Heading::TowardGoal,
+                    reason: format!("`{name}` is not a {what} action"),
+                })
+            }
+        };
+        let fwd = |a: &Action| matches!(a.motion, Motion::Forward { .. });
+        let new_ground = find(&setting.new_ground, fwd, "forward")?;
+        let revisit = find(&setting.revisit, fwd, "forward")?;
+        let back = find(
+            &setting.back,
+            |a| matches!(a.motion, Motion::Backward { .. }),
+            "backward",
+        )?;
+        let rotate = scenario
+            .actions
+            .iter()
+            .position(Action::is_rotation)
+            .ok_or_else(|| ControlError::NoAdmissibleAction {
+                p: 0.0,
+                d_m: scenario.d0_m(),
+                heading: Heading::TowardGoal,
+                reason: "the excursion rule needs a rotation action".to_owned(),
+            })?;
+        let bad = |what: &str| ControlError::NoAdmissibleAction {
+            p: 0.0,
+            d_m: scenario.d0_m(),
+            heading: Heading::TowardGoal,
+            reason: what.to_owned(),
+        };
+        if !(setting.lower > 0.0 && setting.lower < 1.0) {
+            return Err(bad("the excursion rule's LOWER must be in (0, 1)"));
+        }
+        if !(setting.margin.is_finite()
+            && setting.margin >= 0.0
+            && setting.margin < scenario.task.delta)
+        {
+            return Err(bad(
+                "the excursion rule's MARGIN must be finite, at least 0 and below δ",
+            ));
+        }
+        let mut forwards: Vec<usize> = (0..scenario.actions.len())
+            .filter(|&i| fwd(&scenario.actions[i]))
+            .collect();
+        forwards
+            .sort_by(|&a, &b| speed(&scenario.actions[b]).total_cmp(&speed(&scenario.actions[a])));
+        Ok(Self {
+            scenario,
+            setting,
+            new_ground,
+            revisit,
+            back,
+            forwards,
+            rotate,
+            frontier: f64::INFINITY,
+            backed: 0,
+        })
+    }
+
+    /// The setting.
+    pub fn setting(&self) -> &ExcursionSetting {
+        &self.setting
+    }
+
+    /// Facing the destination: the first drive whose predicted `p` keeps within, else rotate.
+    fn drive(&mut self, ctx: &DecisionContext<'_>) -> usize {
+        let s = &*self.scenario;
+        let first = {
+            let r = &s.actions[self.revisit];
+            if ctx.d_m + r.delta_d_m() >= self.frontier - 1e-9 {
+                self.revisit
+            } else {
+                self.new_ground
+            }
+        };
+        let v_first = speed(&s.actions[first]);
+        let mut filter = ctx.filter.clone();
+        filter.clear_truth();
+        let root = PlanState {
+            filter,
+            d_m: ctx.d_m,
+            heading: ctx.heading,
+            tick: (ctx.time_s / s.robot.dt_s).round().max(0.0) as u64,
+            gate: ctx.gate.clone(),
+        };
+        let slower = self
+            .forwards
+            .iter()
+            .copied()
+            .filter(|&i| i != first && speed(&s.actions[i]) < v_first);
+        for a in std::iter::once(first).chain(slower) {
+            let Ok(next) = root.after(s, a, PriorMap::Scenario) else {
+                continue;
+            };
+            let p = next.p(s);
+            let limit = if next.d_m <= 1e-9 {
+                ctx.delta
+            } else {
+                ctx.delta - self.setting.margin
+            };
+            if p <= limit {
+                return a;
+            }
+        }
+        self.backed = 0;
+        self.rotate
+    }
+}
+
+impl Controller for Excursion {
+    fn name(&self) -> String {
+        self.setting.to_string()
+    }
+
+    fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        self.frontier = self.frontier.min(ctx.d_m);
+        Ok(match ctx.heading {
+            Heading::TowardGoal => self.drive(ctx),
+            Heading::TowardStart => {
+                let b = &self.scenario.actions[self.back];
+                let room = ctx.d_m + b.delta_d_m() <= self.scenario.d0_m() + 1e-9;
+                if ctx.p > self.setting.lower * ctx.delta && self.backed < MAX_BACK_STEPS && room {
+                    self.backed += 1;
+                    self.back
+                } else {
+                    self.rotate
+                }
+            }
+        })
+    }
+
+    fn reset(&mut self) {
+        self.frontier = f64::INFINITY;
+        self.backed = 0;
+    }
+}

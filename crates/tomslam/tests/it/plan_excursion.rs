@@ -1,0 +1,230 @@
+//! The excursion rule ([`tomslam::plan::excursion`]) and the sampled continuations of a run
+//! ([`tomslam::mission::Continuation`]): specs, the grid of the reproduction's sweep, the rule in
+//! the closed loop on `paper`, and sampled futures against the noise-free prediction.
+
+use tomslam::controllers::{ControllerSpec, SpecError};
+use tomslam::mission::{Continuation, ResumePoint, RunOptions, run_mission};
+use tomslam::pipeline::evaluate::excursion_grid;
+use tomslam::plan::{PlanState, PriorMap, predict_sequence};
+use tomslam::scenario::Scenario;
+
+fn actions(s: &Scenario, script: &[(&str, usize)]) -> Vec<usize> {
+    script
+        .iter()
+        .flat_map(|&(n, k)| std::iter::repeat_n(s.action_index(n).unwrap(), k))
+        .collect()
+}
+
+#[test]
+fn excursion_specs_parse_and_bad_ones_name_the_field() {
+    let s = Scenario::paper();
+    let ok = ControllerSpec::parse("excursion:fwd5,fwd15,back10,0.5", &s, false).unwrap();
+    assert_eq!(ok.make().name(), "excursion:fwd5,fwd15,back10,0.5,0.0005");
+    let with_margin = ControllerSpec::parse("excursion:fwd5,fwd5,back5,0.7,0.001", &s, false);
+    assert_eq!(
+        with_margin.unwrap().make().name(),
+        "excursion:fwd5,fwd5,back5,0.7,0.001"
+    );
+    for (spec, needle) in [
+        ("excursion:fwd5,fwd15,back10", "four or five fields"),
+        ("excursion:fwd5,fwd15,back10,half", "LOWER = `half`"),
+        ("excursion:fwd5,fwd15,back10,0.5,x", "MARGIN = `x`"),
+        ("excursion:fwd5,fwd15,back10,1.5", "LOWER must be in (0, 1)"),
+        (
+            "excursion:fwd5,fwd15,back10,0.5,0.02",
+            "MARGIN must be finite",
+        ),
+        ("excursion:fwd6,fwd15,back10,0.5", "fwd6"),
+        ("excursion:back5,fwd15,back10,0.5", "not a forward action"),
+        ("excursion:fwd5,fwd15,fwd10,0.5", "not a backward action"),
+    ] {
+        let e = ControllerSpec::parse(spec, &s, false).err().expect(spec);
+        assert!(
+            matches!(e, SpecError::Syntax { .. } | SpecError::Control { .. }),
+            "{spec}: {e}"
+        );
+        let text = e.to_string();
+        assert!(
+            text.contains(spec) && text.contains(needle),
+            "{spec}: {text}"
+        );
+    }
+}
+
+#[test]
+fn the_sweep_grid_follows_the_action_set() {
+    let s = Scenario::paper();
+    let grid = excursion_grid(&s.actions);
+    // 2 new-ground actions × 2 revisit actions × 3 backward actions × 2 lower fractions.
+    assert_eq!(grid.len(), 24);
+    for g in &grid {
+        assert!(["fwd5", "fwd7.5"].contains(&g.new_ground.as_str()), "{g:?}");
+        assert!(g.revisit == g.new_ground || g.revisit == "fwd15", "{g:?}");
+        assert!(
+            ["back5", "back10", "back15"].contains(&g.back.as_str()),
+            "{g:?}"
+        );
+        ControllerSpec::parse(&g.to_string(), &s, false).unwrap();
+    }
+    let mut no_rotation = s.actions.clone();
+    no_rotation.retain(|a| !a.is_rotation());
+    assert!(excursion_grid(&no_rotation).is_empty());
+}
+
+#[test]
+fn the_rule_turns_back_and_keeps_within_delta_on_paper() {
+    let s = Scenario::paper();
+    let spec = ControllerSpec::parse("excursion:fwd5,fwd15,back10,0.5", &s, false).unwrap();
+    for seed in [1, 2, 3] {
+        let mut c = spec.make();
+        let o = RunOptions {
+            seed,
+            record_scans: false,
+            ..RunOptions::default()
+        };
+        let log = run_mission(&s, c.as_mut(), &o).unwrap();
+        let m = &log.summary;
+        assert!(m.reached, "seed {seed}: {:?}", m.outcome);
+        assert_eq!(m.steps_over_delta, 0, "seed {seed}");
+        // Only forward actions and rotations facing the goal; only backward ones and
+        // rotations facing the start (the mission refuses anything else), and fwd15 only
+        // behind the furthest point reached.
+        let mut frontier = f64::INFINITY;
+        for r in &log.steps {
+            frontier = frontier.min(r.d_m);
+            if r.action == "fwd15" {
+                assert!(r.d_m - 2.25 >= frontier - 1e-9, "seed {seed}: {r:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_noise_free_continuation_is_the_prediction() {
+    let s = Scenario::paper();
+    let start = PlanState::start(&s).unwrap();
+    let script = actions(
+        &s,
+        &[
+            ("fwd5", 6),
+            ("rotate", 1),
+            ("back10", 3),
+            ("rotate", 1),
+            ("fwd15", 2),
+        ],
+    );
+    let predicted = predict_sequence(&s, &start, &script, PriorMap::Scenario).unwrap();
+    let o = RunOptions {
+        truth_noise_scale: 0.0,
+        record_scans: false,
+        ..RunOptions::default()
+    };
+    let at = ResumePoint {
+        filter: &start.filter,
+        gate: &start.gate,
+        tick: start.tick,
+        heading: start.heading,
+        d_m: start.d_m,
+    };
+    let mut c = Continuation::new(&s, &o, &at);
+    for (k, &a) in script.iter().enumerate() {
+        assert!(c.step(a).unwrap());
+        let (p, q) = (c.p(), predicted[k + 1]);
+        assert!((p - q).abs() <= 1e-9 * q, "step {k}: {p} vs {q}");
+    }
+    assert!((c.d_m() - (s.d0_m() - 6.0 * 0.75 + 3.0 * 1.5 - 2.0 * 2.25)).abs() < 1e-9);
+}
+
+#[test]
+fn a_clone_continues_the_same_noise_and_seeds_differ() {
+    let s = Scenario::paper();
+    let start = PlanState::start(&s).unwrap();
+    let at = ResumePoint {
+        filter: &start.filter,
+        gate: &start.gate,
+        tick: start.tick,
+        heading: start.heading,
+        d_m: start.d_m,
+    };
+    let fwd = s.action_index("fwd5").unwrap();
+    let o = RunOptions {
+        seed: 7,
+        record_scans: false,
+        ..RunOptions::default()
+    };
+    let mut a = Continuation::new(&s, &o, &at);
+    a.step(fwd).unwrap();
+    let mut b = a.clone();
+    for _ in 0..3 {
+        a.step(fwd).unwrap();
+        b.step(fwd).unwrap();
+    }
+    assert_eq!(a.p().to_bits(), b.p().to_bits());
+    assert_eq!(a.filter().state(), b.filter().state());
+    let o2 = RunOptions {
+        seed: 8,
+        ..o.clone()
+    };
+    let mut c = Continuation::new(&s, &o2, &at);
+    for _ in 0..4 {
+        c.step(fwd).unwrap();
+    }
+    assert_ne!(a.p().to_bits(), c.p().to_bits());
+}
+
+/// Sampled futures see what a turn back earns in SLAM (about 11 % lower `p` at the destination
+/// on `paper` with the standard filter), the noise-free prediction only about half of it.
+#[test]
+fn sampled_futures_see_the_turn_back_gain_that_the_prediction_misses() {
+    let s = Scenario::paper();
+    let start = PlanState::start(&s).unwrap();
+    let straight = actions(&s, &[("fwd5", 35)]);
+    let excursion = actions(
+        &s,
+        &[
+            ("fwd5", 20),
+            ("rotate", 1),
+            ("back15", 5),
+            ("rotate", 1),
+            ("fwd5", 35),
+        ],
+    );
+    let at = ResumePoint {
+        filter: &start.filter,
+        gate: &start.gate,
+        tick: start.tick,
+        heading: start.heading,
+        d_m: start.d_m,
+    };
+    let end_p = |script: &[usize], seed: u64| {
+        let o = RunOptions {
+            seed,
+            record_scans: false,
+            ..RunOptions::default()
+        };
+        let mut c = Continuation::new(&s, &o, &at);
+        for &a in script {
+            if c.d_m() <= 1e-9 {
+                break;
+            }
+            c.step(a).unwrap();
+        }
+        c.p()
+    };
+    let n = 8;
+    let mean = |script: &[usize]| (1..=n).map(|k| end_p(script, k)).sum::<f64>() / n as f64;
+    let sampled_gain = 1.0 - mean(&excursion) / mean(&straight);
+    let predicted = |script: &[usize]| {
+        let mut x = start.clone();
+        for &a in script {
+            if x.d_m <= 1e-9 {
+                break;
+            }
+            x = x.after(&s, a, PriorMap::Scenario).unwrap();
+        }
+        x.p(&s)
+    };
+    let predicted_gain = 1.0 - predicted(&excursion) / predicted(&straight);
+    assert!(predicted_gain < 0.07, "predicted gain {predicted_gain}");
+    assert!(sampled_gain > 0.09, "sampled gain {sampled_gain}");
+}
