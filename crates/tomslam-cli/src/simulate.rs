@@ -20,7 +20,11 @@ pub struct SimulateArgs {
     /// names must be the scenario's), or `planner[:MARGIN]` (replan at every decision step on
     /// the filter's covariance with the scenario's beacons as a prior map, keeping the
     /// predicted p ≤ δ − MARGIN, by default 0.0005; `planner-mapped[:MARGIN]` assumes only
-    /// mapped beacons).
+    /// mapped beacons), or `excursion:NEW,REVISIT,BACK,LOWER[,MARGIN]` (drive NEW on new
+    /// ground and REVISIT on ground already driven, turn back when the predicted next p passes
+    /// δ − MARGIN, back up with BACK until p ≤ LOWER·δ; e.g. `excursion:fwd5,fwd15,back10,0.5`),
+    /// or `turn-back:PARTICLES:EXCURSION` (that rule with every turn back chosen by rollouts
+    /// in PARTICLES sampled SLAM futures; e.g. `turn-back:16:excursion:fwd5,fwd15,back10,0.5`).
     #[arg(long, default_value = "hysteresis")]
     pub controller: String,
     /// Use a `law:` table even if it does not fit the scenario (solved for another δ or d0,

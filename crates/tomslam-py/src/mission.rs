@@ -199,8 +199,9 @@ fn law_controller(
 ///
 /// `scenario`: a `Scenario`, an embedded name, a TOML path, or None for the corridor.
 /// `controller`: a spec — `hysteresis` (the paper's heuristic), `hysteresis:SPEED,UPPER,LOWER`,
-/// `script:fwd15*8,rotate,back15*4`, `law:DIR/control_law.csv`, `planner[:MARGIN]` or
-/// `planner-mapped[:MARGIN]` — or a `ControlLaw` from `solve`. `seed` seeds the motion and sensor noise (the same seed gives
+/// `script:fwd15*8,rotate,back15*4`, `law:DIR/control_law.csv`, `planner[:MARGIN]`,
+/// `planner-mapped[:MARGIN]`, `excursion:NEW,REVISIT,BACK,LOWER[,MARGIN]` or
+/// `turn-back:PARTICLES:EXCURSION` — or a `ControlLaw` from `solve`. `seed` seeds the motion and sensor noise (the same seed gives
 /// the same arrays as the command line). `force` uses a `law:` table that does not fit the
 /// scenario (a `law:` table or a `ControlLaw`). The noise scales multiply the variances the filter assumes (`filter_*`) or the
 /// true noise (`truth_noise_scale`, 0 for a noise-free world); all 1 by default, as in the

@@ -10,6 +10,7 @@
 //! | `planner[:MARGIN]` | the receding-horizon covariance planner, the scenario's beacons as a prior map; the predicted `p` kept `MARGIN` below `δ` (default [`crate::plan::DEFAULT_MARGIN`], 0.0005) |
 //! | `planner-mapped[:MARGIN]` | the same planner, assuming only the beacons mapped so far |
 //! | `excursion:NEW,REVISIT,BACK,LOWER[,MARGIN]` | the excursion rule ([`crate::plan::excursion`]): `NEW` on new ground, `REVISIT` on ground already driven, turn back when the predicted next `p` passes `δ − MARGIN`, back up with `BACK` until `p ≤ LOWER · δ` |
+//! | `turn-back:PARTICLES:EXCURSION` | the turn-back planner ([`crate::plan::turn_back`]): the excursion rule `EXCURSION`, with every turn back chosen by rollouts in `PARTICLES` sampled futures |
 //! | `standing-start:N:SPEC` | `N` rotations on the spot at the start, then the controller `SPEC` ([`crate::control::StandingStart`]) |
 //!
 //! [`ControllerSpec::parse`] checks a spec against a scenario once (reading a law file, say)
@@ -20,6 +21,7 @@ use crate::control::{ControlError, Controller, Hysteresis, LawController, Script
 use crate::dp::DpError;
 use crate::dp::law::{ControlLaw, LawMismatch, Lookup};
 use crate::plan::excursion::{Excursion, ExcursionSetting};
+use crate::plan::turn_back::TurnBackPlanner;
 use crate::plan::{PlanError, PlanOptions, Planner, PriorMap};
 use crate::scenario::Scenario;
 use std::path::Path;
@@ -28,7 +30,8 @@ use std::sync::Arc;
 /// The spec forms, for messages.
 pub const SPEC_FORMS: &str = "hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS, \
                               law:CONTROL_LAW.csv, planner[:MARGIN], planner-mapped[:MARGIN], \
-                              excursion:NEW,REVISIT,BACK,LOWER[,MARGIN] or standing-start:N:SPEC";
+                              excursion:NEW,REVISIT,BACK,LOWER[,MARGIN], \
+                              turn-back:PARTICLES:EXCURSION or standing-start:N:SPEC";
 
 /// The prefix of a standing start, `standing-start:`.
 pub const STANDING_START: &str = "standing-start:";
@@ -110,6 +113,8 @@ pub enum ControllerSpec {
     Planner(Planner),
     /// The excursion rule.
     Excursion(Excursion),
+    /// The turn-back planner.
+    TurnBack(TurnBackPlanner),
     /// Rotations on the spot at the start, then another controller.
     StandingStart {
         /// Rotations before the inner controller takes over.
@@ -148,6 +153,7 @@ impl ControllerSpec {
                 ControllerSpec::Planner(planner(spec, kind, rest, scenario)?)
             }
             "excursion" => ControllerSpec::Excursion(excursion(spec, rest, scenario)?),
+            "turn-back" => ControllerSpec::TurnBack(turn_back(spec, rest, scenario)?),
             "law" if !rest.is_empty() => {
                 ControllerSpec::Law(law_controller(spec, Path::new(rest), scenario, force)?)
             }
@@ -167,6 +173,7 @@ impl ControllerSpec {
             ControllerSpec::Law(l) => Box::new(l.clone()),
             ControllerSpec::Planner(p) => Box::new(p.clone()),
             ControllerSpec::Excursion(e) => Box::new(e.clone()),
+            ControllerSpec::TurnBack(t) => Box::new(t.clone()),
             ControllerSpec::StandingStart {
                 rotations,
                 inner,
@@ -280,6 +287,37 @@ fn excursion(spec: &str, rest: &str, scenario: &Scenario) -> Result<Excursion, S
     Excursion::new(Arc::new(scenario.clone()), setting).map_err(|error| SpecError::Control {
         spec: spec.to_owned(),
         error,
+    })
+}
+
+/// `turn-back:PARTICLES:excursion:...`.
+fn turn_back(spec: &str, rest: &str, scenario: &Scenario) -> Result<TurnBackPlanner, SpecError> {
+    let syntax = |reason: String| SpecError::Syntax {
+        spec: spec.to_owned(),
+        reason: format!(
+            "{reason}; expected turn-back:PARTICLES:EXCURSION, e.g. turn-back:16:excursion:fwd5,fwd15,back10,0.5"
+        ),
+    };
+    let (n, inner) = rest
+        .split_once(':')
+        .ok_or_else(|| syntax("no base rule".to_owned()))?;
+    let particles = n
+        .trim()
+        .parse::<usize>()
+        .map_err(|_| syntax(format!("PARTICLES = `{n}` is not a whole number")))?;
+    let base = match inner.split_once(':') {
+        Some(("excursion", fields)) => excursion(inner, fields, scenario)?,
+        _ => {
+            return Err(syntax(format!(
+                "the base rule `{inner}` is not an excursion rule"
+            )));
+        }
+    };
+    TurnBackPlanner::new(Arc::new(scenario.clone()), base, particles).map_err(|error| {
+        SpecError::Control {
+            spec: spec.to_owned(),
+            error,
+        }
     })
 }
 

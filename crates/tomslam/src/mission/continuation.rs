@@ -6,8 +6,8 @@
 //! with zero innovations along the nominal path. In SLAM the realised trajectory's noise moves
 //! the linearisation points, and on `paper` a turn back then earns about twice what the
 //! noise-free prediction says (see [`crate::plan`]). A [`Continuation`] samples such a future
-//! instead: the true robot starts at the filter's mean pose, the true beacons are the
-//! scenario's, and from there the truth moves with the scenario's motion noise, the sensor
+//! instead: the true beacons are the scenario's, the true robot is drawn from the filter's
+//! belief given them ([`true_pose`]), and from there the truth moves with the scenario's motion noise, the sensor
 //! draws its noise, and the filter (a copy of the decision step's, same Jacobians, same
 //! viewpoint gate) runs exactly as in the closed loop — the same `Loop` code.
 
@@ -16,8 +16,13 @@ use crate::action::Heading;
 use crate::control::{ControlError, Controller, DecisionContext};
 use crate::ekf::gate::FusionGate;
 use crate::ekf::{EkfSlam, Jacobians};
+use crate::geometry::{Pose2, wrap_angle};
 use crate::scenario::Scenario;
 use crate::sim::TrueRobot;
+use nalgebra::{DVector, Matrix3, Vector3};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
 
 /// Where a [`Continuation`] starts: a decision step of a run, as a controller sees it.
 #[derive(Clone, Debug)]
@@ -34,6 +39,58 @@ pub struct ResumePoint<'f> {
     pub d_m: f64,
 }
 
+/// The true pose of a continuation: drawn from the filter's belief about the robot given the
+/// true positions of the mapped beacons (the scenario's), `N(x̂_r + P_rL P_LL⁻¹ (L − L̂),
+/// P_rr − P_rL P_LL⁻¹ P_Lr)`, with the draw's spread scaled by the truth's noise scale (0: the
+/// conditional mean). Without mapped beacons, or where `P_LL` is not positive definite, the
+/// estimate itself.
+fn true_pose(scenario: &Scenario, ekf: &EkfSlam, options: &RunOptions) -> Pose2 {
+    let est = ekf.pose();
+    let labels = ekf.landmark_labels();
+    let x = ekf.state();
+    let p = ekf.covariance();
+    let m = labels.len();
+    if m == 0 {
+        return est;
+    }
+    let mut err = DVector::zeros(2 * m);
+    for (j, b) in labels.iter().enumerate() {
+        let Some(b) = b.and_then(|b| scenario.world.beacons.get(b)) else {
+            return est;
+        };
+        err[2 * j] = b.x - x[3 + 2 * j];
+        err[2 * j + 1] = b.y - x[4 + 2 * j];
+    }
+    let p_ll = p.view((3, 3), (2 * m, 2 * m)).into_owned();
+    let p_rl = p.view((0, 3), (3, 2 * m)).into_owned();
+    let Some(chol) = p_ll.clone().cholesky() else {
+        return est;
+    };
+    let mean = &p_rl * chol.solve(&err);
+    let explained = &p_rl * chol.solve(&p_rl.transpose());
+    let schur = Matrix3::from_fn(|i, j| {
+        0.5 * (p[(i, j)] + p[(j, i)]) - 0.5 * (explained[(i, j)] + explained[(j, i)])
+    });
+    let mut offset = Vector3::new(mean[0], mean[1], mean[2]);
+    let scale = options.truth_noise_scale.max(0.0).sqrt();
+    if scale > 0.0
+        && let Some(c) = schur.cholesky()
+    {
+        let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+        rng.set_stream(3);
+        let mut z = Vector3::zeros();
+        for k in 0..3 {
+            z[k] = rng.sample(StandardNormal);
+        }
+        offset += scale * (c.l() * z);
+    }
+    Pose2::new(
+        est.x_m + offset[0],
+        est.y_m + offset[1],
+        wrap_angle(est.heading_rad + offset[2]),
+    )
+}
+
 /// One sampled future of a run from a [`ResumePoint`]: step it action by action. A clone
 /// continues with the same noise streams from where the original stands.
 #[derive(Clone)]
@@ -43,7 +100,7 @@ pub struct Continuation<'a> {
 
 impl<'a> Continuation<'a> {
     /// A continuation from `at` with the noise of `options.seed` (and its scales); the true
-    /// robot starts at the filter's mean pose, the true beacons are the scenario's.
+    /// beacons are the scenario's, the true robot is drawn from the filter's belief given them.
     pub fn new(scenario: &'a Scenario, options: &'a RunOptions, at: &ResumePoint<'_>) -> Self {
         let mut run = Loop::new(scenario, options);
         let mut ekf = at.filter.clone();
@@ -51,7 +108,8 @@ impl<'a> Continuation<'a> {
         if ekf.jacobians() == Jacobians::Ideal {
             ekf.set_true_beacons(scenario.world.beacons.clone().into());
         }
-        run.robot = TrueRobot { pose: ekf.pose() };
+        let truth = true_pose(scenario, &ekf, options);
+        run.robot = TrueRobot { pose: truth };
         run.ekf = ekf;
         run.gate = at.gate.clone();
         run.tick = at.tick;

@@ -16,6 +16,7 @@ use crate::control::{
 use crate::mission::MissionError;
 use crate::mission::monte_carlo::{MonteCarloStats, monte_carlo};
 use crate::plan::excursion::{Excursion, ExcursionSetting};
+use crate::plan::turn_back::TurnBackPlanner;
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 use serde::Serialize;
@@ -53,6 +54,8 @@ pub enum ControllerKey {
     /// The fastest setting of the excursion-rule sweep ([`crate::plan::excursion`]) that
     /// reached on every training seed without exceeding `δ` at a decision step.
     BestExcursion,
+    /// The turn-back planner ([`crate::plan::turn_back`]) on the best excursion rule.
+    TurnBack,
 }
 
 impl ControllerKey {
@@ -76,6 +79,7 @@ impl std::fmt::Display for ControllerKey {
             ControllerKey::DpTwoModels => "dp_two_models",
             ControllerKey::DpStandingStart => "dp_standing_start",
             ControllerKey::BestExcursion => "best_excursion",
+            ControllerKey::TurnBack => "turn_back",
         })
     }
 }
@@ -359,6 +363,36 @@ fn excursion_entry(scenario: &Scenario, best: Option<&ExcursionEntry>) -> Candid
     })
 }
 
+/// The turn-back planner on the best excursion rule, or why there is none.
+fn turn_back_entry(
+    scenario: &Scenario,
+    best: Option<&ExcursionEntry>,
+    particles: usize,
+) -> Candidate {
+    let key = ControllerKey::TurnBack;
+    let skipped = |reason: String| Skipped { key, reason };
+    let best = best.ok_or_else(|| {
+        skipped(
+            "no excursion rule of the sweep kept within δ on every training seed to plan on"
+                .to_owned(),
+        )
+    })?;
+    let shared = Arc::new(scenario.clone());
+    let base =
+        Excursion::new(shared.clone(), best.setting.clone()).map_err(|e| skipped(e.to_string()))?;
+    let planner =
+        TurnBackPlanner::new(shared, base, particles).map_err(|e| skipped(e.to_string()))?;
+    Ok(ControllerEntry {
+        key,
+        description: format!(
+            "turn-back planner: the best excursion rule, every turn back chosen by rollouts in {particles} sampled SLAM futures"
+        ),
+        recoveries: None,
+        timing: None,
+        make: Box::new(move || Box::new(planner.clone())),
+    })
+}
+
 /// The fastest sweep setting that reached on every seed with no decision step over `δ`.
 pub fn best_of_sweep(sweep: &[SweepEntry]) -> Option<&SweepEntry> {
     sweep
@@ -538,18 +572,9 @@ pub struct SweepChoice<'a> {
     pub excursion: Option<&'a ExcursionEntry>,
 }
 
-/// The controllers of the reproduction, in report order: the receding-horizon planner, the DP
-/// law on the fitted model (and, with [`ReproduceConfig::standing_start`], the same law after a
-/// standing start), the DP law on the published model, the paper's heuristic, the best of the
-/// hysteresis sweep within `δ` and the fastest regardless of `δ`, and the two one-step
-/// look-ahead rules (which predict with the fitted model).
-pub fn controller_list(
-    scenario: &Scenario,
-    config: &ReproduceConfig,
-    laws: &SolvedLaws,
-    predictor: &Predictor,
-    sweep: SweepChoice<'_>,
-) -> Vec<Candidate> {
+/// The best hysteresis of the sweep within `δ` and the fastest regardless of `δ` (when it is
+/// not the best), or why there is none.
+fn hysteresis_entries(scenario: &Scenario, sweep: &SweepChoice<'_>) -> [Candidate; 2] {
     let sweep_entry = |key, e: Option<&SweepEntry>, what: &str, none: &str| match e {
         Some(b) => hysteresis_entry(
             key,
@@ -580,6 +605,23 @@ pub fn controller_list(
         "fastest of the hysteresis sweep, ignoring δ (picked on the training seeds)",
         "the fastest setting of the sweep is the best one within δ",
     );
+    [best_entry, fastest_entry]
+}
+
+/// The controllers of the reproduction, in report order: the receding-horizon planner, the DP
+/// law on the fitted model (and, with [`ReproduceConfig::standing_start`], the same law after a
+/// standing start), the DP law on the published model, the paper's heuristic, the best of the
+/// hysteresis sweep within `δ` and the fastest regardless of `δ`, the best excursion rule and
+/// the turn-back planner on it, and the two one-step look-ahead rules (which predict with the
+/// fitted model).
+pub fn controller_list(
+    scenario: &Scenario,
+    config: &ReproduceConfig,
+    laws: &SolvedLaws,
+    predictor: &Predictor,
+    sweep: SweepChoice<'_>,
+) -> Vec<Candidate> {
+    let [best_entry, fastest_entry] = hysteresis_entries(scenario, &sweep);
     let mut list = vec![
         planner_entry(scenario, config),
         law_entry(
@@ -600,6 +642,15 @@ pub fn controller_list(
         best_entry,
         fastest_entry,
         excursion_entry(scenario, sweep.excursion),
+    ];
+    if config.turn_back_particles > 0 {
+        list.push(turn_back_entry(
+            scenario,
+            sweep.excursion,
+            config.turn_back_particles,
+        ));
+    }
+    list.extend([
         lookahead_entry(
             ControllerKey::LookaheadProgress,
             LookaheadRule::MaxProgress,
@@ -612,7 +663,7 @@ pub fn controller_list(
             predictor,
             "one-step look-ahead (Feder et al.): smallest predicted next p",
         ),
-    ];
+    ]);
     if config.standing_start > 0 {
         let law = law_entry(
             ControllerKey::DpStandingStart,

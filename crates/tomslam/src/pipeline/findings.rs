@@ -42,8 +42,35 @@ pub fn findings(
     standing_start_findings(&mut out, c, h);
     sweep_findings(&mut out, c, sweep);
     excursion_findings(&mut out, c);
+    turn_back_findings(&mut out, c);
     lookahead_findings(&mut out, c);
     out
+}
+
+/// The turn-back planner against its base rule and the other δ-respecting baselines.
+fn turn_back_findings(out: &mut Vec<String>, c: &[ControllerResult]) {
+    let Some(t) = c.iter().find(|r| r.key == ControllerKey::TurnBack) else {
+        return;
+    };
+    let s = &t.stats;
+    let over: usize = s.summaries.iter().map(|r| r.steps_over_delta).sum();
+    let ratio = |key: ControllerKey, what: &str| {
+        stats(c, key)
+            .filter(|o| o.reached == o.runs && s.reached > 0 && o.time_mean_s > 0.0)
+            .map(|o| format!(", {:.2} of {what}", s.time_mean_s / o.time_mean_s))
+            .unwrap_or_default()
+    };
+    out.push(format!(
+        "The turn-back planner ({}): {} ({} of {} reached, {over} decision steps over δ, {:.1} rotations per run){}{}{}. At each turn back it runs its base rule's excursion and excursions of other lengths in sampled SLAM futures, the base rule driving on to the destination after each, and takes the fastest on average.",
+        s.controller,
+        outcome(s),
+        s.reached,
+        s.runs,
+        s.rotations_mean,
+        ratio(ControllerKey::BestExcursion, "its base rule's time"),
+        ratio(ControllerKey::BestHysteresis, "the best hysteresis's"),
+        ratio(ControllerKey::Dp, "the DP law's"),
+    ));
 }
 
 /// The best excursion rule against the best hysteresis within `δ` and the DP law, on the

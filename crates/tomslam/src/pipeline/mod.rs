@@ -75,6 +75,9 @@ pub struct ReproduceConfig {
     /// Also fit models of new ground and of revisits and run their two DP laws switched
     /// online (Section V; [`crate::control::RegimeLawController`]).
     pub two_models: bool,
+    /// Sampled futures per candidate of the turn-back planner
+    /// ([`crate::plan::turn_back`]) on the best excursion rule; 0 leaves its row out.
+    pub turn_back_particles: usize,
 }
 
 /// The hysteresis sweep picks its settings on seeds of its own: run `i` of a setting uses
@@ -105,6 +108,7 @@ impl ReproduceConfig {
             standing_start: 2,
             bootstrap: 200,
             two_models: true,
+            turn_back_particles: crate::plan::turn_back::DEFAULT_PARTICLES,
         }
     }
 
@@ -118,6 +122,7 @@ impl ReproduceConfig {
             sweep_upper_fractions: vec![1.0, 0.8],
             sweep_lower_fractions: vec![0.3, 0.6],
             bootstrap: 20,
+            turn_back_particles: 4,
             ..Self::full(scenario, seed)
         }
     }

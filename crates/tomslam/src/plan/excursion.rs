@@ -160,6 +160,12 @@ impl Excursion {
         &self.setting
     }
 
+    /// The smallest distance to the destination seen in this run (the furthest point
+    /// reached; infinite before the first decision).
+    pub fn frontier(&self) -> f64 {
+        self.frontier
+    }
+
     /// Facing the destination: the first drive whose predicted `p` keeps within, else rotate.
     fn drive(&mut self, ctx: &DecisionContext<'_>) -> usize {
         let s = &*self.scenario;

@@ -161,6 +161,7 @@ pub mod predict;
 pub mod realise;
 pub mod search;
 pub mod study;
+pub mod turn_back;
 
 pub use controller::{Planner, PlannerStats};
 pub use predict::{

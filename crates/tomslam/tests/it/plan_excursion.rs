@@ -228,3 +228,61 @@ fn sampled_futures_see_the_turn_back_gain_that_the_prediction_misses() {
     assert!(predicted_gain < 0.07, "predicted gain {predicted_gain}");
     assert!(sampled_gain > 0.09, "sampled gain {sampled_gain}");
 }
+
+#[test]
+fn turn_back_specs_parse_and_bad_ones_say_why() {
+    let s = Scenario::paper();
+    let ok = ControllerSpec::parse("turn-back:4:excursion:fwd5,fwd15,back10,0.5", &s, false);
+    assert_eq!(
+        ok.unwrap().make().name(),
+        "turn-back:4:excursion:fwd5,fwd15,back10,0.5,0.0005"
+    );
+    for (spec, needle) in [
+        ("turn-back:4", "no base rule"),
+        (
+            "turn-back:x:excursion:fwd5,fwd15,back10,0.5",
+            "PARTICLES = `x`",
+        ),
+        (
+            "turn-back:0:excursion:fwd5,fwd15,back10,0.5",
+            "give 1 to 256",
+        ),
+        ("turn-back:4:hysteresis", "not an excursion rule"),
+        (
+            "turn-back:4:excursion:fwd5,fwd15,back10,2",
+            "LOWER must be in (0, 1)",
+        ),
+    ] {
+        let e = ControllerSpec::parse(spec, &s, false).err().expect(spec);
+        let text = e.to_string();
+        assert!(text.contains(needle), "{spec}: {text}");
+    }
+}
+
+/// The planner follows its base rule up to the first turn back, keeps within δ, and gives the
+/// same run twice (its sampled futures are seeded by the decision step).
+#[test]
+fn the_turn_back_planner_follows_its_base_until_a_turn_back_and_is_deterministic() {
+    let s = Scenario::paper();
+    let base = ControllerSpec::parse("excursion:fwd5,fwd15,back10,0.5", &s, false).unwrap();
+    let planner =
+        ControllerSpec::parse("turn-back:2:excursion:fwd5,fwd15,back10,0.5", &s, false).unwrap();
+    let o = RunOptions {
+        seed: 2,
+        record_scans: false,
+        ..RunOptions::default()
+    };
+    let run = |spec: &ControllerSpec| run_mission(&s, spec.make().as_mut(), &o).unwrap();
+    let (b, p) = (run(&base), run(&planner));
+    let first_turn = b.steps.iter().position(|r| r.action == "rotate").unwrap();
+    for k in 0..=first_turn {
+        assert_eq!(b.steps[k].action, p.steps[k].action, "step {k}");
+    }
+    assert!(p.summary.reached, "{:?}", p.summary.outcome);
+    assert_eq!(p.summary.steps_over_delta, 0);
+    let again = run(&planner);
+    assert_eq!(
+        serde_json::to_string(&again.summary).unwrap(),
+        serde_json::to_string(&p.summary).unwrap()
+    );
+}
