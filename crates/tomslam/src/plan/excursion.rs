@@ -8,8 +8,8 @@
 //!   the furthest point reached so far, and with the *revisit* action while the step ends on
 //!   ground already driven. Before each drive it predicts the step noise-free from the
 //!   filter's state; if the predicted `p` after it passes `δ − margin`, it tries the slower
-//!   forward actions in turn, and if none keeps within, it rotates to turn back. The last
-//!   step to the destination needs only `p ≤ δ`.
+//!   forward actions in turn, and if none keeps within, it rotates to turn back (the last
+//!   step to the destination included).
 //! * Facing the start, it backs up with the *backward* action while the filter's `p` is above
 //!   `lower · δ`, at most [`MAX_BACK_STEPS`] times and never past the start, then rotates.
 //!
@@ -196,13 +196,7 @@ impl Excursion {
             let Ok(next) = root.after(s, a, PriorMap::Scenario) else {
                 continue;
             };
-            let p = next.p(s);
-            let limit = if next.d_m <= 1e-9 {
-                ctx.delta
-            } else {
-                ctx.delta - self.setting.margin
-            };
-            if p <= limit {
+            if next.p(s) <= ctx.delta - self.setting.margin {
                 return a;
             }
         }

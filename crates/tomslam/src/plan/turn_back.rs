@@ -151,7 +151,7 @@ impl TurnBackPlanner {
         let delta = self.scenario.task.delta;
         let limit = delta - base.setting().margin;
         for &a in excursion {
-            if !c.step(a).ok()? || (c.p() > limit && c.d_m() > 1e-9) {
+            if !c.step(a).ok()? || c.p() > limit {
                 return None;
             }
         }
