@@ -72,6 +72,15 @@ fn quick_pipeline_writes_a_consistent_deterministic_report() {
     let r: serde_json::Value = serde_json::from_slice(&ra).unwrap();
     let md = std::fs::read_to_string(a.path().join("report.md")).unwrap();
     let html = std::fs::read_to_string(a.path().join("report.html")).unwrap();
+    // The page opens fast: the heatmaps (one rectangle per grid cell as SVG) are inlined as
+    // PNG, every other figure as SVG, and none is missing.
+    assert!(
+        html.len() < 2_000_000,
+        "report.html is {} bytes, over 2 MB",
+        html.len()
+    );
+    assert!(!html.contains("missing)"), "report.html lacks a figure");
+    assert!(html.contains("<svg"), "report.html inlines no SVG figure");
     let controllers = r["controllers"].as_array().unwrap();
     assert!(controllers.len() >= 5);
     for c in controllers {

@@ -1,5 +1,9 @@
 //! The reproduction report: `results.json`, `report.md`, a self-contained `report.html`
-//! (figures inlined as SVG, no network) and the figures as PNG and SVG.
+//! (figures inlined, no network) and the figures as PNG and SVG.
+//!
+//! `report.html` inlines each figure as SVG, except those whose SVG is larger than
+//! [`INLINE_SVG_MAX_BYTES`] — the Fig. 2 heatmaps, one rectangle per grid cell — which it
+//! inlines as their PNG in a base64 data URI, so the page stays small and opens fast.
 //!
 //! Both text reports are rendered from one [`Block`] list, so they say the same thing; every
 //! number in the prose comes from the results of the run.
@@ -864,13 +868,14 @@ pub fn to_markdown(blocks: &[Block]) -> String {
     s
 }
 
-/// Renders the blocks as one self-contained HTML page; `svg(stem)` gives each figure's SVG
-/// text, inlined so the page needs no other file and no network.
+/// Renders the blocks as one self-contained HTML page; `svg(stem)` gives each figure's inline
+/// HTML (its SVG text, or an `<img>` with a data URI: see [`figure_html`]), so the page needs
+/// no other file and no network.
 pub fn to_html(blocks: &[Block], title: &str, svg: &dyn Fn(&str) -> Option<String>) -> String {
     let mut s = String::new();
     let _ = write!(
         s,
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title>\n<style>\nbody{{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}}\ntable{{border-collapse:collapse;margin:1em 0;font-size:0.9em}}\nth,td{{border:1px solid #bbb;padding:4px 8px;text-align:left}}\nth{{background:#eee}}\nfigure{{margin:1.5em 0}} figure svg{{max-width:100%;height:auto}}\nfigcaption{{font-style:italic;color:#444}}\n</style></head><body>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title>\n<style>\nbody{{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}}\ntable{{border-collapse:collapse;margin:1em 0;font-size:0.9em}}\nth,td{{border:1px solid #bbb;padding:4px 8px;text-align:left}}\nth{{background:#eee}}\nfigure{{margin:1.5em 0}} figure svg,figure img{{max-width:100%;height:auto}}\nfigcaption{{font-style:italic;color:#444}}\n</style></head><body>\n",
         escape(title)
     );
     for b in blocks {
@@ -917,6 +922,48 @@ pub fn to_html(blocks: &[Block], title: &str, svg: &dyn Fn(&str) -> Option<Strin
     s
 }
 
+/// The largest SVG figure `report.html` inlines as SVG (256 KiB); a larger one is inlined as
+/// its PNG. A value-function heatmap on the default 1000 × 1000 grid is about 3 MB of SVG
+/// against about 0.1 MB of PNG.
+pub const INLINE_SVG_MAX_BYTES: u64 = 256 * 1024;
+
+/// The HTML that inlines the figure `stem` of `dir` in `report.html`: its SVG text if that is
+/// at most [`INLINE_SVG_MAX_BYTES`], otherwise an `<img>` with its PNG as a base64 data URI
+/// (or the SVG after all if there is no PNG). `None` if the figure is missing.
+pub fn figure_html(dir: &Path, stem: &str) -> Option<String> {
+    let svg = dir.join(format!("{stem}.svg"));
+    let svg_len = std::fs::metadata(&svg).map(|m| m.len()).ok();
+    if svg_len.is_none_or(|n| n > INLINE_SVG_MAX_BYTES)
+        && let Ok(png) = std::fs::read(dir.join(format!("{stem}.png")))
+    {
+        return Some(format!(
+            "<img alt=\"{}\" src=\"data:image/png;base64,{}\">",
+            escape(stem),
+            base64(&png)
+        ));
+    }
+    std::fs::read_to_string(svg).ok()
+}
+
+/// Standard base64 (RFC 4648, with padding).
+fn base64(bytes: &[u8]) -> String {
+    const ALPHABET: &[u8; 64] =
+        b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for (i, shift) in [18, 12, 6, 0].into_iter().enumerate() {
+            if i <= chunk.len() {
+                out.push(char::from(ALPHABET[((n >> shift) & 63) as usize]));
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
 /// Writes every figure and report into `dir` (which must exist). Returns the files written.
 pub fn write_report(
     scenario: &Scenario,
@@ -933,7 +980,7 @@ pub fn write_report(
     let html = to_html(
         &blocks,
         &format!("tomslam reproduction — {}", results.scenario),
-        &|stem| std::fs::read_to_string(dir.join(format!("{stem}.svg"))).ok(),
+        &|stem| figure_html(dir, stem),
     );
     let html_path = dir.join("report.html");
     write_atomic(&html_path, html.as_bytes())?;

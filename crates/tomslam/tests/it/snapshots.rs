@@ -51,3 +51,35 @@ fn html_rendering_escapes_and_inlines() {
     });
     insta::assert_snapshot!(html);
 }
+
+#[test]
+fn report_inlines_a_large_svg_figure_as_png() {
+    use tomslam::report::reproduction::{INLINE_SVG_MAX_BYTES, figure_html};
+    let dir = tempfile::tempdir().unwrap();
+    let large = INLINE_SVG_MAX_BYTES as usize + 1;
+    std::fs::write(
+        dir.path().join("value.svg"),
+        format!("<svg>{}</svg>", " ".repeat(large)),
+    )
+    .unwrap();
+    // Two bytes: base64 with one padding character.
+    std::fs::write(dir.path().join("value.png"), b"Ma").unwrap();
+    std::fs::write(dir.path().join("map.svg"), "<svg id=\"map\"></svg>").unwrap();
+    std::fs::write(dir.path().join("map.png"), b"Man").unwrap();
+    let value = figure_html(dir.path(), "value").unwrap();
+    assert_eq!(
+        value,
+        "<img alt=\"value\" src=\"data:image/png;base64,TWE=\">"
+    );
+    assert_eq!(
+        figure_html(dir.path(), "map").unwrap(),
+        "<svg id=\"map\"></svg>"
+    );
+    assert_eq!(figure_html(dir.path(), "absent"), None);
+    std::fs::write(dir.path().join("one.png"), b"M").unwrap();
+    assert!(
+        figure_html(dir.path(), "one")
+            .unwrap()
+            .ends_with("base64,TQ==\">")
+    );
+}
