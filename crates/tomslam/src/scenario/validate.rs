@@ -1,8 +1,10 @@
 //! Validation of a parsed scenario, one function per TOML table, into the checked
 //! [`Scenario`]: every number finite and in range, with errors naming the field, the value and
-//! what would be valid.
+//! what would be valid. The ranges of the numeric fields are those of
+//! [`super::fields::FIELDS`], the table the guide's field reference is generated from.
 
 use super::config::{ActionConfig, ActionKind, AssociationConfig, FilterConfig, ScenarioConfig};
+use super::fields::{check_number as check, count_bounds};
 use super::{Robot, Scenario, ScenarioError, Steering, Task};
 use crate::action::{Action, Motion};
 use crate::geometry::{Polyline, Segment};
@@ -29,7 +31,7 @@ fn invalid(
 }
 
 /// Checks that `x` is finite and strictly positive.
-fn positive(field: &str, x: f64) -> Result<f64, ScenarioError> {
+pub(super) fn positive(field: &str, x: f64) -> Result<f64, ScenarioError> {
     if !x.is_finite() {
         return Err(invalid(field, x, "must be a finite number"));
     }
@@ -40,7 +42,7 @@ fn positive(field: &str, x: f64) -> Result<f64, ScenarioError> {
 }
 
 /// Checks that `x` is finite and not negative.
-fn non_negative(field: &str, x: f64) -> Result<f64, ScenarioError> {
+pub(super) fn non_negative(field: &str, x: f64) -> Result<f64, ScenarioError> {
     if !x.is_finite() {
         return Err(invalid(field, x, "must be a finite number"));
     }
@@ -61,20 +63,15 @@ fn finite_point(field: &str, p: [f64; 2]) -> Result<Point2<f64>, ScenarioError> 
     Ok(Point2::new(p[0], p[1]))
 }
 
-/// A noise parameter: not negative, and not so large that the filter's covariance overflows.
-fn bounded(field: &str, x: f64, max: f64) -> Result<f64, ScenarioError> {
-    at_most(
-        field,
-        non_negative(field, x)?,
-        max,
-        "a noise level beyond any real robot or sensor",
-    )
-}
-
 /// Checks that `x ≤ max`, for values that are finite but absurd (a speed of 1e300 m/s).
-fn at_most(field: &str, x: f64, max: f64, what: &str) -> Result<f64, ScenarioError> {
+pub(super) fn at_most(field: &str, x: f64, max: f64, what: &str) -> Result<f64, ScenarioError> {
     if x > max {
-        return Err(invalid(field, x, format!("must be at most {max} ({what})")));
+        let reason = if what.is_empty() {
+            format!("must be at most {max}")
+        } else {
+            format!("must be at most {max} ({what})")
+        };
+        return Err(invalid(field, x, reason));
     }
     Ok(x)
 }
@@ -207,18 +204,8 @@ impl ScenarioConfig {
 /// below a kilometre, and a fusion turn below a full turn, only beside a travel threshold.
 fn filter(c: &ScenarioConfig) -> Result<FilterConfig, ScenarioError> {
     let f = c.filter;
-    at_most(
-        "filter.fuse_min_travel_m",
-        non_negative("filter.fuse_min_travel_m", f.fuse_min_travel_m)?,
-        1000.0,
-        "a beacon fused again only after a kilometre",
-    )?;
-    at_most(
-        "filter.fuse_min_turn_deg",
-        non_negative("filter.fuse_min_turn_deg", f.fuse_min_turn_deg)?,
-        360.0,
-        "a full turn",
-    )?;
+    check("filter.fuse_min_travel_m", f.fuse_min_travel_m)?;
+    check("filter.fuse_min_turn_deg", f.fuse_min_turn_deg)?;
     if f.fuse_min_turn_deg > 0.0 && f.fuse_min_travel_m == 0.0 {
         return Err(invalid(
             "filter.fuse_min_turn_deg",
@@ -304,33 +291,20 @@ fn path(c: &ScenarioConfig) -> Result<Polyline, ScenarioError> {
 /// `[robot]`: the integration period and the process noise.
 fn robot_noise(c: &ScenarioConfig) -> Result<(f64, MotionNoise), ScenarioError> {
     let r = &c.robot;
-    let dt_s = positive("robot.dt_s", r.dt_s)?;
+    let dt_s = check("robot.dt_s", r.dt_s)?;
     let noise = MotionNoise {
-        v_floor_m_per_s: bounded("robot.sigma_v_floor_m_per_s", r.sigma_v_floor_m_per_s, 10.0)?,
-        v_per_speed: bounded("robot.sigma_v_per_speed", r.sigma_v_per_speed, 10.0)?,
-        w_floor_rad_per_s: bounded(
-            "robot.sigma_w_floor_deg_per_s",
-            r.sigma_w_floor_deg_per_s,
-            3600.0,
-        )?
+        v_floor_m_per_s: check("robot.sigma_v_floor_m_per_s", r.sigma_v_floor_m_per_s)?,
+        v_per_speed: check("robot.sigma_v_per_speed", r.sigma_v_per_speed)?,
+        w_floor_rad_per_s: check("robot.sigma_w_floor_deg_per_s", r.sigma_w_floor_deg_per_s)?
         .to_radians(),
-        w_per_speed_rad_per_m: bounded(
-            "robot.sigma_w_per_speed_deg_per_m",
-            r.sigma_w_per_speed_deg_per_m,
-            36_000.0,
-        )?
+        w_per_speed_rad_per_m: check("robot.sigma_w_per_speed_deg_per_m", r.sigma_w_per_speed_deg_per_m)?
         .to_radians(),
-        w_per_rate: bounded("robot.sigma_w_per_rate", r.sigma_w_per_rate, 10.0)?,
+        w_per_rate: check("robot.sigma_w_per_rate", r.sigma_w_per_rate)?,
         // Variances: the squares of the standard-deviation limits above, per m/s.
-        v_var_per_speed_m_per_s: bounded(
-            "robot.sigma_v_var_per_speed_m_per_s",
-            r.sigma_v_var_per_speed_m_per_s,
-            100.0,
-        )?,
-        w_var_per_speed_rad2_per_s_m: bounded(
+        v_var_per_speed_m_per_s: check("robot.sigma_v_var_per_speed_m_per_s", r.sigma_v_var_per_speed_m_per_s)?,
+        w_var_per_speed_rad2_per_s_m: check(
             "robot.sigma_w_var_per_speed_deg2_per_s_m",
             r.sigma_w_var_per_speed_deg2_per_s_m,
-            1.0e7,
         )?
         .to_radians()
         .to_radians(),
@@ -342,25 +316,10 @@ fn robot_noise(c: &ScenarioConfig) -> Result<(f64, MotionNoise), ScenarioError> 
 fn steering(c: &ScenarioConfig) -> Result<Steering, ScenarioError> {
     let r = &c.robot;
     Ok(Steering {
-        gain_per_s: at_most(
-            "robot.steering_gain_per_s",
-            non_negative("robot.steering_gain_per_s", r.steering_gain_per_s)?,
-            1000.0,
-            "a heading error corrected a thousand times a second",
-        )?,
-        lookahead_m: at_most(
-            "robot.steering_lookahead_m",
-            positive("robot.steering_lookahead_m", r.steering_lookahead_m)?,
-            super::MAX_PATH_LENGTH_M,
-            "the length of a path in metres",
-        )?,
-        max_rate_rad_per_s: at_most(
-            "robot.max_steering_deg_per_s",
-            non_negative("robot.max_steering_deg_per_s", r.max_steering_deg_per_s)?,
-            36_000.0,
-            "a hundred turns a second",
-        )?
-        .to_radians(),
+        gain_per_s: check("robot.steering_gain_per_s", r.steering_gain_per_s)?,
+        lookahead_m: check("robot.steering_lookahead_m", r.steering_lookahead_m)?,
+        max_rate_rad_per_s: check("robot.max_steering_deg_per_s", r.max_steering_deg_per_s)?
+            .to_radians(),
     })
 }
 
@@ -368,17 +327,9 @@ fn steering(c: &ScenarioConfig) -> Result<Steering, ScenarioError> {
 /// and association.
 fn sensor(c: &ScenarioConfig, dt_s: f64) -> Result<(SensorParams, Association), ScenarioError> {
     let s = &c.sensor;
-    let max_range_m = at_most(
-        "sensor.max_range_m",
-        positive("sensor.max_range_m", s.max_range_m)?,
-        super::MAX_PATH_LENGTH_M,
-        "the range in metres",
-    )?;
-    let fov_deg = positive("sensor.fov_deg", s.fov_deg)?;
-    if fov_deg > 360.0 {
-        return Err(invalid("sensor.fov_deg", fov_deg, "must be at most 360"));
-    }
-    let period_s = positive("sensor.period_s", s.period_s)?;
+    let max_range_m = check("sensor.max_range_m", s.max_range_m)?;
+    let fov_deg = check("sensor.fov_deg", s.fov_deg)?;
+    let period_s = check("sensor.period_s", s.period_s)?;
     let ratio = period_s / dt_s;
     if ratio < 1.0 - 1e-9 || (ratio - ratio.round()).abs() > 1e-6 {
         return Err(invalid(
@@ -387,27 +338,11 @@ fn sensor(c: &ScenarioConfig, dt_s: f64) -> Result<(SensorParams, Association), 
             format!("must be a whole multiple of robot.dt_s = {dt_s}"),
         ));
     }
-    let sigma_range_m = at_most(
-        "sensor.sigma_range_m",
-        positive("sensor.sigma_range_m", s.sigma_range_m)?,
-        1000.0,
-        "a noise level beyond any real range sensor, in metres",
-    )?;
-    let sigma_bearing_rad = at_most(
-        "sensor.sigma_bearing_deg",
-        positive("sensor.sigma_bearing_deg", s.sigma_bearing_deg)?,
-        360.0,
-        "a full turn",
-    )?
-    .to_radians();
+    let sigma_range_m = check("sensor.sigma_range_m", s.sigma_range_m)?;
+    let sigma_bearing_rad = check("sensor.sigma_bearing_deg", s.sigma_bearing_deg)?.to_radians();
     // Checked whatever the association: a scenario switched to nearest neighbour later (a
     // sweep axis) must not meet a bad gate then.
-    let gate_chi2 = at_most(
-        "sensor.gate_chi2",
-        positive("sensor.gate_chi2", s.gate_chi2)?,
-        1.0e6,
-        "a gate that accepts every observation",
-    )?;
+    let gate_chi2 = check("sensor.gate_chi2", s.gate_chi2)?;
     let association = match s.association {
         AssociationConfig::KnownIdentity => Association::KnownIdentity,
         AssociationConfig::NearestNeighbour => Association::NearestNeighbour { gate_chi2 },
@@ -467,13 +402,8 @@ fn task(c: &ScenarioConfig) -> Result<Task, ScenarioError> {
     let m = &c.mission;
     Ok(Task {
         metric: m.metric,
-        delta: at_most(
-            "mission.delta",
-            positive("mission.delta", m.delta)?,
-            super::MAX_DELTA,
-            "the largest p tomslam fits",
-        )?,
-        time_limit_s: positive("mission.time_limit_s", m.time_limit_s)?,
+        delta: check("mission.delta", m.delta)?,
+        time_limit_s: check("mission.time_limit_s", m.time_limit_s)?,
         distance: m.distance,
     })
 }
@@ -481,19 +411,18 @@ fn task(c: &ScenarioConfig) -> Result<Task, ScenarioError> {
 /// `[collect]`: counts and factors in range.
 fn collect(config: &ScenarioConfig) -> Result<(), ScenarioError> {
     let c = &config.collect;
-    if c.seeds_per_pair == 0 || c.seeds_per_pair > 1000 {
-        return Err(invalid(
-            "collect.seeds_per_pair",
-            c.seeds_per_pair,
-            "must be between 1 and 1000",
-        ));
-    }
-    if c.steps_per_run < 2 || c.steps_per_run > 100_000 {
-        return Err(invalid(
-            "collect.steps_per_run",
-            c.steps_per_run,
-            "must be between 2 and 100000",
-        ));
+    for (field, n) in [
+        ("collect.seeds_per_pair", c.seeds_per_pair),
+        ("collect.steps_per_run", c.steps_per_run),
+    ] {
+        let (min, max) = count_bounds(field);
+        if n < min || n > max {
+            return Err(invalid(
+                field,
+                n,
+                format!("must be between {min} and {max}"),
+            ));
+        }
     }
     for (i, f) in c.boost_fractions.iter().enumerate() {
         if !(f.is_finite() && (0.0..1.0).contains(f)) {
@@ -504,13 +433,8 @@ fn collect(config: &ScenarioConfig) -> Result<(), ScenarioError> {
             ));
         }
     }
-    let upper = at_most(
-        "collect.upper_factor",
-        positive("collect.upper_factor", c.upper_factor)?,
-        100.0,
-        "a hundred times δ",
-    )?;
-    let lower = positive("collect.lower_factor", c.lower_factor)?;
+    let upper = check("collect.upper_factor", c.upper_factor)?;
+    let lower = check("collect.lower_factor", c.lower_factor)?;
     if lower >= upper {
         return Err(invalid(
             "collect.lower_factor",
@@ -549,13 +473,8 @@ fn action(a: &ActionConfig, i: usize) -> Result<Action, ScenarioError> {
                     "forward/backward actions need a duration",
                 )
             })?;
-            let speed = at_most(
-                &field("speed_m_per_s"),
-                positive(&field("speed_m_per_s"), speed)?,
-                super::MAX_SPEED_M_PER_S,
-                "a speed in m/s",
-            )?;
-            let duration = positive(&field("duration_s"), duration)?;
+            let speed = check(&field("speed_m_per_s"), speed)?;
+            let duration = check(&field("duration_s"), duration)?;
             Ok(if a.kind == ActionKind::Forward {
                 Action::forward(&a.name, speed, duration)
             } else {
@@ -577,12 +496,7 @@ fn action(a: &ActionConfig, i: usize) -> Result<Action, ScenarioError> {
                     "a rotation needs a turn rate",
                 )
             })?;
-            let rate = at_most(
-                &field("rate_deg_per_s"),
-                positive(&field("rate_deg_per_s"), rate)?,
-                3600.0,
-                "a turn rate in deg/s",
-            )?;
+            let rate = check(&field("rate_deg_per_s"), rate)?;
             Ok(Action::rotate(&a.name, rate.to_radians()))
         }
     }

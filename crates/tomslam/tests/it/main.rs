@@ -38,6 +38,7 @@ mod plan_revisits;
 // Calibration of the simulator to the published model.
 mod calibrate;
 mod paper_scenario;
+mod scenario_reference;
 mod snapshots;
 // Bad input at the edges.
 mod hardening;

@@ -1,0 +1,559 @@
+//! The reference of every scenario field: its unit, its valid range and what it means.
+//!
+//! [`FIELDS`] is the one source of this reference. Validation ([`super::ScenarioConfig::validate`])
+//! takes each numeric field's bounds from it, and [`reference_markdown`] renders it, with each
+//! field's default from [`super::ScenarioConfig::default`], as the guide's page
+//! `docs/src/scenarios-reference.md`; a test fails when the committed page differs.
+
+use super::ScenarioError;
+use super::config::ScenarioConfig;
+
+/// The values a field accepts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Range {
+    /// A finite number greater than zero, at most `max` if given.
+    Positive {
+        /// The largest value accepted, and what it would mean.
+        max: Option<(f64, &'static str)>,
+    },
+    /// A finite number not below zero, at most `max` if given.
+    NonNegative {
+        /// The largest value accepted, and what it would mean.
+        max: Option<(f64, &'static str)>,
+    },
+    /// A whole number from `min` to `max`.
+    Count {
+        /// The smallest value accepted.
+        min: usize,
+        /// The largest value accepted.
+        max: usize,
+    },
+    /// A number in `[0, 1]` (`closed`) or `[0, 1)`.
+    Fraction {
+        /// Whether 1 is accepted.
+        closed: bool,
+    },
+    /// One of these strings.
+    Choice(&'static [&'static str]),
+    /// Anything of the type, with the rules in [`Field::rule`].
+    Free,
+}
+
+/// One scenario field.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Field {
+    /// Dotted path in the TOML file; `actions[].name` for a field of every `[[actions]]` entry.
+    pub path: &'static str,
+    /// Unit of the value (`""` for none).
+    pub unit: &'static str,
+    /// The values accepted.
+    pub range: Range,
+    /// A rule beyond the range (`""` for none), checked by validation too.
+    pub rule: &'static str,
+    /// What the field means.
+    pub meaning: &'static str,
+}
+
+const NOISE: &str = "a noise level beyond any real robot or sensor";
+
+const fn pos(max: f64, what: &'static str) -> Range {
+    Range::Positive {
+        max: Some((max, what)),
+    }
+}
+
+const fn nonneg(max: f64, what: &'static str) -> Range {
+    Range::NonNegative {
+        max: Some((max, what)),
+    }
+}
+
+const fn field(
+    path: &'static str,
+    unit: &'static str,
+    range: Range,
+    rule: &'static str,
+    meaning: &'static str,
+) -> Field {
+    Field {
+        path,
+        unit,
+        range,
+        rule,
+        meaning,
+    }
+}
+
+/// Every field of a scenario file, in the order of the file.
+pub const FIELDS: &[Field] = &[
+    field("name", "", Range::Free, "not empty", "Name shown in reports."),
+    field(
+        "world.walls",
+        "m",
+        Range::Free,
+        "at most 10000 walls (`MAX_WALLS`), each `[x1, y1, x2, y2]` finite",
+        "Walls as segments; they block the laser's line of sight.",
+    ),
+    field(
+        "world.beacons",
+        "m",
+        Range::Free,
+        "1 to 500 beacons (`MAX_BEACONS`), each `[x, y]` finite",
+        "Point beacons, the landmarks the filter maps.",
+    ),
+    field(
+        "path.points",
+        "m",
+        Range::Free,
+        "2 to 10000 points (`MAX_PATH_POINTS`), finite, a length over 0 and at most 100 km",
+        "The planned path from the start to the destination; `d` is the distance left along it. \
+         The robot starts at the first point facing along the first segment, its pose known exactly.",
+    ),
+    field(
+        "robot.dt_s",
+        "s",
+        Range::Positive { max: None },
+        "`mission.time_limit_s / dt_s` at most 10⁷ (`MAX_INTEGRATION_STEPS`)",
+        "Prediction and ground-truth integration period.",
+    ),
+    field(
+        "robot.sigma_v_floor_m_per_s",
+        "m/s",
+        nonneg(10.0, NOISE),
+        "",
+        "Floor of the linear-velocity noise standard deviation: `σ_v = floor + k·|v|`.",
+    ),
+    field(
+        "robot.sigma_v_per_speed",
+        "",
+        nonneg(10.0, NOISE),
+        "",
+        "Linear-velocity noise standard deviation per unit speed (`k` above).",
+    ),
+    field(
+        "robot.sigma_w_floor_deg_per_s",
+        "deg/s",
+        nonneg(3600.0, NOISE),
+        "",
+        "Floor of the angular-velocity noise standard deviation: \
+         `σ_ω = floor + k_v·|v| + k_ω·|ω|`.",
+    ),
+    field(
+        "robot.sigma_w_per_speed_deg_per_m",
+        "deg/m",
+        nonneg(36_000.0, NOISE),
+        "",
+        "Angular-velocity noise standard deviation per unit linear speed (`k_v` above).",
+    ),
+    field(
+        "robot.sigma_w_per_rate",
+        "",
+        nonneg(10.0, NOISE),
+        "",
+        "Angular-velocity noise standard deviation per unit turn rate (`k_ω` above).",
+    ),
+    field(
+        "robot.sigma_v_var_per_speed_m_per_s",
+        "m/s",
+        nonneg(100.0, NOISE),
+        "",
+        "Linear-velocity noise variance per unit speed, added to `σ_v²`: the odometry error's \
+         variance grows per metre driven, the same at every speed.",
+    ),
+    field(
+        "robot.sigma_w_var_per_speed_deg2_per_s_m",
+        "deg²/(s·m)",
+        nonneg(1.0e7, NOISE),
+        "",
+        "Angular-velocity noise variance per unit linear speed, added to `σ_ω²` the same way.",
+    ),
+    field(
+        "robot.steering_gain_per_s",
+        "1/s",
+        nonneg(1000.0, "a heading error corrected a thousand times a second"),
+        "",
+        "Path following while driving: turn-rate gain on the heading error.",
+    ),
+    field(
+        "robot.steering_lookahead_m",
+        "m",
+        pos(crate::scenario::MAX_PATH_LENGTH_M, "the length of a path in metres"),
+        "",
+        "Path following: the lateral offset is corrected over this distance.",
+    ),
+    field(
+        "robot.max_steering_deg_per_s",
+        "deg/s",
+        nonneg(36_000.0, "a hundred turns a second"),
+        "",
+        "Path following: the largest steering turn rate.",
+    ),
+    field(
+        "sensor.max_range_m",
+        "m",
+        pos(crate::scenario::MAX_PATH_LENGTH_M, "the range in metres"),
+        "",
+        "Maximum range of the laser.",
+    ),
+    field(
+        "sensor.fov_deg",
+        "deg",
+        pos(360.0, ""),
+        "",
+        "Field of view, centred on the heading.",
+    ),
+    field(
+        "sensor.period_s",
+        "s",
+        Range::Positive { max: None },
+        "a whole multiple of `robot.dt_s`, at most `mission.time_limit_s`",
+        "Time between scans.",
+    ),
+    field(
+        "sensor.sigma_range_m",
+        "m",
+        pos(
+            1000.0,
+            "a noise level beyond any real range sensor, in metres",
+        ),
+        "",
+        "Range noise standard deviation.",
+    ),
+    field(
+        "sensor.sigma_bearing_deg",
+        "deg",
+        pos(360.0, "a full turn"),
+        "",
+        "Bearing noise standard deviation.",
+    ),
+    field(
+        "sensor.association",
+        "",
+        Range::Choice(&["known_identity", "nearest_neighbour"]),
+        "",
+        "Data association: each observation carries the beacon's identity, or gated nearest \
+         neighbour on the Mahalanobis distance.",
+    ),
+    field(
+        "sensor.gate_chi2",
+        "",
+        pos(1.0e6, "a gate that accepts every observation"),
+        "checked whatever the association",
+        "χ² gate (2 degrees of freedom) of nearest-neighbour association.",
+    ),
+    field(
+        "actions[].name",
+        "",
+        Range::Free,
+        "not empty, unique",
+        "Short name of the action, used in scripts, laws and reports (`fwd15`).",
+    ),
+    field(
+        "actions[].kind",
+        "",
+        Range::Choice(&["forward", "backward", "rotate"]),
+        "at least one forward action; 1 to 64 actions (`MAX_ACTIONS`)",
+        "Drive towards the destination, back towards the start, or rotate 180° in place.",
+    ),
+    field(
+        "actions[].speed_m_per_s",
+        "m/s",
+        pos(crate::action::MAX_SPEED_M_PER_S, "a speed in m/s"),
+        "forward and backward actions only, and required there",
+        "Speed of a drive.",
+    ),
+    field(
+        "actions[].duration_s",
+        "s",
+        Range::Positive { max: None },
+        "forward and backward actions only, and required there; a whole multiple of \
+         `robot.dt_s`, at most `mission.time_limit_s`",
+        "Duration of a drive.",
+    ),
+    field(
+        "actions[].rate_deg_per_s",
+        "deg/s",
+        pos(3600.0, "a turn rate in deg/s"),
+        "rotations only, and required there; `180 / rate` a whole multiple of `robot.dt_s`",
+        "Turn rate of a rotation; it lasts 180 / rate seconds.",
+    ),
+    field(
+        "mission.metric",
+        "",
+        Range::Choice(&[
+            "max_diag_pose_cov",
+            "trace_pose_cov",
+            "max_diag_full_cov",
+            "det_pose_cov",
+        ]),
+        "",
+        "The error bound `p` (Remark 2.1): the largest diagonal entry of `P_rr`, its trace, \
+         the largest diagonal entry of `P`, or `det P_rr`.",
+    ),
+    field(
+        "mission.delta",
+        "metric's unit (m² for the default)",
+        pos(crate::scenario::MAX_DELTA, "the largest p tomslam fits"),
+        "",
+        "The bound `δ` on `p`.",
+    ),
+    field(
+        "mission.time_limit_s",
+        "s",
+        Range::Positive { max: None },
+        "",
+        "Simulated-time limit; reaching it is a failure.",
+    ),
+    field(
+        "mission.distance",
+        "",
+        Range::Choice(&["commanded", "estimated"]),
+        "",
+        "Where `d_k` comes from: the commanded travel (eq. 11, the paper's choice) or the \
+         filter's pose projected onto the path.",
+    ),
+    field(
+        "collect.seeds_per_pair",
+        "",
+        Range::Count { min: 1, max: 1000 },
+        "forward × backward actions × `seeds_per_pair` × `steps_per_run` at most 10⁷ \
+         (`MAX_COLLECT_TRANSITIONS`)",
+        "Noise seeds per (forward, backward) action pair of the collection protocol.",
+    ),
+    field(
+        "collect.steps_per_run",
+        "",
+        Range::Count {
+            min: 2,
+            max: 100_000,
+        },
+        "",
+        "Decision steps per collection run.",
+    ),
+    field(
+        "collect.upper_factor",
+        "× δ",
+        pos(100.0, "a hundred times δ"),
+        "",
+        "A collection run rotates back once `p > upper_factor·δ`.",
+    ),
+    field(
+        "collect.lower_factor",
+        "× δ",
+        Range::Positive { max: None },
+        "below `collect.upper_factor`",
+        "A collection run rotates forward again once `p < lower_factor·δ`.",
+    ),
+    field(
+        "collect.boost_fractions",
+        "× δ",
+        Range::Fraction { closed: false },
+        "each entry",
+        "Boost levels, one per seed of a pair (cycled): forward legs drive the fastest forward \
+         action until `p` reaches the level.",
+    ),
+    field(
+        "filter.jacobians",
+        "",
+        Range::Choice(&["standard", "first_estimates", "ideal"]),
+        "",
+        "Where the EKF evaluates its Jacobians: at the latest estimate, at first estimates \
+         (FEJ-EKF), or at the true state (a simulation-only reference).",
+    ),
+    field(
+        "filter.fuse_min_travel_m",
+        "m",
+        nonneg(1000.0, "a beacon fused again only after a kilometre"),
+        "",
+        "The viewpoint gate: an observation of a beacon is fused only if the robot has driven \
+         this far (odometry) since the filter last fused one of it; 0 fuses every observation.",
+    ),
+    field(
+        "filter.fuse_min_turn_deg",
+        "deg",
+        nonneg(360.0, "a full turn"),
+        "above 0 only with `filter.fuse_min_travel_m` above 0",
+        "The gate's turn rule: a beacon is also fused again once the robot has turned this \
+         much (odometry `Σ|ω|·dt`) since it was last fused; 0: turning never re-admits one.",
+    ),
+    field(
+        "fit.w0_quantile",
+        "",
+        Range::Fraction { closed: true },
+        "",
+        "The model-error bound of each action as this quantile of its `|residual|` (0: the \
+         paper's `w_i0 = 0`); with `bound = \"forward_margin\"` or `\"forward_proportional\"` \
+         the quantile of the forward actions' upward errors relative to `p`.",
+    ),
+    field(
+        "fit.weighting",
+        "",
+        Range::Choice(&["uniform", "relative"]),
+        "",
+        "Least squares on the increments (the paper's regression), or each residual divided \
+         by `p_k`.",
+    ),
+    field(
+        "fit.floor",
+        "",
+        Range::Choice(&["paper", "continuous"]),
+        "",
+        "The power laws' rule at the floor 0.0005: `p` below it maps to it (the paper's), or \
+         below it an action acts as from it.",
+    ),
+    field(
+        "fit.bound",
+        "",
+        Range::Choice(&["constant", "forward_proportional", "forward_margin"]),
+        "",
+        "The shape of the model-error bound: `|w| ≤ w_i0` (eq. 10), `w ≤ w_i1·p` for the \
+         forward actions, or no model error but each forward action admissible only where \
+         `f(p) + m_i·p ≤ δ`.",
+    ),
+];
+
+/// The field at `path` (`actions[].speed_m_per_s` for a field of an action).
+///
+/// # Panics
+///
+/// If [`FIELDS`] has no such field: a programming error that the reference test catches.
+pub fn field_at(path: &str) -> &'static Field {
+    FIELDS
+        .iter()
+        .find(|f| f.path == path)
+        .unwrap_or_else(|| panic!("no scenario field {path} in scenario::fields::FIELDS"))
+}
+
+/// Checks the number `x` of the field `name` (its dotted path, with an index for an action:
+/// `actions[2].speed_m_per_s`) against its range in [`FIELDS`].
+pub(crate) fn check_number(name: &str, x: f64) -> Result<f64, ScenarioError> {
+    let table_path = table_path(name);
+    match field_at(&table_path).range {
+        Range::Positive { max } => {
+            let x = super::validate::positive(name, x)?;
+            match max {
+                Some((max, what)) => super::validate::at_most(name, x, max, what),
+                None => Ok(x),
+            }
+        }
+        Range::NonNegative { max } => {
+            let x = super::validate::non_negative(name, x)?;
+            match max {
+                Some((max, what)) => super::validate::at_most(name, x, max, what),
+                None => Ok(x),
+            }
+        }
+        other => panic!("scenario field {name} is not a bounded number: {other:?}"),
+    }
+}
+
+/// The bounds of a [`Range::Count`] field.
+pub(crate) fn count_bounds(path: &str) -> (usize, usize) {
+    match field_at(path).range {
+        Range::Count { min, max } => (min, max),
+        other => panic!("scenario field {path} is not a count: {other:?}"),
+    }
+}
+
+/// `actions[3].name` → `actions[].name`.
+fn table_path(name: &str) -> String {
+    match (name.find('['), name.find(']')) {
+        (Some(a), Some(b)) if a < b => format!("{}[]{}", &name[..a], &name[b + 1..]),
+        _ => name.to_owned(),
+    }
+}
+
+/// The text of a range, as the reference page shows it.
+pub fn range_text(f: &Field) -> String {
+    let number = |x: f64| {
+        if x >= 1.0e5 && x == x.trunc() {
+            format!("{x:e}").replace("e", "·10^")
+        } else {
+            x.to_string()
+        }
+    };
+    let range = match f.range {
+        Range::Positive { max: Some((m, _)) } => format!("(0, {}]", number(m)),
+        Range::Positive { max: None } => "> 0".to_owned(),
+        Range::NonNegative { max: Some((m, _)) } => format!("[0, {}]", number(m)),
+        Range::NonNegative { max: None } => "≥ 0".to_owned(),
+        Range::Count { min, max } => format!("{min} to {max}"),
+        Range::Fraction { closed: true } => "[0, 1]".to_owned(),
+        Range::Fraction { closed: false } => "[0, 1)".to_owned(),
+        Range::Choice(c) => c
+            .iter()
+            .map(|c| format!("`\"{c}\"`"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        Range::Free => String::new(),
+    };
+    match (range.is_empty(), f.rule.is_empty()) {
+        (false, false) => format!("{range}; {}", f.rule),
+        (true, _) => f.rule.to_owned(),
+        (false, true) => range,
+    }
+}
+
+/// The default of the field at `path`: its value in [`ScenarioConfig::default`] (the embedded
+/// corridor's), shortened for lists.
+pub fn default_text(path: &str) -> String {
+    let value = toml::Value::try_from(ScenarioConfig::default()).expect("the default serialises");
+    let lookup = |v: &toml::Value, key: &str| v.get(key).cloned();
+    let (table, key) = path.split_once('.').unwrap_or(("", path));
+    let found = if let Some(table) = table.strip_suffix("[]") {
+        let n = value.get(table).and_then(|a| a.as_array()).map_or(0, Vec::len);
+        return format!("per action; the default set is the paper's {n} actions");
+    } else if table.is_empty() {
+        lookup(&value, key)
+    } else {
+        value.get(table).and_then(|t| lookup(t, key))
+    };
+    match found {
+        // Fields that are omitted from the file when 0.
+        None => "0".to_owned(),
+        Some(toml::Value::Array(a)) if a.iter().any(|v| v.is_array()) => {
+            format!("{} entries (`tomslam scenario show`)", a.len())
+        }
+        Some(toml::Value::String(s)) => format!("`\"{s}\"`"),
+        Some(v) => format!("`{v}`"),
+    }
+}
+
+/// The guide's reference page of every scenario field, `docs/src/scenarios-reference.md`.
+pub fn reference_markdown() -> String {
+    let mut s = String::from(
+        "# Scenario fields\n\n\
+         <!-- Generated from tomslam::scenario::fields::FIELDS by the test \
+         `scenario_reference_page_is_current`; do not edit. Regenerate with \
+         `TOMSLAM_WRITE_DOCS=1 cargo test -p tomslam --test it scenario_reference`. -->\n\n\
+         Every field of a scenario file, with its unit, its default (the embedded `corridor`'s \
+         value, taken by an omitted field) and the values validation accepts. A value outside \
+         them is rejected with a message naming the field. `actions[].x` is the field `x` of \
+         every `[[actions]]` entry. The same table drives validation, so this page and the \
+         checks cannot disagree.\n",
+    );
+    let mut table = None;
+    for f in FIELDS {
+        let t = f.path.split_once('.').map_or("", |(t, _)| t);
+        if table != Some(t) {
+            table = Some(t);
+            let title = match t {
+                "" => "Top level".to_owned(),
+                "actions[]" => "`[[actions]]`".to_owned(),
+                t => format!("`[{t}]`"),
+            };
+            s.push_str(&format!(
+                "\n## {title}\n\n| field | unit | default | valid values | meaning |\n|---|---|---|---|---|\n"
+            ));
+        }
+        let key = f.path.split_once('.').map_or(f.path, |(_, k)| k);
+        s.push_str(&format!(
+            "| `{key}` | {} | {} | {} | {} |\n",
+            f.unit,
+            default_text(f.path),
+            range_text(f),
+            f.meaning
+        ));
+    }
+    s
+}
