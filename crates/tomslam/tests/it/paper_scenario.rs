@@ -1,8 +1,7 @@
 //! The embedded `paper` scenario (calibrated by `tomslam calibrate`): the paper's
 //! regime, where driving all the way forward at any fixed speed passes `δ` before the
 //! destination, and the pipeline's own collection and fit give increments close to the
-//! published model's for every drive action over `p ∈ [0.003, 0.015]`: within 20 % (the
-//! embedded calibration reaches 2–17 %, its header). With the paper's own `w_i0 = 0` (the
+//! published model's for every drive action over `p ∈ [0.003, 0.015]`: within 20 %. With the paper's own `w_i0 = 0` (the
 //! scenario's `[fit]`, with an admissibility margin proportional to `p` on the forward
 //! actions) the fitted
 //! model has a law from the start that does not owe its existence to the floor (it remains
