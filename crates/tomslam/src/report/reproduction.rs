@@ -2,8 +2,9 @@
 //! (figures inlined, no network) and the figures as PNG and SVG.
 //!
 //! `report.html` inlines each figure as SVG, except those whose SVG is larger than
-//! [`INLINE_SVG_MAX_BYTES`] — the Fig. 2 heatmaps, one rectangle per grid cell — which it
-//! inlines as their PNG in a base64 data URI, so the page stays small and opens fast.
+//! [`INLINE_SVG_MAX_BYTES`] and than their PNG in base64 — the Fig. 2 heatmaps, one
+//! rectangle per grid cell — which it inlines as that PNG in a data URI, so the page stays
+//! small and opens fast.
 //!
 //! Both text reports are rendered from one [`Block`] list, so they say the same thing; every
 //! number in the prose comes from the results of the run.
@@ -922,25 +923,27 @@ pub fn to_html(blocks: &[Block], title: &str, svg: &dyn Fn(&str) -> Option<Strin
     s
 }
 
-/// The largest SVG figure `report.html` inlines as SVG (256 KiB); a larger one is inlined as
-/// its PNG. A value-function heatmap on the default 1000 × 1000 grid is about 3 MB of SVG
-/// against about 0.1 MB of PNG.
+/// SVG figures up to this size (256 KiB) are inlined in `report.html` as SVG, sharp at any
+/// zoom; a larger one is inlined as its PNG if that is smaller in base64. A value-function
+/// heatmap on the default 1000 × 1000 grid is about 3 MB of SVG against about 0.1 MB of PNG.
 pub const INLINE_SVG_MAX_BYTES: u64 = 256 * 1024;
 
-/// The HTML that inlines the figure `stem` of `dir` in `report.html`: its SVG text if that is
-/// at most [`INLINE_SVG_MAX_BYTES`], otherwise an `<img>` with its PNG as a base64 data URI
-/// (or the SVG after all if there is no PNG). `None` if the figure is missing.
+/// The HTML that inlines the figure `stem` of `dir` in `report.html`: its SVG text, or, if
+/// that is over [`INLINE_SVG_MAX_BYTES`] (or missing) and the PNG in base64 is smaller, an
+/// `<img>` with the PNG as a base64 data URI. `None` if the figure is missing.
 pub fn figure_html(dir: &Path, stem: &str) -> Option<String> {
     let svg = dir.join(format!("{stem}.svg"));
     let svg_len = std::fs::metadata(&svg).map(|m| m.len()).ok();
     if svg_len.is_none_or(|n| n > INLINE_SVG_MAX_BYTES)
         && let Ok(png) = std::fs::read(dir.join(format!("{stem}.png")))
     {
-        return Some(format!(
-            "<img alt=\"{}\" src=\"data:image/png;base64,{}\">",
-            escape(stem),
-            base64(&png)
-        ));
+        let encoded = base64(&png);
+        if svg_len.is_none_or(|n| encoded.len() as u64 < n) {
+            return Some(format!(
+                "<img alt=\"{}\" src=\"data:image/png;base64,{encoded}\">",
+                escape(stem)
+            ));
+        }
     }
     std::fs::read_to_string(svg).ok()
 }

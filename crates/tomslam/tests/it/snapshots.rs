@@ -76,6 +76,14 @@ fn report_inlines_a_large_svg_figure_as_png() {
         "<svg id=\"map\"></svg>"
     );
     assert_eq!(figure_html(dir.path(), "absent"), None);
+    // A large SVG whose PNG is larger still stays SVG.
+    std::fs::write(
+        dir.path().join("fit.svg"),
+        format!("<svg>{}</svg>", " ".repeat(large)),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("fit.png"), vec![0u8; 2 * large]).unwrap();
+    assert!(figure_html(dir.path(), "fit").unwrap().starts_with("<svg>"));
     std::fs::write(dir.path().join("one.png"), b"M").unwrap();
     assert!(
         figure_html(dir.path(), "one")
