@@ -25,7 +25,7 @@
 //! Kept as a baseline and for Fig. 2: interpolation averages the values of better and worse
 //! nodes, and starting from `V_0 = 0` the iteration stops once the change per sweep is below
 //! `ε` although `V` may still be below the true minimum time, so the result is optimistic and
-//! its law carries no guarantee (see `tests/dp_paper.rs`).
+//! its law carries no guarantee (see `tests/it/dp_paper.rs`).
 
 use super::grid::{check_size, uniform};
 use super::law::{ControlLaw, Lookup};

@@ -30,8 +30,8 @@ use serde::{Deserialize, Serialize};
 /// about 10–11 actions of 15 s at 15 cm/s (about 24 m: the 26 m mission cannot be driven
 /// straight at full speed without passing `δ`), falls again when the robot turns and drives
 /// back over the mapped beacons, and stays lower on the next advance; the paper's heuristic
-/// then needs about ten turns. `tests/behaviour.rs` checks this. The values were found by a
-/// search over noise levels and corridor layouts (see the guide's scenario notes, `docs/guide.md`): the
+/// then needs about ten turns. `tests/it/behaviour.rs` checks this. The values were found by a
+/// search over noise levels and corridor layouts: the
 /// working region is narrow, and noise 20 % higher already leaves the fitted model without a
 /// certified law from the start.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

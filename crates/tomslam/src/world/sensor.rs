@@ -21,8 +21,8 @@ use serde::{Deserialize, Serialize};
 /// revisit that corrects the robot corrects the landmarks ahead too (through the filter's
 /// correlations); with a coarser sensor (2°) landmarks first seen far away stay uncertain
 /// laterally whatever the robot does, and the filter drifts towards over-confidence (see
-/// `tests/ekf_consistency.rs`). The largest entry of `P_rr` is the robot's lateral variance
-/// `P_yy`. See `tests/behaviour.rs`.
+/// `tests/it/ekf_consistency.rs`). The largest entry of `P_rr` is the robot's lateral variance
+/// `P_yy`. See `tests/it/behaviour.rs`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorParams {

@@ -71,7 +71,7 @@ pub struct SolveOptions {
 }
 
 /// Default number of p nodes. With 2000 nodes the paper preset's certified rollout from
-/// `(0, 26 m)` lies within 2 % of the exact optimum (tested in `tests/dp_paper.rs`).
+/// `(0, 26 m)` lies within 2 % of the exact optimum (tested in `tests/it/dp_paper.rs`).
 pub const DEFAULT_N_P: usize = 2000;
 
 impl Default for SolveOptions {
