@@ -938,7 +938,7 @@ pub fn figure_html(dir: &Path, stem: &str) -> Option<String> {
         && let Ok(png) = std::fs::read(dir.join(format!("{stem}.png")))
     {
         let encoded = base64(&png);
-        if svg_len.is_none_or(|n| encoded.len() as u64 < n) {
+        if svg_len.is_none_or(|n| (encoded.len() as u64) < n) {
             return Some(format!(
                 "<img alt=\"{}\" src=\"data:image/png;base64,{encoded}\">",
                 escape(stem)
