@@ -15,3 +15,4 @@ mod cli_robustness;
 mod cli_simulate;
 mod cli_solve;
 mod cli_sweep;
+mod docs;
