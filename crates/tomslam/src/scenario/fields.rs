@@ -467,7 +467,7 @@ fn table_path(name: &str) -> String {
 pub fn range_text(f: &Field) -> String {
     let number = |x: f64| {
         if x >= 1.0e5 && x == x.trunc() {
-            format!("{x:e}").replace("e", "·10^")
+            format!("{x:e}")
         } else {
             x.to_string()
         }
@@ -547,12 +547,14 @@ pub fn reference_markdown() -> String {
             ));
         }
         let key = f.path.split_once('.').map_or(f.path, |(_, k)| k);
+        // A `|` inside a cell, even in code, would end it.
+        let cell = |t: &str| t.replace('|', "\\|");
         s.push_str(&format!(
             "| `{key}` | {} | {} | {} | {} |\n",
-            f.unit,
-            default_text(f.path),
-            range_text(f),
-            f.meaning
+            cell(f.unit),
+            cell(&default_text(f.path)),
+            cell(&range_text(f)),
+            cell(f.meaning)
         ));
     }
     s

@@ -88,7 +88,7 @@ fn law_controller_follows_the_law_where_it_has_an_action() {
         filter: &filter,
         gate: tomslam::ekf::gate::FusionGate::empty(),
     };
-    // The paper preset's optimal plan from the start begins with fwd15 (see tests/dp_paper.rs).
+    // The paper preset's optimal plan from the start begins with fwd15 (see tests/it/dp_paper.rs).
     let i = c.choose(&ctx).unwrap();
     assert_eq!(scenario.actions[i].name, "fwd15");
     assert_eq!(c.recoveries().load(std::sync::atomic::Ordering::Relaxed), 0);

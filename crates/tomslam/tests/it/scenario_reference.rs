@@ -70,6 +70,11 @@ fn the_reference_lists_every_field_once() {
 /// Sets the field `path` (with `actions[]` the first action that has it) in the corridor's
 /// TOML to `value`, and validates.
 fn with(path: &str, value: toml::Value) -> Result<(), String> {
+    edited(path, value, true)
+}
+
+/// [`with`], validating only if `validate` (else only parsing).
+fn edited(path: &str, value: toml::Value, validate: bool) -> Result<(), String> {
     let mut doc = toml::Value::try_from(ScenarioConfig::default()).unwrap();
     let (table, key) = path.split_once('.').unwrap_or(("", path));
     let target = if let Some(t) = table.strip_suffix("[]") {
@@ -86,8 +91,11 @@ fn with(path: &str, value: toml::Value) -> Result<(), String> {
     };
     target.as_table_mut().unwrap().insert(key.to_owned(), value);
     let text = toml::to_string(&doc).unwrap();
-    ScenarioConfig::from_toml_str(&text)
-        .map_err(|e| e.to_string())?
+    let config = ScenarioConfig::from_toml_str(&text).map_err(|e| e.to_string())?;
+    if !validate {
+        return Ok(());
+    }
+    config
         .validate()
         .map(|_| ())
         .map_err(|e| e.to_string())
@@ -135,8 +143,10 @@ fn validation_follows_the_reference_ranges() {
                 assert!(with(f.path, value(-0.1)).is_err(), "{}", f.path);
             }
             Range::Choice(choices) => {
+                // An action's kind needs the fields of that kind: only parsed.
+                let validate = !f.path.starts_with("actions[]");
                 for c in choices {
-                    with(f.path, toml::Value::String((*c).to_owned()))
+                    edited(f.path, toml::Value::String((*c).to_owned()), validate)
                         .unwrap_or_else(|e| panic!("{} = {c}: {e}", f.path));
                 }
                 assert!(with(f.path, toml::Value::String("bogus".into())).is_err());
