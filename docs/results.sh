@@ -6,17 +6,25 @@
 #   docs/results.sh           every experiment (about 45 min on 2 cores)
 #   docs/results.sh --quick   without the two that take over 10 min each (`variants` and
 #                             `robustness --hysteresis-sweep`); their pages say they were skipped
+#   docs/results.sh --only reproduce-paper,reproduce-corridor   only those pages (the others
+#                             keep the commit they were generated at)
 #
 # Needs the release binary: `cargo build --release -p tomslam-cli` (the script builds it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 quick=0
-case "${1:-}" in
-  --quick) quick=1 ;;
-  "") ;;
-  *) echo "usage: docs/results.sh [--quick]" >&2; exit 2 ;;
-esac
+only=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --quick) quick=1 ;;
+    --only) only="$2"; shift ;;
+    *) echo "usage: docs/results.sh [--quick] [--only PAGE,...]" >&2; exit 2 ;;
+  esac
+  shift
+done
+# want PAGE: whether to write that page (`--only reproduce-paper,speed` writes only those).
+want() { [[ -z $only || ",$only," == *",$1,"* ]]; }
 
 cargo build --release --locked -p tomslam-cli
 bin="$PWD/target/release/tomslam"
@@ -84,21 +92,26 @@ reproduction_page() {
   done
 }
 
-run reproduce-paper reproduce --out reproduce-paper
-reproduction_page reproduce-paper "Reproduction on paper" "tomslam reproduce"
+if want reproduce-paper; then
+  run reproduce-paper reproduce --out reproduce-paper
+  reproduction_page reproduce-paper "Reproduction on paper" "tomslam reproduce"
+fi
 
-run reproduce-corridor reproduce --scenario corridor --out reproduce-corridor
-reproduction_page reproduce-corridor "Reproduction on corridor" \
-  "tomslam reproduce --scenario corridor"
+if want reproduce-corridor; then
+  run reproduce-corridor reproduce --scenario corridor --out reproduce-corridor
+  reproduction_page reproduce-corridor "Reproduction on corridor" \
+    "tomslam reproduce --scenario corridor"
+fi
 
-run consistency consistency --scenario paper --runs 200 --out consistency
-{
-  stamp "Filter consistency on paper" \
-    "tomslam consistency --scenario paper --runs 200" "${took[consistency]}"
-  echo "The paper's heuristic, 200 runs (seeds 1–200) per filter. The mean NEES over the runs"
-  echo "after every scan against its 95 % χ² band; \`nees.json\` of the command."
-  echo
-  python3 - "$work/consistency/nees.json" <<'EOF'
+if want consistency; then
+  run consistency consistency --scenario paper --runs 200 --out consistency
+  {
+    stamp "Filter consistency on paper" \
+      "tomslam consistency --scenario paper --runs 200" "${took[consistency]}"
+    echo "The paper's heuristic, 200 runs (seeds 1–200) per filter. The mean NEES over the runs"
+    echo "after every scan against its 95 % χ² band; \`nees.json\` of the command."
+    echo
+    python3 - "$work/consistency/nees.json" <<'EOF'
 import json, sys
 d = json.load(open(sys.argv[1]))
 def walk(x, path=""):
@@ -120,137 +133,155 @@ for k, v in walk(d):
         v = f"{v:.4g}"
     print(f"| `{k}` | {v} |")
 EOF
-  echo
-  echo "![NEES](consistency-nees.png)"
-} >"$out/consistency.md"
-cp "$work/consistency/nees.png" "$out/consistency-nees.png"
+    echo
+    echo "![NEES](consistency-nees.png)"
+  } >"$out/consistency.md"
+  cp "$work/consistency/nees.png" "$out/consistency-nees.png"
+fi
 
-run robustness robustness --scenario paper --out robustness
-{
-  stamp "Robustness around paper" "tomslam robustness --scenario paper" "${took[robustness]}"
-  body "$work/robustness/robustness.md" robustness
-} >"$out/robustness.md"
-[[ -f "$work/robustness/robustness.png" ]] && cp "$work/robustness/robustness.png" "$out/robustness-robustness.png"
-
-run collections robustness --scenario paper --runs 40 --collections 6 --stretch 0.9 \
-  --standing-start 0 --out collections
-{
-  stamp "Robustness around paper over six collections" \
-    "tomslam robustness --scenario paper --runs 40 --collections 6 --stretch 0.9 --standing-start 0" \
-    "${took[collections]}"
-  body "$work/collections/robustness.md" collections
-} >"$out/collections.md"
-[[ -f "$work/collections/robustness.png" ]] && cp "$work/collections/robustness.png" "$out/collections-robustness.png"
-
-if [[ $quick == 0 ]]; then
-  run hysteresis robustness --scenario paper --hysteresis-sweep --standing-start 0 \
-    --out hysteresis
+if want robustness; then
+  run robustness robustness --scenario paper --out robustness
   {
-    stamp "Robustness around paper against the best hysteresis within δ" \
-      "tomslam robustness --scenario paper --hysteresis-sweep --standing-start 0" \
-      "${took[hysteresis]}"
-    body "$work/hysteresis/robustness.md" hysteresis
-  } >"$out/hysteresis.md"
-  [[ -f "$work/hysteresis/robustness.png" ]] && cp "$work/hysteresis/robustness.png" "$out/hysteresis-robustness.png"
+    stamp "Robustness around paper" "tomslam robustness --scenario paper" "${took[robustness]}"
+    body "$work/robustness/robustness.md" robustness
+  } >"$out/robustness.md"
+  [[ -f "$work/robustness/robustness.png" ]] && cp "$work/robustness/robustness.png" "$out/robustness-robustness.png"
+fi
 
-  run variants variants --scenario corridor --out variants
+if want collections; then
+  run collections robustness --scenario paper --runs 40 --collections 6 --stretch 0.9 \
+    --standing-start 0 --out collections
   {
-    stamp "Planner variants on corridor" "tomslam variants --scenario corridor" "${took[variants]}"
-    body "$work/variants/variants.md" variants
-  } >"$out/variants.md"
-else
-  for page in hysteresis:"Robustness around paper against the best hysteresis within δ":"tomslam robustness --scenario paper --hysteresis-sweep --standing-start 0" \
-    variants:"Planner variants on corridor":"tomslam variants --scenario corridor"; do
-    IFS=: read -r name title cmd <<<"$page"
+    stamp "Robustness around paper over six collections" \
+      "tomslam robustness --scenario paper --runs 40 --collections 6 --stretch 0.9 --standing-start 0" \
+      "${took[collections]}"
+    body "$work/collections/robustness.md" collections
+  } >"$out/collections.md"
+  [[ -f "$work/collections/robustness.png" ]] && cp "$work/collections/robustness.png" "$out/collections-robustness.png"
+fi
+
+if want hysteresis || want variants; then
+  if [[ $quick == 0 ]]; then
+    run hysteresis robustness --scenario paper --hysteresis-sweep --standing-start 0 \
+      --out hysteresis
     {
-      printf '# %s\n\n' "$title"
-      printf '> Not generated: `docs/results.sh --quick` on %s at commit `%s` skipped `%s`, which\n' \
-        "$(date -u +%Y-%m-%d)" "$commit" "$cmd"
-      printf '> takes over 10 minutes. Run `docs/results.sh` without `--quick` to write this page.\n'
-    } >"$out/$name.md"
-  done
+      stamp "Robustness around paper against the best hysteresis within δ" \
+        "tomslam robustness --scenario paper --hysteresis-sweep --standing-start 0" \
+        "${took[hysteresis]}"
+      body "$work/hysteresis/robustness.md" hysteresis
+    } >"$out/hysteresis.md"
+    [[ -f "$work/hysteresis/robustness.png" ]] && cp "$work/hysteresis/robustness.png" "$out/hysteresis-robustness.png"
+
+    run variants variants --scenario corridor --out variants
+    {
+      stamp "Planner variants on corridor" "tomslam variants --scenario corridor" "${took[variants]}"
+      body "$work/variants/variants.md" variants
+    } >"$out/variants.md"
+  else
+    for page in hysteresis:"Robustness around paper against the best hysteresis within δ":"tomslam robustness --scenario paper --hysteresis-sweep --standing-start 0" \
+      variants:"Planner variants on corridor":"tomslam variants --scenario corridor"; do
+      IFS=: read -r name title cmd <<<"$page"
+      {
+        printf '# %s\n\n' "$title"
+        printf '> Not generated: `docs/results.sh --quick` on %s at commit `%s` skipped `%s`, which\n' \
+          "$(date -u +%Y-%m-%d)" "$commit" "$cmd"
+        printf '> takes over 10 minutes. Run `docs/results.sh` without `--quick` to write this page.\n'
+      } >"$out/$name.md"
+    done
+  fi
 fi
 
 spec="$PWD/crates/tomslam/sweeps"
-run turn-back sweep "$spec/turn_back.toml" --out turn-back
-{
-  stamp "What one turn back earns on paper" \
-    "tomslam sweep crates/tomslam/sweeps/turn_back.toml" "${took[turn-back]}"
-  echo "\`fwd5\` driven all the way, and the same with one excursion after 15 m (rotate, \`back15\`"
-  echo "five times, rotate), under each filter; 20 seeds. p grows on the way, so a run's max p is"
-  echo "its p at the destination. The sweep's \`summary.md\`:"
-  echo
-  body "$work/turn-back/summary.md" turn-back
-} >"$out/turn-back.md"
+if want turn-back; then
+  run turn-back sweep "$spec/turn_back.toml" --out turn-back
+  {
+    stamp "What one turn back earns on paper" \
+      "tomslam sweep crates/tomslam/sweeps/turn_back.toml" "${took[turn-back]}"
+    echo "\`fwd5\` driven all the way, and the same with one excursion after 15 m (rotate, \`back15\`"
+    echo "five times, rotate), under each filter; 20 seeds. p grows on the way, so a run's max p is"
+    echo "its p at the destination. The sweep's \`summary.md\`:"
+    echo
+    body "$work/turn-back/summary.md" turn-back
+  } >"$out/turn-back.md"
+fi
 
-run sweep-example sweep "$spec/example.toml" --out sweep-example
-{
-  stamp "The example sweep" "tomslam sweep crates/tomslam/sweeps/example.toml" \
-    "${took[sweep-example]}"
-  body "$work/sweep-example/summary.md" sweep-example
-} >"$out/sweep-example.md"
+if want sweep-example; then
+  run sweep-example sweep "$spec/example.toml" --out sweep-example
+  {
+    stamp "The example sweep" "tomslam sweep crates/tomslam/sweeps/example.toml" \
+      "${took[sweep-example]}"
+    body "$work/sweep-example/summary.md" sweep-example
+  } >"$out/sweep-example.md"
+fi
 
-run plan plan --scenario corridor --out plan
-{
-  stamp "The open-loop plan on corridor" "tomslam plan --scenario corridor" "${took[plan]}"
-  echo '`plan.json` of the command:'
-  echo
-  echo '```json'
-  cat "$work/plan/plan.json"
-  echo
-  echo '```'
-  echo
-  echo "![plan](plan-plan.png)"
-} >"$out/plan.md"
-cp "$work/plan/plan.png" "$out/plan-plan.png"
+if want plan; then
+  run plan plan --scenario corridor --out plan
+  {
+    stamp "The open-loop plan on corridor" "tomslam plan --scenario corridor" "${took[plan]}"
+    echo '`plan.json` of the command:'
+    echo
+    echo '```json'
+    cat "$work/plan/plan.json"
+    echo
+    echo '```'
+    echo
+    echo "![plan](plan-plan.png)"
+  } >"$out/plan.md"
+  cp "$work/plan/plan.png" "$out/plan-plan.png"
+fi
 
-run solve-paper solve --model paper --solver paper --out solve-paper
-run solve-paper-forbid solve --model paper --solver paper --beyond-start forbid --out solve-forbid
-{
-  stamp "The paper's solver on the published model" \
-    "tomslam solve --model paper --solver paper" "${took[solve-paper]}"
-  echo "Value iteration from V0 = 0 with interpolation (Section III-C) on the paper's published"
-  echo "coefficients; successors beyond the start reuse the value at d0 (\`--beyond-start clamp\`,"
-  echo "the default). \`summary.json\` of the command:"
-  echo
-  echo '```json'
-  cat "$work/solve-paper/summary.json"
-  echo
-  echo '```'
-  echo
-  echo "With \`--beyond-start forbid\` (those actions forbidden), \`summary.json\`:"
-  echo
-  echo '```json'
-  cat "$work/solve-forbid/summary.json"
-  echo
-  echo '```'
-  echo
-  echo "![value function](solve-paper-value.png) ![control law](solve-paper-policy.png)"
-} >"$out/solve-paper.md"
-cp "$work/solve-paper/value.png" "$out/solve-paper-value.png"
-cp "$work/solve-paper/policy.png" "$out/solve-paper-policy.png"
+if want solve-paper; then
+  run solve-paper solve --model paper --solver paper --out solve-paper
+  run solve-paper-forbid solve --model paper --solver paper --beyond-start forbid --out solve-forbid
+  {
+    stamp "The paper's solver on the published model" \
+      "tomslam solve --model paper --solver paper" "${took[solve-paper]}"
+    echo "Value iteration from V0 = 0 with interpolation (Section III-C) on the paper's published"
+    echo "coefficients; successors beyond the start reuse the value at d0 (\`--beyond-start clamp\`,"
+    echo "the default). \`summary.json\` of the command:"
+    echo
+    echo '```json'
+    cat "$work/solve-paper/summary.json"
+    echo
+    echo '```'
+    echo
+    echo "With \`--beyond-start forbid\` (those actions forbidden), \`summary.json\`:"
+    echo
+    echo '```json'
+    cat "$work/solve-forbid/summary.json"
+    echo
+    echo '```'
+    echo
+    echo "![value function](solve-paper-value.png) ![control law](solve-paper-policy.png)"
+  } >"$out/solve-paper.md"
+  cp "$work/solve-paper/value.png" "$out/solve-paper-value.png"
+  cp "$work/solve-paper/policy.png" "$out/solve-paper-policy.png"
+fi
 
-run bench bench
-run bench-solve bench solve
-{
-  stamp "Speed on this machine" "tomslam bench; tomslam bench solve" \
-    "$((${took[bench]} + ${took[bench-solve]}))"
-  echo "Absolute times move with the load of the machine; compare them only in alternating runs."
-  echo
-  echo '```text'
-  cat "$work/bench.log" "$work/bench-solve.log"
-  echo '```'
-  echo
-  echo "| command | wall time on this machine (s) |"
-  echo "|---|---|"
-  for name in reproduce-paper reproduce-corridor consistency robustness collections hysteresis \
-    variants turn-back sweep-example plan solve-paper; do
-    [[ -n "${took[$name]:-}" ]] && echo "| \`$name\` | ${took[$name]} |"
-  done
-} >"$out/speed.md"
+if want speed; then
+  run bench bench
+  run bench-solve bench solve
+  {
+    stamp "Speed on this machine" "tomslam bench; tomslam bench solve" \
+      "$((${took[bench]} + ${took[bench-solve]}))"
+    echo "Absolute times move with the load of the machine; compare them only in alternating runs."
+    echo
+    echo '```text'
+    cat "$work/bench.log" "$work/bench-solve.log"
+    echo '```'
+    echo
+    echo "| command | wall time on this machine (s) |"
+    echo "|---|---|"
+    for name in reproduce-paper reproduce-corridor consistency robustness collections hysteresis \
+      variants turn-back sweep-example plan solve-paper; do
+      [[ -n "${took[$name]:-}" ]] && echo "| \`$name\` | ${took[$name]} |"
+    done
+  } >"$out/speed.md"
+fi
 
 # The report size the guide promises.
 for name in reproduce-paper reproduce-corridor; do
+  [[ -f "$work/$name/report.html" ]] || continue
   echo "$name/report.html: $(stat -c %s "$work/$name/report.html") bytes" >&2
 done
 echo "results pages written to docs/src/results/" >&2

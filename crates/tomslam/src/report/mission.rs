@@ -133,9 +133,19 @@ pub fn map_figure(scenario: &Scenario, log: &MissionLog, title: &str) -> MapFigu
     }
 }
 
-/// The pose-error figure of a run.
+/// The pose-error figure of a run, with at most [`POSE_ERROR_POINTS`] scans per series.
 pub fn pose_error_figure(log: &MissionLog, title: &str) -> PoseErrorFigure {
-    let s = &log.scans;
+    // Every k-th scan and the last, at most POSE_ERROR_POINTS: a long mission has more scans
+    // than the figure has pixels across, and its SVG would grow with every one.
+    let n = log.scans.len();
+    let stride = n.div_ceil(POSE_ERROR_POINTS).max(1);
+    let s: Vec<&ScanRecord> = log
+        .scans
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % stride == 0 || i + 1 == n)
+        .map(|(_, r)| r)
+        .collect();
     PoseErrorFigure {
         title: title.to_owned(),
         time_s: s.iter().map(|r| r.time_s).collect(),
@@ -153,6 +163,9 @@ pub fn pose_error_figure(log: &MissionLog, title: &str) -> PoseErrorFigure {
         ],
     }
 }
+
+/// Scans drawn at most per series of the pose-error figure (it is 1200 pixels wide).
+pub const POSE_ERROR_POINTS: usize = 1200;
 
 /// Writes `steps.csv`, `scans.csv`, `summary.json`, `map.{png,svg}` and
 /// `pose_error.{png,svg}` into `dir`, which must exist. Returns the files written.
