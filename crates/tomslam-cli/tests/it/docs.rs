@@ -206,7 +206,10 @@ fn every_command_example_runs_or_says_why_not() {
                         );
                         assert!(!text.contains("panicked"), "{at} panicked:\n{text}");
                         for e in expected {
-                            assert!(text.contains(e.as_str()), "{at} did not print `{e}`:\n{text}");
+                            assert!(
+                                text.contains(e.as_str()),
+                                "{at} did not print `{e}`:\n{text}"
+                            );
                         }
                     }
                 });
@@ -252,7 +255,13 @@ fn link_targets(line: &str) -> Vec<String> {
     while let Some(i) = rest.find("](") {
         rest = &rest[i + 2..];
         if let Some(end) = rest.find(')') {
-            out.push(rest[..end].split_whitespace().next().unwrap_or("").to_owned());
+            out.push(
+                rest[..end]
+                    .split_whitespace()
+                    .next()
+                    .unwrap_or("")
+                    .to_owned(),
+            );
             rest = &rest[end..];
         }
     }
@@ -287,7 +296,9 @@ fn every_relative_link_and_anchor_resolves() {
                 if !dest.starts_with(&root) {
                     broken.push(format!("{at}: outside the repository"));
                 } else if page.starts_with(&book) && !dest.starts_with(&book) {
-                    broken.push(format!("{at}: leaves docs/src, so the built guide lacks it"));
+                    broken.push(format!(
+                        "{at}: leaves docs/src, so the built guide lacks it"
+                    ));
                 } else if !anchor.is_empty() && !anchors(&dest).iter().any(|a| a == anchor) {
                     broken.push(format!("{at}: no heading with that anchor"));
                 }
@@ -321,8 +332,7 @@ fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
         let p = e.unwrap().path();
         let name = p.file_name().unwrap().to_string_lossy().to_string();
         if p.is_dir() {
-            if !matches!(name.as_str(), "target" | "book" | "snapshots") && !name.starts_with('.')
-            {
+            if !matches!(name.as_str(), "target" | "book" | "snapshots") && !name.starts_with('.') {
                 sources(&p, out);
             }
         } else if ["rs", "md", "toml", "py", "pyi"]
@@ -364,9 +374,10 @@ fn the_repository_names_only_files_it_has() {
                 continue;
             };
             let exists = match stem.strip_prefix("it/") {
-                Some(file) => ["tomslam", "tomslam-cli"]
-                    .iter()
-                    .any(|c| root.join(format!("crates/{c}/tests/it/{file}.rs")).is_file()),
+                Some(file) => ["tomslam", "tomslam-cli"].iter().any(|c| {
+                    root.join(format!("crates/{c}/tests/it/{file}.rs"))
+                        .is_file()
+                }),
                 None => false,
             };
             if !exists {

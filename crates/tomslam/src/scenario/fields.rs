@@ -86,7 +86,13 @@ const fn field(
 
 /// Every field of a scenario file, in the order of the file.
 pub const FIELDS: &[Field] = &[
-    field("name", "", Range::Free, "not empty", "Name shown in reports."),
+    field(
+        "name",
+        "",
+        Range::Free,
+        "not empty",
+        "Name shown in reports.",
+    ),
     field(
         "world.walls",
         "m",
@@ -170,14 +176,20 @@ pub const FIELDS: &[Field] = &[
     field(
         "robot.steering_gain_per_s",
         "1/s",
-        nonneg(1000.0, "a heading error corrected a thousand times a second"),
+        nonneg(
+            1000.0,
+            "a heading error corrected a thousand times a second",
+        ),
         "",
         "Path following while driving: turn-rate gain on the heading error.",
     ),
     field(
         "robot.steering_lookahead_m",
         "m",
-        pos(crate::scenario::MAX_PATH_LENGTH_M, "the length of a path in metres"),
+        pos(
+            crate::scenario::MAX_PATH_LENGTH_M,
+            "the length of a path in metres",
+        ),
         "",
         "Path following: the lateral offset is corrected over this distance.",
     ),
@@ -501,7 +513,10 @@ pub fn default_text(path: &str) -> String {
     let lookup = |v: &toml::Value, key: &str| v.get(key).cloned();
     let (table, key) = path.split_once('.').unwrap_or(("", path));
     let found = if let Some(table) = table.strip_suffix("[]") {
-        let n = value.get(table).and_then(|a| a.as_array()).map_or(0, Vec::len);
+        let n = value
+            .get(table)
+            .and_then(|a| a.as_array())
+            .map_or(0, Vec::len);
         return format!("per action; the default set is the paper's {n} actions");
     } else if table.is_empty() {
         lookup(&value, key)

@@ -296,12 +296,18 @@ fn robot_noise(c: &ScenarioConfig) -> Result<(f64, MotionNoise), ScenarioError> 
         v_floor_m_per_s: check("robot.sigma_v_floor_m_per_s", r.sigma_v_floor_m_per_s)?,
         v_per_speed: check("robot.sigma_v_per_speed", r.sigma_v_per_speed)?,
         w_floor_rad_per_s: check("robot.sigma_w_floor_deg_per_s", r.sigma_w_floor_deg_per_s)?
-        .to_radians(),
-        w_per_speed_rad_per_m: check("robot.sigma_w_per_speed_deg_per_m", r.sigma_w_per_speed_deg_per_m)?
+            .to_radians(),
+        w_per_speed_rad_per_m: check(
+            "robot.sigma_w_per_speed_deg_per_m",
+            r.sigma_w_per_speed_deg_per_m,
+        )?
         .to_radians(),
         w_per_rate: check("robot.sigma_w_per_rate", r.sigma_w_per_rate)?,
         // Variances: the squares of the standard-deviation limits above, per m/s.
-        v_var_per_speed_m_per_s: check("robot.sigma_v_var_per_speed_m_per_s", r.sigma_v_var_per_speed_m_per_s)?,
+        v_var_per_speed_m_per_s: check(
+            "robot.sigma_v_var_per_speed_m_per_s",
+            r.sigma_v_var_per_speed_m_per_s,
+        )?,
         w_var_per_speed_rad2_per_s_m: check(
             "robot.sigma_w_var_per_speed_deg2_per_s_m",
             r.sigma_w_var_per_speed_deg2_per_s_m,

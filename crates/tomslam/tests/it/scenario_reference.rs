@@ -95,10 +95,7 @@ fn edited(path: &str, value: toml::Value, validate: bool) -> Result<(), String> 
     if !validate {
         return Ok(());
     }
-    config
-        .validate()
-        .map(|_| ())
-        .map_err(|e| e.to_string())
+    config.validate().map(|_| ()).map_err(|e| e.to_string())
 }
 
 /// Validation accepts a field's range and rejects what lies outside it, naming the field.
@@ -106,7 +103,10 @@ fn edited(path: &str, value: toml::Value, validate: bool) -> Result<(), String> 
 fn validation_follows_the_reference_ranges() {
     let named = |path: &str, err: &str| {
         let key = path.rsplit('.').next().unwrap();
-        assert!(err.contains(key), "{path}: error does not name the field: {err}");
+        assert!(
+            err.contains(key),
+            "{path}: error does not name the field: {err}"
+        );
     };
     for f in FIELDS {
         match f.range {
