@@ -509,7 +509,9 @@ pub fn range_text(f: &Field) -> String {
 /// The default of the field at `path`: its value in [`ScenarioConfig::default`] (the embedded
 /// corridor's), shortened for lists.
 pub fn default_text(path: &str) -> String {
-    let value = toml::Value::try_from(ScenarioConfig::default()).expect("the default serialises");
+    let Ok(value) = toml::Value::try_from(ScenarioConfig::default()) else {
+        return String::new();
+    };
     let lookup = |v: &toml::Value, key: &str| v.get(key).cloned();
     let (table, key) = path.split_once('.').unwrap_or(("", path));
     let found = if let Some(table) = table.strip_suffix("[]") {
