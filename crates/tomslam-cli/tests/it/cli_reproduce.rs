@@ -131,7 +131,14 @@ fn quick_pipeline_writes_a_consistent_deterministic_report() {
     }
 
     // Self-contained HTML: every figure inlined, nothing fetched.
-    assert!(html.matches("<svg").count() >= 6, "figures not inlined");
+    let inlined =
+        html.matches("<svg").count() + html.matches("src=\"data:image/png;base64,").count();
+    assert!(inlined >= 6, "figures not inlined");
+    assert_eq!(
+        html.matches("src=\"").count(),
+        html.matches("src=\"data:image/png;base64,").count(),
+        "an image is not a data URI"
+    );
     assert!(!html.contains("src=\"http") && !html.contains("href=\"http"));
     assert!(
         !html.contains("(figure"),
