@@ -52,10 +52,11 @@ pub struct RobustnessArgs {
     /// seeds. 1 fits once per point, as the paper does.
     #[arg(long, default_value_t = 1)]
     pub collections: usize,
-    /// Also run `reproduce`'s hysteresis sweep (every speed × rotate back above 1, 0.9, 0.8,
-    /// 0.7 δ × forward again at 0.2 … 0.8 δ) at every point on the same seeds and report its
-    /// fastest setting with no decision step over δ beside the heuristic (about 56 settings
-    /// per point; several times the sweep's run time).
+    /// Also run `reproduce`'s hysteresis sweep (every speed × rotate back above 1, 0.975,
+    /// 0.95, 0.925, 0.9, 0.85, 0.8 or 0.7 δ × forward again at 0.1 … 0.8 δ, the lower under
+    /// the upper: 152 settings, on training seeds of its own) at every point, and run its
+    /// fastest setting with no decision step over δ there beside the heuristic on the point's
+    /// seeds (several times the sweep's run time).
     #[arg(long)]
     pub hysteresis_sweep: bool,
     /// Also run the receding-horizon covariance planner at every point on the same seeds and
