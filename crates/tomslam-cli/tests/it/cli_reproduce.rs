@@ -72,6 +72,15 @@ fn quick_pipeline_writes_a_consistent_deterministic_report() {
     let r: serde_json::Value = serde_json::from_slice(&ra).unwrap();
     let md = std::fs::read_to_string(a.path().join("report.md")).unwrap();
     let html = std::fs::read_to_string(a.path().join("report.html")).unwrap();
+    // The page opens fast: the heatmaps (one rectangle per grid cell as SVG) are inlined as
+    // PNG, every other figure as SVG, and none is missing.
+    assert!(
+        html.len() < 2_000_000,
+        "report.html is {} bytes, over 2 MB",
+        html.len()
+    );
+    assert!(!html.contains("missing)"), "report.html lacks a figure");
+    assert!(html.contains("<svg"), "report.html inlines no SVG figure");
     let controllers = r["controllers"].as_array().unwrap();
     assert!(controllers.len() >= 5);
     for c in controllers {
@@ -122,7 +131,14 @@ fn quick_pipeline_writes_a_consistent_deterministic_report() {
     }
 
     // Self-contained HTML: every figure inlined, nothing fetched.
-    assert!(html.matches("<svg").count() >= 6, "figures not inlined");
+    let inlined =
+        html.matches("<svg").count() + html.matches("src=\"data:image/png;base64,").count();
+    assert!(inlined >= 6, "figures not inlined");
+    assert_eq!(
+        html.matches("src=\"").count(),
+        html.matches("src=\"data:image/png;base64,").count(),
+        "an image is not a data URI"
+    );
     assert!(!html.contains("src=\"http") && !html.contains("href=\"http"));
     assert!(
         !html.contains("(figure"),
