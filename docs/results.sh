@@ -205,6 +205,19 @@ if want turn-back; then
   } >"$out/turn-back.md"
 fi
 
+if want turn-back-planner; then
+  run turn-back-planner sweep "$spec/turn_back_planner.toml" --out turn-back-planner
+  {
+    stamp "The turn-back planner on 100 further seeds" \
+      "tomslam sweep crates/tomslam/sweeps/turn_back_planner.toml" "${took[turn-back-planner]}"
+    echo "The turn-back planner (16 sampled futures per candidate), its base excursion rule and the"
+    echo "best hysteresis within δ, as \`tomslam reproduce\` picks them on its training seeds, on"
+    echo "\`paper\` seeds 21–120 (apart from the reproduction's 1–20). The sweep's \`summary.md\`:"
+    echo
+    body "$work/turn-back-planner/summary.md" turn-back-planner
+  } >"$out/turn-back-planner.md"
+fi
+
 if want sweep-example; then
   run sweep-example sweep "$spec/example.toml" --out sweep-example
   {
@@ -273,7 +286,7 @@ if want speed; then
     echo "| command | wall time on this machine (s) |"
     echo "|---|---|"
     for name in reproduce-paper reproduce-corridor consistency robustness collections hysteresis \
-      variants turn-back sweep-example plan solve-paper; do
+      variants turn-back turn-back-planner sweep-example plan solve-paper; do
       [[ -n "${took[$name]:-}" ]] && echo "| \`$name\` | ${took[$name]} |"
     done
   } >"$out/speed.md"
