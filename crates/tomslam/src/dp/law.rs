@@ -185,22 +185,43 @@ impl ControlLaw {
     }
 
     /// Writes the CSV table (module docs).
-    pub fn write_csv<W: std::io::Write>(&self, w: W) -> Result<(), csv::Error> {
-        let mut wr = csv::Writer::from_writer(w);
-        wr.write_record(LAW_COLUMNS)?;
+    ///
+    /// The bytes are those of a [`csv::Writer`] given each row's fields formatted by `Display`;
+    /// each distinct field is formatted and quoted once (p and d per node, names per action,
+    /// values per distinct number), and the rows are assembled from those bytes.
+    pub fn write_csv<W: std::io::Write>(&self, mut w: W) -> Result<(), csv::Error> {
+        let mut buf = csv_fields(&LAW_COLUMNS)?.join(&b',');
+        buf.push(b'\n');
+        let numbers = |xs: &[f64]| -> Vec<Vec<u8>> {
+            xs.iter().map(|x| x.to_string().into_bytes()).collect()
+        };
+        let names: Vec<&str> = self.action_names.iter().map(String::as_str).collect();
+        let actions = csv_fields(&names)?;
+        let headings = csv_fields(&Heading::ALL.map(heading_str))?;
+        let d_text = numbers(&self.d_nodes);
+        let mut values = ValueText::default();
         for h in Heading::ALL {
-            let hs = heading_str(h);
-            for (i, p) in self.p_nodes[h.index()].iter().enumerate() {
-                for (j, d) in self.d_nodes.iter().enumerate() {
+            let hs = &headings[h.index()][..];
+            for (i, p) in numbers(&self.p_nodes[h.index()]).iter().enumerate() {
+                for (j, d) in d_text.iter().enumerate() {
                     let a = self
                         .node_action(h, i, j)
-                        .map_or("", |a| self.action_names[a].as_str());
-                    let v = self.node_value(h, i, j);
-                    wr.write_record([hs, &p.to_string(), &d.to_string(), a, &v.to_string()])?;
+                        .map_or(&[][..], |a| &actions[a][..]);
+                    for field in [hs, p, d, a] {
+                        buf.extend_from_slice(field);
+                        buf.push(b',');
+                    }
+                    values.push(&mut buf, self.node_value(h, i, j));
+                    buf.push(b'\n');
+                }
+                if buf.len() >= 1 << 16 {
+                    w.write_all(&buf)?;
+                    buf.clear();
                 }
             }
         }
-        wr.flush()?;
+        w.write_all(&buf)?;
+        w.flush()?;
         Ok(())
     }
 
@@ -357,6 +378,62 @@ pub enum LawMismatch {
         /// The scenario's value.
         scenario: f64,
     },
+}
+
+/// Each of `fields` as a [`csv::Writer`] writes it inside a record (quoted where needed): the
+/// field is written in a record of two, `field,x`, and the `,x` and terminator are cut off.
+fn csv_fields(fields: &[&str]) -> Result<Vec<Vec<u8>>, csv::Error> {
+    fields
+        .iter()
+        .map(|f| {
+            let mut wr = csv::Writer::from_writer(Vec::new());
+            wr.write_record([*f, "x"])?;
+            let mut b = wr.into_inner().map_err(|e| e.into_error())?;
+            b.truncate(b.len().saturating_sub(3));
+            Ok(b)
+        })
+        .collect()
+}
+
+/// The `Display` text of values, in a direct-mapped cache keyed by bits: a certified law's
+/// values are sums of a few durations, so they take few distinct values.
+struct ValueText {
+    /// `(bits, len, text)`; `len = 0` marks an empty slot (no number's text is empty).
+    slots: Vec<(u64, u8, [u8; 24])>,
+    scratch: Vec<u8>,
+}
+
+impl Default for ValueText {
+    fn default() -> Self {
+        Self {
+            slots: vec![(0, 0, [0; 24]); 1 << ValueText::BITS],
+            scratch: Vec::new(),
+        }
+    }
+}
+
+impl ValueText {
+    const BITS: u32 = 10;
+
+    /// Appends the text of `v` to `buf`.
+    fn push(&mut self, buf: &mut Vec<u8>, v: f64) {
+        use std::io::Write as _;
+        let bits = v.to_bits();
+        let k = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - Self::BITS)) as usize;
+        let slot = &mut self.slots[k];
+        if slot.1 > 0 && slot.0 == bits {
+            buf.extend_from_slice(&slot.2[..slot.1 as usize]);
+            return;
+        }
+        self.scratch.clear();
+        // Writing to a Vec cannot fail.
+        let _ = write!(self.scratch, "{v}");
+        buf.extend_from_slice(&self.scratch);
+        if let Some(text) = slot.2.get_mut(..self.scratch.len()) {
+            text.copy_from_slice(&self.scratch);
+            *slot = (bits, self.scratch.len() as u8, slot.2);
+        }
+    }
 }
 
 /// The heading as written in tables.

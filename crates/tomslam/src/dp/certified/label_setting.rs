@@ -38,13 +38,20 @@ struct Trigger {
 struct Pass {
     n_p: usize,
     n_pd: usize,
-    combine: Combine,
     durations: Vec<f64>,
     value: Vec<f64>,
     policy: Vec<u8>,
     /// Knuth's counters (`Max` only), one row of `n_p` per `(action, allowed heading, d node)`:
-    /// successors settled so far. Zero-initialised, so untouched rows cost nothing.
+    /// successors settled so far. Used only for successor ranges longer than
+    /// [`BITS_RANGE`]; zero-initialised, so untouched rows cost nothing.
     settled: Vec<u16>,
+    /// One bit per node: relaxed (settled) already. A predecessor whose successor range has
+    /// at most [`BITS_RANGE`] nodes becomes available when every bit of the range is set:
+    /// the same moment as its counter reaching the range's length, read from a bitmap that
+    /// stays in cache instead of a counter array larger than it.
+    done: Vec<u64>,
+    /// Per action, the length of each p node's successor range (read for long ranges only).
+    lens: Vec<u16>,
     queues: Vec<VecDeque<(u32, f64)>>,
     relaxed: u64,
     /// CSR over `(heading, d node)` of the triggers of a settled node, in the order
@@ -53,19 +60,52 @@ struct Pass {
     trig_off: Vec<u32>,
     trigs: Vec<Trigger>,
     /// Per action, CSR over p nodes `b` of the p nodes `a` with `lo(a) ≤ b ≤ hi(a)`, each packed
-    /// as `a | len(a) << 16` with `len` the size of `a`'s successor range.
+    /// as `a | len << 16 | (b − lo(a)) << 24` with `len` the size of `a`'s successor range, or
+    /// `a` alone (`len` 0) for a range longer than [`BITS_RANGE`].
     p_off: Vec<u32>,
     p_items: Vec<u32>,
 }
 
+/// Longest successor range whose availability is read from the [`Pass::done`] bitmap (it
+/// spans at most two words); longer ranges count with [`Pass::settled`].
+const BITS_RANGE: u32 = 64;
+
+/// Whether bits `from..from + len` of `bits` are all set (`1 ≤ len ≤ 64`; `bits` has a word
+/// of padding at the end).
+#[inline(always)]
+fn all_set(bits: &[u64], from: usize, len: u32) -> bool {
+    let (w, s) = (from / 64, from % 64);
+    let x = u128::from(bits[w]) | u128::from(bits[w + 1]) << 64;
+    let m = ((1u128 << len) - 1) << s;
+    x & m == m
+}
+
 impl Pass {
-    /// Relaxes every edge into the just-settled node `v`.
+    /// Whether the just-settled `v` completes the successors of predecessor `ip` (`item`) under
+    /// trigger `tr`: Knuth's counter reaching the range's length, read from the bitmap for
+    /// ranges up to [`BITS_RANGE`] nodes.
     #[inline(always)]
-    fn relax(&mut self, v: usize) {
+    fn completes(&mut self, item: u32, v: usize, tr: &Trigger, ip: usize) -> bool {
+        let len = (item >> 16) & 0xff;
+        if len == 1 {
+            return true;
+        }
+        if len > 0 {
+            return all_set(&self.done, v - (item >> 24) as usize, len);
+        }
+        let c = &mut self.settled[tr.counter_base as usize + ip];
+        *c += 1;
+        *c >= self.lens[tr.action as usize * self.n_p + ip]
+    }
+
+    /// Relaxes every edge into the just-settled node `v` (`MAX`: the upper pass).
+    #[inline(always)]
+    fn relax<const MAX: bool>(&mut self, v: usize) {
         let n_p = self.n_p;
         let iv = v % n_p;
         let hj = v / n_p;
         let dv = self.value[v];
+        self.done[v / 64] |= 1 << (v % 64);
         let (t0, t1) = (self.trig_off[hj] as usize, self.trig_off[hj + 1] as usize);
         for t in t0..t1 {
             let tr = self.trigs[t];
@@ -77,20 +117,14 @@ impl Pass {
             self.relaxed += (q1 - q0) as u64;
             let cand = dv + self.durations[tr.class as usize];
             let base = tr.base as usize;
-            let cbase = tr.counter_base as usize;
             for q in q0..q1 {
                 let item = self.p_items[q];
                 let ip = (item & 0xffff) as usize;
-                let len = (item >> 16) as u16;
-                let u = base + ip;
-                if self.combine == Combine::Max && len > 1 {
-                    // Available only once its last (largest) successor is settled.
-                    let c = &mut self.settled[cbase + ip];
-                    *c += 1;
-                    if *c < len {
-                        continue;
-                    }
+                // Available only once its last (largest) successor is settled.
+                if MAX && !self.completes(item, v, &tr, ip) {
+                    continue;
                 }
+                let u = base + ip;
                 // A settled node has value ≤ dv < cand (durations are > 0), so the
                 // test also skips settled nodes.
                 if cand < self.value[u] {
@@ -148,6 +182,7 @@ struct Tables {
     p_off: Vec<u32>,
     p_items: Vec<u32>,
     p_off_base: Vec<u32>,
+    lens: Vec<u16>,
     d_inv: Vec<(Vec<u32>, Vec<u32>)>,
 }
 
@@ -158,6 +193,7 @@ fn tables(n_p: usize, n_d: usize, edges: &[Edges]) -> Tables {
     let mut p_off: Vec<u32> = Vec::with_capacity(edges.len() * (n_p + 1));
     let mut p_items: Vec<u32> = Vec::new();
     let mut p_off_base = Vec::with_capacity(edges.len());
+    let mut lens: Vec<u16> = Vec::with_capacity(edges.len() * n_p);
     // Per action, for each d node, the d nodes (≥ 1) whose successor it is.
     let mut d_inv = Vec::with_capacity(edges.len());
     for e in edges {
@@ -173,10 +209,23 @@ fn tables(n_p: usize, n_d: usize, edges: &[Edges]) -> Tables {
         p_off_base.push(p_off.len() as u32);
         let shift = p_items.len() as u32;
         p_off.extend(off.iter().map(|&o| o + shift));
-        p_items.extend(items.iter().map(|&a| {
-            let len = e.succ_hi[a as usize] - e.succ_lo[a as usize] + 1;
-            a | len << 16
-        }));
+        let len = |a: u32| e.succ_hi[a as usize].wrapping_sub(e.succ_lo[a as usize]) + 1;
+        for b in 0..n_p {
+            p_items.extend(
+                items[off[b] as usize..off[b + 1] as usize]
+                    .iter()
+                    .map(|&a| {
+                        let (len, at) = (len(a), b as u32 - e.succ_lo[a as usize]);
+                        if len <= BITS_RANGE {
+                            a | len << 16 | at << 24
+                        } else {
+                            a
+                        }
+                    }),
+            );
+        }
+        // Lengths fit 16 bits: the solver refuses more than u16::MAX p nodes.
+        lens.extend((0..n_p as u32).map(|a| len(a) as u16));
         let mut succ_d = e.succ_d.clone();
         // d node 0 is the destination: never a source.
         succ_d[0] = NONE;
@@ -188,6 +237,7 @@ fn tables(n_p: usize, n_d: usize, edges: &[Edges]) -> Tables {
         p_off,
         p_items,
         p_off_base,
+        lens,
         d_inv,
     }
 }
@@ -252,10 +302,11 @@ impl Pass {
         Pass {
             n_p,
             n_pd,
-            combine,
             value: vec![f64::INFINITY; 2 * n_pd],
             policy: vec![NO_ACTION; 2 * n_pd],
             settled,
+            done: vec![0u64; (2 * n_pd).div_ceil(64) + 1],
+            lens: t.lens,
             queues: vec![VecDeque::new(); t.durations.len()],
             durations: t.durations,
             relaxed: 0,
@@ -275,18 +326,43 @@ pub(super) fn settle(
     combine: Combine,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Settled {
-    let n = 2 * n_p * n_d;
     let mut pass = Pass::new(n_p, n_d, edges, combine);
+    let finite = match combine {
+        Combine::Max => run::<true>(&mut pass, progress),
+        Combine::Min => run::<false>(&mut pass, progress),
+    };
+    let Pass {
+        value,
+        mut policy,
+        relaxed,
+        ..
+    } = pass;
+    for k in 0..n_p {
+        // Destination nodes and unreachable nodes carry no action.
+        policy[k] = NO_ACTION;
+        policy[n_d * n_p + k] = NO_ACTION;
+    }
+    Settled {
+        value,
+        policy,
+        finite,
+        relaxed,
+    }
+}
+
+/// Settles every reachable node (`MAX`: the upper pass); returns how many.
+fn run<const MAX: bool>(pass: &mut Pass, progress: &mut dyn FnMut(usize, usize)) -> usize {
+    let n = 2 * pass.n_pd;
     let mut finite = 0usize;
     for h in 0..2 {
-        for i in 0..n_p {
+        for i in 0..pass.n_p {
             pass.value[h * pass.n_pd + i] = 0.0;
         }
     }
     for h in 0..2 {
-        for i in 0..n_p {
+        for i in 0..pass.n_p {
             finite += 1;
-            pass.relax(h * pass.n_pd + i);
+            pass.relax::<MAX>(h * pass.n_pd + i);
         }
     }
     let report_every = (n / 100).max(1);
@@ -315,26 +391,10 @@ pub(super) fn settle(
             next_report += report_every;
             progress(finite, n);
         }
-        pass.relax(u);
+        pass.relax::<MAX>(u);
     }
     progress(n, n);
-    let Pass {
-        value,
-        mut policy,
-        relaxed,
-        ..
-    } = pass;
-    for k in 0..n_p {
-        // Destination nodes and unreachable nodes carry no action.
-        policy[k] = NO_ACTION;
-        policy[n_d * n_p + k] = NO_ACTION;
-    }
-    Settled {
-        value,
-        policy,
-        finite,
-        relaxed,
-    }
+    finite
 }
 
 /// From the internal p-fastest layout to `(h · n_p + i) · n_d + j`.

@@ -4,6 +4,75 @@ use super::NONE;
 use super::graph::Edges;
 use super::label_setting::Combine;
 
+/// One action's successor ranges, ready for the residual: the runs of p nodes where it is
+/// admissible, and every node's range as an end pair.
+struct Ranges {
+    /// Maximal runs `start..end` of p nodes with a successor range.
+    runs: Vec<(usize, usize)>,
+    /// `(lo, hi)` per p node (meaningful inside the runs).
+    ends: Vec<(u32, u32)>,
+    /// No range has inner nodes (`hi ≤ lo + 1`): the two ends are the whole range.
+    short: bool,
+}
+
+impl Ranges {
+    fn new(e: &Edges) -> Self {
+        let ends: Vec<(u32, u32)> = e
+            .succ_lo
+            .iter()
+            .copied()
+            .zip(e.succ_hi.iter().copied())
+            .collect();
+        let mut runs = Vec::new();
+        let mut start = None;
+        for (b, &(l, _)) in ends.iter().enumerate() {
+            match (l != NONE, start) {
+                (true, None) => start = Some(b),
+                (false, Some(s)) => {
+                    runs.push((s, b));
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(s) = start {
+            runs.push((s, ends.len()));
+        }
+        let short = ends.iter().all(|&(l, h)| l == NONE || h <= l + 1);
+        Self { runs, ends, short }
+    }
+}
+
+/// `best[b] = min(best[b], t + comb row[lo(b)..=hi(b)])` over the admissible p nodes.
+#[inline(always)]
+fn fold_action(best: &mut [f64], row: &[f64], r: &Ranges, t: f64, combine: Combine) {
+    for &(s, e) in &r.runs {
+        let (best, ends) = (&mut best[s..e], &r.ends[s..e]);
+        match (combine, r.short) {
+            (Combine::Max, true) => {
+                for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
+                    *b = b.min(t + row[lo as usize].max(row[hi as usize]));
+                }
+            }
+            (Combine::Min, true) => {
+                for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
+                    *b = b.min(t + row[lo as usize].min(row[hi as usize]));
+                }
+            }
+            _ => {
+                for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
+                    let vals = row[lo as usize..=hi as usize].iter().copied();
+                    let s = match combine {
+                        Combine::Max => vals.fold(f64::NEG_INFINITY, f64::max),
+                        Combine::Min => vals.fold(f64::INFINITY, f64::min),
+                    };
+                    *b = b.min(t + s);
+                }
+            }
+        }
+    }
+}
+
 /// `max |V − min_i (T_i + comb_{succ} V(succ))|` over nodes off the destination with finite
 /// `V` and heading in `headings` (internal layout); `∞` if a node's `V` and the operator disagree on finiteness.
 #[inline(never)]
@@ -17,62 +86,17 @@ pub(super) fn bellman_residual(
 ) -> f64 {
     let mut res: f64 = 0.0;
     let mut best = vec![f64::INFINITY; n_p];
-    // Successor ranges as end pairs, inadmissible ones pointing at a padding `∞` after the
-    // row; `short` if no range has inner nodes, so the loop below needs no branch.
-    let ends: Vec<(Vec<(u32, u32)>, bool)> = edges
-        .iter()
-        .map(|e| {
-            let v: Vec<(u32, u32)> = e
-                .succ_lo
-                .iter()
-                .zip(&e.succ_hi)
-                .map(|(&l, &h)| {
-                    if l == NONE {
-                        (n_p as u32, n_p as u32)
-                    } else {
-                        (l, h)
-                    }
-                })
-                .collect();
-            let short = v.iter().all(|&(l, h)| h <= l + 1);
-            (v, short)
-        })
-        .collect();
-    let mut row = vec![f64::INFINITY; n_p + 1];
+    let ranges: Vec<Ranges> = edges.iter().map(Ranges::new).collect();
     for h in headings {
         for j in 1..n_d {
             best.fill(f64::INFINITY);
-            for (e, (ends, short)) in edges.iter().zip(&ends) {
+            for (e, r) in edges.iter().zip(&ranges) {
                 let sd = e.succ_d[j];
                 if !e.allowed[h] || sd == NONE {
                     continue;
                 }
-                row[..n_p].copy_from_slice(
-                    &value[(e.heading_after[h] * n_d + sd as usize) * n_p..][..n_p],
-                );
-                let t = e.duration_s;
-                match (combine, *short) {
-                    (Combine::Max, true) => {
-                        for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
-                            *b = b.min(t + row[lo as usize].max(row[hi as usize]));
-                        }
-                    }
-                    (Combine::Min, true) => {
-                        for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
-                            *b = b.min(t + row[lo as usize].min(row[hi as usize]));
-                        }
-                    }
-                    _ => {
-                        for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
-                            let vals = row[lo as usize..=hi as usize].iter().copied();
-                            let s = match combine {
-                                Combine::Max => vals.fold(f64::NEG_INFINITY, f64::max),
-                                Combine::Min => vals.fold(f64::INFINITY, f64::min),
-                            };
-                            *b = b.min(t + s);
-                        }
-                    }
-                }
+                let row = &value[(e.heading_after[h] * n_d + sd as usize) * n_p..][..n_p];
+                fold_action(&mut best, row, r, e.duration_s, combine);
             }
             let vrow = &value[(h * n_d + j) * n_p..][..n_p];
             for (v, b) in vrow.iter().zip(&best) {

@@ -2,10 +2,11 @@
 //!
 //! The passes are independent: the lower one runs on a second thread (the machines have two
 //! cores) and reports its progress through an atomic, which this thread forwards once the upper
-//! pass is done, so `progress` still sees the upper pass, then the lower. The upper pass is the
-//! lighter one, so this thread then checks the lower residual on one heading while the second
-//! thread checks the other. Each pass is sequential, so the result does not depend on the
-//! thread count.
+//! pass is done, so `progress` still sees the upper pass, then the lower. The residual checks
+//! are split by heading: the second thread checks the lower pass on one heading, this thread
+//! the upper pass on one heading and the lower on the other, and a third thread, started when
+//! the upper pass is done, the upper pass on the other heading. Each pass is sequential, so the
+//! result does not depend on the thread count.
 
 use super::graph::{Edges, build_edges, lower_from_raw_upper, raw_upper_images, widen_upper};
 use super::label_setting::{Combine, Settled, label_setting, settle, to_public};
@@ -81,8 +82,9 @@ fn run_parallel(
     let (n_p, n_d) = (grid.n_p(), grid.n_d());
     let lower_settled = AtomicUsize::new(0);
     let lower_pass: OnceLock<(Vec<Edges>, Settled)> = OnceLock::new();
+    let upper_pass: OnceLock<(Vec<Edges>, Settled)> = OnceLock::new();
     let main_thread = std::thread::current();
-    std::thread::scope(|scope| {
+    let passes = std::thread::scope(|scope| {
         let second = scope.spawn(|| {
             let lo_edges = build_edges(problem, grid, false, lo_images);
             // Waking the main thread costs a system call: it polls instead, and is woken only
@@ -92,11 +94,21 @@ fn run_parallel(
             });
             let (lo_edges, s) = lower_pass.get_or_init(|| (lo_edges, s));
             main_thread.unpark();
-            bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 0..1)
+            let r = bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 0..1);
+            (r, to_public(&s.value, n_p, n_d))
         });
         let upper_edges = build_edges(problem, grid, true, up_images);
-        let (upper, policy, upper_report) =
-            label_setting(n_p, n_d, &upper_edges, Combine::Max, progress);
+        let up = settle(n_p, n_d, &upper_edges, Combine::Max, progress);
+        let (upper_edges, up) = upper_pass.get_or_init(|| (upper_edges, up));
+        // The upper residual's second heading on a third thread: the two cores share three
+        // residual halves and the layout changes, whichever pass finished first.
+        let third =
+            scope.spawn(|| bellman_residual(n_p, n_d, upper_edges, Combine::Max, &up.value, 1..2));
+        let u0 = bellman_residual(n_p, n_d, upper_edges, Combine::Max, &up.value, 0..1);
+        let (upper, policy) = (
+            to_public(&up.value, n_p, n_d),
+            to_public(&up.policy, n_p, n_d),
+        );
         let n = 2 * n_p * n_d;
         let mut seen = 0;
         let (lo_edges, s) = loop {
@@ -112,15 +124,24 @@ fn run_parallel(
         };
         progress(n, n);
         let r1 = bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 1..2);
-        let lower = to_public(&s.value, n_p, n_d);
-        let r0 = second.join().map_err(|_| DpError::SolverThread)?;
-        Ok(Passes {
-            upper_edges,
+        let (r0, lower) = second.join().map_err(|_| DpError::SolverThread)?;
+        let u1 = third.join().map_err(|_| DpError::SolverThread)?;
+        Ok::<_, DpError>((
             upper,
             policy,
-            upper_report,
+            up.report(u0.max(u1)),
             lower,
-            lower_report: s.report(r0.max(r1)),
-        })
+            s.report(r0.max(r1)),
+        ))
+    })?;
+    let (upper, policy, upper_report, lower, lower_report) = passes;
+    let (upper_edges, _) = upper_pass.into_inner().ok_or(DpError::SolverThread)?;
+    Ok(Passes {
+        upper_edges,
+        upper,
+        policy,
+        upper_report,
+        lower,
+        lower_report,
     })
 }
