@@ -25,7 +25,8 @@ pub struct BenchArgs {
 /// Optional benchmark targets.
 #[derive(clap::Subcommand)]
 pub enum BenchWhat {
-    /// Certified solve times for the paper preset at 100×100, 1000×1000 and 4000×1000.
+    /// Certified solve times for the paper preset on the default grid (2000 × 209) and at
+    /// 100×100, 1000×1000 and 4000×1000.
     Solve,
 }
 

@@ -247,10 +247,17 @@ fn print_summary(args: &SolveArgs, summary: &SolveSummary) -> Result<()> {
     Ok(())
 }
 
-/// `tomslam bench solve`: certified solve times for the paper preset.
+/// `tomslam bench solve`: certified solve times for the paper preset, on the default grid
+/// (2000 p nodes, the exact d spacing: 209 nodes) and at 100×100, 1000×1000 and 4000×1000.
 pub fn bench_solve() -> Result<()> {
     let problem = Problem::from_model(Model::preset("paper")?, None, None, None)?;
-    for (n_p, n_d) in [(100, 100), (1000, 1000), (4000, 1000)] {
+    let default_n_d = tomslam::dp::certified::resolve_n_d(&problem, None);
+    for (n_p, n_d) in [
+        (DEFAULT_N_P, default_n_d),
+        (100, 100),
+        (1000, 1000),
+        (4000, 1000),
+    ] {
         let opts = SolveOptions {
             n_p,
             n_d: Some(n_d),
@@ -258,20 +265,27 @@ pub fn bench_solve() -> Result<()> {
         let reps = if n_p * n_d <= 10_000 { 200 } else { 3 };
         let mut best = f64::INFINITY;
         let mut bracket = (0.0, 0.0);
+        let mut edges = (0, 0);
         for _ in 0..reps {
             let t = Instant::now();
             let sol = tomslam::dp::solve_certified(&problem, &opts)?;
             best = best.min(t.elapsed().as_secs_f64());
             bracket = sol.bracket(Heading::TowardGoal, 0.0, 26.0);
+            edges = (
+                sol.upper_report.edges_relaxed,
+                sol.lower_report.edges_relaxed,
+            );
         }
         if !bracket.1.is_finite() && n_p >= 1000 {
             bail!("no certified law at {n_p}x{n_d}");
         }
         say!(
-            "paper preset {n_p:>5} x {n_d:<5}: {:>10.3} ms (best of {reps}; upper+lower passes, residual check), V(start) in [{}, {}]",
+            "paper preset {n_p:>5} x {n_d:<5}: {:>10.3} ms (best of {reps}; upper+lower passes, residual check), V(start) in [{}, {}], edges relaxed {} + {}",
             best * 1e3,
             bracket.0,
-            bracket.1
+            bracket.1,
+            edges.0,
+            edges.1
         );
     }
     Ok(())

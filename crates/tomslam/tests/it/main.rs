@@ -24,6 +24,7 @@ mod model_errors;
 // Dynamic programming and the control law.
 mod control_law;
 mod controllers;
+mod dp_bytes;
 mod dp_invariants;
 mod dp_oracle;
 mod dp_paper;

@@ -74,10 +74,17 @@ const BITS_RANGE: u32 = 64;
 /// of padding at the end).
 #[inline(always)]
 fn all_set(bits: &[u64], from: usize, len: u32) -> bool {
-    let (w, s) = (from / 64, from % 64);
-    let x = u128::from(bits[w]) | u128::from(bits[w + 1]) << 64;
-    let m = ((1u128 << len) - 1) << s;
-    x & m == m
+    let (w, s) = (from / 64, (from % 64) as u32);
+    let ones = u64::MAX >> (64 - len);
+    let first = ones << s;
+    if bits[w] & first != first {
+        return false;
+    }
+    // Past the word's end (then s > 0): the range's last s + len − 64 bits.
+    s + len <= 64 || {
+        let rest = ones >> (64 - s);
+        bits[w + 1] & rest == rest
+    }
 }
 
 impl Pass {
