@@ -192,7 +192,7 @@ pub fn solve_and_summarise(
                     (residual, sol.upper_report.termination),
                 )
             };
-            (sol.control_law(problem), s)
+            (sol.into_control_law(problem), s)
         }
         Solver::Paper => {
             let (n_p, n_d) = (settings.n_p.unwrap_or(100), settings.n_d.unwrap_or(100));

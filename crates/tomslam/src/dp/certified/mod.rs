@@ -155,6 +155,18 @@ impl CertifiedSolution {
             Unreachable::NoAdmissibleAction
         })
     }
+    /// The certified control law (rounding up), taking the solution's tables instead of
+    /// copying them.
+    pub fn into_control_law(self, problem: &Problem) -> ControlLaw {
+        ControlLaw::from_parts(
+            problem.model().action_names(),
+            [self.grid.p_nodes.clone(), self.grid.p_nodes],
+            self.grid.d_nodes,
+            Lookup::RoundUp,
+            self.policy,
+            self.upper,
+        )
+    }
     /// The certified control law (rounding up).
     pub fn control_law(&self, problem: &Problem) -> ControlLaw {
         ControlLaw::from_parts(
