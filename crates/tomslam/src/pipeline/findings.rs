@@ -47,55 +47,62 @@ pub fn findings(
     out
 }
 
-/// The turn-back planner against its base rule and the other δ-respecting baselines.
-fn turn_back_findings(out: &mut Vec<String>, c: &[ControllerResult]) {
-    let Some(t) = c.iter().find(|r| r.key == ControllerKey::TurnBack) else {
-        return;
-    };
-    let s = &t.stats;
+/// A rule-like controller's result, its ratios to the `against` controllers' mean times
+/// (each `(key, what)`, shown when that controller reached on every seed), and `how` it works.
+fn rule_finding(
+    c: &[ControllerResult],
+    key: ControllerKey,
+    title: &str,
+    against: &[(ControllerKey, &str)],
+    how: &str,
+) -> Option<String> {
+    let s = &c.iter().find(|r| r.key == key)?.stats;
     let over: usize = s.summaries.iter().map(|r| r.steps_over_delta).sum();
-    let ratio = |key: ControllerKey, what: &str| {
-        stats(c, key)
-            .filter(|o| o.reached == o.runs && s.reached > 0 && o.time_mean_s > 0.0)
-            .map(|o| format!(", {:.2} of {what}", s.time_mean_s / o.time_mean_s))
-            .unwrap_or_default()
-    };
-    out.push(format!(
-        "The turn-back planner ({}): {} ({} of {} reached, {over} decision steps over δ, {:.1} rotations per run){}{}{}. At each turn back it runs its base rule's excursion and excursions of other lengths in sampled SLAM futures, the base rule driving on to the destination after each, and takes the fastest on average.",
+    let ratios: String = against
+        .iter()
+        .filter_map(|&(k, what)| {
+            stats(c, k)
+                .filter(|o| o.reached == o.runs && s.reached > 0 && o.time_mean_s > 0.0)
+                .map(|o| format!(", {:.2} of {what}", s.time_mean_s / o.time_mean_s))
+        })
+        .collect();
+    Some(format!(
+        "{title} ({}): {} ({} of {} reached, {over} decision steps over δ, {:.1} rotations per run){ratios}. {how}",
         s.controller,
         outcome(s),
         s.reached,
         s.runs,
         s.rotations_mean,
-        ratio(ControllerKey::BestExcursion, "its base rule's time"),
-        ratio(ControllerKey::BestHysteresis, "the best hysteresis's"),
-        ratio(ControllerKey::Dp, "the DP law's"),
+    ))
+}
+
+/// The turn-back planner against its base rule and the other δ-respecting baselines.
+fn turn_back_findings(out: &mut Vec<String>, c: &[ControllerResult]) {
+    out.extend(rule_finding(
+        c,
+        ControllerKey::TurnBack,
+        "The turn-back planner",
+        &[
+            (ControllerKey::BestExcursion, "its base rule's time"),
+            (ControllerKey::BestHysteresis, "the best hysteresis's"),
+            (ControllerKey::Dp, "the DP law's"),
+        ],
+        "At each turn back it runs its base rule's excursion and excursions of other lengths in sampled SLAM futures, the base rule driving on to the destination after each, and takes the fastest on average.",
     ));
 }
 
 /// The best excursion rule against the best hysteresis within `δ` and the DP law, on the
 /// evaluation seeds.
 fn excursion_findings(out: &mut Vec<String>, c: &[ControllerResult]) {
-    let Some(e) = c.iter().find(|r| r.key == ControllerKey::BestExcursion) else {
-        return;
-    };
-    let s = &e.stats;
-    let over: usize = s.summaries.iter().map(|r| r.steps_over_delta).sum();
-    let ratio = |key: ControllerKey, what: &str| {
-        stats(c, key)
-            .filter(|o| o.reached == o.runs && s.reached > 0 && o.time_mean_s > 0.0)
-            .map(|o| format!(", {:.2} of {what}", s.time_mean_s / o.time_mean_s))
-            .unwrap_or_default()
-    };
-    out.push(format!(
-        "The excursion rule picked on the training seeds ({}): {} ({} of {} reached, {over} decision steps over δ, {:.1} rotations per run){}{}. It drives slowly on new ground and fast over ground already driven, and turns back when the filter's own one-step prediction would pass δ − margin: it uses the furthest point reached and the filter's covariance, which a p-only model cannot represent.",
-        s.controller,
-        outcome(s),
-        s.reached,
-        s.runs,
-        s.rotations_mean,
-        ratio(ControllerKey::BestHysteresis, "the best hysteresis's time"),
-        ratio(ControllerKey::Dp, "the DP law's"),
+    out.extend(rule_finding(
+        c,
+        ControllerKey::BestExcursion,
+        "The excursion rule picked on the training seeds",
+        &[
+            (ControllerKey::BestHysteresis, "the best hysteresis's time"),
+            (ControllerKey::Dp, "the DP law's"),
+        ],
+        "It drives slowly on new ground and fast over ground already driven, and turns back when the filter's own one-step prediction would pass δ − margin: it uses the furthest point reached and the filter's covariance, which a p-only model cannot represent.",
     ));
 }
 

@@ -145,17 +145,7 @@ impl Controller for Planner {
     }
 
     fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
-        let dt = self.scenario.robot.dt_s;
-        // The prediction knows no truth: an ideal EKF predicts at its estimate.
-        let mut filter = ctx.filter.clone();
-        filter.clear_truth();
-        let root = PlanState {
-            filter,
-            d_m: ctx.d_m,
-            heading: ctx.heading,
-            tick: (ctx.time_s / dt).round().max(0.0) as u64,
-            gate: ctx.gate.clone(),
-        };
+        let root = PlanState::at_decision(&self.scenario, ctx);
         let warm = std::mem::take(&mut self.remaining);
         let mut options = self.options.clone();
         if !warm.is_empty() {

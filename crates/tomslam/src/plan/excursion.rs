@@ -178,15 +178,7 @@ impl Excursion {
             }
         };
         let v_first = speed(&s.actions[first]);
-        let mut filter = ctx.filter.clone();
-        filter.clear_truth();
-        let root = PlanState {
-            filter,
-            d_m: ctx.d_m,
-            heading: ctx.heading,
-            tick: (ctx.time_s / s.robot.dt_s).round().max(0.0) as u64,
-            gate: ctx.gate.clone(),
-        };
+        let root = PlanState::at_decision(s, ctx);
         let slower = self
             .forwards
             .iter()

@@ -218,6 +218,21 @@ impl PlanState {
         })
     }
 
+    /// The state a controller sees at a decision step: the filter (its truth, if any,
+    /// cleared — the prediction knows no truth, so an ideal EKF predicts at its estimate),
+    /// `d`, the heading, the tick from the time and the viewpoint gate.
+    pub fn at_decision(scenario: &Scenario, ctx: &crate::control::DecisionContext<'_>) -> Self {
+        let mut filter = ctx.filter.clone();
+        filter.clear_truth();
+        Self {
+            filter,
+            d_m: ctx.d_m,
+            heading: ctx.heading,
+            tick: (ctx.time_s / scenario.robot.dt_s).round().max(0.0) as u64,
+            gate: ctx.gate.clone(),
+        }
+    }
+
     /// The error bound `p` of this state (the scenario's metric).
     pub fn p(&self, scenario: &Scenario) -> f64 {
         scenario.task.metric.eval(self.filter.covariance())
