@@ -186,6 +186,24 @@ pub fn sweep_speeds(actions: &[Action]) -> Vec<f64> {
     v
 }
 
+/// `controller`'s Monte Carlo on the sweeps' training seeds
+/// ([`ReproduceConfig::sweep_training_seed`], `config.runs` of them).
+fn on_training_seeds<C: Controller + Clone + Sync + 'static>(
+    scenario: &Scenario,
+    config: &ReproduceConfig,
+    controller: &C,
+    progress: &dyn Progress,
+) -> Result<MonteCarloStats, MissionError> {
+    let make = || -> Box<dyn Controller> { Box::new(controller.clone()) };
+    monte_carlo(
+        scenario,
+        make,
+        config.runs,
+        config.sweep_training_seed(),
+        progress,
+    )
+}
+
 /// The hysteresis sweep over speed × upper threshold × lower threshold (each lower one under
 /// its upper one), `config.runs` seeds each from [`ReproduceConfig::sweep_training_seed`]
 /// (training seeds, apart from the evaluation seeds); empty when the scenario has no
@@ -221,14 +239,7 @@ pub fn sweep_stage(
     progress.stage("sweep", (settings.len() * config.runs) as u64);
     let mut sweep = Vec::with_capacity(settings.len());
     for h in settings {
-        let make = || -> Box<dyn Controller> { Box::new(h.clone()) };
-        let stats = monte_carlo(
-            scenario,
-            make,
-            config.runs,
-            config.sweep_training_seed(),
-            progress,
-        )?;
+        let stats = on_training_seeds(scenario, config, &h, progress)?;
         sweep.push(SweepEntry {
             speed_m_per_s: h.speed_m_per_s,
             upper: h.upper,
@@ -309,14 +320,7 @@ pub fn excursion_sweep_stage(
     progress.stage("excursion sweep", (rules.len() * config.runs) as u64);
     let mut out = Vec::with_capacity(rules.len());
     for rule in rules {
-        let make = || -> Box<dyn Controller> { Box::new(rule.clone()) };
-        let stats = monte_carlo(
-            scenario,
-            make,
-            config.runs,
-            config.sweep_training_seed(),
-            progress,
-        )?;
+        let stats = on_training_seeds(scenario, config, &rule, progress)?;
         out.push(ExcursionEntry {
             setting: rule.setting().clone(),
             time_mean_s: stats.time_mean_s,

@@ -8,6 +8,17 @@ use tomslam::pipeline::evaluate::excursion_grid;
 use tomslam::plan::{PlanState, PriorMap, predict_sequence};
 use tomslam::scenario::Scenario;
 
+/// The resume point of a prediction state.
+fn resume(state: &PlanState) -> ResumePoint<'_> {
+    ResumePoint {
+        filter: &state.filter,
+        gate: &state.gate,
+        tick: state.tick,
+        heading: state.heading,
+        d_m: state.d_m,
+    }
+}
+
 fn actions(s: &Scenario, script: &[(&str, usize)]) -> Vec<usize> {
     script
         .iter()
@@ -119,13 +130,7 @@ fn a_noise_free_continuation_is_the_prediction() {
         record_scans: false,
         ..RunOptions::default()
     };
-    let at = ResumePoint {
-        filter: &start.filter,
-        gate: &start.gate,
-        tick: start.tick,
-        heading: start.heading,
-        d_m: start.d_m,
-    };
+    let at = resume(&start);
     let mut c = Continuation::new(&s, &o, &at);
     for (k, &a) in script.iter().enumerate() {
         assert!(c.step(a).unwrap());
@@ -139,13 +144,7 @@ fn a_noise_free_continuation_is_the_prediction() {
 fn a_clone_continues_the_same_noise_and_seeds_differ() {
     let s = Scenario::paper();
     let start = PlanState::start(&s).unwrap();
-    let at = ResumePoint {
-        filter: &start.filter,
-        gate: &start.gate,
-        tick: start.tick,
-        heading: start.heading,
-        d_m: start.d_m,
-    };
+    let at = resume(&start);
     let fwd = s.action_index("fwd5").unwrap();
     let o = RunOptions {
         seed: 7,
@@ -189,13 +188,7 @@ fn sampled_futures_see_the_turn_back_gain_that_the_prediction_misses() {
             ("fwd5", 35),
         ],
     );
-    let at = ResumePoint {
-        filter: &start.filter,
-        gate: &start.gate,
-        tick: start.tick,
-        heading: start.heading,
-        d_m: start.d_m,
-    };
+    let at = resume(&start);
     let end_p = |script: &[usize], seed: u64| {
         let o = RunOptions {
             seed,
