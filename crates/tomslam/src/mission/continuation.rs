@@ -7,8 +7,9 @@
 //! the linearisation points, and on `paper` a turn back then earns about twice what the
 //! noise-free prediction says (see [`crate::plan`]). A [`Continuation`] samples such a future
 //! instead: the true beacons are the scenario's, the true robot is drawn from the filter's
-//! belief given them ([`true_pose`]), and from there the truth moves with the scenario's motion noise, the sensor
-//! draws its noise, and the filter (a copy of the decision step's, same Jacobians, same
+//! belief given them, `N(x̂_r + P_rL P_LL⁻¹ (L − L̂), P_rr − P_rL P_LL⁻¹ P_Lr)`, and from there
+//! the truth moves with the scenario's motion noise, the sensor draws its noise, and the
+//! filter (a copy of the decision step's, same Jacobians, same
 //! viewpoint gate) runs exactly as in the closed loop — the same `Loop` code.
 
 use super::{Loop, MissionError, RunOptions};
