@@ -118,7 +118,8 @@ pub trait Controller {
     fn reset(&mut self) {}
 }
 
-fn find_action(actions: &[Action], name: &str) -> Result<usize, ControlError> {
+/// The index of the action called `name`, or the error that lists the actions there are.
+pub(crate) fn find_action(actions: &[Action], name: &str) -> Result<usize, ControlError> {
     actions
         .iter()
         .position(|a| a.name == name)

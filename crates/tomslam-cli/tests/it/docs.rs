@@ -344,24 +344,78 @@ fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// The names a text gives to files outside the repository: a Markdown file with a capitalised
+/// name that the repository does not have, a `docs/…` Markdown path that is not there,
+/// and a relative path (in Markdown, or in a `//` comment) that climbs above the root.
+fn outside_names(root: &Path, file: &Path, text: &str, have: &[String]) -> Vec<String> {
+    let mut bad = Vec::new();
+    let mut rest = text;
+    while let Some(i) = rest.find(".md") {
+        let before = &rest[..i];
+        let name_start = before
+            .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '-'))
+            .map_or(0, |k| k + 1);
+        let stem = &before[name_start..];
+        let path_start = before
+            .rfind(|c: char| !(c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '/' | '.')))
+            .map_or(0, |k| k + 1);
+        let path = &before[path_start..];
+        let capital = !stem.is_empty() && stem.chars().all(|c| c.is_ascii_uppercase() || c == '_');
+        if capital && !have.iter().any(|h| *h == format!("{stem}.md")) {
+            bad.push(format!("names {stem}.md"));
+        }
+        if path.starts_with("docs/") && !root.join(format!("{path}.md")).is_file() {
+            bad.push(format!("names {path}.md"));
+        }
+        rest = &rest[i + 3..];
+    }
+    let markdown = file.extension().is_some_and(|e| e == "md");
+    let depth = file
+        .parent()
+        .and_then(|d| d.strip_prefix(root).ok())
+        .map_or(0, |d| d.components().count());
+    for line in text.lines() {
+        let scanned = if markdown {
+            line
+        } else {
+            match line.find("//") {
+                Some(k) => &line[k..],
+                None => continue,
+            }
+        };
+        let mut rest = scanned;
+        while let Some(i) = rest.find("../") {
+            let mut ups = 0;
+            let mut tail = &rest[i..];
+            while let Some(t) = tail.strip_prefix("../") {
+                ups += 1;
+                tail = t;
+            }
+            if ups > depth {
+                bad.push(format!("climbs out of the repository: {}", &rest[i..]));
+            }
+            rest = tail;
+        }
+    }
+    bad
+}
+
 /// The repository stands alone: it names no file outside it, and every test file it names
-/// (`tests/it/NAME.rs`) is there.
+/// under `tests/it/` is there.
 #[test]
 fn the_repository_names_only_files_it_has() {
     let root = repo();
     let mut files = Vec::new();
     sources(&root, &mut files);
-    let this = Path::new(file!()).file_name().unwrap().to_owned();
+    let have: Vec<String> = files
+        .iter()
+        .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .collect();
     let mut bad = Vec::new();
     for f in files {
-        if f.file_name() == Some(&this) {
-            continue;
-        }
         let text = std::fs::read_to_string(&f).unwrap_or_default();
-        for outside in ["TESTING.md", "STYLE.md", "../shared", "docs/guide.md"] {
-            if text.contains(outside) {
-                bad.push(format!("{}: names {outside}", rel(&f)));
-            }
+        for what in outside_names(&root, &f, &text, &have) {
+            bad.push(format!("{}: {what}", rel(&f)));
         }
         let mut rest = text.as_str();
         while let Some(i) = rest.find("tests/") {

@@ -14,7 +14,7 @@
 
 use super::{Loop, MissionError, RunOptions};
 use crate::action::Heading;
-use crate::control::{ControlError, Controller, DecisionContext};
+use crate::control::Controller;
 use crate::ekf::gate::FusionGate;
 use crate::ekf::{EkfSlam, Jacobians};
 use crate::geometry::{Pose2, wrap_angle};
@@ -164,36 +164,14 @@ impl<'a> Continuation<'a> {
         self.run.time_s()
     }
 
-    /// Asks `controller` for the next action at this point, as the closed loop would (the
-    /// decision-step index is `step`), and checks that the heading allows it.
+    /// Asks `controller` for the next action at this point with the closed loop's own
+    /// decision step (the same context and checks): `Ok(Ok(action))`, `Ok(Err(reason))` if the
+    /// controller stopped, an error if it answered an action that does not exist or that the
+    /// heading does not allow.
     pub fn decide(
         &self,
         controller: &mut dyn Controller,
-        step: usize,
-    ) -> Result<usize, ControlError> {
-        let s = self.run.scenario;
-        let ctx = DecisionContext {
-            step,
-            time_s: self.time_s(),
-            p: self.p(),
-            d_m: self.d_m(),
-            heading: self.heading(),
-            delta: s.task.delta,
-            actions: &s.actions,
-            filter: &self.run.ekf,
-            gate: &self.run.gate,
-        };
-        let a = controller.choose(&ctx)?;
-        match s.actions.get(a) {
-            Some(action) if action.allowed(ctx.heading) => Ok(a),
-            _ => Err(ControlError::NoAdmissibleAction {
-                p: ctx.p,
-                d_m: ctx.d_m,
-                heading: ctx.heading,
-                reason: format!(
-                    "the controller answered action {a}, which the heading does not allow"
-                ),
-            }),
-        }
+    ) -> Result<Result<usize, String>, MissionError> {
+        self.run.decide(controller, &self.run.record())
     }
 }

@@ -18,7 +18,7 @@
 
 use super::predict::{PlanState, PriorMap};
 use crate::action::{Action, Heading, Motion};
-use crate::control::{ControlError, Controller, DecisionContext};
+use crate::control::{ControlError, Controller, DecisionContext, find_action};
 use crate::scenario::Scenario;
 use serde::Serialize;
 use std::sync::Arc;
@@ -79,27 +79,18 @@ impl Excursion {
     /// The rule `setting` on `scenario`; the names must be a forward, a forward and a backward
     /// action of the scenario, which must also have a rotation.
     pub fn new(scenario: Arc<Scenario>, setting: ExcursionSetting) -> Result<Self, ControlError> {
+        let bad = |reason: String| ControlError::NoAdmissibleAction {
+            p: 0.0,
+            d_m: scenario.d0_m(),
+            heading: Heading::TowardGoal,
+            reason,
+        };
         let find = |name: &str, want: fn(&Action) -> bool, what: &str| {
-            let i = scenario
-                .action_index(name)
-                .ok_or_else(|| ControlError::UnknownAction {
-                    name: name.to_owned(),
-                    known: scenario
-                        .actions
-                        .iter()
-                        .map(|a| a.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                })?;
+            let i = find_action(&scenario.actions, name)?;
             if want(&scenario.actions[i]) {
                 Ok(i)
             } else {
-                Err(ControlError::NoAdmissibleAction {
-                    p: 0.0,
-                    d_m: scenario.d0_m(),
-                    heading: Heading::TowardGoal,
-                    reason: format!("`{name}` is not a {what} action"),
-                })
+                Err(bad(format!("`{name}` is not a {what} action")))
             }
         };
         let fwd = |a: &Action| matches!(a.motion, Motion::Forward { .. });
@@ -114,27 +105,18 @@ impl Excursion {
             .actions
             .iter()
             .position(Action::is_rotation)
-            .ok_or_else(|| ControlError::NoAdmissibleAction {
-                p: 0.0,
-                d_m: scenario.d0_m(),
-                heading: Heading::TowardGoal,
-                reason: "the excursion rule needs a rotation action".to_owned(),
-            })?;
-        let bad = |what: &str| ControlError::NoAdmissibleAction {
-            p: 0.0,
-            d_m: scenario.d0_m(),
-            heading: Heading::TowardGoal,
-            reason: what.to_owned(),
-        };
+            .ok_or_else(|| bad("the excursion rule needs a rotation action".to_owned()))?;
         if !(setting.lower > 0.0 && setting.lower < 1.0) {
-            return Err(bad("the excursion rule's LOWER must be in (0, 1)"));
+            return Err(bad(
+                "the excursion rule's LOWER must be in (0, 1)".to_owned()
+            ));
         }
         if !(setting.margin.is_finite()
             && setting.margin >= 0.0
             && setting.margin < scenario.task.delta)
         {
             return Err(bad(
-                "the excursion rule's MARGIN must be finite, at least 0 and below δ",
+                "the excursion rule's MARGIN must be finite, at least 0 and below δ".to_owned(),
             ));
         }
         let mut forwards: Vec<usize> = (0..scenario.actions.len())

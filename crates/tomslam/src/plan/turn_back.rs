@@ -155,14 +155,16 @@ impl TurnBackPlanner {
                 return None;
             }
         }
-        for step in 0..MAX_ROLLOUT_DECISIONS {
+        for _ in 0..MAX_ROLLOUT_DECISIONS {
             if c.d_m() <= 1e-9 {
                 return Some(c.time_s());
             }
             if c.p() > delta {
                 return None;
             }
-            let a = c.decide(&mut base, step).ok()?;
+            let Ok(Ok(a)) = c.decide(&mut base) else {
+                return None;
+            };
             if !c.step(a).ok()? {
                 return None;
             }

@@ -424,23 +424,27 @@ pub const FIELDS: &[Field] = &[
     ),
 ];
 
-/// The field at `path` (`actions[].speed_m_per_s` for a field of an action).
-///
-/// # Panics
-///
-/// If [`FIELDS`] has no such field: a programming error that the reference test catches.
-pub fn field_at(path: &str) -> &'static Field {
-    FIELDS
-        .iter()
-        .find(|f| f.path == path)
-        .unwrap_or_else(|| panic!("no scenario field {path} in scenario::fields::FIELDS"))
+/// The field at `path` (`actions[].speed_m_per_s` for a field of an action), if [`FIELDS`]
+/// has it.
+pub fn field_at(path: &str) -> Option<&'static Field> {
+    FIELDS.iter().find(|f| f.path == path)
+}
+
+/// The range of the field at `path`, or the error that [`FIELDS`] does not describe it.
+fn range_of(path: &str) -> Result<Range, ScenarioError> {
+    field_at(path)
+        .map(|f| f.range)
+        .ok_or_else(|| ScenarioError::FieldTable {
+            field: path.to_owned(),
+            reason: "has no entry".to_owned(),
+        })
 }
 
 /// Checks the number `x` of the field `name` (its dotted path, with an index for an action:
 /// `actions[2].speed_m_per_s`) against its range in [`FIELDS`].
 pub(crate) fn check_number(name: &str, x: f64) -> Result<f64, ScenarioError> {
     let table_path = table_path(name);
-    match field_at(&table_path).range {
+    match range_of(&table_path)? {
         Range::Positive { max } => {
             let x = super::validate::positive(name, x)?;
             match max {
@@ -455,15 +459,21 @@ pub(crate) fn check_number(name: &str, x: f64) -> Result<f64, ScenarioError> {
                 None => Ok(x),
             }
         }
-        other => panic!("scenario field {name} is not a bounded number: {other:?}"),
+        other => Err(ScenarioError::FieldTable {
+            field: name.to_owned(),
+            reason: format!("is not a bounded number but {other:?}"),
+        }),
     }
 }
 
 /// The bounds of a [`Range::Count`] field.
-pub(crate) fn count_bounds(path: &str) -> (usize, usize) {
-    match field_at(path).range {
-        Range::Count { min, max } => (min, max),
-        other => panic!("scenario field {path} is not a count: {other:?}"),
+pub(crate) fn count_bounds(path: &str) -> Result<(usize, usize), ScenarioError> {
+    match range_of(path)? {
+        Range::Count { min, max } => Ok((min, max)),
+        other => Err(ScenarioError::FieldTable {
+            field: path.to_owned(),
+            reason: format!("is not a count but {other:?}"),
+        }),
     }
 }
 

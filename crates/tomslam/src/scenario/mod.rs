@@ -98,6 +98,15 @@ pub enum ScenarioError {
         /// What is wrong and how to fix it.
         reason: String,
     },
+    /// The field table [`fields::FIELDS`] does not describe a field as validation reads it
+    /// (a defect of the library, never of the scenario file).
+    #[error("scenario field `{field}` {reason} in the library's field table")]
+    FieldTable {
+        /// Dotted path of the field.
+        field: String,
+        /// How the table disagrees.
+        reason: String,
+    },
 }
 
 /// The robot part of a checked scenario.

@@ -421,7 +421,7 @@ fn collect(config: &ScenarioConfig) -> Result<(), ScenarioError> {
         ("collect.seeds_per_pair", c.seeds_per_pair),
         ("collect.steps_per_run", c.steps_per_run),
     ] {
-        let (min, max) = count_bounds(field);
+        let (min, max) = count_bounds(field)?;
         if n < min || n > max {
             return Err(invalid(
                 field,
