@@ -5,8 +5,9 @@ use crate::common::{Bar, load_scenario, progress};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
+use tomslam::plan::sampled::auto_mode;
 use tomslam::plan::study::{PlanStudy, PlanSummary, study};
-use tomslam::plan::{PlanOptions, PriorMap};
+use tomslam::plan::{PlanOptions, PriorMap, SearchMode};
 use tomslam::report::plot::plan::PlanFigure;
 use tomslam::report::{plot, write_atomic};
 
@@ -19,6 +20,20 @@ pub enum MapArg {
     Scenario,
     /// Only the landmarks the filter has mapped (conservative).
     Mapped,
+}
+
+/// Which search plans.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SearchArg {
+    /// `sampled` where the slowest forward action driven all the way is predicted to pass
+    /// δ − margin (turning back is necessary), else `exact`.
+    Auto,
+    /// Best-first search on the covariance prediction, with provably safe pruning: optimal
+    /// when it finishes within the budget, else the best plan and its gap.
+    Exact,
+    /// Excursion rules run in lockstep on sampled futures of the SLAM: the fastest rule with
+    /// which every particle reaches within δ (shown on the particles, not proved).
+    Sampled,
 }
 
 /// Options of `tomslam plan`.
@@ -39,6 +54,12 @@ pub struct PlanArgs {
     /// plan found and its gap to the proved lower bound.
     #[arg(long, default_value_t = PlanOptions::default().max_expansions)]
     pub budget: usize,
+    /// Which search plans.
+    #[arg(long, value_enum, default_value_t = SearchArg::Auto)]
+    pub search: SearchArg,
+    /// Sampled futures of the sampled search.
+    #[arg(long, default_value_t = tomslam::plan::sampled::DEFAULT_PARTICLES)]
+    pub particles: usize,
     /// SLAM runs of the plan, executed as a script, for the realised p.
     #[arg(long, default_value_t = 20)]
     pub runs: usize,
@@ -78,7 +99,22 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         &args.out,
         &crate::common::inputs(args.scenario.as_deref(), []),
     )?;
+    anyhow::ensure!(
+        (1..=tomslam::plan::sampled::MAX_PARTICLES).contains(&args.particles),
+        "--particles {}: give between 1 and {} sampled futures",
+        args.particles,
+        tomslam::plan::sampled::MAX_PARTICLES
+    );
+    let mode = match args.search {
+        SearchArg::Exact => SearchMode::Exact,
+        SearchArg::Sampled => SearchMode::Sampled {
+            particles: args.particles,
+        },
+        SearchArg::Auto => auto_mode(&scenario, args.margin, args.particles)
+            .context("predicting whether turning back is necessary")?,
+    };
     let options = PlanOptions {
+        mode,
         margin: args.margin,
         prior_map: match args.map {
             MapArg::Scenario => PriorMap::Scenario,

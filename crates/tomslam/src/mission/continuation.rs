@@ -119,6 +119,18 @@ impl<'a> Continuation<'a> {
         Self { run }
     }
 
+    /// A sampled future from the mission's start with the noise of `options.seed`: the run
+    /// [`crate::mission::run_mission`] makes with these options, at its first decision step
+    /// (the true robot at the start, the scan at `t = 0` fused).
+    ///
+    /// # Errors
+    /// The filter's, if the first scan fails.
+    pub fn start(scenario: &'a Scenario, options: &'a RunOptions) -> Result<Self, MissionError> {
+        let mut run = Loop::new(scenario, options);
+        run.scan()?;
+        Ok(Self { run })
+    }
+
     /// Runs `action` (an index into the scenario's actions; not checked against the heading)
     /// to its end; `Ok(false)` if the mission's time limit passed part way through it.
     pub fn step(&mut self, action: usize) -> Result<bool, MissionError> {

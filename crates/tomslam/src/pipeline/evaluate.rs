@@ -252,58 +252,9 @@ pub fn sweep_stage(
     Ok(sweep)
 }
 
-/// Fractions of `δ` down to which the excursion rules of the sweep back up.
-pub const EXCURSION_LOWER_FRACTIONS: [f64; 2] = [0.5, 0.7];
-
-/// The excursion rules of the sweep, a grid fixed by the action set alone: new ground with the
-/// slowest or the second slowest forward action; ground already driven with the same action or
-/// the fastest; backing up with the slowest, a middle or the fastest backward action; down to
-/// each of [`EXCURSION_LOWER_FRACTIONS`] of `δ`; the margin [`crate::plan::DEFAULT_MARGIN`].
-/// Empty without a forward, a backward and a rotation action.
-pub fn excursion_grid(actions: &[Action]) -> Vec<ExcursionSetting> {
-    let by_speed = |want: fn(&Motion) -> Option<f64>| {
-        let mut v: Vec<(f64, &str)> = actions
-            .iter()
-            .filter_map(|a| want(&a.motion).map(|s| (s, a.name.as_str())))
-            .collect();
-        v.sort_by(|a, b| a.0.total_cmp(&b.0));
-        v.into_iter().map(|(_, n)| n.to_owned()).collect::<Vec<_>>()
-    };
-    let fwd = by_speed(|m| match m {
-        Motion::Forward { speed_m_per_s } => Some(*speed_m_per_s),
-        _ => None,
-    });
-    let back = by_speed(|m| match m {
-        Motion::Backward { speed_m_per_s } => Some(*speed_m_per_s),
-        _ => None,
-    });
-    if fwd.is_empty() || back.is_empty() || !actions.iter().any(Action::is_rotation) {
-        return Vec::new();
-    }
-    let mut news: Vec<&String> = fwd.iter().take(2).collect();
-    news.dedup();
-    let mut backs: Vec<&String> = vec![&back[0], &back[back.len() / 2], &back[back.len() - 1]];
-    backs.dedup();
-    let mut out = Vec::new();
-    for new in news {
-        let mut revisits = vec![new, &fwd[fwd.len() - 1]];
-        revisits.dedup();
-        for revisit in revisits {
-            for &b in &backs {
-                for lower in EXCURSION_LOWER_FRACTIONS {
-                    out.push(ExcursionSetting {
-                        new_ground: new.clone(),
-                        revisit: revisit.clone(),
-                        back: b.clone(),
-                        lower,
-                        margin: crate::plan::DEFAULT_MARGIN,
-                    });
-                }
-            }
-        }
-    }
-    out
-}
+pub use crate::plan::excursion::{
+    LOWER_FRACTIONS as EXCURSION_LOWER_FRACTIONS, grid as excursion_grid,
+};
 
 /// The excursion-rule sweep over [`excursion_grid`], `config.runs` seeds each from the
 /// training seeds [`ReproduceConfig::sweep_training_seed`], like the hysteresis sweep.

@@ -186,7 +186,7 @@ impl Controller for Planner {
             PlanOutcome::Optimal { .. } => s.optimal += 1,
             PlanOutcome::Budget { .. } => s.budget += 1,
             PlanOutcome::Infeasible => s.infeasible += 1,
-            PlanOutcome::Heuristic { .. } => s.heuristic += 1,
+            PlanOutcome::Heuristic { .. } | PlanOutcome::Sampled { .. } => s.heuristic += 1,
         }
         s.expanded_total += report.counters.expanded;
         s.expanded_max = s.expanded_max.max(report.counters.expanded);

@@ -159,6 +159,7 @@ pub mod dominance;
 pub mod excursion;
 pub mod predict;
 pub mod realise;
+pub mod sampled;
 pub mod search;
 pub mod study;
 pub mod turn_back;

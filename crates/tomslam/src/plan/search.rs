@@ -43,6 +43,13 @@ pub enum SearchMode {
         /// Labels kept per depth.
         width: usize,
     },
+    /// The sampled search of [`super::sampled`]: excursion rules run in lockstep on sampled
+    /// futures of the SLAM, for the regime where turning back is necessary. Its result is
+    /// labelled [`PlanOutcome::Sampled`]: shown on the particles, not proved.
+    Sampled {
+        /// Sampled futures (1 to [`super::sampled::MAX_PARTICLES`]).
+        particles: usize,
+    },
 }
 
 /// Options of [`plan`].
@@ -148,6 +155,18 @@ impl PlanOptions {
                 "a beam keeps at least one label".to_owned(),
             ));
         }
+        if let SearchMode::Sampled { particles } = self.mode
+            && !(1..=super::sampled::MAX_PARTICLES).contains(&particles)
+        {
+            return Err(bad(
+                "mode.particles",
+                particles.to_string(),
+                format!(
+                    "give 1 to {} sampled futures",
+                    super::sampled::MAX_PARTICLES
+                ),
+            ));
+        }
         Ok(())
     }
 }
@@ -216,6 +235,18 @@ pub enum PlanOutcome {
         /// The beam width.
         beam_width: usize,
     },
+    /// The sampled search ([`SearchMode::Sampled`]): every particle reached within `δ` with
+    /// the plan; nothing is proved about other futures or about optimality.
+    Sampled {
+        /// The plan found, if any (its `p` per step is the largest over the particles).
+        plan: Option<Plan>,
+        /// Sampled futures.
+        particles: usize,
+        /// The excursion rule whose lockstep run is the plan.
+        rule: Option<String>,
+        /// `plan.duration_s − lower_bound_s` (s), if a plan was found.
+        gap_s: Option<f64>,
+    },
 }
 
 impl PlanOutcome {
@@ -224,7 +255,9 @@ impl PlanOutcome {
         match self {
             PlanOutcome::Optimal { plan } => Some(plan),
             PlanOutcome::Budget { best, .. } => best.as_ref(),
-            PlanOutcome::Heuristic { plan, .. } => plan.as_ref(),
+            PlanOutcome::Heuristic { plan, .. } | PlanOutcome::Sampled { plan, .. } => {
+                plan.as_ref()
+            }
             PlanOutcome::Infeasible => None,
         }
     }
@@ -236,6 +269,7 @@ impl PlanOutcome {
             PlanOutcome::Infeasible => "infeasible",
             PlanOutcome::Budget { .. } => "budget",
             PlanOutcome::Heuristic { .. } => "heuristic",
+            PlanOutcome::Sampled { .. } => "sampled",
         }
     }
 }
@@ -766,7 +800,6 @@ pub fn plan(
     let mut counters = SearchCounters::default();
     let mut bound = LowerBound::new(root.d_m, &ctx.info);
     let root_h = bound.h(0, root.heading);
-
     // The trivial case: already there.
     if ctx.reached(root) {
         let plan = ctx.build_plan(
@@ -782,10 +815,23 @@ pub fn plan(
             options: options.clone(),
         });
     }
-    let (best, source) = first_incumbent(&ctx, options, warm, &mut counters);
+    let (best, source) = match options.mode {
+        // The sampled search judges plans on its particles, not on the prediction.
+        SearchMode::Sampled { .. } => (None, IncumbentSource::None),
+        _ => first_incumbent(&ctx, options, warm, &mut counters),
+    };
     let incumbent_s = best.as_ref().map(|p| p.duration_s);
     let (outcome, lower) = match options.mode {
         SearchMode::Exact => exact(&ctx, options, &mut bound, &mut counters, best),
+        SearchMode::Sampled { particles } => {
+            return Ok(super::sampled::plan_sampled(
+                scenario,
+                root,
+                options,
+                particles,
+                root_h as f64 * dt,
+            ));
+        }
         SearchMode::Beam { width } => {
             let plan = beam(&ctx, options, width, &mut bound, &mut counters, best);
             (

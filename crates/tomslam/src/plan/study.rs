@@ -180,6 +180,18 @@ impl PlanStudy {
                 *gap_s,
             ),
             PlanOutcome::Heuristic { .. } => ("heuristic (beam) search: no proof".to_owned(), None),
+            PlanOutcome::Sampled {
+                particles,
+                rule,
+                gap_s,
+                ..
+            } => (
+                format!(
+                    "sampled search: {} in lockstep reached within δ on {particles} sampled futures; no proof of feasibility or optimality, the gap is to the proved lower bound",
+                    rule.as_deref().unwrap_or("no excursion rule")
+                ),
+                *gap_s,
+            ),
         };
         PlanSummary {
             scenario: &scenario.name,

@@ -1,0 +1,360 @@
+//! The sampled search: an open-loop plan of excursions, checked on sampled futures of the
+//! SLAM itself ([`SearchMode::Sampled`](super::SearchMode::Sampled)).
+//!
+//! Where turning back is necessary (`paper`) the best-first search of [`super::plan`] finds no
+//! plan: its noise-free prediction sees too little of what a turn back earns, and its bound
+//! (forward-only time) cannot guide a search over plans of 60–150 decisions. This search plans
+//! over macro-actions instead — the excursions of the [`super::excursion`] rule — and judges
+//! them where a turn back shows its worth, in sampled futures:
+//!
+//! * `particles` sampled futures start from the planning state: from the mission start, the
+//!   missions of `particles` seeds ([`Continuation::start`]); from a later state, continuations
+//!   of its filter ([`Continuation::new`]). The seeds are SplitMix64 hashes of the particle
+//!   index, so they differ from the small seeds the plan is checked on afterwards.
+//! * For each excursion rule of the grid [`super::excursion::grid`] (with the search's margin)
+//!   the rule is run *in lockstep* on all particles: every particle takes the same action, so
+//!   the result is one action sequence — an open-loop plan. Facing the destination the action
+//!   is the rule's drive (new-ground or revisit action, else a slower one) if the filter's own
+//!   one-step prediction ([`PlanState::after`]) keeps `p ≤ δ − margin` on **every** particle,
+//!   else a rotation; facing the start it backs up while `p > lower · δ` on **some** particle
+//!   (at most [`MAX_BACK_STEPS`] times, never past the start). The most cautious particle
+//!   decides.
+//! * A rule's plan counts if every particle reaches the destination with `p ≤ δ` at every
+//!   decision step. The plan is that of the fastest rule that counts (the first in grid order
+//!   on a tie); the planned `p` of a step is the largest over the particles.
+//!
+//! The result is labelled [`PlanOutcome::Sampled`]: its feasibility is shown on the particles,
+//! not proved; its gap is to the proved lower bound of the search (forward-only time), which
+//! holds for any plan. The rules are tried in grid order, each stopped once it is slower than
+//! the best so far; the particles step and predict in parallel (rayon), and every step is
+//! deterministic, so the plan is the same for any thread count.
+
+use super::excursion::{ExcursionSetting, MAX_BACK_STEPS, grid};
+use super::predict::{PlanState, PriorMap};
+use super::search::{Plan, PlanOptions, PlanOutcome, PlanReport, PlannedStep};
+use crate::action::{Heading, Motion};
+use crate::mission::{Continuation, MissionError, ResumePoint, RunOptions};
+use crate::scenario::Scenario;
+use rayon::prelude::*;
+
+/// Sampled futures of the search by default.
+pub const DEFAULT_PARTICLES: usize = 8;
+
+/// Most particles.
+pub const MAX_PARTICLES: usize = 256;
+
+/// Most decision steps of one plan (a `paper` mission takes 40–160).
+const MAX_DECISIONS: usize = 1000;
+
+/// The noise seed of particle `k` (SplitMix64 of `k + 1`).
+fn particle_seed(k: u64) -> u64 {
+    let mut z = (k + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// One rule's plan in lockstep: the actions and per decision step `(max p, d, heading, tick)`.
+struct Lockstep {
+    actions: Vec<usize>,
+    states: Vec<(f64, f64, Heading, u64)>,
+}
+
+/// The action indices a rule needs, by decreasing speed for the forward ones.
+struct RuleActions {
+    new_ground: usize,
+    revisit: usize,
+    back: usize,
+    rotate: usize,
+    forwards: Vec<usize>,
+}
+
+fn speed(s: &Scenario, i: usize) -> f64 {
+    match s.actions[i].motion {
+        Motion::Forward { speed_m_per_s } | Motion::Backward { speed_m_per_s } => speed_m_per_s,
+        Motion::Rotate { .. } => 0.0,
+    }
+}
+
+impl RuleActions {
+    fn of(s: &Scenario, rule: &ExcursionSetting) -> Option<Self> {
+        let mut forwards: Vec<usize> = (0..s.actions.len())
+            .filter(|&i| matches!(s.actions[i].motion, Motion::Forward { .. }))
+            .collect();
+        forwards.sort_by(|&a, &b| speed(s, b).total_cmp(&speed(s, a)));
+        Some(Self {
+            new_ground: s.action_index(&rule.new_ground)?,
+            revisit: s.action_index(&rule.revisit)?,
+            back: s.action_index(&rule.back)?,
+            rotate: s.actions.iter().position(|a| a.is_rotation())?,
+            forwards,
+        })
+    }
+}
+
+/// The prediction root of a particle: its filter (truth cleared), `d`, heading, tick, gate.
+fn root_of(c: &Continuation<'_>) -> PlanState {
+    let mut filter = c.filter().clone();
+    filter.clear_truth();
+    PlanState {
+        filter,
+        d_m: c.d_m(),
+        heading: c.heading(),
+        tick: c.tick(),
+        gate: c.gate().clone(),
+    }
+}
+
+/// Facing the destination: the rule's drive if its one-step prediction keeps every particle
+/// within `limit`, else a slower forward action that does, else the rotation.
+fn drive(
+    s: &Scenario,
+    acts: &RuleActions,
+    parts: &[Continuation<'_>],
+    frontier: f64,
+    limit: f64,
+) -> usize {
+    let d = parts[0].d_m();
+    let first = if d + s.actions[acts.revisit].delta_d_m() >= frontier - 1e-9 {
+        acts.revisit
+    } else {
+        acts.new_ground
+    };
+    let roots: Vec<PlanState> = parts.iter().map(root_of).collect();
+    let v_first = speed(s, first);
+    let slower = acts
+        .forwards
+        .iter()
+        .copied()
+        .filter(|&i| i != first && speed(s, i) < v_first);
+    for a in std::iter::once(first).chain(slower) {
+        let within = roots.par_iter().all(|r| {
+            r.after(s, a, PriorMap::Scenario)
+                .is_ok_and(|n| n.p(s) <= limit)
+        });
+        if within {
+            return a;
+        }
+    }
+    acts.rotate
+}
+
+/// Runs `rule` in lockstep on clones of `start`; `None` if a particle passes `δ` at a decision
+/// step, fails, does not reach, or is still short of the destination after tick `bound`.
+fn lockstep(
+    s: &Scenario,
+    rule: &ExcursionSetting,
+    start: &[Continuation<'_>],
+    bound: u64,
+) -> Option<Lockstep> {
+    let acts = RuleActions::of(s, rule)?;
+    let delta = s.task.delta;
+    let limit = delta - rule.margin;
+    let mut parts: Vec<Continuation<'_>> = start.to_vec();
+    let mut frontier = f64::INFINITY;
+    let mut backed = 0usize;
+    let mut out = Lockstep {
+        actions: Vec::new(),
+        states: Vec::new(),
+    };
+    for _ in 0..MAX_DECISIONS {
+        let first = parts.first()?;
+        let (d, heading) = (first.d_m(), first.heading());
+        let p_max = parts.iter().map(Continuation::p).fold(0.0, f64::max);
+        out.states.push((p_max, d, heading, first.tick()));
+        if !(p_max <= delta) {
+            return None;
+        }
+        if d <= 1e-9 {
+            return Some(out);
+        }
+        if first.tick() > bound {
+            return None;
+        }
+        frontier = frontier.min(d);
+        let a = match heading {
+            Heading::TowardGoal => {
+                let a = drive(s, &acts, &parts, frontier, limit);
+                if a == acts.rotate {
+                    backed = 0;
+                }
+                a
+            }
+            Heading::TowardStart => {
+                let room = d + s.actions[acts.back].delta_d_m() <= s.d0_m() + 1e-9;
+                if p_max > rule.lower * delta && backed < MAX_BACK_STEPS && room {
+                    backed += 1;
+                    acts.back
+                } else {
+                    acts.rotate
+                }
+            }
+        };
+        if !s.actions[a].allowed(heading) {
+            return None;
+        }
+        let stepped: Vec<bool> = parts
+            .par_iter_mut()
+            .map(|c| c.step(a).unwrap_or(false))
+            .collect();
+        if stepped.contains(&false) {
+            return None;
+        }
+        out.actions.push(a);
+    }
+    None
+}
+
+/// The sampled futures from `root`: missions from the start when `root` is the start, else
+/// continuations of its filter.
+fn particles<'a>(
+    s: &'a Scenario,
+    root: &PlanState,
+    runs: &'a [RunOptions],
+) -> Result<Vec<Continuation<'a>>, MissionError> {
+    let at_start = root.tick == 0 && root.d_m >= s.d0_m() - 1e-9;
+    let at = ResumePoint {
+        filter: &root.filter,
+        gate: &root.gate,
+        tick: root.tick,
+        heading: root.heading,
+        d_m: root.d_m,
+    };
+    runs.iter()
+        .map(|o| {
+            if at_start {
+                Continuation::start(s, o)
+            } else {
+                Ok(Continuation::new(s, o, &at))
+            }
+        })
+        .collect()
+}
+
+/// The sampled search from `root` (see the module doc), with `lower_bound_s` the proved lower
+/// bound of the search.
+pub(super) fn plan_sampled(
+    s: &Scenario,
+    root: &PlanState,
+    options: &PlanOptions,
+    particles_n: usize,
+    lower_bound_s: f64,
+) -> PlanReport {
+    let runs: Vec<RunOptions> = (0..particles_n as u64)
+        .map(|k| RunOptions {
+            seed: particle_seed(k),
+            record_scans: false,
+            ..RunOptions::default()
+        })
+        .collect();
+    let rules: Vec<ExcursionSetting> = grid(&s.actions)
+        .into_iter()
+        .map(|r| ExcursionSetting {
+            margin: options.margin,
+            ..r
+        })
+        .collect();
+    // In grid order, each rule bounded by the best so far: the first fastest wins, and a
+    // rule still short of the destination when the best has arrived is dropped.
+    let mut found: Option<(usize, Lockstep)> = None;
+    if let Ok(start) = particles(s, root, &runs) {
+        for (i, r) in rules.iter().enumerate() {
+            let bound = found
+                .as_ref()
+                .and_then(|(_, l)| l.states.last())
+                .map_or(u64::MAX, |st| st.3);
+            if let Some(l) = lockstep(s, r, &start, bound)
+                && l.states.last().is_some_and(|st| st.3 < bound)
+            {
+                found = Some((i, l));
+            }
+        }
+    }
+    let rule = found.as_ref().map(|(i, _)| rules[*i].to_string());
+    let plan = found.map(|(_, l)| build_plan(s, root, &l));
+    let gap_s = plan.as_ref().map(|p| p.duration_s - lower_bound_s);
+    PlanReport {
+        outcome: PlanOutcome::Sampled {
+            plan,
+            particles: particles_n,
+            rule,
+            gap_s,
+        },
+        lower_bound_s,
+        incumbent_s: None,
+        incumbent_source: super::IncumbentSource::None,
+        counters: super::SearchCounters::default(),
+        options: options.clone(),
+    }
+}
+
+fn build_plan(s: &Scenario, root: &PlanState, l: &Lockstep) -> Plan {
+    let dt = s.robot.dt_s;
+    let steps: Vec<PlannedStep> = l
+        .states
+        .iter()
+        .enumerate()
+        .map(|(k, &(p, d_m, heading, tick))| PlannedStep {
+            step: k,
+            action_index: l.actions.get(k).copied(),
+            action: l
+                .actions
+                .get(k)
+                .map(|&a| s.actions[a].name.clone())
+                .unwrap_or_default(),
+            time_s: tick as f64 * dt,
+            d_m,
+            heading,
+            p,
+        })
+        .collect();
+    let last = l.states.last().map_or(root.tick, |st| st.3);
+    Plan {
+        actions: l.actions.clone(),
+        max_p: steps.iter().skip(1).map(|st| st.p).fold(0.0, f64::max),
+        steps,
+        duration_s: last.saturating_sub(root.tick) as f64 * dt,
+    }
+}
+
+/// Whether turning back is necessary by the prediction: the slowest forward action, driven
+/// from the start of `scenario` all the way to the destination, passes `δ − margin` at some
+/// decision step (noise-free, the scenario's beacons as a prior map). Where it does, a
+/// forward-only plan is not expected and the best-first search's bound cannot guide it.
+///
+/// # Errors
+/// The filter's, if the start state or a prediction fails.
+pub fn turning_back_needed(s: &Scenario, margin: f64) -> Result<bool, crate::ekf::EkfError> {
+    let slowest = (0..s.actions.len())
+        .filter(|&i| matches!(s.actions[i].motion, Motion::Forward { .. }))
+        .min_by(|&a, &b| speed(s, a).total_cmp(&speed(s, b)));
+    let Some(a) = slowest.filter(|&a| s.actions[a].delta_d_m() < 0.0) else {
+        return Ok(true);
+    };
+    let limit = s.task.delta - margin;
+    let mut state = PlanState::start(s)?;
+    while state.d_m > super::D_REACHED_M {
+        state = state.after(s, a, PriorMap::Scenario)?;
+        if !(state.p(s) <= limit) {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
+/// The search mode for a plan from the start of `s`: [`SearchMode::Sampled`] with `particles`
+/// where [`turning_back_needed`], else [`SearchMode::Exact`].
+///
+/// # Errors
+/// [`turning_back_needed`]'s.
+pub fn auto_mode(
+    s: &Scenario,
+    margin: f64,
+    particles: usize,
+) -> Result<super::SearchMode, crate::ekf::EkfError> {
+    Ok(if turning_back_needed(s, margin)? {
+        super::SearchMode::Sampled { particles }
+    } else {
+        super::SearchMode::Exact
+    })
+}
