@@ -68,6 +68,14 @@ fn plan_runs_and_budget_are_bounded() {
             "--budget 1000000000",
         ),
         (&["plan", "--budget", "0", "--out", "p"][..], "--budget 0"),
+        (
+            &["plan", "--particles", "0", "--out", "p"][..],
+            "--particles 0",
+        ),
+        (
+            &["plan", "--particles", "257", "--out", "p"][..],
+            "--particles 257",
+        ),
     ] {
         let e = refused(dir.path(), args);
         assert!(e.contains(named) && e.contains("give between 1 and"), "{e}");

@@ -32,6 +32,52 @@ fn plan_writes_csv_json_and_figure() {
 }
 
 #[test]
+fn plan_on_paper_turns_back_with_the_sampled_search() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = tomslam()
+        .args([
+            "plan",
+            "--scenario",
+            "paper",
+            "--particles",
+            "2",
+            "--runs",
+            "2",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.starts_with("sampled: "), "{stdout}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("plan.json")).unwrap()).unwrap();
+    assert_eq!(json["outcome"], "sampled");
+    let (time, bound) = (
+        json["duration_s"].as_f64().unwrap(),
+        json["lower_bound_s"].as_f64().unwrap(),
+    );
+    assert!((json["gap_s"].as_f64().unwrap() - (time - bound)).abs() < 1e-9);
+    assert!(
+        json["certificate"]
+            .as_str()
+            .unwrap()
+            .contains("on 2 sampled futures")
+    );
+    assert!(
+        json["actions"]
+            .as_array()
+            .unwrap()
+            .contains(&"rotate".into())
+    );
+}
+
+#[test]
 fn planner_controller_keeps_p_within_delta() {
     let dir = tempfile::tempdir().unwrap();
     tomslam()

@@ -46,8 +46,9 @@ pub const MAX_PARTICLES: usize = 256;
 /// Most decision steps of one plan (a `paper` mission takes 40–160).
 const MAX_DECISIONS: usize = 1000;
 
-/// The noise seed of particle `k` (SplitMix64 of `k + 1`).
-fn particle_seed(k: u64) -> u64 {
+/// The noise seed of particle `k` of the search (SplitMix64 of `k + 1`): particle `k` from the
+/// mission start is the run of [`crate::mission::run_mission`] with this seed.
+pub fn particle_seed(k: u64) -> u64 {
     let mut z = (k + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);

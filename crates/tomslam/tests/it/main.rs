@@ -37,6 +37,7 @@ mod plan_dominance;
 mod plan_excursion;
 mod plan_predict;
 mod plan_revisits;
+mod plan_sampled;
 // Calibration of the simulator to the published model.
 mod calibrate;
 mod paper_scenario;

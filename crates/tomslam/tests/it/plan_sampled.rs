@@ -1,0 +1,132 @@
+//! The sampled search ([`tomslam::plan::sampled`]): where it is chosen, that its plan does on
+//! its particles what it claims (replayed independently from the particles' seeds), that it
+//! answers only allowed actions, that it is the same for any thread count, and that bad
+//! options are refused with the field named.
+
+use tomslam::action::Heading;
+use tomslam::mission::{Continuation, RunOptions};
+use tomslam::plan::sampled::{particle_seed, turning_back_needed};
+use tomslam::plan::{
+    D_REACHED_M, PlanError, PlanOptions, PlanOutcome, PlanReport, PlanState, PriorMap, SearchMode,
+    plan,
+};
+use tomslam::scenario::Scenario;
+
+const PARTICLES: usize = 2;
+
+fn sampled(s: &Scenario, root: &PlanState, particles: usize) -> Result<PlanReport, PlanError> {
+    let options = PlanOptions {
+        mode: SearchMode::Sampled { particles },
+        prior_map: PriorMap::Scenario,
+        margin: tomslam::plan::DEFAULT_MARGIN,
+        ..PlanOptions::default()
+    };
+    plan(s, root, &options, None)
+}
+
+#[test]
+fn turning_back_is_needed_on_paper_and_not_on_the_corridor() {
+    let margin = tomslam::plan::DEFAULT_MARGIN;
+    assert!(turning_back_needed(&Scenario::paper(), margin).unwrap());
+    assert!(!turning_back_needed(&Scenario::corridor(), margin).unwrap());
+}
+
+#[test]
+fn the_sampled_plan_on_paper_holds_on_its_particles_replayed_from_their_seeds() {
+    let s = Scenario::paper();
+    let root = PlanState::start(&s).unwrap();
+    let report = sampled(&s, &root, PARTICLES).unwrap();
+    let PlanOutcome::Sampled {
+        plan: Some(p),
+        particles,
+        rule: Some(rule),
+        gap_s: Some(gap),
+    } = &report.outcome
+    else {
+        panic!("no sampled plan: {:?}", report.outcome.kind());
+    };
+    assert_eq!(*particles, PARTICLES);
+    assert!(rule.starts_with("excursion:"), "{rule}");
+    // A turn-back plan: dozens of decisions, rotations among them, and the gap to the proved
+    // lower bound (forward-only time) is the difference.
+    assert!(p.actions.len() >= 40, "{} actions", p.actions.len());
+    assert!(p.actions.iter().any(|&a| s.actions[a].is_rotation()));
+    assert!(report.lower_bound_s > 0.0 && report.lower_bound_s <= p.duration_s);
+    assert!((gap - (p.duration_s - report.lower_bound_s)).abs() < 1e-9);
+    assert!(p.max_p <= s.task.delta, "{}", p.max_p);
+
+    // Only allowed actions, heading by heading.
+    let mut heading = Heading::TowardGoal;
+    for &a in &p.actions {
+        assert!(s.actions[a].allowed(heading), "{}", s.actions[a].name);
+        heading = s.actions[a].heading_after(heading);
+    }
+
+    // Each particle is the mission of its seed: replayed step by step, p stays within δ at
+    // every decision step, is at most the plan's (the largest over the particles) and equals
+    // it for one of them; every particle reaches.
+    let options: Vec<RunOptions> = (0..PARTICLES as u64)
+        .map(|k| RunOptions {
+            seed: particle_seed(k),
+            record_scans: false,
+            ..RunOptions::default()
+        })
+        .collect();
+    let mut runs: Vec<Continuation<'_>> = options
+        .iter()
+        .map(|o| Continuation::start(&s, o).unwrap())
+        .collect();
+    for (k, step) in p.steps.iter().enumerate() {
+        let ps: Vec<f64> = runs.iter().map(Continuation::p).collect();
+        let max = ps.iter().copied().fold(0.0, f64::max);
+        assert_eq!(max, step.p, "step {k}");
+        assert!(max <= s.task.delta, "step {k}: p = {max}");
+        for r in &runs {
+            assert_eq!(r.d_m(), step.d_m, "step {k}");
+        }
+        if let Some(a) = step.action_index {
+            for r in &mut runs {
+                assert!(r.step(a).unwrap(), "step {k}: time limit");
+            }
+        }
+    }
+    for r in &runs {
+        assert!(r.d_m() <= D_REACHED_M, "ends at d = {}", r.d_m());
+    }
+}
+
+#[test]
+fn the_sampled_search_is_the_same_for_any_thread_count_and_from_a_later_state() {
+    let s = Scenario::paper();
+    let mut root = PlanState::start(&s).unwrap();
+    let fwd5 = s.action_index("fwd5").unwrap();
+    for _ in 0..8 {
+        root = root.after(&s, fwd5, PriorMap::Scenario).unwrap();
+    }
+    let in_pool = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| sampled(&s, &root, PARTICLES).unwrap())
+    };
+    let one = in_pool(1);
+    let two = in_pool(2);
+    assert_eq!(one, two);
+    let p = one
+        .outcome
+        .plan()
+        .expect("a plan from 6 m down the corridor");
+    assert!(p.steps[0].d_m < s.d0_m());
+    assert!(p.steps.last().unwrap().d_m <= D_REACHED_M);
+}
+
+#[test]
+fn bad_particle_counts_are_refused_with_the_field_named() {
+    let s = Scenario::corridor();
+    let root = PlanState::start(&s).unwrap();
+    for n in [0, tomslam::plan::sampled::MAX_PARTICLES + 1] {
+        let e = sampled(&s, &root, n).unwrap_err();
+        assert!(e.to_string().contains("mode.particles"), "{e}");
+    }
+}
