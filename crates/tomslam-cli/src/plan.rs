@@ -5,9 +5,9 @@ use crate::common::{Bar, load_scenario, progress};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
-use tomslam::plan::sampled::auto_mode;
+use tomslam::plan::sampled::SearchChoice;
 use tomslam::plan::study::{PlanStudy, PlanSummary, study};
-use tomslam::plan::{PlanOptions, PriorMap, SearchMode};
+use tomslam::plan::{PlanOptions, PriorMap};
 use tomslam::report::plot::plan::PlanFigure;
 use tomslam::report::{plot, write_atomic};
 
@@ -105,14 +105,14 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         args.particles,
         tomslam::plan::sampled::MAX_PARTICLES
     );
-    let mode = match args.search {
-        SearchArg::Exact => SearchMode::Exact,
-        SearchArg::Sampled => SearchMode::Sampled {
-            particles: args.particles,
-        },
-        SearchArg::Auto => auto_mode(&scenario, args.margin, args.particles)
-            .context("predicting whether turning back is necessary")?,
+    let choice = match args.search {
+        SearchArg::Auto => SearchChoice::Auto,
+        SearchArg::Exact => SearchChoice::Exact,
+        SearchArg::Sampled => SearchChoice::Sampled,
     };
+    let mode = choice
+        .mode(&scenario, args.margin, args.particles)
+        .context("predicting whether turning back is necessary")?;
     let options = PlanOptions {
         mode,
         margin: args.margin,

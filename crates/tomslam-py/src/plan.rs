@@ -10,6 +10,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use tomslam::dp::law::heading_str;
 use tomslam::plan::study::{PlanStudy, StudyError, study};
+use tomslam::plan::sampled::SearchChoice;
 use tomslam::plan::{PlanOptions, PriorMap};
 use tomslam::report::plot::plan::PlanFigure;
 use tomslam::scenario::Scenario;
@@ -84,7 +85,7 @@ pub struct PyPlan {
 
 #[pymethods]
 impl PyPlan {
-    /// How the search ended: `"optimal"`, `"budget"`, `"infeasible"` or `"heuristic"`.
+    /// How the search ended: `"optimal"`, `"budget"`, `"infeasible"`, `"heuristic"` or `"sampled"`.
     #[getter]
     fn outcome(&self) -> &'static str {
         self.planned.study.report.outcome.kind()
@@ -168,17 +169,24 @@ impl PyPlan {
 /// the `planner` controller). `map`: `"scenario"` (the
 /// scenario's beacons are a prior map) or `"mapped"` (only beacons the filter has mapped;
 /// conservative). `budget`: labels expanded before the search stops with the best plan and
-/// its gap (deterministic). Raises `PlanError` naming a bad option.
+/// its gap (deterministic). `search`: `"auto"` (the sampled search where the slowest forward
+/// action driven all the way is predicted to pass delta - margin, else the exact search),
+/// `"exact"` or `"sampled"` (excursion rules in lockstep on `particles` sampled futures).
+/// Raises `PlanError` naming a bad option.
 #[pyfunction(name = "plan")]
 #[pyo3(signature = (scenario=None, *, margin=tomslam::plan::DEFAULT_MARGIN, map="scenario",
-    budget=PlanOptions::default().max_expansions, runs=20, seed=1),
-    text_signature = "(scenario=None, *, margin=0.0005, map='scenario', budget=1500, runs=20, seed=1)")]
+    budget=PlanOptions::default().max_expansions, search="auto",
+    particles=tomslam::plan::sampled::DEFAULT_PARTICLES, runs=20, seed=1),
+    text_signature = "(scenario=None, *, margin=0.0005, map='scenario', budget=1500, search='auto', particles=8, runs=20, seed=1)")]
+#[allow(clippy::too_many_arguments)]
 fn plan_fn(
     py: Python<'_>,
     scenario: Option<&Bound<'_, PyAny>>,
     margin: f64,
     map: &str,
     budget: usize,
+    search: &str,
+    particles: usize,
     runs: usize,
     seed: u64,
 ) -> PyResult<PyPlan> {
@@ -192,7 +200,12 @@ fn plan_fn(
             ("mapped", PriorMap::Mapped),
         ],
     )?;
+    let choice = Failure::choice(Kind::Plan, "search", search, &SearchChoice::NAMES)?;
+    let mode = choice
+        .mode(&scenario, margin, particles)
+        .map_err(|e| Failure::new(Kind::Plan, e.to_string()))?;
     let options = PlanOptions {
+        mode,
         margin,
         prior_map,
         max_expansions: budget,

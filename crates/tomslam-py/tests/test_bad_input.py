@@ -37,6 +37,7 @@ CASES = [
     lambda t: tomslam.Model.from_json('{"actions": [{"action": 1}]}'),
     lambda t: tomslam.plan(budget=0, runs=1),
     lambda t: tomslam.plan(map="atlas"),
+    lambda t: tomslam.plan(search="astar"),
     lambda t: tomslam.reproduce(out=t / "r", runs=0),
     lambda t: tomslam.solve("paper", n_p=50).lookup(0.0, 1.0, heading="sideways"),
     lambda t: tomslam.Model.paper().next_p("teleport", 0.001),

@@ -163,3 +163,18 @@ def test_plan_equals_cli(cli, tmp_path):
     with pytest.raises(tomslam.PlanError) as e:
         tomslam.plan(margin=1.0, runs=1)
     assert e.value.field == "margin"
+
+
+def test_sampled_plan_equals_cli(cli, tmp_path):
+    out = tmp_path / "plan"
+    cli("plan", "--scenario", "paper", "--particles", 2, "--runs", 2, "--out", out)
+    p = tomslam.plan("paper", particles=2, runs=2)
+    assert p.outcome == "sampled"
+    assert_table_equals_csv(p.steps, out / "plan.csv")
+    want = read_json(out / "plan.json")
+    got = p.summary
+    del want["planning_wall_time_s"], got["planning_wall_time_s"]
+    assert got == want
+    with pytest.raises(tomslam.PlanError) as e:
+        tomslam.plan("paper", search="sampled", particles=0, runs=1)
+    assert "mode.particles" in str(e.value)

@@ -279,6 +279,8 @@ def plan(
     margin: float = 0.0005,
     map: str = "scenario",
     budget: int = 1500,
+    search: str = "auto",
+    particles: int = 8,
     runs: int = 20,
     seed: int = 1,
 ) -> Plan:

@@ -143,6 +143,15 @@
 //! dominance exact, breaks it: the filter's landmark estimates have moved with the innovations,
 //! and the reset makes it over-confident (p at the destination 0.007 instead of 0.017).
 //!
+//! # An open-loop plan where the search has none: [`sampled`]
+//!
+//! [`SearchMode::Sampled`] plans over the excursion rule's macro-actions in sampled futures:
+//! each rule of the grid runs in lockstep on the particles (every particle takes the same
+//! action; the most cautious decides), and the fastest rule with which every particle reaches
+//! within `δ` gives the plan, labelled [`PlanOutcome::Sampled`] with its gap to the proved
+//! lower bound. [`sampled::SearchChoice::Auto`] picks it where the slowest forward action driven
+//! all the way is predicted to pass `δ − margin`.
+//!
 //! # A rule where the search has no plan: [`excursion`]
 //!
 //! The excursion rule drives slowly on new ground and fast over ground already driven, turns

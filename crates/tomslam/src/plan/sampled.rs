@@ -343,19 +343,45 @@ pub fn turning_back_needed(s: &Scenario, margin: f64) -> Result<bool, crate::ekf
     Ok(false)
 }
 
-/// The search mode for a plan from the start of `s`: [`SearchMode::Sampled`] with `particles`
-/// where [`turning_back_needed`], else [`SearchMode::Exact`].
-///
-/// # Errors
-/// [`turning_back_needed`]'s.
-pub fn auto_mode(
-    s: &Scenario,
-    margin: f64,
-    particles: usize,
-) -> Result<super::SearchMode, crate::ekf::EkfError> {
-    Ok(if turning_back_needed(s, margin)? {
-        super::SearchMode::Sampled { particles }
-    } else {
-        super::SearchMode::Exact
-    })
+/// Which search plans from the start: the choice `tomslam plan` and the Python `plan` offer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SearchChoice {
+    /// [`SearchChoice::Sampled`] where [`turning_back_needed`], else [`SearchChoice::Exact`].
+    Auto,
+    /// [`SearchMode::Exact`](super::SearchMode::Exact), the best-first search.
+    Exact,
+    /// [`SearchMode::Sampled`](super::SearchMode::Sampled), the sampled search.
+    Sampled,
+}
+
+impl SearchChoice {
+    /// The choices by name: `auto`, `exact`, `sampled`.
+    pub const NAMES: [(&'static str, SearchChoice); 3] = [
+        ("auto", SearchChoice::Auto),
+        ("exact", SearchChoice::Exact),
+        ("sampled", SearchChoice::Sampled),
+    ];
+
+    /// The search mode for a plan from the start of `s` with `margin` and, for the sampled
+    /// search, `particles`.
+    ///
+    /// # Errors
+    /// [`turning_back_needed`]'s, for [`SearchChoice::Auto`].
+    pub fn mode(
+        self,
+        s: &Scenario,
+        margin: f64,
+        particles: usize,
+    ) -> Result<super::SearchMode, crate::ekf::EkfError> {
+        let sampled = match self {
+            SearchChoice::Auto => turning_back_needed(s, margin)?,
+            SearchChoice::Exact => false,
+            SearchChoice::Sampled => true,
+        };
+        Ok(if sampled {
+            super::SearchMode::Sampled { particles }
+        } else {
+            super::SearchMode::Exact
+        })
+    }
 }
