@@ -271,6 +271,14 @@ pub fn planner_findings(c: &[ControllerResult], open_loop: Option<&OpenLoopPlan>
     let mut out = Vec::new();
     if let Some(plan) = open_loop {
         out.push(match plan.time_s {
+            Some(t) if plan.outcome == crate::plan::PlanOutcome::SAMPLED => format!(
+                "Turning back is necessary here, so the open-loop plan comes from the sampled search: excursion rules in lockstep on sampled futures of the SLAM ({}); {t:.0} s, {}; proved lower bound {:.0} s; largest p over the particles {:.4} within δ (shown on the particles, not proved).",
+                if plan.prior_map { "predicting with the scenario's beacons as a prior map" } else { "predicting with only mapped beacons" },
+                plan.actions,
+                plan.lower_bound_s,
+                plan.max_p.unwrap_or(f64::NAN),
+            ),
+            None if plan.outcome == crate::plan::PlanOutcome::SAMPLED => "Turning back is necessary here, and the sampled search found no excursion rule with which every particle reaches within δ.".to_owned(),
             Some(t) => format!(
                 "The open-loop plan from the start on the filter's own covariance recursion ({}, {}): {t:.0} s, {}; proved lower bound {:.0} s; predicted largest p {:.4} under δ − margin (margin {}).",
                 plan.outcome,

@@ -78,6 +78,9 @@ pub struct ReproduceConfig {
     /// Sampled futures per candidate of the turn-back planner
     /// ([`crate::plan::turn_back`]) on the best excursion rule; 0 leaves its row out.
     pub turn_back_particles: usize,
+    /// Sampled futures of the plan stage's sampled search, used where turning back is
+    /// necessary ([`crate::plan::sampled::SearchChoice::Auto`]).
+    pub plan_particles: usize,
 }
 
 /// The hysteresis sweep picks its settings on seeds of its own: run `i` of a setting uses
@@ -109,6 +112,7 @@ impl ReproduceConfig {
             bootstrap: 200,
             two_models: true,
             turn_back_particles: crate::plan::turn_back::DEFAULT_PARTICLES,
+            plan_particles: crate::plan::sampled::DEFAULT_PARTICLES,
         }
     }
 
@@ -123,6 +127,7 @@ impl ReproduceConfig {
             sweep_lower_fractions: vec![0.3, 0.6],
             bootstrap: 20,
             turn_back_particles: 4,
+            plan_particles: 4,
             ..Self::full(scenario, seed)
         }
     }
@@ -447,7 +452,18 @@ fn insert_regime_entry(
 /// fallback and give up after `max_fallback_streak` decisions, each a whole failed search (on
 /// `paper`, whose viewpoint gate makes every fast way turn back: 20 minutes of search on two
 /// cores for 20 runs).
+///
+/// Where turning back is necessary the plan stage plans with the sampled search
+/// ([`crate::plan::sampled`]); the receding-horizon planner's best-first search finds no plan
+/// there either, and its closed loop is left out with that reason.
 pub fn planner_skip_reason(plan: &OpenLoopPlan) -> Option<String> {
+    if plan.outcome == crate::plan::PlanOutcome::SAMPLED {
+        return Some(format!(
+            "turning back is necessary (the slowest forward action driven all the way is predicted to pass δ − margin), where the planner's best-first search finds no plan; the sampled search's open-loop plan takes {}, and the closed-loop planner there is the turn-back planner",
+            plan.time_s
+                .map_or_else(|| "no plan".to_owned(), |t| format!("{t:.0} s"))
+        ));
+    }
     plan.time_s.is_none().then(|| {
         format!(
             "the search found no plan from the start ({}, {} expansions, proved lower bound {:.0} s), so every closed-loop run would start with the fallback",

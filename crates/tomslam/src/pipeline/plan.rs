@@ -1,10 +1,12 @@
 //! Stage 3b of the pipeline, plan: the open-loop minimum-time plan from the start on the
-//! filter's own covariance recursion ([`crate::plan`]), the reference every controller's mean
+//! filter's own covariance recursion ([`crate::plan`]; where turning back is necessary, the
+//! sampled search's plan, [`crate::plan::sampled`]), the reference every controller's mean
 //! time is compared with, and the receding-horizon planner as a controller.
 
 use super::ReproduceConfig;
 use crate::control::{ControlError, Controller, DecisionContext};
 use crate::dp::rollout::summarize;
+use crate::plan::sampled::SearchChoice;
 use crate::plan::{PlanOptions, PlanState, Planner, PriorMap, plan};
 use crate::scenario::Scenario;
 use serde::Serialize;
@@ -25,8 +27,8 @@ pub fn planner_options(config: &ReproduceConfig) -> PlanOptions {
 /// The open-loop plan from the start, as `results.json` records it (no wall-clock time).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct OpenLoopPlan {
-    /// `optimal`, `budget` (best plan within `gap_s` of the proved bound), `infeasible` or
-    /// `heuristic`.
+    /// `optimal`, `budget` (best plan within `gap_s` of the proved bound), `infeasible`,
+    /// `heuristic` or `sampled` (shown on sampled futures, `gap_s` to the proved bound).
     pub outcome: String,
     /// The plan's time to the destination (s), if there is a plan.
     pub time_s: Option<f64>,
@@ -53,7 +55,10 @@ pub fn plan_stage(
     scenario: &Scenario,
     config: &ReproduceConfig,
 ) -> Result<(OpenLoopPlan, f64), String> {
-    let options = planner_options(config);
+    let mut options = planner_options(config);
+    options.mode = SearchChoice::Auto
+        .mode(scenario, options.margin, config.plan_particles)
+        .map_err(|e| e.to_string())?;
     let start = PlanState::start(scenario).map_err(|e| e.to_string())?;
     let t0 = Instant::now();
     let report = plan(scenario, &start, &options, None).map_err(|e| e.to_string())?;

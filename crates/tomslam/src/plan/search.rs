@@ -250,6 +250,9 @@ pub enum PlanOutcome {
 }
 
 impl PlanOutcome {
+    /// [`PlanOutcome::kind`] of [`PlanOutcome::Sampled`].
+    pub const SAMPLED: &'static str = "sampled";
+
     /// The plan to follow, if the search produced one.
     pub fn plan(&self) -> Option<&Plan> {
         match self {
@@ -269,7 +272,7 @@ impl PlanOutcome {
             PlanOutcome::Infeasible => "infeasible",
             PlanOutcome::Budget { .. } => "budget",
             PlanOutcome::Heuristic { .. } => "heuristic",
-            PlanOutcome::Sampled { .. } => "sampled",
+            PlanOutcome::Sampled { .. } => Self::SAMPLED,
         }
     }
 }

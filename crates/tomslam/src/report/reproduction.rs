@@ -266,6 +266,18 @@ fn results_section(b: &mut Vec<Block>, r: &ReproduceResults) {
 fn planner_section(b: &mut Vec<Block>, r: &ReproduceResults, timings: &Timings) {
     b.push(Block::Heading(2, "The covariance planner".to_owned()));
     let plan = match (&r.open_loop, &r.open_loop_infeasible) {
+        (Some(p), _) if p.outcome == crate::plan::PlanOutcome::SAMPLED => format!(
+            "Open-loop plan from the start by the sampled search (excursion rules in lockstep on sampled futures of the SLAM; margin {}): outcome `{}`, {} s, proved lower bound {:.0} s; actions {}.",
+            p.margin,
+            p.outcome,
+            p.time_s.map_or("—".to_owned(), |t| format!("{t:.0}")),
+            p.lower_bound_s,
+            if p.actions.is_empty() {
+                "—"
+            } else {
+                &p.actions
+            }
+        ),
         (Some(p), _) => format!(
             "Open-loop plan from the start on the filter's own predict/update ({}, margin {}): outcome `{}`, {} s, proved lower bound {:.0} s, {} labels expanded, {} covariances predicted; actions {}.",
             if p.prior_map {

@@ -173,6 +173,14 @@ fn the_planner_is_skipped_only_without_a_plan_from_the_start() {
     plan.time_s = Some(210.0);
     plan.gap_s = Some(15.0);
     assert_eq!(planner_skip_reason(&plan), None);
+    // A sampled plan (turning back necessary): the best-first planner's closed loop is left out.
+    plan.outcome = "sampled".to_owned();
+    plan.time_s = Some(1533.0);
+    let reason = planner_skip_reason(&plan).unwrap();
+    assert!(
+        reason.contains("turning back is necessary") && reason.contains("1533 s"),
+        "{reason}"
+    );
 }
 
 /// One run's summary: reached in `time_s` with these rotations (`at_start` of them before
