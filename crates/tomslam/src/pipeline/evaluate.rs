@@ -16,6 +16,7 @@ use crate::control::{
 use crate::mission::MissionError;
 use crate::mission::monte_carlo::{MonteCarloStats, monte_carlo};
 use crate::plan::excursion::{Excursion, ExcursionSetting};
+use crate::plan::margin::{MeasuredMargin, measure_margin};
 use crate::plan::turn_back::TurnBackPlanner;
 use crate::progress::Progress;
 use crate::scenario::Scenario;
@@ -257,16 +258,32 @@ pub use crate::plan::excursion::{
 };
 
 /// The excursion-rule sweep over [`excursion_grid`], `config.runs` seeds each from the
-/// training seeds [`ReproduceConfig::sweep_training_seed`], like the hysteresis sweep.
+/// training seeds [`ReproduceConfig::sweep_training_seed`], like the hysteresis sweep, with
+/// the margin [`ReproduceConfig::excursion_margin`] or, by default, the margin measured on the
+/// same training seeds ([`measure_margin`], returned with the sweep).
 pub fn excursion_sweep_stage(
     scenario: &Scenario,
     config: &ReproduceConfig,
     progress: &dyn Progress,
-) -> Result<Vec<ExcursionEntry>, MissionError> {
+) -> Result<(Option<MeasuredMargin>, Vec<ExcursionEntry>), MissionError> {
     let shared = Arc::new(scenario.clone());
-    let rules: Vec<Excursion> = excursion_grid(&scenario.actions)
+    let grid = excursion_grid(&scenario.actions);
+    let measured = match config.excursion_margin {
+        None if !grid.is_empty() => Some(measure_margin(
+            scenario,
+            &grid,
+            config.sweep_training_seed(),
+            config.runs,
+        )?),
+        _ => None,
+    };
+    let margin = config
+        .excursion_margin
+        .or(measured.as_ref().map(|m| m.margin))
+        .unwrap_or(crate::plan::DEFAULT_MARGIN);
+    let rules: Vec<Excursion> = grid
         .into_iter()
-        .filter_map(|s| Excursion::new(shared.clone(), s).ok())
+        .filter_map(|s| Excursion::new(shared.clone(), ExcursionSetting { margin, ..s }).ok())
         .collect();
     progress.stage("excursion sweep", (rules.len() * config.runs) as u64);
     let mut out = Vec::with_capacity(rules.len());
@@ -279,7 +296,7 @@ pub fn excursion_sweep_stage(
             share_steps_over_delta: stats.share_steps_over_delta,
         });
     }
-    Ok(out)
+    Ok((measured, out))
 }
 
 /// The fastest excursion rule that reached on every training seed with no decision step over

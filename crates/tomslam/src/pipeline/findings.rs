@@ -265,6 +265,18 @@ fn lookahead_findings(out: &mut Vec<String>, c: &[ControllerResult]) {
     }
 }
 
+/// How the excursion rules' margin was measured, in one sentence.
+pub fn margin_finding(m: &crate::plan::margin::MeasuredMargin) -> String {
+    format!(
+        "The excursion rules' margin is measured, not guessed: run with no margin on the training seeds ({} runs, {} forward steps), the realised p exceeded the filter's noise-free one-step prediction by at most {:.2e}, so the rules turn back when the predicted next p passes δ − {} (that excess rounded up to a multiple of {:.0e}).",
+        m.runs,
+        m.steps,
+        m.max_excess,
+        m.margin,
+        crate::plan::margin::MARGIN_QUANTUM
+    )
+}
+
 /// What the planner found: its closed-loop result against the open-loop plan and against the
 /// fastest other controller that never exceeded `δ` at a decision step.
 pub fn planner_findings(c: &[ControllerResult], open_loop: Option<&OpenLoopPlan>) -> Vec<String> {

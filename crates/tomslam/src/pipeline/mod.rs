@@ -81,6 +81,9 @@ pub struct ReproduceConfig {
     /// Sampled futures of the plan stage's sampled search, used where turning back is
     /// necessary ([`crate::plan::sampled::SearchChoice::Auto`]).
     pub plan_particles: usize,
+    /// The excursion rules' margin; `None` (the default) measures it on the training seeds
+    /// from the rules' one-step prediction errors ([`crate::plan::margin`]).
+    pub excursion_margin: Option<f64>,
 }
 
 /// The hysteresis sweep picks its settings on seeds of its own: run `i` of a setting uses
@@ -113,6 +116,7 @@ impl ReproduceConfig {
             two_models: true,
             turn_back_particles: crate::plan::turn_back::DEFAULT_PARTICLES,
             plan_particles: crate::plan::sampled::DEFAULT_PARTICLES,
+            excursion_margin: None,
         }
     }
 
@@ -216,6 +220,10 @@ pub struct ReproduceResults {
     pub sweep: Vec<SweepEntry>,
     /// The excursion-rule sweep ([`evaluate::excursion_grid`]), on the same training seeds.
     pub excursion_sweep: Vec<evaluate::ExcursionEntry>,
+    /// The excursion rules' margin as measured on the training seeds
+    /// ([`crate::plan::margin::measure_margin`]); `None` where the configuration fixes it
+    /// ([`ReproduceConfig::excursion_margin`]) or there is no excursion rule.
+    pub excursion_margin: Option<crate::plan::margin::MeasuredMargin>,
     /// First seed of the sweep's training runs ([`ReproduceConfig::sweep_training_seed`];
     /// `runs` seeds from there).
     pub sweep_training_seed: u64,
@@ -314,7 +322,7 @@ pub fn reproduce(
         .then(|| has_law_with_floor(scenario, &data, config, LOW_FLOOR));
     let open_loop = plan::plan_stage(scenario, config);
     progress.tick();
-    let (sweep, excursions) = baseline_sweeps(scenario, config, progress)?;
+    let (sweep, (excursion_margin, excursions)) = baseline_sweeps(scenario, config, progress)?;
     let predictor = fit::model_predictor(scenario, &fitted.model);
     let best_sweep = evaluate::SweepChoice {
         best: evaluate::best_of_sweep(&sweep),
@@ -342,7 +350,7 @@ pub fn reproduce(
     let mut results = assemble(
         scenario, config, &data, runs, &fitted, &laws, evaluation, sweep, best,
     );
-    results.excursion_sweep = excursions;
+    record_excursions(&mut results, excursion_margin, excursions);
     if let Some(r) = regimes {
         record_regimes(&mut results, r);
     }
@@ -370,6 +378,19 @@ pub fn reproduce(
     ))
 }
 
+/// The excursion sweep and its measured margin (with its finding) into the results.
+fn record_excursions(
+    results: &mut ReproduceResults,
+    margin: Option<crate::plan::margin::MeasuredMargin>,
+    excursions: Vec<evaluate::ExcursionEntry>,
+) {
+    results.excursion_sweep = excursions;
+    if let Some(m) = &margin {
+        results.findings.push(findings::margin_finding(m));
+    }
+    results.excursion_margin = margin;
+}
+
 /// The controllers whose runs are recorded for the figures: the planner, the best DP law, the
 /// heuristic, and the DP law on the fitted model when it is not the best.
 fn recorded_keys(best: ControllerKey) -> Vec<ControllerKey> {
@@ -380,12 +401,18 @@ fn recorded_keys(best: ControllerKey) -> Vec<ControllerKey> {
     keys
 }
 
+/// The excursion sweep's result: the measured margin, if measured, and the entries.
+type ExcursionSweep = (
+    Option<crate::plan::margin::MeasuredMargin>,
+    Vec<evaluate::ExcursionEntry>,
+);
+
 /// The hysteresis sweep and the excursion-rule sweep, on the training seeds.
 fn baseline_sweeps(
     scenario: &Scenario,
     config: &ReproduceConfig,
     progress: &dyn Progress,
-) -> Result<(Vec<SweepEntry>, Vec<evaluate::ExcursionEntry>), MissionError> {
+) -> Result<(Vec<SweepEntry>, ExcursionSweep), MissionError> {
     Ok((
         evaluate::sweep_stage(scenario, config, progress)?,
         evaluate::excursion_sweep_stage(scenario, config, progress)?,
@@ -613,6 +640,7 @@ fn assemble(
         skipped: evaluation.skipped,
         sweep,
         excursion_sweep: Vec::new(),
+        excursion_margin: None,
         sweep_training_seed: config.sweep_training_seed(),
         best_dp: best,
         ratio_dp_to_heuristic: ratio,

@@ -166,6 +166,7 @@
 pub mod controller;
 pub mod dominance;
 pub mod excursion;
+pub mod margin;
 pub mod predict;
 pub mod realise;
 pub mod sampled;

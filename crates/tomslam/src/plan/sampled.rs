@@ -163,7 +163,7 @@ fn lockstep(
         let (d, heading) = (first.d_m(), first.heading());
         let p_max = parts.iter().map(Continuation::p).fold(0.0, f64::max);
         out.states.push((p_max, d, heading, first.tick()));
-        if !(p_max <= delta) {
+        if p_max.is_nan() || p_max > delta {
             return None;
         }
         if d <= 1e-9 {
@@ -336,7 +336,8 @@ pub fn turning_back_needed(s: &Scenario, margin: f64) -> Result<bool, crate::ekf
     let mut state = PlanState::start(s)?;
     while state.d_m > super::D_REACHED_M {
         state = state.after(s, a, PriorMap::Scenario)?;
-        if !(state.p(s) <= limit) {
+        let p = state.p(s);
+        if p.is_nan() || p > limit {
             return Ok(true);
         }
     }

@@ -279,3 +279,53 @@ fn the_turn_back_planner_follows_its_base_until_a_turn_back_and_is_deterministic
         serde_json::to_string(&p.summary).unwrap()
     );
 }
+
+/// The margin measured from one-step prediction errors: the runs are the missions of their
+/// seeds (as many forward steps as the mission log has), the excess is real on `paper`, and the
+/// margin is the largest excess rounded up to a whole number of quanta.
+#[test]
+fn the_measured_margin_is_the_largest_one_step_excess_rounded_up() {
+    use tomslam::plan::excursion::{Excursion, ExcursionSetting};
+    use tomslam::plan::margin::{MARGIN_QUANTUM, measure_margin, one_step_excess};
+    let s = Scenario::paper();
+    let setting = ExcursionSetting {
+        new_ground: "fwd5".to_owned(),
+        revisit: "fwd15".to_owned(),
+        back: "back10".to_owned(),
+        lower: 0.5,
+        margin: 0.0,
+    };
+    let rule = Excursion::new(std::sync::Arc::new(s.clone()), setting.clone()).unwrap();
+    let seed = 7;
+    let excess = one_step_excess(&s, &rule, seed).unwrap();
+    let mut again = rule.clone();
+    let log = run_mission(
+        &s,
+        &mut again,
+        &RunOptions {
+            seed,
+            record_scans: false,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    let forward = log
+        .steps
+        .iter()
+        .filter(|st| st.action.starts_with("fwd"))
+        .count();
+    assert_eq!(excess.len(), forward);
+    let max = excess.iter().copied().fold(f64::MIN, f64::max);
+    assert!(
+        max > 0.0,
+        "the realised p never exceeded its prediction: {max}"
+    );
+
+    let m = measure_margin(&s, &[setting], seed, 2).unwrap();
+    assert_eq!(m.runs, 2);
+    assert!(m.steps > excess.len());
+    assert!(m.max_excess >= max);
+    assert!(m.margin >= m.max_excess && m.margin - m.max_excess < MARGIN_QUANTUM);
+    let quanta = m.margin / MARGIN_QUANTUM;
+    assert!((quanta - quanta.round()).abs() < 1e-6, "{}", m.margin);
+}
