@@ -243,6 +243,23 @@ if want plan; then
   cp "$work/plan/plan.png" "$out/plan-plan.png"
 fi
 
+if want plan-paper; then
+  run plan-paper plan --scenario paper --out plan-paper
+  {
+    stamp "The open-loop plan on paper" "tomslam plan --scenario paper" "${took[plan-paper]}"
+    echo 'Turning back is necessary on `paper`, so `--search auto` plans with the sampled search.'
+    echo '`plan.json` of the command:'
+    echo
+    echo '```json'
+    cat "$work/plan-paper/plan.json"
+    echo
+    echo '```'
+    echo
+    echo "![plan](plan-paper-plan.png)"
+  } >"$out/plan-paper.md"
+  cp "$work/plan-paper/plan.png" "$out/plan-paper-plan.png"
+fi
+
 if want solve-paper; then
   run solve-paper solve --model paper --solver paper --out solve-paper
   run solve-paper-forbid solve --model paper --solver paper --beyond-start forbid --out solve-forbid
@@ -286,7 +303,7 @@ if want speed; then
     echo "| command | wall time on this machine (s) |"
     echo "|---|---|"
     for name in reproduce-paper reproduce-corridor consistency robustness collections hysteresis \
-      variants turn-back turn-back-planner sweep-example plan solve-paper; do
+      variants turn-back turn-back-planner sweep-example plan plan-paper solve-paper; do
       [[ -n "${took[$name]:-}" ]] && echo "| \`$name\` | ${took[$name]} |"
     done
   } >"$out/speed.md"
