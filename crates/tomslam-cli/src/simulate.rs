@@ -44,6 +44,12 @@ pub struct SimulateArgs {
     /// Foxglove or read it with any MCAP reader.
     #[arg(long, value_name = "FILE")]
     pub mcap: Option<PathBuf>,
+    /// Also write the mission as a ROS 2 bag (one MCAP file, CDR messages, standard types:
+    /// the estimate with covariance on /pose, the truth on /ground_truth, the commands on
+    /// /cmd_vel and /tomslam/action, /path, the returns, markers and /tf) for `ros2 bag play`
+    /// and RViz; `tomslam collect --from-bag FILE` reads its transitions back.
+    #[arg(long, value_name = "FILE")]
+    pub bag: Option<PathBuf>,
 }
 
 /// Writes the MCAP recording to `path` through a staging file renamed into place (see
@@ -57,22 +63,34 @@ fn write_mcap_file(path: &Path, scenario: &Scenario, log: &MissionLog) -> Result
     .with_context(|| format!("--mcap {}", path.display()))
 }
 
+/// Writes the ROS 2 bag to `path` through a staging file renamed into place.
+fn write_bag_file(path: &Path, scenario: &Scenario, log: &MissionLog) -> Result<()> {
+    tomslam::output::write_file_with(path, |w| {
+        tomslam::bag::write_bag(w, scenario, log)
+            .map(|_| ())
+            .map_err(std::io::Error::other)
+    })
+    .with_context(|| format!("--bag {}", path.display()))
+}
+
 /// Runs `tomslam simulate`.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let scenario = load_scenario(args.scenario.as_deref())?;
     let mut controller = controller_from_spec(&args.controller, &scenario, args.force)?;
     let law = crate::common::law_file(&args.controller);
     let mut inputs = crate::common::inputs(args.scenario.as_deref(), law.as_deref());
-    if let Some(path) = &args.mcap {
-        tomslam::output::check_file("--mcap", path, &inputs)?;
-        inputs.add_other_output(path);
+    for (option, path) in [("--mcap", &args.mcap), ("--bag", &args.bag)] {
+        if let Some(path) = path {
+            tomslam::output::check_file(option, path, &inputs)?;
+            inputs.add_other_output(path);
+        }
     }
     let out = crate::common::out_dir(&args.out, &inputs)?;
     let bar = crate::common::Bar(progress(1, "simulate"));
     let log = run_mission_with_progress(
         &scenario,
         controller.as_mut(),
-        &if args.mcap.is_some() {
+        &if args.mcap.is_some() || args.bag.is_some() {
             tomslam::report::mcap::export_options(&scenario, args.seed)
         } else {
             RunOptions {
@@ -90,6 +108,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         .collect();
     if let Some(path) = &args.mcap {
         write_mcap_file(path, &scenario, &log)?;
+    }
+    if let Some(path) = &args.bag {
+        write_bag_file(path, &scenario, &log)?;
     }
     out.commit()?;
     let s = &log.summary;
@@ -111,7 +132,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     for f in files {
         say!("  wrote {}", f.display());
     }
-    if let Some(path) = &args.mcap {
+    for path in [&args.mcap, &args.bag].into_iter().flatten() {
         say!("  wrote {}", path.display());
     }
     Ok(())

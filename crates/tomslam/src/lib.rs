@@ -65,6 +65,7 @@ pub mod mission;
 pub mod collect;
 pub mod plan;
 
+pub mod bag;
 pub mod controllers;
 
 pub mod pipeline;

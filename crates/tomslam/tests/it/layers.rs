@@ -17,7 +17,7 @@ const LAYERS: &[&[&str]] = &[
     &["control"],
     &["mission"],
     &["collect", "plan"],
-    &["controllers"],
+    &["bag", "controllers"],
     &["pipeline"],
     &["calibrate"],
     &["report"],
