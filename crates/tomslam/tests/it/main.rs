@@ -49,5 +49,6 @@ mod parsers;
 mod layers;
 mod limits;
 // Sweeps and exports.
+mod bag;
 mod export_mcap;
 mod sweep;
