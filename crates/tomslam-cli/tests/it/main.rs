@@ -2,6 +2,7 @@
 
 mod common;
 
+mod cli_bag;
 mod cli_calibrate;
 mod cli_consistency;
 mod cli_fit;
