@@ -234,6 +234,14 @@ fn collect<'py>(
             &tomslam::progress::Silent,
         )?)
     })?;
+    transitions_dict(py, &rows)
+}
+
+/// Transitions as a dict of NumPy arrays with the columns of `tomslam collect`'s CSV.
+fn transitions_dict<'py>(
+    py: Python<'py>,
+    rows: &[tomslam::collect::Transition],
+) -> PyResult<Bound<'py, PyDict>> {
     let f = |g: fn(&tomslam::collect::Transition) -> f64| Column::F64(rows.iter().map(g).collect());
     let table: Table = vec![
         (
@@ -270,6 +278,61 @@ fn collect<'py>(
         ("d_min_m", f(|r| r.d_min_m.unwrap_or(f64::NAN))),
     ];
     to_dict(py, table)
+}
+
+/// Reads a ROS 2 bag (one MCAP file with CDR messages, uncompressed) as `tomslam collect
+/// --from-bag` does, and returns its transitions as a dict of NumPy arrays with the columns
+/// of `collect` (`run` 0, `seed` 0): the SLAM pose with covariance on `pose_topic`
+/// (`geometry_msgs/msg/PoseWithCovarianceStamped` or `nav_msgs/msg/Odometry`; `pose_type`
+/// requires one), the velocity commands (`geometry_msgs/msg/Twist` on `cmd_topic`) or the
+/// action names (`std_msgs/msg/String` on `action_topic`) cut into the scenario's actions
+/// within `speed_tolerance` (relative) and `stamp_tolerance` (s); `distance` is
+/// `"commanded"`, `"path"` or `"arc-length"` (by default the scenario's
+/// `mission.distance`). Raises `TomslamError` naming the topic or message for a bag that
+/// cannot serve (a missing topic, no or zero covariance, stamps going back, a truncated
+/// file).
+#[pyfunction]
+#[pyo3(signature = (bag, scenario=None, *, pose_topic="/pose".to_owned(), pose_type=None,
+    cmd_topic="/cmd_vel".to_owned(), action_topic=None, speed_tolerance=0.05,
+    stamp_tolerance=0.05, distance=None),
+    text_signature = "(bag, scenario=None, *, pose_topic='/pose', pose_type=None, cmd_topic='/cmd_vel', action_topic=None, speed_tolerance=0.05, stamp_tolerance=0.05, distance=None)")]
+#[allow(clippy::too_many_arguments)]
+fn collect_from_bag<'py>(
+    py: Python<'py>,
+    bag: PathBuf,
+    scenario: Option<&Bound<'py, PyAny>>,
+    pose_topic: String,
+    pose_type: Option<String>,
+    cmd_topic: String,
+    action_topic: Option<String>,
+    speed_tolerance: f64,
+    stamp_tolerance: f64,
+    distance: Option<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use tomslam::bag::{BagDistance, BagOptions, CommandSource};
+    let scenario = scenario_arg(scenario)?;
+    let options = BagOptions {
+        pose_topic,
+        pose_type,
+        commands: match action_topic {
+            Some(t) => CommandSource::Labels(t),
+            None => CommandSource::Twist(cmd_topic),
+        },
+        speed_tolerance,
+        stamp_tolerance_s: stamp_tolerance,
+        distance: distance
+            .as_deref()
+            .map(str::parse::<BagDistance>)
+            .transpose()
+            .map_err(|e| Failure::other(e.to_string()).with_field("distance"))?,
+        run: 0,
+    };
+    let found = crate::detached(py, || {
+        let bytes = tomslam::bag::read_file(&bag).map_err(|e| Failure::other(e.to_string()))?;
+        tomslam::bag::transitions_from_bag(&bytes, &scenario, &options)
+            .map_err(|e| Failure::other(format!("{}: {e}", bag.display())))
+    })?;
+    transitions_dict(py, &found.transitions)
 }
 
 /// One cell of a column, as the CSV text `read_fit_rows` parses.
@@ -422,5 +485,6 @@ fn choice<T: serde::de::DeserializeOwned>(option: &str, name: &str) -> PyResult<
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_function(wrap_pyfunction!(collect, m)?)?;
+    m.add_function(wrap_pyfunction!(collect_from_bag, m)?)?;
     m.add_function(wrap_pyfunction!(fit, m)?)
 }

@@ -22,6 +22,7 @@ __all__ = [
     "TomslamError",
     "__version__",
     "collect",
+    "collect_from_bag",
     "fit",
     "plan",
     "reproduce",
@@ -244,6 +245,20 @@ def simulate(
 
 def collect(scenario: _ScenarioLike = None, *, seed: int = 1) -> _Table:
     """The data-collection protocol's transitions, as ``tomslam collect``'s CSV columns."""
+
+def collect_from_bag(
+    bag: _PathLike,
+    scenario: _ScenarioLike = None,
+    *,
+    pose_topic: str = "/pose",
+    pose_type: Optional[str] = None,
+    cmd_topic: str = "/cmd_vel",
+    action_topic: Optional[str] = None,
+    speed_tolerance: float = 0.05,
+    stamp_tolerance: float = 0.05,
+    distance: Optional[str] = None,
+) -> _Table:
+    """A ROS 2 bag's transitions, as ``tomslam collect --from-bag``'s CSV columns."""
 
 def fit(
     data: Union[_Table, Simulation, _PathLike],
