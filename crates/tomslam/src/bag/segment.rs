@@ -209,11 +209,13 @@ fn describe(class: Class, heading: Heading) -> String {
     }
 }
 
-/// The actions of velocity commands `(ns, v, ω)`.
+/// The actions of velocity commands `(ns, v, ω)`; at most `limit` of them per run (each
+/// action needs a pose message of its own, so a run never has more than the pose topic's).
 fn from_twists(
     scenario: &Scenario,
     twists: &[(i64, f64, f64)],
     options: &BagOptions,
+    limit: usize,
     skipped: &mut Vec<Skipped>,
 ) -> Vec<Found> {
     let actions = &scenario.actions;
@@ -234,7 +236,7 @@ fn from_twists(
             Some(&(next, _)) => twists.get(next).map_or(start, |t| t.0),
             None => twists.last().map_or(start, |t| t.0),
         };
-        let length_s = s(end - start);
+        let length_s = s(end.saturating_sub(start));
         if class == Class::Stop {
             continue;
         }
@@ -249,11 +251,12 @@ fn from_twists(
         let Some(action) = actions.get(index) else {
             continue;
         };
-        let n = ((length_s + options.stamp_tolerance_s) / action.duration_s).floor() as usize;
+        let whole = ((length_s + options.stamp_tolerance_s) / action.duration_s).floor();
+        let n = (whole as usize).min(limit);
         for i in 0..n {
             found.push(Found {
                 action: index,
-                start_ns: start + ns(i as f64 * action.duration_s),
+                start_ns: start.saturating_add(ns(i as f64 * action.duration_s)),
                 heading,
             });
             heading = action.heading_after(heading);
@@ -315,11 +318,11 @@ fn nearest(poses: &[StampedPose], t: i64, tol: i64) -> Option<&StampedPose> {
     let after = poses.get(i);
     let before = i.checked_sub(1).and_then(|j| poses.get(j));
     let best = match (before, after) {
-        (Some(b), Some(a)) if a.stamp_ns - t <= t - b.stamp_ns => Some(a),
+        (Some(b), Some(a)) if a.stamp_ns.abs_diff(t) <= b.stamp_ns.abs_diff(t) => Some(a),
         (Some(b), _) => Some(b),
         (None, a) => a,
     }?;
-    ((best.stamp_ns - t).abs() <= tol).then_some(best)
+    (best.stamp_ns.abs_diff(t) <= tol.unsigned_abs()).then_some(best)
 }
 
 fn p_of(metric: ErrorMetric, pose: &StampedPose) -> f64 {
@@ -358,7 +361,7 @@ pub fn transitions_of_log(
     }
     let mut skipped = Vec::new();
     let found = match &log.commands {
-        Commands::Twist(t) => from_twists(scenario, t, options, &mut skipped),
+        Commands::Twist(t) => from_twists(scenario, t, options, log.poses.len(), &mut skipped),
         Commands::Labels(l) => from_labels(scenario, &log.command_topic, l)?,
     };
     let distance = options.distance.unwrap_or(match scenario.task.distance {
@@ -379,7 +382,7 @@ pub fn transitions_of_log(
         let Some(action) = scenario.actions.get(f.action) else {
             continue;
         };
-        let end_ns = f.start_ns + ns(action.duration_s);
+        let end_ns = f.start_ns.saturating_add(ns(action.duration_s));
         let (Some(a), Some(b)) = (
             nearest(&log.poses, f.start_ns, tol),
             nearest(&log.poses, end_ns, tol),

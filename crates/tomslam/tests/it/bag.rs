@@ -456,3 +456,19 @@ proptest! {
         let _ = messages::read_string(&bytes);
     }
 }
+
+#[test]
+fn extreme_log_times_give_no_transition_rather_than_an_overflow() {
+    // A drive commanded for 2⁶³ ns: as many actions as there are poses at most, none of which
+    // has a pose at its end.
+    let poses: Vec<_> = (0..5).map(|k| pose_msg(k as f64, 1e-4)).collect();
+    let cmds = vec![
+        (0, messages::twist(0.15, 0.0)),
+        (u64::MAX - 1, messages::twist(0.0, 0.0)),
+    ];
+    let bytes = bag_of(messages::POSE_WITH_COVARIANCE_STAMPED, &poses, &cmds);
+    let got =
+        bag::transitions_from_bag(&bytes, &Scenario::corridor(), &BagOptions::default()).unwrap();
+    assert!(got.transitions.is_empty());
+    assert!(!got.skipped.is_empty());
+}
