@@ -11,7 +11,7 @@
 //!   order, covariance).
 //! * [`segment`]: the commands cut into the scenario's actions, `p` and `d` at their ends:
 //!   the transitions that `tomslam collect` writes ([`crate::collect::Transition`]).
-//! * [`write`]: a mission as a bag that `ros2 bag play` replays into RViz.
+//! * [`write`](mod@write): a mission as a bag that `ros2 bag play` replays into RViz.
 
 pub mod cdr;
 pub mod definitions;
