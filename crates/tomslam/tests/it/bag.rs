@@ -472,3 +472,48 @@ fn extreme_log_times_give_no_transition_rather_than_an_overflow() {
     assert!(got.transitions.is_empty());
     assert!(!got.skipped.is_empty());
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// A robot's log as it comes: poses at 20 Hz with stamps offset from the actions'
+    /// boundaries, commands at 10 Hz with jittered times and speeds within 2 % of the action's.
+    /// The actions are found, and p is the pose's nearest the boundaries.
+    #[test]
+    fn jittered_commands_and_offset_stamps_still_give_the_actions(
+        offset_ms in 0u64..25,
+        jitter_ms in proptest::collection::vec(0u64..8, 451),
+        noise in proptest::collection::vec(-0.02f64..0.02, 451),
+    ) {
+        // 0–30 s at 0.10 m/s (two fwd10), 30–66 s at 5°/s (rotate), then a stop.
+        let var = |t: f64| 1e-5 * (1.0 + t);
+        let poses: Vec<_> = (0..=1400)
+            .map(|k| pose_msg(k as f64 * 0.05 + offset_ms as f64 * 1e-3, var(k as f64 * 0.05)))
+            .collect();
+        let rate = 5f64.to_radians();
+        let cmds: Vec<_> = (0..=660)
+            .map(|k| {
+                let t = k as f64 * 0.1;
+                let j = jitter_ms.get(k % 451).copied().unwrap_or(0) as f64 * 1e-3;
+                let e = 1.0 + noise.get(k % 451).copied().unwrap_or(0.0);
+                let (v, w) = if k < 300 { (0.1 * e, 0.0) } else if k < 660 { (0.0, rate * e) } else { (0.0, 0.0) };
+                // The first command of each run is on time; the others jitter.
+                let late = if k == 0 || k == 300 || k == 660 { 0.0 } else { j };
+                (((t + late) * 1e9) as u64, messages::twist(v, w))
+            })
+            .collect();
+        let bytes = bag_of(messages::POSE_WITH_COVARIANCE_STAMPED, &poses, &cmds);
+        let got = bag::transitions_from_bag(&bytes, &Scenario::corridor(), &BagOptions::default()).unwrap();
+        let actions: Vec<&str> = got.transitions.iter().map(|t| t.action.as_str()).collect();
+        prop_assert_eq!(actions, vec!["fwd10", "fwd10", "rotate"]);
+        // The pose nearest each boundary is the 20 Hz one at most 25 ms early.
+        for (t, (t0, t1)) in got.transitions.iter().zip([(0.0, 15.0), (15.0, 30.0), (30.0, 66.0)]) {
+            let near = |b: f64| {
+                let k = ((b - offset_ms as f64 * 1e-3) / 0.05).round();
+                var(k * 0.05)
+            };
+            prop_assert!((t.p_k - near(t0)).abs() < 1e-15);
+            prop_assert!((t.p_k1 - near(t1)).abs() < 1e-15);
+        }
+    }
+}
