@@ -1,5 +1,5 @@
-//! `simulate(..., mcap=FILE)`: the run as an MCAP recording, as `tomslam simulate --mcap FILE`
-//! writes it.
+//! `simulate(..., mcap=FILE)` and `simulate(..., bag=FILE)`: the run as an MCAP recording or
+//! a ROS 2 bag, as `tomslam simulate --mcap FILE` and `--bag FILE` write them.
 
 use crate::errors::Failure;
 use std::path::Path;
@@ -28,4 +28,14 @@ pub fn write_file(path: &Path, scenario: &Scenario, log: &MissionLog) -> Result<
             .map_err(std::io::Error::other)
     })
     .map_err(|e| Failure::other(format!("mcap = {}: {e}", path.display())))
+}
+
+/// Writes the ROS 2 bag to `path` through a staging file renamed into place.
+pub fn write_bag_file(path: &Path, scenario: &Scenario, log: &MissionLog) -> Result<(), Failure> {
+    tomslam::output::write_file_with(path, |w| {
+        tomslam::bag::write_bag(w, scenario, log)
+            .map(|_| ())
+            .map_err(std::io::Error::other)
+    })
+    .map_err(|e| Failure::other(format!("bag = {}: {e}", path.display())))
 }

@@ -207,13 +207,14 @@ fn law_controller(
 /// true noise (`truth_noise_scale`, 0 for a noise-free world); all 1 by default, as in the
 /// command line. `mcap`: also write the run as an MCAP recording to this file (as
 /// `tomslam simulate --mcap FILE`: the returns of every scan are recorded, so the run is the
-/// command line's `--mcap` run). Raises `ControllerError` for a bad spec and `MissionError`
+/// command line's `--mcap` run). `bag`: also write the run as a ROS 2 bag to this file (as
+/// `tomslam simulate --bag FILE`; read it back with `collect_from_bag`). Raises `ControllerError` for a bad spec and `MissionError`
 /// if the run fails.
 #[pyfunction]
 #[pyo3(signature = (scenario=None, controller=ControllerArg::Spec("hysteresis".to_owned()), *,
     seed=1, force=false, filter_noise_scale=1.0, filter_sensor_noise_scale=1.0,
-    truth_noise_scale=1.0, mcap=None),
-    text_signature = "(scenario=None, controller='hysteresis', *, seed=1, force=False, filter_noise_scale=1.0, filter_sensor_noise_scale=1.0, truth_noise_scale=1.0, mcap=None)")]
+    truth_noise_scale=1.0, mcap=None, bag=None),
+    text_signature = "(scenario=None, controller='hysteresis', *, seed=1, force=False, filter_noise_scale=1.0, filter_sensor_noise_scale=1.0, truth_noise_scale=1.0, mcap=None, bag=None)")]
 #[allow(clippy::too_many_arguments)] // keyword arguments of a Python function
 fn simulate(
     py: Python<'_>,
@@ -225,6 +226,7 @@ fn simulate(
     filter_sensor_noise_scale: f64,
     truth_noise_scale: f64,
     mcap: Option<PathBuf>,
+    bag: Option<PathBuf>,
 ) -> PyResult<PySimulation> {
     let scenario_file = crate::outdir::scenario_file(scenario);
     let scenario = scenario_arg(scenario)?;
@@ -232,7 +234,7 @@ fn simulate(
         filter_noise_scale,
         filter_sensor_noise_scale,
         truth_noise_scale,
-        ..crate::mcap::run_options(&scenario, seed, mcap.is_some())
+        ..crate::mcap::run_options(&scenario, seed, mcap.is_some() || bag.is_some())
     };
     for (name, x) in [
         ("filter_noise_scale", filter_noise_scale),
@@ -251,10 +253,12 @@ fn simulate(
         ControllerArg::Spec(s) => (s, None),
         ControllerArg::Law(l) => (String::new(), Some(l.get().law.clone())),
     };
-    if let Some(path) = &mcap {
-        let law_file = crate::outdir::law_file(&spec);
-        let inputs = crate::outdir::inputs(scenario_file.iter().chain(&law_file));
-        crate::outdir::check_file("mcap =", path, &inputs)?;
+    for (option, path) in [("mcap =", &mcap), ("bag =", &bag)] {
+        if let Some(path) = path {
+            let law_file = crate::outdir::law_file(&spec);
+            let inputs = crate::outdir::inputs(scenario_file.iter().chain(&law_file));
+            crate::outdir::check_file(option, path, &inputs)?;
+        }
     }
     let log = crate::detached(py, || {
         let mut c = match &law {
@@ -265,6 +269,9 @@ fn simulate(
             .map_err(|e| Failure::from(e).context("mission failed"))?;
         if let Some(path) = &mcap {
             crate::mcap::write_file(path, &scenario, &log)?;
+        }
+        if let Some(path) = &bag {
+            crate::mcap::write_bag_file(path, &scenario, &log)?;
         }
         Ok(log)
     })?;

@@ -152,3 +152,16 @@ def test_a_rosbags_bag_without_covariance_is_refused_naming_the_topic(tmp_path):
         tomslam.collect_from_bag(mcap)
     with pytest.raises(tomslam.TomslamError, match="topic /odom is not in the bag"):
         tomslam.collect_from_bag(mcap, pose_topic="/odom")
+
+
+def test_simulate_writes_the_command_lines_bag_and_reads_it_back(tmp_path, cli):
+    path = tmp_path / "py.mcap"
+    run = tomslam.simulate("corridor", "hysteresis", seed=1, bag=path)
+    cli("simulate", "--seed", "1", "--out", tmp_path / "run", "--bag", tmp_path / "cli.mcap")
+    assert path.read_bytes() == (tmp_path / "cli.mcap").read_bytes()
+    table = tomslam.collect_from_bag(path)
+    steps = run.steps
+    decided = [i for i, a in enumerate(steps["action"]) if a != ""]
+    assert list(table["action"]) == [steps["action"][i] for i in decided]
+    assert np.abs(table["p_k"] - steps["p"][decided]).max() <= 1e-12
+    assert np.abs(table["p_k1"] - steps["p"][[i + 1 for i in decided]]).max() <= 1e-12

@@ -239,9 +239,10 @@ def simulate(
     filter_sensor_noise_scale: float = 1.0,
     truth_noise_scale: float = 1.0,
     mcap: Optional[_PathLike] = None,
+    bag: Optional[_PathLike] = None,
 ) -> Simulation:
     """One closed-loop mission, as ``tomslam simulate`` (``mcap``: also write the MCAP
-    recording, as ``--mcap FILE``)."""
+    recording, as ``--mcap FILE``; ``bag``: the ROS 2 bag, as ``--bag FILE``)."""
 
 def collect(scenario: _ScenarioLike = None, *, seed: int = 1) -> _Table:
     """The data-collection protocol's transitions, as ``tomslam collect``'s CSV columns."""
