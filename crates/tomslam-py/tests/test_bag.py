@@ -165,3 +165,22 @@ def test_simulate_writes_the_command_lines_bag_and_reads_it_back(tmp_path, cli):
     assert list(table["action"]) == [steps["action"][i] for i in decided]
     assert np.abs(table["p_k"] - steps["p"][decided]).max() <= 1e-12
     assert np.abs(table["p_k1"] - steps["p"][[i + 1 for i in decided]]).max() <= 1e-12
+
+
+def test_a_compressed_bag_is_refused_saying_how_to_record_it(tmp_path):
+    from rosbags.rosbag2 import CompressionFormat, CompressionMode
+
+    path = tmp_path / "zstd"
+    w = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+    w.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+    with w:
+        c = w.add_connection("/cmd_vel", "geometry_msgs/msg/Twist", typestore=STORE)
+        T = STORE.types
+        twist = T["geometry_msgs/msg/Twist"](
+            linear=T["geometry_msgs/msg/Vector3"](x=0.1, y=0.0, z=0.0),
+            angular=T["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0),
+        )
+        w.write(c, 0, STORE.serialize_cdr(twist, "geometry_msgs/msg/Twist"))
+    (mcap,) = path.glob("*.mcap")
+    with pytest.raises(tomslam.TomslamError, match="compressed with zstd.*fastwrite"):
+        tomslam.collect_from_bag(mcap)

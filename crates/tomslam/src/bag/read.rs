@@ -75,7 +75,12 @@ fn collect_topics<'a>(bytes: &'a [u8], wanted: &[&str]) -> Result<Topics<'a>, Ba
         })?;
     for message in stream {
         let message = message.map_err(|e| {
-            let what = e.to_string();
+            let what = match e {
+                mcap::McapError::UnsupportedCompression(c) => format!(
+                    "its chunks are compressed with {c}, and only uncompressed bags are read: record with --storage-preset-profile fastwrite, or convert the bag with ros2 bag convert"
+                ),
+                e => e.to_string(),
+            };
             if complete {
                 BagError::Mcap {
                     what,
