@@ -22,6 +22,7 @@ __all__ = [
     "TomslamError",
     "__version__",
     "collect",
+    "collect_from_bag",
     "fit",
     "plan",
     "reproduce",
@@ -238,12 +239,27 @@ def simulate(
     filter_sensor_noise_scale: float = 1.0,
     truth_noise_scale: float = 1.0,
     mcap: Optional[_PathLike] = None,
+    bag: Optional[_PathLike] = None,
 ) -> Simulation:
     """One closed-loop mission, as ``tomslam simulate`` (``mcap``: also write the MCAP
-    recording, as ``--mcap FILE``)."""
+    recording, as ``--mcap FILE``; ``bag``: the ROS 2 bag, as ``--bag FILE``)."""
 
 def collect(scenario: _ScenarioLike = None, *, seed: int = 1) -> _Table:
     """The data-collection protocol's transitions, as ``tomslam collect``'s CSV columns."""
+
+def collect_from_bag(
+    bag: _PathLike,
+    scenario: _ScenarioLike = None,
+    *,
+    pose_topic: str = "/pose",
+    pose_type: Optional[str] = None,
+    cmd_topic: str = "/cmd_vel",
+    action_topic: Optional[str] = None,
+    speed_tolerance: float = 0.05,
+    stamp_tolerance: float = 0.05,
+    distance: Optional[str] = None,
+) -> _Table:
+    """A ROS 2 bag's transitions, as ``tomslam collect --from-bag``'s CSV columns."""
 
 def fit(
     data: Union[_Table, Simulation, _PathLike],
