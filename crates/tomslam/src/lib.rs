@@ -57,6 +57,7 @@ pub mod sim;
 pub mod model;
 
 pub mod dp;
+pub mod smoother;
 
 pub mod control;
 

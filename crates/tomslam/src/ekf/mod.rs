@@ -92,11 +92,13 @@
 //! Both variants cost the same per scan (`benches/ekf.rs`, group `ekf_scan_period`).
 
 mod augment;
+mod from_estimate;
 pub mod gate;
 mod ideal;
 mod predict;
 mod update;
 
+pub use from_estimate::EstimateError;
 pub use predict::first_estimates_motion_jacobian;
 
 use crate::geometry::Pose2;

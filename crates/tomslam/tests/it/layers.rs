@@ -13,7 +13,7 @@ const LAYERS: &[&[&str]] = &[
     &["model"],
     &["scenario"],
     &["sim", "ekf"],
-    &["dp"],
+    &["dp", "smoother"],
     &["control"],
     &["mission"],
     &["collect", "plan"],

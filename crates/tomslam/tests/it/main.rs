@@ -11,6 +11,7 @@ mod ekf_ideal;
 mod ekf_jacobians;
 mod ekf_sim;
 mod ekf_update;
+mod smoother;
 // Closed loop and behaviour of the default scenario.
 mod behaviour;
 mod fusion_gate;
