@@ -1,5 +1,5 @@
-//! `tomslam bench`: speed of the EKF, of the planner's prediction and of a whole default
-//! mission.
+//! `tomslam bench`: speed of the EKF, of the planner's prediction, of a whole default
+//! mission, and the cost per scan of each SLAM back end (EKF, smoother) on `paper`.
 
 use anyhow::Result;
 use clap::Args;
@@ -8,7 +8,7 @@ use tomslam::control::Hysteresis;
 use tomslam::ekf::EkfSlam;
 use tomslam::mission::{RunOptions, run_mission};
 use tomslam::plan::{PlanState, PriorMap};
-use tomslam::scenario::Scenario;
+use tomslam::scenario::{Backend, Scenario};
 use tomslam::sim::{TrueRobot, scan};
 
 /// Options of `tomslam bench`.
@@ -152,5 +152,37 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         wall * 1e3,
         sim_time / wall
     );
+    bench_backends(repeat.min(3))
+}
+
+/// Cost per scan of each SLAM back end on `paper`: the paper's heuristic driven to the
+/// scenario's time limit or the destination, median over `repeat` seeds.
+fn bench_backends(repeat: usize) -> Result<()> {
+    for backend in [Backend::Ekf, Backend::Smoother] {
+        let mut scenario = Scenario::paper();
+        scenario.filter.backend = backend;
+        let mut per_scan = Vec::new();
+        let mut scans = 0;
+        for seed in 1..=repeat as u64 {
+            let mut c = Hysteresis::paper(&scenario.actions)?;
+            let t0 = Instant::now();
+            let log = run_mission(
+                &scenario,
+                &mut c,
+                &RunOptions {
+                    seed,
+                    record_scans: true,
+                    ..RunOptions::default()
+                },
+            )?;
+            let wall = t0.elapsed().as_secs_f64();
+            scans = log.scans.len().max(1);
+            per_scan.push(wall / scans as f64);
+        }
+        say!(
+            "{backend} on paper (paper heuristic, {scans} scans in the last run): median {:.0} µs per scan over {repeat} runs",
+            median(per_scan) * 1e6
+        );
+    }
     Ok(())
 }

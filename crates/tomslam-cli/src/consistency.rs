@@ -1,24 +1,25 @@
-//! `tomslam consistency`: the time-resolved NEES of every filter variant (the ideal EKF
-//! included) over seeded Monte Carlo runs of the closed loop, against the 95 % χ² band.
+//! `tomslam consistency`: the time-resolved NEES of every estimator (the three EKFs, the
+//! ideal one included, and the smoother) over seeded Monte Carlo runs of the closed loop,
+//! against the 95 % χ² band.
 
 use crate::common::{Bar, controller_prototype, load_scenario, progress};
 use anyhow::{Result, bail};
 use clap::Args;
 use std::path::PathBuf;
-use tomslam::mission::consistency::{NeesOptions, compare_variants};
+use tomslam::mission::consistency::{Estimator, NeesOptions, compare_variants};
 
 /// Options of `tomslam consistency`.
 #[derive(Args)]
 pub struct ConsistencyArgs {
-    /// Scenario: an embedded name (`corridor`, `paper`) or a TOML file (default: the embedded corridor). Its `[filter]` table is ignored:
-    /// both variants run.
+    /// Scenario: an embedded name (`corridor`, `paper`) or a TOML file (default: the embedded corridor). Its `[filter]` back end and
+    /// Jacobians are ignored: every estimator runs.
     #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Controller, as for `tomslam simulate`: `hysteresis`, `hysteresis:SPEED,UPPER,LOWER`,
     /// `script:fwd10*12,rotate,back10*6` or `law:DIR/control_law.csv`.
     #[arg(long, default_value = "hysteresis")]
     pub controller: String,
-    /// Monte Carlo runs N per variant; the band narrows as N grows. Fewer than about 200
+    /// Monte Carlo runs N per estimator; the band narrows as N grows. Fewer than about 200
     /// runs make the share of scans in band depend on which seeds they are.
     #[arg(long, default_value_t = 200)]
     pub runs: usize,
@@ -47,7 +48,10 @@ pub fn run(args: &ConsistencyArgs) -> Result<()> {
         base_seed: args.seed,
         ..NeesOptions::default()
     };
-    let bar = Bar(progress(2 * args.runs as u64, "NEES runs"));
+    let bar = Bar(progress(
+        (Estimator::ALL.len() * args.runs) as u64,
+        "NEES runs",
+    ));
     let report = compare_variants(&scenario, || prototype.make(), &options, &bar)?;
     bar.0.finish_and_clear();
     let files: Vec<PathBuf> = tomslam::report::consistency::write_consistency(&report, out.path())?
@@ -76,7 +80,7 @@ pub fn run(args: &ConsistencyArgs) -> Result<()> {
             .collect();
         say!(
             "  {:15} {}{}",
-            v.jacobians.name(),
+            v.estimator.name(),
             cells.join(", "),
             if v.consistent() {
                 ""

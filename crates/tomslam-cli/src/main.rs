@@ -89,14 +89,14 @@ enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// Check the filter's consistency: the mean NEES over seeded runs, per scan, against the
     /// 95 % χ² band, for the standard, the first-estimates and the ideal EKF (Jacobians at the
-    /// true state, a simulation-only reference).
+    /// true state, a simulation-only reference) and the smoother.
     Consistency(consistency::ConsistencyArgs),
     /// Run a sweep: controllers × scenario variants (a grid of scenario fields) × seeds,
     /// whole or one shard of it (`--shard I/N`, for Slurm job arrays or Kubernetes indexed
     /// jobs), and merge shards (`sweep merge`) into the same result however it was sharded.
     Sweep(sweep::SweepArgs),
-    /// Measure the speed of the filter and of a whole mission (`bench`), or of the DP solver
-    /// (`bench solve`).
+    /// Measure the speed of the filter, of a whole mission and of each SLAM back end per scan
+    /// (`bench`), or of the DP solver (`bench solve`).
     Bench(bench::BenchArgs),
 }
 

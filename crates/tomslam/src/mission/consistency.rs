@@ -27,7 +27,7 @@ use super::{MissionError, MissionLog, RunOptions, ScanRecord, monte_carlo::seed_
 use crate::control::Controller;
 use crate::geometry::wrap_angle;
 use crate::progress::Progress;
-use crate::scenario::{Jacobians, Scenario};
+use crate::scenario::{Backend, Jacobians, Scenario};
 use nalgebra::{Matrix2, Matrix3, Point2, Vector2, Vector3};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -111,6 +111,70 @@ pub fn nees_band(runs: usize, dof: usize) -> Option<Band> {
         low: chi.inverse_cdf(tail) / n,
         high: chi.inverse_cdf(1.0 - tail) / n,
     })
+}
+
+/// An estimator whose consistency is measured: one of the EKF's linearisations or the
+/// smoother.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Estimator {
+    /// The standard EKF ([`Jacobians::Standard`]).
+    Standard,
+    /// The first-estimates EKF ([`Jacobians::FirstEstimates`]).
+    FirstEstimates,
+    /// The ideal EKF ([`Jacobians::Ideal`]), a simulation-only reference.
+    Ideal,
+    /// The smoother ([`crate::smoother`]).
+    Smoother,
+}
+
+impl Estimator {
+    /// The estimators `tomslam consistency` compares: the three EKFs, then the smoother.
+    pub const ALL: [Estimator; 4] = [
+        Estimator::Standard,
+        Estimator::FirstEstimates,
+        Estimator::Ideal,
+        Estimator::Smoother,
+    ];
+
+    /// The name in reports: `standard`, `first_estimates`, `ideal` or `smoother`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Estimator::Standard => "standard",
+            Estimator::FirstEstimates => "first_estimates",
+            Estimator::Ideal => "ideal",
+            Estimator::Smoother => "smoother",
+        }
+    }
+
+    /// `scenario` set up to run this estimator (its `[filter]` back end and Jacobians; the
+    /// smoother keeps the scenario's Jacobians, with which the planner predicts from it).
+    pub fn apply(self, scenario: &mut Scenario) {
+        let (backend, jacobians) = match self {
+            Estimator::Standard => (Backend::Ekf, Jacobians::Standard),
+            Estimator::FirstEstimates => (Backend::Ekf, Jacobians::FirstEstimates),
+            Estimator::Ideal => (Backend::Ekf, Jacobians::Ideal),
+            Estimator::Smoother => (Backend::Smoother, scenario.filter.jacobians),
+        };
+        scenario.filter.backend = backend;
+        scenario.filter.jacobians = jacobians;
+    }
+}
+
+impl From<Jacobians> for Estimator {
+    fn from(j: Jacobians) -> Self {
+        match j {
+            Jacobians::Standard => Estimator::Standard,
+            Jacobians::FirstEstimates => Estimator::FirstEstimates,
+            Jacobians::Ideal => Estimator::Ideal,
+        }
+    }
+}
+
+impl std::fmt::Display for Estimator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// Settings of a NEES Monte Carlo experiment.
@@ -349,11 +413,11 @@ impl NeesSeries {
     }
 }
 
-/// The NEES series of every quantity of one filter variant.
+/// The NEES series of every quantity of one estimator.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct VariantNees {
-    /// The variant.
-    pub jacobians: Jacobians,
+    /// The estimator.
+    pub estimator: Estimator,
     /// Runs that reached the destination.
     pub reached: usize,
     /// One series per quantity, in the order of [`Quantity::all`].
@@ -429,22 +493,23 @@ fn band_cached(bands: &mut BTreeMap<usize, Band>, runs: usize, dof: usize) -> Op
     Some(b)
 }
 
-/// Runs `options.runs` missions of `make()`'s controller in `scenario` with the filter variant
-/// `jacobians` (replacing the scenario's `[filter]` choice), in parallel and with results
-/// independent of the thread count, and averages the NEES per epoch. `progress` ticks once
-/// per run.
+/// Runs `options.runs` missions of `make()`'s controller in `scenario` with the estimator
+/// `estimator` (an EKF variant, given as [`Jacobians`] or [`Estimator`], or the smoother;
+/// replacing the scenario's `[filter]` choice), in parallel and with results independent of
+/// the thread count, and averages the NEES per epoch. `progress` ticks once per run.
 pub fn nees_monte_carlo<F>(
     scenario: &Scenario,
     make: F,
-    jacobians: Jacobians,
+    estimator: impl Into<Estimator>,
     options: &NeesOptions,
     progress: &dyn Progress,
 ) -> Result<VariantNees, MissionError>
 where
     F: Fn() -> Box<dyn Controller> + Sync,
 {
+    let estimator = estimator.into();
     let mut scenario = scenario.clone();
-    scenario.filter.jacobians = jacobians;
+    estimator.apply(&mut scenario);
     let quantities = Quantity::all(&options.beacons);
     let beacons = &scenario.world.beacons;
     let runs: Vec<Result<(RunNees, bool), MissionError>> = (0..options.runs)
@@ -468,7 +533,7 @@ where
     let runs: Vec<RunNees> = runs.into_iter().map(|(r, _)| r).collect();
     let min_runs = (options.min_runs_share.clamp(0.0, 1.0) * options.runs as f64).ceil() as usize;
     Ok(VariantNees {
-        jacobians,
+        estimator,
         reached,
         series: quantities
             .iter()
@@ -478,7 +543,7 @@ where
     })
 }
 
-/// Both filter variants on the same seeds: the report of `tomslam consistency`.
+/// Every estimator on the same seeds: the report of `tomslam consistency`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ConsistencyReport {
     /// Scenario name.
@@ -487,12 +552,12 @@ pub struct ConsistencyReport {
     pub controller: String,
     /// The settings.
     pub options: NeesOptions,
-    /// One entry per variant, standard first.
+    /// One entry per estimator, in the order of [`Estimator::ALL`].
     pub variants: Vec<VariantNees>,
 }
 
-/// [`nees_monte_carlo`] for every variant, the ideal EKF included as the reference
-/// ([`Jacobians::WITH_IDEAL`]).
+/// [`nees_monte_carlo`] for every estimator of [`Estimator::ALL`]: the standard and the
+/// first-estimates EKF, the ideal EKF as the reference, and the smoother.
 pub fn compare_variants<F>(
     scenario: &Scenario,
     make: F,
@@ -502,13 +567,10 @@ pub fn compare_variants<F>(
 where
     F: Fn() -> Box<dyn Controller> + Sync,
 {
-    progress.stage(
-        "NEES runs",
-        (Jacobians::WITH_IDEAL.len() * options.runs) as u64,
-    );
-    let variants = Jacobians::WITH_IDEAL
+    progress.stage("NEES runs", (Estimator::ALL.len() * options.runs) as u64);
+    let variants = Estimator::ALL
         .iter()
-        .map(|&j| nees_monte_carlo(scenario, &make, j, options, progress))
+        .map(|&e| nees_monte_carlo(scenario, &make, e, options, progress))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(ConsistencyReport {
         scenario: scenario.name.clone(),

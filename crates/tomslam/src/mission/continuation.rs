@@ -12,7 +12,7 @@
 //! filter (a copy of the decision step's, same Jacobians, same
 //! viewpoint gate) runs exactly as in the closed loop — the same `Loop` code.
 
-use super::{Loop, MissionError, RunOptions};
+use super::{Loop, MissionError, RunOptions, SlamBackend};
 use crate::action::Heading;
 use crate::control::Controller;
 use crate::ekf::gate::FusionGate;
@@ -111,7 +111,7 @@ impl<'a> Continuation<'a> {
         }
         let truth = true_pose(scenario, &ekf, options);
         run.robot = TrueRobot { pose: truth };
-        run.ekf = ekf;
+        run.slam = SlamBackend::Ekf(ekf);
         run.gate = at.gate.clone();
         run.tick = at.tick;
         run.heading = at.heading;
@@ -131,7 +131,7 @@ impl<'a> Continuation<'a> {
             .scenario
             .task
             .metric
-            .eval(self.run.ekf.covariance())
+            .eval(&self.run.slam.covariance())
     }
 
     /// Commanded distance to the destination now (m).
@@ -149,9 +149,17 @@ impl<'a> Continuation<'a> {
         self.run.tick
     }
 
-    /// The filter now.
+    /// The filter now: a continuation always runs an EKF (for a smoother back end, the EKF
+    /// built from the smoother's estimate at the resume point).
     pub fn filter(&self) -> &EkfSlam {
-        &self.run.ekf
+        match &self.run.slam {
+            SlamBackend::Ekf(e) => e,
+            // Not reached: `new` puts an EKF in place.
+            SlamBackend::Smoother(_) => {
+                static NONE: std::sync::OnceLock<EkfSlam> = std::sync::OnceLock::new();
+                NONE.get_or_init(|| EkfSlam::new(Pose2::new(0.0, 0.0, 0.0), Matrix3::zeros()))
+            }
+        }
     }
 
     /// The viewpoint gate now.

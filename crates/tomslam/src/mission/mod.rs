@@ -8,11 +8,12 @@
 use crate::action::{Action, Heading, Motion};
 use crate::control::{Controller, DecisionContext};
 use crate::ekf::gate::{FusionGate, GateThreshold};
-use crate::ekf::{EkfError, EkfSlam, Jacobians, LandmarkEstimate};
+use crate::ekf::{EkfError, LandmarkEstimate};
 use crate::geometry::{Pose2, wrap_angle};
 use crate::scenario::{DistanceSource, Scenario};
 use crate::sim::{TrueRobot, scan};
 use crate::world::{MotionNoise, Observation, SensorParams};
+pub use backend::{BackendError, SlamBackend};
 use nalgebra::Matrix3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -116,6 +117,14 @@ pub enum MissionError {
         time_s: f64,
         /// The filter's error.
         source: EkfError,
+    },
+    /// The smoother failed.
+    #[error("smoother failed at t = {time_s:.1} s: {source}")]
+    Smoother {
+        /// Simulated time (s).
+        time_s: f64,
+        /// The smoother's error.
+        source: crate::smoother::SmootherError,
     },
     /// The filter's map grew past [`MAX_LANDMARKS`].
     #[error(
@@ -268,7 +277,7 @@ struct Loop<'a> {
     motion_rng: ChaCha8Rng,
     sensor_rng: ChaCha8Rng,
     robot: TrueRobot,
-    ekf: EkfSlam,
+    slam: SlamBackend,
     /// Integration steps of `dt` since the start.
     tick: u64,
     scan_every: u64,
@@ -322,17 +331,7 @@ impl<'a> Loop<'a> {
             motion_rng,
             sensor_rng,
             robot: TrueRobot { pose: start_pose },
-            ekf: {
-                let mut ekf = EkfSlam::with_jacobians(
-                    start_pose,
-                    Matrix3::zeros(),
-                    scenario.filter.jacobians,
-                );
-                if scenario.filter.jacobians == Jacobians::Ideal {
-                    ekf.set_true_beacons(scenario.world.beacons.clone().into());
-                }
-                ekf
-            },
+            slam: SlamBackend::for_scenario(scenario, start_pose),
             tick: 0,
             scan_every: (scenario.sensor.period_s / dt).round().max(1.0) as u64,
             gate_threshold: GateThreshold::of(&scenario.filter),
@@ -361,30 +360,28 @@ impl<'a> Loop<'a> {
         );
         let fused = self.gate.select(&self.gate_threshold, &obs);
         // For the ideal EKF (a simulation-only reference): the true pose at the scan.
-        if self.ekf.jacobians() == Jacobians::Ideal {
-            self.ekf.set_true_pose(self.robot.pose);
+        if self.slam.wants_truth() {
+            self.slam.set_true_pose(self.robot.pose);
         }
         let report = self
-            .ekf
+            .slam
             .update(&fused, &self.filter_sensor, s.association)
-            .map_err(|source| MissionError::Filter { time_s, source })?;
-        if self.ekf.landmark_count() > MAX_LANDMARKS {
+            .map_err(|e| backend_error(time_s, e))?;
+        if self.slam.landmark_count() > MAX_LANDMARKS {
             return Err(MissionError::TooManyLandmarks {
                 time_s,
-                count: self.ekf.landmark_count(),
+                count: self.slam.landmark_count(),
                 limit: MAX_LANDMARKS,
             });
         }
         self.check_health()?;
-        self.max_p_scan = self
-            .max_p_scan
-            .max(s.task.metric.eval(self.ekf.covariance()));
+        self.max_p_scan = self.max_p_scan.max(self.slam.error_bound(s.task.metric));
         if self.options.record_scans {
             self.scans.push(ScanRecord {
                 time_s,
                 truth: self.robot.pose,
-                estimate: self.ekf.pose(),
-                pose_cov: pose_cov_entries(&self.ekf.pose_covariance()),
+                estimate: self.slam.pose(),
+                pose_cov: pose_cov_entries(&self.slam.pose_covariance()),
                 observed: report.observed,
                 mean_nis: report.mean_nis,
                 landmarks: self.recorded_landmarks(),
@@ -401,20 +398,24 @@ impl<'a> Loop<'a> {
     /// Fails if the covariance has a non-finite entry on its diagonal or in `P_rr`, or a negative
     /// variance: from then on nothing the filter reports would mean anything.
     fn check_health(&self) -> Result<(), MissionError> {
-        let p = self.ekf.covariance();
+        let p = self.slam.variances();
         let bad = |what: String| MissionError::FilterDiverged {
             time_s: self.time_s(),
             what,
         };
-        if let Some(i) = (0..p.nrows()).find(|&i| !(p[(i, i)].is_finite() && p[(i, i)] >= 0.0)) {
-            return Err(bad(format!("variance P[{i},{i}] = {}", p[(i, i)])));
+        if let Some((i, v)) = p
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
+        {
+            return Err(bad(format!("variance P[{i},{i}] = {v}")));
         }
-        if self.ekf.pose_covariance().iter().any(|x| !x.is_finite()) {
+        if self.slam.pose_covariance().iter().any(|x| !x.is_finite()) {
             return Err(bad(
                 "the pose covariance P_rr has a non-finite entry".to_owned()
             ));
         }
-        if !self.ekf.pose().to_vector().iter().all(|x| x.is_finite()) {
+        if !self.slam.pose().to_vector().iter().all(|x| x.is_finite()) {
             return Err(bad("the pose estimate is not finite".to_owned()));
         }
         Ok(())
@@ -426,7 +427,7 @@ impl<'a> Loop<'a> {
         if wanted.is_empty() {
             return Vec::new();
         }
-        self.ekf
+        self.slam
             .landmarks()
             .into_iter()
             .filter(|l| l.beacon.is_some_and(|b| wanted.contains(&b)))
@@ -438,18 +439,18 @@ impl<'a> Loop<'a> {
         let s = self.scenario;
         let d_m = match s.task.distance {
             DistanceSource::Commanded => self.d_commanded,
-            DistanceSource::Estimated => s.d0_m() - s.path.project(self.ekf.pose().position()),
+            DistanceSource::Estimated => s.d0_m() - s.path.project(self.slam.pose().position()),
         };
         StepRecord {
             step: self.steps.len(),
             time_s: self.time_s(),
             action: String::new(),
             d_m,
-            p: s.task.metric.eval(self.ekf.covariance()),
+            p: self.slam.error_bound(s.task.metric),
             heading: self.heading,
             truth: self.robot.pose,
-            estimate: self.ekf.pose(),
-            pose_cov: pose_cov_entries(&self.ekf.pose_covariance()),
+            estimate: self.slam.pose(),
+            pose_cov: pose_cov_entries(&self.slam.pose_covariance()),
         }
     }
 
@@ -460,6 +461,10 @@ impl<'a> Loop<'a> {
         record: &StepRecord,
     ) -> Result<Result<usize, String>, MissionError> {
         let s = self.scenario;
+        let filter = self
+            .slam
+            .filter(s.filter.jacobians)
+            .map_err(|e| backend_error(record.time_s, e))?;
         let ctx = DecisionContext {
             step: record.step,
             time_s: record.time_s,
@@ -468,7 +473,7 @@ impl<'a> Loop<'a> {
             heading: self.heading,
             delta: s.task.delta,
             actions: &s.actions,
-            filter: &self.ekf,
+            filter: &filter,
             gate: &self.gate,
         };
         let index = match controller.choose(&ctx) {
@@ -507,16 +512,16 @@ impl<'a> Loop<'a> {
             let w = if action.is_rotation() {
                 w_nominal
             } else {
-                steer(s, &self.ekf.pose(), self.heading)
+                steer(s, &self.slam.pose(), self.heading)
             };
             let before = self.robot.pose;
             self.robot
                 .step(v, w, dt, &self.truth_noise, &mut self.motion_rng);
             // For the ideal EKF: the true pose the step started from.
-            if self.ekf.jacobians() == Jacobians::Ideal {
-                self.ekf.set_true_pose(before);
+            if self.slam.wants_truth() {
+                self.slam.set_true_pose(before);
             }
-            self.ekf.predict(v, w, dt, &self.filter_noise);
+            self.slam.predict(v, w, dt, &self.filter_noise);
             self.gate.advance(&self.gate_threshold, v, w, dt);
             self.tick += 1;
             if self.tick.is_multiple_of(self.scan_every) {
@@ -568,11 +573,19 @@ impl<'a> Loop<'a> {
             final_d_m,
         };
         MissionLog {
-            landmarks: self.ekf.landmarks(),
+            landmarks: self.slam.landmarks(),
             steps: self.steps,
             scans: self.scans,
             summary,
         }
+    }
+}
+
+/// The mission's error for a back end's error at `time_s`.
+fn backend_error(time_s: f64, e: BackendError) -> MissionError {
+    match e {
+        BackendError::Ekf(source) => MissionError::Filter { time_s, source },
+        BackendError::Smoother(source) => MissionError::Smoother { time_s, source },
     }
 }
 
@@ -629,6 +642,7 @@ pub fn run_mission_with_progress(
     Ok(run.finish(controller, outcome))
 }
 
+mod backend;
 pub mod consistency;
 pub mod continuation;
 pub use continuation::{Continuation, ResumePoint};

@@ -4,9 +4,8 @@
 use super::plot::nees::{NeesCurve, NeesFigure, NeesPanel};
 use super::{ReportError, write_atomic};
 use crate::mission::consistency::{
-    ConsistencyReport, Excursion, NeesEpoch, NeesOptions, NeesVerdict, Quantity,
+    ConsistencyReport, Estimator, Excursion, NeesEpoch, NeesOptions, NeesVerdict, Quantity,
 };
-use crate::scenario::Jacobians;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -68,8 +67,8 @@ impl From<&NeesVerdict> for VerdictSummary {
 /// The summary of one variant.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct VariantSummary {
-    /// The variant.
-    pub variant: Jacobians,
+    /// The estimator.
+    pub variant: Estimator,
     /// Runs that reached the destination.
     pub reached: usize,
     /// Whether every quantity is consistent.
@@ -101,7 +100,7 @@ pub fn summary(report: &ConsistencyReport) -> ConsistencySummary {
             .variants
             .iter()
             .map(|v| VariantSummary {
-                variant: v.jacobians,
+                variant: v.estimator,
                 reached: v.reached,
                 consistent: v.consistent(),
                 quantities: v
@@ -134,7 +133,7 @@ pub fn nees_csv_header(report: &ConsistencyReport) -> Vec<String> {
     let mut h = vec!["time_s".to_owned()];
     for q in quantities(report) {
         for v in &report.variants {
-            let stem = format!("{}_{}", q.label(), v.jacobians);
+            let stem = format!("{}_{}", q.label(), v.estimator);
             h.push(stem.clone());
             h.push(format!("{stem}_runs"));
             h.push(format!("{stem}_band_low"));
@@ -200,7 +199,7 @@ pub fn nees_figure(report: &ConsistencyReport) -> NeesFigure {
             let series: Vec<_> = report
                 .variants
                 .iter()
-                .filter_map(|v| Some((v.jacobians, v.series_of(q)?)))
+                .filter_map(|v| Some((v.estimator, v.series_of(q)?)))
                 .collect();
             let verdicts: Vec<String> = series
                 .iter()
@@ -239,7 +238,7 @@ pub fn nees_figure(report: &ConsistencyReport) -> NeesFigure {
         variants: report
             .variants
             .iter()
-            .map(|v| v.jacobians.to_string())
+            .map(|v| v.estimator.to_string())
             .collect(),
         panels,
     }

@@ -284,6 +284,44 @@ pub struct FilterConfig {
     /// re-admits a beacon, and a long turn on the spot fuses nothing.
     #[serde(skip_serializing_if = "is_zero")]
     pub fuse_min_turn_deg: f64,
+    /// The SLAM back end: `"ekf"` (the EKF with the Jacobians above; default) or
+    /// `"smoother"` (a factor-graph smoother over keyframe poses and landmarks, relinearised
+    /// as it goes; see [`crate::smoother`]).
+    #[serde(skip_serializing_if = "Backend::is_ekf")]
+    pub backend: Backend,
+}
+
+/// Which SLAM back end the closed loop runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Backend {
+    /// The EKF ([`crate::ekf`]), with the scenario's Jacobians.
+    #[default]
+    Ekf,
+    /// The smoother ([`crate::smoother`]).
+    Smoother,
+}
+
+impl Backend {
+    /// The name used in scenario files and reports: `ekf` or `smoother`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Ekf => "ekf",
+            Backend::Smoother => "smoother",
+        }
+    }
+
+    // serde's `skip_serializing_if` passes a reference.
+    #[allow(clippy::trivially_copy_pass_by_ref)]
+    fn is_ekf(&self) -> bool {
+        *self == Backend::Ekf
+    }
+}
+
+impl std::fmt::Display for Backend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// Where the EKF evaluates the Jacobians of its motion and observation models.

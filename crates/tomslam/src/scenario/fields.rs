@@ -373,6 +373,15 @@ pub const FIELDS: &[Field] = &[
          (FEJ-EKF), or at the true state (a simulation-only reference).",
     ),
     field(
+        "filter.backend",
+        "",
+        Range::Choice(&["ekf", "smoother"]),
+        "`smoother` only with `sensor.association = \"known_identity\"`",
+        "The SLAM back end: the EKF with the Jacobians above, or a smoother over keyframe \
+         poses and landmarks, relinearised as it goes (`filter.jacobians` then only sets \
+         how the planner predicts from the smoother's estimate).",
+    ),
+    field(
         "filter.fuse_min_travel_m",
         "m",
         nonneg(1000.0, "a beacon fused again only after a kilometre"),

@@ -14,9 +14,9 @@ pub mod fields;
 mod validate;
 
 pub use config::{
-    ActionConfig, ActionKind, AssociationConfig, CollectConfig, DistanceSource, FilterConfig,
-    FitConfig, Jacobians, MissionConfig, PathConfig, RobotConfig, ScenarioConfig, SensorConfig,
-    WorldConfig,
+    ActionConfig, ActionKind, AssociationConfig, Backend, CollectConfig, DistanceSource,
+    FilterConfig, FitConfig, Jacobians, MissionConfig, PathConfig, RobotConfig, ScenarioConfig,
+    SensorConfig, WorldConfig,
 };
 
 use crate::action::Action;

@@ -3,7 +3,9 @@
 //! what would be valid. The ranges of the numeric fields are those of
 //! [`super::fields::FIELDS`], the table the guide's field reference is generated from.
 
-use super::config::{ActionConfig, ActionKind, AssociationConfig, FilterConfig, ScenarioConfig};
+use super::config::{
+    ActionConfig, ActionKind, AssociationConfig, Backend, FilterConfig, ScenarioConfig,
+};
 use super::fields::{check_number as check, count_bounds};
 use super::{Robot, Scenario, ScenarioError, Steering, Task};
 use crate::action::{Action, Motion};
@@ -212,6 +214,14 @@ fn filter(c: &ScenarioConfig) -> Result<FilterConfig, ScenarioError> {
             f.fuse_min_turn_deg,
             "needs filter.fuse_min_travel_m > 0: with no travel threshold every observation \
              is fused anyway",
+        ));
+    }
+    if f.backend == Backend::Smoother && c.sensor.association != AssociationConfig::KnownIdentity {
+        return Err(invalid(
+            "filter.backend",
+            "smoother",
+            "the smoother associates observations by beacon label: it needs \
+             sensor.association = \"known_identity\"",
         ));
     }
     Ok(f)
