@@ -49,6 +49,7 @@ fn consistency_writes_table_summary_and_figure_reproducibly() {
         "position_first_estimates_runs",
         "heading_standard",
         "pose_ideal",
+        "pose_smoother",
     ] {
         assert!(
             header.iter().any(|h| h == col),
@@ -61,10 +62,11 @@ fn consistency_writes_table_summary_and_figure_reproducibly() {
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("nees.json")).unwrap()).unwrap();
     let variants = json["variants"].as_array().unwrap();
-    assert_eq!(variants.len(), 3);
+    assert_eq!(variants.len(), 4);
     assert_eq!(variants[0]["variant"], "standard");
     assert_eq!(variants[1]["variant"], "first_estimates");
     assert_eq!(variants[2]["variant"], "ideal");
+    assert_eq!(variants[3]["variant"], "smoother");
     let pose = &variants[0]["quantities"][0];
     assert_eq!(pose["quantity"], "pose");
     assert!(pose["share_in_band"].as_f64().unwrap() > 0.5);

@@ -136,6 +136,54 @@ fn same_seed_same_files() {
     }
 }
 
+#[test]
+fn simulate_runs_the_smoother_back_end_from_a_scenario_file() {
+    // A scenario file that selects the smoother: the closed loop runs end to end, the same
+    // seed gives the same bytes, and the estimate differs from the EKF's.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("smoother.toml");
+    std::fs::write(
+        &f,
+        "name = \"corridor-smoother\"\n[filter]\nbackend = \"smoother\"\n",
+    )
+    .unwrap();
+    let run = |out: &Path, scenario: Option<&Path>| {
+        let mut cmd = tomslam();
+        cmd.args([
+            "simulate",
+            "--controller",
+            "script:fwd15*2,rotate,back15",
+            "--seed",
+            "4",
+        ]);
+        if let Some(s) = scenario {
+            cmd.arg("--scenario").arg(s);
+        }
+        cmd.arg("--out").arg(out).assert().success();
+    };
+    let (a, b, e) = (
+        dir.path().join("a"),
+        dir.path().join("b"),
+        dir.path().join("e"),
+    );
+    run(&a, Some(&f));
+    run(&b, Some(&f));
+    run(&e, None);
+    for name in ["steps.csv", "scans.csv", "summary.json"] {
+        assert_eq!(
+            std::fs::read(a.join(name)).unwrap(),
+            std::fs::read(b.join(name)).unwrap(),
+            "{name}"
+        );
+    }
+    let scans = std::fs::read_to_string(a.join("scans.csv")).unwrap();
+    assert!(scans.lines().count() > 200, "{scans}");
+    assert_ne!(scans, std::fs::read_to_string(e.join("scans.csv")).unwrap());
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["max_p"].as_f64().unwrap() > 0.0, "{summary}");
+}
+
 fn assert_rejected(toml: &str, needle: &str) {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("bad.toml");
@@ -166,6 +214,10 @@ fn bad_scenarios_are_rejected_with_the_field_named() {
         "robot.sigma_v_floor_m_per_s",
     );
     assert_rejected("[sensor]\nperiod_s = 0.0\n", "sensor.period_s");
+    assert_rejected(
+        "[filter]\nbackend = \"smoother\"\n[sensor]\nassociation = \"nearest_neighbour\"\n",
+        "filter.backend",
+    );
     assert_rejected("[robot]\ndt_s = 0\n", "robot.dt_s");
     assert_rejected("[sensor]\nrange_max = 20.0\n", "range_max");
     assert_rejected("actions = []\n", "actions");

@@ -10,7 +10,10 @@
 //! belief given them, `N(x̂_r + P_rL P_LL⁻¹ (L − L̂), P_rr − P_rL P_LL⁻¹ P_Lr)`, and from there
 //! the truth moves with the scenario's motion noise, the sensor draws its noise, and the
 //! filter (a copy of the decision step's, same Jacobians, same
-//! viewpoint gate) runs exactly as in the closed loop — the same `Loop` code.
+//! viewpoint gate) runs exactly as in the closed loop — the same `Loop` code. With the
+//! smoother back end the decision step's filter is the EKF built from the smoother's estimate
+//! and joint marginal covariance ([`crate::smoother::Smoother::to_ekf`]), and the
+//! continuation runs that EKF.
 
 use super::{Loop, MissionError, RunOptions, SlamBackend};
 use crate::action::Heading;

@@ -545,6 +545,8 @@ pub fn default_text(path: &str) -> String {
         value.get(table).and_then(|t| lookup(t, key))
     };
     match found {
+        // The back end is omitted from the file when it is the EKF.
+        None if path == "filter.backend" => "`\"ekf\"`".to_owned(),
         // Fields that are omitted from the file when 0.
         None => "0".to_owned(),
         Some(toml::Value::Array(a)) if a.iter().any(|v| v.is_array()) => {

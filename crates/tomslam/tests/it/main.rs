@@ -12,6 +12,7 @@ mod ekf_jacobians;
 mod ekf_sim;
 mod ekf_update;
 mod smoother;
+mod smoother_consistency;
 // Closed loop and behaviour of the default scenario.
 mod behaviour;
 mod fusion_gate;

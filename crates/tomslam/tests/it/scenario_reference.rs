@@ -55,6 +55,7 @@ fn the_reference_lists_every_field_once() {
     config.robot.sigma_w_var_per_speed_deg2_per_s_m = 1.0;
     config.filter.fuse_min_travel_m = 1.0;
     config.filter.fuse_min_turn_deg = 1.0;
+    config.filter.backend = tomslam::scenario::Backend::Smoother;
     let mut paths = Vec::new();
     leaves(&toml::Value::try_from(&config).unwrap(), "", &mut paths);
     paths.sort();
