@@ -19,12 +19,15 @@ use nalgebra::{DMatrix, Matrix3};
 use std::borrow::Cow;
 
 /// A SLAM back end the closed loop drives scan by scan.
+// One value per run, never stored in bulk: boxing either variant would only add an
+// allocation to every clone of a running loop.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub enum SlamBackend {
     /// The EKF.
     Ekf(EkfSlam),
-    /// The smoother (boxed: it holds the whole trajectory).
-    Smoother(Box<Smoother>),
+    /// The smoother.
+    Smoother(Smoother),
 }
 
 /// An error of either back end.
@@ -50,10 +53,9 @@ impl SlamBackend {
                 }
                 SlamBackend::Ekf(ekf)
             }
-            Backend::Smoother => SlamBackend::Smoother(Box::new(Smoother::at_known_pose(
-                start,
-                SmootherConfig::default(),
-            ))),
+            Backend::Smoother => {
+                SlamBackend::Smoother(Smoother::at_known_pose(start, SmootherConfig::default()))
+            }
         }
     }
 

@@ -135,13 +135,16 @@ pub fn whitening(c: &Matrix3<f64>) -> Option<Matrix3<f64>> {
     l.try_inverse()
 }
 
+/// A range–bearing residual and its Jacobians with respect to the pose and the landmark.
+pub type RangeBearing = (Vector2<f64>, Matrix2x3<f64>, Matrix2<f64>);
+
 /// The unwhitened residual of a range–bearing measurement `z` of `landmark` from `pose`, and
 /// its Jacobians with respect to the pose and the landmark.
 pub fn range_bearing(
     pose: &Vector3<f64>,
     landmark: &Point2<f64>,
     z: &Vector2<f64>,
-) -> (Vector2<f64>, Matrix2x3<f64>, Matrix2<f64>) {
+) -> RangeBearing {
     let at = Pose2 {
         x_m: pose[0],
         y_m: pose[1],

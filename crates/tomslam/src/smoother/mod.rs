@@ -616,7 +616,7 @@ impl Smoother {
         j: usize,
         landmark: &Point2<f64>,
         z: &Vector2<f64>,
-    ) -> Result<(Vector2<f64>, nalgebra::Matrix2x3<f64>, Matrix2<f64>), SmootherError> {
+    ) -> Result<factors::RangeBearing, SmootherError> {
         let range_m = (landmark - Point2::new(pose[0], pose[1])).norm();
         if range_m.is_nan() || range_m < MIN_RANGE_M {
             return Err(SmootherError::PredictedRangeTooSmall {

@@ -100,7 +100,9 @@ fn run_in(
     ) {
         Ok(log) => log,
         Err(
-            e @ (MissionError::FilterDiverged { time_s, .. } | MissionError::Filter { time_s, .. }),
+            e @ (MissionError::FilterDiverged { time_s, .. }
+            | MissionError::Filter { time_s, .. }
+            | MissionError::Smoother { time_s, .. }),
         ) => {
             return Ok(diverged(
                 &manifest.fingerprint,

@@ -112,10 +112,13 @@ fn odometry_composes_the_ekf_prediction() {
     assert!((ekf.pose_covariance() - cov).amax() < 1e-12);
 }
 
+/// The commands `(v, ω)` since the previous scan and the scan's observations.
+type Scan = (Vec<(f64, f64)>, Vec<Observation>);
+
 /// A recorded run: per scan, the commands since the previous scan and the observations.
 struct Recorded {
     start: Pose2,
-    scans: Vec<(Vec<(f64, f64)>, Vec<Observation>)>,
+    scans: Vec<Scan>,
 }
 
 /// Drives down the corridor and back (with a turn), scanning every three steps.
