@@ -56,9 +56,10 @@ fn consistency_writes_table_summary_and_figure_reproducibly() {
             "no column {col}: {header:?}"
         );
     }
-    // 81 s of mission, one scan every 0.3 s; the first epoch (P = 0) has no NEES.
+    // 81 s of mission, one scan every 0.3 s, and the scan at t = 0: the EKFs have no NEES
+    // there (P = 0), the smoother has (its prior's zero covariance is floored at 1e-10).
     let rows = csv.records().count();
-    assert_eq!(rows, 270, "epochs");
+    assert_eq!(rows, 271, "epochs");
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("nees.json")).unwrap()).unwrap();
     let variants = json["variants"].as_array().unwrap();
