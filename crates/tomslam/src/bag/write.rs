@@ -58,13 +58,7 @@ const MARKER_PERIOD_S: f64 = 1.0;
 /// Run options that record what [`write_bag`] needs: every scan, every beacon's estimate and
 /// every return.
 pub fn export_options(scenario: &Scenario, seed: u64) -> RunOptions {
-    RunOptions {
-        seed,
-        record_scans: true,
-        record_beacons: (0..scenario.world.beacons.len()).collect(),
-        record_returns: true,
-        ..RunOptions::default()
-    }
+    RunOptions::recording_everything(scenario, seed)
 }
 
 fn ns(time_s: f64) -> i64 {

@@ -60,6 +60,20 @@ impl Default for RunOptions {
     }
 }
 
+impl RunOptions {
+    /// The options of a run recorded for export (the MCAP recording and the ROS 2 bag): every
+    /// scan, every beacon's estimate and every return, with the noise of `seed`.
+    pub fn recording_everything(scenario: &Scenario, seed: u64) -> Self {
+        Self {
+            seed,
+            record_scans: true,
+            record_beacons: (0..scenario.world.beacons.len()).collect(),
+            record_returns: true,
+            ..Self::default()
+        }
+    }
+}
+
 /// How a run ended.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
