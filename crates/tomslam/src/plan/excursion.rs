@@ -121,7 +121,8 @@ pub struct Excursion {
     backed: usize,
 }
 
-fn speed(a: &Action) -> f64 {
+/// The speed of a drive (m/s; 0 for a rotation).
+pub(super) fn speed(a: &Action) -> f64 {
     match a.motion {
         Motion::Forward { speed_m_per_s } | Motion::Backward { speed_m_per_s } => speed_m_per_s,
         Motion::Rotate { .. } => 0.0,
@@ -201,25 +202,49 @@ impl Excursion {
         self.frontier
     }
 
-    /// Facing the destination: the first drive whose predicted `p` keeps within, else rotate.
-    fn drive(&mut self, ctx: &DecisionContext<'_>) -> usize {
+    /// The rotation action.
+    pub(super) fn rotate(&self) -> usize {
+        self.rotate
+    }
+
+    /// The drives to try facing the destination at `d_m`, `frontier` being the furthest point
+    /// reached: the revisit action if its step ends on ground already driven, else the
+    /// new-ground action, then the slower forward actions by decreasing speed.
+    pub(super) fn drive_order(&self, d_m: f64, frontier: f64) -> Vec<usize> {
         let s = &*self.scenario;
-        let first = {
-            let r = &s.actions[self.revisit];
-            if ctx.d_m + r.delta_d_m() >= self.frontier - 1e-9 {
-                self.revisit
-            } else {
-                self.new_ground
-            }
+        let first = if d_m + s.actions[self.revisit].delta_d_m() >= frontier - 1e-9 {
+            self.revisit
+        } else {
+            self.new_ground
         };
         let v_first = speed(&s.actions[first]);
-        let root = PlanState::at_decision(s, ctx);
         let slower = self
             .forwards
             .iter()
             .copied()
             .filter(|&i| i != first && speed(&s.actions[i]) < v_first);
-        for a in std::iter::once(first).chain(slower) {
+        std::iter::once(first).chain(slower).collect()
+    }
+
+    /// Facing the start at `d_m` with error bound `p` after `backed` backward actions of this
+    /// excursion: whether the rule backs up once more (`p > lower · δ`, fewer than
+    /// [`MAX_BACK_STEPS`], and not past the start), else it rotates.
+    pub(super) fn backs_up(&self, d_m: f64, p: f64, delta: f64, backed: usize) -> bool {
+        let b = &self.scenario.actions[self.back];
+        let room = d_m + b.delta_d_m() <= self.scenario.d0_m() + 1e-9;
+        p > self.setting.lower * delta && backed < MAX_BACK_STEPS && room
+    }
+
+    /// The backward action.
+    pub(super) fn back(&self) -> usize {
+        self.back
+    }
+
+    /// Facing the destination: the first drive whose predicted `p` keeps within, else rotate.
+    fn drive(&mut self, ctx: &DecisionContext<'_>) -> usize {
+        let s = &*self.scenario;
+        let root = PlanState::at_decision(s, ctx);
+        for a in self.drive_order(ctx.d_m, self.frontier) {
             let Ok(next) = root.after(s, a, PriorMap::Scenario) else {
                 continue;
             };
@@ -242,9 +267,7 @@ impl Controller for Excursion {
         Ok(match ctx.heading {
             Heading::TowardGoal => self.drive(ctx),
             Heading::TowardStart => {
-                let b = &self.scenario.actions[self.back];
-                let room = ctx.d_m + b.delta_d_m() <= self.scenario.d0_m() + 1e-9;
-                if ctx.p > self.setting.lower * ctx.delta && self.backed < MAX_BACK_STEPS && room {
+                if self.backs_up(ctx.d_m, ctx.p, ctx.delta, self.backed) {
                     self.backed += 1;
                     self.back
                 } else {

@@ -77,16 +77,8 @@ pub fn one_step_excess(
         let forward = matches!(scenario.actions[a].motion, Motion::Forward { .. });
         let predicted = forward
             .then(|| {
-                let mut filter = run.filter().clone();
-                filter.clear_truth();
-                let root = PlanState {
-                    filter,
-                    d_m: run.d_m(),
-                    heading: run.heading(),
-                    tick: run.tick(),
-                    gate: run.gate().clone(),
-                };
-                root.after(scenario, a, PriorMap::Scenario)
+                PlanState::of_continuation(&run)
+                    .after(scenario, a, PriorMap::Scenario)
                     .map(|next| next.p(scenario))
             })
             .transpose()

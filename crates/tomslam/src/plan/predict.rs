@@ -233,6 +233,20 @@ impl PlanState {
         }
     }
 
+    /// The state of a sampled future ([`crate::mission::Continuation`]) as a prediction root:
+    /// its filter (truth cleared, as in [`PlanState::at_decision`]), `d`, heading, tick and gate.
+    pub fn of_continuation(c: &crate::mission::Continuation<'_>) -> Self {
+        let mut filter = c.filter().clone();
+        filter.clear_truth();
+        Self {
+            filter,
+            d_m: c.d_m(),
+            heading: c.heading(),
+            tick: c.tick(),
+            gate: c.gate().clone(),
+        }
+    }
+
     /// The error bound `p` of this state (the scenario's metric).
     pub fn p(&self, scenario: &Scenario) -> f64 {
         scenario.task.metric.eval(self.filter.covariance())

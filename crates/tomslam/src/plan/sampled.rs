@@ -17,7 +17,7 @@
 //!   is the rule's drive (new-ground or revisit action, else a slower one) if the filter's own
 //!   one-step prediction ([`PlanState::after`]) keeps `p ≤ δ − margin` on **every** particle,
 //!   else a rotation; facing the start it backs up while `p > lower · δ` on **some** particle
-//!   (at most [`MAX_BACK_STEPS`] times, never past the start). The most cautious particle
+//!   (at most [`MAX_BACK_STEPS`](super::excursion::MAX_BACK_STEPS) times, never past the start). The most cautious particle
 //!   decides.
 //! * A rule's plan counts if every particle reaches the destination with `p ≤ δ` at every
 //!   decision step. The plan is that of the fastest rule that counts (the first in grid order
@@ -29,13 +29,14 @@
 //! the best so far; the particles step and predict in parallel (rayon), and every step is
 //! deterministic, so the plan is the same for any thread count.
 
-use super::excursion::{ExcursionSetting, MAX_BACK_STEPS, grid};
+use super::excursion::{Excursion, ExcursionSetting, grid, speed};
 use super::predict::{PlanState, PriorMap};
-use super::search::{Plan, PlanOptions, PlanOutcome, PlanReport, PlannedStep};
+use super::search::{PlanOptions, PlanOutcome, PlanReport, plan_of};
 use crate::action::{Heading, Motion};
 use crate::mission::{Continuation, MissionError, ResumePoint, RunOptions};
 use crate::scenario::Scenario;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Sampled futures of the search by default.
 pub const DEFAULT_PARTICLES: usize = 8;
@@ -49,10 +50,8 @@ const MAX_DECISIONS: usize = 1000;
 /// The noise seed of particle `k` of the search (SplitMix64 of `k + 1`): particle `k` from the
 /// mission start is the run of [`crate::mission::run_mission`] with this seed.
 pub fn particle_seed(k: u64) -> u64 {
-    let mut z = (k + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    // The turn-back planner's seed of particle 0 at "tick" k + 1: the same hash.
+    super::turn_back::particle_seed(k + 1, 0)
 }
 
 /// One rule's plan in lockstep: the actions and per decision step `(max p, d, heading, tick)`.
@@ -61,74 +60,18 @@ struct Lockstep {
     states: Vec<(f64, f64, Heading, u64)>,
 }
 
-/// The action indices a rule needs, by decreasing speed for the forward ones.
-struct RuleActions {
-    new_ground: usize,
-    revisit: usize,
-    back: usize,
-    rotate: usize,
-    forwards: Vec<usize>,
-}
-
-fn speed(s: &Scenario, i: usize) -> f64 {
-    match s.actions[i].motion {
-        Motion::Forward { speed_m_per_s } | Motion::Backward { speed_m_per_s } => speed_m_per_s,
-        Motion::Rotate { .. } => 0.0,
-    }
-}
-
-impl RuleActions {
-    fn of(s: &Scenario, rule: &ExcursionSetting) -> Option<Self> {
-        let mut forwards: Vec<usize> = (0..s.actions.len())
-            .filter(|&i| matches!(s.actions[i].motion, Motion::Forward { .. }))
-            .collect();
-        forwards.sort_by(|&a, &b| speed(s, b).total_cmp(&speed(s, a)));
-        Some(Self {
-            new_ground: s.action_index(&rule.new_ground)?,
-            revisit: s.action_index(&rule.revisit)?,
-            back: s.action_index(&rule.back)?,
-            rotate: s.actions.iter().position(|a| a.is_rotation())?,
-            forwards,
-        })
-    }
-}
-
-/// The prediction root of a particle: its filter (truth cleared), `d`, heading, tick, gate.
-fn root_of(c: &Continuation<'_>) -> PlanState {
-    let mut filter = c.filter().clone();
-    filter.clear_truth();
-    PlanState {
-        filter,
-        d_m: c.d_m(),
-        heading: c.heading(),
-        tick: c.tick(),
-        gate: c.gate().clone(),
-    }
-}
-
-/// Facing the destination: the rule's drive if its one-step prediction keeps every particle
-/// within `limit`, else a slower forward action that does, else the rotation.
+/// Facing the destination: the rule's first drive whose one-step prediction keeps every
+/// particle within `limit` ([`Excursion::drive_order`]), else the rotation.
 fn drive(
     s: &Scenario,
-    acts: &RuleActions,
+    rule: &Excursion,
     parts: &[Continuation<'_>],
     frontier: f64,
     limit: f64,
 ) -> usize {
-    let d = parts[0].d_m();
-    let first = if d + s.actions[acts.revisit].delta_d_m() >= frontier - 1e-9 {
-        acts.revisit
-    } else {
-        acts.new_ground
-    };
-    let roots: Vec<PlanState> = parts.iter().map(root_of).collect();
-    let v_first = speed(s, first);
-    let slower = acts
-        .forwards
-        .iter()
-        .copied()
-        .filter(|&i| i != first && speed(s, i) < v_first);
-    for a in std::iter::once(first).chain(slower) {
+    let roots: Vec<PlanState> = parts.iter().map(PlanState::of_continuation).collect();
+    let d = roots.first().map_or(0.0, |r| r.d_m);
+    for a in rule.drive_order(d, frontier) {
         let within = roots.par_iter().all(|r| {
             r.after(s, a, PriorMap::Scenario)
                 .is_ok_and(|n| n.p(s) <= limit)
@@ -137,20 +80,19 @@ fn drive(
             return a;
         }
     }
-    acts.rotate
+    rule.rotate()
 }
 
 /// Runs `rule` in lockstep on clones of `start`; `None` if a particle passes `δ` at a decision
 /// step, fails, does not reach, or is still short of the destination after tick `bound`.
 fn lockstep(
     s: &Scenario,
-    rule: &ExcursionSetting,
+    rule: &Excursion,
     start: &[Continuation<'_>],
     bound: u64,
 ) -> Option<Lockstep> {
-    let acts = RuleActions::of(s, rule)?;
     let delta = s.task.delta;
-    let limit = delta - rule.margin;
+    let limit = delta - rule.setting().margin;
     let mut parts: Vec<Continuation<'_>> = start.to_vec();
     let mut frontier = f64::INFINITY;
     let mut backed = 0usize;
@@ -175,21 +117,17 @@ fn lockstep(
         frontier = frontier.min(d);
         let a = match heading {
             Heading::TowardGoal => {
-                let a = drive(s, &acts, &parts, frontier, limit);
-                if a == acts.rotate {
+                let a = drive(s, rule, &parts, frontier, limit);
+                if a == rule.rotate() {
                     backed = 0;
                 }
                 a
             }
-            Heading::TowardStart => {
-                let room = d + s.actions[acts.back].delta_d_m() <= s.d0_m() + 1e-9;
-                if p_max > rule.lower * delta && backed < MAX_BACK_STEPS && room {
-                    backed += 1;
-                    acts.back
-                } else {
-                    acts.rotate
-                }
+            Heading::TowardStart if rule.backs_up(d, p_max, delta, backed) => {
+                backed += 1;
+                rule.back()
             }
+            Heading::TowardStart => rule.rotate(),
         };
         if !s.actions[a].allowed(heading) {
             return None;
@@ -248,11 +186,15 @@ pub(super) fn plan_sampled(
             ..RunOptions::default()
         })
         .collect();
-    let rules: Vec<ExcursionSetting> = grid(&s.actions)
+    let shared = Arc::new(s.clone());
+    let rules: Vec<Excursion> = grid(&s.actions)
         .into_iter()
-        .map(|r| ExcursionSetting {
-            margin: options.margin,
-            ..r
+        .filter_map(|r| {
+            let setting = ExcursionSetting {
+                margin: options.margin,
+                ..r
+            };
+            Excursion::new(shared.clone(), setting).ok()
         })
         .collect();
     // In grid order, each rule bounded by the best so far: the first fastest wins, and a
@@ -271,8 +213,8 @@ pub(super) fn plan_sampled(
             }
         }
     }
-    let rule = found.as_ref().map(|(i, _)| rules[*i].to_string());
-    let plan = found.map(|(_, l)| build_plan(s, root, &l));
+    let rule = found.as_ref().map(|(i, _)| rules[*i].setting().to_string());
+    let plan = found.map(|(_, l)| plan_of(s, root.tick, &l.actions, &l.states));
     let gap_s = plan.as_ref().map(|p| p.duration_s - lower_bound_s);
     PlanReport {
         outcome: PlanOutcome::Sampled {
@@ -289,35 +231,6 @@ pub(super) fn plan_sampled(
     }
 }
 
-fn build_plan(s: &Scenario, root: &PlanState, l: &Lockstep) -> Plan {
-    let dt = s.robot.dt_s;
-    let steps: Vec<PlannedStep> = l
-        .states
-        .iter()
-        .enumerate()
-        .map(|(k, &(p, d_m, heading, tick))| PlannedStep {
-            step: k,
-            action_index: l.actions.get(k).copied(),
-            action: l
-                .actions
-                .get(k)
-                .map(|&a| s.actions[a].name.clone())
-                .unwrap_or_default(),
-            time_s: tick as f64 * dt,
-            d_m,
-            heading,
-            p,
-        })
-        .collect();
-    let last = l.states.last().map_or(root.tick, |st| st.3);
-    Plan {
-        actions: l.actions.clone(),
-        max_p: steps.iter().skip(1).map(|st| st.p).fold(0.0, f64::max),
-        steps,
-        duration_s: last.saturating_sub(root.tick) as f64 * dt,
-    }
-}
-
 /// Whether turning back is necessary by the prediction: the slowest forward action, driven
 /// from the start of `scenario` all the way to the destination, passes `δ − margin` at some
 /// decision step (noise-free, the scenario's beacons as a prior map). Where it does, a
@@ -328,7 +241,7 @@ fn build_plan(s: &Scenario, root: &PlanState, l: &Lockstep) -> Plan {
 pub fn turning_back_needed(s: &Scenario, margin: f64) -> Result<bool, crate::ekf::EkfError> {
     let slowest = (0..s.actions.len())
         .filter(|&i| matches!(s.actions[i].motion, Motion::Forward { .. }))
-        .min_by(|&a, &b| speed(s, a).total_cmp(&speed(s, b)));
+        .min_by(|&a, &b| speed(&s.actions[a]).total_cmp(&speed(&s.actions[b])));
     let Some(a) = slowest.filter(|&a| s.actions[a].delta_d_m() < 0.0) else {
         return Ok(true);
     };

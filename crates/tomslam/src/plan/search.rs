@@ -52,6 +52,40 @@ pub enum SearchMode {
     },
 }
 
+/// The plan of `actions` from a state at tick `root_tick`, with `(p, d, heading, tick)` per
+/// decision step (`actions.len() + 1` of them, the last at the destination).
+pub(super) fn plan_of(
+    scenario: &Scenario,
+    root_tick: u64,
+    actions: &[usize],
+    states: &[(f64, f64, Heading, u64)],
+) -> Plan {
+    let dt = scenario.robot.dt_s;
+    let steps: Vec<PlannedStep> = states
+        .iter()
+        .enumerate()
+        .map(|(k, &(p, d_m, heading, tick))| PlannedStep {
+            step: k,
+            action_index: actions.get(k).copied(),
+            action: actions
+                .get(k)
+                .map(|&a| scenario.actions[a].name.clone())
+                .unwrap_or_default(),
+            time_s: tick as f64 * dt,
+            d_m,
+            heading,
+            p,
+        })
+        .collect();
+    let last = states.last().map_or(root_tick, |s| s.3);
+    Plan {
+        actions: actions.to_vec(),
+        max_p: steps.iter().skip(1).map(|s| s.p).fold(0.0, f64::max),
+        steps,
+        duration_s: last.saturating_sub(root_tick) as f64 * dt,
+    }
+}
+
 /// Options of [`plan`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PlanOptions {
@@ -480,30 +514,7 @@ impl Ctx<'_> {
     }
 
     fn build_plan(&self, actions: &[usize], states: &[(f64, f64, Heading, u64)]) -> Plan {
-        let dt = self.scenario.robot.dt_s;
-        let steps: Vec<PlannedStep> = states
-            .iter()
-            .enumerate()
-            .map(|(k, &(p, d_m, heading, tick))| PlannedStep {
-                step: k,
-                action_index: actions.get(k).copied(),
-                action: actions
-                    .get(k)
-                    .map(|&a| self.scenario.actions[a].name.clone())
-                    .unwrap_or_default(),
-                time_s: tick as f64 * dt,
-                d_m,
-                heading,
-                p,
-            })
-            .collect();
-        let last = states.last().map_or(self.root.tick, |s| s.3);
-        Plan {
-            actions: actions.to_vec(),
-            max_p: steps.iter().skip(1).map(|s| s.p).fold(0.0, f64::max),
-            steps,
-            duration_s: (last - self.root.tick) as f64 * dt,
-        }
+        plan_of(self.scenario, self.root.tick, actions, states)
     }
 
     /// Predicts `actions` from the root; the plan if every step stays feasible and the last

@@ -212,7 +212,7 @@ impl TurnBackPlanner {
 }
 
 /// The noise seed of particle `k` at decision tick `tick` (SplitMix64 of the two).
-fn particle_seed(tick: u64, k: u64) -> u64 {
+pub(super) fn particle_seed(tick: u64, k: u64) -> u64 {
     let mut z = tick
         .wrapping_mul(0x9E37_79B9_7F4A_7C15)
         .wrapping_add(k.wrapping_mul(0xD1B5_4A32_D192_ED03));
