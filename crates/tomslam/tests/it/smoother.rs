@@ -66,7 +66,10 @@ proptest! {
         lx in -5.0..5.0f64, ly in -5.0..5.0f64,
     ) {
         prop_assume!((lx - x).hypot(ly - y) > 0.5);
-        let z = Vector2::new(1.0, 0.3);
+        // The measurement the point predicts: the residual is zero there, far from the bearing's
+        // wrap at ±π, across which a finite difference is meaningless (the Jacobians do not
+        // depend on z).
+        let z = observation(&Pose2::new(x, y, p), &Point2::new(lx, ly));
         let xs = DVector::from_vec(vec![x, y, p, lx, ly]);
         let f = |s: &DVector<f64>| {
             range_bearing(&Vector3::new(s[0], s[1], s[2]), &Point2::new(s[3], s[4]), &z).0
