@@ -11,6 +11,7 @@
 //! | `planner-mapped[:MARGIN]` | the same planner, assuming only the beacons mapped so far |
 //! | `excursion:NEW,REVISIT,BACK,LOWER[,MARGIN]` | the excursion rule ([`crate::plan::excursion`]): `NEW` on new ground, `REVISIT` on ground already driven, turn back when the predicted next `p` passes `δ − MARGIN`, back up with `BACK` until `p ≤ LOWER · δ` |
 //! | `turn-back:PARTICLES:EXCURSION` | the turn-back planner ([`crate::plan::turn_back`]): the excursion rule `EXCURSION`, with every turn back chosen by rollouts in `PARTICLES` sampled futures |
+//! | `turn-back-finish:PARTICLES:EXCURSION` | the same, also driving the fastest forward action that every sampled future shows finishing within `δ − margin` ([`TurnBackPlanner::with_finish`]) |
 //! | `standing-start:N:SPEC` | `N` rotations on the spot at the start, then the controller `SPEC` ([`crate::control::StandingStart`]) |
 //!
 //! [`ControllerSpec::parse`] checks a spec against a scenario once (reading a law file, say)
@@ -31,7 +32,8 @@ use std::sync::Arc;
 pub const SPEC_FORMS: &str = "hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS, \
                               law:CONTROL_LAW.csv, planner[:MARGIN], planner-mapped[:MARGIN], \
                               excursion:NEW,REVISIT,BACK,LOWER[,MARGIN], \
-                              turn-back:PARTICLES:EXCURSION or standing-start:N:SPEC";
+                              turn-back:PARTICLES:EXCURSION, turn-back-finish:PARTICLES:EXCURSION \
+                              or standing-start:N:SPEC";
 
 /// The prefix of a standing start, `standing-start:`.
 pub const STANDING_START: &str = "standing-start:";
@@ -154,6 +156,9 @@ impl ControllerSpec {
             }
             "excursion" => ControllerSpec::Excursion(excursion(spec, rest, scenario)?),
             "turn-back" => ControllerSpec::TurnBack(turn_back(spec, rest, scenario)?),
+            "turn-back-finish" => {
+                ControllerSpec::TurnBack(turn_back(spec, rest, scenario)?.with_finish(true))
+            }
             "law" if !rest.is_empty() => {
                 ControllerSpec::Law(law_controller(spec, Path::new(rest), scenario, force)?)
             }

@@ -97,6 +97,7 @@ pub mod gate;
 mod ideal;
 mod predict;
 mod update;
+pub(crate) use update::CovarianceForm;
 
 pub use from_estimate::EstimateError;
 pub use predict::first_estimates_motion_jacobian;

@@ -14,6 +14,17 @@ enum Target {
     Ambiguous,
 }
 
+/// How an update writes the covariance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum CovarianceForm {
+    /// The Joseph form, valid for any gain (the filter's).
+    Joseph,
+    /// `P ← P − a·S⁻¹·aᵀ`, the form the Joseph one reduces to with the optimal gain `K = a·S⁻¹`:
+    /// the same covariance up to rounding, with half the arithmetic (the planner's
+    /// prediction, which runs the same update millions of times).
+    OptimalGain,
+}
+
 /// Innovation of one observation against one mapped landmark.
 struct Innovation {
     nu: Vector2<f64>,
@@ -57,7 +68,7 @@ impl EkfSlam {
     ) -> Result<ScanReport, EkfError> {
         // During the scan only the upper triangle of P is kept current (every read below goes
         // through `upper`); it is mirrored once at the end, also when an error stops the scan.
-        let result = self.update_upper(obs, sensor, association);
+        let result = self.update_upper(obs, sensor, association, CovarianceForm::Joseph);
         mirror_upper(&mut self.p);
         result
     }
@@ -66,12 +77,16 @@ impl EkfSlam {
     /// current afterwards, until [`EkfSlam::mirror_covariance`]. For a caller that runs many
     /// scans in a row (the planner's prediction) and reads `P` only at the end; every step of
     /// the filter reads `P` through its upper triangle, so the result is bit for bit that of
-    /// [`EkfSlam::update`] once mirrored.
+    /// [`EkfSlam::update`] once mirrored. With [`CovarianceForm::OptimalGain`] the covariance
+    /// is written in the optimal-gain form instead of the Joseph form: the same update, equal
+    /// up to rounding (the planner's prediction; `tests/it/plan_predict.rs` holds the two to
+    /// 1e-12 relative).
     pub(crate) fn update_upper(
         &mut self,
         obs: &[Observation],
         sensor: &SensorParams,
         association: Association,
+        form: CovarianceForm,
     ) -> Result<ScanReport, EkfError> {
         for o in obs {
             if !o.range_m.is_finite() || !o.bearing_rad.is_finite() {
@@ -95,7 +110,7 @@ impl EkfSlam {
             0.0,
             sensor.sigma_bearing_rad * sensor.sigma_bearing_rad,
         );
-        self.sequential(obs, &r, association)
+        self.sequential(obs, &r, association, form)
     }
 
     /// Copies the upper triangle of `P` onto the lower one, after
@@ -110,6 +125,7 @@ impl EkfSlam {
         obs: &[Observation],
         r: &Matrix2<f64>,
         association: Association,
+        form: CovarianceForm,
     ) -> Result<ScanReport, EkfError> {
         let r = *r;
         let mut report = ScanReport {
@@ -145,7 +161,12 @@ impl EkfSlam {
                 Target::Landmark(j) if used[j] => report.rejected += 1,
                 Target::Landmark(j) => {
                     let inn = self.innovation(o.beacon, j, &z, &r)?;
-                    nis_sum += self.apply_update(o.beacon, j, &inn)?;
+                    nis_sum += match form {
+                        CovarianceForm::Joseph => self.apply_update(o.beacon, j, &inn)?,
+                        CovarianceForm::OptimalGain => {
+                            self.apply_optimal_gain(o.beacon, j, &inn)?
+                        }
+                    };
                     updates += 1;
                     used[j] = true;
                 }
@@ -278,44 +299,7 @@ impl EkfSlam {
         let (k0, rest) = rest.split_at_mut(n);
         let (k1, rest) = rest.split_at_mut(n);
         let (c0, c1) = rest.split_at_mut(n);
-        {
-            // Row i of P's columns 0, 1, 2, l, l + 1, read through the upper triangle: for
-            // i ≥ 3 the robot entries sit at the top of column i, the landmark ones in
-            // columns l, l + 1 (i ≤ l) or in column i (i > l + 1).
-            let data = self.p.as_slice();
-            let (hp, hl) = (&inn.h_p, &inn.h_l);
-            let row = |i: usize| -> [f64; 5] {
-                if i < 3 || i == l + 1 {
-                    let p = &self.p;
-                    [
-                        upper(p, i, 0),
-                        upper(p, i, 1),
-                        upper(p, i, 2),
-                        upper(p, i, l),
-                        upper(p, i, l + 1),
-                    ]
-                } else if i <= l {
-                    let c = &data[i * n..i * n + 3];
-                    [c[0], c[1], c[2], data[l * n + i], data[(l + 1) * n + i]]
-                } else {
-                    let c = &data[i * n..(i + 1) * n];
-                    [c[0], c[1], c[2], c[l], c[l + 1]]
-                }
-            };
-            for i in 0..n {
-                let [p0, p1, p2, pl0, pl1] = row(i);
-                a0[i] = p0 * hp[(0, 0)]
-                    + p1 * hp[(0, 1)]
-                    + p2 * hp[(0, 2)]
-                    + pl0 * hl[(0, 0)]
-                    + pl1 * hl[(0, 1)];
-                a1[i] = p0 * hp[(1, 0)]
-                    + p1 * hp[(1, 1)]
-                    + p2 * hp[(1, 2)]
-                    + pl0 * hl[(1, 0)]
-                    + pl1 * hl[(1, 1)];
-            }
-        }
+        self.cross_covariance(l, inn, a0, a1);
         for i in 0..n {
             k0[i] = a0[i] * s_inv[(0, 0)] + a1[i] * s_inv[(1, 0)];
             k1[i] = a0[i] * s_inv[(0, 1)] + a1[i] * s_inv[(1, 1)];
@@ -348,6 +332,96 @@ impl EkfSlam {
         }
         self.scratch = scratch;
         Ok(inn.nu.dot(&(s_inv * inn.nu)))
+    }
+
+    /// `a = P·Hᵀ` for landmark `l = 3 + 2j`: its two columns into `a0`, `a1` (length `n`),
+    /// reading `P` through its upper triangle.
+    fn cross_covariance(&self, l: usize, inn: &Innovation, a0: &mut [f64], a1: &mut [f64]) {
+        let n = self.x.len();
+        // Row i of P's columns 0, 1, 2, l, l + 1, read through the upper triangle: for
+        // i ≥ 3 the robot entries sit at the top of column i, the landmark ones in
+        // columns l, l + 1 (i ≤ l) or in column i (i > l + 1).
+        let data = self.p.as_slice();
+        let (hp, hl) = (&inn.h_p, &inn.h_l);
+        let row = |i: usize| -> [f64; 5] {
+            if i < 3 || i == l + 1 {
+                let p = &self.p;
+                [
+                    upper(p, i, 0),
+                    upper(p, i, 1),
+                    upper(p, i, 2),
+                    upper(p, i, l),
+                    upper(p, i, l + 1),
+                ]
+            } else if i <= l {
+                let c = &data[i * n..i * n + 3];
+                [c[0], c[1], c[2], data[l * n + i], data[(l + 1) * n + i]]
+            } else {
+                let c = &data[i * n..(i + 1) * n];
+                [c[0], c[1], c[2], c[l], c[l + 1]]
+            }
+        };
+        for i in 0..n {
+            let [p0, p1, p2, pl0, pl1] = row(i);
+            a0[i] = p0 * hp[(0, 0)]
+                + p1 * hp[(0, 1)]
+                + p2 * hp[(0, 2)]
+                + pl0 * hl[(0, 0)]
+                + pl1 * hl[(0, 1)];
+            a1[i] = p0 * hp[(1, 0)]
+                + p1 * hp[(1, 1)]
+                + p2 * hp[(1, 2)]
+                + pl0 * hl[(1, 0)]
+                + pl1 * hl[(1, 1)];
+        }
+    }
+
+    /// [`EkfSlam::apply_update`] in the optimal-gain form ([`CovarianceForm::OptimalGain`]):
+    /// with `S = L·Lᵀ` (Cholesky) and `b = a·L⁻ᵀ`, `P ← P − b·bᵀ` (two multiply–adds per entry
+    /// of the upper triangle, against four for the Joseph form) and `x ← x + a·S⁻¹·ν`.
+    fn apply_optimal_gain(
+        &mut self,
+        beacon: usize,
+        j: usize,
+        inn: &Innovation,
+    ) -> Result<f64, EkfError> {
+        let l = 3 + 2 * j;
+        let n = self.x.len();
+        let Some(chol) = inn.s.cholesky() else {
+            return Err(EkfError::InnovationNotPositiveDefinite {
+                beacon,
+                landmark: j,
+            });
+        };
+        let lo = chol.l();
+        let (l00, l10, l11) = (lo[(0, 0)], lo[(1, 0)], lo[(1, 1)]);
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.resize(2 * n, 0.0);
+        let (b0, b1) = scratch.split_at_mut(n);
+        self.cross_covariance(l, inn, b0, b1);
+        // b = a·L⁻ᵀ, row by row: b0 = a0 / l00, b1 = (a1 − l10·b0) / l11.
+        for (b0i, b1i) in b0.iter_mut().zip(b1.iter_mut()) {
+            *b0i /= l00;
+            *b1i = (*b1i - l10 * *b0i) / l11;
+        }
+        // The whitened innovation u = L⁻¹ν: x += b·u, NIS = |u|².
+        let u0 = inn.nu[0] / l00;
+        let u1 = (inn.nu[1] - l10 * u0) / l11;
+        for ((xi, &b0i), &b1i) in self.x.iter_mut().zip(b0.iter()).zip(b1.iter()) {
+            *xi += b0i * u0 + b1i * u1;
+        }
+        self.x[2] = wrap_angle(self.x[2]);
+        let data = self.p.as_mut_slice();
+        for jj in 0..n {
+            let (b0j, b1j) = (b0[jj], b1[jj]);
+            let col = &mut data[jj * n..jj * n + jj + 1];
+            let m = col.len();
+            for ((pij, &b0i), &b1i) in col.iter_mut().zip(&b0[..m]).zip(&b1[..m]) {
+                *pij -= b0i * b0j + b1i * b1j;
+            }
+        }
+        self.scratch = scratch;
+        Ok(u0 * u0 + u1 * u1)
     }
 }
 

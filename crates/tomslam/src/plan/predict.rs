@@ -3,7 +3,7 @@
 
 use crate::action::Heading;
 use crate::ekf::gate::{FusionGate, GateThreshold};
-use crate::ekf::{EkfError, EkfSlam};
+use crate::ekf::{CovarianceForm, EkfError, EkfSlam};
 use crate::geometry::Pose2;
 use crate::mission::steer;
 use crate::scenario::Scenario;
@@ -273,7 +273,9 @@ impl PlanState {
     /// `P`: the predictions between two scans are composed ([`EkfSlam::predict_steps`]:
     /// the robot block per tick as always, the robot–map block once per scan), the lower
     /// triangle of `P` is mirrored once per action instead of once per scan and per tick,
-    /// and the predicted scans reuse their buffers. The mean, the steering, the gate and
+    /// each observation's covariance update is written in the optimal-gain form
+    /// `P − a·S⁻¹·aᵀ` (to which the filter's Joseph form reduces with the gain it uses, in
+    /// half the arithmetic), and the predicted scans reuse their buffers. The mean, the steering, the gate and
     /// every observation are the same; the covariance equals the per-tick one up to rounding
     /// (`tests/it/plan_predict.rs` holds it to 1e-12 relative).
     pub fn after(
@@ -320,7 +322,12 @@ impl PlanState {
             if tick.is_multiple_of(every) {
                 predictor.scan(scenario, &filter, &mut scan);
                 gate.retain_fused(&threshold, &mut scan);
-                if let Err(e) = filter.update_upper(&scan, &scenario.sensor, scenario.association) {
+                if let Err(e) = filter.update_upper(
+                    &scan,
+                    &scenario.sensor,
+                    scenario.association,
+                    CovarianceForm::OptimalGain,
+                ) {
                     break Err(e);
                 }
             }

@@ -31,6 +31,7 @@
 //! bound. Its cost is about `particles × candidates` base-rule missions per turn back.
 
 use super::excursion::Excursion;
+use super::predict::{PlanState, PriorMap};
 use crate::action::{Heading, Motion};
 use crate::control::{ControlError, Controller, DecisionContext};
 use crate::mission::{Continuation, ResumePoint, RunOptions};
@@ -64,6 +65,10 @@ pub struct TurnBackPlanner {
     queue: Vec<usize>,
     /// The furthest point reached when the planner last overrode its base.
     overridden_at: Option<f64>,
+    /// Whether it checks, at each drive, for a faster finish ([`TurnBackPlanner::with_finish`]).
+    finish: bool,
+    /// Forward actions by decreasing speed.
+    forwards: Vec<usize>,
 }
 
 impl TurnBackPlanner {
@@ -99,6 +104,18 @@ impl TurnBackPlanner {
             .unwrap_or(own);
         let mut backs = vec![own, fastest];
         backs.dedup();
+        let forward_speed = |i: usize| match scenario.actions[i].motion {
+            Motion::Forward { speed_m_per_s } => Some(speed_m_per_s),
+            _ => None,
+        };
+        let mut forwards: Vec<usize> = (0..scenario.actions.len())
+            .filter(|&i| forward_speed(i).is_some())
+            .collect();
+        forwards.sort_by(|&a, &b| {
+            forward_speed(b)
+                .unwrap_or(0.0)
+                .total_cmp(&forward_speed(a).unwrap_or(0.0))
+        });
         let rotate = scenario
             .actions
             .iter()
@@ -112,7 +129,24 @@ impl TurnBackPlanner {
             rotate,
             queue: Vec::new(),
             overridden_at: None,
+            finish: false,
+            forwards,
         })
+    }
+
+    /// The planner that also finishes fast: at each decision step facing the destination it
+    /// first looks for the fastest forward action, faster than the base's drive, with which
+    /// every sampled continuation, driving it all the way, reaches the destination with
+    /// `p ≤ δ − margin` at every decision step (see [`TurnBackPlanner::finish`]); where one
+    /// exists it drives that action instead of the base's.
+    pub fn with_finish(mut self, finish: bool) -> Self {
+        self.finish = finish;
+        self
+    }
+
+    /// Whether it finishes fast ([`TurnBackPlanner::with_finish`]).
+    pub fn finishes(&self) -> bool {
+        self.finish
     }
 
     /// Sampled continuations per candidate.
@@ -183,13 +217,7 @@ impl TurnBackPlanner {
             heading: ctx.heading,
             d_m: ctx.d_m,
         };
-        let runs: Vec<RunOptions> = (0..self.particles as u64)
-            .map(|k| RunOptions {
-                seed: particle_seed(tick, k),
-                record_scans: false,
-                ..RunOptions::default()
-            })
-            .collect();
+        let runs = self.runs(tick);
         let values: Vec<Vec<Option<f64>>> = runs
             .par_iter()
             .map(|o| {
@@ -211,6 +239,90 @@ impl TurnBackPlanner {
     }
 }
 
+impl TurnBackPlanner {
+    /// The sampled continuations of a decision step, with the noise seeds of
+    /// [`particle_seed`] at its tick (shared by every candidate: common random numbers).
+    fn runs(&self, tick: u64) -> Vec<RunOptions> {
+        (0..self.particles as u64)
+            .map(|k| RunOptions {
+                seed: particle_seed(tick, k),
+                record_scans: false,
+                ..RunOptions::default()
+            })
+            .collect()
+    }
+
+    /// The fast finish at a decision step facing the destination where the base drives
+    /// `base_action` (or rotates): the fastest forward action faster than the base's drive
+    /// that reaches the destination driven all the way, with `p ≤ δ − margin` at every decision
+    /// step, first in the filter's noise-free prediction ([`PlanState::after`], a cheap
+    /// pre-check) and then in every sampled continuation of the step. `None` if none does.
+    fn finish(&self, ctx: &DecisionContext<'_>, base_action: usize) -> Option<usize> {
+        let s = &*self.scenario;
+        let limit = s.task.delta - self.base.setting().margin;
+        let v_base = match s.actions[base_action].motion {
+            Motion::Forward { speed_m_per_s } => speed_m_per_s,
+            _ => 0.0,
+        };
+        let tick = (ctx.time_s / s.robot.dt_s).round().max(0.0) as u64;
+        let root = PlanState::at_decision(s, ctx);
+        let faster = self.forwards.iter().copied().filter(|&f| {
+            matches!(s.actions[f].motion, Motion::Forward { speed_m_per_s } if speed_m_per_s > v_base)
+        });
+        let at = ResumePoint {
+            filter: ctx.filter,
+            gate: ctx.gate,
+            tick,
+            heading: ctx.heading,
+            d_m: ctx.d_m,
+        };
+        let runs = self.runs(tick);
+        for f in faster {
+            if !predicted_finish(s, &root, f, limit) {
+                continue;
+            }
+            let all = runs.par_iter().all(|o| {
+                let mut c = Continuation::new(s, o, &at);
+                sampled_finish(&mut c, f, limit)
+            });
+            if all {
+                return Some(f);
+            }
+        }
+        None
+    }
+}
+
+/// Whether driving `action` all the way from `root` reaches the destination with every
+/// predicted decision step's `p ≤ limit` (noise-free prediction).
+fn predicted_finish(s: &Scenario, root: &PlanState, action: usize, limit: f64) -> bool {
+    let mut state = root.clone();
+    for _ in 0..MAX_ROLLOUT_DECISIONS {
+        if state.d_m <= super::D_REACHED_M {
+            return true;
+        }
+        match state.after(s, action, PriorMap::Scenario) {
+            Ok(next) if next.p(s) <= limit => state = next,
+            _ => return false,
+        }
+    }
+    false
+}
+
+/// Whether driving `action` all the way in the continuation `c` reaches the destination with
+/// `p ≤ limit` at every decision step.
+fn sampled_finish(c: &mut Continuation<'_>, action: usize, limit: f64) -> bool {
+    for _ in 0..MAX_ROLLOUT_DECISIONS {
+        if c.d_m() <= 1e-9 {
+            return true;
+        }
+        if !c.step(action).unwrap_or(false) || !(c.p() <= limit) {
+            return false;
+        }
+    }
+    false
+}
+
 /// The noise seed of particle `k` at decision tick `tick` (SplitMix64 of the two).
 pub(super) fn particle_seed(tick: u64, k: u64) -> u64 {
     let mut z = tick
@@ -223,7 +335,12 @@ pub(super) fn particle_seed(tick: u64, k: u64) -> u64 {
 
 impl Controller for TurnBackPlanner {
     fn name(&self) -> String {
-        format!("turn-back:{}:{}", self.particles, self.base.name())
+        let kind = if self.finish {
+            "turn-back-finish"
+        } else {
+            "turn-back"
+        };
+        format!("{kind}:{}:{}", self.particles, self.base.name())
     }
 
     fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
@@ -237,6 +354,12 @@ impl Controller for TurnBackPlanner {
                 return Ok(q);
             }
             self.queue.clear();
+        }
+        if self.finish
+            && ctx.heading == Heading::TowardGoal
+            && let Some(f) = self.finish(ctx, a)
+        {
+            return Ok(f);
         }
         if !(ctx.heading == Heading::TowardGoal && ctx.actions[a].is_rotation()) {
             return Ok(a);

@@ -130,3 +130,109 @@ fn bad_particle_counts_are_refused_with_the_field_named() {
         assert!(e.to_string().contains("mode.particles"), "{e}");
     }
 }
+
+/// A short corridor (5 m, the corridor's beacons and actions) with a short time limit, so that
+/// brute force can enumerate every action sequence.
+fn short(delta: f64) -> Scenario {
+    Scenario::from_toml_str(&format!(
+        "[path]\npoints = [[0.0, 0.0], [5.0, 0.0]]\n[mission]\ndelta = {delta}\ntime_limit_s = 80.0\n"
+    ))
+    .unwrap()
+}
+
+/// Minimum time (s) over every action sequence run in lockstep on `parts`: heading-allowed,
+/// never past the start, every particle's `p ≤ δ` at every decision step, reaching the
+/// destination within the time limit. The criterion the sampled search applies to its rules'
+/// plans, without rules.
+fn brute_force(s: &Scenario, parts: &[Continuation<'_>]) -> Option<f64> {
+    let first = &parts[0];
+    if parts.iter().any(|c| !(c.p() <= s.task.delta)) {
+        return None;
+    }
+    if first.d_m() <= D_REACHED_M {
+        return Some(first.time_s());
+    }
+    let mut best: Option<f64> = None;
+    for (i, a) in s.actions.iter().enumerate() {
+        if !a.allowed(first.heading()) || first.d_m() + a.delta_d_m() > s.d0_m() + 1e-9 {
+            continue;
+        }
+        let mut next = parts.to_vec();
+        if !next.iter_mut().all(|c| c.step(i).unwrap()) {
+            continue;
+        }
+        if let Some(t) = brute_force(s, &next) {
+            best = Some(best.map_or(t, |b: f64| b.min(t)));
+        }
+    }
+    best
+}
+
+/// On short instances the sampled search's plan is never faster than the brute-force optimum
+/// on the same particles, and its proved lower bound never exceeds that optimum; for some δ
+/// the constraint binds (the optimum is slower than flat out) and for some the search finds
+/// a plan.
+#[test]
+fn the_sampled_search_and_its_bound_against_brute_force_on_short_instances() {
+    let options: Vec<RunOptions> = (0..PARTICLES as u64)
+        .map(|k| RunOptions {
+            seed: particle_seed(k),
+            record_scans: false,
+            ..RunOptions::default()
+        })
+        .collect();
+    // δ relative to the largest p of driving flat out on the particles of the loosest instance.
+    let loose = short(1.0);
+    let fwd15 = loose.action_index("fwd15").unwrap();
+    let mut flat_out: f64 = 0.0;
+    for o in &options {
+        let mut c = Continuation::start(&loose, o).unwrap();
+        while c.d_m() > D_REACHED_M && c.step(fwd15).unwrap() {
+            flat_out = flat_out.max(c.p());
+        }
+    }
+    let (mut binds, mut planned) = (false, false);
+    for f in [1e3, 0.3, 0.27, 0.24, 0.21] {
+        let s = short(f * flat_out);
+        let parts: Vec<Continuation<'_>> = options
+            .iter()
+            .map(|o| Continuation::start(&s, o).unwrap())
+            .collect();
+        let brute = brute_force(&s, &parts);
+        let root = PlanState::start(&s).unwrap();
+        // No margin: δ here is far below the default margin.
+        let options = PlanOptions {
+            mode: SearchMode::Sampled {
+                particles: PARTICLES,
+            },
+            prior_map: PriorMap::Scenario,
+            margin: 0.0,
+            ..PlanOptions::default()
+        };
+        let report = plan(&s, &root, &options, None).unwrap();
+        let flat_out_s = 5.0 / 0.15;
+        if let Some(b) = brute {
+            assert!(
+                report.lower_bound_s <= b + 1e-9,
+                "δ factor {f}: bound {} > {b}",
+                report.lower_bound_s
+            );
+            binds |= b > flat_out_s + 15.0;
+        }
+        if let Some(p) = report.outcome.plan() {
+            let b = brute.expect("a sampled plan where brute force finds none");
+            assert!(
+                p.duration_s >= b - 1e-9,
+                "δ factor {f}: plan {} < optimum {b}",
+                p.duration_s
+            );
+            assert!(p.max_p <= s.task.delta);
+            planned = true;
+        }
+    }
+    assert!(
+        binds,
+        "no δ made the constraint bind: the test has no power"
+    );
+    assert!(planned, "the sampled search planned on no instance");
+}
