@@ -88,59 +88,74 @@ fn all_set(bits: &[u64], from: usize, len: u32) -> bool {
 }
 
 impl Pass {
-    /// Whether the just-settled `v` completes the successors of predecessor `ip` (`item`) under
-    /// trigger `tr`: Knuth's counter reaching the range's length, read from the bitmap for
-    /// ranges up to [`BITS_RANGE`] nodes.
+    /// Relaxes every edge into the just-settled node `v` of value `dv` (`MAX`: the upper pass).
+    ///
+    /// The arrays are borrowed as slices first: a store into a `Vec` reached through `self`
+    /// could, for the compiler, change `self`'s other fields, so each iteration would reload
+    /// every base pointer and length.
     #[inline(always)]
-    fn completes(&mut self, item: u32, v: usize, tr: &Trigger, ip: usize) -> bool {
-        let len = (item >> 16) & 0xff;
-        if len == 1 {
-            return true;
-        }
-        if len > 0 {
-            return all_set(&self.done, v - (item >> 24) as usize, len);
-        }
-        let c = &mut self.settled[tr.counter_base as usize + ip];
-        *c += 1;
-        *c >= self.lens[tr.action as usize * self.n_p + ip]
-    }
-
-    /// Relaxes every edge into the just-settled node `v` (`MAX`: the upper pass).
-    #[inline(always)]
-    fn relax<const MAX: bool>(&mut self, v: usize) {
+    fn relax<const MAX: bool>(&mut self, v: usize, dv: f64) {
         let n_p = self.n_p;
         let iv = v % n_p;
         let hj = v / n_p;
-        let dv = self.value[v];
-        self.done[v / 64] |= 1 << (v % 64);
-        let (t0, t1) = (self.trig_off[hj] as usize, self.trig_off[hj + 1] as usize);
-        for t in t0..t1 {
-            let tr = self.trigs[t];
+        let Pass {
+            value,
+            policy,
+            settled,
+            done,
+            lens,
+            queues,
+            durations,
+            trig_off,
+            trigs,
+            p_off,
+            p_items,
+            ..
+        } = self;
+        let (value, policy) = (&mut value[..], &mut policy[..]);
+        let (p_off, p_items, lens) = (&p_off[..], &p_items[..], &lens[..]);
+        if MAX {
+            done[v / 64] |= 1 << (v % 64);
+        }
+        let done = &done[..];
+        let mut relaxed = 0u64;
+        let (t0, t1) = (trig_off[hj] as usize, trig_off[hj + 1] as usize);
+        for tr in &trigs[t0..t1] {
             let o = tr.p_off_base as usize + iv;
-            let (q0, q1) = (self.p_off[o] as usize, self.p_off[o + 1] as usize);
+            let (q0, q1) = (p_off[o] as usize, p_off[o + 1] as usize);
             if q0 == q1 {
                 continue;
             }
-            self.relaxed += (q1 - q0) as u64;
-            let cand = dv + self.durations[tr.class as usize];
+            relaxed += (q1 - q0) as u64;
+            let c = tr.class as usize;
+            let cand = dv + durations[c];
             let base = tr.base as usize;
-            for q in q0..q1 {
-                let item = self.p_items[q];
+            for &item in &p_items[q0..q1] {
                 let ip = (item & 0xffff) as usize;
-                // Available only once its last (largest) successor is settled.
-                if MAX && !self.completes(item, v, &tr, ip) {
-                    continue;
+                if MAX {
+                    // Available only once its last (largest) successor is settled.
+                    let len = (item >> 16) & 0xff;
+                    if len == 0 {
+                        let k = &mut settled[tr.counter_base as usize + ip];
+                        *k += 1;
+                        if *k < lens[tr.action as usize * n_p + ip] {
+                            continue;
+                        }
+                    } else if len > 1 && !all_set(done, v - (item >> 24) as usize, len) {
+                        continue;
+                    }
                 }
                 let u = base + ip;
                 // A settled node has value ≤ dv < cand (durations are > 0), so the
                 // test also skips settled nodes.
-                if cand < self.value[u] {
-                    self.value[u] = cand;
-                    self.policy[u] = tr.action;
-                    self.queues[tr.class as usize].push_back((u as u32, cand));
+                if cand < value[u] {
+                    value[u] = cand;
+                    policy[u] = tr.action;
+                    queues[c].push_back((u as u32, cand));
                 }
             }
         }
+        self.relaxed += relaxed;
     }
 }
 
@@ -369,7 +384,7 @@ fn run<const MAX: bool>(pass: &mut Pass, progress: &mut dyn FnMut(usize, usize))
     for h in 0..2 {
         for i in 0..pass.n_p {
             finite += 1;
-            pass.relax::<MAX>(h * pass.n_pd + i);
+            pass.relax::<MAX>(h * pass.n_pd + i, 0.0);
         }
     }
     let report_every = (n / 100).max(1);
@@ -398,7 +413,7 @@ fn run<const MAX: bool>(pass: &mut Pass, progress: &mut dyn FnMut(usize, usize))
             next_report += report_every;
             progress(finite, n);
         }
-        pass.relax::<MAX>(u);
+        pass.relax::<MAX>(u, t);
     }
     progress(n, n);
     finite
