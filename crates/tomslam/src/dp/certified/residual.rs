@@ -43,6 +43,19 @@ impl Ranges {
     }
 }
 
+/// The larger of two values that are never NaN (values are finite or `+∞`): a single
+/// comparison, where `f64::max` also has to handle NaN.
+#[inline(always)]
+fn max2(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// The smaller of two values that are never NaN (see [`max2`]).
+#[inline(always)]
+fn min2(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
 /// `best[b] = min(best[b], t + comb row[lo(b)..=hi(b)])` over the admissible p nodes.
 #[inline(always)]
 fn fold_action(best: &mut [f64], row: &[f64], r: &Ranges, t: f64, combine: Combine) {
@@ -51,22 +64,22 @@ fn fold_action(best: &mut [f64], row: &[f64], r: &Ranges, t: f64, combine: Combi
         match (combine, r.short) {
             (Combine::Max, true) => {
                 for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
-                    *b = b.min(t + row[lo as usize].max(row[hi as usize]));
+                    *b = min2(*b, t + max2(row[lo as usize], row[hi as usize]));
                 }
             }
             (Combine::Min, true) => {
                 for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
-                    *b = b.min(t + row[lo as usize].min(row[hi as usize]));
+                    *b = min2(*b, t + min2(row[lo as usize], row[hi as usize]));
                 }
             }
             _ => {
                 for (b, &(lo, hi)) in best.iter_mut().zip(ends) {
                     let vals = row[lo as usize..=hi as usize].iter().copied();
                     let s = match combine {
-                        Combine::Max => vals.fold(f64::NEG_INFINITY, f64::max),
-                        Combine::Min => vals.fold(f64::INFINITY, f64::min),
+                        Combine::Max => vals.fold(f64::NEG_INFINITY, max2),
+                        Combine::Min => vals.fold(f64::INFINITY, min2),
                     };
-                    *b = b.min(t + s);
+                    *b = min2(*b, t + s);
                 }
             }
         }
