@@ -4,9 +4,10 @@
 //! cores) and reports its progress through an atomic, which this thread forwards once the upper
 //! pass is done, so `progress` still sees the upper pass, then the lower. The residual checks
 //! are split by heading: the second thread checks the lower pass on one heading, this thread
-//! the upper pass on one heading and the lower on the other, and a third thread, started when
-//! the upper pass is done, the upper pass on the other heading. Each pass is sequential, so the
-//! result does not depend on the thread count.
+//! the upper pass on one heading, a third thread, started when the upper pass is done, the
+//! upper pass on the other heading, and the lower pass's other heading goes to whichever of
+//! the first two is free first. Each pass is sequential, so the result does not depend on the
+//! thread count.
 
 use super::graph::{Edges, build_edges, lower_from_raw_upper, raw_upper_images, widen_upper};
 use super::label_setting::{Combine, Settled, label_setting, settle, to_public};
@@ -15,7 +16,7 @@ use crate::dp::SolverReport;
 use crate::dp::grid::Grid;
 use crate::dp::{DpError, Problem};
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Below this many nodes the passes run one after the other: starting a thread costs about as
 /// much as solving a grid this small.
@@ -83,6 +84,10 @@ fn run_parallel(
     let lower_settled = AtomicUsize::new(0);
     let lower_pass: OnceLock<(Vec<Edges>, Settled)> = OnceLock::new();
     let upper_pass: OnceLock<(Vec<Edges>, Settled)> = OnceLock::new();
+    // The lower residual's second heading goes to whichever thread is free first: the second
+    // thread after its first heading, or this one after the upper pass's share.
+    let lower_second_half = AtomicBool::new(false);
+    let lower_r1: OnceLock<f64> = OnceLock::new();
     let main_thread = std::thread::current();
     let passes = std::thread::scope(|scope| {
         let second = scope.spawn(|| {
@@ -95,20 +100,24 @@ fn run_parallel(
             let (lo_edges, s) = lower_pass.get_or_init(|| (lo_edges, s));
             main_thread.unpark();
             let r = bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 0..1);
+            if !lower_second_half.swap(true, Ordering::AcqRel) {
+                let r1 = bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 1..2);
+                lower_r1.get_or_init(|| r1);
+            }
             (r, to_public(&s.value, n_p, n_d))
         });
         let upper_edges = build_edges(problem, grid, true, up_images);
         let up = settle(n_p, n_d, &upper_edges, Combine::Max, progress);
         let (upper_edges, up) = upper_pass.get_or_init(|| (upper_edges, up));
-        // The upper residual's second heading on a third thread: the two cores share three
-        // residual halves and the layout changes, whichever pass finished first.
-        let third =
-            scope.spawn(|| bellman_residual(n_p, n_d, upper_edges, Combine::Max, &up.value, 1..2));
+        // The upper residual's second heading and the policy's layout change on a third
+        // thread: the two cores share the residual halves and the layout changes, whichever
+        // pass finished first.
+        let third = scope.spawn(|| {
+            let r = bellman_residual(n_p, n_d, upper_edges, Combine::Max, &up.value, 1..2);
+            (r, to_public(&up.policy, n_p, n_d))
+        });
         let u0 = bellman_residual(n_p, n_d, upper_edges, Combine::Max, &up.value, 0..1);
-        let (upper, policy) = (
-            to_public(&up.value, n_p, n_d),
-            to_public(&up.policy, n_p, n_d),
-        );
+        let upper = to_public(&up.value, n_p, n_d);
         let n = 2 * n_p * n_d;
         let mut seen = 0;
         let (lo_edges, s) = loop {
@@ -123,9 +132,14 @@ fn run_parallel(
             std::thread::park_timeout(std::time::Duration::from_millis(10));
         };
         progress(n, n);
-        let r1 = bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 1..2);
+        if !lower_second_half.swap(true, Ordering::AcqRel) {
+            let r1 = bellman_residual(n_p, n_d, lo_edges, Combine::Min, &s.value, 1..2);
+            lower_r1.get_or_init(|| r1);
+        }
         let (r0, lower) = second.join().map_err(|_| DpError::SolverThread)?;
-        let u1 = third.join().map_err(|_| DpError::SolverThread)?;
+        let (u1, policy) = third.join().map_err(|_| DpError::SolverThread)?;
+        // Set by whichever thread took the half; both have finished.
+        let r1 = lower_r1.get().copied().ok_or(DpError::SolverThread)?;
         Ok::<_, DpError>((
             upper,
             policy,
