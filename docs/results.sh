@@ -218,6 +218,21 @@ if want turn-back-planner; then
   } >"$out/turn-back-planner.md"
 fi
 
+if want planner-paper; then
+  run planner-paper sweep "$spec/planner_paper.toml" --out planner-paper
+  {
+    stamp "The planner where turning back is necessary" \
+      "tomslam sweep crates/tomslam/sweeps/planner_paper.toml" "${took[planner-paper]}"
+    echo "The receding-horizon planner in its turn-back regime (the sampled search's excursion"
+    echo "rule, every drive and turn back chosen in sampled SLAM futures), the turn-back planner"
+    echo "with and without the fast finish on the rule \`tomslam reproduce\` picks on its training"
+    echo "seeds, that rule alone, the best hysteresis within δ and \`hysteresis:0.05,0.0135,0.003\`,"
+    echo "on \`paper\` seeds 1–20. The sweep's \`summary.md\`:"
+    echo
+    body "$work/planner-paper/summary.md" planner-paper
+  } >"$out/planner-paper.md"
+fi
+
 if want sweep-example; then
   run sweep-example sweep "$spec/example.toml" --out sweep-example
   {
@@ -303,7 +318,7 @@ if want speed; then
     echo "| command | wall time on this machine (s) |"
     echo "|---|---|"
     for name in reproduce-paper reproduce-corridor consistency robustness collections hysteresis \
-      variants turn-back turn-back-planner sweep-example plan plan-paper solve-paper; do
+      variants turn-back turn-back-planner planner-paper sweep-example plan plan-paper solve-paper; do
       [[ -n "${took[$name]:-}" ]] && echo "| \`$name\` | ${took[$name]} |"
     done
   } >"$out/speed.md"

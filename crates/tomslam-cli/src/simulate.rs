@@ -24,7 +24,11 @@ pub struct SimulateArgs {
     /// ground and REVISIT on ground already driven, turn back when the predicted next p passes
     /// δ − MARGIN, back up with BACK until p ≤ LOWER·δ; e.g. `excursion:fwd5,fwd15,back10,0.5`),
     /// or `turn-back:PARTICLES:EXCURSION` (that rule with every turn back chosen by rollouts
-    /// in PARTICLES sampled SLAM futures; e.g. `turn-back:16:excursion:fwd5,fwd15,back10,0.5`).
+    /// in PARTICLES sampled SLAM futures; e.g. `turn-back:16:excursion:fwd5,fwd15,back10,0.5`;
+    /// `turn-back-finish:PARTICLES:EXCURSION` also drives the fastest forward action that every
+    /// sampled future shows finishing within δ − MARGIN). Where turning back is necessary
+    /// (`paper`), `planner` runs the turn-back planner with that finish on the excursion rule
+    /// its sampled search picks.
     #[arg(long, default_value = "hysteresis")]
     pub controller: String,
     /// Use a `law:` table even if it does not fit the scenario (solved for another δ or d0,

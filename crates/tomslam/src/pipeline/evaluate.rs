@@ -523,10 +523,19 @@ pub fn planner_entry(scenario: &Scenario, config: &ReproduceConfig) -> Candidate
     let t = timing.clone();
     Ok(ControllerEntry {
         key,
-        description: format!(
-            "receding-horizon planner on the filter's covariance (margin {}, prior map)",
-            config.planner_margin
-        ),
+        description: if crate::plan::sampled::turning_back_needed(scenario, config.planner_margin)
+            .unwrap_or(false)
+        {
+            format!(
+                "receding-horizon planner, turn-back regime (margin {}): the sampled search's excursion rule, every drive and turn back chosen in sampled SLAM futures",
+                config.planner_margin
+            )
+        } else {
+            format!(
+                "receding-horizon planner on the filter's covariance (margin {}, prior map)",
+                config.planner_margin
+            )
+        },
         recoveries: Some(p.fallbacks()),
         timing: Some(timing),
         make: Box::new(move || Box::new(Timed::new(p.clone(), t.clone()))),

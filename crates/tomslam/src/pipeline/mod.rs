@@ -476,20 +476,16 @@ fn insert_regime_entry(
 
 /// Why the receding-horizon planner's closed loop is not worth running, if it is not: where
 /// the search found no plan from the start, the planner would begin every run with its
-/// fallback and give up after `max_fallback_streak` decisions, each a whole failed search (on
-/// `paper`, whose viewpoint gate makes every fast way turn back: 20 minutes of search on two
-/// cores for 20 runs).
+/// fallback and give up after `max_fallback_streak` decisions, each a whole failed search.
 ///
 /// Where turning back is necessary the plan stage plans with the sampled search
-/// ([`crate::plan::sampled`]); the receding-horizon planner's best-first search finds no plan
-/// there either, and its closed loop is left out with that reason.
+/// ([`crate::plan::sampled`]) and the planner runs in its turn-back regime (see
+/// [`crate::plan::Planner`]): it is skipped only if the sampled search found no plan either.
 pub fn planner_skip_reason(plan: &OpenLoopPlan) -> Option<String> {
     if plan.outcome == crate::plan::PlanOutcome::SAMPLED {
-        return Some(format!(
-            "turning back is necessary (the slowest forward action driven all the way is predicted to pass δ − margin), where the planner's best-first search finds no plan; the sampled search's open-loop plan takes {}, and the closed-loop planner there is the turn-back planner",
-            plan.time_s
-                .map_or_else(|| "no plan".to_owned(), |t| format!("{t:.0} s"))
-        ));
+        return plan.time_s.is_none().then(|| {
+            "turning back is necessary (the slowest forward action driven all the way is predicted to pass δ − margin), and the sampled search found no excursion rule that reaches within δ on every sampled future, so the planner has no rule to plan on".to_owned()
+        });
     }
     plan.time_s.is_none().then(|| {
         format!(

@@ -1,12 +1,18 @@
 //! The receding-horizon controller: replan from the filter at every decision step.
 
 use super::predict::{PlanState, PriorMap};
-use super::search::{PlanOptions, PlanOutcome, plan};
+use super::sampled::{sampled_rule, turning_back_needed};
+use super::search::{PlanOptions, PlanOutcome, SearchMode, plan};
+use super::turn_back::TurnBackPlanner;
 use crate::control::{ControlError, Controller, DecisionContext};
 use crate::scenario::Scenario;
 use serde::Serialize;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// Sampled futures of the sampled search with which a [`Planner`] picks its excursion rule in
+/// the turn-back regime.
+pub const TURN_BACK_SEARCH_PARTICLES: usize = super::sampled::DEFAULT_PARTICLES;
 
 /// Planning statistics of a [`Planner`], shared by its clones. Deterministic (no wall-clock
 /// time: a caller that wants planning time measures around the mission).
@@ -24,6 +30,9 @@ pub struct PlannerStats {
     pub heuristic: usize,
     /// Decision steps answered by the fallback (no plan was found).
     pub fallbacks: usize,
+    /// Decision steps answered in the turn-back regime by the turn-back planner on the
+    /// sampled search's rule (see [`Planner`]); not counted in the search outcomes above.
+    pub turn_back: usize,
     /// Labels expanded over all decisions.
     pub expanded_total: usize,
     /// Largest number of labels expanded at one decision.
@@ -44,10 +53,29 @@ pub struct PlannerStats {
 /// counts the step in [`Planner::fallbacks`]. It stops the run after
 /// [`PlanOptions::max_fallback_streak`] decisions in a row without a plan, and rather than
 /// rotate on the spot more than [`PlanOptions::max_rotation_streak`] times in a row.
+///
+/// *The turn-back regime.* Where turning back is necessary ([`turning_back_needed`] with the
+/// planner's margin: the slowest forward action driven all the way is predicted to pass
+/// `δ − margin`) the best-first search finds no plan of 60–150 decisions, so with the default
+/// [`SearchMode::Exact`] the planner plans over excursions instead. At its first decision
+/// (once for a planner and its clones) it runs the sampled search
+/// ([`super::sampled`], [`TURN_BACK_SEARCH_PARTICLES`] sampled futures) for the fastest
+/// excursion rule that reaches within `δ` on every one; then at every decision it answers as
+/// the turn-back planner on that rule with the fast finish
+/// ([`TurnBackPlanner::with_finish`], [`super::turn_back::DEFAULT_PARTICLES`] sampled
+/// futures): at each drive the fastest forward action that every sampled future shows
+/// finishing within `δ − margin`, at each turn back the excursion that rollouts in sampled
+/// futures show fastest, else the rule's own action. Those decisions are counted in
+/// [`PlannerStats::turn_back`]. Where no rule reaches on the sampled futures, the planner
+/// searches as elsewhere (and falls back as above).
 #[derive(Clone)]
 pub struct Planner {
     scenario: Arc<Scenario>,
     options: PlanOptions,
+    /// The turn-back regime's planner (`None`: not that regime), decided once and shared.
+    regime: Arc<OnceLock<Option<TurnBackPlanner>>>,
+    /// This run's copy of the turn-back regime's planner.
+    turn_back: Option<TurnBackPlanner>,
     remaining: Vec<usize>,
     /// Decisions in a row, in this run, answered by the fallback.
     streak: usize,
@@ -69,7 +97,44 @@ impl Planner {
             spin: 0,
             fallbacks: Default::default(),
             stats: Default::default(),
+            regime: Default::default(),
+            turn_back: None,
         })
+    }
+
+    /// The turn-back regime's planner for this planner (see [`Planner`]), decided at the
+    /// decision `ctx` the first time it is asked: `None` outside the regime (or with a search
+    /// mode other than [`SearchMode::Exact`]), and where the sampled search finds no rule.
+    fn regime(&self, ctx: &DecisionContext<'_>) -> Option<&TurnBackPlanner> {
+        self.regime
+            .get_or_init(|| {
+                let s = &*self.scenario;
+                if self.options.mode != SearchMode::Exact
+                    || !turning_back_needed(s, self.options.margin).unwrap_or(false)
+                {
+                    return None;
+                }
+                let root = PlanState::at_decision(s, ctx);
+                let rule = sampled_rule(s, &root, self.options.margin, TURN_BACK_SEARCH_PARTICLES)?;
+                TurnBackPlanner::new(
+                    self.scenario.clone(),
+                    rule,
+                    super::turn_back::DEFAULT_PARTICLES,
+                )
+                .ok()
+                .map(|t| t.with_finish(true))
+            })
+            .as_ref()
+    }
+
+    /// The excursion rule the planner plans on in the turn-back regime, once decided (its
+    /// spec, e.g. `excursion:fwd5,fwd5,back15,0.5,0.0005`); `None` before the first decision
+    /// and outside the regime.
+    pub fn turn_back_rule(&self) -> Option<String> {
+        self.regime
+            .get()
+            .and_then(Option::as_ref)
+            .map(|t| t.base().setting().to_string())
     }
 
     /// The options.
@@ -145,6 +210,17 @@ impl Controller for Planner {
     }
 
     fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        if self.turn_back.is_none() {
+            self.turn_back = self.regime(ctx).cloned();
+        }
+        if let Some(t) = self.turn_back.as_mut() {
+            let a = t.choose(ctx)?;
+            let mut s = self.stats.lock().unwrap_or_else(|e| e.into_inner());
+            s.decisions += 1;
+            s.turn_back += 1;
+            drop(s);
+            return self.check_spin(ctx, a);
+        }
         let root = PlanState::at_decision(&self.scenario, ctx);
         let warm = std::mem::take(&mut self.remaining);
         let mut options = self.options.clone();
@@ -203,5 +279,6 @@ impl Controller for Planner {
         self.remaining.clear();
         self.streak = 0;
         self.spin = 0;
+        self.turn_back = None;
     }
 }

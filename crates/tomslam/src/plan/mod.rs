@@ -127,8 +127,9 @@
 //! the same excursion lowers it by 7–38 % (`tests/it/plan_revisits.rs`). Turning back
 //! whenever the next `fwd5` would pass 0.013–0.015, and backing up 2 to 40 steps of `back5`
 //! or `back15` each time, still ends 0.5–3.5 m short of the destination after 40 turn-backs.
-//! So the search on `paper` ends at its budget without a plan, and the reproduction leaves
-//! the closed loop out (`pipeline::planner_skip_reason`).
+//! So the best-first search on `paper` ends at its budget without a plan; there the planner
+//! runs in its turn-back regime instead ([`Planner`]: the turn-back planner with the fast
+//! finish on the sampled search's excursion rule).
 //!
 //! In SLAM the same excursion lowers `p` at the destination by about 11 % with the standard
 //! filter and with the ideal EKF (Jacobians at the true state, [`crate::ekf::Jacobians::Ideal`]),

@@ -179,41 +179,8 @@ pub(super) fn plan_sampled(
     particles_n: usize,
     lower_bound_s: f64,
 ) -> PlanReport {
-    let runs: Vec<RunOptions> = (0..particles_n as u64)
-        .map(|k| RunOptions {
-            seed: particle_seed(k),
-            record_scans: false,
-            ..RunOptions::default()
-        })
-        .collect();
-    let shared = Arc::new(s.clone());
-    let rules: Vec<Excursion> = grid(&s.actions)
-        .into_iter()
-        .filter_map(|r| {
-            let setting = ExcursionSetting {
-                margin: options.margin,
-                ..r
-            };
-            Excursion::new(shared.clone(), setting).ok()
-        })
-        .collect();
-    // In grid order, each rule bounded by the best so far: the first fastest wins, and a
-    // rule still short of the destination when the best has arrived is dropped.
-    let mut found: Option<(usize, Lockstep)> = None;
-    if let Ok(start) = particles(s, root, &runs) {
-        for (i, r) in rules.iter().enumerate() {
-            let bound = found
-                .as_ref()
-                .and_then(|(_, l)| l.states.last())
-                .map_or(u64::MAX, |st| st.3);
-            if let Some(l) = lockstep(s, r, &start, bound)
-                && l.states.last().is_some_and(|st| st.3 < bound)
-            {
-                found = Some((i, l));
-            }
-        }
-    }
-    let rule = found.as_ref().map(|(i, _)| rules[*i].setting().to_string());
+    let found = best_rule(s, root, options.margin, particles_n);
+    let rule = found.as_ref().map(|(r, _)| r.setting().to_string());
     let plan = found.map(|(_, l)| plan_of(s, root.tick, &l.actions, &l.states));
     let gap_s = plan.as_ref().map(|p| p.duration_s - lower_bound_s);
     PlanReport {
@@ -229,6 +196,60 @@ pub(super) fn plan_sampled(
         counters: super::SearchCounters::default(),
         options: options.clone(),
     }
+}
+
+/// The sampled search's choice from `root` (see the module doc): the fastest excursion rule of
+/// the grid, with `margin`, with which every one of `particles_n` sampled futures reaches
+/// within `δ`, and its plan in lockstep; `None` if no rule does.
+fn best_rule(
+    s: &Scenario,
+    root: &PlanState,
+    margin: f64,
+    particles_n: usize,
+) -> Option<(Excursion, Lockstep)> {
+    let runs: Vec<RunOptions> = (0..particles_n as u64)
+        .map(|k| RunOptions {
+            seed: particle_seed(k),
+            record_scans: false,
+            ..RunOptions::default()
+        })
+        .collect();
+    let shared = Arc::new(s.clone());
+    let rules: Vec<Excursion> = grid(&s.actions)
+        .into_iter()
+        .filter_map(|r| {
+            let setting = ExcursionSetting { margin, ..r };
+            Excursion::new(shared.clone(), setting).ok()
+        })
+        .collect();
+    // In grid order, each rule bounded by the best so far: the first fastest wins, and a
+    // rule still short of the destination when the best has arrived is dropped.
+    let start = particles(s, root, &runs).ok()?;
+    let mut found: Option<(usize, Lockstep)> = None;
+    for (i, r) in rules.iter().enumerate() {
+        let bound = found
+            .as_ref()
+            .and_then(|(_, l)| l.states.last())
+            .map_or(u64::MAX, |st| st.3);
+        if let Some(l) = lockstep(s, r, &start, bound)
+            && l.states.last().is_some_and(|st| st.3 < bound)
+        {
+            found = Some((i, l));
+        }
+    }
+    found.map(|(i, l)| (rules[i].clone(), l))
+}
+
+/// The excursion rule the sampled search picks from `root` with `margin` on `particles_n`
+/// sampled futures ([`SearchMode::Sampled`](super::SearchMode::Sampled)), without its plan;
+/// `None` if no rule of the grid reaches within `δ` on every particle.
+pub fn sampled_rule(
+    s: &Scenario,
+    root: &PlanState,
+    margin: f64,
+    particles_n: usize,
+) -> Option<Excursion> {
+    best_rule(s, root, margin, particles_n).map(|(r, _)| r)
 }
 
 /// Whether turning back is necessary by the prediction: the slowest forward action, driven

@@ -148,7 +148,7 @@ fn a_scenario_without_the_heuristics_speed_skips_it_with_a_reason() {
 }
 
 /// Without a plan from the start the planner's closed loop is skipped, and the reason names
-/// the search's outcome and bound; with one it runs.
+/// the search's outcome and bound; with one (a sampled one included) it runs.
 #[test]
 fn the_planner_is_skipped_only_without_a_plan_from_the_start() {
     use tomslam::pipeline::{OpenLoopPlan, planner_skip_reason};
@@ -173,12 +173,15 @@ fn the_planner_is_skipped_only_without_a_plan_from_the_start() {
     plan.time_s = Some(210.0);
     plan.gap_s = Some(15.0);
     assert_eq!(planner_skip_reason(&plan), None);
-    // A sampled plan (turning back necessary): the best-first planner's closed loop is left out.
+    // A sampled plan (turning back necessary): the planner runs in its turn-back regime,
+    // and is left out only where the sampled search found no rule either.
     plan.outcome = "sampled".to_owned();
     plan.time_s = Some(1533.0);
+    assert_eq!(planner_skip_reason(&plan), None);
+    plan.time_s = None;
     let reason = planner_skip_reason(&plan).unwrap();
     assert!(
-        reason.contains("turning back is necessary") && reason.contains("1533 s"),
+        reason.contains("turning back is necessary") && reason.contains("no excursion rule"),
         "{reason}"
     );
 }

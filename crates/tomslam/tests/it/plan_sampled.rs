@@ -236,3 +236,63 @@ fn the_sampled_search_and_its_bound_against_brute_force_on_short_instances() {
     );
     assert!(planned, "the sampled search planned on no instance");
 }
+
+/// Where turning back is necessary (`paper`) the receding-horizon planner runs in its
+/// turn-back regime: it picks an excursion rule with the sampled search and answers every
+/// decision as the turn-back planner with the fast finish, reaching within δ with no fallback;
+/// on `corridor` it stays in the best-first search.
+#[test]
+fn the_planner_runs_its_turn_back_regime_on_paper_only() {
+    use std::sync::Arc;
+    use tomslam::control::Controller;
+    use tomslam::mission::run_mission;
+    use tomslam::plan::Planner;
+    let s = Arc::new(Scenario::paper());
+    let options = PlanOptions {
+        prior_map: PriorMap::Scenario,
+        ..PlanOptions::default()
+    };
+    let planner = Planner::new(s.clone(), options.clone()).unwrap();
+    assert_eq!(
+        planner.turn_back_rule(),
+        None,
+        "decided before the first decision"
+    );
+    let mut run = planner.clone();
+    let opts = RunOptions {
+        seed: 1,
+        record_scans: false,
+        ..RunOptions::default()
+    };
+    let log = run_mission(&s, &mut run, &opts).unwrap();
+    assert!(log.summary.reached, "{:?}", log.summary);
+    assert_eq!(log.summary.steps_over_delta, 0, "{:?}", log.summary);
+    let rule = planner
+        .turn_back_rule()
+        .expect("a rule shared by the clones");
+    assert!(rule.starts_with("excursion:"), "{rule}");
+    let stats = planner.stats();
+    assert!(stats.decisions >= 20, "{stats:?}");
+    assert_eq!(stats.turn_back, stats.decisions, "{stats:?}");
+    assert_eq!(stats.fallbacks, 0, "{stats:?}");
+    assert!(run.name().starts_with("planner:"));
+
+    let c = Arc::new(Scenario::corridor());
+    let mut forward = Planner::new(c.clone(), options).unwrap();
+    let root = PlanState::start(&c).unwrap();
+    let ctx = tomslam::control::DecisionContext {
+        step: 0,
+        time_s: 0.0,
+        p: root.p(&c),
+        d_m: root.d_m,
+        heading: root.heading,
+        delta: c.task.delta,
+        actions: &c.actions,
+        filter: &root.filter,
+        gate: &root.gate,
+    };
+    let a = forward.choose(&ctx).unwrap();
+    assert!(c.actions[a].allowed(Heading::TowardGoal));
+    assert_eq!(forward.turn_back_rule(), None);
+    assert_eq!(forward.stats().turn_back, 0);
+}
