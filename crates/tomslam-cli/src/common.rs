@@ -1,20 +1,19 @@
 //! Pieces shared by the subcommands: scenario loading, controller specs, output folders and
 //! progress bars.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use tomslam::control::Controller;
-use tomslam::controllers::ControllerSpec;
+use tomslam::controllers::{ControllerSpec, SpecError};
 use tomslam::progress::Progress;
-use tomslam::scenario::Scenario;
+use tomslam::scenario::{Scenario, ScenarioConfig, ScenarioSource};
 
-/// The name of an embedded scenario if `path` is one (a bare name such as `paper`, without a
-/// folder or an extension; `./paper` is a file).
-fn embedded_name(path: &Path) -> Option<&str> {
-    let s = path.to_str()?;
-    (!s.contains(['/', '\\', '.'])).then_some(s)
+/// Where `--scenario NAME|FILE` (or the embedded scenario `default`) comes from (see
+/// [`ScenarioSource`]).
+fn source<'a>(path: Option<&'a Path>, default: &'a str) -> ScenarioSource<'a> {
+    path.map_or(ScenarioSource::Embedded(default), ScenarioSource::of)
 }
 
 /// Loads `--scenario NAME|FILE` (an embedded scenario by name, see `tomslam scenario show`,
@@ -25,41 +24,17 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
 
 /// Loads `--scenario NAME|FILE`, or the embedded scenario `default` when none is given.
 pub fn load_scenario_or(path: Option<&Path>, default: &str) -> Result<Scenario> {
-    load_scenario_config_or(path, default)?
-        .validate()
-        .with_context(|| {
-            format!(
-                "scenario {}",
-                path.map_or_else(|| default.to_owned(), |p| p.display().to_string())
-            )
-        })
+    let source = source(path, default);
+    source.load().with_context(|| format!("scenario {source}"))
 }
 
 /// The parsed (not yet validated) config of `--scenario NAME|FILE`, or of the embedded
 /// scenario `default`.
-pub fn load_scenario_config_or(
-    path: Option<&Path>,
-    default: &str,
-) -> Result<tomslam::scenario::ScenarioConfig> {
-    use tomslam::scenario::{EMBEDDED, ScenarioConfig};
-    let what = path.map_or_else(|| default.to_owned(), |p| p.display().to_string());
-    let name = path.map_or(Some(default), embedded_name);
-    match name {
-        Some(n) => match ScenarioConfig::embedded(n) {
-            Some(c) => Ok(c.with_context(|| format!("embedded scenario {n}"))?),
-            None => {
-                let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
-                bail!(
-                    "scenario {what}: no embedded scenario of that name (embedded: {}); give a TOML file path, e.g. ./{n}.toml",
-                    names.join(", ")
-                )
-            }
-        },
-        None => {
-            let p = path.unwrap_or(Path::new(default));
-            Ok(ScenarioConfig::from_file(p).with_context(|| format!("scenario {what}"))?)
-        }
-    }
+pub fn load_scenario_config_or(path: Option<&Path>, default: &str) -> Result<ScenarioConfig> {
+    let source = source(path, default);
+    source
+        .load_config()
+        .with_context(|| format!("scenario {source}"))
 }
 
 /// Builds a controller from a spec (see [`tomslam::controllers`]). With `force`, a control
@@ -79,10 +54,21 @@ pub fn controller_prototype(
     scenario: &Scenario,
     force: bool,
 ) -> Result<ControllerSpec> {
-    Ok(ControllerSpec::parse(spec, scenario, force)?)
+    ControllerSpec::parse(spec, scenario, force).map_err(|e| match e {
+        SpecError::LawMismatch { path, error } => anyhow::anyhow!(
+            "control law {path} does not fit the scenario (--force uses it anyway): {error}"
+        ),
+        other => other.into(),
+    })
 }
 
 pub use tomslam::output::{Inputs, OutDir};
+
+/// A library option error shown with the option's flag: the field `w0_quantile` is
+/// `--w0-quantile`.
+pub fn flag(e: tomslam::request::InvalidOption) -> anyhow::Error {
+    anyhow::anyhow!(e.render(&format!("--{}", e.field.replace('_', "-")), " "))
+}
 
 /// Removes the staging files and folders of this process when it is interrupted (SIGINT,
 /// SIGTERM), then exits with 130.
@@ -100,19 +86,13 @@ pub fn out_dir(target: &Path, inputs: &Inputs) -> Result<OutDir> {
     Ok(OutDir::new("--out", target, inputs)?)
 }
 
-/// The law file of a `law:FILE` controller spec (also inside `standing-start:N:`), if any.
-pub fn law_file(spec: &str) -> Option<PathBuf> {
-    let inner = tomslam::controllers::split_standing_start(spec).map_or(spec, |(_, s)| s);
-    inner.strip_prefix("law:").map(PathBuf::from)
-}
-
 /// The inputs of a command reading `--scenario` (if a file, not an embedded name) and the
 /// given other files.
 pub fn inputs<'a>(
     scenario: Option<&'a Path>,
     others: impl IntoIterator<Item = &'a Path>,
 ) -> Inputs {
-    let file = scenario.filter(|p| embedded_name(p).is_none());
+    let file = scenario.and_then(|p| ScenarioSource::of(p).input_file());
     Inputs::new().with(file.into_iter().chain(others))
 }
 

@@ -37,10 +37,10 @@ pub fn run(args: &ConsistencyArgs) -> Result<()> {
         bail!("--runs {}: give between 1 and 100000 runs", args.runs);
     }
     let scenario = load_scenario(args.scenario.as_deref())?;
-    let law = crate::common::law_file(&args.controller);
+    let law = tomslam::controllers::law_file(&args.controller);
     let out = crate::common::out_dir(
         &args.out,
-        &crate::common::inputs(args.scenario.as_deref(), law.as_deref()),
+        &crate::common::inputs(args.scenario.as_deref(), law),
     )?;
     let prototype = controller_prototype(&args.controller, &scenario, false)?;
     let options = NeesOptions {

@@ -81,27 +81,11 @@ impl From<WeightingArg> for Weighting {
 pub fn run(args: &FitArgs) -> Result<()> {
     let base = crate::solve::load_model(&args.base)?;
     let file = tomslam::input::open_bounded(&args.data, tomslam::input::MAX_TABLE_BYTES)?;
+    let options = fit_options(args);
+    tomslam::request::check_fit(&options).map_err(crate::common::flag)?;
     check_outputs(args)?;
     let (rows, format) = read_fit_rows(std::io::BufReader::new(file))
         .with_context(|| format!("{}", args.data.display()))?;
-    let rule = args.w0_quantile.map_or(W0Rule::MaxAbs, W0Rule::Quantile);
-    let options = FitOptions {
-        p_floor: args.p_floor,
-        w0_rule: rule,
-        weighting: args.weighting.into(),
-        floor: if args.continuous_floor {
-            FloorRule::Continuous
-        } else {
-            FloorRule::Paper
-        },
-        bound: if args.forward_proportional_bound {
-            BoundShape::ForwardProportional
-        } else if args.forward_margin {
-            BoundShape::ForwardMargin
-        } else {
-            BoundShape::Constant
-        },
-    };
     let (model, report) = fit_model_with(&base, &rows, &options).with_context(|| {
         format!(
             "fitting {} (rows with p_k below --p-floor {:e} are not fitted)",
@@ -162,20 +146,31 @@ pub fn run(args: &FitArgs) -> Result<()> {
     Ok(())
 }
 
+/// The library's options for these arguments.
+fn fit_options(args: &FitArgs) -> FitOptions {
+    let rule = args.w0_quantile.map_or(W0Rule::MaxAbs, W0Rule::Quantile);
+    FitOptions {
+        p_floor: args.p_floor,
+        w0_rule: rule,
+        weighting: args.weighting.into(),
+        floor: if args.continuous_floor {
+            FloorRule::Continuous
+        } else {
+            FloorRule::Paper
+        },
+        bound: if args.forward_proportional_bound {
+            BoundShape::ForwardProportional
+        } else if args.forward_margin {
+            BoundShape::ForwardMargin
+        } else {
+            BoundShape::Constant
+        },
+    }
+}
+
 /// Checks, before any work, that `--out` and the files written beside it may be written
 /// (see [`tomslam::output`]): none is the data or the base model, a device or a link.
 fn check_outputs(args: &FitArgs) -> Result<()> {
-    anyhow::ensure!(
-        args.p_floor.is_finite() && args.p_floor > 0.0 && args.p_floor <= 1e6,
-        "--p-floor {:e}: give a floor p greater than 0 and at most 1e6 (the range of p)",
-        args.p_floor
-    );
-    if let Some(q) = args.w0_quantile {
-        anyhow::ensure!(
-            (0.0..=1.0).contains(&q),
-            "--w0-quantile {q}: give a quantile between 0 and 1"
-        );
-    }
     let inputs = crate::common::Inputs::new().with([args.data.as_path(), Path::new(&args.base)]);
     for (option, path) in [
         ("--out", args.out.clone()),

@@ -2,14 +2,13 @@
 //! covariance recursion, checked against SLAM runs of the same plan.
 
 use crate::common::{Bar, load_scenario, progress};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use tomslam::plan::sampled::SearchChoice;
 use tomslam::plan::study::{PlanStudy, PlanSummary, study};
 use tomslam::plan::{PlanOptions, PriorMap};
-use tomslam::report::plot::plan::PlanFigure;
-use tomslam::report::{plot, write_atomic};
+use tomslam::request::{PlanRequest, PlanRequestError};
 
 /// Which beacons the prediction may assume.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -71,76 +70,41 @@ pub struct PlanArgs {
     pub out: PathBuf,
 }
 
-/// Largest `--runs`.
-const MAX_RUNS: usize = 10_000;
-/// Largest `--budget` (expansions; the default is 1500).
-const MAX_BUDGET: usize = 100_000;
-
 /// Runs `tomslam plan`.
 pub fn run(args: &PlanArgs) -> Result<()> {
-    anyhow::ensure!(
-        (1..=MAX_RUNS).contains(&args.runs),
-        "--runs {}: give between 1 and {MAX_RUNS} SLAM runs of the plan (its realised p needs at least one)",
-        args.runs
-    );
-    anyhow::ensure!(
-        (1..=MAX_BUDGET).contains(&args.budget),
-        "--budget {}: give between 1 and {MAX_BUDGET} expansions",
-        args.budget
-    );
     let scenario = load_scenario(args.scenario.as_deref())?;
-    anyhow::ensure!(
-        args.margin.is_finite() && (0.0..scenario.task.delta).contains(&args.margin),
-        "--margin {}: give a margin p in [0, δ) with δ = {}",
-        args.margin,
-        scenario.task.delta
-    );
+    let request = PlanRequest {
+        margin: args.margin,
+        map: match args.map {
+            MapArg::Scenario => PriorMap::Scenario,
+            MapArg::Mapped => PriorMap::Mapped,
+        },
+        budget: args.budget,
+        search: match args.search {
+            SearchArg::Auto => SearchChoice::Auto,
+            SearchArg::Exact => SearchChoice::Exact,
+            SearchArg::Sampled => SearchChoice::Sampled,
+        },
+        particles: args.particles,
+        runs: args.runs,
+        seed: args.seed,
+    };
+    let options = request.options(&scenario).map_err(|e| match e {
+        PlanRequestError::Option(e) => crate::common::flag(e),
+        other => other.into(),
+    })?;
     let out = crate::common::out_dir(
         &args.out,
         &crate::common::inputs(args.scenario.as_deref(), []),
     )?;
-    anyhow::ensure!(
-        (1..=tomslam::plan::sampled::MAX_PARTICLES).contains(&args.particles),
-        "--particles {}: give between 1 and {} sampled futures",
-        args.particles,
-        tomslam::plan::sampled::MAX_PARTICLES
-    );
-    let choice = match args.search {
-        SearchArg::Auto => SearchChoice::Auto,
-        SearchArg::Exact => SearchChoice::Exact,
-        SearchArg::Sampled => SearchChoice::Sampled,
-    };
-    let mode = choice
-        .mode(&scenario, args.margin, args.particles)
-        .context("predicting whether turning back is necessary")?;
-    let options = PlanOptions {
-        mode,
-        margin: args.margin,
-        prior_map: match args.map {
-            MapArg::Scenario => PriorMap::Scenario,
-            MapArg::Mapped => PriorMap::Mapped,
-        },
-        max_expansions: args.budget,
-        ..PlanOptions::default()
-    };
     let bar = Bar(progress(args.runs as u64, "SLAM runs"));
     let planned = study(&scenario, options, args.runs, args.seed, &bar);
     bar.0.finish_and_clear();
     let planned = planned?;
-    let dir = out.path().to_path_buf();
-    let csv_path = dir.join("plan.csv");
-    write_atomic(&csv_path, &planned.csv().context("formatting plan.csv")?)?;
-    let mut files = vec![csv_path];
-    let json = planned.summary(&scenario);
-    let json_path = dir.join("plan.json");
-    write_atomic(&json_path, serde_json::to_string_pretty(&json)?.as_bytes())?;
-    files.push(json_path);
-    if let Some(fig) = PlanFigure::of_study(&planned, &scenario) {
-        files.extend(plot::save(&fig, &dir.join("plan"))?);
-    }
+    let files = tomslam::report::plan::write_plan(&planned, &scenario, out.path())?;
     let files: Vec<PathBuf> = files.iter().map(|f| out.final_path(f)).collect();
     out.commit()?;
-    print(&planned, &json)?;
+    print(&planned, &planned.summary(&scenario))?;
     for f in files {
         say!("  wrote {}", f.display());
     }

@@ -6,6 +6,7 @@ use clap::Args;
 use std::path::PathBuf;
 use std::time::Instant;
 use tomslam::pipeline::{ReproduceConfig, ReproduceResults, reproduce};
+use tomslam::request::ReproduceRequest;
 
 /// Options of `tomslam reproduce`.
 #[derive(Args)]
@@ -51,33 +52,16 @@ pub struct ReproduceArgs {
 /// Runs `tomslam reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let scenario = load_scenario_or(args.scenario.as_deref(), "paper")?;
-    let mut config = if args.quick {
-        ReproduceConfig::quick(&scenario, args.seed)
-    } else {
-        ReproduceConfig::full(&scenario, args.seed)
-    };
-    if let Some(n) = args.runs {
-        anyhow::ensure!(
-            (1..=10_000).contains(&n),
-            "--runs {n}: give between 1 and 10000 seeds"
-        );
-        config.runs = n;
+    let config = ReproduceRequest {
+        quick: args.quick,
+        seed: args.seed,
+        runs: args.runs,
+        w0_quantile: args.w0_quantile,
+        bootstrap: args.bootstrap,
+        two_models: !args.no_two_models,
     }
-    if let Some(q) = args.w0_quantile {
-        anyhow::ensure!(
-            (0.0..=1.0).contains(&q),
-            "--w0-quantile {q}: give a quantile between 0 and 1"
-        );
-        config.w0_rule = tomslam::model::fit::W0Rule::Quantile(q);
-    }
-    if let Some(b) = args.bootstrap {
-        anyhow::ensure!(
-            b <= 100_000,
-            "--bootstrap {b}: give at most 100000 replicates"
-        );
-        config.bootstrap = b;
-    }
-    config.two_models = !args.no_two_models;
+    .config(&scenario)
+    .map_err(crate::common::flag)?;
     let out = crate::common::out_dir(
         &args.out,
         &crate::common::inputs(args.scenario.as_deref(), []),

@@ -6,8 +6,8 @@ use crate::common::{Bar, load_scenario_or, progress};
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
-use tomslam::pipeline::ReproduceConfig;
-use tomslam::pipeline::robustness::{RobustnessConfig, robustness};
+use tomslam::pipeline::robustness::robustness;
+use tomslam::request::RobustnessRequest;
 
 /// Options of `tomslam robustness`.
 #[derive(Args)]
@@ -74,78 +74,28 @@ pub struct RobustnessArgs {
     pub out: PathBuf,
 }
 
-fn check_factors(flag: &str, factors: &[f64]) -> Result<()> {
-    anyhow::ensure!(
-        factors.len() <= MAX_FACTORS,
-        "--{flag}: {} factors; give at most {MAX_FACTORS}",
-        factors.len()
-    );
-    for (i, &f) in factors.iter().enumerate() {
-        anyhow::ensure!(
-            f.is_finite() && (0.1..=10.0).contains(&f),
-            "--{flag} {f}: give factors between 0.1 and 10"
-        );
-        anyhow::ensure!(
-            !factors[..i].contains(&f),
-            "--{flag}: the factor {f} is given twice; give each once"
-        );
-    }
-    Ok(())
-}
-
-/// Largest number of factors in each of `--noise`, `--geometry` and `--stretch`.
-const MAX_FACTORS: usize = 20;
-
 /// Runs `tomslam robustness`.
 pub fn run(args: &RobustnessArgs) -> Result<()> {
-    anyhow::ensure!(
-        (1..=10_000).contains(&args.runs),
-        "--runs {}: give between 1 and 10000 seeds",
-        args.runs
-    );
-    if let Some(q) = args.w0_quantile {
-        anyhow::ensure!(
-            (0.0..=1.0).contains(&q),
-            "--w0-quantile {q}: give a quantile between 0 and 1"
-        );
-    }
-    anyhow::ensure!(
-        args.floor_check == 0.0 || (args.floor_check > 0.0 && args.floor_check < 0.015),
-        "--floor-check {}: give a floor p between 0 and 0.015, or 0 to skip the check",
-        args.floor_check
-    );
-    anyhow::ensure!(
-        (1..=100).contains(&args.collections),
-        "--collections {}: give between 1 and 100 collections per point",
-        args.collections
-    );
-    anyhow::ensure!(
-        args.standing_start <= 100,
-        "--standing-start {}: give at most 100 rotations",
-        args.standing_start
-    );
-    check_factors("noise", &args.noise)?;
-    check_factors("geometry", &args.geometry)?;
-    check_factors("stretch", &args.stretch)?;
     let scenario = load_scenario_or(Some(args.scenario.as_path()), "paper")?;
-    let mut reproduce = ReproduceConfig::full(&scenario, args.seed);
-    reproduce.runs = args.runs;
-    reproduce.bootstrap = 0;
-    reproduce.two_models = false;
-    if let Some(q) = args.w0_quantile {
-        reproduce.w0_rule = tomslam::model::fit::W0Rule::Quantile(q);
-    }
-    let config = RobustnessConfig {
-        reproduce,
-        noise_factors: args.noise.clone(),
-        geometry_factors: args.geometry.clone(),
-        stretch_factors: args.stretch.clone(),
-        floor_check: (args.floor_check > 0.0).then_some(args.floor_check),
+    let config = RobustnessRequest {
+        runs: args.runs,
+        seed: args.seed,
+        noise: Some(args.noise.clone()),
+        geometry: Some(args.geometry.clone()),
+        stretch: Some(args.stretch.clone()),
+        w0_quantile: args.w0_quantile,
+        // 0 skips the check.
+        floor_check: (args.floor_check != 0.0).then_some(args.floor_check),
         collections: args.collections,
         hysteresis_sweep: args.hysteresis_sweep,
         planner: args.planner,
         standing_start: args.standing_start,
-    };
+    }
+    .config(&scenario)
+    .map_err(|e| match e.field {
+        "floor_check" => anyhow::anyhow!("{}, or 0 to skip the check", crate::common::flag(e)),
+        _ => crate::common::flag(e),
+    })?;
     let out = crate::common::out_dir(
         &args.out,
         &crate::common::inputs(Some(args.scenario.as_path()), []),

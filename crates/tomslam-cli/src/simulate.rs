@@ -3,9 +3,8 @@
 use crate::common::{controller_from_spec, load_scenario, progress};
 use anyhow::{Context, Result};
 use clap::Args;
-use std::path::{Path, PathBuf};
-use tomslam::mission::{MissionLog, RunOptions, run_mission_with_progress};
-use tomslam::scenario::Scenario;
+use std::path::PathBuf;
+use tomslam::mission::{RunOptions, run_mission_with_progress};
 
 /// Options of `tomslam simulate`.
 #[derive(Args)]
@@ -52,33 +51,12 @@ pub struct SimulateArgs {
     pub bag: Option<PathBuf>,
 }
 
-/// Writes the MCAP recording to `path` through a staging file renamed into place (see
-/// [`tomslam::output`]).
-fn write_mcap_file(path: &Path, scenario: &Scenario, log: &MissionLog) -> Result<()> {
-    tomslam::output::write_file_with(path, |w| {
-        tomslam::report::mcap::write_mcap(w, scenario, log)
-            .map(|_| ())
-            .map_err(std::io::Error::other)
-    })
-    .with_context(|| format!("--mcap {}", path.display()))
-}
-
-/// Writes the ROS 2 bag to `path` through a staging file renamed into place.
-fn write_bag_file(path: &Path, scenario: &Scenario, log: &MissionLog) -> Result<()> {
-    tomslam::output::write_file_with(path, |w| {
-        tomslam::bag::write_bag(w, scenario, log)
-            .map(|_| ())
-            .map_err(std::io::Error::other)
-    })
-    .with_context(|| format!("--bag {}", path.display()))
-}
-
 /// Runs `tomslam simulate`.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let scenario = load_scenario(args.scenario.as_deref())?;
     let mut controller = controller_from_spec(&args.controller, &scenario, args.force)?;
-    let law = crate::common::law_file(&args.controller);
-    let mut inputs = crate::common::inputs(args.scenario.as_deref(), law.as_deref());
+    let law = tomslam::controllers::law_file(&args.controller);
+    let mut inputs = crate::common::inputs(args.scenario.as_deref(), law);
     for (option, path) in [("--mcap", &args.mcap), ("--bag", &args.bag)] {
         if let Some(path) = path {
             tomslam::output::check_file(option, path, &inputs)?;
@@ -90,14 +68,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let log = run_mission_with_progress(
         &scenario,
         controller.as_mut(),
-        &if args.mcap.is_some() || args.bag.is_some() {
-            tomslam::report::mcap::export_options(&scenario, args.seed)
-        } else {
-            RunOptions {
-                seed: args.seed,
-                ..RunOptions::default()
-            }
-        },
+        &RunOptions::simulate(
+            &scenario,
+            args.seed,
+            args.mcap.is_some() || args.bag.is_some(),
+        ),
         &bar,
     )
     .context("mission failed")?;
@@ -107,10 +82,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         .map(|f| out.final_path(f))
         .collect();
     if let Some(path) = &args.mcap {
-        write_mcap_file(path, &scenario, &log)?;
+        tomslam::report::mcap::write_mcap_file(path, &scenario, &log)
+            .with_context(|| format!("--mcap {}", path.display()))?;
     }
     if let Some(path) = &args.bag {
-        write_bag_file(path, &scenario, &log)?;
+        tomslam::bag::write_bag_file(path, &scenario, &log)
+            .with_context(|| format!("--bag {}", path.display()))?;
     }
     out.commit()?;
     let s = &log.summary;

@@ -1,7 +1,7 @@
 //! `tomslam solve`: compute a minimal-time control law (paper Section III) and its figures.
 
 use crate::common::Bar;
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -10,10 +10,8 @@ use tomslam::action::Heading;
 use tomslam::dp::certified::DEFAULT_N_P;
 use tomslam::dp::paper::{BeyondStart, PAPER_ITERATIONS};
 use tomslam::dp::summary::{SolveSettings, SolveSummary, Solver, solve_and_summarise};
-use tomslam::dp::{ControlLaw, Problem, SolveOptions};
+use tomslam::dp::{Problem, SolveOptions};
 use tomslam::model::Model;
-use tomslam::report::plot::heatmap::{law_heatmaps, write_heatmap};
-use tomslam::report::write_atomic;
 
 /// Which solver to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize)]
@@ -90,22 +88,7 @@ pub struct SolveArgs {
 
 /// Loads `paper` or a JSON file.
 pub fn load_model(spec: &str) -> Result<Model> {
-    if spec == "paper" {
-        return Ok(Model::preset("paper")?);
-    }
-    let text = tomslam::input::read_text_bounded(
-        std::path::Path::new(spec),
-        tomslam::input::MAX_DOCUMENT_BYTES,
-    )
-    .context("reading model file")?;
-    Model::from_json(&text).with_context(|| format!("model file {spec}"))
-}
-
-fn heatmaps(law: &ControlLaw, out: &std::path::Path, title: &str) -> Result<()> {
-    let (value, policy) = law_heatmaps(law, title);
-    write_heatmap(&out.join("value"), &value, None)?;
-    write_heatmap(&out.join("policy"), &policy, Some(law.action_names()))?;
-    Ok(())
+    Ok(Model::load(std::path::Path::new(spec))?)
 }
 
 /// A bar for solves large enough to take a while (shown only on a terminal).
@@ -146,6 +129,12 @@ fn with_reach_hint(e: anyhow::Error, problem: &Problem) -> anyhow::Error {
             "no certified law from the start on this grid (a finer grid, --np and --nd, may \
              certify one if the lower bound is close to a feasible time)"
         }
+        Some(
+            tomslam::dp::DpError::GridTooSmall { .. }
+            | tomslam::dp::DpError::GridTooLarge { .. }
+            | tomslam::dp::DpError::TooManyPNodes { .. }
+            | tomslam::dp::DpError::PaperTooLarge { .. },
+        ) => return anyhow::anyhow!("{e} (--np sets n_p, --nd sets n_d)"),
         _ => return e,
     };
     let reach = tomslam::model::reach::describe_reach(
@@ -166,16 +155,11 @@ fn with_reach_hint(e: anyhow::Error, problem: &Problem) -> anyhow::Error {
 
 /// Runs `tomslam solve`.
 pub fn run(args: &SolveArgs) -> Result<()> {
-    // Checked whatever the solver, so that a bad value is never silently ignored.
-    anyhow::ensure!(
-        args.epsilon.is_finite() && args.epsilon > 0.0 && args.epsilon <= 1.0e4,
-        "--epsilon {:e}: give a tolerance in seconds greater than 0 and at most 1e4",
-        args.epsilon
-    );
+    let settings = args.settings();
+    tomslam::request::check_solve(&settings).map_err(crate::common::flag)?;
     let model = load_model(&args.model)?;
     let problem = Problem::from_model(model, args.delta, args.d0, args.p0)?;
     let out = crate::common::out_dir(&args.out, &crate::common::Inputs::new().with([&args.model]))?;
-    let settings = args.settings();
     let n_p = settings.n_p.unwrap_or(DEFAULT_N_P) as u64;
     let bar = match settings.solver {
         Solver::Certified => progress_bar(4 * n_p * 300),
@@ -186,30 +170,9 @@ pub fn run(args: &SolveArgs) -> Result<()> {
     let (law, summary) = solved
         .map_err(anyhow::Error::from)
         .map_err(|e| with_reach_hint(e, &problem))?;
-    write_outputs(args, out.path(), &law, &summary)?;
+    tomslam::report::solve::write_solve(&law, &summary, out.path())?;
     out.commit()?;
     print_summary(args, &summary)
-}
-
-/// `control_law.csv`, `summary.json` and the heatmaps.
-fn write_outputs(
-    args: &SolveArgs,
-    dir: &std::path::Path,
-    law: &ControlLaw,
-    summary: &SolveSummary,
-) -> Result<()> {
-    let mut csv = Vec::new();
-    law.write_csv(&mut csv)?;
-    write_atomic(&dir.join("control_law.csv"), &csv)?;
-    write_atomic(
-        &dir.join("summary.json"),
-        serde_json::to_string_pretty(summary)?.as_bytes(),
-    )?;
-    heatmaps(
-        law,
-        dir,
-        &format!("{:?} solver", args.solver).to_lowercase(),
-    )
 }
 
 fn print_summary(args: &SolveArgs, summary: &SolveSummary) -> Result<()> {

@@ -1,27 +1,11 @@
-//! Tables as Python dicts of NumPy arrays: one entry per CSV column, in the CSV's order, so
-//! that `pandas.DataFrame(table)` gives the command line's file.
+//! Tables as Python dicts of NumPy arrays: one entry per CSV column, in the CSV's order (the
+//! library's [`tomslam::report::table`]), so that `pandas.DataFrame(table)` gives the command
+//! line's file.
 
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-
-/// One column of a table.
-pub enum Column {
-    /// Floating point numbers (`float64`); an empty CSV cell is NaN.
-    F64(Vec<f64>),
-    /// Integers (`int64`).
-    I64(Vec<i64>),
-    /// Text (a NumPy unicode array).
-    Str(Vec<String>),
-}
-
-/// A table: named columns of equal length, in order.
-pub type Table = Vec<(&'static str, Column)>;
-
-/// Converts a count or index to `int64` (they are far below 2^63).
-pub fn int(x: usize) -> i64 {
-    i64::try_from(x).unwrap_or(i64::MAX)
-}
+use tomslam::report::table::{Column, Table};
 
 /// The table as a dict of NumPy arrays.
 pub fn to_dict<'py>(py: Python<'py>, table: Table) -> PyResult<Bound<'py, PyDict>> {

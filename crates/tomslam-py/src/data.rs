@@ -1,15 +1,15 @@
 //! `tomslam.collect`, `tomslam.fit` and `tomslam.Model`: logged transitions and the
 //! error-growth models fitted to them, as `tomslam collect` and `tomslam fit` make them.
 
-use crate::columns::{Column, Table, int, to_dict, to_python};
+use crate::columns::{to_dict, to_python};
 use crate::errors::{Failure, Kind};
 use crate::scenario::scenario_arg;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 use std::path::PathBuf;
-use tomslam::dp::law::heading_str;
 use tomslam::model::fit::{FitOptions, FitReport, W0Rule, fit_model_with, read_fit_rows};
 use tomslam::model::{Model, PMap};
+use tomslam::report::table::{Column, Table};
 
 /// An error-growth model: per action its kinematics, the map `p_{k+1} = f_i(p_k)` (for a
 /// fitted action `p + alpha * p**beta` above a floor) and the model-error bound `w0`.
@@ -33,35 +33,18 @@ impl PyModel {
     }
 }
 
-/// A model argument: a `Model`, the preset name `"paper"`, or a JSON file path.
+/// A model argument: a `Model`, the preset name `"paper"`, or a JSON file path (see
+/// [`Model::load`]).
 pub fn model_arg(obj: &Bound<'_, PyAny>) -> PyResult<Model> {
     if let Ok(m) = obj.cast::<PyModel>() {
         return Ok(m.get().model.clone());
-    }
-    if let Ok(s) = obj.cast::<PyString>()
-        && s.extract::<String>()? == "paper"
-    {
-        return Ok(Model::preset("paper").map_err(Failure::from)?);
     }
     let path: PathBuf = obj.extract().map_err(|_| {
         pyo3::exceptions::PyTypeError::new_err(
             "model: give a tomslam.Model, \"paper\" or a model JSON file path",
         )
     })?;
-    Ok(PyModel::read(&path)?.model)
-}
-
-impl PyModel {
-    fn read(path: &std::path::Path) -> Result<Self, Failure> {
-        let text = tomslam::input::read_text_bounded(path, tomslam::input::MAX_DOCUMENT_BYTES)
-            .map_err(|e| {
-                Failure::new(
-                    Kind::Model,
-                    format!("reading model file {}: {e}", path.display()),
-                )
-            })?;
-        Self::parse(&text).map_err(|f| f.context(&format!("model file {}", path.display())))
-    }
+    Ok(Model::load(&path).map_err(Failure::from)?)
 }
 
 #[pymethods]
@@ -84,7 +67,10 @@ impl PyModel {
     /// Reads a model JSON file.
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<Self> {
-        Ok(Self::read(&path)?)
+        Ok(Self {
+            model: Model::from_file(&path).map_err(Failure::from)?,
+            report: None,
+        })
     }
 
     /// The model as pretty JSON (what `tomslam fit --out model.json` writes).
@@ -242,42 +228,7 @@ fn transitions_dict<'py>(
     py: Python<'py>,
     rows: &[tomslam::collect::Transition],
 ) -> PyResult<Bound<'py, PyDict>> {
-    let f = |g: fn(&tomslam::collect::Transition) -> f64| Column::F64(rows.iter().map(g).collect());
-    let table: Table = vec![
-        (
-            "action",
-            Column::Str(rows.iter().map(|r| r.action.clone()).collect()),
-        ),
-        ("p_k", f(|r| r.p_k)),
-        ("p_k1", f(|r| r.p_k1)),
-        ("d_k", f(|r| r.d_k)),
-        (
-            "heading",
-            Column::Str(
-                rows.iter()
-                    .map(|r| heading_str(r.heading).to_owned())
-                    .collect(),
-            ),
-        ),
-        (
-            "run",
-            Column::I64(rows.iter().map(|r| int(r.run)).collect()),
-        ),
-        (
-            "seed",
-            Column::I64(
-                rows.iter()
-                    .map(|r| i64::try_from(r.seed).unwrap_or(-1))
-                    .collect(),
-            ),
-        ),
-        (
-            "step",
-            Column::I64(rows.iter().map(|r| int(r.step)).collect()),
-        ),
-        ("d_min_m", f(|r| r.d_min_m.unwrap_or(f64::NAN))),
-    ];
-    to_dict(py, table)
+    to_dict(py, tomslam::report::table::transitions(rows))
 }
 
 /// Reads a ROS 2 bag (one MCAP file with CDR messages, uncompressed) as `tomslam collect
@@ -458,6 +409,7 @@ fn fit(
         floor: choice("floor", floor)?,
         bound: choice("bound", bound)?,
     };
+    tomslam::request::check_fit(&options).map_err(Failure::from)?;
     let base = match base {
         Some(b) => model_arg(b)?,
         None => Model::preset("paper").map_err(Failure::from)?,

@@ -128,6 +128,12 @@ impl Failure {
             })
     }
 
+    /// The same failure, with `more` after the message.
+    pub fn append(mut self, more: &str) -> Self {
+        self.message.push_str(more);
+        self
+    }
+
     /// The same failure, with context in front of the message.
     pub fn context(mut self, what: &str) -> Self {
         self.message = format!("{what}: {}", self.message);
@@ -172,14 +178,32 @@ impl From<tomslam::scenario::ScenarioError> for Failure {
 
 impl From<tomslam::controllers::SpecError> for Failure {
     fn from(e: tomslam::controllers::SpecError) -> Self {
-        Failure::new(Kind::Controller, e.to_string())
+        use tomslam::controllers::SpecError;
+        let message = match e {
+            SpecError::LawMismatch { path, error } => format!(
+                "control law {path} does not fit the scenario (force=True uses it anyway): {error}"
+            ),
+            other => other.to_string(),
+        };
+        Failure::new(Kind::Controller, message)
+    }
+}
+
+impl From<tomslam::request::InvalidOption> for Failure {
+    fn from(e: tomslam::request::InvalidOption) -> Self {
+        Failure::other(e.render(e.field, " = ")).with_field(e.field)
     }
 }
 
 impl From<tomslam::model::ModelError> for Failure {
     fn from(e: tomslam::model::ModelError) -> Self {
+        use tomslam::model::ModelError as M;
         let field = match &e {
-            tomslam::model::ModelError::BadValue { field, .. } => Some((*field).to_owned()),
+            M::BadValue { field, .. } => Some((*field).to_owned()),
+            M::File { error, .. } => match error.as_ref() {
+                M::BadValue { field, .. } => Some((*field).to_owned()),
+                _ => None,
+            },
             _ => None,
         };
         Failure {

@@ -1,7 +1,7 @@
 //! `tomslam.solve` and `tomslam.ControlLaw`: the minimal-time DP of Section III, as
 //! `tomslam solve` runs it.
 
-use crate::columns::{Column, Table, to_dict, to_python};
+use crate::columns::{to_dict, to_python};
 use crate::data::model_arg;
 use crate::errors::{Failure, Kind};
 use numpy::IntoPyArray;
@@ -117,7 +117,7 @@ impl PyControlLaw {
         self.grids(py, |h, i, j| {
             self.law
                 .node_action(h, i, j)
-                .map_or(-1_i64, crate::columns::int)
+                .map_or(-1_i64, tomslam::report::table::int)
         })
     }
 
@@ -125,31 +125,7 @@ impl PyControlLaw {
     /// none), value.
     #[getter]
     fn table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let names = self.law.action_names();
-        let (mut hs, mut ps, mut ds, mut acts, mut vals) = (vec![], vec![], vec![], vec![], vec![]);
-        for h in Heading::ALL {
-            for (i, p) in self.law.p_nodes(h).iter().enumerate() {
-                for (j, d) in self.law.d_nodes().iter().enumerate() {
-                    hs.push(heading_str(h).to_owned());
-                    ps.push(*p);
-                    ds.push(*d);
-                    acts.push(
-                        self.law
-                            .node_action(h, i, j)
-                            .map_or_else(String::new, |a| names[a].clone()),
-                    );
-                    vals.push(self.law.node_value(h, i, j));
-                }
-            }
-        }
-        let table: Table = vec![
-            ("heading", Column::Str(hs)),
-            ("p", Column::F64(ps)),
-            ("d", Column::F64(ds)),
-            ("action", Column::Str(acts)),
-            ("value", Column::F64(vals)),
-        ];
-        to_dict(py, table)
+        to_dict(py, tomslam::report::table::control_law(&self.law))
     }
 
     /// The solve's summary, as `summary.json` of `tomslam solve` (certified bracket or the
@@ -178,26 +154,13 @@ impl PyControlLaw {
     /// Writes the folder `tomslam solve --out DIR` writes: `control_law.csv`,
     /// `summary.json`, `value.{png,svg}` and `policy.{png,svg}`. Returns the files.
     fn save(&self, py: Python<'_>, out: PathBuf) -> PyResult<Vec<PathBuf>> {
-        let title = format!("{} solver", self.summary.solver);
         Ok(crate::detached(py, || {
             crate::outdir::write_folder("out =", &out, &tomslam::output::Inputs::new(), |dir| {
-                use tomslam::report::plot::heatmap::{law_heatmaps, write_heatmap};
-                use tomslam::report::write_atomic;
-                let csv = dir.join("control_law.csv");
-                write_atomic(&csv, &self.csv_bytes()?)?;
-                let summary = dir.join("summary.json");
-                let json = serde_json::to_string_pretty(&self.summary)
-                    .map_err(|e| Failure::other(e.to_string()))?;
-                write_atomic(&summary, json.as_bytes())?;
-                let (value, policy) = law_heatmaps(&self.law, &title);
-                write_heatmap(&dir.join("value"), &value, None)?;
-                write_heatmap(&dir.join("policy"), &policy, Some(self.law.action_names()))?;
-                let mut files = vec![csv, summary];
-                for stem in ["value", "policy"] {
-                    files.push(dir.join(format!("{stem}.png")));
-                    files.push(dir.join(format!("{stem}.svg")));
-                }
-                Ok(files)
+                Ok(tomslam::report::solve::write_solve(
+                    &self.law,
+                    &self.summary,
+                    dir,
+                )?)
             })
         })?)
     }
@@ -262,7 +225,7 @@ fn solve(
     let (model_label, model) = match model.filter(|m| !m.is_none()) {
         None => (
             "paper".to_owned(),
-            tomslam::model::Model::preset("paper").map_err(Failure::from)?,
+            tomslam::model::Model::load(std::path::Path::new("paper")).map_err(Failure::from)?,
         ),
         Some(m) => (
             match m.cast::<PyString>() {
@@ -281,6 +244,7 @@ fn solve(
         beyond_start,
         exact,
     };
+    tomslam::request::check_solve(&settings).map_err(Failure::from)?;
     let (law, summary) = crate::detached(py, || -> Result<_, Failure> {
         let problem = Problem::from_model(model, delta, d0, p0)?;
         Ok(solve_and_summarise(

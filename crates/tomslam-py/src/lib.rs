@@ -15,7 +15,6 @@ mod columns;
 mod data;
 mod errors;
 mod law;
-mod mcap;
 mod mission;
 mod outdir;
 mod plan;

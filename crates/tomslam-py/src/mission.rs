@@ -1,89 +1,16 @@
 //! `tomslam.simulate`: one closed-loop mission, as `tomslam simulate` runs it.
 
-use crate::columns::{Column, Table, int, to_dict, to_python};
-use crate::errors::{Failure, Kind};
+use crate::columns::{to_dict, to_python};
+use crate::errors::Failure;
 use crate::law::PyControlLaw;
 use crate::scenario::scenario_arg;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::sync::Arc;
-use tomslam::control::LawController;
 use tomslam::controllers::ControllerSpec;
-use tomslam::dp::ControlLaw;
-use tomslam::dp::law::heading_str;
-use tomslam::mission::{MissionLog, RunOptions, ScanRecord, StepRecord, run_mission};
-use tomslam::report::mission::{SCANS_HEADER, STEPS_HEADER};
+use tomslam::mission::{MissionLog, RunOptions, run_mission};
 use tomslam::scenario::Scenario;
-
-/// The six `P_rr` columns, in CSV order, from the records' `pose_cov`.
-fn cov_columns(table: &mut Table, names: &[&'static str], covs: Vec<[f64; 6]>) {
-    for (k, name) in names.iter().enumerate() {
-        table.push((name, Column::F64(covs.iter().map(|c| c[k]).collect())));
-    }
-}
-
-/// `steps.csv` as columns.
-pub fn steps_table(steps: &[StepRecord]) -> Table {
-    let h = &STEPS_HEADER;
-    let f = |g: fn(&StepRecord) -> f64| Column::F64(steps.iter().map(g).collect());
-    let mut t: Table = vec![
-        (
-            h[0],
-            Column::I64(steps.iter().map(|s| int(s.step)).collect()),
-        ),
-        (h[1], f(|s| s.time_s)),
-        (
-            h[2],
-            Column::Str(steps.iter().map(|s| s.action.clone()).collect()),
-        ),
-        (h[3], f(|s| s.d_m)),
-        (h[4], f(|s| s.p)),
-        (
-            h[5],
-            Column::Str(
-                steps
-                    .iter()
-                    .map(|s| heading_str(s.heading).to_owned())
-                    .collect(),
-            ),
-        ),
-        (h[6], f(|s| s.truth.x_m)),
-        (h[7], f(|s| s.truth.y_m)),
-        (h[8], f(|s| s.truth.heading_rad)),
-        (h[9], f(|s| s.estimate.x_m)),
-        (h[10], f(|s| s.estimate.y_m)),
-        (h[11], f(|s| s.estimate.heading_rad)),
-    ];
-    cov_columns(&mut t, &h[12..], steps.iter().map(|s| s.pose_cov).collect());
-    t
-}
-
-/// `scans.csv` as columns (`mean_nis` is NaN where the CSV cell is empty).
-pub fn scans_table(scans: &[ScanRecord]) -> Table {
-    let h = &SCANS_HEADER;
-    let f = |g: fn(&ScanRecord) -> f64| Column::F64(scans.iter().map(g).collect());
-    let mut t: Table = vec![
-        (h[0], f(|s| s.time_s)),
-        (h[1], f(|s| s.truth.x_m)),
-        (h[2], f(|s| s.truth.y_m)),
-        (h[3], f(|s| s.truth.heading_rad)),
-        (h[4], f(|s| s.estimate.x_m)),
-        (h[5], f(|s| s.estimate.y_m)),
-        (h[6], f(|s| s.estimate.heading_rad)),
-    ];
-    cov_columns(
-        &mut t,
-        &h[7..13],
-        scans.iter().map(|s| s.pose_cov).collect(),
-    );
-    t.push((
-        h[13],
-        Column::I64(scans.iter().map(|s| int(s.observed)).collect()),
-    ));
-    t.push((h[14], f(|s| s.mean_nis.unwrap_or(f64::NAN))));
-    t
-}
 
 /// The result of `simulate`: the per-decision-step log, the per-scan log and the summary,
 /// with the same columns and fields as `tomslam simulate`'s `steps.csv`, `scans.csv` and
@@ -163,38 +90,6 @@ pub enum ControllerArg<'py> {
     Law(Bound<'py, PyControlLaw>),
 }
 
-/// The controller of a `ControlLaw` object, as the library builds one for `law:FILE`: checked
-/// against the scenario's actions, delta and d0 unless `force`; recovery backs up fastest
-/// first.
-fn law_controller(
-    law: &Arc<ControlLaw>,
-    scenario: &Scenario,
-    force: bool,
-) -> Result<Box<dyn tomslam::control::Controller>, Failure> {
-    let spec = "ControlLaw";
-    if !force {
-        law.check_against(&scenario.actions, scenario.task.delta, scenario.d0_m())
-            .map_err(|e| {
-                Failure::new(
-                    Kind::Controller,
-                    format!(
-                        "the control law does not fit the scenario (force=True uses it anyway): {e}"
-                    ),
-                )
-            })?;
-    }
-    let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
-    let rank = Arc::new(move |i: usize, _p: f64| -speeds[i]);
-    let c = LawController::new(
-        law.clone(),
-        &scenario.actions,
-        rank,
-        "DP law (tomslam.ControlLaw)",
-    )
-    .map_err(|e| Failure::new(Kind::Controller, format!("{spec}: {e}")))?;
-    Ok(Box::new(c))
-}
-
 /// Runs one closed-loop mission, as `tomslam simulate` does, and returns its logs.
 ///
 /// `scenario`: a `Scenario`, an embedded name, a TOML path, or None for the corridor.
@@ -234,7 +129,7 @@ fn simulate(
         filter_noise_scale,
         filter_sensor_noise_scale,
         truth_noise_scale,
-        ..crate::mcap::run_options(&scenario, seed, mcap.is_some() || bag.is_some())
+        ..RunOptions::simulate(&scenario, seed, mcap.is_some() || bag.is_some())
     };
     for (name, x) in [
         ("filter_noise_scale", filter_noise_scale),
@@ -255,29 +150,35 @@ fn simulate(
     };
     for (option, path) in [("mcap =", &mcap), ("bag =", &bag)] {
         if let Some(path) = path {
-            let law_file = crate::outdir::law_file(&spec);
-            let inputs = crate::outdir::inputs(scenario_file.iter().chain(&law_file));
+            let law_file = tomslam::controllers::law_file(&spec);
+            let inputs =
+                crate::outdir::inputs(scenario_file.as_deref().into_iter().chain(law_file));
             crate::outdir::check_file(option, path, &inputs)?;
         }
     }
     let log = crate::detached(py, || {
         let mut c = match &law {
-            None => ControllerSpec::parse(&spec, &scenario, force)?.make(),
-            Some(law) => law_controller(law, &scenario, force)?,
-        };
+            None => ControllerSpec::parse(&spec, &scenario, force)?,
+            Some(law) => {
+                ControllerSpec::of_law(law.clone(), &scenario, force, "(tomslam.ControlLaw)")?
+            }
+        }
+        .make();
         let log = run_mission(&scenario, c.as_mut(), &options)
             .map_err(|e| Failure::from(e).context("mission failed"))?;
         if let Some(path) = &mcap {
-            crate::mcap::write_file(path, &scenario, &log)?;
+            tomslam::report::mcap::write_mcap_file(path, &scenario, &log)
+                .map_err(|e| Failure::other(format!("mcap = {}: {e}", path.display())))?;
         }
         if let Some(path) = &bag {
-            crate::mcap::write_bag_file(path, &scenario, &log)?;
+            tomslam::bag::write_bag_file(path, &scenario, &log)
+                .map_err(|e| Failure::other(format!("bag = {}: {e}", path.display())))?;
         }
         Ok(log)
     })?;
     Ok(PySimulation {
-        steps: to_dict(py, steps_table(&log.steps))?.unbind(),
-        scans: to_dict(py, scans_table(&log.scans))?.unbind(),
+        steps: to_dict(py, tomslam::report::table::steps(&log.steps))?.unbind(),
+        scans: to_dict(py, tomslam::report::table::scans(&log.scans))?.unbind(),
         summary: to_python(py, &log.summary)?.unbind(),
         scenario,
         log,

@@ -20,22 +20,18 @@ fn failure(option: &str, e: &OutputError) -> Failure {
     }
 }
 
-/// The input file of a scenario argument, if it names one: a path (or a string that is not
-/// an embedded scenario's name) that exists. A `Scenario` object or an embedded name reads
-/// no file.
+/// The input file of a scenario argument, if it names one (see
+/// [`tomslam::scenario::ScenarioSource`]). A `Scenario` object or an embedded name reads no
+/// file.
 pub fn scenario_file(obj: Option<&Bound<'_, PyAny>>) -> Option<PathBuf> {
     let obj = obj.filter(|o| !o.is_none())?;
     if obj.cast::<crate::scenario::PyScenario>().is_ok() {
         return None;
     }
     let path: PathBuf = obj.extract().ok()?;
-    path.exists().then_some(path)
-}
-
-/// The law file of a `law:FILE` controller spec (also inside `standing-start:N:`), if any.
-pub fn law_file(spec: &str) -> Option<PathBuf> {
-    let inner = tomslam::controllers::split_standing_start(spec).map_or(spec, |(_, s)| s);
-    inner.strip_prefix("law:").map(PathBuf::from)
+    tomslam::scenario::ScenarioSource::of(&path)
+        .input_file()
+        .map(Path::to_path_buf)
 }
 
 /// The inputs of a call: the given files (those that do not exist are skipped).
@@ -72,17 +68,4 @@ where
     let files: Vec<PathBuf> = files.iter().map(|f| out.final_path(f)).collect();
     out.commit().map_err(|e| failure(option, &e))?;
     Ok(files)
-}
-
-/// The text of `name` in a folder `write_folder` wrote, for a function that returns that file
-/// as a dict.
-pub fn read_back(folder: &Path, name: &str) -> Result<String, Failure> {
-    let path = folder.join(name);
-    std::fs::read_to_string(&path)
-        .map_err(|e| Failure::other(format!("reading {}: {e}", path.display())))
-}
-
-/// `json.loads(text)`.
-pub fn json_loads(py: Python<'_>, text: String) -> PyResult<Py<PyAny>> {
-    Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
 }

@@ -1,18 +1,17 @@
 //! `tomslam.plan`: the open-loop minimum-time plan on the filter's covariance recursion,
 //! checked against SLAM runs of the same plan, as `tomslam plan` computes it.
 
-use crate::columns::{Column, Table, int, to_dict, to_python};
+use crate::columns::{to_dict, to_python};
 use crate::errors::{Failure, Kind};
 use crate::scenario::scenario_arg;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::sync::Arc;
-use tomslam::dp::law::heading_str;
 use tomslam::plan::sampled::SearchChoice;
 use tomslam::plan::study::{PlanStudy, StudyError, study};
 use tomslam::plan::{PlanOptions, PriorMap};
-use tomslam::report::plot::plan::PlanFigure;
+use tomslam::request::{PlanRequest, PlanRequestError};
 use tomslam::scenario::Scenario;
 
 /// What `plan` computed: the library's study and its scenario.
@@ -24,45 +23,6 @@ struct Planned {
 impl Planned {
     fn action_names(&self) -> Vec<String> {
         self.study.action_names(&self.scenario)
-    }
-
-    /// `plan.csv` as columns.
-    fn table(&self) -> Table {
-        let (found, stats) = (&self.study.found, &self.study.stats);
-        let steps = found.as_ref().map_or(&[][..], |p| p.steps.as_slice());
-        let steps = &steps[..steps.len().min(stats.len())];
-        let st = |k: usize| Column::F64(stats[..steps.len()].iter().map(|s| s[k]).collect());
-        vec![
-            (
-                "step",
-                Column::I64(steps.iter().map(|s| int(s.step)).collect()),
-            ),
-            (
-                "action",
-                Column::Str(steps.iter().map(|s| s.action.clone()).collect()),
-            ),
-            (
-                "time_s",
-                Column::F64(steps.iter().map(|s| s.time_s).collect()),
-            ),
-            ("d_m", Column::F64(steps.iter().map(|s| s.d_m).collect())),
-            (
-                "heading",
-                Column::Str(
-                    steps
-                        .iter()
-                        .map(|s| heading_str(s.heading).to_owned())
-                        .collect(),
-                ),
-            ),
-            (
-                "predicted_p",
-                Column::F64(steps.iter().map(|s| s.p).collect()),
-            ),
-            ("realised_p_mean", st(0)),
-            ("realised_p_min", st(1)),
-            ("realised_p_max", st(2)),
-        ]
     }
 }
 
@@ -125,22 +85,11 @@ impl PyPlan {
         let planned = &self.planned;
         Ok(crate::detached(py, || {
             crate::outdir::write_folder("out =", &out, &tomslam::output::Inputs::new(), |dir| {
-                use tomslam::report::write_atomic;
-                let csv = dir.join("plan.csv");
-                let bytes = planned
-                    .study
-                    .csv()
-                    .map_err(|e| Failure::other(format!("formatting plan.csv: {e}")))?;
-                write_atomic(&csv, &bytes)?;
-                let json = dir.join("plan.json");
-                let text = serde_json::to_string_pretty(&planned.study.summary(&planned.scenario))
-                    .map_err(|e| Failure::other(e.to_string()))?;
-                write_atomic(&json, text.as_bytes())?;
-                let mut files = vec![csv, json];
-                if let Some(fig) = PlanFigure::of_study(&planned.study, &planned.scenario) {
-                    files.extend(tomslam::report::plot::save(&fig, &dir.join("plan"))?);
-                }
-                Ok(files)
+                Ok(tomslam::report::plan::write_plan(
+                    &planned.study,
+                    &planned.scenario,
+                    dir,
+                )?)
             })
         })?)
     }
@@ -191,26 +140,30 @@ fn plan_fn(
     seed: u64,
 ) -> PyResult<PyPlan> {
     let scenario = scenario_arg(scenario)?;
-    let prior_map = Failure::choice(
-        Kind::Plan,
-        "map",
-        map,
-        &[
-            ("scenario", PriorMap::Scenario),
-            ("mapped", PriorMap::Mapped),
-        ],
-    )?;
-    let choice = Failure::choice(Kind::Plan, "search", search, &SearchChoice::NAMES)?;
-    let mode = choice
-        .mode(&scenario, margin, particles)
-        .map_err(|e| Failure::new(Kind::Plan, e.to_string()))?;
-    let options = PlanOptions {
-        mode,
+    let request = PlanRequest {
         margin,
-        prior_map,
-        max_expansions: budget,
-        ..PlanOptions::default()
+        map: Failure::choice(
+            Kind::Plan,
+            "map",
+            map,
+            &[
+                ("scenario", PriorMap::Scenario),
+                ("mapped", PriorMap::Mapped),
+            ],
+        )?,
+        budget,
+        search: Failure::choice(Kind::Plan, "search", search, &SearchChoice::NAMES)?,
+        particles,
+        runs,
+        seed,
     };
+    let options = request.options(&scenario).map_err(|e| match e {
+        PlanRequestError::Option(e) => Failure {
+            kind: Kind::Plan,
+            ..Failure::from(e)
+        },
+        PlanRequestError::Search(_) => Failure::new(Kind::Plan, e.to_string()),
+    })?;
     let study = crate::detached(py, || {
         study(&scenario, options, runs, seed, &tomslam::progress::Silent).map_err(|e| match e {
             StudyError::Start(_) => Failure::new(Kind::Plan, e.to_string()),
@@ -220,7 +173,7 @@ fn plan_fn(
     })?;
     let planned = Planned { scenario, study };
     Ok(PyPlan {
-        steps: to_dict(py, planned.table())?.unbind(),
+        steps: to_dict(py, tomslam::report::table::plan(&planned.study))?.unbind(),
         summary: to_python(py, &planned.study.summary(&planned.scenario))?.unbind(),
         planned,
     })

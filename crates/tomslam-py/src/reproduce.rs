@@ -1,10 +1,12 @@
 //! `tomslam.reproduce`: the paper end to end with its report, as `tomslam reproduce` runs it.
 
+use crate::columns::to_python;
 use crate::errors::Failure;
 use crate::scenario::scenario_arg_or;
 use pyo3::prelude::*;
 use std::path::PathBuf;
-use tomslam::pipeline::{ReproduceConfig, reproduce as run_reproduce};
+use tomslam::pipeline::reproduce as run_reproduce;
+use tomslam::request::ReproduceRequest;
 use tomslam::scenario::Scenario;
 
 /// Runs the whole paper on a scenario — collect SLAM data, fit the models, solve the DP, run
@@ -29,32 +31,23 @@ fn reproduce(
 ) -> PyResult<Py<PyAny>> {
     let inputs = crate::outdir::inputs(crate::outdir::scenario_file(scenario));
     let scenario = scenario_arg_or(scenario, Scenario::paper)?;
-    let mut config = if quick {
-        ReproduceConfig::quick(&scenario, seed)
-    } else {
-        ReproduceConfig::full(&scenario, seed)
-    };
-    if let Some(n) = runs {
-        if !(1..=10_000).contains(&n) {
-            return Err(
-                Failure::other(format!("runs = {n}: give between 1 and 10000 seeds"))
-                    .with_field("runs")
-                    .into(),
-            );
-        }
-        config.runs = n;
+    let config = ReproduceRequest {
+        runs,
+        ..ReproduceRequest::new(quick, seed)
     }
+    .config(&scenario)
+    .map_err(Failure::from)?;
     crate::outdir::check_folder("out =", &out, &inputs)?;
-    let text = crate::detached(py, || {
+    let results = crate::detached(py, || {
         let (results, artefacts) = run_reproduce(&scenario, &config, &tomslam::progress::Silent)?;
         crate::outdir::write_folder("out =", &out, &inputs, |dir| {
             Ok(tomslam::report::reproduction::write_report(
                 &scenario, &results, &artefacts, dir,
             )?)
         })?;
-        crate::outdir::read_back(&out, "results.json")
+        Ok(results)
     })?;
-    crate::outdir::json_loads(py, text)
+    Ok(to_python(py, &results)?.unbind())
 }
 
 /// Adds the function to the module.

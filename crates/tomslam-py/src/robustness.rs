@@ -1,39 +1,14 @@
 //! `tomslam.robustness`: the paper's whole method at points around a scenario, as
 //! `tomslam robustness` runs it.
 
+use crate::columns::to_python;
 use crate::errors::Failure;
 use crate::scenario::scenario_arg_or;
 use pyo3::prelude::*;
 use std::path::PathBuf;
-use tomslam::model::fit::W0Rule;
-use tomslam::pipeline::ReproduceConfig;
-use tomslam::pipeline::robustness::{LOW_FLOOR, RobustnessConfig, robustness as run_robustness};
+use tomslam::pipeline::robustness::{LOW_FLOOR, robustness as run_robustness};
+use tomslam::request::RobustnessRequest;
 use tomslam::scenario::Scenario;
-
-fn check_factors(field: &str, factors: &[f64]) -> Result<(), Failure> {
-    if factors.len() > 20 {
-        return Err(Failure::other(format!(
-            "{field}: {} factors; give at most 20",
-            factors.len()
-        ))
-        .with_field(field));
-    }
-    for (i, f) in factors.iter().enumerate() {
-        if !(f.is_finite() && (0.1..=10.0).contains(f)) {
-            return Err(
-                Failure::other(format!("{field} = {f}: give factors between 0.1 and 10"))
-                    .with_field(field),
-            );
-        }
-        if factors[..i].contains(f) {
-            return Err(Failure::other(format!(
-                "{field}: the factor {f} is given twice; give each once"
-            ))
-            .with_field(field));
-        }
-    }
-    Ok(())
-}
 
 /// Runs the paper's whole method — collect, fit, certified DP, its law and the paper's
 /// heuristic over `runs` seeds — at points around `scenario` (default `"paper"`, as for
@@ -80,77 +55,33 @@ fn robustness(
 ) -> PyResult<Py<PyAny>> {
     let inputs = crate::outdir::inputs(crate::outdir::scenario_file(scenario));
     let scenario = scenario_arg_or(scenario, Scenario::paper)?;
-    if !(1..=10_000).contains(&runs) {
-        return Err(
-            Failure::other(format!("runs = {runs}: give between 1 and 10000 seeds"))
-                .with_field("runs")
-                .into(),
-        );
-    }
-    if standing_start > 100 {
-        return Err(Failure::other(format!(
-            "standing_start = {standing_start}: give at most 100 rotations"
-        ))
-        .with_field("standing_start")
-        .into());
-    }
-    if !(1..=100).contains(&collections) {
-        return Err(Failure::other(format!(
-            "collections = {collections}: give between 1 and 100 collections per point"
-        ))
-        .with_field("collections")
-        .into());
-    }
-    let mut reproduce = ReproduceConfig::full(&scenario, seed);
-    let defaults = RobustnessConfig::new(reproduce.clone());
-    let noise = noise.unwrap_or(defaults.noise_factors);
-    let geometry = geometry.unwrap_or(defaults.geometry_factors);
-    let stretch = stretch.unwrap_or(defaults.stretch_factors);
-    check_factors("noise", &noise)?;
-    check_factors("geometry", &geometry)?;
-    check_factors("stretch", &stretch)?;
-    reproduce.runs = runs;
-    reproduce.bootstrap = 0;
-    reproduce.two_models = false;
-    if let Some(q) = w0_quantile {
-        if !(0.0..=1.0).contains(&q) {
-            return Err(Failure::other(format!(
-                "w0_quantile = {q}: give a quantile between 0 and 1"
-            ))
-            .with_field("w0_quantile")
-            .into());
-        }
-        reproduce.w0_rule = W0Rule::Quantile(q);
-    }
-    if let Some(f) = floor_check
-        && !(f > 0.0 && f < scenario.task.delta)
-    {
-        return Err(Failure::other(format!(
-            "floor_check = {f}: give a floor p between 0 and delta, or None"
-        ))
-        .with_field("floor_check")
-        .into());
-    }
-    let config = RobustnessConfig {
-        reproduce,
-        noise_factors: noise,
-        geometry_factors: geometry,
-        stretch_factors: stretch,
+    let config = RobustnessRequest {
+        runs,
+        seed,
+        noise,
+        geometry,
+        stretch,
+        w0_quantile,
         floor_check,
         collections,
         hysteresis_sweep,
         planner,
         standing_start,
-    };
+    }
+    .config(&scenario)
+    .map_err(|e| match e.field {
+        "floor_check" => Failure::from(e).append(", or None to skip the check"),
+        _ => Failure::from(e),
+    })?;
     crate::outdir::check_folder("out =", &out, &inputs)?;
-    let text = crate::detached(py, || {
+    let result = crate::detached(py, || {
         let result = run_robustness(&scenario, &config, &tomslam::progress::Silent)?;
         crate::outdir::write_folder("out =", &out, &inputs, |dir| {
             Ok(tomslam::report::robustness::write_robustness(&result, dir)?)
         })?;
-        crate::outdir::read_back(&out, "robustness.json")
+        Ok(result)
     })?;
-    crate::outdir::json_loads(py, text)
+    Ok(to_python(py, &result)?.unbind())
 }
 
 /// Adds the function to the module.

@@ -2,10 +2,10 @@
 
 use crate::errors::{Failure, Kind};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::sync::Arc;
-use tomslam::scenario::{EMBEDDED, Scenario, ScenarioConfig, embedded_toml};
+use tomslam::scenario::{EMBEDDED, Scenario, ScenarioConfig, ScenarioSource};
 
 /// A validated scenario: the world (walls, beacons), the path, the robot, the sensor, the
 /// action set, the error bound and its limit delta, the data-collection protocol and the
@@ -35,26 +35,13 @@ impl PyScenario {
         Self::from_config(ScenarioConfig::from_toml_str(text)?)
     }
 
-    fn embedded_named(name: &str) -> Result<Self, Failure> {
-        match embedded_toml(name) {
-            Some(text) => Self::parse_toml(text),
-            // The library's error lists the names there are.
-            None => Err(Scenario::embedded(name).err().map_or_else(
-                || Failure::new(Kind::Scenario, format!("no embedded scenario `{name}`")),
-                Failure::from,
-            )),
-        }
-    }
-
-    fn read_file(path: &std::path::Path) -> Result<Self, Failure> {
-        let text = tomslam::input::read_text_bounded(path, tomslam::input::MAX_DOCUMENT_BYTES)
-            .map_err(|e| {
-                Failure::from(tomslam::scenario::ScenarioError::Io {
-                    path: path.display().to_string(),
-                    message: e.to_string(),
-                })
-            })?;
-        Self::parse_toml(&text).map_err(|f| f.context(&format!("scenario {}", path.display())))
+    /// The scenario `source` names, validated, with its configuration.
+    fn load(source: ScenarioSource<'_>) -> Result<Self, Failure> {
+        source
+            .load_config()
+            .map_err(Failure::from)
+            .and_then(Self::from_config)
+            .map_err(|f| f.context(&format!("scenario {source}")))
     }
 
     fn config_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -127,20 +114,16 @@ pub fn scenario_arg_or(
     if let Ok(s) = obj.cast::<PyScenario>() {
         return Ok(s.get().scenario.clone());
     }
-    if let Ok(name) = obj.cast::<PyString>() {
-        let name: String = name.extract()?;
-        let name = name.as_str();
-        let path = std::path::Path::new(name);
-        if !path.exists() && embedded_toml(name).is_some() {
-            return Ok(PyScenario::embedded_named(name)?.scenario);
-        }
-    }
     let path: PathBuf = obj.extract().map_err(|_| {
         pyo3::exceptions::PyTypeError::new_err(
             "scenario: give a tomslam.Scenario, an embedded scenario name, a TOML file path or None",
         )
     })?;
-    Ok(PyScenario::read_file(&path)?.scenario)
+    let source = ScenarioSource::of(&path);
+    let scenario = source
+        .load()
+        .map_err(|e| Failure::from(e).context(&format!("scenario {source}")))?;
+    Ok(Arc::new(scenario))
 }
 
 #[pymethods]
@@ -149,7 +132,7 @@ impl PyScenario {
     /// paper's corridor.
     #[staticmethod]
     fn embedded(name: &str) -> PyResult<Self> {
-        Ok(Self::embedded_named(name)?)
+        Ok(Self::load(ScenarioSource::Embedded(name))?)
     }
 
     /// The names of the embedded scenarios.
@@ -167,7 +150,7 @@ impl PyScenario {
     /// Reads, parses and validates a scenario TOML file.
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<Self> {
-        Ok(Self::read_file(&path)?)
+        Ok(Self::load(ScenarioSource::File(&path))?)
     }
 
     /// Validates a scenario from a dict with the TOML file's tables and fields (as

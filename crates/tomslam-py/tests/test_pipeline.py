@@ -177,4 +177,4 @@ def test_sampled_plan_equals_cli(cli, tmp_path):
     assert got == want
     with pytest.raises(tomslam.PlanError) as e:
         tomslam.plan("paper", search="sampled", particles=0, runs=1)
-    assert "mode.particles" in str(e.value)
+    assert e.value.field == "particles"

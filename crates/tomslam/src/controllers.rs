@@ -42,6 +42,13 @@ pub fn split_standing_start(spec: &str) -> Option<(&str, &str)> {
     spec.strip_prefix(STANDING_START)?.split_once(':')
 }
 
+/// The law file a `law:FILE` spec reads (also inside `standing-start:N:`), if any: an input
+/// of the command, which its outputs may not replace.
+pub fn law_file(spec: &str) -> Option<&Path> {
+    let inner = split_standing_start(spec).map_or(spec, |(_, s)| s);
+    inner.strip_prefix("law:").map(Path::new)
+}
+
 /// Why a controller spec cannot be used with a scenario.
 #[derive(Debug, thiserror::Error)]
 pub enum SpecError {
@@ -89,8 +96,9 @@ pub enum SpecError {
         /// What is wrong, naming the line.
         error: DpError,
     },
-    /// The law was solved for another problem than the scenario's.
-    #[error("control law {path} does not fit the scenario (--force uses it anyway): {error}")]
+    /// The law was solved for another problem than the scenario's (forcing it uses it
+    /// anyway).
+    #[error("control law {path} does not fit the scenario (forced, it is used anyway): {error}")]
     LawMismatch {
         /// The file.
         path: String,
@@ -127,6 +135,39 @@ pub enum ControllerSpec {
 }
 
 impl ControllerSpec {
+    /// The controller of a control law `law` (from `source`, a file or another description
+    /// used in messages and in the controller's name `DP law {source}`): checked against the
+    /// scenario's actions, δ and d0 unless `force`; its recovery backs up fastest first.
+    ///
+    /// # Errors
+    /// [`SpecError::LawMismatch`] for a law of another problem, [`SpecError::Control`] for a
+    /// law whose actions the scenario's headings do not allow.
+    pub fn of_law(
+        law: Arc<ControlLaw>,
+        scenario: &Scenario,
+        force: bool,
+        source: &str,
+    ) -> Result<Self, SpecError> {
+        if !force {
+            law.check_against(&scenario.actions, scenario.task.delta, scenario.d0_m())
+                .map_err(|error| SpecError::LawMismatch {
+                    path: source.to_owned(),
+                    error,
+                })?;
+        }
+        // Recovery ranks backward actions by speed: faster backing up lowers p faster.
+        let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
+        let rank = Arc::new(move |i: usize, _p: f64| -speeds[i]);
+        let controller =
+            LawController::new(law, &scenario.actions, rank, &format!("DP law {source}")).map_err(
+                |error| SpecError::Control {
+                    spec: source.to_owned(),
+                    error,
+                },
+            )?;
+        Ok(Self::Law(controller))
+    }
+
     /// Parses `spec` for `scenario`. With `force`, a control law is used even if it does not
     /// fit the scenario (another δ or d0, actions its headings do not allow).
     ///
@@ -154,9 +195,7 @@ impl ControllerSpec {
             }
             "excursion" => ControllerSpec::Excursion(excursion(spec, rest, scenario)?),
             "turn-back" => ControllerSpec::TurnBack(turn_back(spec, rest, scenario)?),
-            "law" if !rest.is_empty() => {
-                ControllerSpec::Law(law_controller(spec, Path::new(rest), scenario, force)?)
-            }
+            "law" if !rest.is_empty() => law_controller(spec, Path::new(rest), scenario, force)?,
             _ => {
                 return Err(SpecError::Unknown {
                     spec: spec.to_owned(),
@@ -356,7 +395,7 @@ fn law_controller(
     path: &Path,
     scenario: &Scenario,
     force: bool,
-) -> Result<LawController, SpecError> {
+) -> Result<ControllerSpec, SpecError> {
     let shown = path.display().to_string();
     let names: Vec<String> = scenario.actions.iter().map(|a| a.name.clone()).collect();
     let file = crate::input::open_bounded(path, crate::input::MAX_TABLE_BYTES)
@@ -367,24 +406,11 @@ fn law_controller(
             error,
         },
     )?;
-    if !force {
-        law.check_against(&scenario.actions, scenario.task.delta, scenario.d0_m())
-            .map_err(|error| SpecError::LawMismatch {
-                path: shown.clone(),
-                error,
-            })?;
-    }
-    // Recovery ranks backward actions by speed: faster backing up lowers p faster.
-    let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
-    let rank = Arc::new(move |i: usize, _p: f64| -speeds[i]);
-    LawController::new(
-        Arc::new(law),
-        &scenario.actions,
-        rank,
-        &format!("DP law {shown}"),
-    )
-    .map_err(|error| SpecError::Control {
-        spec: spec.to_owned(),
-        error,
+    ControllerSpec::of_law(Arc::new(law), scenario, force, &shown).map_err(|e| match e {
+        SpecError::Control { error, .. } => SpecError::Control {
+            spec: spec.to_owned(),
+            error,
+        },
+        other => other,
     })
 }

@@ -118,11 +118,53 @@ pub struct Polyline {
     points: Vec<Point2<f64>>,
 }
 
+/// Why points do not make a path.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PolylineError {
+    /// Fewer than two points.
+    #[error("a path needs at least two points, start and destination; got {0}")]
+    TooFewPoints(usize),
+    /// A coordinate is NaN or infinite.
+    #[error("point {index} ({x}, {y}) is not finite")]
+    NonFinite {
+        /// The point's index.
+        index: usize,
+        /// Its x (m).
+        x: f64,
+        /// Its y (m).
+        y: f64,
+    },
+    /// The path has no length.
+    #[error("the path has zero length; start and destination must differ")]
+    ZeroLength,
+}
+
 impl Polyline {
-    /// A polyline through the given points. Callers validate that it has at least two points
-    /// and positive length (see [`crate::scenario`]).
-    pub fn new(points: Vec<Point2<f64>>) -> Self {
-        Self { points }
+    /// A polyline through the given points: at least two, finite, with a length above
+    /// `1e-9` m.
+    ///
+    /// # Errors
+    /// [`PolylineError`], naming the point.
+    pub fn new(points: Vec<Point2<f64>>) -> Result<Self, PolylineError> {
+        if points.len() < 2 {
+            return Err(PolylineError::TooFewPoints(points.len()));
+        }
+        if let Some((index, p)) = points
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !(p.x.is_finite() && p.y.is_finite()))
+        {
+            return Err(PolylineError::NonFinite {
+                index,
+                x: p.x,
+                y: p.y,
+            });
+        }
+        let path = Self { points };
+        if path.length() <= 1e-9 {
+            return Err(PolylineError::ZeroLength);
+        }
+        Ok(path)
     }
 
     /// The vertices.

@@ -35,7 +35,9 @@
 //!   match the paper's published ones (Section IV-A);
 //! * [`report`] — results, figures and exporters, including MCAP recordings of a mission;
 //! * [`sweep`] — sweeps of controllers × scenario variants × seeds, keyed per run, sharded
-//!   over any engine and merged into the same bytes however they were sharded.
+//!   over any engine and merged into the same bytes however they were sharded;
+//! * [`request`] — the options of each operation as a front end (the command line, the Python
+//!   package) gives them, checked once into the configurations above.
 
 #![warn(clippy::expect_used, clippy::too_many_lines)]
 
@@ -76,3 +78,5 @@ pub mod calibrate;
 pub mod report;
 
 pub mod sweep;
+
+pub mod request;

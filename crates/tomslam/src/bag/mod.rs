@@ -24,7 +24,7 @@ pub use read::{BagLog, CommandSource, Commands, read_bag};
 pub use segment::{
     BagDistance, BagOptions, BagTransitions, Skipped, transitions_from_bag, transitions_of_log,
 };
-pub use write::{TOPICS, export_options, write_bag};
+pub use write::{TOPICS, export_options, write_bag, write_bag_file};
 
 /// Largest bag read (bytes): the whole file is read into memory.
 pub const MAX_BAG_BYTES: u64 = 4 << 30;

@@ -278,6 +278,23 @@ fn commands(
     }
 }
 
+/// Writes the ROS 2 bag of `log` to the file `path`, through a staging file renamed into place
+/// (see [`crate::output::write_file_with`]).
+///
+/// # Errors
+/// [`crate::output::OutputError`]: the path cannot be written, or the bag failed.
+pub fn write_bag_file(
+    path: &std::path::Path,
+    scenario: &Scenario,
+    log: &MissionLog,
+) -> Result<(), crate::output::OutputError> {
+    crate::output::write_file_with(path, |w| {
+        write_bag(w, scenario, log)
+            .map(|_| ())
+            .map_err(std::io::Error::other)
+    })
+}
+
 /// Writes `log` (a mission of `scenario`, recorded with [`export_options`]) as a ROS 2 bag
 /// to `writer`; returns the writer.
 ///

@@ -34,8 +34,74 @@ pub struct ControlLaw {
 const NO_ACTION: u8 = u8::MAX;
 
 impl ControlLaw {
-    /// Assembles a law; `table`/`values` are indexed heading-major, then p node, then d node.
-    pub fn from_parts(
+    /// Assembles a law from its parts, checked: `table` and `values` are indexed
+    /// heading-major, then p node, then d node; per heading one action index (into
+    /// `action_names`, at most 254 of them) or [`u8::MAX`] for none, and its value (not NaN).
+    /// The nodes are finite and increasing, at least one p node per heading and two d nodes.
+    ///
+    /// # Errors
+    /// [`DpError::BadLaw`], saying which part does not fit.
+    pub fn new(
+        action_names: Vec<String>,
+        p_nodes: [Vec<f64>; 2],
+        d_nodes: Vec<f64>,
+        lookup: Lookup,
+        table: Vec<u8>,
+        values: Vec<f64>,
+    ) -> Result<Self, DpError> {
+        let bad = |reason: String| Err(DpError::BadLaw { reason });
+        if action_names.len() >= usize::from(NO_ACTION) {
+            return bad(format!(
+                "{} actions; a law holds at most {}",
+                action_names.len(),
+                NO_ACTION - 1
+            ));
+        }
+        let increasing =
+            |v: &[f64]| v.iter().all(|x| x.is_finite()) && v.windows(2).all(|w| w[0] < w[1]);
+        if d_nodes.len() < 2 || !increasing(&d_nodes) {
+            return bad("the d nodes must be at least two, finite and increasing".to_owned());
+        }
+        for (h, ps) in p_nodes.iter().enumerate() {
+            if ps.is_empty() || !increasing(ps) {
+                return bad(format!(
+                    "the p nodes of heading {h} must be at least one, finite and increasing"
+                ));
+            }
+        }
+        let cells = (p_nodes[0].len() + p_nodes[1].len()) * d_nodes.len();
+        if table.len() != cells || values.len() != cells {
+            return bad(format!(
+                "{} actions and {} values for a grid of {cells} nodes",
+                table.len(),
+                values.len()
+            ));
+        }
+        if let Some(k) = table
+            .iter()
+            .position(|&a| a != NO_ACTION && usize::from(a) >= action_names.len())
+        {
+            return bad(format!(
+                "node {k} has action {}, but there are {} actions",
+                table[k],
+                action_names.len()
+            ));
+        }
+        if let Some(k) = values.iter().position(|v| v.is_nan()) {
+            return bad(format!("node {k} has the value NaN"));
+        }
+        Ok(Self::from_parts(
+            action_names,
+            p_nodes,
+            d_nodes,
+            lookup,
+            table,
+            values,
+        ))
+    }
+
+    /// Assembles a law from parts the solvers built consistent (see [`Self::new`]).
+    pub(crate) fn from_parts(
         action_names: Vec<String>,
         p_nodes: [Vec<f64>; 2],
         d_nodes: Vec<f64>,

@@ -127,6 +127,12 @@ pub enum DpError {
     /// The model is invalid.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The parts of a control law do not fit together.
+    #[error("control law: {reason}")]
+    BadLaw {
+        /// Which part does not fit.
+        reason: String,
+    },
     /// A problem parameter is out of range.
     #[error("{field} = {}: {reason}", brief(*value))]
     BadParameter {
@@ -147,7 +153,7 @@ pub enum DpError {
     },
     /// A grid is too large to allocate.
     #[error(
-        "grid n_p = {n_p} × n_d = {n_d} × 2 headings = {nodes} nodes is more than the limit of {max} nodes (tomslam::dp::MAX_NODES); lower --np or --nd (or d0)"
+        "grid n_p = {n_p} × n_d = {n_d} × 2 headings = {nodes} nodes is more than the limit of {max} nodes (tomslam::dp::MAX_NODES); lower n_p or n_d (or d0)"
     )]
     GridTooLarge {
         /// `n_p`.
@@ -161,7 +167,7 @@ pub enum DpError {
     },
     /// More p nodes than the certified solver's 16-bit counters can index.
     #[error(
-        "n_p = {n_p} p nodes (with the nodes added at map floors) is more than the certified solver's limit of {max}; lower --np"
+        "n_p = {n_p} p nodes (with the nodes added at map floors) is more than the certified solver's limit of {max}; lower n_p"
     )]
     TooManyPNodes {
         /// p nodes requested (after floor nodes).
@@ -171,7 +177,7 @@ pub enum DpError {
     },
     /// The paper solver would run too long.
     #[error(
-        "value iteration on {nodes} nodes × {actions} actions × up to {iterations} sweeps is {evaluations} Bellman evaluations, more than the limit of {max} (tomslam::dp::MAX_PAPER_EVALUATIONS, about ten seconds); lower --np or --nd"
+        "value iteration on {nodes} nodes × {actions} actions × up to {iterations} sweeps is {evaluations} Bellman evaluations, more than the limit of {max} (tomslam::dp::MAX_PAPER_EVALUATIONS, about ten seconds); lower n_p or n_d"
     )]
     PaperTooLarge {
         /// Grid nodes.
@@ -203,7 +209,7 @@ pub enum DpError {
     },
     /// The start may be reachable, but not with a law certified on this grid.
     #[error(
-        "start (p0 = {p0}, d0 = {d0_m} m, δ = {delta}) has no certified law on the {n_p}×{n_d} grid (lower bound {lower} s); refine --np"
+        "start (p0 = {p0}, d0 = {d0_m} m, δ = {delta}) has no certified law on the {n_p}×{n_d} grid (lower bound {lower} s); refine n_p"
     )]
     NotCertified {
         /// Start error bound.

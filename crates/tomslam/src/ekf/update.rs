@@ -55,10 +55,17 @@ impl EkfSlam {
         sensor: &SensorParams,
         association: Association,
     ) -> Result<ScanReport, EkfError> {
+        debug_assert!(
+            is_symmetric(&self.p),
+            "the covariance is not symmetric before the update"
+        );
         // During the scan only the upper triangle of P is kept current (every read below goes
         // through `upper`); it is mirrored once at the end, also when an error stops the scan.
         let result = self.update_upper(obs, sensor, association);
         mirror_upper(&mut self.p);
+        // Positive semi-definiteness is not asserted: valid but extreme noise settings lose it
+        // by rounding, and the filter reports that as a typed error (`EkfError`) a few updates
+        // later, which an assertion here would turn into a panic in debug builds.
         result
     }
 
@@ -358,6 +365,18 @@ pub(super) fn upper(p: &DMatrix<f64>, i: usize, j: usize) -> f64 {
 }
 
 /// Copies the upper triangle of `p` onto the lower one.
+/// Whether `p` is symmetric to `1e-12` relative to its largest entry (checked in debug builds
+/// at the update). A covariance with a non-finite entry passes: the update reports the
+/// diverged filter as an error.
+fn is_symmetric(p: &DMatrix<f64>) -> bool {
+    if p.iter().any(|x| !x.is_finite()) {
+        return true;
+    }
+    let tol = 1e-12 * p.amax();
+    let n = p.nrows();
+    (0..n).all(|j| (0..j).all(|i| (p[(i, j)] - p[(j, i)]).abs() <= tol))
+}
+
 fn mirror_upper(p: &mut DMatrix<f64>) {
     let n = p.nrows();
     let data = p.as_mut_slice();

@@ -61,6 +61,20 @@ impl Default for RunOptions {
 }
 
 impl RunOptions {
+    /// The options of one simulated run with the noise of `seed`: the defaults or, when the
+    /// run is `exported` (as an MCAP recording or a ROS 2 bag), recording everything
+    /// ([`Self::recording_everything`]).
+    pub fn simulate(scenario: &Scenario, seed: u64, exported: bool) -> Self {
+        if exported {
+            Self::recording_everything(scenario, seed)
+        } else {
+            Self {
+                seed,
+                ..Self::default()
+            }
+        }
+    }
+
     /// The options of a run recorded for export (the MCAP recording and the ROS 2 bag): every
     /// scan, every beacon's estimate and every return, with the noise of `seed`.
     pub fn recording_everything(scenario: &Scenario, seed: u64) -> Self {

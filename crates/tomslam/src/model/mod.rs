@@ -424,6 +424,17 @@ pub enum ModelError {
     /// Unknown preset name.
     #[error("unknown model preset `{0}`; known presets: paper")]
     UnknownPreset(String),
+    /// A model file cannot be read.
+    #[error("reading model file: {0}")]
+    Read(#[from] crate::input::InputError),
+    /// A model file does not hold a valid model.
+    #[error("model file {path}: {error}")]
+    File {
+        /// The file.
+        path: String,
+        /// What is wrong with its model.
+        error: Box<ModelError>,
+    },
 }
 
 impl Model {
@@ -512,6 +523,31 @@ impl Model {
             "paper" => Ok(paper_model()),
             other => Err(ModelError::UnknownPreset(other.to_owned())),
         }
+    }
+
+    /// The model a model argument names: the preset `paper`, or else a JSON file (read with
+    /// the bound [`crate::input::MAX_DOCUMENT_BYTES`]).
+    ///
+    /// # Errors
+    /// [`ModelError::Read`] for a file that cannot be read, [`ModelError::File`] for one
+    /// that does not hold a valid model.
+    pub fn load(arg: &std::path::Path) -> Result<Model, ModelError> {
+        if arg.to_str() == Some("paper") {
+            return Ok(paper_model());
+        }
+        Self::from_file(arg)
+    }
+
+    /// The model of a JSON file (read with the bound [`crate::input::MAX_DOCUMENT_BYTES`]).
+    ///
+    /// # Errors
+    /// As [`Self::load`].
+    pub fn from_file(path: &std::path::Path) -> Result<Model, ModelError> {
+        let text = crate::input::read_text_bounded(path, crate::input::MAX_DOCUMENT_BYTES)?;
+        Model::from_json(&text).map_err(|e| ModelError::File {
+            path: path.display().to_string(),
+            error: Box::new(e),
+        })
     }
 
     /// The action names, in model order.

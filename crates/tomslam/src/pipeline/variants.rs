@@ -76,7 +76,11 @@ pub fn bend(base: &Scenario, at_m: f64, angle_rad: f64) -> Scenario {
     s.world.beacons = s.world.beacons.iter().map(|&b| turn(b)).collect();
     let points = s.path.points().to_vec();
     let (start, end) = (points[0], points[points.len() - 1]);
-    s.path = crate::geometry::Polyline::new(vec![start, pivot, turn(end)]);
+    // Only a path that starts at the pivot and ends there once bent has no length; it is
+    // left straight.
+    if let Ok(path) = crate::geometry::Polyline::new(vec![start, pivot, turn(end)]) {
+        s.path = path;
+    }
     s
 }
 

@@ -51,6 +51,23 @@ pub fn export_options(scenario: &Scenario, seed: u64) -> RunOptions {
     RunOptions::recording_everything(scenario, seed)
 }
 
+/// Writes the MCAP recording of `log` to the file `path`, through a staging file renamed into
+/// place (see [`crate::output::write_file_with`]).
+///
+/// # Errors
+/// [`crate::output::OutputError`]: the path cannot be written, or the recording failed.
+pub fn write_mcap_file(
+    path: &std::path::Path,
+    scenario: &Scenario,
+    log: &MissionLog,
+) -> Result<(), crate::output::OutputError> {
+    crate::output::write_file_with(path, |w| {
+        write_mcap(w, scenario, log)
+            .map(|_| ())
+            .map_err(std::io::Error::other)
+    })
+}
+
 /// Nanoseconds of simulated time.
 fn ns(time_s: f64) -> u64 {
     (time_s.max(0.0) * 1e9).round() as u64

@@ -3,9 +3,12 @@
 pub mod consistency;
 pub mod mcap;
 pub mod mission;
+pub mod plan;
 pub mod plot;
 pub mod reproduction;
 pub mod robustness;
+pub mod solve;
+pub mod table;
 
 use std::path::Path;
 

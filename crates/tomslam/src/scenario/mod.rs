@@ -11,6 +11,7 @@
 
 mod config;
 pub mod fields;
+mod source;
 mod validate;
 
 pub use config::{
@@ -18,6 +19,7 @@ pub use config::{
     FilterConfig, FitConfig, Jacobians, MissionConfig, PathConfig, RobotConfig, ScenarioConfig,
     SensorConfig, WorldConfig,
 };
+pub use source::ScenarioSource;
 
 use crate::action::Action;
 use crate::geometry::Polyline;
@@ -80,8 +82,11 @@ pub enum ScenarioError {
     /// The TOML is malformed, has a wrong type or an unknown field.
     #[error("invalid scenario TOML: {0}")]
     Parse(String),
-    /// No embedded scenario has this name.
-    #[error("no embedded scenario is called `{name}`; the embedded scenarios are {known}")]
+    /// No embedded scenario has this name (a bare name given as a scenario argument is one,
+    /// see [`ScenarioSource`]).
+    #[error(
+        "no embedded scenario `{name}` (embedded: {known}); give a TOML file path, e.g. ./{name}.toml"
+    )]
     UnknownEmbedded {
         /// The name asked for.
         name: String,
@@ -197,15 +202,7 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError::UnknownEmbedded`], listing the names there are.
     pub fn embedded(name: &str) -> Result<Self, ScenarioError> {
-        let text = embedded_toml(name).ok_or_else(|| ScenarioError::UnknownEmbedded {
-            name: name.to_owned(),
-            known: EMBEDDED
-                .iter()
-                .map(|(n, _)| *n)
-                .collect::<Vec<_>>()
-                .join(", "),
-        })?;
-        Self::from_toml_str(text)
+        ScenarioSource::Embedded(name).load()
     }
 
     /// Parses and validates a TOML document.

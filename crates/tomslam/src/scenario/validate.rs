@@ -281,20 +281,14 @@ fn path(c: &ScenarioConfig) -> Result<Polyline, ScenarioError> {
     for (i, p) in c.path.points.iter().enumerate() {
         points.push(finite_point(&format!("path.points[{i}]"), *p)?);
     }
-    let path = Polyline::new(points);
+    let path = Polyline::new(points)
+        .map_err(|e| invalid("path.points", format!("{:?}", c.path.points), e.to_string()))?;
     at_most(
         "path.points",
         path.length(),
         super::MAX_PATH_LENGTH_M,
         "the length of the path in metres",
     )?;
-    if path.length() <= 1e-9 {
-        return Err(invalid(
-            "path.points",
-            format!("{:?}", c.path.points),
-            "the path has zero length; start and destination must differ",
-        ));
-    }
     Ok(path)
 }
 

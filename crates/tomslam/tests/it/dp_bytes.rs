@@ -50,6 +50,9 @@ fn odd_law(rng: &mut ChaCha8Rng, n_p: usize, n_d: usize) -> ControlLaw {
     p.extend((0..n_p).map(|k| 0.02 + k as f64 / 3.0));
     let mut d = vec![0.0, 0.125, 1e21, 26.0];
     d.extend((0..n_d).map(|k| 30.0 + k as f64 * 0.1));
+    // A law's nodes increase.
+    p.sort_by(f64::total_cmp);
+    d.sort_by(f64::total_cmp);
     let n = (p.len() + 3) * d.len();
     let shapes = [
         0.0,
@@ -78,7 +81,7 @@ fn odd_law(rng: &mut ChaCha8Rng, n_p: usize, n_d: usize) -> ControlLaw {
             _ => shapes[rng.random_range(0..shapes.len())],
         })
         .collect();
-    ControlLaw::from_parts(
+    ControlLaw::new(
         names,
         [p, vec![0.0, 0.5, 1.0]],
         d,
@@ -86,6 +89,7 @@ fn odd_law(rng: &mut ChaCha8Rng, n_p: usize, n_d: usize) -> ControlLaw {
         table,
         values,
     )
+    .unwrap()
 }
 
 #[test]

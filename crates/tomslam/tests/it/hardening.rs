@@ -43,7 +43,7 @@ fn fit_refuses_empty_data_absurd_values_and_a_zero_floor() {
 fn law(action: u8, delta: f64, d0: f64) -> ControlLaw {
     let s = Scenario::corridor();
     let names = s.actions.iter().map(|a| a.name.clone()).collect();
-    ControlLaw::from_parts(
+    ControlLaw::new(
         names,
         [vec![0.0, delta], vec![0.0, delta]],
         vec![0.0, d0],
@@ -51,6 +51,7 @@ fn law(action: u8, delta: f64, d0: f64) -> ControlLaw {
         vec![action; 8],
         vec![1.0; 8],
     )
+    .unwrap()
 }
 
 #[test]

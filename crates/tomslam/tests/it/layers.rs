@@ -22,6 +22,7 @@ const LAYERS: &[&[&str]] = &[
     &["calibrate"],
     &["report"],
     &["sweep"],
+    &["request"],
 ];
 
 fn rank(module: &str) -> Option<usize> {

@@ -48,6 +48,7 @@ mod snapshots;
 // Bad input at the edges.
 mod hardening;
 mod parsers;
+mod requests;
 // The structure of the library.
 mod layers;
 mod limits;

@@ -34,7 +34,8 @@ fn polyline_arc_length() {
         Point2::new(0.0, 0.0),
         Point2::new(3.0, 0.0),
         Point2::new(3.0, 4.0),
-    ]);
+    ])
+    .unwrap();
     assert_eq!(path.length(), 7.0);
     assert_eq!(path.point_at(5.0), Point2::new(3.0, 2.0));
     assert!((path.project(Point2::new(3.5, 2.0)) - 5.0).abs() < 1e-12);
@@ -43,4 +44,22 @@ fn polyline_arc_length() {
     assert!((s - 5.0).abs() < 1e-12 && (off + 0.5).abs() < 1e-12);
     let (_, off) = path.locate(Point2::new(1.0, 0.25));
     assert!((off - 0.25).abs() < 1e-12);
+}
+
+#[test]
+fn polyline_refuses_points_that_make_no_path() {
+    use tomslam::geometry::PolylineError;
+    let p = |x, y| Point2::new(x, y);
+    assert_eq!(
+        Polyline::new(vec![p(1.0, 2.0)]),
+        Err(PolylineError::TooFewPoints(1))
+    );
+    assert!(matches!(
+        Polyline::new(vec![p(0.0, 0.0), p(f64::NAN, 1.0)]),
+        Err(PolylineError::NonFinite { index: 1, .. })
+    ));
+    assert_eq!(
+        Polyline::new(vec![p(1.0, 1.0), p(1.0, 1.0)]),
+        Err(PolylineError::ZeroLength)
+    );
 }
