@@ -1,7 +1,7 @@
 //! CLI: `tomslam plan` writes the plan, its JSON certificate and the figure; the planner runs
 //! as a `simulate` controller; bad inputs of the hardened parsers fail with the field named.
 
-use crate::common::tomslam;
+use crate::common::{stable, tomslam};
 
 #[test]
 fn plan_writes_csv_json_and_figure() {
@@ -29,6 +29,11 @@ fn plan_writes_csv_json_and_figure() {
     for f in ["plan.png", "plan.svg"] {
         assert!(dir.path().join(f).metadata().unwrap().len() > 1000, "{f}");
     }
+    insta::assert_snapshot!(stable(
+        &String::from_utf8_lossy(&out.stdout),
+        dir.path(),
+        &["s, "]
+    ));
 }
 
 #[test]

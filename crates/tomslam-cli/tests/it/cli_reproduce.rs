@@ -68,6 +68,8 @@ fn quick_pipeline_writes_a_consistent_deterministic_report() {
         );
     }
 
+    insta::assert_snapshot!("quick_corridor_results_json", String::from_utf8_lossy(&ra));
+
     // The report's numbers are those of results.json.
     let r: serde_json::Value = serde_json::from_slice(&ra).unwrap();
     let md = std::fs::read_to_string(a.path().join("report.md")).unwrap();

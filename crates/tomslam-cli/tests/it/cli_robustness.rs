@@ -62,6 +62,11 @@ fn a_tiny_sweep_writes_its_table_json_and_figure() {
         md.contains("| nominal |") && md.contains("| odometry noise ×1.2 |"),
         "{md}"
     );
+    insta::assert_snapshot!("tiny_robustness_md", md);
+    insta::assert_snapshot!(
+        "tiny_robustness_stdout",
+        crate::common::stable(&String::from_utf8_lossy(&o.stdout), &out, &[])
+    );
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("robustness.json")).unwrap()).unwrap();
     assert_eq!(json["points"].as_array().map(Vec::len), Some(2));

@@ -62,7 +62,7 @@ fn embedded_scenarios_are_listed_shown_and_loaded_by_name() {
 #[test]
 fn simulate_writes_logs_summary_and_figures() {
     let dir = tempfile::tempdir().unwrap();
-    tomslam()
+    let done = tomslam()
         .args([
             "simulate",
             "--controller",
@@ -74,6 +74,11 @@ fn simulate_writes_logs_summary_and_figures() {
         .arg(dir.path())
         .assert()
         .success();
+    insta::assert_snapshot!(crate::common::stable(
+        &String::from_utf8_lossy(&done.get_output().stdout),
+        dir.path(),
+        &[]
+    ));
     for f in [
         "steps.csv",
         "scans.csv",

@@ -61,6 +61,7 @@ fn paper_preset_prints_bracket_and_rollout() {
     ] {
         assert!(dir.path().join(f).exists(), "{f}");
     }
+    insta::assert_snapshot!(crate::common::stable(&s, dir.path(), &["solve time "]));
 }
 
 /// A model with no law from the start: the error says which action is the obstacle (here a

@@ -6,3 +6,27 @@ use assert_cmd::Command;
 pub fn tomslam() -> Command {
     Command::cargo_bin("tomslam").unwrap()
 }
+
+/// `text` (a command's output) as a snapshot compares it: the folder `dir` shown as `[out]`
+/// and the number after each of `timings` (a wall time, which differs between runs) as `[t]`.
+pub fn stable(text: &str, dir: &std::path::Path, timings: &[&str]) -> String {
+    let mut s = text.replace(&dir.display().to_string(), "[out]");
+    for marker in timings {
+        let mut out = String::new();
+        let mut rest = s.as_str();
+        while let Some(i) = rest.find(marker) {
+            let (head, tail) = rest.split_at(i + marker.len());
+            out.push_str(head);
+            let n = tail
+                .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+                .unwrap_or(tail.len());
+            if n > 0 {
+                out.push_str("[t]");
+            }
+            rest = &tail[n..];
+        }
+        out.push_str(rest);
+        s = out;
+    }
+    s
+}
