@@ -64,20 +64,20 @@ fn bracket_narrows_with_refinement() {
     }
 }
 
+/// The paper solver on its own model, as measured: its iterations, `V(start)` and the rollout
+/// of its law on the model (deterministic; a change to the solver shows up here).
 #[test]
 fn paper_solver_baseline() {
     let pb = paper();
     let sol = solve_paper(&pb, &PaperOptions::default()).unwrap();
     let law = sol.control_law(&pb);
     let r = rollout(&pb, &law, pb.start(), Noise::Zero, 10_000);
-    eprintln!(
-        "paper: iterations {} V(start) {} rollout {:?} {} steps {}",
-        sol.report.iterations,
-        sol.value_at(0.0, 26.0),
-        r.termination,
-        r.time_s,
-        r.actions.len()
-    );
+    assert_eq!(sol.report.iterations, 46);
+    let v = sol.value_at(0.0, 26.0);
+    assert!((v - 236.12332189843093).abs() <= 1e-9 * v, "V(start) = {v}");
+    assert_eq!(format!("{:?}", r.termination), "Reached");
+    assert_eq!(r.time_s, 9219.0);
+    assert_eq!(r.actions.len(), 371);
 }
 
 /// With successors beyond the start clamped to the value at d0 (the default), the paper's
