@@ -20,7 +20,7 @@ def test_robustness_writes_the_folder_and_returns_its_json(tmp_path):
 
 
 def test_the_baselines_add_the_planner_and_the_best_hysteresis_within_delta(tmp_path):
-    # The corridor: on `paper` the planner finds no plan from the start and is skipped.
+    # The corridor: quick (on `paper` the planner runs its turn-back regime, minutes of CPU).
     out = tmp_path / "rob"
     result = tomslam.robustness(
         "corridor",
