@@ -137,7 +137,7 @@ impl TurnBackPlanner {
     /// The planner that also finishes fast: at each decision step facing the destination it
     /// first looks for the fastest forward action, faster than the base's drive, with which
     /// every sampled continuation, driving it all the way, reaches the destination with
-    /// `p ≤ δ − margin` at every decision step (see [`TurnBackPlanner::finish`]); where one
+    /// `p ≤ δ − margin` at every decision step; where one
     /// exists it drives that action instead of the base's.
     pub fn with_finish(mut self, finish: bool) -> Self {
         self.finish = finish;
@@ -316,7 +316,7 @@ fn sampled_finish(c: &mut Continuation<'_>, action: usize, limit: f64) -> bool {
         if c.d_m() <= 1e-9 {
             return true;
         }
-        if !c.step(action).unwrap_or(false) || !(c.p() <= limit) {
+        if !c.step(action).unwrap_or(false) || c.p().is_nan() || c.p() > limit {
             return false;
         }
     }

@@ -146,7 +146,7 @@ fn short(delta: f64) -> Scenario {
 /// plans, without rules.
 fn brute_force(s: &Scenario, parts: &[Continuation<'_>]) -> Option<f64> {
     let first = &parts[0];
-    if parts.iter().any(|c| !(c.p() <= s.task.delta)) {
+    if parts.iter().any(|c| c.p().is_nan() || c.p() > s.task.delta) {
         return None;
     }
     if first.d_m() <= D_REACHED_M {
