@@ -287,12 +287,7 @@ impl EkfSlam {
     fn apply_update(&mut self, beacon: usize, j: usize, inn: &Innovation) -> Result<f64, EkfError> {
         let l = 3 + 2 * j;
         let n = self.x.len();
-        let Some(chol) = inn.s.cholesky() else {
-            return Err(EkfError::InnovationNotPositiveDefinite {
-                beacon,
-                landmark: j,
-            });
-        };
+        let chol = factor(inn, beacon, j)?;
         let s_inv = chol.inverse();
         let s = inn.s;
 
@@ -394,12 +389,7 @@ impl EkfSlam {
     ) -> Result<f64, EkfError> {
         let l = 3 + 2 * j;
         let n = self.x.len();
-        let Some(chol) = inn.s.cholesky() else {
-            return Err(EkfError::InnovationNotPositiveDefinite {
-                beacon,
-                landmark: j,
-            });
-        };
+        let chol = factor(inn, beacon, j)?;
         let lo = chol.l();
         let (l00, l10, l11) = (lo[(0, 0)], lo[(1, 0)], lo[(1, 1)]);
         let mut scratch = std::mem::take(&mut self.scratch);
@@ -430,6 +420,21 @@ impl EkfSlam {
         self.scratch = scratch;
         Ok(u0 * u0 + u1 * u1)
     }
+}
+
+/// The Cholesky factor of the innovation covariance `S` of `inn`, or the error naming the
+/// beacon and the landmark.
+fn factor(
+    inn: &Innovation,
+    beacon: usize,
+    j: usize,
+) -> Result<nalgebra::Cholesky<f64, nalgebra::U2>, EkfError> {
+    inn.s
+        .cholesky()
+        .ok_or(EkfError::InnovationNotPositiveDefinite {
+            beacon,
+            landmark: j,
+        })
 }
 
 /// `P[i, j]` read from the upper triangle (valid while the lower one is stale).

@@ -209,15 +209,7 @@ impl TurnBackPlanner {
     /// The best candidate at a turn back (index into `cands`; 0 is the base's own).
     fn pick(&self, ctx: &DecisionContext<'_>, base: &Excursion, cands: &[Vec<usize>]) -> usize {
         let s = &*self.scenario;
-        let tick = (ctx.time_s / s.robot.dt_s).round().max(0.0) as u64;
-        let at = ResumePoint {
-            filter: ctx.filter,
-            gate: ctx.gate,
-            tick,
-            heading: ctx.heading,
-            d_m: ctx.d_m,
-        };
-        let runs = self.runs(tick);
+        let (at, runs) = self.resume(ctx);
         let values: Vec<Vec<Option<f64>>> = runs
             .par_iter()
             .map(|o| {
@@ -240,16 +232,26 @@ impl TurnBackPlanner {
 }
 
 impl TurnBackPlanner {
-    /// The sampled continuations of a decision step, with the noise seeds of
-    /// [`particle_seed`] at its tick (shared by every candidate: common random numbers).
-    fn runs(&self, tick: u64) -> Vec<RunOptions> {
-        (0..self.particles as u64)
+    /// Where the sampled continuations of the decision step `ctx` start, and their run
+    /// options, with the noise seeds of [`particle_seed`] at its tick (shared by every
+    /// candidate: common random numbers).
+    fn resume<'c>(&self, ctx: &DecisionContext<'c>) -> (ResumePoint<'c>, Vec<RunOptions>) {
+        let tick = (ctx.time_s / self.scenario.robot.dt_s).round().max(0.0) as u64;
+        let at = ResumePoint {
+            filter: ctx.filter,
+            gate: ctx.gate,
+            tick,
+            heading: ctx.heading,
+            d_m: ctx.d_m,
+        };
+        let runs = (0..self.particles as u64)
             .map(|k| RunOptions {
                 seed: particle_seed(tick, k),
                 record_scans: false,
                 ..RunOptions::default()
             })
-            .collect()
+            .collect();
+        (at, runs)
     }
 
     /// The fast finish at a decision step facing the destination where the base drives
@@ -264,19 +266,11 @@ impl TurnBackPlanner {
             Motion::Forward { speed_m_per_s } => speed_m_per_s,
             _ => 0.0,
         };
-        let tick = (ctx.time_s / s.robot.dt_s).round().max(0.0) as u64;
         let root = PlanState::at_decision(s, ctx);
         let faster = self.forwards.iter().copied().filter(|&f| {
             matches!(s.actions[f].motion, Motion::Forward { speed_m_per_s } if speed_m_per_s > v_base)
         });
-        let at = ResumePoint {
-            filter: ctx.filter,
-            gate: ctx.gate,
-            tick,
-            heading: ctx.heading,
-            d_m: ctx.d_m,
-        };
-        let runs = self.runs(tick);
+        let (at, runs) = self.resume(ctx);
         for f in faster {
             if !predicted_finish(s, &root, f, limit) {
                 continue;
