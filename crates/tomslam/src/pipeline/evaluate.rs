@@ -523,9 +523,7 @@ pub fn planner_entry(scenario: &Scenario, config: &ReproduceConfig) -> Candidate
     let t = timing.clone();
     Ok(ControllerEntry {
         key,
-        description: if crate::plan::sampled::turning_back_needed(scenario, config.planner_margin)
-            .unwrap_or(false)
-        {
+        description: if p.in_turn_back_regime() {
             format!(
                 "receding-horizon planner, turn-back regime (margin {}): the sampled search's excursion rule, every drive and turn back chosen in sampled SLAM futures",
                 config.planner_margin

@@ -109,9 +109,7 @@ impl Planner {
         self.regime
             .get_or_init(|| {
                 let s = &*self.scenario;
-                if self.options.mode != SearchMode::Exact
-                    || !turning_back_needed(s, self.options.margin).unwrap_or(false)
-                {
+                if !self.in_turn_back_regime() {
                     return None;
                 }
                 let root = PlanState::at_decision(s, ctx);
@@ -125,6 +123,14 @@ impl Planner {
                 .map(|t| t.with_finish(true))
             })
             .as_ref()
+    }
+
+    /// Whether the planner plans in its turn-back regime (see [`Planner`]): with
+    /// [`SearchMode::Exact`], where [`turning_back_needed`] with its margin. The rule it then
+    /// plans on is chosen at its first decision ([`Planner::turn_back_rule`]).
+    pub fn in_turn_back_regime(&self) -> bool {
+        self.options.mode == SearchMode::Exact
+            && turning_back_needed(&self.scenario, self.options.margin).unwrap_or(false)
     }
 
     /// The excursion rule the planner plans on in the turn-back regime, once decided (its

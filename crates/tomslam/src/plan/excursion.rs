@@ -196,6 +196,11 @@ impl Excursion {
         &self.setting
     }
 
+    /// The scenario's forward actions (indices), fastest first.
+    pub fn forwards(&self) -> &[usize] {
+        &self.forwards
+    }
+
     /// The smallest distance to the destination seen in this run (the furthest point
     /// reached; infinite before the first decision).
     pub fn frontier(&self) -> f64 {

@@ -30,7 +30,7 @@
 //! rule in expectation; with sampled values it is an estimate, and it states no optimality
 //! bound. Its cost is about `particles × candidates` base-rule missions per turn back.
 
-use super::excursion::Excursion;
+use super::excursion::{Excursion, speed};
 use super::predict::{PlanState, PriorMap};
 use crate::action::{Heading, Motion};
 use crate::control::{ControlError, Controller, DecisionContext};
@@ -90,7 +90,7 @@ impl TurnBackPlanner {
                 "the turn-back planner's PARTICLES = {particles}: give 1 to {MAX_PARTICLES}"
             )));
         }
-        let speed = |i: usize| match scenario.actions[i].motion {
+        let back_speed = |i: usize| match scenario.actions[i].motion {
             Motion::Backward { speed_m_per_s } => Some(speed_m_per_s),
             _ => None,
         };
@@ -98,24 +98,13 @@ impl TurnBackPlanner {
             .action_index(&base.setting().back)
             .ok_or_else(|| bad("the base rule's backward action is not the scenario's".into()))?;
         let fastest = (0..scenario.actions.len())
-            .filter_map(|i| speed(i).map(|v| (v, i)))
+            .filter_map(|i| back_speed(i).map(|v| (v, i)))
             .max_by(|a, b| a.0.total_cmp(&b.0))
             .map(|(_, i)| i)
             .unwrap_or(own);
         let mut backs = vec![own, fastest];
         backs.dedup();
-        let forward_speed = |i: usize| match scenario.actions[i].motion {
-            Motion::Forward { speed_m_per_s } => Some(speed_m_per_s),
-            _ => None,
-        };
-        let mut forwards: Vec<usize> = (0..scenario.actions.len())
-            .filter(|&i| forward_speed(i).is_some())
-            .collect();
-        forwards.sort_by(|&a, &b| {
-            forward_speed(b)
-                .unwrap_or(0.0)
-                .total_cmp(&forward_speed(a).unwrap_or(0.0))
-        });
+        let forwards = base.forwards().to_vec();
         let rotate = scenario
             .actions
             .iter()
@@ -266,10 +255,14 @@ impl TurnBackPlanner {
             Motion::Forward { speed_m_per_s } => speed_m_per_s,
             _ => 0.0,
         };
+        let mut faster = self
+            .forwards
+            .iter()
+            .copied()
+            .filter(|&f| speed(&s.actions[f]) > v_base)
+            .peekable();
+        faster.peek()?;
         let root = PlanState::at_decision(s, ctx);
-        let faster = self.forwards.iter().copied().filter(|&f| {
-            matches!(s.actions[f].motion, Motion::Forward { speed_m_per_s } if speed_m_per_s > v_base)
-        });
         let (at, runs) = self.resume(ctx);
         for f in faster {
             if !predicted_finish(s, &root, f, limit) {

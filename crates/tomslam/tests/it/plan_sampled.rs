@@ -14,6 +14,17 @@ use tomslam::scenario::Scenario;
 
 const PARTICLES: usize = 2;
 
+/// The run options of the sampled search's particles, seeded as the search seeds them.
+fn particle_runs() -> Vec<RunOptions> {
+    (0..PARTICLES as u64)
+        .map(|k| RunOptions {
+            seed: particle_seed(k),
+            record_scans: false,
+            ..RunOptions::default()
+        })
+        .collect()
+}
+
 fn sampled(s: &Scenario, root: &PlanState, particles: usize) -> Result<PlanReport, PlanError> {
     let options = PlanOptions {
         mode: SearchMode::Sampled { particles },
@@ -65,13 +76,7 @@ fn the_sampled_plan_on_paper_holds_on_its_particles_replayed_from_their_seeds() 
     // Each particle is the mission of its seed: replayed step by step, p stays within δ at
     // every decision step, is at most the plan's (the largest over the particles) and equals
     // it for one of them; every particle reaches.
-    let options: Vec<RunOptions> = (0..PARTICLES as u64)
-        .map(|k| RunOptions {
-            seed: particle_seed(k),
-            record_scans: false,
-            ..RunOptions::default()
-        })
-        .collect();
+    let options = particle_runs();
     let mut runs: Vec<Continuation<'_>> = options
         .iter()
         .map(|o| Continuation::start(&s, o).unwrap())
@@ -174,13 +179,7 @@ fn brute_force(s: &Scenario, parts: &[Continuation<'_>]) -> Option<f64> {
 /// a plan.
 #[test]
 fn the_sampled_search_and_its_bound_against_brute_force_on_short_instances() {
-    let options: Vec<RunOptions> = (0..PARTICLES as u64)
-        .map(|k| RunOptions {
-            seed: particle_seed(k),
-            record_scans: false,
-            ..RunOptions::default()
-        })
-        .collect();
+    let options = particle_runs();
     // δ relative to the largest p of driving flat out on the particles of the loosest instance.
     let loose = short(1.0);
     let fwd15 = loose.action_index("fwd15").unwrap();
