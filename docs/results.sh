@@ -233,6 +233,34 @@ if want planner-paper; then
   } >"$out/planner-paper.md"
 fi
 
+if want planner-margin; then
+  run planner-margin sweep "$spec/planner_margin.toml" --out planner-margin
+  {
+    stamp "The planner's default margin" \
+      "tomslam sweep crates/tomslam/sweeps/planner_margin.toml" "${took[planner-margin]}"
+    echo "The receding-horizon planner with the margins 0 to 0.0005 on the training seeds 1–20 of"
+    echo "both embedded scenarios, the measurement behind its default margin (the rule is in the"
+    echo "guide's planner page). The sweep's \`summary.md\`:"
+    echo
+    body "$work/planner-margin/summary.md" planner-margin
+  } >"$out/planner-margin.md"
+fi
+
+if want planner-margin-eval; then
+  run planner-margin-eval sweep "$spec/planner_margin_eval.toml" --out planner-margin-eval
+  {
+    stamp "The planner on 100 further seeds" \
+      "tomslam sweep crates/tomslam/sweeps/planner_margin_eval.toml" \
+      "${took[planner-margin-eval]}"
+    echo "The receding-horizon planner at its default margin 0.0003 and at 0.0005, the turn-back"
+    echo "planner with and without the fast finish, their base excursion rule and two hysteresis"
+    echo "settings, on seeds 21–120 of both embedded scenarios (apart from the training seeds 1–20"
+    echo "that chose the margin). The sweep's \`summary.md\`:"
+    echo
+    body "$work/planner-margin-eval/summary.md" planner-margin-eval
+  } >"$out/planner-margin-eval.md"
+fi
+
 if want sweep-example; then
   run sweep-example sweep "$spec/example.toml" --out sweep-example
   {
@@ -318,7 +346,7 @@ if want speed; then
     echo "| command | wall time on this machine (s) |"
     echo "|---|---|"
     for name in reproduce-paper reproduce-corridor consistency robustness collections hysteresis \
-      variants turn-back turn-back-planner planner-paper sweep-example plan plan-paper solve-paper; do
+      variants turn-back turn-back-planner planner-paper planner-margin planner-margin-eval sweep-example plan plan-paper solve-paper; do
       [[ -n "${took[$name]:-}" ]] && echo "| \`$name\` | ${took[$name]} |"
     done
   } >"$out/speed.md"

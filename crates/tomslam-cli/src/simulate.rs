@@ -18,7 +18,7 @@ pub struct SimulateArgs {
     /// `law:DIR/control_law.csv` (a DP control law written by `tomslam solve`; its action
     /// names must be the scenario's), or `planner[:MARGIN]` (replan at every decision step on
     /// the filter's covariance with the scenario's beacons as a prior map, keeping the
-    /// predicted p ≤ δ − MARGIN, by default 0.0005; `planner-mapped[:MARGIN]` assumes only
+    /// predicted p ≤ δ − MARGIN, by default 0.0003; `planner-mapped[:MARGIN]` assumes only
     /// mapped beacons), or `excursion:NEW,REVISIT,BACK,LOWER[,MARGIN]` (drive NEW on new
     /// ground and REVISIT on ground already driven, turn back when the predicted next p passes
     /// δ − MARGIN, back up with BACK until p ≤ LOWER·δ; e.g. `excursion:fwd5,fwd15,back10,0.5`),

@@ -7,7 +7,7 @@
 //! | `hysteresis:SPEED_M_PER_S,UPPER,LOWER` | another hysteresis setting |
 //! | `script:NAME*COUNT,NAME,...` | a fixed action script, e.g. `script:fwd10*12,rotate,back10*6` |
 //! | `law:CONTROL_LAW.csv` | a DP control law written by `tomslam solve` |
-//! | `planner[:MARGIN]` | the receding-horizon covariance planner, the scenario's beacons as a prior map; the predicted `p` kept `MARGIN` below `δ` (default [`crate::plan::DEFAULT_MARGIN`], 0.0005) |
+//! | `planner[:MARGIN]` | the receding-horizon covariance planner, the scenario's beacons as a prior map; the predicted `p` kept `MARGIN` below `δ` (default [`crate::plan::DEFAULT_MARGIN`], 0.0003) |
 //! | `planner-mapped[:MARGIN]` | the same planner, assuming only the beacons mapped so far |
 //! | `excursion:NEW,REVISIT,BACK,LOWER[,MARGIN]` | the excursion rule ([`crate::plan::excursion`]): `NEW` on new ground, `REVISIT` on ground already driven, turn back when the predicted next `p` passes `δ − MARGIN`, back up with `BACK` until `p ≤ LOWER · δ` |
 //! | `turn-back:PARTICLES:EXCURSION` | the turn-back planner ([`crate::plan::turn_back`]): the excursion rule `EXCURSION`, with every turn back chosen by rollouts in `PARTICLES` sampled futures |
@@ -372,7 +372,7 @@ fn planner(spec: &str, kind: &str, rest: &str, scenario: &Scenario) -> Result<Pl
     } else {
         rest.trim().parse::<f64>().map_err(|_| SpecError::Syntax {
             spec: spec.to_owned(),
-            reason: format!("expected {kind}:MARGIN, e.g. {kind}:0.0005"),
+            reason: format!("expected {kind}:MARGIN, e.g. {kind}:0.0003"),
         })?
     };
     // `planner` plans with the scenario's beacons as a prior map: with only the beacons

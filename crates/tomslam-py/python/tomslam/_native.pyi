@@ -292,7 +292,7 @@ def solve(
 def plan(
     scenario: _ScenarioLike = None,
     *,
-    margin: float = 0.0005,
+    margin: float = 0.0003,
     map: str = "scenario",
     budget: int = 1500,
     search: str = "auto",

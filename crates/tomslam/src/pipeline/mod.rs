@@ -110,7 +110,7 @@ impl ReproduceConfig {
             sweep_upper_fractions: vec![1.0, 0.975, 0.95, 0.925, 0.9, 0.85, 0.8, 0.7],
             sweep_lower_fractions: vec![0.1, 0.2, 0.4, 0.6, 0.8],
             w0_rule: W0Rule::Quantile(scenario.fit.w0_quantile),
-            planner_margin: 0.0005,
+            planner_margin: crate::plan::DEFAULT_MARGIN,
             standing_start: 2,
             bootstrap: 200,
             two_models: true,

@@ -134,7 +134,7 @@ impl Planner {
     }
 
     /// The excursion rule the planner plans on in the turn-back regime, once decided (its
-    /// spec, e.g. `excursion:fwd5,fwd5,back15,0.5,0.0005`); `None` before the first decision
+    /// spec, e.g. `excursion:fwd5,fwd5,back15,0.5,0.0003`); `None` before the first decision
     /// and outside the regime.
     pub fn turn_back_rule(&self) -> Option<String> {
         self.regime

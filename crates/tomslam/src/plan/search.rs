@@ -20,15 +20,31 @@ pub const D_QUANTUM_M: f64 = 1e-6;
 /// `d ≤ D_REACHED_M` counts as the destination, as in the closed loop.
 pub const D_REACHED_M: f64 = 1e-9;
 
-/// The margin below `δ` of the controller spec `planner` and of `tomslam plan` when none is
-/// given (units of `p`). The closed loop replans from the filter's actual covariance, which
-/// drifts from the noise-free prediction; a plan that runs right up to `δ` then has to be
-/// repaired with slower actions or a turn back. Measured on `corridor`, seeds 1–10, the
-/// mean time to the destination with every decision step within `δ`: margin 0 takes 234.9 s
-/// (±45.1), 0.00025 takes 211.5 s, 0.0005 takes 210.0 s on every seed, 0.001 takes 240.6 s
-/// (`tomslam sweep` over `planner:M`). [`PlanOptions::default`] keeps margin 0: the exact
-/// minimum-time plan for the prediction.
-pub const DEFAULT_MARGIN: f64 = 0.0005;
+/// The margin below `δ` of the controller spec `planner`, of `tomslam plan` and of the
+/// excursion rules when none is given (units of `p`). The closed loop replans from the
+/// filter's actual covariance, which drifts from the noise-free prediction; a plan that runs
+/// right up to `δ` then has to be repaired with slower actions or a turn back, or passes `δ`.
+///
+/// Chosen by a rule fixed before measuring, on the training seeds 1–20 of both embedded
+/// scenarios, from `{0, 0.0001, …, 0.0005}`: among the margins with which `planner:M` reaches
+/// on every seed with no decision step over `δ` on both scenarios and is within 1 % of the
+/// best mean time on `corridor`, the one with the smallest mean time on `paper`. Measured
+/// (`tomslam sweep` over `planner:M`, mean time to the destination):
+///
+/// | margin | `paper` | `corridor` |
+/// |---|---|---|
+/// | 0 | 946.0 s, 1 of 20 runs over `δ` | 248.7 s |
+/// | 0.0001 | 981.3 s | 236.4 s |
+/// | 0.0002 | 984.5 s | 214.5 s |
+/// | 0.0003 | **962.4 s** | 210.0 s on every seed |
+/// | 0.0004 | 1030.5 s | 210.0 s on every seed |
+/// | 0.0005 | 1023.0 s | 210.0 s on every seed |
+///
+/// It is also what `tomslam reproduce` measures on `paper` for the excursion rules: the
+/// largest excess of the realised `p` over the filter's noise-free one-step prediction,
+/// 2.93e-4, rounded up. The guide's planner page gives its evaluation on other seeds.
+/// [`PlanOptions::default`] keeps margin 0: the exact minimum-time plan for the prediction.
+pub const DEFAULT_MARGIN: f64 = 0.0003;
 
 /// Search strategy.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

@@ -30,7 +30,7 @@ fn actions(s: &Scenario, script: &[(&str, usize)]) -> Vec<usize> {
 fn excursion_specs_parse_and_bad_ones_name_the_field() {
     let s = Scenario::paper();
     let ok = ControllerSpec::parse("excursion:fwd5,fwd15,back10,0.5", &s, false).unwrap();
-    assert_eq!(ok.make().name(), "excursion:fwd5,fwd15,back10,0.5,0.0005");
+    assert_eq!(ok.make().name(), "excursion:fwd5,fwd15,back10,0.5,0.0003");
     let with_margin = ControllerSpec::parse("excursion:fwd5,fwd5,back5,0.7,0.001", &s, false);
     assert_eq!(
         with_margin.unwrap().make().name(),
@@ -228,7 +228,7 @@ fn turn_back_specs_parse_and_bad_ones_say_why() {
     let ok = ControllerSpec::parse("turn-back:4:excursion:fwd5,fwd15,back10,0.5", &s, false);
     assert_eq!(
         ok.unwrap().make().name(),
-        "turn-back:4:excursion:fwd5,fwd15,back10,0.5,0.0005"
+        "turn-back:4:excursion:fwd5,fwd15,back10,0.5,0.0003"
     );
     for (spec, needle) in [
         ("turn-back:4", "no base rule"),

@@ -333,6 +333,36 @@ fn the_example_spec_loads_and_sweep_types_cross_threads() {
     send_sync::<SweepError>();
 }
 
+/// Every spec shipped in `sweeps/` (the guide's results pages run them) loads, with at least
+/// one run and a name that matches its file.
+#[test]
+fn every_shipped_spec_loads() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let spec =
+            SweepSpec::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(!spec.runs().is_empty(), "{}", path.display());
+        let stem = path
+            .file_stem()
+            .unwrap()
+            .to_string_lossy()
+            .replace('_', "-");
+        assert!(
+            spec.manifest().name.starts_with(&stem),
+            "{}: name {}",
+            path.display(),
+            spec.manifest().name
+        );
+        seen += 1;
+    }
+    assert!(seen >= 6, "{seen} specs");
+}
+
 #[test]
 fn a_run_whose_filter_fails_is_recorded_not_fatal() {
     // Valid but extreme values: odometry noise at its limit with a nearly exact sensor make
