@@ -73,15 +73,74 @@ pub struct WorldConfig {
     /// alternately at y = +1.2 m and y = −1.2 m.
     #[serde(deserialize_with = "exact_arrays")]
     pub beacons: Vec<[f64; 2]>,
+    /// An occupancy-grid map: the YAML file of a ROS `map_server` map (see
+    /// [`crate::world::occupancy`]), relative to the scenario file's folder (to the current
+    /// folder for a scenario given as text). Its occupied and unknown cells block the laser's
+    /// line of sight as walls do, and a path may be planned on it (`path.start`, `path.goal`).
+    /// Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<std::path::PathBuf>,
 }
 
-/// `[path]`: the planned path; `d` is the distance remaining along it.
+/// `[path]`: the planned path; `d` is the distance remaining along it. Either its `points`,
+/// or a `start` and a `goal` with a `robot_radius_m` between which the path is planned on the
+/// map `world.map` ([`crate::world::plan_path`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(from = "PathFields")]
 pub struct PathConfig {
-    /// Vertices `[x, y]` (m) from the start to the destination. Default `[[0, 0], [26, 0]]`.
-    #[serde(deserialize_with = "exact_arrays")]
+    /// Vertices `[x, y]` (m) from the start to the destination. Default `[[0, 0], [26, 0]]`;
+    /// empty (and omitted from the file) when `start` or `goal` is given without them.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub points: Vec<[f64; 2]>,
+    /// Start `[x, y]` (m) of a path planned on the map. Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start: Option<[f64; 2]>,
+    /// Goal `[x, y]` (m) of a path planned on the map. Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub goal: Option<[f64; 2]>,
+    /// Radius of the robot (m): a planned path keeps this clearance from the occupied and
+    /// unknown cells. Default: none (required with `start` and `goal`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot_radius_m: Option<f64>,
+}
+
+/// `[path]` as written: `points` absent is told apart from `points` given.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PathFields {
+    #[serde(default, deserialize_with = "optional_exact_arrays")]
+    points: Option<Vec<[f64; 2]>>,
+    #[serde(default)]
+    start: Option<[f64; 2]>,
+    #[serde(default)]
+    goal: Option<[f64; 2]>,
+    #[serde(default)]
+    robot_radius_m: Option<f64>,
+}
+
+fn optional_exact_arrays<'de, D: Deserializer<'de>, const N: usize>(
+    d: D,
+) -> Result<Option<Vec<[f64; N]>>, D::Error> {
+    exact_arrays(d).map(Some)
+}
+
+impl From<PathFields> for PathConfig {
+    fn from(f: PathFields) -> Self {
+        let planned = f.start.is_some() || f.goal.is_some();
+        Self {
+            // Without points, a start or goal plans the path; neither keeps the default.
+            points: f.points.unwrap_or_else(|| {
+                if planned {
+                    Vec::new()
+                } else {
+                    PathConfig::default().points
+                }
+            }),
+            start: f.start,
+            goal: f.goal,
+            robot_radius_m: f.robot_radius_m,
+        }
+    }
 }
 
 /// `[robot]`: unicycle kinematics and process noise on the commanded velocities.
@@ -413,6 +472,7 @@ impl Default for WorldConfig {
                 .map(|s| [s.a.x, s.a.y, s.b.x, s.b.y])
                 .collect(),
             beacons: world.beacons.iter().map(|b| [b.x, b.y]).collect(),
+            map: None,
         }
     }
 }
@@ -421,6 +481,9 @@ impl Default for PathConfig {
     fn default() -> Self {
         Self {
             points: vec![[0.0, 0.0], [26.0, 0.0]],
+            start: None,
+            goal: None,
+            robot_radius_m: None,
         }
     }
 }
@@ -513,14 +576,21 @@ impl ScenarioConfig {
             .map(|(_, text)| Self::from_toml_str(text))
     }
 
-    /// Reads and parses (without validating) a scenario file.
+    /// Reads and parses (without validating) a scenario file. A relative `world.map` is taken
+    /// relative to the file's folder.
     pub fn from_file(path: &std::path::Path) -> Result<Self, ScenarioError> {
         let text = crate::input::read_text_bounded(path, crate::input::MAX_DOCUMENT_BYTES)
             .map_err(|e| ScenarioError::Io {
                 path: path.display().to_string(),
                 message: e.to_string(),
             })?;
-        Self::from_toml_str(&text)
+        let mut config = Self::from_toml_str(&text)?;
+        if let (Some(map), Some(dir)) = (&config.world.map, path.parent())
+            && map.is_relative()
+        {
+            config.world.map = Some(dir.join(map));
+        }
+        Ok(config)
     }
 
     /// The config as TOML.

@@ -108,12 +108,48 @@ pub const FIELDS: &[Field] = &[
         "Point beacons, the landmarks the filter maps.",
     ),
     field(
+        "world.map",
+        "",
+        Range::Free,
+        "a ROS `map_server` YAML file (PGM or PNG image, `trinary`), relative to the scenario \
+         file's folder; at most 4096 × 4096 cells",
+        "An occupancy-grid map: its occupied and unknown cells block the laser's line of sight \
+         as walls do, and a path may be planned on it (`path.start`, `path.goal`).",
+    ),
+    field(
         "path.points",
         "m",
         Range::Free,
         "2 to 10000 points (`MAX_PATH_POINTS`), finite, a length over 0 and at most 100 km",
         "The planned path from the start to the destination; `d` is the distance left along it. \
          The robot starts at the first point facing along the first segment, its pose known exactly.",
+    ),
+    field(
+        "path.start",
+        "m",
+        Range::Free,
+        "`[x, y]`, finite; with `path.goal`, `path.robot_radius_m` and `world.map`, instead of \
+         `path.points`; in a free cell at least `robot_radius_m` from the occupied and unknown ones",
+        "Start of a path planned on the map: the shortest 8-connected route of cells keeping \
+         the clearance (A*), smoothed by line-of-sight shortcuts.",
+    ),
+    field(
+        "path.goal",
+        "m",
+        Range::Free,
+        "`[x, y]`, finite, as `path.start`; a free route must join them",
+        "Goal of a path planned on the map.",
+    ),
+    field(
+        "path.robot_radius_m",
+        "m",
+        pos(
+            crate::scenario::MAX_PATH_LENGTH_M,
+            "the length of a path in metres",
+        ),
+        "only with `path.start` and `path.goal`, and required there",
+        "Radius of the robot: a planned path keeps this clearance from the centres of the \
+         occupied and unknown cells.",
     ),
     field(
         "robot.dt_s",
@@ -547,6 +583,14 @@ pub fn default_text(path: &str) -> String {
     match found {
         // The back end is omitted from the file when it is the EKF.
         None if path == "filter.backend" => "`\"ekf\"`".to_owned(),
+        // Fields absent from the default scenario.
+        None if matches!(
+            path,
+            "world.map" | "path.start" | "path.goal" | "path.robot_radius_m"
+        ) =>
+        {
+            "none".to_owned()
+        }
         // Fields that are omitted from the file when 0.
         None => "0".to_owned(),
         Some(toml::Value::Array(a)) if a.iter().any(|v| v.is_array()) => {

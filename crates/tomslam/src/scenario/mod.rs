@@ -210,14 +210,10 @@ impl Scenario {
         ScenarioConfig::from_toml_str(text)?.validate()
     }
 
-    /// Reads, parses and validates a scenario file.
+    /// Reads, parses and validates a scenario file (a relative `world.map` is taken relative
+    /// to the file's folder).
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
-        let text = crate::input::read_text_bounded(path, crate::input::MAX_DOCUMENT_BYTES)
-            .map_err(|e| ScenarioError::Io {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })?;
-        Self::from_toml_str(&text)
+        ScenarioConfig::from_file(path)?.validate()
     }
 
     /// Length of the path, the initial distance `d_0` (m).

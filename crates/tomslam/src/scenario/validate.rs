@@ -10,7 +10,9 @@ use super::fields::{check_number as check, count_bounds};
 use super::{Robot, Scenario, ScenarioError, Steering, Task};
 use crate::action::{Action, Motion};
 use crate::geometry::{Polyline, Segment};
-use crate::world::{Association, MotionNoise, SensorParams, World};
+use crate::world::{
+    Association, MotionNoise, OccupancyGrid, PathError, SensorParams, World, plan_path,
+};
 use nalgebra::Point2;
 
 fn invalid(
@@ -180,10 +182,11 @@ impl ScenarioConfig {
                 "must be a quantile between 0 and 1",
             ));
         }
+        let world = world(self)?;
         let scenario = Scenario {
             name: self.name.clone(),
-            world: world(self)?,
-            path: path(self)?,
+            path: path(self, &world)?,
+            world,
             robot: Robot {
                 dt_s,
                 noise,
@@ -259,11 +262,84 @@ fn world(c: &ScenarioConfig) -> Result<World, ScenarioError> {
             "SLAM needs at least one beacon",
         ));
     }
-    Ok(World { walls, beacons })
+    let grid = match &c.world.map {
+        None => None,
+        Some(path) => Some(std::sync::Arc::new(OccupancyGrid::load(path).map_err(
+            |e| {
+                invalid(
+                    "world.map",
+                    format!("{:?}", path.display().to_string()),
+                    e.to_string(),
+                )
+            },
+        )?)),
+    };
+    Ok(World {
+        walls,
+        beacons,
+        grid,
+    })
 }
 
-/// `[path]`: at least two finite points and a positive length.
-fn path(c: &ScenarioConfig) -> Result<Polyline, ScenarioError> {
+/// `[path]`: at least two finite points and a positive length, or a start and a goal
+/// planned on the map; with a map, neither end in a blocked cell.
+fn path(c: &ScenarioConfig, world: &World) -> Result<Polyline, ScenarioError> {
+    let p = &c.path;
+    let radius = p
+        .robot_radius_m
+        .map(|r| check("path.robot_radius_m", r))
+        .transpose()?;
+    let path = if p.start.is_some() || p.goal.is_some() {
+        planned(c, world, radius)?
+    } else {
+        if let Some(r) = radius {
+            return Err(invalid(
+                "path.robot_radius_m",
+                r,
+                "is used only to plan a path: give path.start and path.goal (and world.map)",
+            ));
+        }
+        listed(c)?
+    };
+    at_most(
+        "path.points",
+        path.length(),
+        super::MAX_PATH_LENGTH_M,
+        "the length of the path in metres",
+    )?;
+    if let Some(grid) = &world.grid {
+        let points = path.points();
+        let ends = [(0, points.first()), (points.len() - 1, points.last())];
+        for (k, (i, point)) in ends.into_iter().enumerate() {
+            let Some(point) = point.copied() else {
+                continue;
+            };
+            if grid.is_blocked(point) {
+                let field = if p.start.is_some() {
+                    if k == 0 {
+                        "path.start".to_owned()
+                    } else {
+                        "path.goal".to_owned()
+                    }
+                } else {
+                    format!("path.points[{i}]")
+                };
+                return Err(invalid(
+                    field,
+                    format!("[{}, {}]", point.x, point.y),
+                    format!(
+                        "the robot would {} in an occupied or unknown cell of world.map, or outside it",
+                        if k == 0 { "start" } else { "end" }
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(path)
+}
+
+/// `[path] points`.
+fn listed(c: &ScenarioConfig) -> Result<Polyline, ScenarioError> {
     count(
         "path.points",
         c.path.points.len(),
@@ -281,15 +357,58 @@ fn path(c: &ScenarioConfig) -> Result<Polyline, ScenarioError> {
     for (i, p) in c.path.points.iter().enumerate() {
         points.push(finite_point(&format!("path.points[{i}]"), *p)?);
     }
-    let path = Polyline::new(points)
-        .map_err(|e| invalid("path.points", format!("{:?}", c.path.points), e.to_string()))?;
-    at_most(
-        "path.points",
-        path.length(),
-        super::MAX_PATH_LENGTH_M,
-        "the length of the path in metres",
-    )?;
-    Ok(path)
+    Polyline::new(points)
+        .map_err(|e| invalid("path.points", format!("{:?}", c.path.points), e.to_string()))
+}
+
+/// `[path] start`, `goal` and `robot_radius_m`: the path planned on the map.
+fn planned(
+    c: &ScenarioConfig,
+    world: &World,
+    radius: Option<f64>,
+) -> Result<Polyline, ScenarioError> {
+    let p = &c.path;
+    if !p.points.is_empty() {
+        return Err(invalid(
+            "path.points",
+            format!("{} points", p.points.len()),
+            "give either path.points or path.start and path.goal, not both",
+        ));
+    }
+    let end = |field: &str, v: Option<[f64; 2]>| {
+        let v = v.ok_or_else(|| {
+            invalid(
+                field,
+                "missing",
+                "a planned path needs both path.start and path.goal",
+            )
+        })?;
+        finite_point(field, v)
+    };
+    let start = end("path.start", p.start)?;
+    let goal = end("path.goal", p.goal)?;
+    let radius = radius.ok_or_else(|| {
+        invalid(
+            "path.robot_radius_m",
+            "missing",
+            "a planned path needs the robot's radius (m), the clearance it keeps",
+        )
+    })?;
+    let Some(grid) = &world.grid else {
+        return Err(invalid(
+            "path.start",
+            format!("[{}, {}]", start.x, start.y),
+            "a path is planned only on a map: give world.map (or give path.points)",
+        ));
+    };
+    let shown = |q: Point2<f64>| format!("[{}, {}]", q.x, q.y);
+    plan_path(grid, start, goal, radius).map_err(|e| match &e {
+        PathError::Blocked { end: "start", .. } | PathError::NonFinite { end: "start", .. } => {
+            invalid("path.start", shown(start), e.to_string())
+        }
+        PathError::Radius(r) => invalid("path.robot_radius_m", r, e.to_string()),
+        _ => invalid("path.goal", shown(goal), e.to_string()),
+    })
 }
 
 /// `[robot]`: the integration period and the process noise.

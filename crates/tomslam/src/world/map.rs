@@ -1,11 +1,15 @@
-//! The map: wall segments that block line of sight and point beacons the sensor detects.
+//! The map: wall segments and an optional occupancy grid that block line of sight, and point
+//! beacons the sensor detects.
 
+use super::occupancy::OccupancyGrid;
 use crate::geometry::Segment;
 use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
-/// A planar world: walls (line-of-sight blockers) and beacons (landmarks), all in metres in
-/// the world frame. A beacon's index in [`World::beacons`] is its identity.
+/// A planar world: walls and an optional occupancy grid (line-of-sight blockers) and beacons
+/// (landmarks), all in metres in the world frame. A beacon's index in [`World::beacons`] is
+/// its identity.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct World {
@@ -13,6 +17,11 @@ pub struct World {
     pub walls: Vec<Segment>,
     /// Beacon positions.
     pub beacons: Vec<Point2<f64>>,
+    /// An occupancy grid ([`OccupancyGrid`]), read from the file `world.map` of a scenario.
+    /// Shared, not copied, by the clones of a world; not serialised (a scenario names its map
+    /// file), so a world read back from JSON has none.
+    #[serde(skip)]
+    pub grid: Option<Arc<OccupancyGrid>>,
 }
 
 impl World {
@@ -52,12 +61,19 @@ impl World {
                 Point2::new(b.x + 0.75, 1.10 * side),
             ));
         }
-        Self { walls, beacons }
+        Self {
+            walls,
+            beacons,
+            grid: None,
+        }
     }
 
     /// Whether the straight line from `from` to `to` properly crosses no wall
-    /// (see [`Segment::crosses`]: touching a wall's end point does not block).
+    /// (see [`Segment::crosses`]: touching a wall's end point does not block) and, with a
+    /// grid, passes through no occupied or unknown cell nor leaves the grid between the cells
+    /// of its end points ([`OccupancyGrid::line_of_sight`]).
     pub fn visible(&self, from: Point2<f64>, to: Point2<f64>) -> bool {
         !self.walls.iter().any(|w| w.crosses(from, to))
+            && self.grid.as_ref().is_none_or(|g| g.line_of_sight(from, to))
     }
 }

@@ -38,6 +38,7 @@ fn field_of_view_and_range() {
             Point2::new(20.1, 0.0), // outside the range
             Point2::new(3.0, -4.0), // ahead right
         ],
+        grid: None,
     };
     let pose = Pose2::new(0.0, 0.0, 0.0);
     assert_eq!(ids(&world, &pose, &noiseless()), vec![0, 2, 4, 6]);
@@ -56,6 +57,7 @@ fn walls_block_line_of_sight() {
     let world = World {
         walls: vec![Segment::new(Point2::new(2.0, -1.0), Point2::new(2.0, 1.0))],
         beacons: vec![Point2::new(4.0, 0.0), Point2::new(4.0, 3.0)],
+        grid: None,
     };
     assert!(!world.visible(Point2::new(0.0, 0.0), Point2::new(4.0, 0.0)));
     assert!(world.visible(Point2::new(0.0, 0.0), Point2::new(4.0, 3.0)));
@@ -80,6 +82,7 @@ fn corridor_layout() {
     let open = World {
         walls: world.walls[..2].to_vec(),
         beacons: world.beacons.clone(),
+        grid: None,
     };
     let seen = ids(&open, &Pose2::new(0.0, 0.0, 0.0), &SensorParams::default());
     assert_eq!(seen, (2..=14).collect::<Vec<_>>());
@@ -115,6 +118,7 @@ fn bearing_noise_is_wrapped_at_the_seam() {
     let world = World {
         walls: vec![],
         beacons: vec![Point2::new(-5.0, 1e-9)],
+        grid: None,
     };
     // Facing −x, the beacon is straight ahead; with a wide FOV and big noise the wrapped
     // bearing must stay in [−π, π).

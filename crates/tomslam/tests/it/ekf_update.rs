@@ -383,6 +383,7 @@ fn estimate_is_equivariant_under_a_rigid_motion_of_the_world() {
             .map(|w| Segment::new(move_pt(w.a), move_pt(w.b)))
             .collect(),
         beacons: world.beacons.iter().map(|&b| move_pt(b)).collect(),
+        grid: None,
     };
     let start = Pose2::new(0.0, 0.0, 0.0);
     let moved_start = Pose2::new(t.x, t.y, rot.angle());

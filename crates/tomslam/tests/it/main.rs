@@ -17,6 +17,8 @@ mod smoother_consistency;
 mod behaviour;
 mod fusion_gate;
 mod mission;
+// Occupancy-grid maps and paths planned on them.
+mod occupancy;
 // Data collection, error-growth models and their fit.
 mod bounds;
 mod collect;

@@ -56,6 +56,11 @@ fn the_reference_lists_every_field_once() {
     config.filter.fuse_min_travel_m = 1.0;
     config.filter.fuse_min_turn_deg = 1.0;
     config.filter.backend = tomslam::scenario::Backend::Smoother;
+    // Fields absent from the default scenario.
+    config.world.map = Some("map.yaml".into());
+    config.path.start = Some([0.0, 0.0]);
+    config.path.goal = Some([1.0, 0.0]);
+    config.path.robot_radius_m = Some(0.2);
     let mut paths = Vec::new();
     leaves(&toml::Value::try_from(&config).unwrap(), "", &mut paths);
     paths.sort();

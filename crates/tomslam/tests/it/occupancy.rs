@@ -1,0 +1,782 @@
+//! Occupancy-grid maps: reading the ROS `map_server` format, the cell conventions, line of
+//! sight through the grid against a brute-force check, the clearance and A* against brute
+//! force and Dijkstra, the smoothed path's clearance, and a scenario with a map end to end.
+
+use nalgebra::Point2;
+use proptest::prelude::*;
+use std::collections::BinaryHeap;
+use std::path::{Path, PathBuf};
+use tomslam::control::Script;
+use tomslam::mission::{RunOptions, run_mission};
+use tomslam::scenario::Scenario;
+use tomslam::world::route::{Clearance, route_cells};
+use tomslam::world::{Cell, MapError, MapFrame, OccupancyGrid, PathError, plan_path};
+
+const FREE: u8 = 254;
+const OCC: u8 = 0;
+const UNKNOWN: u8 = 205;
+
+/// Writes a binary PGM of `rows` (top row first) and its YAML beside it; returns the YAML.
+fn write_map(dir: &Path, name: &str, rows: &[Vec<u8>], yaml_fields: &str) -> PathBuf {
+    let (w, h) = (rows[0].len(), rows.len());
+    let mut pgm = format!("P5\n{w} {h}\n255\n").into_bytes();
+    for r in rows {
+        pgm.extend_from_slice(r);
+    }
+    std::fs::write(dir.join(format!("{name}.pgm")), pgm).unwrap();
+    let yaml = dir.join(format!("{name}.yaml"));
+    std::fs::write(&yaml, format!("image: {name}.pgm\n{yaml_fields}")).unwrap();
+    yaml
+}
+
+const STANDARD: &str = "resolution: 0.5\norigin: [-1.0, 2.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+
+#[test]
+fn a_pgm_map_follows_the_ros_conventions() {
+    let dir = tempfile::tempdir().unwrap();
+    // 4 × 3 pixels; the black pixel is in the TOP row, column 1; an unknown one bottom right.
+    let rows = vec![
+        vec![FREE, OCC, FREE, FREE],
+        vec![FREE, FREE, FREE, FREE],
+        vec![FREE, FREE, FREE, UNKNOWN],
+    ];
+    let g = OccupancyGrid::load(&write_map(dir.path(), "m", &rows, STANDARD)).unwrap();
+    assert_eq!((g.width(), g.height()), (4, 3));
+    assert_eq!(g.resolution_m(), 0.5);
+    // Row 0 of the image is the top: cell (1, 2).
+    assert_eq!(g.cell(1, 2), Some(Cell::Occupied));
+    assert_eq!(g.cell(1, 0), Some(Cell::Free));
+    assert_eq!(g.cell(3, 0), Some(Cell::Unknown));
+    assert_eq!(g.cell(4, 0), None);
+    assert_eq!(g.cell(-1, 0), None);
+    let occupied = g.cells().iter().filter(|c| **c == Cell::Occupied).count();
+    assert_eq!(occupied, 1);
+    // The origin is the lower-left corner: cell (1, 2) covers x in [-0.5, 0), y in [3, 3.5).
+    assert!(g.is_blocked(Point2::new(-0.25, 3.25)));
+    assert!(g.is_blocked(Point2::new(-0.49, 3.01)));
+    assert!(!g.is_blocked(Point2::new(-0.51, 3.25)));
+    assert!(!g.is_blocked(Point2::new(-0.25, 2.99)));
+    assert_eq!(g.cell_center(1, 2), Point2::new(-0.25, 3.25));
+    assert_eq!(g.cell_of(Point2::new(-1.0, 2.0)), (0, 0));
+    // Unknown blocks; outside blocks.
+    assert!(g.is_blocked(Point2::new(0.75, 2.25)));
+    assert!(g.is_blocked(Point2::new(-1.01, 2.25)));
+    assert!(g.is_blocked(Point2::new(1.01, 2.25)));
+    // Negated: white is occupied, black free.
+    let negated = STANDARD.replace("negate: 0", "negate: 1");
+    let n = OccupancyGrid::load(&write_map(dir.path(), "n", &rows, &negated)).unwrap();
+    assert_eq!(n.cell(1, 2), Some(Cell::Free));
+    assert_eq!(n.cell(0, 0), Some(Cell::Occupied));
+    // p = 205/255 = 0.80 with negate: occupied.
+    assert_eq!(n.cell(3, 0), Some(Cell::Occupied));
+}
+
+#[test]
+fn ascii_pgm_and_png_read_as_the_binary_pgm() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows = vec![vec![OCC, FREE, UNKNOWN], vec![FREE, FREE, OCC]];
+    let binary = OccupancyGrid::load(&write_map(dir.path(), "b", &rows, STANDARD)).unwrap();
+    let mut p2 = String::from("P2\n# a comment\n3 2\n255\n");
+    for r in &rows {
+        let line: Vec<String> = r.iter().map(u8::to_string).collect();
+        p2.push_str(&line.join(" "));
+        p2.push('\n');
+    }
+    std::fs::write(dir.path().join("a.pgm"), p2).unwrap();
+    let yaml = dir.path().join("a.yaml");
+    std::fs::write(&yaml, format!("image: a.pgm\n{STANDARD}")).unwrap();
+    let ascii = OccupancyGrid::load(&yaml).unwrap();
+    assert_eq!(ascii.cells(), binary.cells());
+    let flat: Vec<u8> = rows.concat();
+    let png = image::GrayImage::from_raw(3, 2, flat).unwrap();
+    png.save(dir.path().join("p.png")).unwrap();
+    let yaml = dir.path().join("p.yaml");
+    std::fs::write(&yaml, format!("image: p.png\n{STANDARD}")).unwrap();
+    let from_png = OccupancyGrid::load(&yaml).unwrap();
+    assert_eq!(from_png.cells(), binary.cells());
+    assert_eq!(binary.cell(0, 1), Some(Cell::Occupied));
+    assert_eq!(binary.cell(2, 0), Some(Cell::Occupied));
+    assert_eq!(binary.cell(2, 1), Some(Cell::Unknown));
+}
+
+/// The error of loading a map whose YAML, after its `image` line, is `yaml`, as text.
+fn load_error(yaml: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let rows = vec![vec![FREE, FREE], vec![FREE, OCC]];
+    let yaml = write_map(dir.path(), "bad", &rows, yaml);
+    let err = OccupancyGrid::load(&yaml).unwrap_err().to_string();
+    assert!(err.contains("bad."), "the error names the file: {err}");
+    err
+}
+
+#[test]
+fn bad_yaml_fields_are_errors_that_name_the_file_and_the_field() {
+    let cases: Vec<(&str, String)> = vec![
+        (
+            "resolution",
+            STANDARD.replace("resolution: 0.5", "resolution: 0"),
+        ),
+        (
+            "resolution",
+            STANDARD.replace("resolution: 0.5", "resolution: -0.1"),
+        ),
+        (
+            "resolution",
+            STANDARD.replace("resolution: 0.5", "resolution: .nan"),
+        ),
+        (
+            "resolution",
+            STANDARD.replace("resolution: 0.5", "resolution: fine"),
+        ),
+        ("resolution", STANDARD.replace("resolution: 0.5\n", "")),
+        (
+            "occupied_thresh",
+            STANDARD.replace("occupied_thresh: 0.65", "occupied_thresh: 1.5"),
+        ),
+        (
+            "free_thresh",
+            STANDARD.replace("free_thresh: 0.196", "free_thresh: -0.1"),
+        ),
+        (
+            "free_thresh",
+            STANDARD.replace("free_thresh: 0.196", "free_thresh: 0.7"),
+        ),
+        (
+            "free_thresh",
+            STANDARD.replace("free_thresh: 0.196", "free_thresh: 0.65"),
+        ),
+        ("origin", STANDARD.replace("[-1.0, 2.0, 0.0]", "[1.0, 2.0]")),
+        (
+            "origin",
+            STANDARD.replace("[-1.0, 2.0, 0.0]", "[1.0, .inf, 0.0]"),
+        ),
+        ("negate", STANDARD.replace("negate: 0", "negate: 2")),
+        ("mode", format!("{STANDARD}mode: scale\n")),
+        ("colour", format!("{STANDARD}colour: red\n")),
+    ];
+    for (field, edit) in cases {
+        let err = load_error(&edit);
+        assert!(err.contains(field), "{field}: {err}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let seq = dir.path().join("seq.yaml");
+    std::fs::write(&seq, "- image\n- 0.5\n").unwrap();
+    let err = OccupancyGrid::load(&seq).unwrap_err().to_string();
+    assert!(err.contains("mapping") && err.contains("seq.yaml"), "{err}");
+    let err = load_error("resolution: [unclosed");
+    assert!(err.contains("YAML"), "{err}");
+}
+
+#[test]
+fn missing_unreadable_and_wrong_images_are_errors_naming_the_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = dir.path().join("m.yaml");
+    std::fs::write(&yaml, format!("image: nowhere.pgm\n{STANDARD}")).unwrap();
+    let err = OccupancyGrid::load(&yaml).unwrap_err();
+    assert!(matches!(err, MapError::Io(_)), "{err}");
+    assert!(err.to_string().contains("nowhere.pgm"), "{err}");
+    // Text is no image.
+    std::fs::write(dir.path().join("text.pgm"), "hello, map").unwrap();
+    std::fs::write(&yaml, format!("image: text.pgm\n{STANDARD}")).unwrap();
+    let err = OccupancyGrid::load(&yaml).unwrap_err();
+    assert!(matches!(err, MapError::Image { .. }), "{err}");
+    assert!(err.to_string().contains("text.pgm"), "{err}");
+    // A PGM header promising more pixels than there are.
+    std::fs::write(dir.path().join("short.pgm"), b"P5\n10 10\n255\n\x00\x00").unwrap();
+    std::fs::write(&yaml, format!("image: short.pgm\n{STANDARD}")).unwrap();
+    let err = OccupancyGrid::load(&yaml).unwrap_err();
+    assert!(err.to_string().contains("short.pgm"), "{err}");
+    // A JPEG-like header is the wrong format.
+    std::fs::write(dir.path().join("j.pgm"), b"\xff\xd8\xff\xe0rest").unwrap();
+    std::fs::write(&yaml, format!("image: j.pgm\n{STANDARD}")).unwrap();
+    let err = OccupancyGrid::load(&yaml).unwrap_err();
+    assert!(err.to_string().contains("j.pgm"), "{err}");
+    // The YAML itself missing.
+    let err = OccupancyGrid::load(&dir.path().join("none.yaml")).unwrap_err();
+    assert!(err.to_string().contains("none.yaml"), "{err}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    /// Random bytes as the image (some behind a valid PGM header) and random YAML values give
+    /// a map or an error, never a panic.
+    #[test]
+    fn random_images_and_yaml_values_never_panic(
+        bytes in proptest::collection::vec(any::<u8>(), 0..300),
+        header in 0usize..4,
+        w in 0u32..20,
+        h in 0u32..20,
+        resolution in prop_oneof![Just("0.1".to_owned()), Just("-1".to_owned()), Just(".nan".to_owned()), Just("x".to_owned()), any::<f64>().prop_map(|x| x.to_string())],
+        occ in any::<f64>(),
+        free in any::<f64>(),
+        negate in prop_oneof![Just("0"), Just("1"), Just("true"), Just("7"), Just("[]")],
+        origin in prop_oneof![Just("[0, 0, 0]".to_owned()), Just("[]".to_owned()), Just("{a: 1}".to_owned()), (any::<f64>(), any::<f64>(), any::<f64>()).prop_map(|(a, b, c)| format!("[{a}, {b}, {c}]"))],
+    ) {
+        let dir = tempfile::tempdir().unwrap();
+        let mut image = match header {
+            0 => Vec::new(),
+            1 => format!("P5\n{w} {h}\n255\n").into_bytes(),
+            2 => format!("P2\n{w} {h}\n255\n").into_bytes(),
+            _ => b"\x89PNG\r\n\x1a\n".to_vec(),
+        };
+        image.extend_from_slice(&bytes);
+        std::fs::write(dir.path().join("r.pgm"), &image).unwrap();
+        let yaml = format!(
+            "image: r.pgm\nresolution: {resolution}\norigin: {origin}\nnegate: {negate}\noccupied_thresh: {occ}\nfree_thresh: {free}\n"
+        );
+        let path = dir.path().join("r.yaml");
+        std::fs::write(&path, yaml).unwrap();
+        if let Ok(g) = OccupancyGrid::load(&path) {
+            prop_assert_eq!(g.cells().len(), g.width() * g.height());
+            prop_assert!(g.resolution_m() > 0.0);
+        }
+    }
+}
+
+fn frame(resolution_m: f64, x: f64, y: f64) -> MapFrame {
+    MapFrame {
+        resolution_m,
+        origin_x_m: x,
+        origin_y_m: y,
+        yaw_rad: 0.0,
+    }
+}
+
+/// A grid from rows written top first, `#` occupied, `?` unknown, anything else free.
+fn grid(rows: &[&str], f: MapFrame) -> OccupancyGrid {
+    let h = rows.len();
+    let w = rows[0].len();
+    let mut cells = Vec::new();
+    for r in rows.iter().rev() {
+        for c in r.chars() {
+            cells.push(match c {
+                '#' => Cell::Occupied,
+                '?' => Cell::Unknown,
+                _ => Cell::Free,
+            });
+        }
+    }
+    OccupancyGrid::new(w, h, f, cells).unwrap()
+}
+
+#[test]
+fn a_wall_of_cells_blocks_the_line_of_sight_and_free_space_does_not() {
+    let g = grid(
+        &[
+            "..........",
+            ".....#....",
+            ".....#....",
+            ".....#....",
+            "..........",
+        ],
+        frame(1.0, 0.0, 0.0),
+    );
+    let p = |x, y| Point2::new(x, y);
+    // Across the wall.
+    assert!(!g.line_of_sight(p(1.5, 2.5), p(8.5, 2.5)));
+    assert!(!g.line_of_sight(p(8.5, 1.2), p(1.5, 3.7)));
+    // Below and above it.
+    assert!(g.line_of_sight(p(1.5, 0.5), p(8.5, 0.5)));
+    assert!(g.line_of_sight(p(1.5, 4.5), p(8.5, 4.2)));
+    // Along it, on one side.
+    assert!(g.line_of_sight(p(4.5, 0.5), p(4.5, 4.5)));
+    // A target inside the wall cell itself is visible (its own cell does not count), one
+    // behind it is not.
+    assert!(g.line_of_sight(p(1.5, 2.5), p(5.5, 2.5)));
+    assert!(!g.line_of_sight(p(1.5, 2.5), p(6.5, 2.5)));
+    // Leaving the grid blocks.
+    assert!(!g.line_of_sight(p(1.5, 2.5), p(1.5, 12.0)));
+    assert!(!g.line_of_sight(p(f64::NAN, 2.5), p(1.5, 1.0)));
+    // The world adds the grid to its walls.
+    let mut world = tomslam::world::World::corridor();
+    world.walls.clear();
+    world.grid = Some(std::sync::Arc::new(g));
+    assert!(!world.visible(p(1.5, 2.5), p(8.5, 2.5)));
+    assert!(world.visible(p(1.5, 0.5), p(8.5, 0.5)));
+}
+
+/// Whether the segment `a`–`b` (grid units) meets the box of cell `(i, j)` inflated by
+/// `margin` on every side, and for how long (in the segment's parameter).
+fn overlap(a: (f64, f64), b: (f64, f64), i: i64, j: i64, margin: f64) -> f64 {
+    let mut t0: f64 = 0.0;
+    let mut t1: f64 = 1.0;
+    for (p, d, lo, hi) in [
+        (a.0, b.0 - a.0, i as f64 - margin, i as f64 + 1.0 + margin),
+        (a.1, b.1 - a.1, j as f64 - margin, j as f64 + 1.0 + margin),
+    ] {
+        if d == 0.0 {
+            if p < lo || p > hi {
+                return -1.0;
+            }
+        } else {
+            let (ta, tb) = ((lo - p) / d, (hi - p) / d);
+            t0 = t0.max(ta.min(tb));
+            t1 = t1.min(ta.max(tb));
+        }
+    }
+    t1 - t0
+}
+
+fn random_grid(w: usize, h: usize, seeds: &[u8], f: MapFrame) -> OccupancyGrid {
+    let cells = (0..w * h)
+        .map(|k| match seeds[k % seeds.len()] % 10 {
+            0..=1 => Cell::Occupied,
+            2 => Cell::Unknown,
+            _ => Cell::Free,
+        })
+        .collect();
+    OccupancyGrid::new(w, h, f, cells).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The traversal visits exactly the cells the segment passes through: every cell a dense
+    /// sampling finds and every cell the segment crosses over a positive length, and no cell
+    /// it misses; the line of sight is blocked exactly when one of them (not an end cell)
+    /// blocks.
+    #[test]
+    fn line_of_sight_agrees_with_brute_force(
+        seeds in proptest::collection::vec(any::<u8>(), 97),
+        res in 0.05f64..2.0,
+        ox in -5.0f64..5.0,
+        oy in -5.0f64..5.0,
+        yaw in prop_oneof![Just(0.0), -3.0f64..3.0],
+        ends in (-0.2f64..1.2, -0.2f64..1.2, -0.2f64..1.2, -0.2f64..1.2),
+    ) {
+        let (w, h) = (13usize, 9usize);
+        let f = MapFrame { resolution_m: res, origin_x_m: ox, origin_y_m: oy, yaw_rad: yaw };
+        let g = random_grid(w, h, &seeds, f);
+        let at = |u: f64, v: f64| g.to_world(u * w as f64, v * h as f64);
+        let (a, b) = (at(ends.0, ends.1), at(ends.2, ends.3));
+        let (ga, gb) = (g.to_grid(a), g.to_grid(b));
+        let cells: Vec<(i64, i64)> = g.traverse(a, b).collect();
+        prop_assert_eq!(cells[0], g.cell_of(a));
+        prop_assert_eq!(*cells.last().unwrap(), g.cell_of(b));
+        // Neighbours, each cell once.
+        for pair in cells.windows(2) {
+            let d = (pair[1].0 - pair[0].0).abs() + (pair[1].1 - pair[0].1).abs();
+            prop_assert_eq!(d, 1);
+        }
+        let mut sorted = cells.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        prop_assert_eq!(sorted.len(), cells.len());
+        // Every visited cell meets the segment.
+        for &(i, j) in &cells {
+            prop_assert!(overlap(ga, gb, i, j, 1e-9) >= 0.0, "cell ({}, {}) missed", i, j);
+        }
+        // Every cell met over a positive length is visited.
+        let (lo_i, hi_i) = (ga.0.min(gb.0).floor() as i64 - 1, ga.0.max(gb.0).floor() as i64 + 1);
+        let (lo_j, hi_j) = (ga.1.min(gb.1).floor() as i64 - 1, ga.1.max(gb.1).floor() as i64 + 1);
+        for i in lo_i..=hi_i {
+            for j in lo_j..=hi_j {
+                if overlap(ga, gb, i, j, -1e-7) > 1e-9 {
+                    prop_assert!(cells.contains(&(i, j)), "cell ({}, {}) not visited", i, j);
+                }
+            }
+        }
+        // Dense samples fall in visited cells.
+        let n = 4000;
+        for k in 0..=n {
+            let t = k as f64 / n as f64;
+            let p = a + (b - a) * t;
+            let c = g.cell_of(p);
+            // A sample on a cell boundary may round into either cell.
+            let (u, v) = g.to_grid(p);
+            let near_edge = (u - u.round()).abs() < 1e-9 || (v - v.round()).abs() < 1e-9;
+            prop_assert!(near_edge || cells.contains(&c), "sample {} in cell {:?}", k, c);
+        }
+        // The verdict against the sampled cells: a blocking cell (not an end cell) that a
+        // sample falls in strictly inside hides the segment.
+        let ends_cells = [g.cell_of(a), g.cell_of(b)];
+        let blocks = |c: (i64, i64)| g.cell(c.0, c.1).is_none_or(Cell::blocks);
+        let sampled_block = (1..n).any(|k| {
+            let p = a + (b - a) * (k as f64 / n as f64);
+            let c = g.cell_of(p);
+            !ends_cells.contains(&c) && blocks(c)
+        });
+        let visible = g.line_of_sight(a, b);
+        if sampled_block {
+            prop_assert!(!visible);
+        }
+        let crossed_block = cells.iter().any(|&c| !ends_cells.contains(&c) && blocks(c));
+        prop_assert_eq!(visible, !crossed_block);
+    }
+}
+
+/// Squared distance (cells) from each cell's centre to the nearest obstacle centre, the
+/// cells outside the grid being obstacles: brute force.
+fn brute_clearance(g: &OccupancyGrid) -> Vec<u64> {
+    let (w, h) = (g.width() as i64, g.height() as i64);
+    let mut obstacles = Vec::new();
+    for j in -1..=h {
+        for i in -1..=w {
+            if g.cell(i, j).is_none_or(Cell::blocks) {
+                obstacles.push((i, j));
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for j in 0..h {
+        for i in 0..w {
+            let d = obstacles
+                .iter()
+                .map(|&(a, b)| ((a - i) * (a - i) + (b - j) * (b - j)) as u64)
+                .min()
+                .unwrap();
+            out.push(d);
+        }
+    }
+    out
+}
+
+/// Shortest 8-connected route cost (cells) by Dijkstra over the brute-force passable cells,
+/// with the same no-corner-cutting rule.
+fn dijkstra(
+    passable: &[bool],
+    w: usize,
+    start: (usize, usize),
+    goal: (usize, usize),
+) -> Option<f64> {
+    #[derive(PartialEq)]
+    struct Item(f64, usize);
+    impl Eq for Item {}
+    impl PartialOrd for Item {
+        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(o))
+        }
+    }
+    impl Ord for Item {
+        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+            o.0.total_cmp(&self.0)
+        }
+    }
+    let h = passable.len() / w;
+    let ok = |i: i64, j: i64| {
+        i >= 0
+            && j >= 0
+            && (i as usize) < w
+            && (j as usize) < h
+            && passable[j as usize * w + i as usize]
+    };
+    let mut dist = vec![f64::INFINITY; passable.len()];
+    let s = start.1 * w + start.0;
+    if !passable[s] {
+        return None;
+    }
+    dist[s] = 0.0;
+    let mut heap = BinaryHeap::from([Item(0.0, s)]);
+    while let Some(Item(d, k)) = heap.pop() {
+        if d > dist[k] {
+            continue;
+        }
+        let (i, j) = ((k % w) as i64, (k / w) as i64);
+        for di in -1i64..=1 {
+            for dj in -1i64..=1 {
+                if (di, dj) == (0, 0) || !ok(i + di, j + dj) {
+                    continue;
+                }
+                if di != 0 && dj != 0 && !(ok(i + di, j) && ok(i, j + dj)) {
+                    continue;
+                }
+                let c = if di != 0 && dj != 0 {
+                    std::f64::consts::SQRT_2
+                } else {
+                    1.0
+                };
+                let n = (j + dj) as usize * w + (i + di) as usize;
+                if d + c < dist[n] {
+                    dist[n] = d + c;
+                    heap.push(Item(d + c, n));
+                }
+            }
+        }
+    }
+    let g = dist[goal.1 * w + goal.0];
+    g.is_finite().then_some(g)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    /// The distance transform equals brute force exactly; A* finds a valid route of the
+    /// optimal cost (Dijkstra's) or none when Dijkstra finds none.
+    #[test]
+    fn clearance_and_astar_agree_with_brute_force(
+        seeds in proptest::collection::vec(any::<u8>(), 1..60),
+        w in 2usize..16,
+        h in 2usize..14,
+        radius_cells in prop_oneof![Just(0.0), Just(1.0), 0.0f64..2.5],
+        s in (any::<u16>(), any::<u16>(), any::<u16>(), any::<u16>()),
+    ) {
+        let g = random_grid(w, h, &seeds, frame(0.25, 1.0, -2.0));
+        let clearance = Clearance::new(&g);
+        let brute = brute_clearance(&g);
+        for j in 0..h {
+            for i in 0..w {
+                prop_assert_eq!(clearance.squared_cells(i as i64, j as i64), Some(brute[j * w + i]));
+            }
+        }
+        let radius_m = radius_cells * 0.25;
+        let passable: Vec<bool> = brute.iter().map(|&d2| 0.25 * (d2 as f64).sqrt() >= radius_m).collect();
+        prop_assert_eq!(&clearance.passable_cells(radius_m), &passable);
+        let start = (s.0 as usize % w, s.1 as usize % h);
+        let goal = (s.2 as usize % w, s.3 as usize % h);
+        let oracle = dijkstra(&passable, w, start, goal);
+        let found = route_cells(&passable, w, start, goal);
+        match (oracle, found) {
+            (None, None) => {}
+            (Some(best), Some((cells, cost))) => {
+                prop_assert!((cost.cells() - best).abs() < 1e-9, "A* {} vs Dijkstra {}", cost.cells(), best);
+                prop_assert_eq!(cells[0], start);
+                prop_assert_eq!(*cells.last().unwrap(), goal);
+                let mut sum = 0.0;
+                for pair in cells.windows(2) {
+                    let (a, b) = (pair[0], pair[1]);
+                    let (di, dj) = (b.0 as i64 - a.0 as i64, b.1 as i64 - a.1 as i64);
+                    prop_assert!(di.abs() <= 1 && dj.abs() <= 1 && (di, dj) != (0, 0));
+                    prop_assert!(passable[b.1 * w + b.0]);
+                    if di != 0 && dj != 0 {
+                        prop_assert!(passable[a.1 * w + b.0] && passable[b.1 * w + a.0]);
+                        sum += std::f64::consts::SQRT_2;
+                    } else {
+                        sum += 1.0;
+                    }
+                }
+                prop_assert!((sum - best).abs() < 1e-9);
+            }
+            (o, f) => prop_assert!(false, "Dijkstra {:?}, A* {:?}", o, f.map(|x| x.1)),
+        }
+    }
+
+    /// The smoothed path starts and ends where asked, is no longer than the route through
+    /// the cell centres, and keeps the clearance: every dense sample is at least
+    /// `radius − resolution/√2` from every obstacle cell's centre.
+    #[test]
+    fn the_smoothed_path_keeps_the_clearance(
+        seeds in proptest::collection::vec(any::<u8>(), 5..80),
+        radius_cells in 0.5f64..2.0,
+        s in (0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0),
+    ) {
+        let (w, h, res) = (24usize, 18usize, 0.2);
+        // Sparser obstacles than random_grid, so that most pairs connect.
+        let cells = (0..w * h)
+            .map(|k| if seeds[k % seeds.len()] % 13 == 0 { Cell::Occupied } else { Cell::Free })
+            .collect();
+        let g = OccupancyGrid::new(w, h, frame(res, -1.0, 0.5), cells).unwrap();
+        let radius = radius_cells * res;
+        let at = |u: f64, v: f64| g.to_world(u * w as f64, v * h as f64);
+        let (a, b) = (at(s.0, s.1), at(s.2, s.3));
+        let Ok(path) = plan_path(&g, a, b, radius) else { return Ok(()); };
+        let pts = path.points();
+        prop_assert_eq!(pts[0], a);
+        prop_assert_eq!(*pts.last().unwrap(), b);
+        let mut obstacles = Vec::new();
+        for j in -1..=h as i64 {
+            for i in -1..=w as i64 {
+                if g.cell(i, j).is_none_or(Cell::blocks) {
+                    obstacles.push(g.cell_center(i, j));
+                }
+            }
+        }
+        let min_allowed = radius - res / std::f64::consts::SQRT_2 - 1e-9;
+        for seg in pts.windows(2) {
+            for k in 0..=200 {
+                let p = seg[0] + (seg[1] - seg[0]) * (k as f64 / 200.0);
+                let d = obstacles.iter().map(|o| (o - p).norm()).fold(f64::INFINITY, f64::min);
+                prop_assert!(d >= min_allowed, "sample {:?} is {} m from an obstacle", p, d);
+            }
+        }
+        // No longer than the raw route through the cell centres.
+        let clearance = Clearance::new(&g);
+        let passable = clearance.passable_cells(radius);
+        let (ca, cb) = (g.cell_of(a), g.cell_of(b));
+        let (route, cost) = route_cells(&passable, w, (ca.0 as usize, ca.1 as usize), (cb.0 as usize, cb.1 as usize)).unwrap();
+        let first = g.cell_center(route[0].0 as i64, route[0].1 as i64);
+        let last = g.cell_center(route.last().unwrap().0 as i64, route.last().unwrap().1 as i64);
+        let raw = (first - a).norm() + cost.cells() * res + (b - last).norm();
+        prop_assert!(path.length() <= raw + 1e-9, "{} > {}", path.length(), raw);
+    }
+}
+
+#[test]
+fn plan_path_errors_say_what_is_wrong() {
+    let g = grid(
+        &[
+            "############",
+            "#....#.....#",
+            "#....#..?..#",
+            "#....#.....#",
+            "############",
+        ],
+        frame(1.0, 0.0, 0.0),
+    );
+    let p = |x, y| Point2::new(x, y);
+    let e = plan_path(&g, p(0.5, 0.5), p(2.5, 2.5), 0.5).unwrap_err();
+    assert!(matches!(e, PathError::Blocked { end: "start", .. }), "{e}");
+    assert!(e.to_string().contains("occupied"), "{e}");
+    let e = plan_path(&g, p(2.5, 2.5), p(20.0, 2.5), 0.5).unwrap_err();
+    assert!(e.to_string().contains("outside"), "{e}");
+    let e = plan_path(&g, p(2.5, 2.5), p(8.5, 2.5), 0.5).unwrap_err();
+    assert!(e.to_string().contains("unknown"), "{e}");
+    // (1.5, 2.5) is one cell from the border: clearance 1 m < 1.5 m.
+    let e = plan_path(&g, p(1.5, 2.5), p(2.5, 2.5), 1.5).unwrap_err();
+    assert!(e.to_string().contains("closer than robot_radius_m"), "{e}");
+    // The wall column 5 separates the rooms.
+    let e = plan_path(&g, p(2.5, 2.5), p(10.5, 1.5), 0.5).unwrap_err();
+    assert!(matches!(e, PathError::NoPath { .. }), "{e}");
+    assert!(matches!(
+        plan_path(&g, p(2.5, 2.5), p(2.5, 2.5), 0.5),
+        Err(PathError::Polyline(_))
+    ));
+    assert!(matches!(
+        plan_path(&g, p(2.5, 2.5), p(3.5, 2.5), -1.0),
+        Err(PathError::Radius(_))
+    ));
+    assert!(matches!(
+        plan_path(&g, p(f64::NAN, 2.5), p(3.5, 2.5), 0.5),
+        Err(PathError::NonFinite { .. })
+    ));
+    let ok = plan_path(&g, p(1.5, 1.5), p(4.5, 3.5), 0.5).unwrap();
+    assert_eq!(ok.points().len(), 2, "{:?}", ok.points());
+}
+
+/// An 8 m × 3 m room bordered by walls, cut by a wall of cells from the bottom up to
+/// 0.9 m below the top; writes it (0.1 m cells) and a scenario planning across it.
+fn maze(dir: &Path, scenario_fields: &str) -> PathBuf {
+    let (w, h) = (80usize, 30usize);
+    let mut rows = vec![vec![FREE; w]; h];
+    for (j_top, row) in rows.iter_mut().enumerate() {
+        let j = h - 1 - j_top;
+        for (i, px) in row.iter_mut().enumerate() {
+            if i == 0 || i == w - 1 || j == 0 || j == h - 1 || (i == 40 && j < 21) {
+                *px = OCC;
+            }
+        }
+    }
+    std::fs::create_dir_all(dir.join("maps")).unwrap();
+    write_map(
+        &dir.join("maps"),
+        "maze",
+        &rows,
+        "resolution: 0.1\norigin: [-1.0, -1.5, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    );
+    let toml = format!(
+        "name = \"maze\"\n\n[world]\nwalls = []\nbeacons = [[0.5, 1.0], [2.5, -1.0], [4.5, 1.0], [5.5, -1.0]]\nmap = \"maps/maze.yaml\"\n\n[path]\n{scenario_fields}\n"
+    );
+    let path = dir.join("maze.toml");
+    std::fs::write(&path, toml).unwrap();
+    path
+}
+
+const PLANNED: &str = "start = [0.0, -0.5]\ngoal = [6.0, -0.5]\nrobot_radius_m = 0.2";
+
+#[test]
+fn a_scenario_with_a_map_plans_its_path_and_runs_a_mission() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = maze(dir.path(), PLANNED);
+    // Loaded from another folder: the map is found beside the scenario file.
+    let s = Scenario::from_file(&file).unwrap();
+    let pts = s.path.points();
+    assert_eq!(pts[0], Point2::new(0.0, -0.5));
+    assert_eq!(*pts.last().unwrap(), Point2::new(6.0, -0.5));
+    // Over the wall's end (its top at y = 0.6 m, + 0.2 m clearance): longer than 6 m.
+    assert!(pts.iter().any(|p| p.y > 0.6), "{pts:?}");
+    assert!(s.d0_m() > 6.5, "{}", s.d0_m());
+    let grid = s.world.grid.as_ref().unwrap();
+    assert_eq!((grid.width(), grid.height()), (80, 30));
+    // The wall of cells hides the beacon behind it from the start.
+    assert!(!s.world.visible(pts[0], Point2::new(5.5, -1.0)));
+    assert!(s.world.visible(pts[0], Point2::new(0.5, 1.0)));
+    let mut c = Script::parse("fwd15*2", &s.actions).unwrap();
+    let opts = RunOptions {
+        seed: 3,
+        ..RunOptions::default()
+    };
+    let log = run_mission(&s, &mut c, &opts).unwrap();
+    assert_eq!(log.summary.steps, 2);
+    assert!(log.scans.iter().any(|scan| scan.observed > 0));
+    // Same seed, same log.
+    let again = run_mission(
+        &s,
+        &mut Script::parse("fwd15*2", &s.actions).unwrap(),
+        &opts,
+    )
+    .unwrap();
+    assert_eq!(
+        tomslam::report::mission::steps_csv(&log.steps).unwrap(),
+        tomslam::report::mission::steps_csv(&again.steps).unwrap()
+    );
+}
+
+#[test]
+fn scenario_map_errors_name_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let check = |fields: &str, want: &[&str]| {
+        let file = maze(dir.path(), fields);
+        let err = Scenario::from_file(&file).unwrap_err().to_string();
+        for w in want {
+            assert!(err.contains(w), "{fields}: `{w}` not in {err}");
+        }
+    };
+    check(
+        "start = [0.0, -0.5]\ngoal = [3.05, -0.5]\nrobot_radius_m = 0.2",
+        &["path.goal", "occupied"],
+    );
+    check(
+        "start = [-0.85, -0.5]\ngoal = [6.0, -0.5]\nrobot_radius_m = 0.2",
+        &["path.start", "closer than"],
+    );
+    check(
+        "start = [0.0, -0.5]\ngoal = [6.0, -0.5]\nrobot_radius_m = 1.0",
+        &["path.goal", "closer than"],
+    );
+    check(
+        "start = [0.0, -0.5]\ngoal = [6.0, -0.5]\nrobot_radius_m = 0.5",
+        &["path.goal", "no free path"],
+    );
+    check(
+        "start = [0.0, -0.5]\ngoal = [6.0, -0.5]",
+        &["path.robot_radius_m", "missing"],
+    );
+    check(
+        "start = [0.0, -0.5]\nrobot_radius_m = 0.2",
+        &["path.goal", "missing"],
+    );
+    check(
+        "points = [[0.0, -0.5], [3.05, -0.5]]",
+        &["path.points[1]", "occupied"],
+    );
+    check(
+        "points = [[0.0, -0.5], [6.0, -0.5]]\nstart = [0.0, -0.5]\ngoal = [6.0, -0.5]\nrobot_radius_m = 0.2",
+        &["path.points", "not both"],
+    );
+    check(
+        "points = [[0.0, -0.5], [2.0, -0.5]]\nrobot_radius_m = 0.2",
+        &["path.robot_radius_m"],
+    );
+    // A listed path on the map is kept as written.
+    let file = maze(dir.path(), "points = [[0.0, -0.5], [2.0, -0.5]]");
+    let s = Scenario::from_file(&file).unwrap();
+    assert_eq!(s.d0_m(), 2.0);
+    // A broken map names world.map and the map file.
+    std::fs::write(
+        dir.path().join("maps/maze.yaml"),
+        "image: maze.pgm\nresolution: -1\n",
+    )
+    .unwrap();
+    let err = Scenario::from_file(&file).unwrap_err().to_string();
+    assert!(
+        err.contains("world.map") && err.contains("maze.yaml") && err.contains("resolution"),
+        "{err}"
+    );
+    // A start and goal without a map.
+    let err = Scenario::from_toml_str(
+        "[path]\nstart = [0.0, 0.0]\ngoal = [5.0, 0.0]\nrobot_radius_m = 0.2\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("world.map"), "{err}");
+}
