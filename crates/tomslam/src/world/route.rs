@@ -84,25 +84,29 @@ impl Clearance {
         let (w, h) = (grid.width(), grid.height());
         let cells = grid.cells();
         // Column pass: distance to the nearest obstacle in the column, the rows −1 and `h`
-        // outside the grid being obstacles.
+        // outside the grid being obstacles; all columns at once, row by row, so that the
+        // memory is read in order.
         let mut g = vec![0u64; w * h];
-        for i in 0..w {
-            let mut last = -1i64;
-            for j in 0..h {
-                if cells[j * w + i] != Cell::Free {
-                    last = j as i64;
+        let mut last = vec![-1i64; w];
+        for j in 0..h {
+            let row = &cells[j * w..(j + 1) * w];
+            let out = &mut g[j * w..(j + 1) * w];
+            for i in 0..w {
+                if row[i] != Cell::Free {
+                    last[i] = j as i64;
                 }
-                g[j * w + i] = (j as i64 - last) as u64;
+                out[i] = (j as i64 - last[i]) as u64;
             }
-            let mut next = h as i64;
-            for j in (0..h).rev() {
-                if cells[j * w + i] != Cell::Free {
-                    next = j as i64;
+        }
+        let mut next = vec![h as i64; w];
+        for j in (0..h).rev() {
+            let row = &cells[j * w..(j + 1) * w];
+            let out = &mut g[j * w..(j + 1) * w];
+            for i in 0..w {
+                if row[i] != Cell::Free {
+                    next[i] = j as i64;
                 }
-                let d = (next - j as i64) as u64;
-                if d < g[j * w + i] {
-                    g[j * w + i] = d;
-                }
+                out[i] = out[i].min((next[i] - j as i64) as u64);
             }
         }
         // Row pass over the row extended by one obstacle column on each side (`f = 0` at
@@ -245,9 +249,18 @@ impl pathfinding::num_traits::Zero for OctileCost {
 
 impl Ord for OctileCost {
     fn cmp(&self, o: &Self) -> Ordering {
-        // The sign of d + e·√2 with whole d, e: exact, since √2 is irrational.
         let d = i128::from(self.straight) - i128::from(o.straight);
         let e = i128::from(self.diagonal) - i128::from(o.diagonal);
+        // Where the difference is far from 0 its floating-point sign is right (the rounding
+        // error is below 1e-6 for costs below 2⁵⁰); near 0, decided exactly.
+        let approx = d as f64 + std::f64::consts::SQRT_2 * e as f64;
+        if approx > 1e-3 {
+            return Ordering::Greater;
+        }
+        if approx < -1e-3 {
+            return Ordering::Less;
+        }
+        // The sign of d + e·√2 with whole d, e: exact, since √2 is irrational.
         match (d.cmp(&0), e.cmp(&0)) {
             (Ordering::Equal, x) | (x, Ordering::Equal) => x,
             (Ordering::Greater, Ordering::Greater) => Ordering::Greater,
