@@ -7,6 +7,7 @@ mod cli_calibrate;
 mod cli_consistency;
 mod cli_fit;
 mod cli_limits;
+mod cli_map;
 mod cli_mcap;
 mod cli_outputs;
 mod cli_plan;
