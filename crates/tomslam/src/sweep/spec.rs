@@ -752,9 +752,21 @@ fn scenario_bases(entries: &[String], base: &Path) -> Result<Vec<ScenarioBase>, 
             }
         };
         let config = ScenarioConfig::from_toml_str(&text).map_err(wrap)?;
-        let table: toml::Table = text
+        let mut table: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| wrap(ScenarioError::Parse(e.to_string())))?;
+        // A relative `world.map` of a scenario file is relative to that file's folder, as
+        // `Scenario::from_file` takes it; the variants are rebuilt from the table, so it is
+        // resolved there (the canonical text, and with it the fingerprint, keeps it as written).
+        if let Some(dir) = file.as_deref().and_then(Path::parent)
+            && let Some(map) = config.world.map.as_ref().filter(|m| m.is_relative())
+            && let Some(world) = table.get_mut("world").and_then(toml::Value::as_table_mut)
+        {
+            world.insert(
+                "map".to_owned(),
+                toml::Value::String(dir.join(map).to_string_lossy().into_owned()),
+            );
+        }
         if let Some(prev) = out.iter().find(|b| b.name == config.name) {
             return Err(invalid(
                 format!("scenarios[{i}]"),

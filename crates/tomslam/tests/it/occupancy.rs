@@ -780,3 +780,24 @@ fn scenario_map_errors_name_the_field() {
     .to_string();
     assert!(err.contains("world.map"), "{err}");
 }
+
+/// A sweep over a scenario file with a relative `world.map` finds the map beside the scenario
+/// file, as `Scenario::from_file` does, wherever the spec and the working folder are.
+#[test]
+fn a_sweep_finds_the_map_beside_its_scenario_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenarios = dir.path().join("scenarios");
+    std::fs::create_dir_all(&scenarios).unwrap();
+    maze(&scenarios, PLANNED);
+    let spec_text = "name = \"maze-sweep\"\nscenarios = [\"scenarios/maze.toml\"]\ncontrollers = [\"script:fwd15*2\"]\nseeds = [1]\n[grid]\n\"mission.delta\" = [0.015, 0.02]\n";
+    let spec = tomslam::sweep::SweepSpec::from_toml_str(spec_text, dir.path()).unwrap();
+    let runs = spec.runs();
+    assert_eq!(runs.len(), 2);
+    for key in &runs {
+        let s = spec.scenario(key).unwrap();
+        let grid = s.world.grid.as_ref().expect("the variant has the map");
+        assert_eq!((grid.width(), grid.height()), (80, 30));
+    }
+    let record = tomslam::sweep::run_one(&spec, &runs[0]).unwrap();
+    assert_eq!(record.steps, 2);
+}
