@@ -114,7 +114,7 @@ impl PyPlan {
 /// recursion, as `tomslam plan` does, and runs it open loop in SLAM over `runs` seeds (run i
 /// uses seed + i) for the realised p.
 ///
-/// `margin`: the plan keeps the predicted p <= delta - margin (default 0.0005, the margin of
+/// `margin`: the plan keeps the predicted p <= delta - margin (default 0.0003, the margin of
 /// the `planner` controller). `map`: `"scenario"` (the
 /// scenario's beacons are a prior map) or `"mapped"` (only beacons the filter has mapped;
 /// conservative). `budget`: labels expanded before the search stops with the best plan and
@@ -126,7 +126,7 @@ impl PyPlan {
 #[pyo3(signature = (scenario=None, *, margin=tomslam::plan::DEFAULT_MARGIN, map="scenario",
     budget=PlanOptions::default().max_expansions, search="auto",
     particles=tomslam::plan::sampled::DEFAULT_PARTICLES, runs=20, seed=1),
-    text_signature = "(scenario=None, *, margin=0.0005, map='scenario', budget=1500, search='auto', particles=8, runs=20, seed=1)")]
+    text_signature = "(scenario=None, *, margin=0.0003, map='scenario', budget=1500, search='auto', particles=8, runs=20, seed=1)")]
 #[allow(clippy::too_many_arguments)]
 fn plan_fn(
     py: Python<'_>,
