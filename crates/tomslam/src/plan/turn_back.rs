@@ -67,8 +67,6 @@ pub struct TurnBackPlanner {
     overridden_at: Option<f64>,
     /// Whether it checks, at each drive, for a faster finish ([`TurnBackPlanner::with_finish`]).
     finish: bool,
-    /// Forward actions by decreasing speed.
-    forwards: Vec<usize>,
 }
 
 impl TurnBackPlanner {
@@ -104,7 +102,6 @@ impl TurnBackPlanner {
             .unwrap_or(own);
         let mut backs = vec![own, fastest];
         backs.dedup();
-        let forwards = base.forwards().to_vec();
         let rotate = scenario
             .actions
             .iter()
@@ -119,7 +116,6 @@ impl TurnBackPlanner {
             queue: Vec::new(),
             overridden_at: None,
             finish: false,
-            forwards,
         })
     }
 
@@ -256,7 +252,8 @@ impl TurnBackPlanner {
             _ => 0.0,
         };
         let mut faster = self
-            .forwards
+            .base
+            .forwards()
             .iter()
             .copied()
             .filter(|&f| speed(&s.actions[f]) > v_base)
