@@ -17,8 +17,9 @@ pub struct BenchArgs {
     /// What to measure; without it, the EKF and one default mission.
     #[command(subcommand)]
     pub what: Option<BenchWhat>,
-    /// Repetitions of the default mission (the median is reported).
-    #[arg(long, default_value_t = 10)]
+    /// Repetitions of the default mission, or of each mission of `bench map` (the median is
+    /// reported).
+    #[arg(long, default_value_t = 10, global = true)]
     pub repeat: usize,
 }
 
@@ -28,6 +29,10 @@ pub enum BenchWhat {
     /// Certified solve times for the paper preset on the default grid (2000 × 209) and at
     /// 100×100, 1000×1000 and 4000×1000.
     Solve,
+    /// A mission on an occupancy grid against the same mission among wall segments: the
+    /// embedded corridor, and the corridor with its walls drawn into a 5 cm grid instead
+    /// (line of sight through the grid's cells), the same fixed script, alternating.
+    Map,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -92,8 +97,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         "--repeat {}: give between 1 and 1000 repetitions",
         args.repeat
     );
-    if let Some(BenchWhat::Solve) = args.what {
-        return crate::solve::bench_solve();
+    match args.what {
+        Some(BenchWhat::Solve) => return crate::solve::bench_solve(),
+        Some(BenchWhat::Map) => return bench_map(args.repeat),
+        None => {}
     }
     use rand::SeedableRng;
     let scenario = Scenario::corridor();
@@ -186,3 +193,88 @@ fn bench_backends(repeat: usize) -> Result<()> {
     }
     Ok(())
 }
+
+/// The corridor with its walls drawn into an occupancy grid of 5 cm cells and no wall
+/// segments: every cell a wall passes through (sampled every quarter cell) is occupied, the
+/// rest of the grid, a margin of 0.5 m around the walls, free.
+fn corridor_on_a_grid() -> Result<Scenario> {
+    use tomslam::world::{Cell, MapFrame, OccupancyGrid};
+    let mut scenario = Scenario::corridor();
+    let resolution = 0.05;
+    let (mut lo, mut hi) = (
+        nalgebra::Point2::new(f64::INFINITY, f64::INFINITY),
+        nalgebra::Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+    );
+    for w in &scenario.world.walls {
+        for p in [w.a, w.b] {
+            lo = lo.inf(&p);
+            hi = hi.sup(&p);
+        }
+    }
+    let frame = MapFrame {
+        resolution_m: resolution,
+        origin_x_m: lo.x - 0.5,
+        origin_y_m: lo.y - 0.5,
+        yaw_rad: 0.0,
+    };
+    let width = ((hi.x - lo.x + 1.0) / resolution).ceil() as usize;
+    let height = ((hi.y - lo.y + 1.0) / resolution).ceil() as usize;
+    let mut cells = vec![Cell::Free; width * height];
+    for w in &scenario.world.walls {
+        let samples = ((w.b - w.a).norm() / (resolution / 4.0)).ceil() as usize;
+        for k in 0..=samples {
+            let p = w.a + (w.b - w.a) * (k as f64 / samples as f64);
+            let (i, j) = (
+                ((p.x - frame.origin_x_m) / resolution).floor() as usize,
+                ((p.y - frame.origin_y_m) / resolution).floor() as usize,
+            );
+            cells[j * width + i] = Cell::Occupied;
+        }
+    }
+    let grid = OccupancyGrid::new(width, height, frame, cells)?;
+    scenario.world.walls.clear();
+    scenario.world.grid = Some(std::sync::Arc::new(grid));
+    Ok(scenario)
+}
+
+/// `tomslam bench map`: the fixed mission of the default bench on the corridor among its
+/// walls and on the corridor drawn into a grid, alternating, `repeat` seeds each.
+fn bench_map(repeat: usize) -> Result<()> {
+    let walls = Scenario::corridor();
+    let grid = corridor_on_a_grid()?;
+    let script = "fwd5*30,rotate,back5*30,rotate,fwd5*30";
+    let mut ratios = Vec::new();
+    let (mut on_walls, mut on_grid) = (Vec::new(), Vec::new());
+    for seed in 0..repeat as u64 {
+        let mut times = [0.0; 2];
+        for (k, scenario) in [&walls, &grid].into_iter().enumerate() {
+            let mut c = tomslam::control::Script::parse(script, &scenario.actions)?;
+            let t0 = Instant::now();
+            run_mission(
+                scenario,
+                &mut c,
+                &RunOptions {
+                    seed,
+                    record_scans: true,
+                    ..RunOptions::default()
+                },
+            )?;
+            times[k] = t0.elapsed().as_secs_f64();
+        }
+        on_walls.push(times[0]);
+        on_grid.push(times[1]);
+        ratios.push(times[1] / times[0]);
+    }
+    let g = grid.world.grid.as_deref().map_or((0, 0), |g| (g.width(), g.height()));
+    say!(
+        "fixed mission ({script}) among {} wall segments: median {:.1} ms; on a {} × {} grid of 5 cm cells instead: median {:.1} ms; grid / walls {:.2} (median of {repeat} paired seeds)",
+        walls.world.walls.len(),
+        median(on_walls) * 1e3,
+        g.0,
+        g.1,
+        median(on_grid) * 1e3,
+        median(ratios)
+    );
+    Ok(())
+}
+

@@ -1,6 +1,10 @@
 //! Occupancy-grid maps: the clearance distance transform, A* and the whole `plan_path`
-//! (clearance, A*, smoothing) on a 2000 × 2000 office-like map (100 m × 100 m at 5 cm), and
-//! line-of-sight tests through it.
+//! (clearance, A*, smoothing) on a 2000 × 2000 office-like map (100 m × 100 m at 5 cm), the
+//! `pathfinding` crate's A* on the same cells for comparison, and line-of-sight tests through
+//! it.
+
+#[path = "../tests/it/astar_reference.rs"]
+mod astar_reference;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Point2;
@@ -122,6 +126,12 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("astar_2000x2000", |b| {
         b.iter(|| route_cells(black_box(&passable), SIDE, cell(start), cell(goal)))
+    });
+    // The same search by the `pathfinding` crate (the tests' reference), for the ratio.
+    group.bench_function("astar_2000x2000_pathfinding", |b| {
+        b.iter(|| {
+            astar_reference::pathfinding_route(black_box(&passable), SIDE, cell(start), cell(goal))
+        })
     });
     group.bench_function("plan_path_2000x2000", |b| {
         b.iter(|| plan_path(black_box(&g), start, goal, RADIUS_M))

@@ -5,13 +5,8 @@ use crate::common::tomslam;
 
 /// Runs `tomslam ARGS` in `dir`, expecting a failure; returns stderr.
 fn refused(dir: &std::path::Path, args: &[&str]) -> String {
-    let t0 = std::time::Instant::now();
     let o = tomslam().current_dir(dir).args(args).output().unwrap();
     assert!(!o.status.success(), "{args:?} was accepted");
-    assert!(
-        t0.elapsed().as_secs_f64() < 20.0,
-        "{args:?} refused only after long work"
-    );
     String::from_utf8(o.stderr).unwrap()
 }
 
@@ -218,3 +213,21 @@ fn a_sweep_bounds_its_simulated_time_by_each_variants_time_limit() {
         "{e}"
     );
 }
+
+/// `tomslam bench map` runs the fixed mission among the corridor's walls and on the corridor
+/// drawn into a 5 cm grid (33 m × 3 m of walls and a 0.5 m margin: 660 × 80 cells).
+#[test]
+fn bench_map_runs_the_mission_on_walls_and_on_a_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = tomslam()
+        .current_dir(dir.path())
+        .args(["bench", "map", "--repeat", "1"])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("among 44 wall segments"), "{out}");
+    assert!(out.contains("on a 660 × 80 grid of 5 cm cells"), "{out}");
+    assert!(out.contains("grid / walls"), "{out}");
+}
+

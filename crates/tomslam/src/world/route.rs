@@ -238,15 +238,6 @@ impl std::ops::Add for OctileCost {
     }
 }
 
-impl pathfinding::num_traits::Zero for OctileCost {
-    fn zero() -> Self {
-        Self::default()
-    }
-    fn is_zero(&self) -> bool {
-        *self == Self::default()
-    }
-}
-
 impl Ord for OctileCost {
     fn cmp(&self, o: &Self) -> Ordering {
         let d = i128::from(self.straight) - i128::from(o.straight);
@@ -288,10 +279,86 @@ const DIAGONAL: OctileCost = OctileCost {
     diagonal: 1,
 };
 
+/// An entry of A*'s open list: a cell, its cost from the start and that cost plus the
+/// heuristic. `BinaryHeap` pops the smallest estimate first and, among equal estimates, the
+/// largest cost so far (the cell nearest the goal by the heuristic); the cell itself is never
+/// compared, so the order of pops depends only on the costs and the order of pushes.
+#[derive(Clone, Copy, Debug)]
+struct Open {
+    estimate: OctileCost,
+    cost: OctileCost,
+    node: u32,
+}
+
+impl PartialEq for Open {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+
+impl Eq for Open {}
+
+impl Ord for Open {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.estimate
+            .cmp(&self.estimate)
+            .then_with(|| self.cost.cmp(&o.cost))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+/// The passable 8-neighbours of cell `n` of a `width` × `height` grid and the cost of the
+/// step to each: left, right, down, up, then the diagonals down-left, down-right, up-left,
+/// up-right, a diagonal only where both side cells are passable.
+fn neighbours(
+    passable: &[bool],
+    width: usize,
+    height: usize,
+    n: u32,
+) -> impl Iterator<Item = (u32, OctileCost)> {
+    let (i, j) = ((n as usize % width) as i64, (n as usize / width) as i64);
+    let free = |di: i64, dj: i64| {
+        let (a, b) = (i + di, j + dj);
+        a >= 0
+            && b >= 0
+            && (a as usize) < width
+            && (b as usize) < height
+            && passable[b as usize * width + a as usize]
+    };
+    let mut out = [None; 8];
+    let (l, r, d, u) = (free(-1, 0), free(1, 0), free(0, -1), free(0, 1));
+    let mut k = 0;
+    let mut push = |di: i64, dj: i64, c: OctileCost| {
+        out[k] = Some((((j + dj) as usize * width + (i + di) as usize) as u32, c));
+        k += 1;
+    };
+    for (di, dj, open) in [(-1, 0, l), (1, 0, r), (0, -1, d), (0, 1, u)] {
+        if open {
+            push(di, dj, STRAIGHT);
+        }
+    }
+    for (di, dj, a, b) in [(-1, -1, l, d), (1, -1, r, d), (-1, 1, l, u), (1, 1, r, u)] {
+        if a && b && free(di, dj) {
+            push(di, dj, DIAGONAL);
+        }
+    }
+    out.into_iter().flatten()
+}
+
 /// A shortest 8-connected route of passable cells from `start` to `goal` (cells `(i, j)`,
 /// both passable) and its exact cost, by A* with the octile heuristic (see the module docs),
 /// or `None` if there is none. `passable` is [`Clearance::passable_cells`] of a
 /// `width`-column grid.
+///
+/// The search keeps its state in arrays indexed by cell (the best cost found and the parent
+/// of each cell reached), and its open list in a binary heap with lazy deletion: a cell is
+/// pushed again when a cheaper way to it is found, and a popped entry dearer than the cell's
+/// best cost is skipped. With a consistent heuristic every cell is expanded at most once.
 pub fn route_cells(
     passable: &[bool],
     width: usize,
@@ -299,63 +366,62 @@ pub fn route_cells(
     goal: (usize, usize),
 ) -> Option<(Vec<(usize, usize)>, OctileCost)> {
     let height = passable.len().checked_div(width)?;
-    let at = |i: usize, j: usize| passable[j * width + i];
     if start.0 >= width || goal.0 >= width || start.1 >= height || goal.1 >= height {
         return None;
     }
-    if !at(start.0, start.1) || !at(goal.0, goal.1) {
+    // Cells are numbered in a u32 (maps have at most MAX_MAP_CELLS cells).
+    u32::try_from(passable.len()).ok()?;
+    let node = |(i, j): (usize, usize)| (j * width + i) as u32;
+    let (start_node, goal_node) = (node(start), node(goal));
+    if !passable[start_node as usize] || !passable[goal_node as usize] {
         return None;
     }
-    let w = width as u32;
-    let node = |i: usize, j: usize| (j * width + i) as u32;
-    let goal_node = node(goal.0, goal.1);
+    let cell = |n: u32| (n as usize % width, n as usize / width);
     let goal_cell = (goal.0 as i64, goal.1 as i64);
-    let successors = |&n: &u32| {
-        let (i, j) = ((n % w) as i64, (n / w) as i64);
-        let free = |di: i64, dj: i64| {
-            let (a, b) = (i + di, j + dj);
-            a >= 0 && b >= 0 && (a as usize) < width && (b as usize) < height && {
-                at(a as usize, b as usize)
-            }
-        };
-        let mut out = [None; 8];
-        let (l, r, d, u) = (free(-1, 0), free(1, 0), free(0, -1), free(0, 1));
-        let mut k = 0;
-        let mut push = |di: i64, dj: i64, c: OctileCost| {
-            out[k] = Some((node((i + di) as usize, (j + dj) as usize), c));
-            k += 1;
-        };
-        if l {
-            push(-1, 0, STRAIGHT);
-        }
-        if r {
-            push(1, 0, STRAIGHT);
-        }
-        if d {
-            push(0, -1, STRAIGHT);
-        }
-        if u {
-            push(0, 1, STRAIGHT);
-        }
-        for (di, dj, a, b) in [(-1, -1, l, d), (1, -1, r, d), (-1, 1, l, u), (1, 1, r, u)] {
-            if a && b && free(di, dj) {
-                push(di, dj, DIAGONAL);
-            }
-        }
-        out.into_iter().flatten()
+    let heuristic = |n: u32| {
+        let (i, j) = cell(n);
+        OctileCost::octile((i as i64, j as i64), goal_cell)
     };
-    let heuristic = |&n: &u32| OctileCost::octile(((n % w) as i64, (n / w) as i64), goal_cell);
-    let (nodes, cost) = pathfinding::directed::astar::astar(
-        &node(start.0, start.1),
-        successors,
-        heuristic,
-        |&n| n == goal_node,
-    )?;
-    let cells = nodes
-        .into_iter()
-        .map(|n| ((n % w) as usize, (n / w) as usize))
-        .collect();
-    Some((cells, cost))
+    const UNSEEN: u32 = u32::MAX;
+    let mut parent = vec![UNSEEN; passable.len()];
+    let mut best = vec![OctileCost::default(); passable.len()];
+    parent[start_node as usize] = start_node;
+    let mut open = std::collections::BinaryHeap::new();
+    open.push(Open {
+        estimate: OctileCost::default(),
+        cost: OctileCost::default(),
+        node: start_node,
+    });
+    while let Some(Open { cost, node: n, .. }) = open.pop() {
+        if n == goal_node {
+            let mut route = vec![cell(n)];
+            let mut at = n;
+            while at != start_node {
+                at = parent[at as usize];
+                route.push(cell(at));
+            }
+            route.reverse();
+            return Some((route, cost));
+        }
+        if cost > best[n as usize] {
+            continue;
+        }
+        for (m, step) in neighbours(passable, width, height, n) {
+            let reached = cost + step;
+            let k = m as usize;
+            if parent[k] != UNSEEN && reached >= best[k] {
+                continue;
+            }
+            best[k] = reached;
+            parent[k] = n;
+            open.push(Open {
+                estimate: reached + heuristic(m),
+                cost: reached,
+                node: m,
+            });
+        }
+    }
+    None
 }
 
 /// Whether every cell the segment `a`–`b` passes through is passable.

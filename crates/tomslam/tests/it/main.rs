@@ -19,6 +19,7 @@ mod fusion_gate;
 mod legs;
 mod mission;
 // Occupancy-grid maps and paths planned on them.
+mod astar_reference;
 mod occupancy;
 // Data collection, error-growth models and their fit.
 mod bounds;

@@ -2,6 +2,7 @@
 //! sight through the grid against a brute-force check, the clearance and A* against brute
 //! force and Dijkstra, the smoothed path's clearance, and a scenario with a map end to end.
 
+use crate::astar_reference::pathfinding_route;
 use nalgebra::Point2;
 use proptest::prelude::*;
 use std::collections::BinaryHeap;
@@ -549,6 +550,23 @@ proptest! {
             }
             (o, f) => prop_assert!(false, "Dijkstra {:?}, A* {:?}", o, f.map(|x| x.1)),
         }
+    }
+
+    /// The A* of `route_cells` returns the very route of the `pathfinding` crate's A* (the
+    /// same pops in the same order: ties broken alike), on random maps with few obstacles,
+    /// where many routes tie.
+    #[test]
+    fn astar_returns_the_route_of_an_independent_astar(
+        seeds in proptest::collection::vec(any::<u8>(), 5..80),
+        w in 2usize..40,
+        h in 2usize..30,
+        sparsity in 3u8..20,
+        s in (any::<u16>(), any::<u16>(), any::<u16>(), any::<u16>()),
+    ) {
+        let passable: Vec<bool> = (0..w * h).map(|k| seeds[k % seeds.len()] % sparsity != 0).collect();
+        let start = (s.0 as usize % w, s.1 as usize % h);
+        let goal = (s.2 as usize % w, s.3 as usize % h);
+        prop_assert_eq!(route_cells(&passable, w, start, goal), pathfinding_route(&passable, w, start, goal));
     }
 
     /// The smoothed path starts and ends where asked, is no longer than the route through
