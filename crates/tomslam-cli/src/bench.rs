@@ -265,7 +265,11 @@ fn bench_map(repeat: usize) -> Result<()> {
         on_grid.push(times[1]);
         ratios.push(times[1] / times[0]);
     }
-    let g = grid.world.grid.as_deref().map_or((0, 0), |g| (g.width(), g.height()));
+    let g = grid
+        .world
+        .grid
+        .as_deref()
+        .map_or((0, 0), |g| (g.width(), g.height()));
     say!(
         "fixed mission ({script}) among {} wall segments: median {:.1} ms; on a {} × {} grid of 5 cm cells instead: median {:.1} ms; grid / walls {:.2} (median of {repeat} paired seeds)",
         walls.world.walls.len(),
@@ -277,4 +281,3 @@ fn bench_map(repeat: usize) -> Result<()> {
     );
     Ok(())
 }
-

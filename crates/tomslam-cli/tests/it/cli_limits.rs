@@ -225,9 +225,12 @@ fn bench_map_runs_the_mission_on_walls_and_on_a_grid() {
         .output()
         .unwrap();
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(out.contains("among 44 wall segments"), "{out}");
     assert!(out.contains("on a 660 × 80 grid of 5 cm cells"), "{out}");
     assert!(out.contains("grid / walls"), "{out}");
 }
-
