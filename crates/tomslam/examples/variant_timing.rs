@@ -23,7 +23,7 @@ fn main() {
                 l.summary.time_s,
                 l.summary.steps,
                 l.summary.steps_over_delta,
-                p.fallbacks().load(std::sync::atomic::Ordering::Relaxed),
+                l.summary.decided_by(tomslam::plan::FALLBACK),
                 p.stats()
             ),
             Err(e) => println!("{name}: error {e}"),

@@ -119,6 +119,13 @@ pub trait Controller {
     fn name(&self) -> String;
     /// Picks the index of the next action in `ctx.actions`.
     fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError>;
+    /// What decided the action of the last [`Self::choose`], if not the controller's own rule:
+    /// `recovery`, `fallback`, the name of a regime or of a model… The closed loop records it
+    /// with the step ([`crate::mission::StepRecord::decided_by`]) and counts it in the run's
+    /// summary. By default nothing.
+    fn decided_by(&self) -> Option<&str> {
+        None
+    }
     /// Resets any internal state before a new mission.
     fn reset(&mut self) {}
     /// Called by the closed loop of a mission with waypoints before the first decision of
@@ -469,14 +476,18 @@ pub struct LawController {
     /// Scenario action index for each of the law's actions.
     to_scenario: Vec<usize>,
     recover: Predictor,
-    recoveries: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+    /// Whether the last step was taken by recovery.
+    recovered: bool,
     label: String,
 }
+
+/// The note of a step a DP law's controller took by recovery ([`Controller::decided_by`]).
+pub const RECOVERY: &str = "recovery";
 
 impl LawController {
     /// A controller running `law`, whose action names must all exist in `actions`;
     /// `predict` (on scenario action indices) ranks backward actions during recovery. Clones
-    /// share the law and the recovery counter.
+    /// share the law.
     pub fn new(
         law: std::sync::Arc<crate::dp::law::ControlLaw>,
         actions: &[Action],
@@ -492,15 +503,9 @@ impl LawController {
             law,
             to_scenario,
             recover: predict,
-            recoveries: Default::default(),
+            recovered: false,
             label: label.to_owned(),
         })
-    }
-
-    /// A counter, shared by all clones, of the decision steps taken by recovery rather than
-    /// by the law.
-    pub fn recoveries(&self) -> std::sync::Arc<std::sync::atomic::AtomicUsize> {
-        self.recoveries.clone()
     }
 }
 
@@ -509,15 +514,19 @@ impl Controller for LawController {
         self.label.clone()
     }
 
+    fn decided_by(&self) -> Option<&str> {
+        self.recovered.then_some(RECOVERY)
+    }
+
     fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        self.recovered = false;
         if let Some(a) = self.law.action(ctx.heading, ctx.p, ctx.d_m) {
             let i = self.to_scenario[a];
             if ctx.actions[i].allowed(ctx.heading) {
                 return Ok(i);
             }
         }
-        self.recoveries
-            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.recovered = true;
         let rotation = ctx.allowed().find(|&i| ctx.actions[i].is_rotation());
         // Facing the start, turn around as soon as the law has a way forward again (or the
         // robot is back at the start); otherwise back up to lower p.
@@ -563,15 +572,19 @@ impl Controller for LawController {
 /// value far from the destination, and the switch is a heuristic combination, not an optimum
 /// of a model with `d_min` in its state (that would add a third dimension to the DP); its
 /// value is measured in the closed loop. Where the deciding law has no action, the revisit
-/// law's [`LawController`] recovery acts; recovery steps count in one counter.
+/// law's [`LawController`] recovery acts. The steps the new-ground law decides are marked
+/// [`NEW_GROUND`], those taken by recovery [`RECOVERY`] ([`Controller::decided_by`]).
 #[derive(Clone)]
 pub struct RegimeLawController {
     new_ground: LawController,
     revisit: LawController,
     d_min_m: f64,
-    recoveries: std::sync::Arc<std::sync::atomic::AtomicUsize>,
-    new_ground_steps: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+    /// The note of the last step.
+    last: Option<&'static str>,
 }
+
+/// The note of a step the new-ground law of a [`RegimeLawController`] decided.
+pub const NEW_GROUND: &str = "new ground";
 
 impl RegimeLawController {
     /// The two laws (see [`LawController::new`] for the checks and the recovery).
@@ -580,19 +593,8 @@ impl RegimeLawController {
             new_ground,
             revisit,
             d_min_m: f64::INFINITY,
-            recoveries: Default::default(),
-            new_ground_steps: Default::default(),
+            last: None,
         }
-    }
-
-    /// Decision steps, over all clones, taken by recovery rather than by a law.
-    pub fn recoveries(&self) -> std::sync::Arc<std::sync::atomic::AtomicUsize> {
-        self.recoveries.clone()
-    }
-
-    /// Decision steps, over all clones, decided by the new-ground law.
-    pub fn new_ground_steps(&self) -> std::sync::Arc<std::sync::atomic::AtomicUsize> {
-        self.new_ground_steps.clone()
     }
 
     /// Whether the step is on new ground (type docs).
@@ -616,30 +618,30 @@ impl Controller for RegimeLawController {
         format!("{} / {}", self.new_ground.name(), self.revisit.name())
     }
 
+    fn decided_by(&self) -> Option<&str> {
+        self.last
+    }
+
     fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
-        use std::sync::atomic::Ordering::Relaxed;
         self.d_min_m = self.d_min_m.min(ctx.d_m);
         let has = |law: &LawController| {
             law.law
                 .action(ctx.heading, ctx.p, ctx.d_m)
                 .is_some_and(|a| ctx.actions[law.to_scenario[a]].allowed(ctx.heading))
         };
-        let law = if self.on_new_ground(ctx) && has(&self.new_ground) {
-            self.new_ground_steps.fetch_add(1, Relaxed);
-            &mut self.new_ground
+        let (law, note) = if self.on_new_ground(ctx) && has(&self.new_ground) {
+            (&mut self.new_ground, Some(NEW_GROUND))
         } else {
-            &mut self.revisit
+            (&mut self.revisit, None)
         };
-        // Counted here from the law itself, not from the inner counter, which clones running
-        // in parallel share.
-        if !has(law) {
-            self.recoveries.fetch_add(1, Relaxed);
-        }
-        law.choose(ctx)
+        let chosen = law.choose(ctx);
+        self.last = if law.recovered { Some(RECOVERY) } else { note };
+        chosen
     }
 
     fn reset(&mut self) {
         self.d_min_m = f64::INFINITY;
+        self.last = None;
     }
 
     /// Everything ahead on a new leg is new ground for it.
@@ -727,7 +729,16 @@ impl Controller for StandingStart {
             self.done += 1;
             return Ok(self.rotate);
         }
+        // Past the turns: one more, so that `decided_by` asks the inner controller from now.
+        self.done = self.rotations + 1;
         self.inner.choose(ctx)
+    }
+
+    /// The inner controller's note, once it decides.
+    fn decided_by(&self) -> Option<&str> {
+        (self.done > self.rotations)
+            .then(|| self.inner.decided_by())
+            .flatten()
     }
 
     fn reset(&mut self) {

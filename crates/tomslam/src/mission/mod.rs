@@ -226,6 +226,11 @@ pub struct StepRecord {
     /// The leg of a mission with waypoints (`None` without), whose stop `d_m` is measured to.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub leg: Option<usize>,
+    /// What decided the step's action when the controller says ([`Controller::decided_by`]):
+    /// `recovery` for a DP law without an action at `(p, d)`, `fallback` for the planner's
+    /// rotation rule, `new ground` for the new-ground law of two regime laws.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub decided_by: Option<String>,
 }
 
 /// The state after one scan update.
@@ -287,6 +292,17 @@ pub struct MissionSummary {
     /// Per leg started, for a mission with waypoints (empty without).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub legs: Vec<LegSummary>,
+    /// How many decision steps each [`StepRecord::decided_by`] note decided (empty when the
+    /// controller gives none).
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub decided_by: std::collections::BTreeMap<String, usize>,
+}
+
+impl MissionSummary {
+    /// Decision steps decided by `note` ([`StepRecord::decided_by`]).
+    pub fn decided_by(&self, note: &str) -> usize {
+        self.decided_by.get(note).copied().unwrap_or(0)
+    }
 }
 
 /// The times and error bounds of one leg of a mission with waypoints.
@@ -539,6 +555,7 @@ impl<'a> Loop<'a> {
             estimate: self.slam.pose(),
             pose_cov: pose_cov_entries(&self.slam.pose_covariance()),
             leg: s.has_waypoints().then_some(self.leg),
+            decided_by: None,
         }
     }
 
@@ -727,6 +744,13 @@ impl<'a> Loop<'a> {
             delta,
             final_d_m,
             legs,
+            decided_by: decided.iter().filter_map(|r| r.decided_by.clone()).fold(
+                Default::default(),
+                |mut m, note| {
+                    *m.entry(note).or_default() += 1;
+                    m
+                },
+            ),
         };
         MissionLog {
             landmarks: self.slam.landmarks(),
@@ -848,6 +872,7 @@ pub fn run_mission_with_progress(
             }
         };
         record.action = scenario.actions[index].name.clone();
+        record.decided_by = controller.decided_by().map(str::to_owned);
         run.steps.push(record);
         if !run.execute(index)? {
             run.steps.push(run.record());

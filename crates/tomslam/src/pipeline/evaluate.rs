@@ -12,16 +12,17 @@ use super::solve::SolvedLaws;
 use crate::action::{Action, Motion};
 use crate::control::{
     Controller, Hysteresis, LawController, Lookahead, LookaheadRule, PAPER_HEURISTIC, Predictor,
+    RECOVERY,
 };
 use crate::mission::MissionError;
 use crate::mission::monte_carlo::{MonteCarloStats, monte_carlo};
+use crate::plan::FALLBACK;
 use crate::plan::excursion::{Excursion, ExcursionSetting};
 use crate::plan::margin::{MeasuredMargin, measure_margin};
 use crate::plan::turn_back::TurnBackPlanner;
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 use serde::Serialize;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// Which controller a result belongs to.
@@ -150,8 +151,10 @@ pub struct ControllerEntry {
     pub description: String,
     /// Builds a fresh controller for one run.
     pub make: Box<dyn Fn() -> Box<dyn Controller> + Sync>,
-    /// A counter of recovery steps shared by every controller `make` builds, if it has one.
-    pub recoveries: Option<Arc<AtomicUsize>>,
+    /// The step note ([`crate::mission::StepRecord::decided_by`]) whose count over the runs
+    /// is reported as the controller's recoveries, if it has them: [`RECOVERY`] for a DP law,
+    /// [`FALLBACK`] for the planner.
+    pub recoveries: Option<&'static str>,
     /// Wall-clock timing of the decisions, for the controllers that are timed.
     pub timing: Option<Arc<Mutex<DecisionTiming>>>,
 }
@@ -402,7 +405,7 @@ pub fn law_entry(
     Ok(ControllerEntry {
         key,
         description: description.to_owned(),
-        recoveries: Some(c.recoveries()),
+        recoveries: Some(RECOVERY),
         timing: None,
         make: Box::new(move || Box::new(c.clone())),
     })
@@ -428,7 +431,7 @@ pub fn regime_entry(
     Ok(ControllerEntry {
         key,
         description: "two DP laws, on models fitted to new ground and to revisits, switched online by the furthest point reached (Section V)".to_owned(),
-        recoveries: Some(c.recoveries()),
+        recoveries: Some(RECOVERY),
         timing: None,
         make: Box::new(move || Box::new(c.clone())),
     })
@@ -534,7 +537,7 @@ pub fn planner_entry(scenario: &Scenario, config: &ReproduceConfig) -> Candidate
                 config.planner_margin
             )
         },
-        recoveries: Some(p.fallbacks()),
+        recoveries: Some(FALLBACK),
         timing: Some(timing),
         make: Box::new(move || Box::new(Timed::new(p.clone(), t.clone()))),
     })
@@ -682,11 +685,14 @@ pub fn evaluate(
             Err(s) => out.skipped.push(s.clone()),
             Ok(entry) => {
                 let stats = monte_carlo(scenario, &entry.make, config.runs, config.seed, progress)?;
+                let recoveries = entry
+                    .recoveries
+                    .map(|note| stats.summaries.iter().map(|m| m.decided_by(note)).sum());
                 out.controllers.push(ControllerResult {
                     key: entry.key,
                     description: entry.description.clone(),
                     stats,
-                    recoveries: entry.recoveries.as_ref().map(|r| r.load(Ordering::Relaxed)),
+                    recoveries,
                     gap_to_plan_s: None,
                 });
             }

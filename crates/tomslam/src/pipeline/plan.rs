@@ -131,6 +131,10 @@ impl<C: Controller> Controller for Timed<C> {
         choice
     }
 
+    fn decided_by(&self) -> Option<&str> {
+        self.inner.decided_by()
+    }
+
     fn reset(&mut self) {
         self.inner.reset();
     }
@@ -140,7 +144,7 @@ impl<C: Controller> Controller for Timed<C> {
     }
 }
 
-/// The receding-horizon planner for the reproduction, with its fallback counter.
+/// The receding-horizon planner for the reproduction.
 pub fn planner(scenario: &Scenario, config: &ReproduceConfig) -> Result<Planner, String> {
     Planner::new(Arc::new(scenario.clone()), planner_options(config)).map_err(|e| e.to_string())
 }

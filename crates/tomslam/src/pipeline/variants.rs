@@ -144,7 +144,7 @@ fn evaluate_variant(
         Ok(p) => Ok(super::evaluate::ControllerEntry {
             key: ControllerKey::Planner,
             description: "planner".to_owned(),
-            recoveries: Some(p.fallbacks()),
+            recoveries: Some(crate::plan::FALLBACK),
             timing: None,
             make: Box::new(move || Box::new(p.clone())),
         }),

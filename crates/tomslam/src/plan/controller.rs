@@ -7,7 +7,6 @@ use super::turn_back::TurnBackPlanner;
 use crate::control::{ControlError, Controller, DecisionContext};
 use crate::scenario::Scenario;
 use serde::Serialize;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// Sampled futures of the sampled search with which a [`Planner`] picks its excursion rule in
@@ -50,7 +49,8 @@ pub struct PlannerStats {
 /// action. When the search finds no plan (proved infeasible, or the budget ran out before a
 /// plan was found) it falls back to the allowed action with the smallest predicted next `p`
 /// (ties to the action listed first) — the safest single step the prediction knows — and
-/// counts the step in [`Planner::fallbacks`]. It stops the run after
+/// marks the step [`FALLBACK`] ([`Controller::decided_by`]; the count is in
+/// [`PlannerStats::fallbacks`] too). It stops the run after
 /// [`PlanOptions::max_fallback_streak`] decisions in a row without a plan, and rather than
 /// rotate on the spot more than [`PlanOptions::max_rotation_streak`] times in a row.
 ///
@@ -81,9 +81,13 @@ pub struct Planner {
     streak: usize,
     /// Rotations in a row, in this run (no drive between them).
     spin: usize,
-    fallbacks: Arc<AtomicUsize>,
+    /// Whether this run's last decision was the fallback's.
+    fell_back: bool,
     stats: Arc<Mutex<PlannerStats>>,
 }
+
+/// The note of a step the planner's fallback took ([`Controller::decided_by`]).
+pub const FALLBACK: &str = "fallback";
 
 impl Planner {
     /// A planner for `scenario` with `options` (validated here).
@@ -95,7 +99,7 @@ impl Planner {
             remaining: Vec::new(),
             streak: 0,
             spin: 0,
-            fallbacks: Default::default(),
+            fell_back: false,
             stats: Default::default(),
             regime: Default::default(),
             turn_back: None,
@@ -146,11 +150,6 @@ impl Planner {
     /// The options.
     pub fn options(&self) -> &PlanOptions {
         &self.options
-    }
-
-    /// A counter, shared by all clones, of the decision steps answered by the fallback.
-    pub fn fallbacks(&self) -> Arc<AtomicUsize> {
-        self.fallbacks.clone()
     }
 
     /// A snapshot of the planning statistics accumulated by this planner and its clones.
@@ -215,7 +214,12 @@ impl Controller for Planner {
         name
     }
 
+    fn decided_by(&self) -> Option<&str> {
+        self.fell_back.then_some(FALLBACK)
+    }
+
     fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
+        self.fell_back = false;
         if self.turn_back.is_none() {
             self.turn_back = self.regime(ctx).cloned();
         }
@@ -276,13 +280,14 @@ impl Controller for Planner {
         // A fallback is counted once it is taken: not when the rotation rule stops the run.
         if let Ok((_, true)) = taken {
             s.fallbacks += 1;
-            self.fallbacks.fetch_add(1, Ordering::Relaxed);
         }
+        self.fell_back = matches!(taken, Ok((_, true)));
         taken.map(|(a, _)| a)
     }
 
     fn reset(&mut self) {
         self.remaining.clear();
+        self.fell_back = false;
         self.streak = 0;
         self.spin = 0;
         self.turn_back = None;

@@ -175,7 +175,7 @@ pub mod search;
 pub mod study;
 pub mod turn_back;
 
-pub use controller::{Planner, PlannerStats};
+pub use controller::{FALLBACK, Planner, PlannerStats};
 pub use predict::{
     PlanState, PriorMap, action_ticks, detect, nominal_pose, predict_sequence, predicted_scan,
     scan_every,

@@ -68,13 +68,22 @@ where
 /// The column of the leg, after [`STEPS_HEADER`], in the steps of a mission with waypoints.
 pub const LEG_COLUMN: &str = "leg";
 
-/// The per-decision-step table as CSV: the columns of [`STEPS_HEADER`], and [`LEG_COLUMN`]
-/// for a mission with waypoints.
+/// The column of what decided a step ([`StepRecord::decided_by`]), last, in the steps of a
+/// mission whose controller says.
+pub const DECIDED_BY_COLUMN: &str = "decided_by";
+
+/// The per-decision-step table as CSV: the columns of [`STEPS_HEADER`], [`LEG_COLUMN`] for a
+/// mission with waypoints and [`DECIDED_BY_COLUMN`] when some step has a note (empty where
+/// a step has none).
 pub fn steps_csv(steps: &[StepRecord]) -> Result<Vec<u8>, ReportError> {
     let with_legs = steps.iter().any(|s| s.leg.is_some());
+    let with_notes = steps.iter().any(|s| s.decided_by.is_some());
     let mut header = STEPS_HEADER.to_vec();
     if with_legs {
         header.push(LEG_COLUMN);
+    }
+    if with_notes {
+        header.push(DECIDED_BY_COLUMN);
     }
     csv_bytes(&header, steps.len(), |i| {
         let s = &steps[i];
@@ -98,6 +107,9 @@ pub fn steps_csv(steps: &[StepRecord]) -> Result<Vec<u8>, ReportError> {
         r.extend(s.pose_cov.iter().map(f64::to_string));
         if with_legs {
             r.push(s.leg.map_or_else(String::new, |k| k.to_string()));
+        }
+        if with_notes {
+            r.push(s.decided_by.clone().unwrap_or_default());
         }
         r
     })

@@ -74,6 +74,12 @@ pub fn steps(steps: &[StepRecord]) -> Table {
             ints(steps, |s| s.leg.map_or(-1, int)),
         ));
     }
+    if steps.iter().any(|s| s.decided_by.is_some()) {
+        t.push((
+            crate::report::mission::DECIDED_BY_COLUMN,
+            strs(steps, |s| s.decided_by.clone().unwrap_or_default()),
+        ));
+    }
     t
 }
 

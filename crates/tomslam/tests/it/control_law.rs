@@ -95,23 +95,24 @@ fn law_controller_follows_the_law_where_it_has_an_action() {
     // The paper preset's optimal plan from the start begins with fwd15 (see tests/it/dp_paper.rs).
     let i = c.choose(&ctx).unwrap();
     assert_eq!(scenario.actions[i].name, "fwd15");
-    assert_eq!(c.recoveries().load(std::sync::atomic::Ordering::Relaxed), 0);
-    // Beyond δ the law has no action: recovery turns the robot back, and is counted.
+    assert_eq!(c.decided_by(), None);
+    // Beyond δ the law has no action: recovery turns the robot back, and says so.
     let ctx = DecisionContext { p: 0.02, ..ctx };
     let i = c.choose(&ctx).unwrap();
     assert!(scenario.actions[i].is_rotation());
-    assert_eq!(c.recoveries().load(std::sync::atomic::Ordering::Relaxed), 1);
+    assert_eq!(c.decided_by(), Some(tomslam::control::RECOVERY));
+    // Within the law's domain again, the law decides.
+    c.choose(&DecisionContext { p: 0.0, ..ctx }).unwrap();
+    assert_eq!(c.decided_by(), None);
 }
 
 /// The two-regime controller asks the new-ground law at the frontier and the revisit law
 /// behind it, tracks the furthest point reached, and forgets it on reset.
 #[test]
 fn regime_controller_switches_at_the_furthest_point_reached() {
-    use std::sync::atomic::Ordering::Relaxed;
-    use tomslam::control::RegimeLawController;
+    use tomslam::control::{NEW_GROUND, RegimeLawController};
     let scenario = Scenario::corridor();
     let mut c = RegimeLawController::new(controller(&scenario), controller(&scenario));
-    let new_ground = c.new_ground_steps();
     let filter = EkfSlam::new(Pose2::new(0.0, 0.0, 0.0), nalgebra::Matrix3::zeros());
     let at = |d_m: f64, heading: Heading| DecisionContext {
         step: 0,
@@ -129,19 +130,18 @@ fn regime_controller_switches_at_the_furthest_point_reached() {
     // At the start every forward action is new ground.
     let i = c.choose(&at(26.0, Heading::TowardGoal)).unwrap();
     assert_eq!(scenario.actions[i].name, "fwd15");
-    assert_eq!(new_ground.load(Relaxed), 1);
+    assert_eq!(c.decided_by(), Some(NEW_GROUND));
     // The furthest point is now 10 m from the destination; 20 m away the law's fwd15 ends at
     // 17.75 m, over driven ground: the revisit law decides.
     c.choose(&at(10.0, Heading::TowardGoal)).unwrap();
-    assert_eq!(new_ground.load(Relaxed), 2);
+    assert_eq!(c.decided_by(), Some(NEW_GROUND));
     c.choose(&at(20.0, Heading::TowardGoal)).unwrap();
-    assert_eq!(new_ground.load(Relaxed), 2);
+    assert_eq!(c.decided_by(), None);
     // Facing the start is never new ground.
     c.choose(&at(10.0, Heading::TowardStart)).unwrap();
-    assert_eq!(new_ground.load(Relaxed), 2);
+    assert_eq!(c.decided_by(), None);
     // After a reset the furthest point is forgotten.
     c.reset();
     c.choose(&at(20.0, Heading::TowardGoal)).unwrap();
-    assert_eq!(new_ground.load(Relaxed), 3);
-    assert_eq!(c.recoveries().load(Relaxed), 0);
+    assert_eq!(c.decided_by(), Some(NEW_GROUND));
 }

@@ -210,6 +210,7 @@ fn run(
         delta: 0.015,
         final_d_m: 0.0,
         legs: Vec::new(),
+        decided_by: Default::default(),
     }
 }
 

@@ -4,7 +4,6 @@
 use proptest::prelude::*;
 use rand::SeedableRng;
 use std::sync::Arc;
-use std::sync::atomic::Ordering;
 use tomslam::action::Heading;
 use tomslam::control::{Controller, DecisionContext, Script};
 use tomslam::ekf::EkfSlam;
@@ -377,7 +376,7 @@ proptest! {
         let chosen = planner.choose(&ctx_of(&s, &st, prefix.len())).unwrap();
         prop_assert!(s.actions[chosen].allowed(st.heading));
         if tight {
-            prop_assert!(planner.fallbacks().load(Ordering::Relaxed) > 0);
+            prop_assert!(planner.stats().fallbacks > 0);
         }
     }
 }
@@ -472,13 +471,19 @@ fn the_planner_gives_up_after_its_fallback_streak() {
         other => panic!("expected the planner to give up, got {other:?}"),
     }
     assert!(!log.summary.reached);
-    assert_eq!(planner.fallbacks().load(Ordering::Relaxed), 2);
+    assert_eq!(log.summary.decided_by(tomslam::plan::FALLBACK), 2);
+    let fallback_steps = log
+        .steps
+        .iter()
+        .filter(|r| r.decided_by.as_deref() == Some("fallback"));
+    assert_eq!(fallback_steps.count(), 2);
     let stats = planner.stats();
     assert_eq!((stats.decisions, stats.fallbacks), (3, 2));
     let (log, planner) = run_stuck_planner(0, spin);
     assert_eq!(log.summary.outcome, tomslam::mission::Outcome::TimeLimit);
-    let fallbacks = planner.fallbacks().load(Ordering::Relaxed);
+    let fallbacks = log.summary.decided_by(tomslam::plan::FALLBACK);
     assert!(fallbacks >= 10, "{fallbacks}");
+    assert_eq!(planner.stats().fallbacks, fallbacks);
     assert!(log.summary.time_s >= unplannable().task.time_limit_s);
 }
 
@@ -500,7 +505,7 @@ fn the_planner_stops_rather_than_rotate_on_the_spot_past_its_limit() {
     assert_eq!(log.summary.rotations, 3);
     assert_eq!(log.summary.steps, 3);
     assert_eq!(log.summary.final_d_m, unplannable().d0_m());
-    assert_eq!(planner.fallbacks().load(Ordering::Relaxed), 3);
+    assert_eq!(log.summary.decided_by(tomslam::plan::FALLBACK), 3);
     let stats = planner.stats();
     assert_eq!((stats.decisions, stats.fallbacks), (4, 3));
     let (log, _) = run_stuck_planner(0, 0);
