@@ -16,7 +16,9 @@ pub struct SimulateArgs {
     /// forward again at 0.009), `hysteresis:SPEED_M_PER_S,UPPER,LOWER`, or
     /// `script:fwd15*8,rotate,back15*4` (action names with repeat counts), or
     /// `law:DIR/control_law.csv` (a DP control law written by `tomslam solve`; its action
-    /// names must be the scenario's), or `planner[:MARGIN]` (replan at every decision step on
+    /// names must be the scenario's), or `bank:BANK.toml` (a bank of fitted models with their
+    /// laws, the model that best explains the last transitions deciding; each step of
+    /// `steps.csv` names it), or `planner[:MARGIN]` (replan at every decision step on
     /// the filter's covariance with the scenario's beacons as a prior map, keeping the
     /// predicted p ≤ δ − MARGIN, by default 0.0003; `planner-mapped[:MARGIN]` assumes only
     /// mapped beacons), or `excursion:NEW,REVISIT,BACK,LOWER[,MARGIN]` (drive NEW on new

@@ -7,6 +7,7 @@
 //! | `hysteresis:SPEED_M_PER_S,UPPER,LOWER` | another hysteresis setting |
 //! | `script:NAME*COUNT,NAME,...` | a fixed action script, e.g. `script:fwd10*12,rotate,back10*6` |
 //! | `law:CONTROL_LAW.csv` | a DP control law written by `tomslam solve` |
+//! | `bank:BANK.toml` | a bank of models with their laws, the one that best explains the recent transitions deciding ([`crate::bank`]) |
 //! | `planner[:MARGIN]` | the receding-horizon covariance planner, the scenario's beacons as a prior map; the predicted `p` kept `MARGIN` below `δ` (default [`crate::plan::DEFAULT_MARGIN`], 0.0003) |
 //! | `planner-mapped[:MARGIN]` | the same planner, assuming only the beacons mapped so far |
 //! | `excursion:NEW,REVISIT,BACK,LOWER[,MARGIN]` | the excursion rule ([`crate::plan::excursion`]): `NEW` on new ground, `REVISIT` on ground already driven, turn back when the predicted next `p` passes `δ − MARGIN`, back up with `BACK` until `p ≤ LOWER · δ` |
@@ -18,6 +19,7 @@
 //! and [`ControllerSpec::make`] then makes fresh controllers, one per Monte Carlo run, on any
 //! thread.
 
+use crate::bank::{BankController, BankFile, BankMember};
 use crate::control::{ControlError, Controller, Hysteresis, LawController, Script, StandingStart};
 use crate::dp::DpError;
 use crate::dp::law::{ControlLaw, LawMismatch, Lookup};
@@ -30,7 +32,8 @@ use std::sync::Arc;
 
 /// The spec forms, for messages.
 pub const SPEC_FORMS: &str = "hysteresis, hysteresis:SPEED,UPPER,LOWER, script:ACTIONS, \
-                              law:CONTROL_LAW.csv, planner[:MARGIN], planner-mapped[:MARGIN], \
+                              law:CONTROL_LAW.csv, bank:BANK.toml, planner[:MARGIN], \
+                              planner-mapped[:MARGIN], \
                               excursion:NEW,REVISIT,BACK,LOWER[,MARGIN], \
                               turn-back:PARTICLES:EXCURSION, turn-back-finish:PARTICLES:EXCURSION \
                               or standing-start:N:SPEC";
@@ -44,11 +47,14 @@ pub fn split_standing_start(spec: &str) -> Option<(&str, &str)> {
     spec.strip_prefix(STANDING_START)?.split_once(':')
 }
 
-/// The law file a `law:FILE` spec reads (also inside `standing-start:N:`), if any: an input
-/// of the command, which its outputs may not replace.
+/// The file a `law:FILE` or `bank:FILE` spec reads (also inside `standing-start:N:`), if
+/// any: an input of the command, which its outputs may not replace.
 pub fn law_file(spec: &str) -> Option<&Path> {
     let inner = split_standing_start(spec).map_or(spec, |(_, s)| s);
-    inner.strip_prefix("law:").map(Path::new)
+    inner
+        .strip_prefix("law:")
+        .or_else(|| inner.strip_prefix("bank:"))
+        .map(Path::new)
 }
 
 /// Why a controller spec cannot be used with a scenario.
@@ -119,6 +125,8 @@ pub enum ControllerSpec {
     Script(Script),
     /// A DP control law.
     Law(LawController),
+    /// A bank of models with their laws.
+    Bank(BankController),
     /// The receding-horizon covariance planner.
     Planner(Planner),
     /// The excursion rule.
@@ -206,6 +214,7 @@ impl ControllerSpec {
                 ControllerSpec::TurnBack(turn_back(spec, rest, scenario)?.with_finish(true))
             }
             "law" if !rest.is_empty() => law_controller(spec, Path::new(rest), scenario, force)?,
+            "bank" if !rest.is_empty() => bank(spec, Path::new(rest), scenario, force)?,
             _ => {
                 return Err(SpecError::Unknown {
                     spec: spec.to_owned(),
@@ -220,6 +229,7 @@ impl ControllerSpec {
             ControllerSpec::Hysteresis(h) => Box::new(h.clone()),
             ControllerSpec::Script(s) => Box::new(s.clone()),
             ControllerSpec::Law(l) => Box::new(l.clone()),
+            ControllerSpec::Bank(b) => Box::new(b.clone()),
             ControllerSpec::Planner(p) => Box::new(p.clone()),
             ControllerSpec::Excursion(e) => Box::new(e.clone()),
             ControllerSpec::TurnBack(t) => Box::new(t.clone()),
@@ -423,4 +433,41 @@ fn law_controller(
         },
         other => other,
     })
+}
+
+/// `bank:FILE.toml`: the bank file, each member's model and law (paths relative to the
+/// file's folder), each law checked against the scenario as `law:` checks one.
+fn bank(
+    spec: &str,
+    path: &Path,
+    scenario: &Scenario,
+    force: bool,
+) -> Result<ControllerSpec, SpecError> {
+    let shown = path.display().to_string();
+    let bad = |reason: String| SpecError::Syntax {
+        spec: spec.to_owned(),
+        reason: format!("bank file {shown}: {reason}"),
+    };
+    let text = crate::input::read_text_bounded(path, crate::input::MAX_DOCUMENT_BYTES)
+        .map_err(|error| SpecError::LawFile { error })?;
+    let file = BankFile::parse(&text).map_err(bad)?;
+    let dir = path.parent().unwrap_or_else(|| Path::new(""));
+    let mut members = Vec::new();
+    for (i, entry) in file.member.iter().enumerate() {
+        let model_path = dir.join(&entry.model);
+        let model = crate::model::Model::from_file(&model_path)
+            .map_err(|e| bad(format!("member[{i}].model ({}): {e}", model_path.display())))?;
+        let law = match law_controller(spec, &dir.join(&entry.law), scenario, force)? {
+            ControllerSpec::Law(l) => l,
+            _ => return Err(bad(format!("member[{i}].law is not a control law"))),
+        };
+        members.push(BankMember {
+            name: entry.name.clone(),
+            model: Arc::new(model),
+            law,
+        });
+    }
+    BankController::new(members, &scenario.actions, file.window, file.switch_margin)
+        .map(ControllerSpec::Bank)
+        .ok_or_else(|| bad("no members".to_owned()))
 }

@@ -65,6 +65,7 @@ pub mod control;
 
 pub mod mission;
 
+pub mod bank;
 pub mod collect;
 pub mod plan;
 

@@ -311,3 +311,96 @@ fn bad_controller_and_missing_file_fail_cleanly() {
         assert!(!stderr.contains("panicked at"), "{stderr}");
     }
 }
+
+/// `simulate --controller bank:FILE` runs a bank of two laws (the paper's published model and
+/// the same with a fourth of its growth), written by `solve`: `steps.csv` names the member
+/// that decided each step and `summary.json` counts them; a bad bank file names its field.
+#[test]
+fn simulate_runs_a_bank_of_models_and_says_which_decided() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut slow = tomslam::model::Model::preset("paper").unwrap();
+    for a in &mut slow.actions {
+        if let tomslam::model::PMap::PowerLaw { alpha, .. } = &mut a.p_map {
+            *alpha *= 0.25;
+            a.w0 = 3e-5;
+        }
+    }
+    std::fs::write(d.join("slow.json"), slow.to_json()).unwrap();
+    let mut published = tomslam::model::Model::preset("paper").unwrap();
+    for a in &mut published.actions {
+        if matches!(a.p_map, tomslam::model::PMap::PowerLaw { .. }) {
+            a.w0 = 3e-5;
+        }
+    }
+    std::fs::write(d.join("published.json"), published.to_json()).unwrap();
+    for m in ["slow", "published"] {
+        tomslam()
+            .current_dir(d)
+            .args([
+                "solve",
+                "--model",
+                &format!("{m}.json"),
+                "--np",
+                "200",
+                "--nd",
+                "200",
+            ])
+            .args(["--out", &format!("{m}-law")])
+            .assert()
+            .success();
+    }
+    // Paths are taken from the bank file's folder.
+    let relative: String = ["slow", "published"]
+        .iter()
+        .map(|m| {
+            format!(
+                "[[member]]\nname = \"{m}\"\nmodel = \"../{m}.json\"\nlaw = \"../{m}-law/control_law.csv\"\n"
+            )
+        })
+        .collect();
+    std::fs::create_dir(d.join("banks")).unwrap();
+    std::fs::write(d.join("banks/bank.toml"), format!("window = 4\n{relative}")).unwrap();
+    let o = tomslam()
+        .current_dir(d)
+        .args([
+            "simulate",
+            "--scenario",
+            "paper",
+            "--controller",
+            "bank:banks/bank.toml",
+        ])
+        .args(["--seed", "2", "--out", "run"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let steps = std::fs::read_to_string(d.join("run/steps.csv")).unwrap();
+    let header: Vec<&str> = steps.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.last(), Some(&"decided_by"));
+    let second = steps.lines().nth(1).unwrap();
+    assert!(second.ends_with(",slow"), "{second}");
+    assert!(steps.lines().any(|l| l.ends_with(",published")), "{steps}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("run/summary.json")).unwrap())
+            .unwrap();
+    let counts = summary["decided_by"].as_object().unwrap();
+    let total: u64 = counts.values().map(|v| v.as_u64().unwrap()).sum();
+    assert_eq!(total, summary["steps"].as_u64().unwrap(), "{counts:?}");
+    std::fs::write(d.join("banks/bad.toml"), format!("window = 0\n{relative}")).unwrap();
+    let o = tomslam()
+        .current_dir(d)
+        .args([
+            "simulate",
+            "--scenario",
+            "paper",
+            "--controller",
+            "bank:banks/bad.toml",
+        ])
+        .args(["--out", "bad"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("bank file banks/bad.toml: window = 0"), "{e}");
+    assert!(!d.join("bad").exists());
+}

@@ -16,7 +16,7 @@ const LAYERS: &[&[&str]] = &[
     &["dp", "smoother"],
     &["control"],
     &["mission"],
-    &["collect", "plan"],
+    &["bank", "collect", "plan"],
     &["bag", "controllers"],
     &["pipeline"],
     &["calibrate"],

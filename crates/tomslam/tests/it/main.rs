@@ -14,6 +14,7 @@ mod ekf_update;
 mod smoother;
 mod smoother_consistency;
 // Closed loop and behaviour of the default scenario.
+mod bank;
 mod behaviour;
 mod fusion_gate;
 mod legs;

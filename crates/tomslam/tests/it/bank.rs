@@ -1,0 +1,225 @@
+//! The bank of models (`tomslam::bank`): the transition likelihood against an independent
+//! Laplace density, the matcher's choice and hysteresis, the bank file's checks, and a bank in
+//! the closed loop that marks every step with its active member.
+
+use proptest::prelude::*;
+use rand::SeedableRng;
+use rand_distr::Distribution;
+use statrs::distribution::Continuous;
+use std::sync::{Arc, OnceLock};
+use tomslam::bank::{BankController, BankFile, BankMember, Matcher, transition_log_likelihood};
+use tomslam::control::LawController;
+use tomslam::dp::Problem;
+use tomslam::dp::certified::{SolveOptions, solve_certified};
+use tomslam::mission::{RunOptions, run_mission};
+use tomslam::model::{Model, PMap};
+use tomslam::scenario::Scenario;
+
+/// The paper's published model with its forward and backward coefficients scaled by `k`, and
+/// a bound of `w` on every drive.
+fn scaled_paper(k: f64, w: f64) -> Model {
+    let mut m = Model::preset("paper").unwrap();
+    for a in &mut m.actions {
+        if let PMap::PowerLaw { alpha, .. } = &mut a.p_map {
+            *alpha *= k;
+            a.w0 = w;
+        }
+    }
+    m
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// The log-likelihood is the log-density of a Laplace distribution centred on the model's
+    /// prediction whose median absolute deviation is the model's bound (statrs' density).
+    #[test]
+    fn the_likelihood_is_a_laplace_density_with_the_bound_as_median(
+        p in 0.0005f64..0.03,
+        e in -0.01f64..0.01,
+        w in 1e-6f64..1e-3,
+    ) {
+        let m = scaled_paper(1.0, w);
+        let a = &m.actions[m.action_index("fwd10").unwrap()];
+        let predicted = a.p_map.eval(p);
+        let got = transition_log_likelihood(a, p, predicted + e).unwrap();
+        let b = w / std::f64::consts::LN_2;
+        let want = statrs::distribution::Laplace::new(0.0, b).unwrap().ln_pdf(e);
+        prop_assert!((got - want).abs() <= 1e-9 * want.abs().max(1.0), "{got} vs {want}");
+    }
+
+    /// With every member alike no transition moves the choice; a member that explains the
+    /// data better takes over only once its lead passes the margin.
+    #[test]
+    fn the_matcher_switches_only_past_its_margin(
+        lls in proptest::collection::vec((-10.0f64..10.0, -10.0f64..10.0), 1..40),
+        window in 1usize..10,
+        margin in 0.0f64..5.0,
+    ) {
+        let mut same = Matcher::new(3, window, margin);
+        let mut two = Matcher::new(2, window, margin);
+        for &(a, b) in &lls {
+            same.observe(&[a, a, a]);
+            prop_assert_eq!(same.active(), 0);
+            let before = two.active();
+            let switched = two.observe(&[a, b]);
+            let s = two.scores();
+            prop_assert_eq!(switched, two.active() != before);
+            if switched {
+                prop_assert!(s[two.active()] - s[before] > margin);
+            } else {
+                // Not switching means the active one is not beaten by more than the margin.
+                prop_assert!(s[1 - two.active()] - s[two.active()] <= margin);
+            }
+        }
+    }
+}
+
+/// Transitions drawn from one member's own model and error distribution make that member
+/// active and keep it so, whichever member starts.
+#[test]
+fn the_matcher_finds_the_model_the_data_comes_from() {
+    let members = [
+        scaled_paper(1.0, 5e-5),
+        scaled_paper(2.0, 5e-5),
+        scaled_paper(0.5, 5e-5),
+    ];
+    let fwd = members[0].action_index("fwd10").unwrap();
+    for (truth, model) in members.iter().enumerate() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(truth as u64);
+        let noise = rand_distr::Uniform::new(-5e-5, 5e-5).unwrap();
+        let mut m = Matcher::new(members.len(), 6, 2.0);
+        let mut p = 0.001;
+        let mut active = Vec::new();
+        for _ in 0..30 {
+            let next = (model.actions[fwd].p_map.eval(p) + noise.sample(&mut rng)).max(0.0005);
+            let l: Vec<f64> = members
+                .iter()
+                .map(|mm| transition_log_likelihood(&mm.actions[fwd], p, next).unwrap())
+                .collect();
+            m.observe(&l);
+            active.push(m.active());
+            p = if next > 0.012 { 0.001 } else { next };
+        }
+        assert!(
+            active[10..].iter().all(|&a| a == truth),
+            "{truth}: {active:?}"
+        );
+    }
+}
+
+#[test]
+fn bank_files_are_checked_field_by_field() {
+    let member = |name: &str| {
+        format!("[[member]]\nname = \"{name}\"\nmodel = \"m.json\"\nlaw = \"l.csv\"\n")
+    };
+    let ok = BankFile::parse(&format!("window = 4\n{}{}", member("a"), member("b"))).unwrap();
+    assert_eq!((ok.window, ok.member.len()), (4, 2));
+    assert_eq!(ok.switch_margin, tomslam::bank::DEFAULT_SWITCH_MARGIN);
+    for (text, says) in [
+        (String::new(), "member: 0 members"),
+        (format!("window = 0\n{}", member("a")), "window = 0"),
+        (
+            format!("switch_margin = -1.0\n{}", member("a")),
+            "switch_margin = -1",
+        ),
+        (
+            format!("{}{}", member("a"), member("a")),
+            "member[1].name = \"a\"",
+        ),
+        (member(" "), "member[0].name"),
+        (
+            format!("windows = 3\n{}", member("a")),
+            "unknown field `windows`",
+        ),
+    ] {
+        let e = BankFile::parse(&text).unwrap_err();
+        assert!(e.contains(says), "{text:?}: {e}");
+    }
+}
+
+/// The law of `model` on `paper`'s problem, and its controller named `name`.
+fn member(name: &str, model: Model, scenario: &Scenario) -> BankMember {
+    let problem = Problem::from_model(
+        model.clone(),
+        Some(scenario.task.delta),
+        Some(scenario.d0_m()),
+        None,
+    )
+    .unwrap();
+    let law = solve_certified(
+        &problem,
+        &SolveOptions {
+            n_p: 300,
+            n_d: None,
+        },
+    )
+    .unwrap()
+    .control_law(&problem);
+    let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
+    let law = LawController::new(
+        Arc::new(law),
+        &scenario.actions,
+        Arc::new(move |i, _| -speeds[i]),
+        name,
+    )
+    .unwrap();
+    BankMember {
+        name: name.to_owned(),
+        model: Arc::new(model),
+        law,
+    }
+}
+
+fn bank() -> BankController {
+    static BANK: OnceLock<BankController> = OnceLock::new();
+    BANK.get_or_init(|| {
+        let s = Scenario::paper();
+        let members = vec![
+            member("slow growth", scaled_paper(0.25, 3e-5), &s),
+            member("published", scaled_paper(1.0, 3e-5), &s),
+        ];
+        BankController::new(members, &s.actions, 4, 2.0).unwrap()
+    })
+    .clone()
+}
+
+/// In the closed loop every step names the member that decided it, the summary counts them,
+/// and a bank whose first member under-predicts `paper`'s growth fourfold hands over to the
+/// published model; the same seed gives the same steps.
+#[test]
+fn a_bank_in_the_closed_loop_marks_each_step_with_its_member() {
+    let s = Scenario::paper();
+    let run = |seed| {
+        let mut c = bank();
+        run_mission(
+            &s,
+            &mut c,
+            &RunOptions {
+                seed,
+                ..RunOptions::default()
+            },
+        )
+        .unwrap()
+    };
+    let log = run(3);
+    let decided = &log.steps[..log.steps.len() - 1];
+    assert!(decided.iter().all(|r| {
+        r.decided_by
+            .as_deref()
+            .is_some_and(|n| n.starts_with("slow growth") || n.starts_with("published"))
+    }));
+    let first = decided[0].decided_by.as_deref().unwrap();
+    assert_eq!(first, "slow growth");
+    let counted: usize = log.summary.decided_by.values().sum();
+    assert_eq!(counted, decided.len());
+    let published =
+        log.summary.decided_by("published") + log.summary.decided_by("published: recovery");
+    assert!(
+        published * 2 > decided.len(),
+        "{:?}",
+        log.summary.decided_by
+    );
+    let again = run(3);
+    assert_eq!(format!("{:?}", log.steps), format!("{:?}", again.steps));
+}
