@@ -40,6 +40,25 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// One mission recording its scans, and its wall time (s).
+fn timed_run(
+    scenario: &Scenario,
+    controller: &mut dyn tomslam::control::Controller,
+    seed: u64,
+) -> Result<(f64, tomslam::mission::MissionLog)> {
+    let t0 = Instant::now();
+    let log = run_mission(
+        scenario,
+        controller,
+        &RunOptions {
+            seed,
+            record_scans: true,
+            ..RunOptions::default()
+        },
+    )?;
+    Ok((t0.elapsed().as_secs_f64(), log))
+}
+
 /// Median wall time (s) of `repeat` missions over seeds `0..repeat`, and the simulated time
 /// of the last one (s).
 fn time_mission(
@@ -50,18 +69,8 @@ fn time_mission(
     let mut times = Vec::new();
     let mut sim_time = 0.0;
     for seed in 0..repeat as u64 {
-        let mut c = make()?;
-        let t0 = Instant::now();
-        let log = run_mission(
-            scenario,
-            c.as_mut(),
-            &RunOptions {
-                seed,
-                record_scans: true,
-                ..RunOptions::default()
-            },
-        )?;
-        times.push(t0.elapsed().as_secs_f64());
+        let (wall, log) = timed_run(scenario, make()?.as_mut(), seed)?;
+        times.push(wall);
         sim_time = log.steps.last().map_or(0.0, |s| s.time_s);
     }
     Ok((median(times), sim_time))
@@ -172,17 +181,7 @@ fn bench_backends(repeat: usize) -> Result<()> {
         let mut scans = 0;
         for seed in 1..=repeat as u64 {
             let mut c = Hysteresis::paper(&scenario.actions)?;
-            let t0 = Instant::now();
-            let log = run_mission(
-                &scenario,
-                &mut c,
-                &RunOptions {
-                    seed,
-                    record_scans: true,
-                    ..RunOptions::default()
-                },
-            )?;
-            let wall = t0.elapsed().as_secs_f64();
+            let (wall, log) = timed_run(&scenario, &mut c, seed)?;
             scans = log.scans.len().max(1);
             per_scan.push(wall / scans as f64);
         }
@@ -249,17 +248,7 @@ fn bench_map(repeat: usize) -> Result<()> {
         let mut times = [0.0; 2];
         for (k, scenario) in [&walls, &grid].into_iter().enumerate() {
             let mut c = tomslam::control::Script::parse(script, &scenario.actions)?;
-            let t0 = Instant::now();
-            run_mission(
-                scenario,
-                &mut c,
-                &RunOptions {
-                    seed,
-                    record_scans: true,
-                    ..RunOptions::default()
-                },
-            )?;
-            times[k] = t0.elapsed().as_secs_f64();
+            times[k] = timed_run(scenario, &mut c, seed)?.0;
         }
         on_walls.push(times[0]);
         on_grid.push(times[1]);

@@ -361,18 +361,15 @@ fn simulate_runs_a_bank_of_models_and_says_which_decided() {
         .collect();
     std::fs::create_dir(d.join("banks")).unwrap();
     std::fs::write(d.join("banks/bank.toml"), format!("window = 4\n{relative}")).unwrap();
-    let o = tomslam()
-        .current_dir(d)
-        .args([
-            "simulate",
-            "--scenario",
-            "paper",
-            "--controller",
-            "bank:banks/bank.toml",
-        ])
-        .args(["--seed", "2", "--out", "run"])
-        .output()
-        .unwrap();
+    let simulate = |bank: &str, out: &str| {
+        tomslam()
+            .current_dir(d)
+            .args(["simulate", "--scenario", "paper", "--seed", "2"])
+            .args(["--controller", &format!("bank:banks/{bank}"), "--out", out])
+            .output()
+            .unwrap()
+    };
+    let o = simulate("bank.toml", "run");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let steps = std::fs::read_to_string(d.join("run/steps.csv")).unwrap();
     let header: Vec<&str> = steps.lines().next().unwrap().split(',').collect();
@@ -387,18 +384,7 @@ fn simulate_runs_a_bank_of_models_and_says_which_decided() {
     let total: u64 = counts.values().map(|v| v.as_u64().unwrap()).sum();
     assert_eq!(total, summary["steps"].as_u64().unwrap(), "{counts:?}");
     std::fs::write(d.join("banks/bad.toml"), format!("window = 0\n{relative}")).unwrap();
-    let o = tomslam()
-        .current_dir(d)
-        .args([
-            "simulate",
-            "--scenario",
-            "paper",
-            "--controller",
-            "bank:banks/bad.toml",
-        ])
-        .args(["--out", "bad"])
-        .output()
-        .unwrap();
+    let o = simulate("bad.toml", "bad");
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("bank file banks/bad.toml: window = 0"), "{e}");
