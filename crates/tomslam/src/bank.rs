@@ -17,7 +17,11 @@
 //! their sum per member. The first member is active at the start; another takes over when its
 //! sum leads the active member's by more than `switch_margin` (a likelihood ratio of
 //! `e^margin`): the hysteresis that keeps the choice from chattering between members that
-//! explain the data about equally well.
+//! explain the data about equally well. Where the active member's law has no action at
+//! `(p, d)`, the first member in the bank's order whose law has one decides that step, and
+//! only where none has does the active member's recovery act: a law without a value from
+//! the start (or anywhere the robot is) never keeps the robot turning on the spot, where no
+//! transition would ever tell the members apart.
 //!
 //! # The bank file
 //! A TOML file names the members; relative paths are taken from the file's folder:
@@ -210,7 +214,17 @@ impl Controller for BankController {
         if let Some(l) = self.log_likelihoods(ctx.p) {
             self.matcher.observe(&l);
         }
-        let member = &mut self.members[self.matcher.active()];
+        // The active member decides where its law has an action; elsewhere the first member
+        // whose law has one, and only where none has, the active member's recovery.
+        let active = self.matcher.active();
+        let k = if self.members[active].law.has_action(ctx) {
+            active
+        } else {
+            (0..self.members.len())
+                .find(|&k| self.members[k].law.has_action(ctx))
+                .unwrap_or(active)
+        };
+        let member = &mut self.members[k];
         let chosen = member.law.choose(ctx)?;
         self.note = match member.law.decided_by() {
             Some(n) => format!("{}: {n}", member.name),

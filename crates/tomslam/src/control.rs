@@ -509,6 +509,16 @@ impl LawController {
     }
 }
 
+impl LawController {
+    /// Whether the law has an action the heading allows at `ctx`'s `(p, d)`: whether
+    /// [`Controller::choose`] would follow the law rather than recover.
+    pub fn has_action(&self, ctx: &DecisionContext<'_>) -> bool {
+        self.law
+            .action(ctx.heading, ctx.p, ctx.d_m)
+            .is_some_and(|a| ctx.actions[self.to_scenario[a]].allowed(ctx.heading))
+    }
+}
+
 impl Controller for LawController {
     fn name(&self) -> String {
         self.label.clone()
@@ -624,12 +634,7 @@ impl Controller for RegimeLawController {
 
     fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
         self.d_min_m = self.d_min_m.min(ctx.d_m);
-        let has = |law: &LawController| {
-            law.law
-                .action(ctx.heading, ctx.p, ctx.d_m)
-                .is_some_and(|a| ctx.actions[law.to_scenario[a]].allowed(ctx.heading))
-        };
-        let (law, note) = if self.on_new_ground(ctx) && has(&self.new_ground) {
+        let (law, note) = if self.on_new_ground(ctx) && self.new_ground.has_action(ctx) {
             (&mut self.new_ground, Some(NEW_GROUND))
         } else {
             (&mut self.revisit, None)

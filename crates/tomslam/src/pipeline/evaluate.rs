@@ -50,6 +50,9 @@ pub enum ControllerKey {
     /// Two DP laws, on models of new ground and of revisits, chosen online (Section V;
     /// [`crate::control::RegimeLawController`]).
     DpTwoModels,
+    /// A bank of the revisit and new-ground models with their laws, the model that best
+    /// explains the last transitions deciding (Section V; [`crate::bank`]).
+    DpBank,
     /// The DP law on the fitted model after a standing start: rotations on the spot before
     /// the first drive ([`crate::control::StandingStart`]).
     DpStandingStart,
@@ -79,6 +82,7 @@ impl std::fmt::Display for ControllerKey {
             ControllerKey::LookaheadMinError => "lookahead_min_error",
             ControllerKey::Planner => "planner",
             ControllerKey::DpTwoModels => "dp_two_models",
+            ControllerKey::DpBank => "dp_bank",
             ControllerKey::DpStandingStart => "dp_standing_start",
             ControllerKey::BestExcursion => "best_excursion",
             ControllerKey::TurnBack => "turn_back",
@@ -437,6 +441,55 @@ pub fn regime_entry(
     })
 }
 
+/// The members of a bank: name, model and law each, the first active at the start.
+pub type BankMembers<'a> = Vec<(
+    &'a str,
+    crate::model::Model,
+    Arc<crate::dp::law::ControlLaw>,
+)>;
+
+/// The bank of `members`, or why it has none.
+pub fn bank_entry(
+    members: Result<BankMembers<'_>, String>,
+    scenario: &Scenario,
+    predictor: &Predictor,
+) -> Candidate {
+    let key = ControllerKey::DpBank;
+    let skipped = |reason: String| Skipped { key, reason };
+    let members = members
+        .map_err(skipped)?
+        .into_iter()
+        .map(|(name, model, law)| {
+            let law = LawController::new(law, &scenario.actions, predictor.clone(), name)
+                .map_err(|e| skipped(e.to_string()))?;
+            Ok(crate::bank::BankMember {
+                name: name.to_owned(),
+                model: Arc::new(model),
+                law,
+            })
+        })
+        .collect::<Result<Vec<_>, Skipped>>()?;
+    let names: Vec<String> = members.iter().map(|m| m.name.clone()).collect();
+    let c = crate::bank::BankController::new(
+        members,
+        &scenario.actions,
+        crate::bank::DEFAULT_WINDOW,
+        crate::bank::DEFAULT_SWITCH_MARGIN,
+    )
+    .ok_or_else(|| skipped("the bank has no members".to_owned()))?;
+    Ok(ControllerEntry {
+        key,
+        description: format!(
+            "a bank of the {} models with their DP laws, the one that best explains the last {} transitions deciding (Section V)",
+            names.join(", "),
+            crate::bank::DEFAULT_WINDOW
+        ),
+        recoveries: Some(RECOVERY),
+        timing: None,
+        make: Box::new(move || Box::new(c.clone())),
+    })
+}
+
 /// The paper's heuristic ([`PAPER_HEURISTIC`]), or why the scenario cannot run it.
 pub fn heuristic_entry(scenario: &Scenario) -> Candidate {
     let h = PAPER_HEURISTIC;
@@ -685,9 +738,7 @@ pub fn evaluate(
             Err(s) => out.skipped.push(s.clone()),
             Ok(entry) => {
                 let stats = monte_carlo(scenario, &entry.make, config.runs, config.seed, progress)?;
-                let recoveries = entry
-                    .recoveries
-                    .map(|note| stats.summaries.iter().map(|m| m.decided_by(note)).sum());
+                let recoveries = entry.recoveries.map(|note| count_notes(&stats, note));
                 out.controllers.push(ControllerResult {
                     key: entry.key,
                     description: entry.description.clone(),
@@ -699,4 +750,17 @@ pub fn evaluate(
         }
     }
     Ok(out)
+}
+
+/// Decision steps over all runs whose note is `note`, or ends in `: note` (a bank member's
+/// law's note, [`crate::bank`]).
+fn count_notes(stats: &MonteCarloStats, note: &str) -> usize {
+    let suffix = format!(": {note}");
+    stats
+        .summaries
+        .iter()
+        .flat_map(|m| m.decided_by.iter())
+        .filter(|(k, _)| k.as_str() == note || k.ends_with(&suffix))
+        .map(|(_, n)| n)
+        .sum()
 }

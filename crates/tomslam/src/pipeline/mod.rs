@@ -472,6 +472,31 @@ fn insert_regime_entry(
         .position(|c| matches!(c, Ok(e) if e.key == ControllerKey::Dp))
         .map_or(candidates.len(), |i| i + 1);
     candidates.insert(after_dp, evaluate::regime_entry(&laws, scenario, predictor));
+    insert_bank_entry(candidates, regimes, scenario, predictor);
+}
+
+/// The bank of the revisit and new-ground models, right after the two-model controller: the
+/// revisit law (a value wherever the pooled one has, as a rule) first.
+fn insert_bank_entry(
+    candidates: &mut Vec<evaluate::Candidate>,
+    regimes: &Regimes,
+    scenario: &Scenario,
+    predictor: &crate::control::Predictor,
+) {
+    let members = regimes
+        .as_ref()
+        .map_err(Clone::clone)
+        .map(|(m, (n, _, v))| {
+            vec![
+                ("revisit", m.revisit.clone(), v.law.clone()),
+                ("new ground", m.new_ground.clone(), n.law.clone()),
+            ]
+        });
+    let after = candidates
+        .iter()
+        .position(|c| matches!(c, Ok(e) if e.key == ControllerKey::DpTwoModels))
+        .map_or(candidates.len(), |i| i + 1);
+    candidates.insert(after, evaluate::bank_entry(members, scenario, predictor));
 }
 
 /// Why the receding-horizon planner's closed loop is not worth running, if it is not: where
