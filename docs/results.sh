@@ -103,6 +103,12 @@ if want reproduce-corridor; then
     "tomslam reproduce --scenario corridor"
 fi
 
+if want reproduce-office; then
+  run reproduce-office reproduce --scenario office --out reproduce-office
+  reproduction_page reproduce-office "Reproduction on office" \
+    "tomslam reproduce --scenario office"
+fi
+
 if want consistency; then
   run consistency consistency --scenario paper --runs 200 --out consistency
   {
@@ -345,7 +351,7 @@ if want speed; then
     echo
     echo "| command | wall time on this machine (s) |"
     echo "|---|---|"
-    for name in reproduce-paper reproduce-corridor consistency robustness collections hysteresis \
+    for name in reproduce-paper reproduce-corridor reproduce-office consistency robustness collections hysteresis \
       variants turn-back turn-back-planner planner-paper planner-margin planner-margin-eval sweep-example plan plan-paper solve-paper; do
       [[ -n "${took[$name]:-}" ]] && echo "| \`$name\` | ${took[$name]} |"
     done
@@ -353,7 +359,7 @@ if want speed; then
 fi
 
 # The report size the guide promises.
-for name in reproduce-paper reproduce-corridor; do
+for name in reproduce-paper reproduce-corridor reproduce-office; do
   [[ -f "$work/$name/report.html" ]] || continue
   echo "$name/report.html: $(stat -c %s "$work/$name/report.html") bytes" >&2
 done

@@ -86,14 +86,24 @@ pub fn out_dir(target: &Path, inputs: &Inputs) -> Result<OutDir> {
     Ok(OutDir::new("--out", target, inputs)?)
 }
 
-/// The inputs of a command reading `--scenario` (if a file, not an embedded name) and the
-/// given other files.
+/// The inputs of a command reading `--scenario` (if a file, not an embedded name, with the
+/// map file its `world.map` names) and the given other files.
 pub fn inputs<'a>(
     scenario: Option<&'a Path>,
     others: impl IntoIterator<Item = &'a Path>,
 ) -> Inputs {
-    let file = scenario.and_then(|p| ScenarioSource::of(p).input_file());
-    Inputs::new().with(file.into_iter().chain(others))
+    let source = scenario.map(ScenarioSource::of);
+    let file = source.and_then(|s| s.input_file());
+    let map = source
+        .filter(|s| s.input_file().is_some())
+        .and_then(|s| s.load_config().ok())
+        .and_then(|c| c.world.map)
+        .filter(|m| tomslam::scenario::embedded_map_name(m).is_none());
+    let mut inputs = Inputs::new().with(file.into_iter().chain(others));
+    if let Some(map) = map {
+        inputs.add(map);
+    }
+    inputs
 }
 
 /// A progress bar as the library's [`Progress`] sink.

@@ -1,4 +1,4 @@
-//! `tomslam scenario`: print the embedded scenario, or check a file.
+//! `tomslam scenario`: list, print or export the embedded scenarios, or check a file.
 
 use anyhow::Result;
 use clap::Subcommand;
@@ -9,12 +9,22 @@ use std::path::PathBuf;
 pub enum ScenarioCommand {
     /// Print an embedded scenario as an editable TOML file (`tomslam scenario show paper >
     /// my.toml`, edit, then pass `--scenario my.toml`): `corridor` (default; its values are
-    /// the defaults of omitted fields) or `paper` (calibrated towards the paper's published
-    /// model; every speed driven all the way forward passes δ).
+    /// the defaults of omitted fields), `paper` (calibrated towards the paper's published
+    /// model; every speed driven all the way forward passes δ) or `office` (an office floor
+    /// on an embedded occupancy-grid map, a path planned through two destinations to a third).
     Show {
-        /// The embedded scenario: `corridor` or `paper`.
+        /// The embedded scenario: `corridor`, `paper` or `office`.
         #[arg(default_value = "corridor")]
         name: String,
+    },
+    /// Write an embedded scenario as files into a folder: `NAME.toml` and, for a scenario on
+    /// an embedded map, the map's YAML file and image beside it, named by the TOML's
+    /// `world.map`; `--scenario DIR/NAME.toml` then runs the same scenario from the files.
+    Export {
+        /// The embedded scenario: `corridor`, `paper` or `office`.
+        name: String,
+        /// The folder to write (new, empty, or one tomslam wrote).
+        dir: PathBuf,
     },
     /// List the embedded scenarios.
     List,
@@ -35,6 +45,18 @@ pub fn run(cmd: &ScenarioCommand) -> Result<()> {
                 anyhow::bail!("no embedded scenario `{name}`");
             };
             say_raw!("{text}");
+            Ok(())
+        }
+        ScenarioCommand::Export { name, dir } => {
+            let files = tomslam::scenario::export_files(name)?;
+            let out = tomslam::output::OutDir::new("DIR", dir, &crate::common::Inputs::new())?;
+            for (file, bytes) in &files {
+                tomslam::output::write_file(&out.path().join(file), bytes)?;
+            }
+            let target = out.commit()?;
+            for (file, _) in &files {
+                say!("wrote {}", target.join(file).display());
+            }
             Ok(())
         }
         ScenarioCommand::List => {

@@ -9,6 +9,7 @@ mod cli_fit;
 mod cli_limits;
 mod cli_map;
 mod cli_mcap;
+mod cli_office;
 mod cli_outputs;
 mod cli_plan;
 mod cli_policy;

@@ -75,7 +75,8 @@ pub struct WorldConfig {
     pub beacons: Vec<[f64; 2]>,
     /// An occupancy-grid map: the YAML file of a ROS `map_server` map (see
     /// [`crate::world::occupancy`]), relative to the scenario file's folder (to the current
-    /// folder for a scenario given as text). Its occupied and unknown cells block the laser's
+    /// folder for a scenario given as text), or `"embedded:NAME"` for a map shipped in the
+    /// library ([`super::EMBEDDED_MAPS`]). Its occupied and unknown cells block the laser's
     /// line of sight as walls do, and a path may be planned on it (`path.start`, `path.goal`).
     /// Default: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -587,7 +588,7 @@ impl ScenarioConfig {
     }
 
     /// Reads and parses (without validating) a scenario file. A relative `world.map` is taken
-    /// relative to the file's folder.
+    /// relative to the file's folder (an embedded map, `"embedded:NAME"`, is not a file).
     pub fn from_file(path: &std::path::Path) -> Result<Self, ScenarioError> {
         let text = crate::input::read_text_bounded(path, crate::input::MAX_DOCUMENT_BYTES)
             .map_err(|e| ScenarioError::Io {
@@ -597,6 +598,7 @@ impl ScenarioConfig {
         let mut config = Self::from_toml_str(&text)?;
         if let (Some(map), Some(dir)) = (&config.world.map, path.parent())
             && map.is_relative()
+            && super::embedded_map_name(map).is_none()
         {
             config.world.map = Some(dir.join(map));
         }

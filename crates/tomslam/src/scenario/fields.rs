@@ -112,7 +112,8 @@ pub const FIELDS: &[Field] = &[
         "",
         Range::Free,
         "a ROS `map_server` YAML file (PGM or PNG image, `trinary`), relative to the scenario \
-         file's folder; at most 4096 × 4096 cells",
+         file's folder, or `\"embedded:NAME\"` for an embedded map (`office`); at most \
+         4096 × 4096 cells",
         "An occupancy-grid map: its occupied and unknown cells block the laser's line of sight \
          as walls do, and a path may be planned on it (`path.start`, `path.goal`).",
     ),

@@ -10,6 +10,7 @@
 //! scanning every 0.3 s, and the nine actions of eq. (19).
 
 mod config;
+mod embedded;
 pub mod fields;
 mod legs;
 mod source;
@@ -19,6 +20,9 @@ pub use config::{
     ActionConfig, ActionKind, AssociationConfig, Backend, CollectConfig, DistanceSource,
     FilterConfig, FitConfig, Jacobians, MissionConfig, PathConfig, RobotConfig, ScenarioConfig,
     SensorConfig, WorldConfig,
+};
+pub use embedded::{
+    EMBEDDED_MAP_PREFIX, EMBEDDED_MAPS, EmbeddedMap, embedded_map, embedded_map_name, export_files,
 };
 pub use legs::{Leg, MAX_WAYPOINTS, WAYPOINT_TOLERANCE_M};
 pub use source::ScenarioSource;
@@ -40,9 +44,18 @@ pub const CORRIDOR_TOML: &str = include_str!("../../scenarios/corridor.toml");
 /// passes `δ` and turning back is necessary.
 pub const PAPER_TOML: &str = include_str!("../../scenarios/paper.toml");
 
+/// The embedded `office` scenario: an office floor 30 m × 20 m with rooms, doors and a
+/// corridor loop, on the embedded occupancy-grid map `office` ([`EMBEDDED_MAPS`]), with a
+/// path planned from a start through two waypoints to a goal.
+pub const OFFICE_TOML: &str = include_str!("../../scenarios/office.toml");
+
 /// The embedded scenarios by name, each an editable, commented TOML file: `--scenario NAME`
 /// and `tomslam scenario show NAME` take these names.
-pub const EMBEDDED: &[(&str, &str)] = &[("paper", PAPER_TOML), ("corridor", CORRIDOR_TOML)];
+pub const EMBEDDED: &[(&str, &str)] = &[
+    ("paper", PAPER_TOML),
+    ("corridor", CORRIDOR_TOML),
+    ("office", OFFICE_TOML),
+];
 
 /// The TOML text of the embedded scenario `name`, if there is one.
 pub fn embedded_toml(name: &str) -> Option<&'static str> {

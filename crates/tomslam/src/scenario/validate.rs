@@ -10,9 +10,7 @@ use super::fields::{check_number as check, count_bounds};
 use super::{Robot, Scenario, ScenarioError, Steering, Task};
 use crate::action::{Action, Motion};
 use crate::geometry::{Polyline, Segment};
-use crate::world::{
-    Association, MotionNoise, OccupancyGrid, PathError, SensorParams, World, plan_path,
-};
+use crate::world::{Association, MotionNoise, PathError, SensorParams, World, plan_path};
 use nalgebra::Point2;
 
 fn invalid(
@@ -267,15 +265,7 @@ fn world(c: &ScenarioConfig) -> Result<World, ScenarioError> {
     }
     let grid = match &c.world.map {
         None => None,
-        Some(path) => Some(std::sync::Arc::new(OccupancyGrid::load(path).map_err(
-            |e| {
-                invalid(
-                    "world.map",
-                    format!("{:?}", path.display().to_string()),
-                    e.to_string(),
-                )
-            },
-        )?)),
+        Some(path) => Some(std::sync::Arc::new(super::embedded::load_map(path)?)),
     };
     Ok(World {
         walls,

@@ -759,7 +759,11 @@ fn scenario_bases(entries: &[String], base: &Path) -> Result<Vec<ScenarioBase>, 
         // `Scenario::from_file` takes it; the variants are rebuilt from the table, so it is
         // resolved there (the canonical text, and with it the fingerprint, keeps it as written).
         if let Some(dir) = file.as_deref().and_then(Path::parent)
-            && let Some(map) = config.world.map.as_ref().filter(|m| m.is_relative())
+            && let Some(map) = config
+                .world
+                .map
+                .as_ref()
+                .filter(|m| m.is_relative() && crate::scenario::embedded_map_name(m).is_none())
             && let Some(world) = table.get_mut("world").and_then(toml::Value::as_table_mut)
         {
             world.insert(

@@ -214,16 +214,34 @@ fn shown(v: &serde_norway::Value) -> String {
 /// The image's width, height and pixel values (`0..=255`, the mean of the colour channels;
 /// alpha ignored) row by row from the top.
 pub(super) fn read_image(path: &Path) -> Result<(usize, usize, Vec<f64>), MapError> {
-    use image::{DynamicImage, ImageFormat};
     let shown = path.display().to_string();
+    let mut bytes = Vec::new();
+    open_bounded(path, MAX_MAP_IMAGE_BYTES)?
+        .read_to_end(&mut bytes)
+        .map_err(|e| MapError::Image {
+            path: shown.clone(),
+            message: e.to_string(),
+        })?;
+    decode_image(&bytes, &shown)
+}
+
+/// [`read_image`] of the image's bytes, `shown` naming it in errors.
+pub(super) fn decode_image(
+    bytes: &[u8],
+    shown: &str,
+) -> Result<(usize, usize, Vec<f64>), MapError> {
+    use image::{DynamicImage, ImageFormat};
+    let shown = shown.to_owned();
     let err = |message: String| MapError::Image {
         path: shown.clone(),
         message,
     };
-    let mut bytes = Vec::new();
-    open_bounded(path, MAX_MAP_IMAGE_BYTES)?
-        .read_to_end(&mut bytes)
-        .map_err(|e| err(e.to_string()))?;
+    if bytes.len() as u64 > MAX_MAP_IMAGE_BYTES {
+        return Err(err(format!(
+            "{} bytes; a map image has at most {MAX_MAP_IMAGE_BYTES}",
+            bytes.len()
+        )));
+    }
     let mut reader = image::io::Reader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| err(e.to_string()))?;

@@ -27,7 +27,7 @@
 //! 1987), with a fixed number of steps (the Manhattan distance between the end cells), so it
 //! visits exactly those cells and always ends, whatever the rounding.
 
-use super::map_server::{MapYaml, read_image, read_yaml};
+use super::map_server::{MAX_MAP_YAML_BYTES, MapYaml, decode_image, read_image, read_yaml};
 use crate::input::InputError;
 use nalgebra::Point2;
 use std::path::{Path, PathBuf};
@@ -251,16 +251,47 @@ impl OccupancyGrid {
             .parent()
             .unwrap_or_else(|| Path::new(""))
             .join(&meta.image);
-        let (width, height, values) = read_image(&image_path)?;
+        let image = read_image(&image_path)?;
+        let mut grid = Self::from_image(&meta, image, &shown)?;
+        grid.source = Some(yaml_path.to_owned());
+        Ok(grid)
+    }
+
+    /// A map from the text of its YAML file and the bytes of the image it names, as
+    /// [`Self::load`] reads them from files (the same fields, checks and conventions; the
+    /// YAML's `image` is not opened). `name` stands for the files in errors.
+    ///
+    /// # Errors
+    /// [`MapError`], naming `name` and the field.
+    pub fn from_bytes(yaml_text: &str, image_bytes: &[u8], name: &str) -> Result<Self, MapError> {
+        if yaml_text.len() as u64 > MAX_MAP_YAML_BYTES {
+            return Err(MapError::Yaml {
+                path: name.to_owned(),
+                message: format!(
+                    "{} bytes; a map's YAML file has at most {MAX_MAP_YAML_BYTES}",
+                    yaml_text.len()
+                ),
+            });
+        }
+        let meta = MapYaml::parse(yaml_text, name)?;
+        let shown = format!("{name}: {}", meta.image.display());
+        let image = decode_image(image_bytes, &shown)?;
+        Self::from_image(&meta, image, name)
+    }
+
+    /// The grid of a parsed YAML file and its decoded image (rows from the top).
+    fn from_image(
+        meta: &MapYaml,
+        (width, height, values): (usize, usize, Vec<f64>),
+        shown: &str,
+    ) -> Result<Self, MapError> {
         let cells = values.iter().map(|&v| meta.classify(v)).collect::<Vec<_>>();
         // The image's rows from the top; the grid's from the bottom.
         let mut flipped = Vec::with_capacity(cells.len());
         for row in cells.chunks_exact(width).rev() {
             flipped.extend_from_slice(row);
         }
-        let mut grid = Self::checked(width, height, meta.frame, flipped, &shown)?;
-        grid.source = Some(yaml_path.to_owned());
-        Ok(grid)
+        Self::checked(width, height, meta.frame, flipped, shown)
     }
 
     /// Number of columns.

@@ -20,6 +20,7 @@ mod legs;
 mod mission;
 // Occupancy-grid maps and paths planned on them.
 mod occupancy;
+mod office;
 // Data collection, error-growth models and their fit.
 mod bounds;
 mod collect;
