@@ -58,7 +58,7 @@ enum Command {
     /// Reproduce the paper end to end: collect SLAM data, fit the error models, solve the
     /// DP, run the control law against the heuristic and baselines, write a report.
     Reproduce(reproduce::ReproduceArgs),
-    /// Print or check scenario files.
+    /// List, print or export the embedded scenarios, or check a scenario file.
     #[command(subcommand)]
     Scenario(scenario_cmd::ScenarioCommand),
     /// Run one closed-loop EKF-SLAM mission and write its logs and figures.

@@ -27,8 +27,10 @@
 //! on the wall rather than 0.3 m inside it, because the planned path keeps only the robot's
 //! radius from the walls and would drive over a beacon standing in the corridor). A beacon
 //! in a wall's face cell is seen from the corridor, as line of sight does not count the cell
-//! of a ray's end, and not through the wall. And one in every room, 0.5 m from the faces of
-//! the two walls of its north-east corner, out of the way of any path.
+//! of a ray's end, and not through the wall. A place within 1 m of a door is left out: the
+//! robot passes doors close to their frames, and a range below the filter's minimum stops a
+//! mission. And one in every room, 0.5 m from the faces of the two walls of its north-east
+//! corner, out of the way of any path.
 
 use std::fmt::Write as _;
 
@@ -161,6 +163,15 @@ fn rooms() -> Vec<Cells> {
     r
 }
 
+/// The distance (m) from `p` to the cells `c`.
+fn distance_m(p: [f64; 2], (x0, x1, y0, y1): Cells) -> f64 {
+    let gap = |v: f64, lo: usize, hi: usize| {
+        let (lo, hi) = (lo as f64 / 10.0, hi as f64 / 10.0);
+        (lo - v).max(v - hi).max(0.0)
+    };
+    gap(p[0], x0, x1).hypot(gap(p[1], y0, y1))
+}
+
 /// The beacons `[x, y]` (m), by the rule of the module docs: the corridor loop's first, then
 /// the rooms'.
 pub fn office_beacons() -> Vec<[f64; 2]> {
@@ -180,10 +191,13 @@ pub fn office_beacons() -> Vec<[f64; 2]> {
         for (start, dir, len, outward) in sides {
             if s < len {
                 let side = if k % 2 == 0 { 1.0 } else { -1.0 };
-                b.push([
+                let p = [
                     start[0] + dir[0] * s + outward[0] * offset_m * side,
                     start[1] + dir[1] * s + outward[1] * offset_m * side,
-                ]);
+                ];
+                if doors().into_iter().all(|d| distance_m(p, d) >= 1.0) {
+                    b.push(p);
+                }
                 break;
             }
             s -= len;

@@ -80,7 +80,8 @@ class Scenario:
 
     @staticmethod
     def embedded(name: str) -> "Scenario":
-        """The embedded scenario ``name`` (``"corridor"``: the paper's corridor)."""
+        """The embedded scenario ``name``: ``"corridor"`` (the paper's corridor), ``"paper"``
+        or ``"office"`` (an office floor on an embedded occupancy-grid map)."""
     @staticmethod
     def embedded_names() -> List[str]:
         """The names of the embedded scenarios."""

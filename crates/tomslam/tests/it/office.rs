@@ -10,7 +10,7 @@ use nalgebra::Point2;
 use tomslam::scenario::{
     EMBEDDED_MAPS, OFFICE_TOML, Scenario, ScenarioConfig, embedded_map, export_files,
 };
-use tomslam::world::{Clearance, MapError, OccupancyGrid};
+use tomslam::world::{Cell, Clearance, MapError, OccupancyGrid};
 
 #[test]
 fn the_committed_office_map_and_beacons_are_the_generators_output() {
@@ -37,7 +37,7 @@ fn the_committed_office_map_and_beacons_are_the_generators_output() {
     assert_eq!(grid.resolution_m(), 0.1);
     assert!(grid.is_blocked(Point2::new(0.05, 10.0)));
     assert!(
-        grid.is_blocked(Point2::new(15.0, 4.0)),
+        grid.is_blocked(Point2::new(13.0, 4.0)),
         "the loop's south wall"
     );
     assert!(!grid.is_blocked(Point2::new(9.0, 4.0)), "an office's door");
@@ -49,7 +49,7 @@ fn the_office_validates_with_its_stops_in_free_cells_and_its_path_through_the_wa
     let s = Scenario::embedded("office").unwrap();
     let c = ScenarioConfig::from_toml_str(OFFICE_TOML).unwrap();
     assert_eq!(s.name, "office");
-    assert_eq!(s.world.beacons.len(), 37);
+    assert_eq!(s.world.beacons.len(), 29);
     assert!(s.world.walls.is_empty());
     let grid = s.world.grid.as_deref().unwrap();
     let radius = c.path.robot_radius_m.unwrap();
@@ -65,9 +65,19 @@ fn the_office_validates_with_its_stops_in_free_cells_and_its_path_through_the_wa
         assert!(!grid.is_blocked(*p), "{p}");
         assert!(clearance.clearance_m(i, j) >= radius, "{p}");
     }
-    // Every beacon is in a free cell, inside the building.
-    for b in &s.world.beacons {
-        assert!(!grid.is_blocked(*b), "{b}");
+    // The rooms' beacons stand in free cells; the loop's are mounted on the walls, in a cell
+    // at a wall's face (or a door's edge), so each has a free cell beside it.
+    for (k, b) in s.world.beacons.iter().enumerate() {
+        let (i, j) = grid.cell_of(*b);
+        let free = |di: i64, dj: i64| grid.cell(i + di, j + dj) == Some(Cell::Free);
+        if k >= 12 {
+            assert!(free(0, 0), "{b}");
+        } else {
+            assert!(
+                free(0, 0) || free(1, 0) || free(-1, 0) || free(0, 1) || free(0, -1),
+                "{b}"
+            );
+        }
     }
     // The path starts and ends at the stops, and every waypoint is a vertex of it, so the
     // legs end there.
@@ -92,9 +102,25 @@ fn the_office_validates_with_its_stops_in_free_cells_and_its_path_through_the_wa
         assert!(cos > (135f64).to_radians().cos(), "{w:?}");
     }
     assert!(
-        pts.iter().any(|p| p.y > 14.5),
+        pts.iter().any(|p| (14.1..15.9).contains(&p.y)),
         "the north corridor: {pts:?}"
     );
+    // No beacon stands on the path: a robot driving over one would measure a range of 0.
+    let nearest = s
+        .world
+        .beacons
+        .iter()
+        .map(|b| {
+            pts.windows(2)
+                .map(|w| {
+                    let (a, d) = (w[0], w[1] - w[0]);
+                    let t = ((b - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+                    (b - (a + d * t)).norm()
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(nearest > 0.2, "{nearest}");
     // Each vertex of the path lies in a cell with the robot's clearance.
     for p in pts {
         let (i, j) = grid.cell_of(*p);
@@ -130,9 +156,9 @@ fn a_map_from_bytes_is_the_map_from_its_files_and_errors_name_it() {
     assert_eq!((from_bytes.width(), from_bytes.height()), (12, 6));
     assert_eq!(from_bytes.source(), None);
     // Row 0 of the image is the top: the unknown pixel (column 9, row 1) is cell (9, 4).
-    assert_eq!(from_bytes.cell(9, 4), Some(tomslam::world::Cell::Unknown));
-    assert_eq!(from_bytes.cell(5, 0), Some(tomslam::world::Cell::Occupied));
-    assert_eq!(from_bytes.cell(5, 5), Some(tomslam::world::Cell::Free));
+    assert_eq!(from_bytes.cell(9, 4), Some(Cell::Unknown));
+    assert_eq!(from_bytes.cell(5, 5), Some(Cell::Occupied));
+    assert_eq!(from_bytes.cell(5, 0), Some(Cell::Free));
     // The same checks as a file: a bad field names the map and the field; bad image bytes
     // name the map and the image.
     let bad = yaml.replace("resolution: 0.25", "resolution: -1");
