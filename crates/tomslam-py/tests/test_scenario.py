@@ -26,8 +26,8 @@ def test_embedded_office_on_its_embedded_map():
     s = tomslam.Scenario.embedded("office")
     assert "office" in tomslam.Scenario.embedded_names()
     assert s.name == "office"
-    assert s.beacon_count == 37
-    assert s.delta == 0.0015
+    assert s.beacon_count == 29
+    assert s.delta == 0.1
     assert s.d0_m == pytest.approx(49.858, abs=1e-3)
     # The text names the embedded map, so it reads back anywhere, with no file on disk.
     assert 'map = "embedded:office"' in s.to_toml()

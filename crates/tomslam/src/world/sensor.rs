@@ -62,8 +62,16 @@ pub struct Observation {
     pub bearing_rad: f64,
 }
 
-/// Range and bearing of `point` if the sensor at `pose` detects it: range at most
-/// `max_range_m`, `|bearing| ≤ fov/2` and no wall of `world` blocking the line of sight.
+/// Least range (m) at which the sensor detects a beacon. A laser has a blind zone of a few
+/// centimetres, and a range within a few noise standard deviations of 0 would be measured
+/// below the filter's [`crate::ekf::MIN_RANGE_M`] (or negative) and stop the mission: a robot
+/// on an occupancy-grid map, which keeps only its radius from the walls, can pass over a
+/// beacon mounted on one.
+pub const MIN_DETECTION_RANGE_M: f64 = 0.2;
+
+/// Range and bearing of `point` if the sensor at `pose` detects it: range at least
+/// [`MIN_DETECTION_RANGE_M`] and at most `max_range_m`, `|bearing| ≤ fov/2` and no wall of
+/// `world` blocking the line of sight.
 /// The simulator asks this of the true beacons from the true pose; a planner asks it of the
 /// mapped beacons from the estimated pose.
 pub fn detects(
@@ -75,7 +83,7 @@ pub fn detects(
     let from = pose.position();
     let d = point - from;
     let range_m = d.norm();
-    if range_m > sensor.max_range_m {
+    if range_m > sensor.max_range_m || range_m < MIN_DETECTION_RANGE_M {
         return None;
     }
     let bearing_rad = wrap_angle(d.y.atan2(d.x) - pose.heading_rad);
