@@ -178,7 +178,8 @@ pub fn office_beacons() -> Vec<[f64; 2]> {
     let mut b = Vec::new();
     // The loop's centre line, counter-clockwise from (5, 5): (start, direction, length) of
     // each side, and the unit normal pointing to the outer wall.
-    let sides: [([f64; 2], [f64; 2], f64, [f64; 2]); 4] = [
+    type Side = ([f64; 2], [f64; 2], f64, [f64; 2]);
+    let sides: [Side; 4] = [
         ([5.0, 5.0], [1.0, 0.0], 20.0, [0.0, -1.0]),
         ([25.0, 5.0], [0.0, 1.0], 10.0, [1.0, 0.0]),
         ([25.0, 15.0], [-1.0, 0.0], 20.0, [0.0, 1.0]),
