@@ -22,6 +22,7 @@ mod mission;
 // Occupancy-grid maps and paths planned on them.
 mod astar_reference;
 mod occupancy;
+mod office;
 // Data collection, error-growth models and their fit.
 mod bounds;
 mod collect;
