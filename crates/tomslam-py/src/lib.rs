@@ -3,7 +3,7 @@
 //! Every function here is a thin binding over the `tomslam` library, doing what the command
 //! line does for the same subcommand (`crates/tomslam-cli/src`): the same library calls, the
 //! same defaults, the same columns. Long computations run with the interpreter released
-//! ([`detached`]), and every failure — including a panic, which would be a bug — becomes a
+//! (`detached`), and every failure — including a panic, which would be a bug — becomes a
 //! `tomslam.TomslamError` (or a subclass) carrying the library's message.
 //!
 //! The Python package (`python/tomslam`) re-exports these names; its type stubs

@@ -466,7 +466,7 @@ impl Controller for Lookahead {
 /// law has an admissible action (for example `p_k > δ` after the model under-predicted a
 /// step, so that the model says no action sequence keeps `p ≤ δ` to the end). There the
 /// controller falls back to recovery — getting back into the law's domain by lowering `p` —
-/// and counts the step in [`LawController::recoveries`]: facing the destination it rotates;
+/// and marks the step [`RECOVERY`] ([`Controller::decided_by`]): facing the destination it rotates;
 /// facing the start it rotates back once the law has an action facing the destination again
 /// (or the robot is back at the start), and otherwise takes the backward action with the
 /// smallest predicted next `p`.
