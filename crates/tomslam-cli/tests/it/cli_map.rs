@@ -1,6 +1,6 @@
 //! `tomslam simulate` on a scenario with an occupancy-grid map, and the error for a bad map.
 
-use crate::common::tomslam;
+use crate::common::{assert_succeeded, tomslam};
 use std::path::{Path, PathBuf};
 
 /// A 6 m × 3 m room (0.1 m cells) with walls all round and a wall of cells across its middle
@@ -61,11 +61,7 @@ fn simulate_runs_a_scenario_with_a_map() {
         .arg(&scenario)
         .output()
         .unwrap();
-    assert!(
-        check.status.success(),
-        "{}",
-        String::from_utf8_lossy(&check.stderr)
-    );
+    assert_succeeded(&check);
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! The embedded `office` scenario from the command line: shown, exported as files, and run
 //! from the exported files with the same results as embedded.
 
-use crate::common::tomslam;
+use crate::common::{assert_succeeded, tomslam};
 use std::path::Path;
 
 /// A short mission (three forward drives, 6.75 m of the first leg) into `out`.
@@ -26,11 +26,7 @@ fn the_exported_office_runs_as_the_embedded_one() {
         .arg(&export)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_succeeded(&out);
     let said = String::from_utf8(out.stdout).unwrap();
     for f in ["office.toml", "office.yaml", "office.pgm"] {
         assert!(export.join(f).is_file(), "{f}");

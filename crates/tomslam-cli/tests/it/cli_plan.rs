@@ -1,7 +1,7 @@
 //! CLI: `tomslam plan` writes the plan, its JSON certificate and the figure; the planner runs
 //! as a `simulate` controller; bad inputs of the hardened parsers fail with the field named.
 
-use crate::common::{stable, tomslam};
+use crate::common::{assert_succeeded, stable, tomslam};
 
 #[test]
 fn plan_writes_csv_json_and_figure() {
@@ -11,11 +11,7 @@ fn plan_writes_csv_json_and_figure() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_succeeded(&out);
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("plan.json")).unwrap()).unwrap();
     let outcome = json["outcome"].as_str().unwrap();
@@ -54,11 +50,7 @@ fn plan_on_paper_turns_back_with_the_sampled_search() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_succeeded(&out);
     assert!(stdout.starts_with("sampled: "), "{stdout}");
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("plan.json")).unwrap()).unwrap();

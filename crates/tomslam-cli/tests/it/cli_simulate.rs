@@ -1,6 +1,6 @@
 //! End-to-end tests of `tomslam scenario` and `tomslam simulate`.
 
-use crate::common::tomslam;
+use crate::common::{assert_succeeded, tomslam};
 use std::path::Path;
 
 #[test]
@@ -370,7 +370,7 @@ fn simulate_runs_a_bank_of_models_and_says_which_decided() {
             .unwrap()
     };
     let o = simulate("bank.toml", "run");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_succeeded(&o);
     let steps = std::fs::read_to_string(d.join("run/steps.csv")).unwrap();
     let header: Vec<&str> = steps.lines().next().unwrap().split(',').collect();
     assert_eq!(header.last(), Some(&"decided_by"));

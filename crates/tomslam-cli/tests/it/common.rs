@@ -7,6 +7,15 @@ pub fn tomslam() -> Command {
     Command::cargo_bin("tomslam").unwrap()
 }
 
+/// Asserts that a finished command succeeded, showing its stderr if not.
+pub fn assert_succeeded(out: &std::process::Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// `text` (a command's output) as a snapshot compares it: the folder `dir` shown as `[out]`
 /// and the number after each of `timings` (a wall time, which differs between runs) as `[t]`.
 pub fn stable(text: &str, dir: &std::path::Path, timings: &[&str]) -> String {

@@ -467,12 +467,22 @@ fn insert_regime_entry(
         .as_ref()
         .map(|(_, (n, _, v))| (n.clone(), v.clone()))
         .map_err(Clone::clone);
-    let after_dp = candidates
-        .iter()
-        .position(|c| matches!(c, Ok(e) if e.key == ControllerKey::Dp))
-        .map_or(candidates.len(), |i| i + 1);
-    candidates.insert(after_dp, evaluate::regime_entry(&laws, scenario, predictor));
+    let entry = evaluate::regime_entry(&laws, scenario, predictor);
+    insert_after(candidates, ControllerKey::Dp, entry);
     insert_bank_entry(candidates, regimes, scenario, predictor);
+}
+
+/// Inserts `entry` right after the entry of `key` (at the end without one).
+fn insert_after(
+    candidates: &mut Vec<evaluate::Candidate>,
+    key: ControllerKey,
+    entry: evaluate::Candidate,
+) {
+    let at = candidates
+        .iter()
+        .position(|c| matches!(c, Ok(e) if e.key == key))
+        .map_or(candidates.len(), |i| i + 1);
+    candidates.insert(at, entry);
 }
 
 /// The bank of the revisit and new-ground models, right after the two-model controller: the
@@ -492,11 +502,8 @@ fn insert_bank_entry(
                 ("new ground", m.new_ground.clone(), n.law.clone()),
             ]
         });
-    let after = candidates
-        .iter()
-        .position(|c| matches!(c, Ok(e) if e.key == ControllerKey::DpTwoModels))
-        .map_or(candidates.len(), |i| i + 1);
-    candidates.insert(after, evaluate::bank_entry(members, scenario, predictor));
+    let entry = evaluate::bank_entry(members, scenario, predictor);
+    insert_after(candidates, ControllerKey::DpTwoModels, entry);
 }
 
 /// Why the receding-horizon planner's closed loop is not worth running, if it is not: where
