@@ -671,6 +671,8 @@ pub struct StandingStart {
     rotate: usize,
     rotations: usize,
     done: usize,
+    /// Whether the last step was the inner controller's.
+    inner_decides: bool,
 }
 
 impl StandingStart {
@@ -698,6 +700,7 @@ impl StandingStart {
             rotate,
             rotations,
             done: 0,
+            inner_decides: false,
         }
     }
 
@@ -730,24 +733,24 @@ impl Controller for StandingStart {
     }
 
     fn choose(&mut self, ctx: &DecisionContext<'_>) -> Result<usize, ControlError> {
-        if self.done < self.rotations {
+        self.inner_decides = self.done == self.rotations;
+        if !self.inner_decides {
             self.done += 1;
             return Ok(self.rotate);
         }
-        // Past the turns: one more, so that `decided_by` asks the inner controller from now.
-        self.done = self.rotations + 1;
         self.inner.choose(ctx)
     }
 
     /// The inner controller's note, once it decides.
     fn decided_by(&self) -> Option<&str> {
-        (self.done > self.rotations)
+        self.inner_decides
             .then(|| self.inner.decided_by())
             .flatten()
     }
 
     fn reset(&mut self) {
         self.done = 0;
+        self.inner_decides = false;
         self.inner.reset();
     }
 

@@ -159,28 +159,7 @@ impl ControllerSpec {
         force: bool,
         source: &str,
     ) -> Result<Self, SpecError> {
-        if !force {
-            law.check_against(
-                &scenario.actions,
-                scenario.task.delta,
-                scenario.longest_leg_m(),
-            )
-            .map_err(|error| SpecError::LawMismatch {
-                path: source.to_owned(),
-                error,
-            })?;
-        }
-        // Recovery ranks backward actions by speed: faster backing up lowers p faster.
-        let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
-        let rank = Arc::new(move |i: usize, _p: f64| -speeds[i]);
-        let controller =
-            LawController::new(law, &scenario.actions, rank, &format!("DP law {source}")).map_err(
-                |error| SpecError::Control {
-                    spec: source.to_owned(),
-                    error,
-                },
-            )?;
-        Ok(Self::Law(controller))
+        checked_law(law, scenario, force, source).map(Self::Law)
     }
 
     /// Parses `spec` for `scenario`. With `force`, a control law is used even if it does not
@@ -213,7 +192,9 @@ impl ControllerSpec {
             "turn-back-finish" => {
                 ControllerSpec::TurnBack(turn_back(spec, rest, scenario)?.with_finish(true))
             }
-            "law" if !rest.is_empty() => law_controller(spec, Path::new(rest), scenario, force)?,
+            "law" if !rest.is_empty() => {
+                ControllerSpec::Law(law_controller(spec, Path::new(rest), scenario, force)?)
+            }
             "bank" if !rest.is_empty() => bank(spec, Path::new(rest), scenario, force)?,
             _ => {
                 return Err(SpecError::Unknown {
@@ -408,6 +389,35 @@ fn planner(spec: &str, kind: &str, rest: &str, scenario: &Scenario) -> Result<Pl
     })
 }
 
+/// The controller of `law` for [`ControllerSpec::of_law`].
+fn checked_law(
+    law: Arc<ControlLaw>,
+    scenario: &Scenario,
+    force: bool,
+    source: &str,
+) -> Result<LawController, SpecError> {
+    if !force {
+        law.check_against(
+            &scenario.actions,
+            scenario.task.delta,
+            scenario.longest_leg_m(),
+        )
+        .map_err(|error| SpecError::LawMismatch {
+            path: source.to_owned(),
+            error,
+        })?;
+    }
+    // Recovery ranks backward actions by speed: faster backing up lowers p faster.
+    let speeds: Vec<f64> = scenario.actions.iter().map(|a| a.delta_d_m()).collect();
+    let rank = Arc::new(move |i: usize, _p: f64| -speeds[i]);
+    let controller = LawController::new(law, &scenario.actions, rank, &format!("DP law {source}"))
+        .map_err(|error| SpecError::Control {
+            spec: source.to_owned(),
+            error,
+        })?;
+    Ok(controller)
+}
+
 /// The `law:FILE` controller: a table written by `tomslam solve`, checked against the scenario
 /// unless `force`.
 fn law_controller(
@@ -415,7 +425,7 @@ fn law_controller(
     path: &Path,
     scenario: &Scenario,
     force: bool,
-) -> Result<ControllerSpec, SpecError> {
+) -> Result<LawController, SpecError> {
     let shown = path.display().to_string();
     let names: Vec<String> = scenario.actions.iter().map(|a| a.name.clone()).collect();
     let file = crate::input::open_bounded(path, crate::input::MAX_TABLE_BYTES)
@@ -426,7 +436,7 @@ fn law_controller(
             error,
         },
     )?;
-    ControllerSpec::of_law(Arc::new(law), scenario, force, &shown).map_err(|e| match e {
+    checked_law(Arc::new(law), scenario, force, &shown).map_err(|e| match e {
         SpecError::Control { error, .. } => SpecError::Control {
             spec: spec.to_owned(),
             error,
@@ -457,10 +467,7 @@ fn bank(
         let model_path = dir.join(&entry.model);
         let model = crate::model::Model::from_file(&model_path)
             .map_err(|e| bad(format!("member[{i}].model ({}): {e}", model_path.display())))?;
-        let law = match law_controller(spec, &dir.join(&entry.law), scenario, force)? {
-            ControllerSpec::Law(l) => l,
-            _ => return Err(bad(format!("member[{i}].law is not a control law"))),
-        };
+        let law = law_controller(spec, &dir.join(&entry.law), scenario, force)?;
         members.push(BankMember {
             name: entry.name.clone(),
             model: Arc::new(model),
