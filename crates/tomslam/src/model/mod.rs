@@ -94,7 +94,9 @@ pub enum PMap {
     PowerLaw {
         /// Coefficient `α` (units of `p^(1−β)`); negative when the action shrinks the error.
         alpha: f64,
-        /// Exponent `β > 0`.
+        /// Exponent `β`: any finite value where `p_floor > 0` (the smooth part is evaluated at
+        /// `p ≥ p_floor` only), `β > 0` where `p_floor = 0`. The paper's fits have `β` near
+        /// 0.5; an increment that shrinks as `p` grows has `β < 0`.
         beta: f64,
         /// Floor: `p < p_floor` maps to `p_floor` (default 0.0005).
         #[serde(default = "default_p_floor")]
@@ -265,11 +267,20 @@ impl PMap {
                 if !alpha.is_finite() {
                     return Err(bad("alpha", *alpha, "must be finite"));
                 }
-                if !(beta.is_finite() && *beta > 0.0) {
-                    return Err(bad("beta", *beta, "must be finite and > 0"));
+                if !beta.is_finite() {
+                    return Err(bad("beta", *beta, "must be finite"));
                 }
                 if !(p_floor.is_finite() && *p_floor >= 0.0) {
                     return Err(bad("p_floor", *p_floor, "must be finite and >= 0"));
+                }
+                // The smooth part is evaluated at p >= p_floor only: at p = 0 a power of
+                // exponent <= 0 is not defined.
+                if *beta <= 0.0 && *p_floor <= 0.0 {
+                    return Err(bad(
+                        "beta",
+                        *beta,
+                        "must be > 0 where p_floor is 0 (p^beta at p = 0)",
+                    ));
                 }
                 Ok(())
             }

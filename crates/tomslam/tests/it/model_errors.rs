@@ -37,6 +37,32 @@ fn bad_problem_parameters() {
         e.to_string().contains("fwd10") && e.to_string().contains("alpha"),
         "{e}"
     );
+    // β ≤ 0 is a power law only away from p = 0: accepted with a floor, refused without.
+    for (beta, p_floor, ok) in [
+        (-0.25, 0.0005, true),
+        (0.0, 0.0005, true),
+        (-0.25, 0.0, false),
+        (0.0, 0.0, false),
+    ] {
+        let mut m2 = m.clone();
+        m2.actions[0].p_map = PMap::PowerLaw {
+            alpha: 0.0003,
+            beta,
+            p_floor,
+            floor: Default::default(),
+        };
+        match Problem::new(m2, 0.015, 26.0, 0.0) {
+            Ok(_) => assert!(ok, "β = {beta}, floor {p_floor} accepted"),
+            Err(e) => {
+                assert!(!ok, "β = {beta}, floor {p_floor}: {e}");
+                let e = e.to_string();
+                assert!(
+                    e.contains("fwd5") && e.contains("beta") && e.contains("p_floor"),
+                    "{e}"
+                );
+            }
+        }
+    }
     for (field, set) in [
         (
             "w1",

@@ -49,6 +49,26 @@ fn sup_inf_match_dense_sampling() {
             p_floor: 0.001,
             floor: FloorRule::Continuous,
         },
+        // Increments that shrink as p grows (β < 0, a fit on the office floor) and a constant
+        // increment (β = 0): convex, so the extremum is inside the cell.
+        PMap::PowerLaw {
+            alpha: 0.00026,
+            beta: -0.253,
+            p_floor: 0.0005,
+            floor: Default::default(),
+        },
+        PMap::PowerLaw {
+            alpha: 0.0002,
+            beta: -0.58,
+            p_floor: 0.0005,
+            floor: FloorRule::Continuous,
+        },
+        PMap::PowerLaw {
+            alpha: 0.001,
+            beta: 0.0,
+            p_floor: 0.0005,
+            floor: Default::default(),
+        },
         PMap::Tabulated {
             points: vec![[0.0, 0.002], [0.004, 0.001], [0.02, 0.03]],
         },
