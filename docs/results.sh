@@ -109,6 +109,30 @@ if want reproduce-office; then
     "tomslam reproduce --scenario office"
 fi
 
+if want bank; then
+  # The environments in one order for both targets, so that on one of them the bank starts
+  # with the other environment's model and has to switch.
+  run bank-paper bank --scenario paper --env corridor --env paper --out bank-paper
+  run bank-corridor bank --scenario corridor --env corridor --env paper --out bank-corridor
+  {
+    stamp "A bank of models from two environments" \
+      "tomslam bank --scenario paper --env corridor --env paper; tomslam bank --scenario corridor --env corridor --env paper" \
+      "$((${took[bank-paper]} + ${took[bank-corridor]}))"
+    echo "Each environment collects its own data and fits its own model (its \`[collect]\` and"
+    echo "\`[fit]\`); a pooled model is fitted to both environments' data together; every law is"
+    echo "solved for the target's δ and distance. The bank, each law alone, the pooled law and the"
+    echo "planner then run on the same 20 seeds of the target. The environments are given in the same"
+    echo "order for both targets, \`corridor\` first: on \`paper\` the bank starts with the other"
+    echo "environment's model."
+    for t in paper corridor; do
+      echo
+      echo "## Target \`$t\`"
+      echo
+      sed '1{/^# /d}' "$work/bank-$t/bank.md"
+    done
+  } >"$out/bank.md"
+fi
+
 if want consistency; then
   run consistency consistency --scenario paper --runs 200 --out consistency
   {
@@ -351,7 +375,7 @@ if want speed; then
     echo
     echo "| command | wall time on this machine (s) |"
     echo "|---|---|"
-    for name in reproduce-paper reproduce-corridor reproduce-office consistency robustness collections hysteresis \
+    for name in reproduce-paper reproduce-corridor reproduce-office bank-paper bank-corridor consistency robustness collections hysteresis \
       variants turn-back turn-back-planner planner-paper planner-margin planner-margin-eval sweep-example plan plan-paper solve-paper; do
       [[ -n "${took[$name]:-}" ]] && echo "| \`$name\` | ${took[$name]} |"
     done

@@ -92,18 +92,29 @@ pub fn inputs<'a>(
     scenario: Option<&'a Path>,
     others: impl IntoIterator<Item = &'a Path>,
 ) -> Inputs {
-    let source = scenario.map(ScenarioSource::of);
-    let file = source.and_then(|s| s.input_file());
-    let map = source
-        .filter(|s| s.input_file().is_some())
-        .and_then(|s| s.load_config().ok())
-        .and_then(|c| c.world.map)
-        .filter(|m| tomslam::scenario::embedded_map_name(m).is_none());
-    let mut inputs = Inputs::new().with(file.into_iter().chain(others));
-    if let Some(map) = map {
-        inputs.add(map);
+    let mut inputs = Inputs::new().with(others);
+    if let Some(s) = scenario {
+        add_scenario_inputs(&mut inputs, s);
     }
     inputs
+}
+
+/// Adds the files of `--scenario`-like argument `scenario` to `inputs`: the scenario file (not
+/// an embedded name) and its map image (not an embedded map).
+pub fn add_scenario_inputs(inputs: &mut Inputs, scenario: &Path) {
+    let source = ScenarioSource::of(scenario);
+    let Some(file) = source.input_file() else {
+        return;
+    };
+    inputs.add(file);
+    if let Some(map) = source
+        .load_config()
+        .ok()
+        .and_then(|c| c.world.map)
+        .filter(|m| tomslam::scenario::embedded_map_name(m).is_none())
+    {
+        inputs.add(map);
+    }
 }
 
 /// A progress bar as the library's [`Progress`] sink.

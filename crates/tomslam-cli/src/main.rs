@@ -22,6 +22,7 @@ macro_rules! say_raw {
     }};
 }
 
+mod bank;
 mod bench;
 mod calibrate;
 mod collect;
@@ -83,6 +84,10 @@ enum Command {
     /// report at each whether the DP has a law from the start, its closed-loop time and
     /// violations, and the paper's heuristic's time on the same seeds.
     Robustness(robustness::RobustnessArgs),
+    /// Build a bank of models from several environments (collect, fit and a DP law for the
+    /// target in each, and one model on their pooled data) and compare the bank, each law
+    /// alone, the pooled law and the planner on the target's seeds (Section V).
+    Bank(bank::BankArgs),
     /// Fit simulator parameters (odometry and sensor noise, laser range, fin depth) so that
     /// the error models fitted from the scenario's SLAM data match the paper's published ones;
     /// writes the calibrated scenario.
@@ -122,6 +127,7 @@ fn run() -> anyhow::Result<()> {
         Command::Plan(a) => plan::run(&a),
         Command::Variants(a) => variants::run(&a),
         Command::Robustness(a) => robustness::run(&a),
+        Command::Bank(a) => bank::run(&a),
         Command::Calibrate(a) => calibrate::run(&a),
         Command::Consistency(a) => consistency::run(&a),
         Command::Sweep(a) => sweep::run(&a),

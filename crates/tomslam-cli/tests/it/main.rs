@@ -3,6 +3,7 @@
 mod common;
 
 mod cli_bag;
+mod cli_bank;
 mod cli_calibrate;
 mod cli_consistency;
 mod cli_fit;

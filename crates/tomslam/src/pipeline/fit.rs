@@ -193,6 +193,32 @@ pub fn fit_scenario_model_with_floor(
     Ok((model, report))
 }
 
+/// The model the bank's matching reads ([`crate::bank`]): the same fit of `α` and `β` with
+/// the scenario's floor and weighting, every bound the median of the action's `|residual|`
+/// (a constant bound, [`BoundShape::Constant`](crate::model::fit::BoundShape::Constant)), the
+/// scale at which the likelihood reads it, whatever bound rule the scenario's law uses.
+pub fn fit_matching_model(scenario: &Scenario, data: &[Transition]) -> Result<Model, FitError> {
+    let rows: Vec<FitRow> = data
+        .iter()
+        .map(|t| FitRow {
+            action: t.action.clone(),
+            p_k: t.p_k,
+            p_next: t.p_k1,
+        })
+        .collect();
+    let options = FitOptions {
+        bound: crate::model::fit::BoundShape::Constant,
+        ..fit_options(scenario, PAPER_P_FLOOR, W0Rule::Quantile(0.5))
+    };
+    let (mut model, _) = fit_model_with(&base_model(scenario), &rows, &options)?;
+    model.description = format!(
+        "fitted to {} transitions of scenario `{}`, every bound the median |residual| (for matching)",
+        data.len(),
+        scenario.name
+    );
+    Ok(model)
+}
+
 /// Percentile bootstrap over collection runs: `B` times, draw as many runs as were collected,
 /// with replacement, keeping each drawn run whole (its transitions are serially correlated, so
 /// resampling single transitions would understate the spread), refit the model, and take the

@@ -12,6 +12,7 @@
 //! configuration and seed: the results ([`ReproduceResults`]) hold no wall-clock times, so the
 //! same seed gives the same bytes.
 
+pub mod bank;
 pub mod evaluate;
 pub mod findings;
 pub mod fit;

@@ -1,5 +1,6 @@
 //! Reports: serialisable results and their exporters (CSV, JSON, Markdown, HTML, figures).
 
+pub mod bank;
 pub mod consistency;
 pub mod mcap;
 pub mod mission;

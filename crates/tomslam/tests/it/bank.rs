@@ -223,3 +223,123 @@ fn a_bank_in_the_closed_loop_marks_each_step_with_its_member() {
     let again = run(3);
     assert_eq!(format!("{:?}", log.steps), format!("{:?}", again.steps));
 }
+
+/// A study's member with or without a law from the start.
+fn member_fit(name: &str, law: bool) -> tomslam::pipeline::bank::MemberFit {
+    tomslam::pipeline::bank::MemberFit {
+        name: name.to_owned(),
+        collection_runs: 1,
+        transitions: 1,
+        dp: law.then(|| tomslam::pipeline::solve::DpSummary {
+            n_p: 10,
+            n_d: 10,
+            v_upper_s: 2.0,
+            v_lower_s: 1.0,
+            rollout_time_s: 1.0,
+            rollout_worst_case_s: 2.0,
+            rollout_actions: "fwd5".to_owned(),
+        }),
+        dp_infeasible: (!law).then(|| "none".to_owned()),
+    }
+}
+
+#[test]
+fn a_studys_bank_file_parses_and_lists_exactly_the_members_with_a_law() {
+    use tomslam::pipeline::bank::{BankStudy, POOLED, bank_toml, member_dir};
+    let study = BankStudy {
+        target: "paper".to_owned(),
+        runs: 1,
+        seed: 1,
+        window: 5,
+        switch_margin: 1.5,
+        members: vec![
+            member_fit("my \"env\"", true),
+            member_fit("no law", false),
+            member_fit("corridor", true),
+        ],
+        pooled: member_fit(POOLED, true),
+        controllers: Vec::new(),
+        skipped: Vec::new(),
+    };
+    let file = BankFile::parse(&bank_toml(&study)).unwrap();
+    assert_eq!((file.window, file.switch_margin), (5, 1.5));
+    let names: Vec<&str> = file.member.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(names, ["my \"env\"", "corridor"]);
+    assert_eq!(
+        file.member[0].law,
+        std::path::PathBuf::from("my__env_/control_law.csv")
+    );
+    assert_eq!(member_dir(".hidden/x"), "_.hidden_x");
+    assert_eq!(member_dir(""), "_");
+}
+
+/// Transitions of every drive of `scenario` from a known power law, with alternating errors
+/// of ±`e` and a ±`e` step on every rotation.
+fn synthetic_transitions(scenario: &Scenario, e: f64) -> Vec<tomslam::collect::Transition> {
+    let mut out = Vec::new();
+    for a in &scenario.actions {
+        for k in 0..60 {
+            let p = 0.001 + 0.013 * k as f64 / 59.0;
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            let forward = a.name.starts_with("fwd");
+            let next = match (a.name.as_str(), forward) {
+                ("rotate", _) => p + sign * e,
+                (_, true) => p + 0.004 * p.powf(0.5) + sign * e * (1.0 + k as f64 / 60.0),
+                (_, false) => p - 0.01 * p.powf(0.7) + sign * e * (1.0 + k as f64 / 60.0),
+            };
+            out.push(tomslam::collect::Transition {
+                action: a.name.clone(),
+                p_k: p,
+                p_k1: next.max(0.0),
+                d_k: 10.0,
+                heading: tomslam::action::Heading::TowardGoal,
+                run: k % 4,
+                seed: 1,
+                step: k,
+                d_min_m: None,
+            });
+        }
+    }
+    out
+}
+
+/// The model the bank matches on is the law's fit with median bounds: the same α and β, and a
+/// bound above 0 on every drive, also where the scenario's own rule (`paper`'s forward
+/// margins) leaves its law's model with none.
+#[test]
+fn the_matching_model_is_the_same_fit_with_median_bounds() {
+    use tomslam::model::fit::W0Rule;
+    use tomslam::pipeline::fit::{BootstrapConfig, fit_matching_model, fit_stage};
+    let e = 2e-5;
+    for name in ["paper", "corridor"] {
+        let scenario = Scenario::embedded(name).unwrap();
+        let data = synthetic_transitions(&scenario, e);
+        let rule = W0Rule::Quantile(scenario.fit.w0_quantile);
+        let none = BootstrapConfig {
+            replicates: 0,
+            seed: 1,
+        };
+        let own = fit_stage(&scenario, &data, rule, none).unwrap().model;
+        let matching = fit_matching_model(&scenario, &data).unwrap();
+        let mut bounded = 0;
+        for (a, b) in own.actions.iter().zip(&matching.actions) {
+            assert_eq!(a.p_map, b.p_map, "{name} {}", a.action.name);
+            if let PMap::PowerLaw { .. } = a.p_map {
+                // Half the errors are below the median: the bound lies within their range.
+                assert!(
+                    b.w0 > 0.5 * e && b.w0 < 2.1 * e,
+                    "{name} {}: {}",
+                    a.action.name,
+                    b.w0
+                );
+                assert_eq!((b.w1, b.margin), (0.0, 0.0));
+                bounded += 1;
+            }
+        }
+        assert_eq!(bounded, 8, "{name}");
+        if name == "paper" {
+            // Its own rule leaves no bound on its law's model: nothing to match on.
+            assert!(own.actions.iter().all(|a| a.w0 == 0.0), "{own:?}");
+        }
+    }
+}
