@@ -154,6 +154,19 @@ impl<'a> Continuation<'a> {
         self.run.d_commanded
     }
 
+    /// Where the current leg's stop is reached (`d ≤ 0`) and another leg follows (a mission
+    /// with waypoints), starts it as the closed loop does: `d` becomes its length less the
+    /// overshoot of the drive that reached the stop. Returns the new leg, or `None` (and
+    /// changes nothing) otherwise.
+    pub fn next_leg(&mut self) -> Option<crate::scenario::Leg> {
+        if self.run.d_commanded <= 1e-9 && self.run.leg_follows() {
+            self.run.next_leg();
+            Some(self.run.current_leg())
+        } else {
+            None
+        }
+    }
+
     /// The heading now.
     pub fn heading(&self) -> Heading {
         self.run.heading

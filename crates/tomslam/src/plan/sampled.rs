@@ -33,6 +33,7 @@ use super::excursion::{Excursion, ExcursionSetting, grid, speed};
 use super::predict::{PlanState, PriorMap};
 use super::search::{PlanOptions, PlanOutcome, PlanReport, plan_of};
 use crate::action::{Heading, Motion};
+use crate::control::Controller;
 use crate::mission::{Continuation, MissionError, ResumePoint, RunOptions};
 use crate::scenario::Scenario;
 use rayon::prelude::*;
@@ -83,8 +84,39 @@ fn drive(
     rule.rotate()
 }
 
+/// The leg the lockstep is in: its scenario (the leg's piece of the path, on which the
+/// predictions and the rule work) and the rule started on it.
+struct LegRule {
+    scenario: Arc<Scenario>,
+    rule: Excursion,
+}
+
+impl LegRule {
+    /// `rule` on `leg` of `s` (on `s` itself without waypoints); `None` if the leg's piece of
+    /// the path cannot be made.
+    fn new(s: &Scenario, rule: &Excursion, leg: Option<crate::scenario::Leg>) -> Option<Self> {
+        let mut rule = rule.clone();
+        let scenario = match leg {
+            None => Arc::new(s.clone()),
+            Some(leg) => {
+                let scenario = Arc::new(s.leg_scenario(&leg).ok()?);
+                rule.start_leg(&crate::control::LegStart {
+                    leg,
+                    legs: s.legs().len(),
+                    scenario: scenario.clone(),
+                });
+                scenario
+            }
+        };
+        Some(Self { scenario, rule })
+    }
+}
+
 /// Runs `rule` in lockstep on clones of `start`; `None` if a particle passes `δ` at a decision
 /// step, fails, does not reach, or is still short of the destination after tick `bound`.
+/// With waypoints the particles run the legs in sequence as the closed loop does (a stop
+/// reached at a decision step makes it the next leg's first), the rule and the predictions on
+/// each leg's own piece of the path; `start` must then be at the mission's start.
 fn lockstep(
     s: &Scenario,
     rule: &Excursion,
@@ -94,6 +126,11 @@ fn lockstep(
     let delta = s.task.delta;
     let limit = delta - rule.setting().margin;
     let mut parts: Vec<Continuation<'_>> = start.to_vec();
+    let mut on = LegRule::new(
+        s,
+        rule,
+        s.legs().first().copied().filter(|_| s.has_waypoints()),
+    )?;
     let mut frontier = f64::INFINITY;
     let mut backed = 0usize;
     let mut out = Lockstep {
@@ -101,6 +138,17 @@ fn lockstep(
         states: Vec::new(),
     };
     for _ in 0..MAX_DECISIONS {
+        // Every particle is commanded the same distance, so they change legs together.
+        while let Some(leg) = parts
+            .iter_mut()
+            .map(Continuation::next_leg)
+            .last()
+            .flatten()
+        {
+            on = LegRule::new(s, rule, Some(leg))?;
+            frontier = f64::INFINITY;
+            backed = 0;
+        }
         let first = parts.first()?;
         let (d, heading) = (first.d_m(), first.heading());
         let p_max = parts.iter().map(Continuation::p).fold(0.0, f64::max);
@@ -115,19 +163,20 @@ fn lockstep(
             return None;
         }
         frontier = frontier.min(d);
+        let r = &on.rule;
         let a = match heading {
             Heading::TowardGoal => {
-                let a = drive(s, rule, &parts, frontier, limit);
-                if a == rule.rotate() {
+                let a = drive(&on.scenario, r, &parts, frontier, limit);
+                if a == r.rotate() {
                     backed = 0;
                 }
                 a
             }
-            Heading::TowardStart if rule.backs_up(d, p_max, delta, backed) => {
+            Heading::TowardStart if r.backs_up(d, p_max, delta, backed) => {
                 backed += 1;
-                rule.back()
+                r.back()
             }
-            Heading::TowardStart => rule.rotate(),
+            Heading::TowardStart => r.rotate(),
         };
         if !s.actions[a].allowed(heading) {
             return None;

@@ -404,3 +404,37 @@ fn a_leg_cut_by_the_time_limit_is_not_reached() {
     assert_eq!((legs[1].start_time_s, legs[1].end_time_s), (30.0, 60.0));
     assert_legs_consistent(&s, &log);
 }
+
+/// The sampled search plans every leg of a mission with waypoints, each on the leg's own piece
+/// of the path: replayed on its particles' seeds, the plan reaches every stop, and its `d` is
+/// measured to each leg's stop in turn (two resets, one per waypoint).
+#[test]
+fn the_sampled_plan_covers_every_leg() {
+    use tomslam::plan::sampled::particle_seed;
+    use tomslam::plan::{PlanOptions, PlanState, PriorMap, SearchMode, plan};
+    let s = corridor_with(&[[8.0, 0.0], [16.0, 0.0]]).unwrap();
+    let options = PlanOptions {
+        mode: SearchMode::Sampled { particles: 2 },
+        prior_map: PriorMap::Scenario,
+        margin: tomslam::plan::DEFAULT_MARGIN,
+        ..PlanOptions::default()
+    };
+    let report = plan(&s, &PlanState::start(&s).unwrap(), &options, None).unwrap();
+    let p = report.outcome.plan().expect("a sampled plan on the corridor");
+    let resets = p
+        .steps
+        .windows(2)
+        .filter(|w| w[1].d_m > w[0].d_m + 1e-9 && w[1].heading == w[0].heading)
+        .count();
+    assert_eq!(resets, 2, "{:?}", p.steps);
+    assert!(p.steps.iter().all(|st| st.d_m <= 10.0 + 1e-9), "{:?}", p.steps);
+    let script: Vec<String> = p.actions.iter().map(|&a| s.actions[a].name.clone()).collect();
+    for k in 0..2 {
+        let mut c = Script::parse(&script.join(","), &s.actions).unwrap();
+        let log = run(&s, &mut c, particle_seed(k));
+        assert!(log.summary.reached, "particle {k}: {:?}", log.summary.outcome);
+        assert_eq!(log.summary.legs.len(), 3);
+        assert!(log.summary.legs.iter().all(|l| l.reached));
+        assert_legs_consistent(&s, &log);
+    }
+}
