@@ -1,6 +1,7 @@
-//! Occupancy-grid maps: the clearance distance transform, A* and the whole `plan_path`
-//! (clearance, A*, smoothing) on a 2000 × 2000 office-like map (100 m × 100 m at 5 cm), the
-//! `pathfinding` crate's A* on the same cells for comparison, and line-of-sight tests through
+//! Occupancy-grid maps: the clearance distance transform, the route search (A* over jump
+//! points) and the whole `plan_path` (clearance, search, smoothing) on a 2000 × 2000
+//! office-like map (100 m × 100 m at 5 cm), the `pathfinding` crate's plain A* on the same
+//! cells for comparison, and line-of-sight tests through
 //! it.
 
 #[path = "../tests/it/astar_reference.rs"]

@@ -1,5 +1,5 @@
-//! A path on an occupancy grid that keeps a clearance: the distance transform, A* and the
-//! shortcut smoothing behind a scenario's `[path] start`, `goal` and `robot_radius_m`.
+//! A path on an occupancy grid that keeps a clearance: the distance transform, the search
+//! (A* over jump points) and the shortcut smoothing behind a scenario's `[path] start`, `goal` and `robot_radius_m`.
 //!
 //! 1. **Clearance.** The obstacles are the occupied and unknown cells and every cell outside
 //!    the grid. The clearance of a cell is the Euclidean distance from its centre to the
@@ -8,12 +8,28 @@
 //!    then a row pass taking the lower envelope of the parabolas `(q − v)² + g(v)²`
 //!    (Felzenszwalb & Huttenlocher, "Distance transforms of sampled functions", 2012). A
 //!    cell is passable when `resolution · √d² ≥ robot_radius_m`.
-//! 2. **A\*.** 8-connected over the passable cells, a diagonal step only between two
-//!    passable side cells (no corner cutting), each step costing its length (1 or √2 cells);
-//!    the heuristic is the octile distance `max(|Δi|, |Δj|) + (√2 − 1)·min(|Δi|, |Δj|)`, the
-//!    cost of the shortest 8-connected route on an empty grid, so it is admissible and
-//!    consistent and the route is a shortest one. Costs are kept exactly as `a + b·√2` with
-//!    whole `a` and `b` ([`OctileCost`]), so ties and comparisons do not depend on rounding.
+//! 2. **Search.** 8-connected over the passable cells, a diagonal step only between two
+//!    passable side cells (no corner cutting), each step costing its length (1 or √2 cells).
+//!    The search is A* with the octile heuristic `max(|Δi|, |Δj|) + (√2 − 1)·min(|Δi|, |Δj|)`,
+//!    the cost of the shortest 8-connected route on an empty grid (admissible and consistent,
+//!    so the route is a shortest one), over jump points: jump point search (Harabor &
+//!    Grastien, "Online graph pruning for pathfinding on grid maps", AAAI 2011) in its
+//!    variant without corner cutting. Of the shortest routes that tie, it follows only those
+//!    that take each diagonal step as early as they can. So from a cell entered diagonally
+//!    it goes on diagonally or along either straight component, and from a cell entered
+//!    straight it goes on straight, turning only where a side cell is passable while the
+//!    cell behind that one is blocked (a *forced neighbour*: no route as short reaches it
+//!    without this cell), to that side and diagonally ahead towards it. A diagonal move has
+//!    no forced neighbours here: both side cells it needs are passable, so every cell behind
+//!    it is reached as cheaply without it. The search does not stop at the cells in
+//!    between: a straight *jump* scans its row or column up to the goal, a cell with a forced
+//!    neighbour or the last passable cell, and a diagonal jump steps on until the goal or a
+//!    cell from which one of its two straight scans finds a jump point. Only jump points
+//!    enter the open list; where routes to one tie but enter it from different directions,
+//!    the directions of each are searched. The route is the straight and diagonal runs
+//!    between the jump points, expanded cell by cell. Costs are kept exactly as `a + b·√2`
+//!    with whole `a` and `b` ([`OctileCost`]), so ties and comparisons do not depend on
+//!    rounding.
 //! 3. **Smoothing.** The route runs from the start point through the centres of its cells to
 //!    the goal point. From each kept vertex the path jumps to the farthest later vertex (by a
 //!    doubling then bisecting search) such that every cell the straight segment passes
@@ -26,6 +42,8 @@ use super::occupancy::{Cell, OccupancyGrid};
 use crate::geometry::{Polyline, PolylineError};
 use nalgebra::Point2;
 use std::cmp::Ordering;
+
+mod jump;
 
 /// Why no path can be planned.
 #[derive(Debug, thiserror::Error)]
@@ -270,16 +288,7 @@ impl PartialOrd for OctileCost {
     }
 }
 
-const STRAIGHT: OctileCost = OctileCost {
-    straight: 1,
-    diagonal: 0,
-};
-const DIAGONAL: OctileCost = OctileCost {
-    straight: 0,
-    diagonal: 1,
-};
-
-/// An entry of A*'s open list: a cell, its cost from the start and that cost plus the
+/// An entry of A*'s open list: a cell (a jump point), its cost from the start and that cost plus the
 /// heuristic. `BinaryHeap` pops the smallest estimate first and, among equal estimates, the
 /// largest cost so far (the cell nearest the goal by the heuristic); the cell itself is never
 /// compared, so the order of pops depends only on the costs and the order of pushes.
@@ -312,53 +321,18 @@ impl PartialOrd for Open {
     }
 }
 
-/// The passable 8-neighbours of cell `n` of a `width` × `height` grid and the cost of the
-/// step to each: left, right, down, up, then the diagonals down-left, down-right, up-left,
-/// up-right, a diagonal only where both side cells are passable.
-fn neighbours(
-    passable: &[bool],
-    width: usize,
-    height: usize,
-    n: u32,
-) -> impl Iterator<Item = (u32, OctileCost)> {
-    let (i, j) = ((n as usize % width) as i64, (n as usize / width) as i64);
-    let free = |di: i64, dj: i64| {
-        let (a, b) = (i + di, j + dj);
-        a >= 0
-            && b >= 0
-            && (a as usize) < width
-            && (b as usize) < height
-            && passable[b as usize * width + a as usize]
-    };
-    let mut out = [None; 8];
-    let (l, r, d, u) = (free(-1, 0), free(1, 0), free(0, -1), free(0, 1));
-    let mut k = 0;
-    let mut push = |di: i64, dj: i64, c: OctileCost| {
-        out[k] = Some((((j + dj) as usize * width + (i + di) as usize) as u32, c));
-        k += 1;
-    };
-    for (di, dj, open) in [(-1, 0, l), (1, 0, r), (0, -1, d), (0, 1, u)] {
-        if open {
-            push(di, dj, STRAIGHT);
-        }
-    }
-    for (di, dj, a, b) in [(-1, -1, l, d), (1, -1, r, d), (-1, 1, l, u), (1, 1, r, u)] {
-        if a && b && free(di, dj) {
-            push(di, dj, DIAGONAL);
-        }
-    }
-    out.into_iter().flatten()
-}
-
 /// A shortest 8-connected route of passable cells from `start` to `goal` (cells `(i, j)`,
-/// both passable) and its exact cost, by A* with the octile heuristic (see the module docs),
-/// or `None` if there is none. `passable` is [`Clearance::passable_cells`] of a
-/// `width`-column grid.
+/// both passable) and its exact cost, by A* over jump points with the octile heuristic (see
+/// the module docs), or `None` if there is none. `passable` is
+/// [`Clearance::passable_cells`] of a `width`-column grid. The route lists every cell, start
+/// first and goal last, each step to an 8-neighbour and a diagonal one only between two
+/// passable side cells; its steps add up to the cost.
 ///
-/// The search keeps its state in arrays indexed by cell (the best cost found and the parent
-/// of each cell reached), and its open list in a binary heap with lazy deletion: a cell is
-/// pushed again when a cheaper way to it is found, and a popped entry dearer than the cell's
-/// best cost is skipped. With a consistent heuristic every cell is expanded at most once.
+/// The search keeps its state in arrays indexed by cell (the best cost found, the parent
+/// jump point and the directions to search of each jump point reached), and its open list in
+/// a binary heap with lazy deletion: a cell is pushed again when a cheaper way to it is
+/// found, and a popped entry dearer than the cell's best cost is skipped. With a consistent
+/// heuristic every jump point is expanded at most once per direction.
 pub fn route_cells(
     passable: &[bool],
     width: usize,
@@ -371,57 +345,10 @@ pub fn route_cells(
     }
     // Cells are numbered in a u32 (maps have at most MAX_MAP_CELLS cells).
     u32::try_from(passable.len()).ok()?;
-    let node = |(i, j): (usize, usize)| (j * width + i) as u32;
-    let (start_node, goal_node) = (node(start), node(goal));
-    if !passable[start_node as usize] || !passable[goal_node as usize] {
+    if !passable[start.1 * width + start.0] || !passable[goal.1 * width + goal.0] {
         return None;
     }
-    let cell = |n: u32| (n as usize % width, n as usize / width);
-    let goal_cell = (goal.0 as i64, goal.1 as i64);
-    let heuristic = |n: u32| {
-        let (i, j) = cell(n);
-        OctileCost::octile((i as i64, j as i64), goal_cell)
-    };
-    const UNSEEN: u32 = u32::MAX;
-    let mut parent = vec![UNSEEN; passable.len()];
-    let mut best = vec![OctileCost::default(); passable.len()];
-    parent[start_node as usize] = start_node;
-    let mut open = std::collections::BinaryHeap::new();
-    open.push(Open {
-        estimate: OctileCost::default(),
-        cost: OctileCost::default(),
-        node: start_node,
-    });
-    while let Some(Open { cost, node: n, .. }) = open.pop() {
-        if n == goal_node {
-            let mut route = vec![cell(n)];
-            let mut at = n;
-            while at != start_node {
-                at = parent[at as usize];
-                route.push(cell(at));
-            }
-            route.reverse();
-            return Some((route, cost));
-        }
-        if cost > best[n as usize] {
-            continue;
-        }
-        for (m, step) in neighbours(passable, width, height, n) {
-            let reached = cost + step;
-            let k = m as usize;
-            if parent[k] != UNSEEN && reached >= best[k] {
-                continue;
-            }
-            best[k] = reached;
-            parent[k] = n;
-            open.push(Open {
-                estimate: reached + heuristic(m),
-                cost: reached,
-                node: m,
-            });
-        }
-    }
-    None
+    jump::search(passable, width, height, start, goal)
 }
 
 /// Whether every cell the segment `a`–`b` passes through is passable.

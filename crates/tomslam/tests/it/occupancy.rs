@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use tomslam::control::Script;
 use tomslam::mission::{RunOptions, run_mission};
 use tomslam::scenario::Scenario;
-use tomslam::world::route::{Clearance, route_cells};
+use tomslam::world::route::{Clearance, OctileCost, route_cells};
 use tomslam::world::{Cell, MapError, MapFrame, OccupancyGrid, PathError, plan_path};
 
 const FREE: u8 = 254;
@@ -499,6 +499,224 @@ fn dijkstra(
     g.is_finite().then_some(g)
 }
 
+/// A wall of a map of rooms: vertical or not, its line, where it begins and ends along the
+/// line, where its door is and how wide.
+type Wall = (bool, u16, u16, u16, u16, usize);
+
+/// The passable cells of a `w` × `h` map cut by `walls`, each with its door left open.
+fn rooms(w: usize, h: usize, walls: &[Wall]) -> Vec<bool> {
+    let mut passable = vec![true; w * h];
+    for &(vertical, line, from, to, door, door_width) in walls {
+        let (across, along) = if vertical { (w, h) } else { (h, w) };
+        let line = line as usize % across;
+        let (a, b) = (from as usize % along, to as usize % along);
+        let door = door as usize % along;
+        for k in a.min(b)..=a.max(b) {
+            if (door..door + door_width).contains(&k) {
+                continue;
+            }
+            let (i, j) = if vertical { (line, k) } else { (k, line) };
+            passable[j * w + i] = false;
+        }
+    }
+    passable
+}
+
+/// Checks that `route_cells` finds a route exactly when the `pathfinding` crate's A* does,
+/// of the same exact cost, that the route runs from `start` to `goal` by legal moves (to an
+/// 8-neighbour, every cell passable, a diagonal only between two passable side cells), and
+/// that its steps add up to the cost it returns.
+fn agrees_with_the_reference(
+    passable: &[bool],
+    w: usize,
+    start: (usize, usize),
+    goal: (usize, usize),
+) -> Result<(), String> {
+    let found = route_cells(passable, w, start, goal);
+    let reference = pathfinding_route(passable, w, start, goal);
+    let (cells, cost) = match (found, reference) {
+        (None, None) => return Ok(()),
+        (Some((cells, cost)), Some((_, best))) if cost == best => (cells, cost),
+        (f, r) => {
+            return Err(format!(
+                "{start:?} to {goal:?}: route_cells {:?}, reference {:?}",
+                f.map(|x| x.1),
+                r.map(|x| x.1)
+            ));
+        }
+    };
+    if cells.first() != Some(&start) || cells.last() != Some(&goal) {
+        return Err(format!(
+            "{start:?} to {goal:?}: the route {cells:?} misses an end"
+        ));
+    }
+    let free = |(i, j): (usize, usize)| passable[j * w + i];
+    let mut sum = OctileCost::default();
+    if !free(start) {
+        return Err(format!("{start:?} is not passable"));
+    }
+    for pair in cells.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let (di, dj) = (b.0 as i64 - a.0 as i64, b.1 as i64 - a.1 as i64);
+        let diagonal = di != 0 && dj != 0;
+        let legal = di.abs() <= 1
+            && dj.abs() <= 1
+            && (di, dj) != (0, 0)
+            && free(b)
+            && (!diagonal || (free((b.0, a.1)) && free((a.0, b.1))));
+        if !legal {
+            return Err(format!(
+                "{start:?} to {goal:?}: illegal step {a:?} to {b:?} in {cells:?}"
+            ));
+        }
+        sum = sum
+            + OctileCost {
+                straight: i64::from(!diagonal),
+                diagonal: i64::from(diagonal),
+            };
+    }
+    if sum != cost {
+        return Err(format!(
+            "{start:?} to {goal:?}: steps add up to {sum:?}, not {cost:?}"
+        ));
+    }
+    Ok(())
+}
+
+/// The passable cells of rows written top first (`#` blocked) and the map's width.
+fn cells_of(rows: &[&str]) -> (Vec<bool>, usize) {
+    let passable = rows
+        .iter()
+        .rev()
+        .flat_map(|r| r.chars().map(|c| c != '#'))
+        .collect();
+    (passable, rows[0].len())
+}
+
+/// Small maps that make the search turn: a one-cell corridor, narrow doors, corners to go
+/// round, a diagonal squeeze between two blocked cells (no corner cutting), closed rooms,
+/// maps one cell wide or high. Every pair of cells (passable or not, so start = goal,
+/// blocked ends and unreachable goals too) agrees with the reference A*.
+#[test]
+fn astar_agrees_with_an_independent_astar_between_all_cells_of_small_maps() {
+    let maps: [&[&str]; 10] = [
+        &["..#.....", "#.#.###.", "#...#..#", "####..#.", "....#..."],
+        &[
+            ".....#.....",
+            ".....#.....",
+            "...........",
+            ".....#.....",
+            "######.####",
+            "...........",
+        ],
+        &[".#..", "#...", "..#.", "...#"],
+        &[
+            "..........",
+            "..######..",
+            "..#....#..",
+            "..#.##.#..",
+            "..#.#..#..",
+            "....######",
+        ],
+        &["...#...", "...#...", "###.###", "...#...", "...#..."],
+        &["...#...", ".#.#.#.", ".#...#.", ".#####.", "......."],
+        &["....#....", "....#...."],
+        &["..#..", ".....", "#...#", "....."],
+        &["."],
+        &[".#."],
+    ];
+    let mut routes = 0;
+    for rows in maps {
+        let (passable, w) = cells_of(rows);
+        let h = passable.len() / w;
+        for s in 0..w * h {
+            for g in 0..w * h {
+                let (start, goal) = ((s % w, s / w), (g % w, g / w));
+                if let Err(e) = agrees_with_the_reference(&passable, w, start, goal) {
+                    panic!("{rows:?}: {e}");
+                }
+                routes += usize::from(route_cells(&passable, w, start, goal).is_some());
+            }
+        }
+    }
+    // Maps one cell wide or high, a long corridor and a blocked one.
+    for (w, h, blocked) in [
+        (1, 30, None),
+        (30, 1, None),
+        (1, 20, Some(7)),
+        (25, 1, Some(12)),
+    ] {
+        let mut passable = vec![true; w * h];
+        if let Some(k) = blocked {
+            passable[k] = false;
+        }
+        for s in 0..w * h {
+            for g in 0..w * h {
+                let (start, goal) = ((s % w, s / w), (g % w, g / w));
+                if let Err(e) = agrees_with_the_reference(&passable, w, start, goal) {
+                    panic!("{w} × {h}: {e}");
+                }
+            }
+        }
+    }
+    assert!(routes > 1000, "only {routes} routes found");
+}
+
+#[test]
+fn astar_route_ends_and_cost_on_fixed_cases() {
+    // Start = goal: the one cell, cost 0.
+    let (passable, w) = cells_of(&["...", "...", "..."]);
+    assert_eq!(
+        route_cells(&passable, w, (1, 1), (1, 1)),
+        Some((vec![(1, 1)], OctileCost::default()))
+    );
+    // No corner cutting: the two cells touch only diagonally.
+    let (passable, w) = cells_of(&["#.", ".#"]);
+    assert_eq!(route_cells(&passable, w, (0, 0), (1, 1)), None);
+    // A goal in a closed room, a blocked start, ends outside the map.
+    let (passable, w) = cells_of(&[".....", "..###", "..#.#", "..###"]);
+    assert_eq!(route_cells(&passable, w, (0, 0), (3, 1)), None);
+    assert_eq!(route_cells(&passable, w, (2, 0), (0, 0)), None);
+    assert_eq!(route_cells(&passable, w, (0, 0), (5, 0)), None);
+    assert_eq!(route_cells(&passable, w, (0, 4), (0, 0)), None);
+    // The one-cell corridor: every cell of it, in order.
+    let (passable, w) = cells_of(&["#...", "#.#.", "..#."]);
+    let (cells, cost) = route_cells(&passable, w, (0, 0), (3, 0)).unwrap();
+    assert_eq!(
+        cells,
+        [
+            (0, 0),
+            (1, 0),
+            (1, 1),
+            (1, 2),
+            (2, 2),
+            (3, 2),
+            (3, 1),
+            (3, 0)
+        ]
+    );
+    assert_eq!(
+        cost,
+        OctileCost {
+            straight: 7,
+            diagonal: 0
+        }
+    );
+    // Through a door one cell wide, entered and left straight (no corner cutting), and round
+    // the corner of the block above it: 4 + 1 + 1 straight, 2 diagonals, 1 straight.
+    let (passable, w) = cells_of(&[
+        ".......", ".......", "...#...", ".......", "###.###", ".......",
+    ]);
+    let (_, cost) = route_cells(&passable, w, (0, 0), (6, 5)).unwrap();
+    assert_eq!(
+        cost,
+        OctileCost {
+            straight: 7,
+            diagonal: 2
+        }
+    );
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(128))]
 
@@ -552,21 +770,40 @@ proptest! {
         }
     }
 
-    /// The A* of `route_cells` returns the very route of the `pathfinding` crate's A* (the
-    /// same pops in the same order: ties broken alike), on random maps with few obstacles,
-    /// where many routes tie.
+    /// The search of `route_cells` agrees with the `pathfinding` crate's A* (a route or
+    /// none, and the same exact cost) and returns a legal route of that cost, on random maps
+    /// with few obstacles, where many routes tie.
     #[test]
-    fn astar_returns_the_route_of_an_independent_astar(
+    fn astar_agrees_with_an_independent_astar_on_the_cost(
         seeds in proptest::collection::vec(any::<u8>(), 5..80),
-        w in 2usize..40,
-        h in 2usize..30,
+        w in 1usize..40,
+        h in 1usize..30,
         sparsity in 3u8..20,
         s in (any::<u16>(), any::<u16>(), any::<u16>(), any::<u16>()),
     ) {
         let passable: Vec<bool> = (0..w * h).map(|k| seeds[k % seeds.len()] % sparsity != 0).collect();
         let start = (s.0 as usize % w, s.1 as usize % h);
         let goal = (s.2 as usize % w, s.3 as usize % h);
-        prop_assert_eq!(route_cells(&passable, w, start, goal), pathfinding_route(&passable, w, start, goal));
+        if let Err(e) = agrees_with_the_reference(&passable, w, start, goal) {
+            prop_assert!(false, "{}", e);
+        }
+    }
+
+    /// The same on maps of rooms: walls one cell thick with doors one or two cells wide,
+    /// where the search turns at corners and squeezes through doors (its forced neighbours).
+    #[test]
+    fn astar_agrees_with_an_independent_astar_through_doors(
+        walls in proptest::collection::vec((any::<bool>(), any::<u16>(), any::<u16>(), any::<u16>(), any::<u16>(), 1usize..3), 0..12),
+        w in 1usize..48,
+        h in 1usize..36,
+        s in (any::<u16>(), any::<u16>(), any::<u16>(), any::<u16>()),
+    ) {
+        let passable = rooms(w, h, &walls);
+        let start = (s.0 as usize % w, s.1 as usize % h);
+        let goal = (s.2 as usize % w, s.3 as usize % h);
+        if let Err(e) = agrees_with_the_reference(&passable, w, start, goal) {
+            prop_assert!(false, "{}", e);
+        }
     }
 
     /// The smoothed path starts and ends where asked, is no longer than the route through
