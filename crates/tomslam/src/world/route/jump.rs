@@ -306,7 +306,7 @@ impl State {
     }
 }
 
-/// The cells of the route through the jump points `route` (goal first), start first.
+/// The cells of the route through the jump points `points` (goal first), start first.
 fn expand(points: &[(usize, usize)]) -> Vec<(usize, usize)> {
     let mut cells = Vec::new();
     for pair in points.windows(2).rev() {
