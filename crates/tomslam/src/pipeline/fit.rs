@@ -175,14 +175,7 @@ pub fn fit_scenario_model_with_floor(
     p_floor: f64,
 ) -> Result<(Model, FitReport), FitError> {
     let base = base_model(scenario);
-    let rows: Vec<FitRow> = data
-        .iter()
-        .map(|t| FitRow {
-            action: t.action.clone(),
-            p_k: t.p_k,
-            p_next: t.p_k1,
-        })
-        .collect();
+    let rows = fit_rows(data);
     let (mut model, report) =
         fit_model_with(&base, &rows, &fit_options(scenario, p_floor, w0_rule))?;
     model.description = format!(
@@ -193,19 +186,23 @@ pub fn fit_scenario_model_with_floor(
     Ok((model, report))
 }
 
-/// The model the bank's matching reads ([`crate::bank`]): the same fit of `α` and `β` with
-/// the scenario's floor and weighting, every bound the median of the action's `|residual|`
-/// (a constant bound, [`BoundShape::Constant`](crate::model::fit::BoundShape::Constant)), the
-/// scale at which the likelihood reads it, whatever bound rule the scenario's law uses.
-pub fn fit_matching_model(scenario: &Scenario, data: &[Transition]) -> Result<Model, FitError> {
-    let rows: Vec<FitRow> = data
-        .iter()
+/// The regression's rows of logged transitions.
+fn fit_rows(data: &[Transition]) -> Vec<FitRow> {
+    data.iter()
         .map(|t| FitRow {
             action: t.action.clone(),
             p_k: t.p_k,
             p_next: t.p_k1,
         })
-        .collect();
+        .collect()
+}
+
+/// The model the bank's matching reads ([`crate::bank`]): the same fit of `α` and `β` with
+/// the scenario's floor and weighting, every bound the median of the action's `|residual|`
+/// (a constant bound, [`BoundShape::Constant`](crate::model::fit::BoundShape::Constant)), the
+/// scale at which the likelihood reads it, whatever bound rule the scenario's law uses.
+pub fn fit_matching_model(scenario: &Scenario, data: &[Transition]) -> Result<Model, FitError> {
+    let rows = fit_rows(data);
     let options = FitOptions {
         bound: crate::model::fit::BoundShape::Constant,
         ..fit_options(scenario, PAPER_P_FLOOR, W0Rule::Quantile(0.5))

@@ -420,19 +420,34 @@ fn the_sampled_plan_covers_every_leg() {
         ..PlanOptions::default()
     };
     let report = plan(&s, &PlanState::start(&s).unwrap(), &options, None).unwrap();
-    let p = report.outcome.plan().expect("a sampled plan on the corridor");
+    let p = report
+        .outcome
+        .plan()
+        .expect("a sampled plan on the corridor");
     let resets = p
         .steps
         .windows(2)
         .filter(|w| w[1].d_m > w[0].d_m + 1e-9 && w[1].heading == w[0].heading)
         .count();
     assert_eq!(resets, 2, "{:?}", p.steps);
-    assert!(p.steps.iter().all(|st| st.d_m <= 10.0 + 1e-9), "{:?}", p.steps);
-    let script: Vec<String> = p.actions.iter().map(|&a| s.actions[a].name.clone()).collect();
+    assert!(
+        p.steps.iter().all(|st| st.d_m <= 10.0 + 1e-9),
+        "{:?}",
+        p.steps
+    );
+    let script: Vec<String> = p
+        .actions
+        .iter()
+        .map(|&a| s.actions[a].name.clone())
+        .collect();
     for k in 0..2 {
         let mut c = Script::parse(&script.join(","), &s.actions).unwrap();
         let log = run(&s, &mut c, particle_seed(k));
-        assert!(log.summary.reached, "particle {k}: {:?}", log.summary.outcome);
+        assert!(
+            log.summary.reached,
+            "particle {k}: {:?}",
+            log.summary.outcome
+        );
         assert_eq!(log.summary.legs.len(), 3);
         assert!(log.summary.legs.iter().all(|l| l.reached));
         assert_legs_consistent(&s, &log);
