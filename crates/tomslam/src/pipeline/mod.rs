@@ -169,7 +169,8 @@ pub struct ReproduceResults {
     pub config: ReproduceConfig,
     /// `δ`.
     pub delta: f64,
-    /// `d0` (m).
+    /// `d0` of the DP (m): the longest leg's length, the path's without waypoints (the laws
+    /// are solved for it, [`solve::solve_variant`]).
     pub d0_m: f64,
     /// Transitions collected.
     pub transitions: usize,
@@ -644,7 +645,7 @@ fn assemble(
         scenario: scenario.name.clone(),
         config: config.clone(),
         delta,
-        d0_m: scenario.d0_m(),
+        d0_m: scenario.longest_leg_m(),
         transitions: data.len(),
         collection_runs,
         fit: fitted.table.clone(),
