@@ -7,10 +7,30 @@ use serde_json::Value;
 fn bank_builds_from_two_environments_and_its_file_runs_in_simulate() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
+    // The two embedded worlds with a third of their collection runs, each half as long: the
+    // same bank, built in a fraction of the time.
+    for name in ["corridor", "paper"] {
+        let o = tomslam().args(["scenario", "show", name]).output().unwrap();
+        assert_succeeded(&o);
+        let mut text = String::from_utf8_lossy(&o.stdout).into_owned();
+        for (field, small) in [("seeds_per_pair", "1"), ("steps_per_run", "80")] {
+            let at = text.find(&format!("\n{field} = ")).unwrap() + 1;
+            let end = at + text[at..].find('\n').unwrap();
+            text.replace_range(at..end, &format!("{field} = {small}"));
+        }
+        std::fs::write(d.join(format!("{name}.toml")), text).unwrap();
+    }
     let o = tomslam()
         .current_dir(d)
-        .args(["bank", "--scenario", "corridor", "--env", "corridor"])
-        .args(["--env", "paper", "--quick", "--runs", "1", "--no-planner"])
+        .args(["bank", "--scenario", "corridor", "--env", "corridor.toml"])
+        .args([
+            "--env",
+            "paper.toml",
+            "--quick",
+            "--runs",
+            "1",
+            "--no-planner",
+        ])
         .args(["--out", "b"])
         .output()
         .unwrap();
