@@ -21,7 +21,7 @@
 //! - Every controller runs on the seeds `seed, seed + 1, …` of the target scenario.
 
 use super::{ReproduceConfig, ReproduceError, fit, solve};
-use crate::bank::{BankController, BankMember, DEFAULT_SWITCH_MARGIN, DEFAULT_WINDOW};
+use crate::bank::{DEFAULT_SWITCH_MARGIN, DEFAULT_WINDOW};
 use crate::collect::{Transition, collect, run_count};
 use crate::control::{Controller, LawController};
 use crate::dp::law::ControlLaw;
@@ -339,21 +339,17 @@ fn law_entry(target: &Scenario, m: &MemberArtefacts, why: Option<&String>) -> En
     Ok((name, what, Box::new(move || Box::new(c.clone()))))
 }
 
-/// The bank of the members that have a law.
+/// The bank of the members that have a law, each matched on its median-bound fit.
 fn bank_entry(target: &Scenario, members: &[MemberArtefacts]) -> Entry {
-    let mut bank = Vec::new();
-    for m in members {
-        let Some(law) = m.law.clone() else { continue };
-        let predictor = fit::model_predictor(target, &m.model);
-        let law = LawController::new(law, &target.actions, predictor, &m.name)
-            .map_err(|e| format!("{}: {e}", m.name))?;
-        bank.push(BankMember {
-            name: m.name.clone(),
-            model: Arc::new(m.matching.clone()),
-            law,
-        });
-    }
-    let names: Vec<String> = bank.iter().map(|m| format!("`{}`", m.name)).collect();
+    let bank: super::evaluate::BankMembers<'_> = members
+        .iter()
+        .filter_map(|m| {
+            let law = m.law.clone()?;
+            let predictor = fit::model_predictor(target, &m.model);
+            Some((m.name.as_str(), m.matching.clone(), law, predictor))
+        })
+        .collect();
+    let names: Vec<String> = bank.iter().map(|m| format!("`{}`", m.0)).collect();
     if names.len() < 2 {
         return Err(format!(
             "fewer than two environments have a law from the start ({})",
@@ -364,15 +360,14 @@ fn bank_entry(target: &Scenario, members: &[MemberArtefacts]) -> Entry {
             }
         ));
     }
-    let c = BankController::new(bank, &target.actions, DEFAULT_WINDOW, DEFAULT_SWITCH_MARGIN)
-        .ok_or_else(|| "the bank has no members".to_owned())?;
+    let e = super::evaluate::bank_entry(Ok(bank), target).map_err(|s| s.reason)?;
     Ok((
         "bank".to_owned(),
         format!(
             "a bank of the {} models with their laws, the one that best explains the last {DEFAULT_WINDOW} transitions deciding",
             names.join(", ")
         ),
-        Box::new(move || Box::new(c.clone())),
+        e.make,
     ))
 }
 

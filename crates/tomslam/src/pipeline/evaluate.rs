@@ -441,26 +441,24 @@ pub fn regime_entry(
     })
 }
 
-/// The members of a bank: name, model and law each, the first active at the start.
+/// The members of a bank: name, the model it is matched on, its law and the predictor its
+/// law's recovery ranks backward actions with, the first active at the start.
 pub type BankMembers<'a> = Vec<(
     &'a str,
     crate::model::Model,
     Arc<crate::dp::law::ControlLaw>,
+    Predictor,
 )>;
 
 /// The bank of `members`, or why it has none.
-pub fn bank_entry(
-    members: Result<BankMembers<'_>, String>,
-    scenario: &Scenario,
-    predictor: &Predictor,
-) -> Candidate {
+pub fn bank_entry(members: Result<BankMembers<'_>, String>, scenario: &Scenario) -> Candidate {
     let key = ControllerKey::DpBank;
     let skipped = |reason: String| Skipped { key, reason };
     let members = members
         .map_err(skipped)?
         .into_iter()
-        .map(|(name, model, law)| {
-            let law = LawController::new(law, &scenario.actions, predictor.clone(), name)
+        .map(|(name, model, law, predictor)| {
+            let law = LawController::new(law, &scenario.actions, predictor, name)
                 .map_err(|e| skipped(e.to_string()))?;
             Ok(crate::bank::BankMember {
                 name: name.to_owned(),

@@ -500,11 +500,21 @@ fn insert_bank_entry(
         .map_err(Clone::clone)
         .map(|(m, (n, _, v))| {
             vec![
-                ("revisit", m.revisit.clone(), v.law.clone()),
-                ("new ground", m.new_ground.clone(), n.law.clone()),
+                (
+                    "revisit",
+                    m.revisit.clone(),
+                    v.law.clone(),
+                    predictor.clone(),
+                ),
+                (
+                    "new ground",
+                    m.new_ground.clone(),
+                    n.law.clone(),
+                    predictor.clone(),
+                ),
             ]
         });
-    let entry = evaluate::bank_entry(members, scenario, predictor);
+    let entry = evaluate::bank_entry(members, scenario);
     insert_after(candidates, ControllerKey::DpTwoModels, entry);
 }
 

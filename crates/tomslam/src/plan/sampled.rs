@@ -84,30 +84,23 @@ fn drive(
     rule.rotate()
 }
 
-/// The leg the lockstep is in: its scenario (the leg's piece of the path, on which the
-/// predictions and the rule work) and the rule started on it.
+/// The leg the lockstep is in, for a mission with waypoints: its scenario (the leg's piece of
+/// the path, on which the predictions and the rule work) and the rule started on it.
 struct LegRule {
     scenario: Arc<Scenario>,
     rule: Excursion,
 }
 
 impl LegRule {
-    /// `rule` on `leg` of `s` (on `s` itself without waypoints); `None` if the leg's piece of
-    /// the path cannot be made.
-    fn new(s: &Scenario, rule: &Excursion, leg: Option<crate::scenario::Leg>) -> Option<Self> {
+    /// `rule` on `leg` of `s`; `None` if the leg's piece of the path cannot be made.
+    fn new(s: &Scenario, rule: &Excursion, leg: crate::scenario::Leg) -> Option<Self> {
+        let scenario = Arc::new(s.leg_scenario(&leg).ok()?);
         let mut rule = rule.clone();
-        let scenario = match leg {
-            None => Arc::new(s.clone()),
-            Some(leg) => {
-                let scenario = Arc::new(s.leg_scenario(&leg).ok()?);
-                rule.start_leg(&crate::control::LegStart {
-                    leg,
-                    legs: s.legs().len(),
-                    scenario: scenario.clone(),
-                });
-                scenario
-            }
-        };
+        rule.start_leg(&crate::control::LegStart {
+            leg,
+            legs: s.legs().len(),
+            scenario: scenario.clone(),
+        });
         Some(Self { scenario, rule })
     }
 }
@@ -126,11 +119,11 @@ fn lockstep(
     let delta = s.task.delta;
     let limit = delta - rule.setting().margin;
     let mut parts: Vec<Continuation<'_>> = start.to_vec();
-    let mut on = LegRule::new(
-        s,
-        rule,
-        s.legs().first().copied().filter(|_| s.has_waypoints()),
-    )?;
+    // Without waypoints the rule and the predictions work on `s` itself.
+    let mut on = match s.legs().first() {
+        Some(&leg) if s.has_waypoints() => Some(LegRule::new(s, rule, leg)?),
+        _ => None,
+    };
     let mut frontier = f64::INFINITY;
     let mut backed = 0usize;
     let mut out = Lockstep {
@@ -145,7 +138,7 @@ fn lockstep(
             .last()
             .flatten()
         {
-            on = LegRule::new(s, rule, Some(leg))?;
+            on = Some(LegRule::new(s, rule, leg)?);
             frontier = f64::INFINITY;
             backed = 0;
         }
@@ -163,10 +156,10 @@ fn lockstep(
             return None;
         }
         frontier = frontier.min(d);
-        let r = &on.rule;
+        let (leg_s, r) = on.as_ref().map_or((s, rule), |l| (&*l.scenario, &l.rule));
         let a = match heading {
             Heading::TowardGoal => {
-                let a = drive(&on.scenario, r, &parts, frontier, limit);
+                let a = drive(leg_s, r, &parts, frontier, limit);
                 if a == r.rotate() {
                     backed = 0;
                 }
