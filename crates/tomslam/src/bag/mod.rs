@@ -14,6 +14,7 @@
 //! * [`write`](mod@write): a mission as a bag that `ros2 bag play` replays into RViz.
 
 pub mod cdr;
+pub mod chunks;
 pub mod definitions;
 pub mod messages;
 pub mod read;
@@ -41,6 +42,15 @@ pub enum BagError {
         what: String,
         /// Messages read before the damage.
         messages: usize,
+    },
+    /// A chunk's fields or inner records do not fit in it (checked before the reader runs,
+    /// see [`chunks`]).
+    #[error("the MCAP chunk at byte {at}: {what}")]
+    BadChunk {
+        /// Byte offset of the chunk record in the file.
+        at: usize,
+        /// What is wrong.
+        what: String,
     },
     /// The MCAP reader failed at a record.
     #[error("MCAP record after message {messages}: {what}")]

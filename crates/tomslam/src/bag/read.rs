@@ -67,6 +67,8 @@ fn collect_topics<'a>(bytes: &'a [u8], wanted: &[&str]) -> Result<Topics<'a>, Ba
     let mut all = BTreeMap::new();
     let mut count = 0usize;
     let complete = bytes.ends_with(mcap::MAGIC);
+    super::chunks::check_chunks(bytes)
+        .map_err(|super::chunks::BadChunk { at, what }| BagError::BadChunk { at, what })?;
     let options = mcap::read::Options::IgnoreEndMagic.into();
     let stream =
         mcap::MessageStream::new_with_options(bytes, options).map_err(|e| BagError::Truncated {

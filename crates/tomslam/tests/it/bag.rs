@@ -433,6 +433,51 @@ fn bad_bags_give_errors_that_name_the_topic_or_message() {
     assert!(matches!(e, BagError::Metric(_)), "{e}");
 }
 
+#[test]
+fn a_record_running_past_its_chunk_is_an_error_naming_the_chunk() {
+    // Byte 43 387 of the fixture set to 139 (found by the property test below) lengthens a
+    // record inside a chunk past the chunk's end: the MCAP reader would read on into the next
+    // records and overflow its count of the chunk's bytes.
+    let mut changed = FIXTURE.to_vec();
+    changed[43_387] = 139;
+    let e =
+        bag::transitions_from_bag(&changed, &Scenario::corridor(), &fixture_options()).unwrap_err();
+    let text = e.to_string();
+    assert!(matches!(e, BagError::BadChunk { .. }), "{text}");
+    assert!(
+        text.starts_with("the MCAP chunk at byte ") && text.contains("runs past"),
+        "{text}"
+    );
+    // The check passes the intact fixture and refuses a chunk whose records field is longer
+    // than the chunk.
+    assert_eq!(bag::chunks::check_chunks(FIXTURE), Ok(()));
+    let chunk = first_chunk(FIXTURE);
+    let mut long = FIXTURE.to_vec();
+    let records_len_at = chunk + 9 + 28 + 4 + compression_len(FIXTURE, chunk);
+    long[records_len_at + 7] = 0x7f;
+    let bad = bag::chunks::check_chunks(&long).unwrap_err();
+    assert_eq!(bad.at, chunk);
+    assert!(bad.what.contains("records field"), "{}", bad.what);
+}
+
+/// Offset of the fixture's first chunk record (opcode 6), walking the top-level records.
+fn first_chunk(bytes: &[u8]) -> usize {
+    let mut at = 8;
+    loop {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        if bytes[at] == 6 {
+            return at;
+        }
+        at += 9 + len;
+    }
+}
+
+/// Length of the compression string of the chunk record at `at`.
+fn compression_len(bytes: &[u8], at: usize) -> usize {
+    let p = at + 9 + 28;
+    u32::from_le_bytes(bytes[p..p + 4].try_into().unwrap()) as usize
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
