@@ -5,9 +5,9 @@ use crate::common::{Bar, add_scenario_inputs, inputs, load_scenario_or, progress
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
-use tomslam::pipeline::ReproduceConfig;
 use tomslam::pipeline::bank::bank_study;
 use tomslam::report::bank::{bank_markdown, write_bank_study};
+use tomslam::request::ReproduceRequest;
 use tomslam::scenario::ScenarioSource;
 
 /// Options of `tomslam bank`.
@@ -54,18 +54,12 @@ pub fn run(args: &BankArgs) -> Result<()> {
                 .with_context(|| format!("--env {}", e.display()))
         })
         .collect::<Result<Vec<_>>>()?;
-    let mut config = if args.quick {
-        ReproduceConfig::quick(&target, args.seed)
-    } else {
-        ReproduceConfig::full(&target, args.seed)
-    };
-    if let Some(runs) = args.runs {
-        anyhow::ensure!(
-            (1..=10_000).contains(&runs),
-            "--runs {runs}: give between 1 and 10000 seeds"
-        );
-        config.runs = runs;
+    let config = ReproduceRequest {
+        runs: args.runs,
+        ..ReproduceRequest::new(args.quick, args.seed)
     }
+    .config(&target)
+    .map_err(crate::common::flag)?;
     let mut ins = inputs(args.scenario.as_deref(), []);
     for e in &args.envs {
         add_scenario_inputs(&mut ins, e);

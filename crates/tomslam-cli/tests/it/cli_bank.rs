@@ -150,4 +150,18 @@ fn bank_refuses_one_environment_a_repeated_one_and_other_actions() {
     );
     let e = refused(&["corridor", "missing.toml"]);
     assert!(e.contains("--env missing.toml"), "{e}");
+    // The seed count is checked by the library's request, named by its flag here.
+    let o = tomslam()
+        .current_dir(d)
+        .args(["bank", "--scenario", "corridor", "--env", "corridor"])
+        .args(["--env", "paper", "--runs", "0", "--out", "b"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(!d.join("b").exists());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("--runs 0: give between 1 and 10000 seeds"),
+        "{e}"
+    );
 }
