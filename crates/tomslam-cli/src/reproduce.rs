@@ -117,8 +117,7 @@ fn print_results(results: &ReproduceResults, config: &ReproduceConfig) -> Result
                 "  {name} on {}×{} grid: V(0, {} m) ∈ [{:.0}, {:.0}] s; on the model: {}",
                 d.n_p,
                 d.n_d,
-                // To the centimetre: a leg's length has many digits.
-                (results.d0_m * 100.0).round() / 100.0,
+                results.d0_shown_m(),
                 d.v_lower_s,
                 d.v_upper_s,
                 d.rollout_actions

@@ -10,7 +10,8 @@
 //! (`u8`), a length (`u64`, little-endian) and that many bytes. A chunk (opcode `0x06`) holds
 //! `message_start_time`, `message_end_time`, `uncompressed_size` (`u64` each),
 //! `uncompressed_crc` (`u32`), `compression` (a `u32`-prefixed string) and `records` (a
-//! `u64`-prefixed byte array of records in the same layout).
+//! `u64`-prefixed byte array of records in the same layout). Those fields are read with the
+//! reader's own parser ([`mcap::parse_record`]); the records inside are walked here.
 
 /// Opcode of a chunk record.
 const CHUNK: u8 = 0x06;
@@ -18,8 +19,6 @@ const CHUNK: u8 = 0x06;
 const FOOTER: u8 = 0x02;
 /// Opcode and length of a record.
 const HEAD: usize = 9;
-/// The chunk's fixed fields before `compression`.
-const CHUNK_TIMES_SIZE_CRC: usize = 28;
 
 /// A broken chunk: where it starts in the file and what is wrong.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -62,41 +61,33 @@ fn record(bytes: &[u8], at: usize) -> Option<(u8, &[u8], usize)> {
     Some((head[0], bytes.get(start..end)?, end))
 }
 
-fn field<'a>(body: &'a [u8], at: usize, len: usize, name: &str) -> Result<&'a [u8], String> {
-    at.checked_add(len)
-        .and_then(|end| body.get(at..end))
-        .ok_or_else(|| {
-            format!(
-                "its {name} field ({len} bytes at byte {at}) runs past its end ({} bytes)",
-                body.len()
-            )
-        })
-}
-
 fn check_chunk(body: &[u8]) -> Result<(), String> {
-    let mut at = CHUNK_TIMES_SIZE_CRC;
-    let n = field(body, at, 4, "compression length")?;
-    let n = u32::from_le_bytes([n[0], n[1], n[2], n[3]]) as usize;
-    at += 4;
-    let compression = field(body, at, n, "compression")?;
-    at += n;
-    let r = field(body, at, 8, "records length")?;
-    let r = u64::from_le_bytes(r.try_into().map_err(|_| "records length".to_owned())?);
-    at += 8;
-    let len = usize::try_from(r).unwrap_or(usize::MAX);
-    let records = field(body, at, len, "records")?;
+    // The chunk's own fields are parsed by the reader's parser, which checks that the records
+    // field fits in the chunk; what it does not check is the records inside it.
+    let (compression, records) = match mcap::parse_record(CHUNK, body) {
+        Ok(mcap::records::Record::Chunk { header, data }) => (header.compression, data),
+        Ok(_) => return Ok(()),
+        Err(mcap::McapError::BadChunkLength { header, available }) => {
+            return Err(format!(
+                "its records field ({header} bytes) runs past its end ({available} bytes left)"
+            ));
+        }
+        Err(e) => return Err(format!("its header: {e}")),
+    };
     if !compression.is_empty() {
         // The reader refuses compressed chunks with its own error.
         return Ok(());
     }
     let mut k = 0;
     while k < records.len() {
-        k = record(records, k).map(|(_, _, next)| next).ok_or_else(|| {
-            format!(
-                "the record at byte {k} of its records runs past their end ({} bytes)",
-                records.len()
-            )
-        })?;
+        k = record(&records, k)
+            .map(|(_, _, next)| next)
+            .ok_or_else(|| {
+                format!(
+                    "the record at byte {k} of its records runs past their end ({} bytes)",
+                    records.len()
+                )
+            })?;
     }
     Ok(())
 }

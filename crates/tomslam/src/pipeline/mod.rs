@@ -241,6 +241,12 @@ pub struct ReproduceResults {
 }
 
 impl ReproduceResults {
+    /// [`ReproduceResults::d0_m`] to the centimetre, as the report and the command line show
+    /// it (a leg's length has many digits).
+    pub fn d0_shown_m(&self) -> f64 {
+        (self.d0_m * 100.0).round() / 100.0
+    }
+
     /// The result of a controller, if it ran.
     pub fn controller(&self, key: ControllerKey) -> Option<&ControllerResult> {
         self.controllers.iter().find(|c| c.key == key)

@@ -461,7 +461,7 @@ fn dp_section(b: &mut Vec<Block>, r: &ReproduceResults) {
         b.push(Block::Para(match (dp, why) {
             (Some(d), _) => format!(
                 "{name}: certified label-setting solver on {} p-nodes per heading × {} d-nodes, min over admissible actions and max over the model error |w| ≤ w_0 (eq. 16). V(0, {} m) ∈ [{:.0}, {:.0}] s. On the model the law takes {:.0} s ({:.0} s with the model error at its worst every step): {}.",
-                d.n_p, d.n_d, (r.d0_m * 100.0).round() / 100.0, d.v_lower_s, d.v_upper_s, d.rollout_time_s, d.rollout_worst_case_s, d.rollout_actions
+                d.n_p, d.n_d, r.d0_shown_m(), d.v_lower_s, d.v_upper_s, d.rollout_time_s, d.rollout_worst_case_s, d.rollout_actions
             ),
             (None, Some(w)) => format!("{name}: no law from the start — {w}."),
             (None, None) => format!("{name}: not solved."),
