@@ -236,8 +236,9 @@ pub struct ReproduceResults {
     pub ratio_dp_to_heuristic: Option<f64>,
     /// The paper's 1220 s / 1409 s.
     pub paper_ratio_dp_to_heuristic: f64,
-    /// Plain-language findings, including why the DP law loses where it does.
-    pub findings: Vec<String>,
+    /// The findings, including why the DP law loses where it does: typed values, written
+    /// to `results.json` as their plain-language text.
+    pub findings: Vec<findings::Finding>,
 }
 
 impl ReproduceResults {
@@ -358,15 +359,15 @@ pub fn reproduce(
     let mut results = assemble(
         scenario, config, &data, runs, &fitted, &laws, evaluation, sweep, best,
     );
-    record_excursions(&mut results, excursion_margin, excursions);
+    results.excursion_sweep = excursions;
+    results.excursion_margin = excursion_margin;
     if let Some(r) = regimes {
         record_regimes(&mut results, r);
     }
-    record_floor_check(&mut results, with_low_floor.transpose()?);
+    results.dp_with_low_floor = with_low_floor.transpose()?;
     results.open_loop_infeasible = open_loop.as_ref().err().cloned();
     results.open_loop = open_loop.ok();
-    let planner = findings::planner_findings(&results.controllers, results.open_loop.as_ref());
-    results.findings.splice(0..0, planner);
+    results.findings = findings::of_results(&results);
     let variants = [
         (ControllerKey::Dp, laws.fitted),
         (ControllerKey::DpPaperModel, laws.published),
@@ -384,19 +385,6 @@ pub fn reproduce(
             timings,
         },
     ))
-}
-
-/// The excursion sweep and its measured margin (with its finding) into the results.
-fn record_excursions(
-    results: &mut ReproduceResults,
-    margin: Option<crate::plan::margin::MeasuredMargin>,
-    excursions: Vec<evaluate::ExcursionEntry>,
-) {
-    results.excursion_sweep = excursions;
-    if let Some(m) = &margin {
-        results.findings.push(findings::margin_finding(m));
-    }
-    results.excursion_margin = margin;
 }
 
 /// The controllers whose runs are recorded for the figures: the planner, the best DP law, the
@@ -449,16 +437,6 @@ pub fn has_law_with_floor(
 ) -> Result<bool, FitError> {
     let (low, _) = fit::fit_scenario_model_with_floor(scenario, data, config.w0_rule, p_floor)?;
     Ok(solve::solve_variant(&low, scenario, config).is_ok())
-}
-
-/// The floor check's result and, when the law owes its existence to the floor, its finding.
-fn record_floor_check(results: &mut ReproduceResults, with_low_floor: Option<bool>) {
-    results.dp_with_low_floor = with_low_floor;
-    if with_low_floor == Some(false) {
-        results.findings.push(format!(
-            "The fitted model's law from the start exists only through the paper's floor rule: refitted with the floor at p = {LOW_FLOOR} instead of 0.0005, the same data give no law from the start. Below the floor every action maps p to the floor itself, so in the model a drive that starts below 0.0005 costs almost nothing; the law's plan shuttles near the start to use that, and SLAM does not follow it."
-        ));
-    }
 }
 
 /// The Section V option's models and laws (see [`fit::fit_regimes`], [`solve::solve_regimes`]).
@@ -584,9 +562,6 @@ fn record_regimes(results: &mut ReproduceResults, regimes: Regimes) {
         }
         Err(e) => results.two_models_not_run = Some(e),
     }
-    results
-        .findings
-        .extend(findings::two_model_findings(&results.controllers));
 }
 
 /// Each controller's mean time minus the open-loop plan's time.
@@ -651,12 +626,6 @@ fn assemble(
     let ratio = mean(best)
         .zip(mean(ControllerKey::Heuristic))
         .map(|(d, h)| d / h);
-    let findings = findings::findings(
-        &evaluation.controllers,
-        &sweep,
-        laws.fitted.as_ref().ok(),
-        delta,
-    );
     ReproduceResults {
         scenario: scenario.name.clone(),
         config: config.clone(),
@@ -691,6 +660,6 @@ fn assemble(
         best_dp: best,
         ratio_dp_to_heuristic: ratio,
         paper_ratio_dp_to_heuristic: PAPER_DP_TIME_S / PAPER_HEURISTIC_TIME_S,
-        findings,
+        findings: Vec::new(),
     }
 }

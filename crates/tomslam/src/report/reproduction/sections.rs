@@ -48,7 +48,9 @@ pub(super) fn results_section(b: &mut Vec<Block>, r: &ReproduceResults) {
         ));
     }
     b.push(Block::Heading(3, "Findings".to_owned()));
-    b.push(Block::List(r.findings.clone()));
+    b.push(Block::List(
+        r.findings.iter().map(ToString::to_string).collect(),
+    ));
 }
 
 pub(super) fn planner_section(b: &mut Vec<Block>, r: &ReproduceResults, timings: &Timings) {
