@@ -3,19 +3,10 @@
 
 use super::graph::{Edges, invert, invert_ranges};
 use super::residual::bellman_residual;
-use super::{NO_ACTION, NONE};
+use super::{Combine, NO_ACTION, NONE};
 use crate::dp::SolverReport;
 use crate::dp::Termination;
 use std::collections::VecDeque;
-
-/// How an action's several successors combine.
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub(super) enum Combine {
-    /// Worst successor (upper bound, robust max): Knuth's generalisation of Dijkstra.
-    Max,
-    /// Best successor (lower bound).
-    Min,
-}
 
 /// One way a settled node can be the successor of other nodes: under action `action`, from
 /// heading `hp` at d node `jp` (all p predecessors of the settled node there at once).

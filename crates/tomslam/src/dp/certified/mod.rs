@@ -60,6 +60,15 @@ pub const NONE: u32 = u32::MAX;
 /// "No action" in a policy table.
 pub const NO_ACTION: u8 = u8::MAX;
 
+/// How an action's several successors combine.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Combine {
+    /// Worst successor (upper bound, robust max): Knuth's generalisation of Dijkstra.
+    Max,
+    /// Best successor (lower bound).
+    Min,
+}
+
 /// Grid sizes.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SolveOptions {

@@ -1,8 +1,7 @@
 //! The Bellman residual of a solved pass, recomputed from the graph after the solve.
 
-use super::NONE;
 use super::graph::Edges;
-use super::label_setting::Combine;
+use super::{Combine, NONE};
 
 /// One action's successor ranges, ready for the residual: the runs of p nodes where it is
 /// admissible, and every node's range as an end pair.
