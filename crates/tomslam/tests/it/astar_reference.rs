@@ -1,6 +1,6 @@
 //! A reference A* for the grid search of `tomslam::world::route`: the `pathfinding` crate's
-//! over the same graph. Used by the tests (`occupancy.rs`) and by the `map` benchmark, which
-//! times both on one map.
+//! over the same graph. Used by the tests (`occupancy_support.rs`, for `occupancy_route.rs` and
+//! `occupancy_oracle.rs`) and by the `map` benchmark, which times both on one map.
 
 use tomslam::world::route::OctileCost;
 

@@ -21,7 +21,12 @@ mod legs;
 mod mission;
 // Occupancy-grid maps and paths planned on them.
 mod astar_reference;
-mod occupancy;
+mod occupancy_map;
+mod occupancy_oracle;
+mod occupancy_route;
+mod occupancy_scenario;
+mod occupancy_sight;
+mod occupancy_support;
 mod office;
 // Data collection, error-growth models and their fit.
 mod bounds;
