@@ -78,8 +78,8 @@
 //!   `p_a' ≤ p_b'` at every decision step: whatever completes `b` also completes `a`, no later.
 //!   The test is [`dominance::loewner_le`]: diagonal and robot-block 2×2 minors first, then a
 //!   Cholesky factorisation of `P_b − P_a + τI` with `τ = 1e-12 · max diag P_b`
-//!   ([`dominance::LOEWNER_TOL_REL`]); `tests/it/plan.rs` checks the monotonicity as a property.
-//!   (Measured on the corridor: two orders of the same actions are almost never
+//!   ([`dominance::LOEWNER_TOL_REL`]); `tests/it/plan_filter.rs` checks the monotonicity as a
+//!   property. (Measured on the corridor: two orders of the same actions are almost never
 //!   Loewner-comparable, so the bound does most of the pruning.)
 //!
 //! The search returns a typed [`PlanOutcome`]: `Optimal` over the action lattice (for the

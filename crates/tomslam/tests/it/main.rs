@@ -45,12 +45,15 @@ mod dp_paper;
 mod pipeline;
 mod robustness;
 // The covariance planner.
-mod plan;
+mod plan_controller;
 mod plan_dominance;
 mod plan_excursion;
+mod plan_filter;
 mod plan_predict;
 mod plan_revisits;
 mod plan_sampled;
+mod plan_search;
+mod plan_support;
 // Calibration of the simulator to the published model.
 mod calibrate;
 mod paper_scenario;
