@@ -1,6 +1,5 @@
 //! The model-error bounds: their shape, the rule for `w_i0`, and their coverage.
 
-use super::FitOptions;
 use crate::model::ActionModel;
 use serde::{Deserialize, Serialize};
 
@@ -35,32 +34,6 @@ pub enum W0Rule {
     MaxAbs,
     /// The given quantile (0..1) of the absolute residuals.
     Quantile(f64),
-}
-
-/// The bound `(w_i0, w_i1, m_i)` from model errors `(p_k, r)`, `r = f(p_k) − p_{k+1}` (as the fit's
-/// residuals), by the options' rule and shape.
-pub(super) fn bound_from_errors(
-    errors: &[(f64, f64)],
-    options: &FitOptions,
-    forward: bool,
-) -> (f64, f64, f64) {
-    let upward = || {
-        let up: Vec<f64> = errors
-            .iter()
-            .filter(|e| e.0 >= options.p_floor)
-            .map(|e| (-e.1).max(0.0) / e.0)
-            .collect();
-        choose_w0(&up, options.w0_rule)
-    };
-    match options.bound {
-        BoundShape::Constant => {
-            let r: Vec<f64> = errors.iter().map(|e| e.1).collect();
-            (choose_w0(&r, options.w0_rule), 0.0, 0.0)
-        }
-        BoundShape::ForwardProportional if forward => (0.0, upward(), 0.0),
-        BoundShape::ForwardMargin if forward => (0.0, 0.0, upward()),
-        BoundShape::ForwardProportional | BoundShape::ForwardMargin => (0.0, 0.0, 0.0),
-    }
 }
 
 /// The empirical coverage of a bound: the share of `data` rows `(p_k, p_{k+1})` with

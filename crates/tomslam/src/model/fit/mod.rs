@@ -26,4 +26,8 @@ pub use model_fit::{ActionFit, FitOptions, FitReport, fit_model, fit_model_with}
 pub use power_law::{
     FitTermination, PowerFit, Weighting, fit_power_law, fit_power_law_weighted, t_quantile_975,
 };
-pub use rows::{FitRow, LogFormat, MAX_P, read_fit_rows};
+pub use rows::{FitRow, LogFormat, read_fit_rows};
+
+/// Largest error bound a data row may hold: `p` is a variance (m², rad²), and a value beyond
+/// this is a unit mistake or a diverged filter, which would dominate any fit.
+pub const MAX_P: f64 = 1e6;

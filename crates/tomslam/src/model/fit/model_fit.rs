@@ -1,8 +1,7 @@
 //! Fitting every action of a model: the options, the per-action report and the fit.
 
-use super::bounds::bound_from_errors;
 use super::{
-    BoundShape, FitError, FitRow, MAX_P, PowerFit, W0Rule, Weighting, coverage,
+    BoundShape, FitError, FitRow, MAX_P, PowerFit, W0Rule, Weighting, choose_w0, coverage,
     fit_power_law_weighted,
 };
 use crate::action::Motion;
@@ -205,4 +204,30 @@ fn rows_per_action(base: &Model, rows: &[FitRow]) -> Result<Vec<Vec<[f64; 2]>>, 
         per[i].push([r.p_k, r.p_next]);
     }
     Ok(per)
+}
+
+/// The bound `(w_i0, w_i1, m_i)` from model errors `(p_k, r)`, `r = f(p_k) − p_{k+1}` (as the fit's
+/// residuals), by the options' rule and shape.
+fn bound_from_errors(
+    errors: &[(f64, f64)],
+    options: &FitOptions,
+    forward: bool,
+) -> (f64, f64, f64) {
+    let upward = || {
+        let up: Vec<f64> = errors
+            .iter()
+            .filter(|e| e.0 >= options.p_floor)
+            .map(|e| (-e.1).max(0.0) / e.0)
+            .collect();
+        choose_w0(&up, options.w0_rule)
+    };
+    match options.bound {
+        BoundShape::Constant => {
+            let r: Vec<f64> = errors.iter().map(|e| e.1).collect();
+            (choose_w0(&r, options.w0_rule), 0.0, 0.0)
+        }
+        BoundShape::ForwardProportional if forward => (0.0, upward(), 0.0),
+        BoundShape::ForwardMargin if forward => (0.0, 0.0, upward()),
+        BoundShape::ForwardProportional | BoundShape::ForwardMargin => (0.0, 0.0, 0.0),
+    }
 }

@@ -3,10 +3,6 @@
 use super::FitError;
 use serde::{Deserialize, Serialize};
 
-/// Largest error bound a data row may hold: `p` is a variance (m², rad²), and a value beyond
-/// this is a unit mistake or a diverged filter, which would dominate any fit.
-pub const MAX_P: f64 = 1e6;
-
 /// One logged decision step.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FitRow {
