@@ -1,11 +1,22 @@
 //! The graphs of the two passes: per action, the p-successor ranges of every cell and the
 //! d-successor of every d node, and their inverses (predecessor lists, CSR).
 
-use super::NONE;
 use crate::action::Heading;
 use crate::dp::Problem;
 use crate::dp::grid::Grid;
 use crate::model::ActionModel;
+
+/// No action / inadmissible successor.
+pub const NONE: u32 = u32::MAX;
+
+/// How an action's several successors combine.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum Combine {
+    /// Worst successor (upper bound, robust max): Knuth's generalisation of Dijkstra.
+    Max,
+    /// Best successor (lower bound).
+    Min,
+}
 
 /// Per-action successor tables on a grid: p successors are node ranges `lo..=hi`.
 pub(super) struct Edges {

@@ -1,12 +1,14 @@
 //! Label-setting on the reversed graph: Dijkstra for the lower bound, Knuth's min–max
 //! generalisation for the upper bound, with one FIFO queue per action duration.
 
-use super::graph::{Edges, invert, invert_ranges};
+use super::graph::{Combine, Edges, NONE, invert, invert_ranges};
 use super::residual::bellman_residual;
-use super::{Combine, NO_ACTION, NONE};
 use crate::dp::SolverReport;
 use crate::dp::Termination;
 use std::collections::VecDeque;
+
+/// "No action" in a policy table.
+pub const NO_ACTION: u8 = u8::MAX;
 
 /// One way a settled node can be the successor of other nodes: under action `action`, from
 /// heading `hp` at d node `jp` (all p predecessors of the settled node there at once).

@@ -46,7 +46,8 @@ mod label_setting;
 mod residual;
 mod threads;
 
-pub use graph::{lower_cell_images, upper_cell_images};
+pub use graph::{NONE, lower_cell_images, upper_cell_images};
+pub use label_setting::NO_ACTION;
 
 use super::grid::{Grid, check_size, exact_n_d};
 use super::law::{ControlLaw, Lookup};
@@ -54,20 +55,6 @@ use super::{DpError, Problem, SolverReport, Unreachable};
 use crate::action::Heading;
 use crate::progress::{Progress, Silent};
 use serde::{Deserialize, Serialize};
-
-/// No action / inadmissible successor.
-pub const NONE: u32 = u32::MAX;
-/// "No action" in a policy table.
-pub const NO_ACTION: u8 = u8::MAX;
-
-/// How an action's several successors combine.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Combine {
-    /// Worst successor (upper bound, robust max): Knuth's generalisation of Dijkstra.
-    Max,
-    /// Best successor (lower bound).
-    Min,
-}
 
 /// Grid sizes.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -1,7 +1,6 @@
 //! The Bellman residual of a solved pass, recomputed from the graph after the solve.
 
-use super::graph::Edges;
-use super::{Combine, NONE};
+use super::graph::{Combine, Edges, NONE};
 
 /// One action's successor ranges, ready for the residual: the runs of p nodes where it is
 /// admissible, and every node's range as an end pair.

@@ -9,8 +9,9 @@
 //! the first two is free first. Each pass is sequential, so the result does not depend on the
 //! thread count.
 
-use super::Combine;
-use super::graph::{Edges, build_edges, lower_from_raw_upper, raw_upper_images, widen_upper};
+use super::graph::{
+    Combine, Edges, build_edges, lower_from_raw_upper, raw_upper_images, widen_upper,
+};
 use super::label_setting::{Settled, label_setting, settle, to_public};
 use super::residual::bellman_residual;
 use crate::dp::SolverReport;
