@@ -3,10 +3,8 @@
 
 use super::CalibrateError;
 use crate::scenario::ScenarioConfig;
+use crate::scenario::edit;
 use serde::Serialize;
-
-/// Walls shorter than this (m) are beacon-recess fins (as in [`crate::pipeline::variants`]).
-pub(super) const FIN_MAX_LENGTH_M: f64 = 1.0;
 
 /// A simulator parameter the calibration may change.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -136,49 +134,18 @@ impl Knob {
         match self {
             Knob::VVarPerSpeed => config.robot.sigma_v_var_per_speed_m_per_s = value,
             Knob::WVarPerSpeed => config.robot.sigma_w_var_per_speed_deg2_per_s_m = value,
-            Knob::SpeedNoiseScale => {
-                config.robot.sigma_v_per_speed = base.robot.sigma_v_per_speed * value;
-                config.robot.sigma_w_per_speed_deg_per_m =
-                    base.robot.sigma_w_per_speed_deg_per_m * value;
-            }
-            Knob::FloorNoiseScale => {
-                config.robot.sigma_v_floor_m_per_s = base.robot.sigma_v_floor_m_per_s * value;
-                config.robot.sigma_w_floor_deg_per_s = base.robot.sigma_w_floor_deg_per_s * value;
-            }
+            Knob::SpeedNoiseScale => edit::scale_speed_noise(&mut config.robot, &base.robot, value),
+            Knob::FloorNoiseScale => edit::scale_floor_noise(&mut config.robot, &base.robot, value),
             Knob::SensorNoiseScale => {
-                config.sensor.sigma_range_m = base.sensor.sigma_range_m * value;
-                config.sensor.sigma_bearing_deg = base.sensor.sigma_bearing_deg * value;
+                edit::scale_sensor_noise(&mut config.sensor, &base.sensor, value);
             }
             Knob::MaxRange => config.sensor.max_range_m = value,
             Knob::FinDepthScale => {
-                config.world.walls = scale_fins(&base.world.walls, value);
+                config.world.walls = edit::scale_fin_walls(&base.world.walls, value);
             }
             Knob::FuseMinTravel => config.filter.fuse_min_travel_m = value,
         }
     }
-}
-
-/// The walls with every fin (a wall shorter than 1 m) scaled in depth by `factor` about its
-/// foot (its first point, on the corridor wall); below 0.01 the fins are removed.
-pub fn scale_fins(walls: &[[f64; 4]], factor: f64) -> Vec<[f64; 4]> {
-    walls
-        .iter()
-        .filter_map(|w| {
-            let len = (w[2] - w[0]).hypot(w[3] - w[1]);
-            if len >= FIN_MAX_LENGTH_M {
-                Some(*w)
-            } else if factor < 0.01 {
-                None
-            } else {
-                Some([
-                    w[0],
-                    w[1],
-                    w[0] + (w[2] - w[0]) * factor,
-                    w[1] + (w[3] - w[1]) * factor,
-                ])
-            }
-        })
-        .collect()
 }
 
 /// The base config with the knobs set to `values` and the name set.

@@ -33,13 +33,13 @@ mod objective;
 mod scenario_file;
 mod search;
 
-pub use knobs::{Knob, candidate, scale_fins};
+pub use knobs::{Knob, candidate};
 pub use objective::{ForwardPass, forward_passes, match_paper};
 pub use scenario_file::calibrated_toml;
 
 use crate::progress::Progress;
+use crate::scenario::edit::has_fin_walls;
 use crate::scenario::{ScenarioConfig, ScenarioError};
-use knobs::FIN_MAX_LENGTH_M;
 use objective::{
     collect_and_fit, forward_penalty, law_penalty, match_model, objective_of, paper_maps,
 };
@@ -245,13 +245,7 @@ fn check_options(base: &ScenarioConfig, o: &CalibrateOptions) -> Result<(), Cali
         if o.knobs[..i].contains(k) {
             return Err(bad("knobs", k.name().to_owned(), "each knob at most once"));
         }
-        if *k == Knob::FinDepthScale
-            && !base
-                .world
-                .walls
-                .iter()
-                .any(|w| (w[2] - w[0]).hypot(w[3] - w[1]) < FIN_MAX_LENGTH_M)
-        {
+        if *k == Knob::FinDepthScale && !has_fin_walls(&base.world.walls) {
             return Err(bad(
                 "knobs",
                 k.name().to_owned(),

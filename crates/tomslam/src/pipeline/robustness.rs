@@ -35,7 +35,7 @@ use crate::collect::collect;
 use crate::control::Predictor;
 use crate::mission::monte_carlo::{self, MonteCarloStats};
 use crate::progress::Progress;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, edit};
 use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 
@@ -48,10 +48,10 @@ pub enum Perturbation {
     /// Every odometry noise standard deviation scaled by the factor (variances by its square).
     OdometryNoise(f64),
     /// Beacon spacing scaled by the factor over the same stretch of corridor
-    /// ([`respace_beacons`]): the first and the last beacon stay, and as many beacons stand
-    /// evenly between them as make the gaps nearest the factor times the mean gap (on `paper`
-    /// ×0.9 gives 23 beacons 1.36 m apart, ×1.1 19 beacons 1.67 m apart; 21 at 1.5 m). The
-    /// density of the map changes, not where it ends.
+    /// ([`respace_beacons`](edit::respace_beacons)): the first and the last beacon stay, and
+    /// as many beacons stand evenly between them as make the gaps nearest the factor times the
+    /// mean gap (on `paper` ×0.9 gives 23 beacons 1.36 m apart, ×1.1 19 beacons 1.67 m apart;
+    /// 21 at 1.5 m). The density of the map changes, not where it ends.
     BeaconSpacing(f64),
     /// Every beacon's distance along `x` from the start scaled by the factor: the spacing and
     /// the extent of the beacon row change together, so ×0.9 on `paper` ends the row 0.8 m
@@ -67,31 +67,13 @@ pub enum Perturbation {
 impl Perturbation {
     /// The perturbed scenario.
     pub fn apply(self, base: &Scenario) -> Scenario {
-        let origin = base.path.points()[0];
         match self {
             Perturbation::Nominal => base.clone(),
-            Perturbation::OdometryNoise(f) => super::variants::scale_noise(base, f),
-            Perturbation::FinDepth(f) => super::variants::scale_fins(base, f),
-            Perturbation::BeaconSpacing(f) => respace_beacons(base, f),
-            Perturbation::BeaconStretch(f) => {
-                let mut s = base.clone();
-                for b in &mut s.world.beacons {
-                    b.x = origin.x + (b.x - origin.x) * f;
-                }
-                s
-            }
-            Perturbation::CorridorWidth(f) => {
-                let mut s = base.clone();
-                let across = |y: f64| origin.y + (y - origin.y) * f;
-                for w in &mut s.world.walls {
-                    w.a.y = across(w.a.y);
-                    w.b.y = across(w.b.y);
-                }
-                for b in &mut s.world.beacons {
-                    b.y = across(b.y);
-                }
-                s
-            }
+            Perturbation::OdometryNoise(f) => edit::scale_noise(base, f),
+            Perturbation::FinDepth(f) => edit::scale_fins(base, f),
+            Perturbation::BeaconSpacing(f) => edit::respace_beacons(base, f),
+            Perturbation::BeaconStretch(f) => edit::stretch_beacons(base, f),
+            Perturbation::CorridorWidth(f) => edit::scale_width(base, f),
         }
     }
 
@@ -106,33 +88,6 @@ impl Perturbation {
             Perturbation::FinDepth(f) => format!("fin depth ×{f}"),
         }
     }
-}
-
-/// `base` with its beacons respaced by `factor` over the same stretch along `x`: the first
-/// and the last beacon (in `x`) stay, and `round((n − 1) / factor) + 1` beacons stand evenly
-/// between them (at least two), `n` being the base's count. Their offsets across the corridor
-/// (`y`) repeat the base's in `x` order with its shortest period (alternately left and right
-/// on `paper`). Walls stay where they are, so in a scenario whose beacons sit in recesses
-/// they leave them. With fewer than two beacons nothing changes.
-pub fn respace_beacons(base: &Scenario, factor: f64) -> Scenario {
-    let mut s = base.clone();
-    let mut row = base.world.beacons.clone();
-    if row.len() < 2 || !(factor.is_finite() && factor > 0.0) {
-        return s;
-    }
-    row.sort_by(|a, b| a.x.total_cmp(&b.x));
-    let (first, last) = (row[0].x, row[row.len() - 1].x);
-    let gaps = ((row.len() - 1) as f64 / factor).round().max(1.0) as usize;
-    let period = (1..row.len())
-        .find(|&p| row.iter().enumerate().all(|(i, b)| b.y == row[i % p].y))
-        .unwrap_or(row.len());
-    s.world.beacons = (0..=gaps)
-        .map(|k| {
-            let x = first + (last - first) * k as f64 / gaps as f64;
-            nalgebra::Point2::new(x, row[k % period].y)
-        })
-        .collect();
-    s
 }
 
 /// The default floor of [`RobustnessConfig::floor_check`].
@@ -198,7 +153,7 @@ impl RobustnessConfig {
 
     /// The points of the sweep on `base`, nominal first: one perturbation at a time.
     pub fn points(&self, base: &Scenario) -> Vec<Perturbation> {
-        let has_fins = base.world.walls.iter().any(|w| w.length() < 1.0);
+        let has_fins = edit::has_fins(&base.world.walls);
         let mut points = vec![Perturbation::Nominal];
         points.extend(
             self.noise_factors

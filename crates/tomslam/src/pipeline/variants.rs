@@ -8,81 +8,12 @@
 
 use super::evaluate::{Candidate, ControllerKey, best_of_sweep, evaluate, sweep_stage};
 use super::{ReproduceConfig, plan::planner};
-use crate::geometry::Segment;
 use crate::mission::MissionError;
 use crate::mission::monte_carlo::MonteCarloStats;
 use crate::progress::Progress;
 use crate::scenario::Scenario;
-use nalgebra::{Point2, Rotation2};
+use crate::scenario::edit::{bend, scale_fins, scale_noise, without_fins};
 use serde::Serialize;
-
-/// Walls shorter than this (m) are the recess fins of the corridor.
-const FIN_MAX_LENGTH_M: f64 = 1.0;
-
-/// The fins' depth scaled by `factor` (each fin keeps its foot on the wall).
-pub fn scale_fins(base: &Scenario, factor: f64) -> Scenario {
-    let mut s = base.clone();
-    for w in &mut s.world.walls {
-        if w.length() < FIN_MAX_LENGTH_M {
-            w.b = w.a + (w.b - w.a) * factor;
-        }
-    }
-    s
-}
-
-/// The corridor without its fins.
-pub fn without_fins(base: &Scenario) -> Scenario {
-    let mut s = base.clone();
-    s.world.walls.retain(|w| w.length() >= FIN_MAX_LENGTH_M);
-    s
-}
-
-/// Odometry noise standard deviations scaled by `factor`.
-pub fn scale_noise(base: &Scenario, factor: f64) -> Scenario {
-    let mut s = base.clone();
-    s.robot.noise = s.robot.noise.scaled_variance(factor * factor);
-    s
-}
-
-/// The corridor bent by `angle_rad` (counter-clockwise) at `x = at_m` on its axis: everything
-/// beyond is rotated about `(at_m, 0)`, the long walls are split there, and the path follows.
-pub fn bend(base: &Scenario, at_m: f64, angle_rad: f64) -> Scenario {
-    let mut s = base.clone();
-    let pivot = Point2::new(at_m, 0.0);
-    let rot = Rotation2::new(angle_rad);
-    let turn = |p: Point2<f64>| {
-        if p.x > at_m {
-            pivot + rot * (p - pivot)
-        } else {
-            p
-        }
-    };
-    let mut walls = Vec::new();
-    for w in &s.world.walls {
-        let (lo, hi) = if w.a.x <= w.b.x {
-            (w.a, w.b)
-        } else {
-            (w.b, w.a)
-        };
-        if lo.x < at_m && hi.x > at_m && (hi.y - lo.y).abs() < 1e-9 {
-            let mid = Point2::new(at_m, lo.y);
-            walls.push(Segment::new(lo, mid));
-            walls.push(Segment::new(turn(Point2::new(at_m + 1e-9, lo.y)), turn(hi)));
-        } else {
-            walls.push(Segment::new(turn(w.a), turn(w.b)));
-        }
-    }
-    s.world.walls = walls;
-    s.world.beacons = s.world.beacons.iter().map(|&b| turn(b)).collect();
-    let points = s.path.points().to_vec();
-    let (start, end) = (points[0], points[points.len() - 1]);
-    // Only a path that starts at the pivot and ends there once bent has no length; it is
-    // left straight.
-    if let Ok(path) = crate::geometry::Polyline::new(vec![start, pivot, turn(end)]) {
-        s.path = path;
-    }
-    s
-}
 
 /// The variants, named.
 pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {

@@ -10,6 +10,7 @@
 //! scanning every 0.3 s, and the nine actions of eq. (19).
 
 mod config;
+pub mod edit;
 mod embedded;
 pub mod fields;
 mod legs;
