@@ -44,7 +44,7 @@ pub struct RobustnessArgs {
     pub w0_quantile: Option<f64>,
     /// Also refit every point with the power laws' floor lowered to this p (the paper's is
     /// 0.0005) and report whether that model still has a law from the start; 0 skips it.
-    #[arg(long, default_value_t = tomslam::pipeline::robustness::LOW_FLOOR)]
+    #[arg(long, default_value_t = tomslam::pipeline::LOW_FLOOR)]
     pub floor_check: f64,
     /// Independent collections per point: each collects its SLAM data from its own seed
     /// (`--seed`, `--seed`+1, …), fits and solves, and its law runs the same closed-loop

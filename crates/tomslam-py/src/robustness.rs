@@ -6,7 +6,8 @@ use crate::errors::Failure;
 use crate::scenario::scenario_arg_or;
 use pyo3::prelude::*;
 use std::path::PathBuf;
-use tomslam::pipeline::robustness::{LOW_FLOOR, robustness as run_robustness};
+use tomslam::pipeline::LOW_FLOOR;
+use tomslam::pipeline::robustness::robustness as run_robustness;
 use tomslam::request::RobustnessRequest;
 use tomslam::scenario::Scenario;
 

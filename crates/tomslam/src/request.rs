@@ -11,8 +11,8 @@
 
 use crate::dp::summary::SolveSettings;
 use crate::model::fit::{FitOptions, W0Rule};
-use crate::pipeline::ReproduceConfig;
-use crate::pipeline::robustness::{LOW_FLOOR, RobustnessConfig};
+use crate::pipeline::robustness::RobustnessConfig;
+use crate::pipeline::{LOW_FLOOR, ReproduceConfig};
 use crate::plan::sampled::SearchChoice;
 use crate::plan::{PlanOptions, PriorMap};
 use crate::scenario::Scenario;

@@ -26,8 +26,6 @@ pub use fit::{FittedAction, FittedModel, MapKind};
 pub use plan::{DecisionTiming, OpenLoopPlan};
 pub use solve::{DpSummary, SolvedLaws, Variant};
 
-pub use robustness::LOW_FLOOR;
-
 use crate::collect::{CollectError, Transition, collect, run_count};
 use crate::mission::{MissionError, MissionLog, RunOptions, run_mission};
 use crate::model::fit::{FitError, W0Rule};
@@ -39,6 +37,9 @@ use serde::Serialize;
 pub const PAPER_DP_TIME_S: f64 = 1220.0;
 /// The paper's heuristic time (Section IV-C).
 pub const PAPER_HEURISTIC_TIME_S: f64 = 1409.0;
+
+/// The default floor of [`RobustnessConfig::floor_check`](robustness::RobustnessConfig::floor_check).
+pub const LOW_FLOOR: f64 = 1e-4;
 
 /// Settings of a reproduction run.
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -30,7 +30,7 @@
 //! covariance planner, with whether it turns back ([`RobustnessConfig::planner`]).
 
 use super::evaluate::{self, Candidate, ControllerKey};
-use super::{ReproduceConfig, ReproduceError, fit, plan, solve};
+use super::{LOW_FLOOR, ReproduceConfig, ReproduceError, fit, plan, solve};
 use crate::collect::collect;
 use crate::control::Predictor;
 use crate::mission::monte_carlo::{self, MonteCarloStats};
@@ -89,9 +89,6 @@ impl Perturbation {
         }
     }
 }
-
-/// The default floor of [`RobustnessConfig::floor_check`].
-pub const LOW_FLOOR: f64 = 1e-4;
 
 /// Settings of the sweep.
 #[derive(Clone, Debug, PartialEq, Serialize)]
