@@ -1,7 +1,7 @@
 //! Findings drawn from the numbers of a reproduction, as typed values: which controller did
 //! what, with the numbers the run computed (nothing here states a number that was not
 //! computed in the run). Each [`Finding`]'s plain-language text is its `Display`
-//! ([`text`]), which the reports render and `results.json` holds.
+//! (`text`), which the reports render and `results.json` holds.
 
 mod text;
 
