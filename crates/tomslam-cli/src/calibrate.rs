@@ -5,8 +5,8 @@ use crate::common::{Bar, load_scenario_config_or, progress};
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
-use tomslam::calibrate::{CalibrateOptions, Calibration, Knob, calibrate, calibrated_toml};
 use tomslam::report::write_atomic;
+use tomslam::study::calibrate::{CalibrateOptions, Calibration, Knob, calibrate, calibrated_toml};
 
 /// Options of `tomslam calibrate`.
 #[derive(Args)]

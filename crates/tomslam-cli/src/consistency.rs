@@ -6,7 +6,7 @@ use crate::common::{Bar, controller_prototype, load_scenario, progress};
 use anyhow::{Result, bail};
 use clap::Args;
 use std::path::PathBuf;
-use tomslam::mission::consistency::{Estimator, NeesOptions, compare_variants};
+use tomslam::study::consistency::{Estimator, NeesOptions, compare_variants};
 
 /// Options of `tomslam consistency`.
 #[derive(Args)]

@@ -6,9 +6,9 @@ use anyhow::Result;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use tomslam::plan::sampled::SearchChoice;
-use tomslam::plan::study::{PlanStudy, PlanSummary, study};
 use tomslam::plan::{PlanOptions, PriorMap};
 use tomslam::request::{PlanRequest, PlanRequestError};
+use tomslam::study::plan::{PlanStudy, PlanSummary, study};
 
 /// Which beacons the prediction may assume.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

@@ -6,8 +6,8 @@ use crate::common::{Bar, load_scenario_or, progress};
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
-use tomslam::pipeline::robustness::robustness;
 use tomslam::request::RobustnessRequest;
+use tomslam::study::robustness::robustness;
 
 /// Options of `tomslam robustness`.
 #[derive(Args)]

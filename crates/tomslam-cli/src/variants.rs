@@ -8,8 +8,8 @@ use clap::Args;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use tomslam::pipeline::ReproduceConfig;
-use tomslam::pipeline::variants::{VariantResult, evaluate_variants};
 use tomslam::report::write_atomic;
+use tomslam::study::variants::{VariantResult, evaluate_variants};
 
 /// Options of `tomslam variants`.
 #[derive(Args)]

@@ -9,10 +9,10 @@ use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::sync::Arc;
 use tomslam::plan::sampled::SearchChoice;
-use tomslam::plan::study::{PlanStudy, StudyError, study};
 use tomslam::plan::{PlanOptions, PriorMap};
 use tomslam::request::{PlanRequest, PlanRequestError};
 use tomslam::scenario::Scenario;
+use tomslam::study::plan::{PlanStudy, StudyError, study};
 
 /// What `plan` computed: the library's study and its scenario.
 struct Planned {

@@ -7,9 +7,9 @@ use crate::scenario::scenario_arg_or;
 use pyo3::prelude::*;
 use std::path::PathBuf;
 use tomslam::pipeline::LOW_FLOOR;
-use tomslam::pipeline::robustness::robustness as run_robustness;
 use tomslam::request::RobustnessRequest;
 use tomslam::scenario::Scenario;
+use tomslam::study::robustness::robustness as run_robustness;
 
 /// Runs the paper's whole method — collect, fit, certified DP, its law and the paper's
 /// heuristic over `runs` seeds — at points around `scenario` (default `"paper"`, as for

@@ -2,8 +2,9 @@
 
 use std::time::Instant;
 use tomslam::mission::{RunOptions, run_mission};
-use tomslam::pipeline::{ReproduceConfig, plan::planner, variants::variants};
+use tomslam::pipeline::{ReproduceConfig, plan::planner};
 use tomslam::scenario::Scenario;
+use tomslam::study::variants::variants;
 
 fn main() {
     let base = Scenario::corridor();

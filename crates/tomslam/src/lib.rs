@@ -20,8 +20,7 @@
 //! * [`dp`] — grids, certified and paper DP solvers, exact oracle, rollout, control laws
 //!   (Section III-B/C, IV-B);
 //! * [`control`] — controllers: scripts, the paper's heuristic, look-ahead, the DP control law;
-//! * [`mission`] — the closed loop of Section IV-C, its Monte Carlo evaluation and the
-//!   filter-consistency (NEES) experiment;
+//! * [`mission`] — the closed loop of Section IV-C and its Monte Carlo evaluation;
 //! * [`input`] — reading input files with a bound on their size;
 //! * [`output`] — the output policy: staged files and folders that never replace a device, a
 //!   link, an input or a file tomslam did not write;
@@ -31,8 +30,10 @@
 //! * [`controllers`] — controller specs (`hysteresis`, `script:…`, `law:FILE`, `planner`): one
 //!   syntax for the command line, the Python package and sweeps;
 //! * [`pipeline`] — the paper end to end as stages: collect, fit, solve, evaluate;
-//! * [`calibrate`] — simulator parameters fitted so that the pipeline's fitted error models
-//!   match the paper's published ones (Section IV-A);
+//! * [`study`] — studies that run the pipeline or the simulator many times on edited
+//!   scenarios: robustness, variants, calibration (simulator parameters fitted so that the
+//!   pipeline's fitted error models match the paper's published ones, Section IV-A), filter
+//!   consistency, the open-loop plan study;
 //! * [`report`] — results, figures and exporters, including MCAP recordings of a mission;
 //! * [`sweep`] — sweeps of controllers × scenario variants × seeds, keyed per run, sharded
 //!   over any engine and merged into the same bytes however they were sharded;
@@ -74,7 +75,7 @@ pub mod controllers;
 
 pub mod pipeline;
 
-pub mod calibrate;
+pub mod study;
 
 pub mod report;
 

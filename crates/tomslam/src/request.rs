@@ -11,11 +11,11 @@
 
 use crate::dp::summary::SolveSettings;
 use crate::model::fit::{FitOptions, W0Rule};
-use crate::pipeline::robustness::RobustnessConfig;
 use crate::pipeline::{LOW_FLOOR, ReproduceConfig};
 use crate::plan::sampled::SearchChoice;
 use crate::plan::{PlanOptions, PriorMap};
 use crate::scenario::Scenario;
+use crate::study::robustness::RobustnessConfig;
 use std::ops::RangeInclusive;
 
 /// An option with a value the operation cannot accept.
@@ -178,7 +178,7 @@ impl ReproduceRequest {
     }
 }
 
-/// The options of a robustness sweep ([`crate::pipeline::robustness::robustness`]).
+/// The options of a robustness sweep ([`crate::study::robustness::robustness`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobustnessRequest {
     /// Seeds per controller and point.
@@ -292,7 +292,7 @@ pub const MAX_PLAN_RUNS: usize = 10_000;
 /// Largest search budget of a plan (expansions; the default is 1500).
 pub const MAX_PLAN_BUDGET: usize = 100_000;
 
-/// The options of an open-loop plan and its SLAM runs ([`crate::plan::study::study`]).
+/// The options of an open-loop plan and its SLAM runs ([`crate::study::plan::study`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlanRequest {
     /// The margin below δ the predicted p keeps.

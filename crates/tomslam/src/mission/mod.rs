@@ -37,7 +37,6 @@ pub use run::{run_mission, run_mission_with_progress};
 use run_loop::Loop;
 
 mod backend;
-pub mod consistency;
 pub mod continuation;
 pub use continuation::{Continuation, ResumePoint};
 pub mod monte_carlo;

@@ -17,9 +17,7 @@ pub mod evaluate;
 pub mod findings;
 pub mod fit;
 pub mod plan;
-pub mod robustness;
 pub mod solve;
-pub mod variants;
 
 pub use evaluate::{ControllerKey, ControllerResult, Skipped, SweepEntry};
 pub use fit::{FittedAction, FittedModel, MapKind};
@@ -38,7 +36,9 @@ pub const PAPER_DP_TIME_S: f64 = 1220.0;
 /// The paper's heuristic time (Section IV-C).
 pub const PAPER_HEURISTIC_TIME_S: f64 = 1409.0;
 
-/// The default floor of [`RobustnessConfig::floor_check`](robustness::RobustnessConfig::floor_check).
+/// The default floor of [`RobustnessConfig::floor_check`].
+///
+/// [`RobustnessConfig::floor_check`]: crate::study::robustness::RobustnessConfig::floor_check
 pub const LOW_FLOOR: f64 = 1e-4;
 
 /// Settings of a reproduction run.

@@ -172,7 +172,6 @@ pub mod predict;
 pub mod realise;
 pub mod sampled;
 pub mod search;
-pub mod study;
 pub mod turn_back;
 
 pub use controller::{FALLBACK, Planner, PlannerStats};

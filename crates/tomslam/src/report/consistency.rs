@@ -1,9 +1,9 @@
-//! Exporters for a filter-consistency experiment ([`crate::mission::consistency`]): the
+//! Exporters for a filter-consistency experiment ([`crate::study::consistency`]): the
 //! per-epoch NEES table `nees.csv`, the summary `nees.json` and the figure `nees.{png,svg}`.
 
 use super::plot::nees::{NeesCurve, NeesFigure, NeesPanel};
 use super::{ReportError, write_atomic};
-use crate::mission::consistency::{
+use crate::study::consistency::{
     ConsistencyReport, Estimator, Excursion, NeesEpoch, NeesOptions, NeesVerdict, Quantity,
 };
 use serde::Serialize;

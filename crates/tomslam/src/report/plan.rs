@@ -4,8 +4,8 @@
 
 use super::plot::plan::PlanFigure;
 use super::{ReportError, write_atomic};
-use crate::plan::study::PlanStudy;
 use crate::scenario::Scenario;
+use crate::study::plan::PlanStudy;
 use std::path::{Path, PathBuf};
 
 /// Writes the folder of a plan on `scenario` into `dir`; returns the files written.

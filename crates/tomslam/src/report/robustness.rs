@@ -1,9 +1,9 @@
-//! The robustness sweep's report ([`crate::pipeline::robustness`]): a Markdown table, the JSON
+//! The robustness sweep's report ([`crate::study::robustness`]): a Markdown table, the JSON
 //! results and a figure of the DP law's and the heuristic's times and violations per point.
 
 use super::plot::sweep::{SweepFigure, SweepSeries};
 use super::{ReportError, write_atomic};
-use crate::pipeline::robustness::{PointStats, Robustness};
+use crate::study::robustness::{PointStats, Robustness};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -30,7 +30,7 @@ fn over(s: &Option<PointStats>) -> String {
     })
 }
 
-fn ratio(p: &crate::pipeline::robustness::RobustnessPoint) -> String {
+fn ratio(p: &crate::study::robustness::RobustnessPoint) -> String {
     p.time_ratio.map_or("—".to_owned(), |r| {
         format!("{:.2} [{:.2}, {:.2}]", r.ratio, r.ci95[0], r.ci95[1])
     })
@@ -99,7 +99,7 @@ fn bootstrap_text(r: &Robustness) -> String {
 
 /// How the sweep's beacon-row points change the map, for the points it has.
 fn geometry_text(r: &Robustness) -> String {
-    use crate::pipeline::robustness::Perturbation;
+    use crate::study::robustness::Perturbation;
     let has = |f: fn(&Perturbation) -> bool| r.points.iter().any(|p| f(&p.perturbation));
     let mut out = String::new();
     if has(|p| matches!(p, Perturbation::BeaconSpacing(_))) {
@@ -154,7 +154,7 @@ pub fn to_markdown(r: &Robustness) -> String {
         r.scenario,
         r.config.reproduce.runs,
         bootstrap = bootstrap_text(r),
-        resamples = crate::pipeline::robustness::RATIO_RESAMPLES,
+        resamples = crate::study::robustness::RATIO_RESAMPLES,
         ratios = ratio_summary(r),
         geometry = geometry_text(r),
         floor = r.config.floor_check.map_or(String::new(), |f| format!(

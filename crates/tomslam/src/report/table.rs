@@ -8,8 +8,8 @@ use crate::collect::Transition;
 use crate::dp::ControlLaw;
 use crate::dp::law::{LAW_COLUMNS, heading_str};
 use crate::mission::{ScanRecord, StepRecord};
-use crate::plan::study::{CSV_COLUMNS as PLAN_COLUMNS, PlanStudy};
 use crate::report::mission::{SCANS_HEADER, STEPS_HEADER};
+use crate::study::plan::{CSV_COLUMNS as PLAN_COLUMNS, PlanStudy};
 
 /// One column of a table.
 #[derive(Clone, Debug, PartialEq)]

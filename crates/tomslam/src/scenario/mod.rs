@@ -40,9 +40,9 @@ use std::path::Path;
 pub const CORRIDOR_TOML: &str = include_str!("../../scenarios/corridor.toml");
 
 /// The embedded `paper` scenario: the corridor without fins, calibrated by
-/// [`crate::calibrate`] towards the paper's published error models (Section IV-A; its fitted
-/// increments are within 20–38 % of them), where driving all the way forward at any speed
-/// passes `δ` and turning back is necessary.
+/// [`crate::study::calibrate`] towards the paper's published error models (Section IV-A; its
+/// fitted increments are within 20–38 % of them), where driving all the way forward at any
+/// speed passes `δ` and turning back is necessary.
 pub const PAPER_TOML: &str = include_str!("../../scenarios/paper.toml");
 
 /// The embedded `office` scenario: an office floor 30 m × 20 m with rooms, doors and a

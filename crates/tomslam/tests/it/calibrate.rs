@@ -1,9 +1,9 @@
-//! `tomslam::calibrate`: the options are checked, the knobs change what they say, and a small
-//! search improves its objective deterministically.
+//! `tomslam::study::calibrate`: the options are checked, the knobs change what they say, and a
+//! small search improves its objective deterministically.
 
-use tomslam::calibrate::*;
 use tomslam::progress::Silent;
 use tomslam::scenario::{ActionConfig, ScenarioConfig};
+use tomslam::study::calibrate::*;
 
 /// The corridor cut down to one forward and one backward action, one short collection run:
 /// an evaluation costs a fraction of a second.

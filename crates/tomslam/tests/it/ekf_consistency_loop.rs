@@ -27,12 +27,12 @@
 //! narrower true field of view only draws other noise.)
 
 use tomslam::control::{Controller, Hysteresis, Script};
-use tomslam::mission::consistency::{
+use tomslam::progress::Silent;
+use tomslam::scenario::{Jacobians, Scenario};
+use tomslam::study::consistency::{
     Band, NeesEpoch, NeesOptions, NeesSeries, Quantity, Side, VariantNees, nees_band,
     nees_monte_carlo,
 };
-use tomslam::progress::Silent;
-use tomslam::scenario::{Jacobians, Scenario};
 use tomslam::world::MotionNoise;
 
 const RUNS: usize = 50;
@@ -116,7 +116,7 @@ fn assert_consistent(v: &VariantNees, what: &str) {
     }
 }
 
-fn pose(v: &VariantNees) -> tomslam::mission::consistency::NeesVerdict {
+fn pose(v: &VariantNees) -> tomslam::study::consistency::NeesVerdict {
     v.series_of(Quantity::Pose).unwrap().verdict()
 }
 

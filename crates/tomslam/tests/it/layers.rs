@@ -19,7 +19,7 @@ const LAYERS: &[&[&str]] = &[
     &["bank", "collect", "plan"],
     &["bag", "controllers"],
     &["pipeline"],
-    &["calibrate"],
+    &["study"],
     &["report"],
     &["sweep"],
     &["request"],

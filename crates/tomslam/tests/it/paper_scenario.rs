@@ -8,10 +8,10 @@
 //! with the floor at 1e-4).
 
 use tomslam::action::Motion;
-use tomslam::calibrate::{REPORT_RANGE, match_paper};
 use tomslam::control::Script;
 use tomslam::mission::{RunOptions, run_mission};
 use tomslam::scenario::{EMBEDDED, Scenario};
+use tomslam::study::calibrate::{REPORT_RANGE, match_paper};
 
 #[test]
 fn the_paper_scenario_is_embedded_by_name_and_valid() {

@@ -9,13 +9,13 @@ use tomslam::control::{Controller, Hysteresis};
 use tomslam::mission::monte_carlo::monte_carlo;
 use tomslam::pipeline::ReproduceConfig;
 use tomslam::pipeline::evaluate::sweep_stage;
-use tomslam::pipeline::robustness::{
-    Perturbation, PointStats, RobustnessConfig, RobustnessPoint, crossed_time_ratio,
-    paired_time_ratio, robustness,
-};
 use tomslam::progress::Silent;
 use tomslam::report::robustness::{to_markdown, write_robustness};
 use tomslam::scenario::Scenario;
+use tomslam::study::robustness::{
+    Perturbation, PointStats, RobustnessConfig, RobustnessPoint, crossed_time_ratio,
+    paired_time_ratio, robustness,
+};
 
 #[test]
 fn beacon_spacing_respaces_the_same_stretch_of_corridor() {

@@ -3,16 +3,16 @@
 //! noise), and determinism (the same seed gives the same bytes).
 
 use tomslam::control::{Controller, Script};
-use tomslam::mission::consistency::{Estimator, NeesOptions, Quantity, nees_monte_carlo};
 use tomslam::mission::{RunOptions, run_mission};
 use tomslam::progress::Silent;
 use tomslam::scenario::{Backend, Scenario};
+use tomslam::study::consistency::{Estimator, NeesOptions, Quantity, nees_monte_carlo};
 
 /// Forward and back twice before going on: 399 s.
 const TURN_BACKS: &str = "fwd15*5,rotate,back15*2,rotate,fwd15*4,rotate,back15*2,rotate,fwd15*4";
 const RUNS: usize = 50;
 
-fn pose_verdict(filter_noise_scale: f64) -> tomslam::mission::consistency::NeesVerdict {
+fn pose_verdict(filter_noise_scale: f64) -> tomslam::study::consistency::NeesVerdict {
     let scenario = Scenario::corridor();
     let make = || -> Box<dyn Controller> {
         Box::new(Script::parse(TURN_BACKS, &scenario.actions).unwrap())

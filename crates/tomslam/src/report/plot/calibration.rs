@@ -3,7 +3,7 @@
 //! with the ±20 % band around the published increment shaded.
 
 use super::{Figure, de, padded};
-use crate::calibrate::Calibration;
+use crate::study::calibrate::Calibration;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

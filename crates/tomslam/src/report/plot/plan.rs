@@ -30,7 +30,7 @@ pub struct PlanFigure {
 impl PlanFigure {
     /// The figure of a plan study, if it found a plan.
     pub fn of_study(
-        study: &crate::plan::study::PlanStudy,
+        study: &crate::study::plan::PlanStudy,
         scenario: &crate::scenario::Scenario,
     ) -> Option<Self> {
         let p = study.found.as_ref()?;

@@ -6,10 +6,10 @@
 //! should never exceed `δ` at a decision step and be at least as fast as the best fixed-speed
 //! hysteresis that keeps `p ≤ δ` on every seed.
 
-use super::evaluate::{Candidate, ControllerKey, best_of_sweep, evaluate, sweep_stage};
-use super::{ReproduceConfig, plan::planner};
 use crate::mission::MissionError;
 use crate::mission::monte_carlo::MonteCarloStats;
+use crate::pipeline::evaluate::{Candidate, ControllerKey, best_of_sweep, evaluate, sweep_stage};
+use crate::pipeline::{ReproduceConfig, plan::planner};
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 use crate::scenario::edit::{bend, scale_fins, scale_noise, without_fins};
@@ -72,14 +72,14 @@ fn evaluate_variant(
     let sweep = sweep_stage(s, config, progress)?;
     let best = best_of_sweep(&sweep).cloned();
     let candidate: Candidate = match planner(s, config) {
-        Ok(p) => Ok(super::evaluate::ControllerEntry {
+        Ok(p) => Ok(crate::pipeline::evaluate::ControllerEntry {
             key: ControllerKey::Planner,
             description: "planner".to_owned(),
             recoveries: Some(crate::plan::FALLBACK),
             timing: None,
             make: Box::new(move || Box::new(p.clone())),
         }),
-        Err(reason) => Err(super::evaluate::Skipped {
+        Err(reason) => Err(crate::pipeline::evaluate::Skipped {
             key: ControllerKey::Planner,
             reason,
         }),
@@ -87,13 +87,13 @@ fn evaluate_variant(
     // The sweep picked its setting on its training seeds; it runs again here on the
     // evaluation seeds, beside the planner.
     let hysteresis: Candidate = match &best {
-        Some(b) => super::evaluate::hysteresis_entry(
+        Some(b) => crate::pipeline::evaluate::hysteresis_entry(
             ControllerKey::BestHysteresis,
             &s.actions,
             (b.speed_m_per_s, b.upper, b.lower),
             "best of the hysteresis sweep within δ".to_owned(),
         ),
-        None => Err(super::evaluate::Skipped {
+        None => Err(crate::pipeline::evaluate::Skipped {
             key: ControllerKey::BestHysteresis,
             reason: "no setting of the sweep stayed within δ".to_owned(),
         }),

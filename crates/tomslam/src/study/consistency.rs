@@ -23,9 +23,11 @@
 //! which depend only on the filter's own data, and a consistent filter's NEES is `χ²_d`
 //! given those data. The time mean is judged against the band for all `N` runs.
 
-use super::{MissionError, MissionLog, RunOptions, ScanRecord, monte_carlo::seed_of, run_mission};
 use crate::control::Controller;
 use crate::geometry::wrap_angle;
+use crate::mission::{
+    MissionError, MissionLog, RunOptions, ScanRecord, monte_carlo::seed_of, run_mission,
+};
 use crate::progress::Progress;
 use crate::scenario::{Backend, Jacobians, Scenario};
 use nalgebra::{Matrix2, Matrix3, Point2, Vector2, Vector3};

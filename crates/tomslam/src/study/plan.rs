@@ -3,13 +3,13 @@
 //! plan — with `plan.json` ([`PlanSummary`]) and `plan.csv` ([`PlanStudy::csv`]) as both
 //! front ends write them.
 
-use super::{
-    Plan, PlanError, PlanOptions, PlanOutcome, PlanReport, PlanState, PriorMap, Realisation, plan,
-    realise,
-};
 use crate::dp::law::heading_str;
 use crate::ekf::EkfError;
 use crate::mission::MissionError;
+use crate::plan::{
+    Plan, PlanError, PlanOptions, PlanOutcome, PlanReport, PlanState, PriorMap, Realisation, plan,
+    realise,
+};
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 use serde::Serialize;
