@@ -17,16 +17,12 @@ pub mod evaluate;
 pub mod findings;
 pub mod fit;
 pub mod plan;
-pub mod robustness;
 pub mod solve;
-pub mod variants;
 
 pub use evaluate::{ControllerKey, ControllerResult, Skipped, SweepEntry};
 pub use fit::{FittedAction, FittedModel, MapKind};
 pub use plan::{DecisionTiming, OpenLoopPlan};
 pub use solve::{DpSummary, SolvedLaws, Variant};
-
-pub use robustness::LOW_FLOOR;
 
 use crate::collect::{CollectError, Transition, collect, run_count};
 use crate::mission::{MissionError, MissionLog, RunOptions, run_mission};
@@ -39,6 +35,11 @@ use serde::Serialize;
 pub const PAPER_DP_TIME_S: f64 = 1220.0;
 /// The paper's heuristic time (Section IV-C).
 pub const PAPER_HEURISTIC_TIME_S: f64 = 1409.0;
+
+/// The default floor of [`RobustnessConfig::floor_check`].
+///
+/// [`RobustnessConfig::floor_check`]: crate::study::robustness::RobustnessConfig::floor_check
+pub const LOW_FLOOR: f64 = 1e-4;
 
 /// Settings of a reproduction run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
