@@ -368,7 +368,7 @@ pub fn reproduce(
     results.dp_with_low_floor = with_low_floor.transpose()?;
     results.open_loop_infeasible = open_loop.as_ref().err().cloned();
     results.open_loop = open_loop.ok();
-    results.findings = findings::of_results(&results);
+    results.findings = findings_of(&results);
     let variants = [
         (ControllerKey::Dp, laws.fitted),
         (ControllerKey::DpPaperModel, laws.published),
@@ -426,6 +426,19 @@ fn timings(open_loop_plan_s: Option<f64>, candidates: &[evaluate::Candidate]) ->
             .find_map(|e| e.timing.as_ref())
             .and_then(|t| t.lock().ok().map(|t| *t)),
     }
+}
+
+/// The findings of `results`, from its numbers ([`findings::of`]).
+fn findings_of(results: &ReproduceResults) -> Vec<findings::Finding> {
+    findings::of(findings::Sources {
+        controllers: &results.controllers,
+        sweep: &results.sweep,
+        dp: results.dp.as_ref(),
+        delta: results.delta,
+        open_loop: results.open_loop.as_ref(),
+        excursion_margin: results.excursion_margin.as_ref(),
+        law_only_through_floor: (results.dp_with_low_floor == Some(false)).then_some(LOW_FLOOR),
+    })
 }
 
 /// Whether the model refitted from `data` with the power laws' floor at `p_floor` has a DP law

@@ -5,7 +5,6 @@
 
 mod text;
 
-use super::ReproduceResults;
 use super::evaluate::{ControllerKey, ControllerResult, SweepEntry};
 use super::plan::OpenLoopPlan;
 use super::solve::DpSummary;
@@ -312,19 +311,37 @@ fn steps_over(s: &MonteCarloStats) -> usize {
     s.summaries.iter().map(|r| r.steps_over_delta).sum()
 }
 
-/// Every finding of a reproduction's results, in report order: the planner's, the heuristic's
-/// and the DP law's, the baselines', the excursion rules' margin, the Section V option's, and
-/// the floor check's.
-pub fn of_results(r: &ReproduceResults) -> Vec<Finding> {
-    let mut out = planner_findings(&r.controllers, r.open_loop.as_ref());
-    out.extend(findings(&r.controllers, &r.sweep, r.dp.as_ref(), r.delta));
-    out.extend(r.excursion_margin.clone().map(Finding::Margin));
-    out.extend(two_model_findings(&r.controllers));
-    if r.dp_with_low_floor == Some(false) {
-        out.push(Finding::LawOnlyThroughFloor {
-            low_floor: super::LOW_FLOOR,
-        });
-    }
+/// What the findings are drawn from: the numbers of a reproduction's results.
+#[derive(Clone, Copy)]
+pub struct Sources<'a> {
+    /// Every controller's result.
+    pub controllers: &'a [ControllerResult],
+    /// The hysteresis sweep on its training seeds.
+    pub sweep: &'a [SweepEntry],
+    /// The DP on the fitted model, if it has a law from the start.
+    pub dp: Option<&'a DpSummary>,
+    /// The bound δ.
+    pub delta: f64,
+    /// The open-loop plan from the start, if there is one.
+    pub open_loop: Option<&'a OpenLoopPlan>,
+    /// The excursion rules' measured margin, if measured.
+    pub excursion_margin: Option<&'a MeasuredMargin>,
+    /// The lowered floor with which the same data give no law, when the fitted law exists
+    /// only through the paper's floor rule.
+    pub law_only_through_floor: Option<f64>,
+}
+
+/// Every finding, in report order: the planner's, the heuristic's and the DP law's, the
+/// baselines', the excursion rules' margin, the Section V option's, and the floor check's.
+pub fn of(r: Sources<'_>) -> Vec<Finding> {
+    let mut out = planner_findings(r.controllers, r.open_loop);
+    out.extend(findings(r.controllers, r.sweep, r.dp, r.delta));
+    out.extend(r.excursion_margin.cloned().map(Finding::Margin));
+    out.extend(two_model_findings(r.controllers));
+    out.extend(
+        r.law_only_through_floor
+            .map(|low_floor| Finding::LawOnlyThroughFloor { low_floor }),
+    );
     out
 }
 
