@@ -218,14 +218,6 @@ impl Scenario {
             .expect("the embedded paper scenario is valid")
     }
 
-    /// The embedded scenario `name` (see [`EMBEDDED`]).
-    ///
-    /// # Errors
-    /// [`ScenarioError::UnknownEmbedded`], listing the names there are.
-    pub fn embedded(name: &str) -> Result<Self, ScenarioError> {
-        ScenarioSource::Embedded(name).load()
-    }
-
     /// Parses and validates a TOML document.
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
         ScenarioConfig::from_toml_str(text)?.validate()

@@ -77,3 +77,13 @@ impl std::fmt::Display for ScenarioSource<'_> {
         }
     }
 }
+
+impl Scenario {
+    /// The embedded scenario `name` (see [`EMBEDDED`]).
+    ///
+    /// # Errors
+    /// [`ScenarioError::UnknownEmbedded`], listing the names there are.
+    pub fn embedded(name: &str) -> Result<Self, ScenarioError> {
+        ScenarioSource::Embedded(name).load()
+    }
+}
