@@ -1,7 +1,7 @@
 //! The knobs: the simulator parameters a calibration may change, their bounds, and a
 //! candidate scenario with them set.
 
-use super::CalibrateError;
+use super::error::CalibrateError;
 use crate::scenario::ScenarioConfig;
 use crate::scenario::edit;
 use serde::Serialize;

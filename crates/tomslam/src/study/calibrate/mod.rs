@@ -28,22 +28,19 @@
 //! * `search`: Nelder–Mead from the knobs' starts;
 //! * `scenario_file`: the calibrated scenario as TOML ([`calibrated_toml`]).
 
+mod error;
 mod knobs;
 mod objective;
+mod run;
 mod scenario_file;
 mod search;
 
+pub use error::CalibrateError;
 pub use knobs::{Knob, candidate};
-pub use objective::{ForwardPass, forward_passes, match_paper};
+pub use objective::{forward_passes, match_paper};
+pub use run::calibrate;
 pub use scenario_file::calibrated_toml;
 
-use crate::progress::Progress;
-use crate::scenario::edit::has_fin_walls;
-use crate::scenario::{ScenarioConfig, ScenarioError};
-use objective::{
-    collect_and_fit, forward_penalty, law_penalty, match_model, objective_of, paper_maps,
-};
-use search::{Search, search};
 use serde::Serialize;
 
 /// Range of `p` over which the per-action errors are reported (the range the calibration is judged on).
@@ -96,46 +93,15 @@ impl CalibrateOptions {
     }
 }
 
-/// An error of the calibration.
-#[derive(Debug, thiserror::Error)]
-pub enum CalibrateError {
-    /// A knob name that does not exist.
-    #[error(
-        "unknown knob `{0}`; use v_var_per_speed, w_var_per_speed, speed_noise_scale, floor_noise_scale, sensor_noise_scale, max_range, fin_depth_scale or fuse_min_travel"
-    )]
-    UnknownKnob(String),
-    /// An option out of range.
-    #[error("calibration option `{field}` = {value}: {reason}")]
-    Option {
-        /// The option.
-        field: &'static str,
-        /// Its value.
-        value: String,
-        /// What would be valid.
-        reason: String,
-    },
-    /// The base scenario or a candidate is invalid.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    /// The scenario has no drive action named like one of the paper's.
-    #[error(
-        "the scenario has no forward or backward action named like the paper's (fwd5 … back15), so there is nothing to compare"
-    )]
-    NoPaperActions,
-    /// Data collection failed for a candidate.
-    #[error("data collection failed for {knobs}: {message}")]
-    Collect {
-        /// The candidate's knob values.
-        knobs: String,
-        /// The failure.
-        message: String,
-    },
-    /// The optimiser failed.
-    #[error("the Nelder–Mead search failed: {0}")]
-    Solver(String),
-    /// No candidate gave data that could be fitted.
-    #[error("no candidate gave data the fit accepts; the last failure: {0}")]
-    NoFeasibleCandidate(String),
+/// One forward action driven all the way from the start (seed [`CalibrateOptions::seed`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ForwardPass {
+    /// Action name.
+    pub action: String,
+    /// Largest `p` at a decision step before the destination.
+    pub max_p: f64,
+    /// Distance left (m) at the first decision step with `p > δ`, if any.
+    pub d_first_over_delta_m: Option<f64>,
 }
 
 /// Why the search stopped.
@@ -230,147 +196,4 @@ impl Calibration {
             .map(|a| a.max_rel_error)
             .fold(0.0, f64::max)
     }
-}
-
-fn check_options(base: &ScenarioConfig, o: &CalibrateOptions) -> Result<(), CalibrateError> {
-    let bad = |field, value: String, reason: &str| CalibrateError::Option {
-        field,
-        value,
-        reason: reason.to_owned(),
-    };
-    if o.knobs.is_empty() {
-        return Err(bad("knobs", "[]".to_owned(), "give at least one knob"));
-    }
-    for (i, k) in o.knobs.iter().enumerate() {
-        if o.knobs[..i].contains(k) {
-            return Err(bad("knobs", k.name().to_owned(), "each knob at most once"));
-        }
-        if *k == Knob::FinDepthScale && !has_fin_walls(&base.world.walls) {
-            return Err(bad(
-                "knobs",
-                k.name().to_owned(),
-                "the base scenario has no fins (walls shorter than 1 m) to scale",
-            ));
-        }
-    }
-    if o.max_evals < o.knobs.len() + 1 || o.max_evals > 100_000 {
-        return Err(bad(
-            "max_evals",
-            o.max_evals.to_string(),
-            &format!(
-                "must be between {} (the first simplex of {} knobs) and 100000",
-                o.knobs.len() + 1,
-                o.knobs.len()
-            ),
-        ));
-    }
-    // The base scenario first, so that a bad δ is named as its field, not as `p_lo`'s bound.
-    base.validate()?;
-    let delta = base.mission.delta;
-    if !(o.p_lo.is_finite() && o.p_lo > 0.0 && o.p_lo < delta) {
-        return Err(bad(
-            "p_lo",
-            o.p_lo.to_string(),
-            &format!("must be in (0, δ = {delta})"),
-        ));
-    }
-    if !(2..=1000).contains(&o.n_grid) {
-        return Err(bad(
-            "n_grid",
-            o.n_grid.to_string(),
-            "must be between 2 and 1000",
-        ));
-    }
-    if !(o.sd_tolerance.is_finite() && o.sd_tolerance > 0.0) {
-        return Err(bad(
-            "sd_tolerance",
-            o.sd_tolerance.to_string(),
-            "must be a positive number",
-        ));
-    }
-    if !(o.forward_margin.is_finite() && (0.0..=10.0).contains(&o.forward_margin)) {
-        return Err(bad(
-            "forward_margin",
-            o.forward_margin.to_string(),
-            "must be in [0, 10] (0: no forward-pass term)",
-        ));
-    }
-    if !(o.law_margin.is_finite() && (0.0..=10.0).contains(&o.law_margin)) {
-        return Err(bad(
-            "law_margin",
-            o.law_margin.to_string(),
-            "must be in [0, 10] (0: no progress-ratio term)",
-        ));
-    }
-    if o.name.trim().is_empty() {
-        return Err(bad("name", "\"\"".to_owned(), "give the scenario a name"));
-    }
-    Ok(())
-}
-
-/// Calibrates `base` (see the module docs); returns the result and the calibrated config.
-/// `progress` ticks once per evaluation (at most `max_evals`).
-pub fn calibrate(
-    base: &ScenarioConfig,
-    options: &CalibrateOptions,
-    progress: &dyn Progress,
-) -> Result<(Calibration, ScenarioConfig), CalibrateError> {
-    check_options(base, options)?;
-    if paper_maps(&base.validate()?).is_empty() {
-        return Err(CalibrateError::NoPaperActions);
-    }
-    let Search {
-        start,
-        best,
-        converged,
-        history,
-    } = search(base, options, progress)?;
-    let config = candidate(base, &options.knobs, &best, &options.name)?;
-    let checked = config.validate()?;
-    let model =
-        collect_and_fit(&checked, options.seed)?.map_err(CalibrateError::NoFeasibleCandidate)?;
-    let (actions, ratio) = match_model(&checked, &model, options.p_lo, options.n_grid);
-    let forward = forward_passes(&checked, options.seed)?;
-    let fit_j = objective_of(&actions);
-    let j = fit_j
-        + if options.forward_margin > 0.0 {
-            forward_penalty(&forward, checked.task.delta, options.forward_margin)
-        } else {
-            0.0
-        }
-        + if options.law_margin > 0.0 {
-            law_penalty(ratio, options.law_margin)
-        } else {
-            0.0
-        };
-    let calibration = Calibration {
-        scenario: options.name.clone(),
-        base: base.name.clone(),
-        options: options.clone(),
-        knobs: options
-            .knobs
-            .iter()
-            .zip(start.iter().zip(&best))
-            .map(|(k, (&s, &v))| KnobValue {
-                knob: *k,
-                meaning: k.meaning().to_owned(),
-                start: s,
-                value: v,
-                bounds: k.bounds(),
-            })
-            .collect(),
-        start_objective: history.first().map_or(f64::NAN, |e| e.objective),
-        objective: j,
-        rms_log_error: fit_j.sqrt(),
-        termination: if converged {
-            Termination::Converged
-        } else {
-            Termination::MaxEvaluations
-        },
-        actions,
-        progress_ratio: ratio,
-        forward,
-        history,
-    };
-    Ok((calibration, config))
 }

@@ -3,7 +3,7 @@
 //! search minimises.
 
 use super::knobs::candidate;
-use super::{ActionMatch, CalibrateError, CalibrateOptions, Evaluation, REPORT_RANGE};
+use super::{ActionMatch, CalibrateError, CalibrateOptions, Evaluation, ForwardPass, REPORT_RANGE};
 use crate::collect::collect;
 use crate::model::reach::progress_ratio;
 use crate::model::{Model, PMap, paper_model};
@@ -11,22 +11,10 @@ use crate::pipeline::fit::fit_scenario_model;
 use crate::progress::{Progress, Silent};
 use crate::scenario::{Scenario, ScenarioConfig};
 use argmin::core::CostFunction;
-use serde::Serialize;
 use std::sync::Mutex;
 
 /// Cost of a candidate whose data cannot be fitted (an action without enough rows).
 pub(super) const INFEASIBLE_COST: f64 = 100.0;
-
-/// One forward action driven all the way from the start (seed [`CalibrateOptions::seed`]).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ForwardPass {
-    /// Action name.
-    pub action: String,
-    /// Largest `p` at a decision step before the destination.
-    pub max_p: f64,
-    /// Distance left (m) at the first decision step with `p > δ`, if any.
-    pub d_first_over_delta_m: Option<f64>,
-}
 
 /// Drives every forward action of `scenario` all the way from the start (one seed) and
 /// reports the largest `p` before the destination.
