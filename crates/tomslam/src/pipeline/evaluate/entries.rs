@@ -1,7 +1,6 @@
 //! The candidate entries: each controller's key, description and constructor, or the reason
 //! it cannot run on the scenario.
 
-use super::evaluation::Skipped;
 use super::excursion::ExcursionEntry;
 use super::key::ControllerKey;
 use crate::action::Action;
@@ -16,6 +15,7 @@ use crate::plan::FALLBACK;
 use crate::plan::excursion::Excursion;
 use crate::plan::turn_back::TurnBackPlanner;
 use crate::scenario::Scenario;
+use serde::Serialize;
 use std::sync::{Arc, Mutex};
 
 /// A controller to evaluate: key, description and constructor.
@@ -32,6 +32,15 @@ pub struct ControllerEntry {
     pub recoveries: Option<&'static str>,
     /// Wall-clock timing of the decisions, for the controllers that are timed.
     pub timing: Option<Arc<Mutex<DecisionTiming>>>,
+}
+
+/// A controller left out of the evaluation, and why.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Skipped {
+    /// Which controller.
+    pub key: ControllerKey,
+    /// Why it was not run.
+    pub reason: String,
 }
 
 /// An entry of the controller list, or the reason it cannot run on this scenario.

@@ -1,7 +1,7 @@
 //! The evaluation: every runnable controller over the same seeds, its results and the
 //! controllers left out.
 
-use super::entries::Candidate;
+use super::entries::{Candidate, Skipped};
 use super::key::ControllerKey;
 use crate::mission::MissionError;
 use crate::mission::monte_carlo::{MonteCarloStats, monte_carlo};
@@ -26,15 +26,6 @@ pub struct ControllerResult {
     /// Mean time minus the open-loop plan's time from the start (s), when both exist.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gap_to_plan_s: Option<f64>,
-}
-
-/// A controller left out of the evaluation, and why.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Skipped {
-    /// Which controller.
-    pub key: ControllerKey,
-    /// Why it was not run.
-    pub reason: String,
 }
 
 /// What the evaluation produces.

@@ -1,10 +1,9 @@
 //! The controller list of the reproduction, in report order, and the sweep picks it uses.
 
 use super::entries::{
-    Candidate, excursion_entry, heuristic_entry, hysteresis_entry, law_entry, lookahead_entry,
-    planner_entry, standing_start_entry, turn_back_entry,
+    Candidate, Skipped, excursion_entry, heuristic_entry, hysteresis_entry, law_entry,
+    lookahead_entry, planner_entry, standing_start_entry, turn_back_entry,
 };
-use super::evaluation::Skipped;
 use super::excursion::ExcursionEntry;
 use super::key::ControllerKey;
 use super::sweep::SweepEntry;

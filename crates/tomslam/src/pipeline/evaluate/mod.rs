@@ -6,10 +6,11 @@
 //! scenario cannot support (for example the paper's heuristic without a 15 cm/s drive) is
 //! [`Skipped`] with the reason, never a failure of the whole run.
 //!
-//! * `key`: [`ControllerKey`]; `evaluation`: [`evaluate`], [`ControllerResult`], [`Skipped`];
+//! * `key`: [`ControllerKey`]; `evaluation`: [`evaluate`], [`ControllerResult`];
 //! * `sweep`: the hysteresis sweep ([`sweep_stage`]); `excursion`: the excursion-rule sweep
 //!   ([`excursion_sweep_stage`]);
-//! * `entries`: each controller's [`ControllerEntry`]; `list`: [`controller_list`].
+//! * `entries`: each controller's [`ControllerEntry`], or why it is [`Skipped`]; `list`:
+//!   [`controller_list`].
 
 mod entries;
 mod evaluation;
@@ -19,10 +20,10 @@ mod list;
 mod sweep;
 
 pub use entries::{
-    BankMembers, Candidate, ControllerEntry, bank_entry, heuristic_entry, hysteresis_entry,
-    law_entry, planner_entry, regime_entry, standing_start_entry,
+    BankMembers, Candidate, ControllerEntry, Skipped, bank_entry, heuristic_entry,
+    hysteresis_entry, law_entry, planner_entry, regime_entry, standing_start_entry,
 };
-pub use evaluation::{ControllerResult, Evaluation, Skipped, evaluate};
+pub use evaluation::{ControllerResult, Evaluation, evaluate};
 pub use excursion::{ExcursionEntry, best_of_excursions, excursion_sweep_stage};
 pub use key::ControllerKey;
 pub use list::{SweepChoice, controller_list};
