@@ -1,8 +1,8 @@
 //! The spec's controller entries (law files resolved and digested) and scenario entries
 //! (embedded names or files, read into TOML tables).
 
+use super::checks::{first_duplicate, invalid};
 use super::key::hex;
-use super::parse::{first_duplicate, invalid};
 use crate::scenario::{EMBEDDED, ScenarioConfig, ScenarioError};
 use crate::sweep::SweepError;
 use sha2::{Digest, Sha256};

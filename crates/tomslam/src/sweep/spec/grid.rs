@@ -1,6 +1,6 @@
 //! Grid axes: the dotted scenario fields a sweep varies and their values.
 
-use super::parse::{first_duplicate, invalid};
+use super::checks::{first_duplicate, invalid};
 use crate::sweep::SweepError;
 use serde::{Deserialize, Serialize};
 

@@ -4,8 +4,10 @@
 //! * `key`: [`RunKey`], [`Param`] and [`Shard`]; `manifest`: [`SweepManifest`];
 //! * `sweep_spec`: [`SweepSpec`]; `parse`: the spec file and its parsing;
 //! * `grid`: [`GridAxis`]; `entries`: the controller and scenario entries;
-//! * `variant`: the scenario variants; `fingerprint`: the sweep's fingerprint.
+//! * `variant`: the scenario variants; `fingerprint`: the sweep's fingerprint;
+//! * `checks`: the invalid-field error and the duplicate check the parsers share.
 
+mod checks;
 mod entries;
 mod fingerprint;
 mod grid;

@@ -1,5 +1,6 @@
 //! The spec file as written and its parsing: seeds, limits, and the checks of every variant.
 
+use super::checks::{first_duplicate, invalid};
 use super::entries::{controller_entries, scenario_bases};
 use super::fingerprint::fingerprint;
 use super::grid::grid_axes;
@@ -21,13 +22,6 @@ struct SpecFile {
     seeds: toml::Value,
     #[serde(default)]
     grid: toml::Table,
-}
-
-pub(super) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> SweepError {
-    SweepError::Invalid {
-        field: field.into(),
-        reason: reason.into(),
-    }
 }
 
 impl SweepSpec {
@@ -149,12 +143,4 @@ fn seeds(value: &toml::Value) -> Result<Vec<u64>, SweepError> {
         return Err(invalid("seeds", format!("seed {d} is given twice")));
     }
     Ok(list)
-}
-
-pub(super) fn first_duplicate<T: PartialEq + Clone>(items: &[T]) -> Option<T> {
-    items
-        .iter()
-        .enumerate()
-        .find(|(i, x)| items[..*i].contains(x))
-        .map(|(_, x)| x.clone())
 }

@@ -1,9 +1,9 @@
 //! Scenario variants: a scenario with a grid assignment applied, validated, and every
 //! controller spec parsed against it.
 
+use super::checks::invalid;
 use super::entries::{ControllerEntry, ScenarioBase};
 use super::key::{Param, variant_label};
-use super::parse::invalid;
 use crate::controllers::ControllerSpec;
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sweep::SweepError;
