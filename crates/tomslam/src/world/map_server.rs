@@ -1,7 +1,7 @@
 //! Reading a map in the ROS `map_server` format: the YAML file and its PGM or PNG image
 //! (the fields and conventions are in [`super::occupancy`]).
 
-use super::occupancy::{Cell, MAX_MAP_CELLS, MapError, MapFrame, invalid};
+use super::grid::{Cell, MAX_MAP_CELLS, MapError, MapFrame, invalid};
 use crate::input::open_bounded;
 use std::io::Read;
 use std::path::{Path, PathBuf};

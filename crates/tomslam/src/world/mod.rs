@@ -6,6 +6,7 @@
 //! [`crate::ekf`] (the filter, which linearises them): the filter never depends on the
 //! simulator.
 
+mod grid;
 pub mod map;
 pub mod map_server;
 pub mod motion;
