@@ -6,20 +6,10 @@
 //! filter that has not been given the truth, or whose truth was cleared (the planner's
 //! prediction on a clone), linearises at its estimate like [`Jacobians::Standard`].
 
-use super::{EkfSlam, Jacobians};
+use super::{EkfSlam, Jacobians, Truth};
 use crate::geometry::Pose2;
 use nalgebra::Point2;
 use std::sync::Arc;
-
-/// What the simulation knows and the filter does not.
-#[derive(Clone, Debug, Default)]
-pub(super) struct Truth {
-    /// The true pose: before the motion step about to be predicted, or at the scan about to
-    /// be fused.
-    pub(super) pose: Option<Pose2>,
-    /// The true beacon positions, by beacon index (the landmark labels).
-    pub(super) beacons: Option<Arc<[Point2<f64>]>>,
-}
 
 impl EkfSlam {
     /// Gives the ideal EKF the true robot pose for the next prediction (the pose before the

@@ -107,6 +107,7 @@ pub use crate::scenario::Jacobians;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Point2, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 /// Smallest range (m) the filter accepts, measured or predicted: the observation Jacobian
 /// has `1/r` and `1/r²` terms, so a shorter range would give huge or NaN entries.
@@ -215,7 +216,17 @@ pub struct EkfSlam {
     /// Reused work space of the update (six columns of length `n`).
     scratch: Vec<f64>,
     /// The truth the ideal EKF linearises at ([`Jacobians::Ideal`]; unused by the others).
-    truth: ideal::Truth,
+    truth: Truth,
+}
+
+/// What the simulation knows and the filter does not.
+#[derive(Clone, Debug, Default)]
+struct Truth {
+    /// The true pose: before the motion step about to be predicted, or at the scan about to
+    /// be fused.
+    pose: Option<Pose2>,
+    /// The true beacon positions, by beacon index (the landmark labels).
+    beacons: Option<Arc<[Point2<f64>]>>,
 }
 
 impl EkfSlam {
@@ -244,7 +255,7 @@ impl EkfSlam {
             propagated_pose: initial_pose,
             first_estimates: Vec::new(),
             scratch: Vec::new(),
-            truth: ideal::Truth::default(),
+            truth: Truth::default(),
         }
     }
 
