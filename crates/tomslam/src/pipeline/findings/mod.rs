@@ -207,6 +207,8 @@ pub struct SafeSetting {
 /// One finding of a reproduction, in report order within [`ReproduceResults::findings`]
 /// (`crate::pipeline::ReproduceResults`); its text is its `Display`, and it is written to
 /// `results.json` as that text.
+///
+/// [`ReproduceResults::findings`]: crate::pipeline::ReproduceResults::findings
 #[derive(Clone, Debug, PartialEq)]
 pub enum Finding {
     /// The paper's heuristic: its runs and share of decision steps over δ.
