@@ -1,10 +1,8 @@
 //! The beam search: a heuristic that keeps the best labels per depth.
 
 use super::bound::LowerBound;
-use super::{
-    Ctx, Plan, PlanOptions, SearchCounters, candidates, incumbent_ticks, new_label, reconstruct,
-    root_label,
-};
+use super::context::{Ctx, candidates, incumbent_ticks, new_label, reconstruct, root_label};
+use super::{Plan, PlanOptions, SearchCounters};
 use crate::plan::predict::PlanState;
 use rayon::prelude::*;
 

@@ -1,10 +1,10 @@
 //! The exact best-first (A*) search, with its dominance buckets.
 
 use super::bound::{LowerBound, UNREACHABLE};
-use super::{
-    Ctx, Label, Plan, PlanOptions, PlanOutcome, SearchCounters, candidates, incumbent_ticks,
-    new_label, predict_children, reconstruct, root_label,
+use super::context::{
+    Ctx, Label, candidates, incumbent_ticks, new_label, predict_children, reconstruct, root_label,
 };
+use super::{Plan, PlanOptions, PlanOutcome, SearchCounters};
 use crate::plan::dominance::loewner_le;
 use crate::plan::predict::PlanState;
 use std::cmp::Reverse;

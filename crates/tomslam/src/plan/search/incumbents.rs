@@ -1,7 +1,8 @@
 //! The first incumbent of a search: the warm start, the speed-mix heuristic and the
 //! predictive turn-back heuristic.
 
-use super::{Ctx, D_REACHED_M, IncumbentSource, Plan, PlanOptions, SearchCounters};
+use super::context::Ctx;
+use super::{D_REACHED_M, IncumbentSource, Plan, PlanOptions, SearchCounters};
 use crate::action::{Heading, Motion};
 use crate::plan::predict::PlanState;
 use rayon::prelude::*;
