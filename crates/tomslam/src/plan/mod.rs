@@ -172,6 +172,7 @@ pub mod predict;
 pub mod realise;
 pub mod sampled;
 pub mod search;
+mod settings;
 pub mod study;
 pub mod turn_back;
 
@@ -182,6 +183,7 @@ pub use predict::{
 };
 pub use realise::{Realisation, realise};
 pub use search::{
-    D_QUANTUM_M, D_REACHED_M, DEFAULT_MARGIN, IncumbentSource, Plan, PlanError, PlanOptions,
-    PlanOutcome, PlanReport, PlannedStep, SearchCounters, SearchMode, plan,
+    D_QUANTUM_M, IncumbentSource, Plan, PlanError, PlanOptions, PlanOutcome, PlanReport,
+    PlannedStep, SearchCounters, plan,
 };
+pub use settings::{D_REACHED_M, DEFAULT_MARGIN, SearchMode};

@@ -28,10 +28,11 @@
 //! holds for any plan. The rules are tried in grid order, each stopped once it is slower than
 //! the best so far; the particles step and predict in parallel (rayon), and every step is
 //! deterministic, so the plan is the same for any thread count.
+//!
+//! [`PlanOutcome::Sampled`]: crate::plan::PlanOutcome::Sampled
 
 use super::excursion::{Excursion, ExcursionSetting, grid, speed};
 use super::predict::{PlanState, PriorMap};
-use super::search::{PlanOptions, PlanOutcome, PlanReport, plan_of};
 use crate::action::{Heading, Motion};
 use crate::control::Controller;
 use crate::mission::{Continuation, MissionError, ResumePoint, RunOptions};
@@ -56,9 +57,9 @@ pub fn particle_seed(k: u64) -> u64 {
 }
 
 /// One rule's plan in lockstep: the actions and per decision step `(max p, d, heading, tick)`.
-struct Lockstep {
-    actions: Vec<usize>,
-    states: Vec<(f64, f64, Heading, u64)>,
+pub(super) struct Lockstep {
+    pub(super) actions: Vec<usize>,
+    pub(super) states: Vec<(f64, f64, Heading, u64)>,
 }
 
 /// Facing the destination: the rule's first drive whose one-step prediction keeps every
@@ -212,38 +213,10 @@ fn particles<'a>(
         .collect()
 }
 
-/// The sampled search from `root` (see the module doc), with `lower_bound_s` the proved lower
-/// bound of the search.
-pub(super) fn plan_sampled(
-    s: &Scenario,
-    root: &PlanState,
-    options: &PlanOptions,
-    particles_n: usize,
-    lower_bound_s: f64,
-) -> PlanReport {
-    let found = best_rule(s, root, options.margin, particles_n);
-    let rule = found.as_ref().map(|(r, _)| r.setting().to_string());
-    let plan = found.map(|(_, l)| plan_of(s, root.tick, &l.actions, &l.states));
-    let gap_s = plan.as_ref().map(|p| p.duration_s - lower_bound_s);
-    PlanReport {
-        outcome: PlanOutcome::Sampled {
-            plan,
-            particles: particles_n,
-            rule,
-            gap_s,
-        },
-        lower_bound_s,
-        incumbent_s: None,
-        incumbent_source: super::IncumbentSource::None,
-        counters: super::SearchCounters::default(),
-        options: options.clone(),
-    }
-}
-
 /// The sampled search's choice from `root` (see the module doc): the fastest excursion rule of
 /// the grid, with `margin`, with which every one of `particles_n` sampled futures reaches
 /// within `δ`, and its plan in lockstep; `None` if no rule does.
-fn best_rule(
+pub(super) fn best_rule(
     s: &Scenario,
     root: &PlanState,
     margin: f64,

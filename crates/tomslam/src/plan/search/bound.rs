@@ -1,7 +1,8 @@
 //! The per-action lattice facts and the admissible lower bound `h` on the remaining time.
 
-use super::{D_QUANTUM_M, D_REACHED_M};
+use super::D_QUANTUM_M;
 use crate::action::Heading;
+use crate::plan::settings::D_REACHED_M;
 use std::collections::BTreeMap;
 
 /// Per-action facts the search needs.

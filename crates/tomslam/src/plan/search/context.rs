@@ -2,11 +2,12 @@
 //! decision steps, the candidate children of a label, and the root and child labels.
 
 use super::bound::{ActionInfo, LowerBound};
-use super::{D_QUANTUM_M, D_REACHED_M, Plan, PlanOptions, PlannedStep, SearchCounters};
+use super::{D_QUANTUM_M, Plan, PlanOptions, PlannedStep, SearchCounters};
 use crate::action::{Heading, Motion};
 use crate::ekf::gate::GateThreshold;
 use crate::plan::dominance::{canonical_permutation, permuted};
 use crate::plan::predict::{PlanState, PriorMap, action_ticks, scan_every};
+use crate::plan::settings::D_REACHED_M;
 use crate::scenario::Scenario;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -15,7 +16,7 @@ use std::sync::Arc;
 
 /// The plan of `actions` from a state at tick `root_tick`, with `(p, d, heading, tick)` per
 /// decision step (`actions.len() + 1` of them, the last at the destination).
-pub(in crate::plan) fn plan_of(
+pub(super) fn plan_of(
     scenario: &Scenario,
     root_tick: u64,
     actions: &[usize],

@@ -2,9 +2,10 @@
 //! predictive turn-back heuristic.
 
 use super::context::Ctx;
-use super::{D_REACHED_M, IncumbentSource, Plan, PlanOptions, SearchCounters};
+use super::{IncumbentSource, Plan, PlanOptions, SearchCounters};
 use crate::action::{Heading, Motion};
 use crate::plan::predict::PlanState;
+use crate::plan::settings::D_REACHED_M;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 

@@ -1,7 +1,7 @@
 //! Best-first (A*) search over action sequences on the predicted covariance, with Loewner
 //! dominance, an incumbent bound and a deterministic expansion budget.
 //!
-//! * `options`: the constants, [`SearchMode`], [`PlanOptions`] and [`PlanError`];
+//! * `options`: the lattice quantum, [`PlanOptions`] and [`PlanError`];
 //! * `outcome`: [`Plan`], [`PlanOutcome`], [`SearchCounters`] and [`PlanReport`];
 //! * `bound`: the lower bound `h` on the remaining time;
 //! * `incumbents`: the first incumbent (warm start, speed mix, turn back);
@@ -16,16 +16,16 @@ mod incumbents;
 mod options;
 mod outcome;
 
-pub use options::{D_QUANTUM_M, D_REACHED_M, DEFAULT_MARGIN, PlanError, PlanOptions, SearchMode};
+pub use crate::plan::settings::{D_REACHED_M, DEFAULT_MARGIN, SearchMode};
+pub use options::{D_QUANTUM_M, PlanError, PlanOptions};
 pub use outcome::{IncumbentSource, Plan, PlanOutcome, PlanReport, PlannedStep, SearchCounters};
 
-pub(super) use context::plan_of;
-
 use super::predict::PlanState;
+use super::sampled::best_rule;
 use crate::scenario::Scenario;
 use beam::beam;
 use bound::LowerBound;
-use context::context;
+use context::{context, plan_of};
 use exact::exact;
 use incumbents::first_incumbent;
 
@@ -72,7 +72,7 @@ pub fn plan(
     let (outcome, lower) = match options.mode {
         SearchMode::Exact => exact(&ctx, options, &mut bound, &mut counters, best),
         SearchMode::Sampled { particles } => {
-            return Ok(super::sampled::plan_sampled(
+            return Ok(plan_sampled(
                 scenario,
                 root,
                 options,
@@ -99,4 +99,32 @@ pub fn plan(
         counters,
         options: options.clone(),
     })
+}
+
+/// The sampled search from `root` (see the module doc of [`super::sampled`]), with
+/// `lower_bound_s` the proved lower bound of the search.
+fn plan_sampled(
+    s: &Scenario,
+    root: &PlanState,
+    options: &PlanOptions,
+    particles_n: usize,
+    lower_bound_s: f64,
+) -> PlanReport {
+    let found = best_rule(s, root, options.margin, particles_n);
+    let rule = found.as_ref().map(|(r, _)| r.setting().to_string());
+    let plan = found.map(|(_, l)| plan_of(s, root.tick, &l.actions, &l.states));
+    let gap_s = plan.as_ref().map(|p| p.duration_s - lower_bound_s);
+    PlanReport {
+        outcome: PlanOutcome::Sampled {
+            plan,
+            particles: particles_n,
+            rule,
+            gap_s,
+        },
+        lower_bound_s,
+        incumbent_s: None,
+        incumbent_source: IncumbentSource::None,
+        counters: SearchCounters::default(),
+        options: options.clone(),
+    }
 }
