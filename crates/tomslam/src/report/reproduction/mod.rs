@@ -9,12 +9,14 @@
 //! Both text reports are rendered from one [`Block`] list, so they say the same thing; every
 //! number in the prose comes from the results of the run.
 
+mod block;
 mod differences;
 mod figures;
 mod render;
 mod sections;
 mod tables;
 
+pub use block::Block;
 pub use differences::turn_back_item;
 pub use figures::{prediction_figure, trajectory_figure};
 pub use render::{INLINE_SVG_MAX_BYTES, figure_html, to_html, to_markdown};
@@ -29,21 +31,6 @@ use sections::{
     sweep_section,
 };
 use std::path::{Path, PathBuf};
-
-/// A piece of a report.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Block {
-    /// A heading of level 1–3.
-    Heading(u8, String),
-    /// A paragraph.
-    Para(String),
-    /// A bulleted list.
-    List(Vec<String>),
-    /// A table: header and rows.
-    Table(Vec<String>, Vec<Vec<String>>),
-    /// A figure: file stem (PNG/SVG beside the report) and caption.
-    Figure(String, String),
-}
 
 /// The report's content; `timings` are the planner's wall-clock times of this run.
 pub fn blocks(scenario: &Scenario, r: &ReproduceResults, timings: &Timings) -> Vec<Block> {
