@@ -64,6 +64,7 @@ mod hardening;
 mod parsers;
 mod requests;
 // The structure of the library.
+mod file_cycles;
 mod layers;
 mod limits;
 // Sweeps and exports.
