@@ -2,14 +2,10 @@
 //! references between a folder's `mod.rs` and its files, or among the files (a sub-folder
 //! counts as one file). A reference is a `super::x` or `crate::folder::x` path in a file, or,
 //! in `mod.rs`, code (not its `mod` and `use` lines) naming a file's module or an item that
-//! `mod.rs` imports from a file. The cycles that exist are listed in [`KNOWN`]; the test fails
-//! on any other cycle and on a listed one that is gone, so the list only shrinks.
+//! `mod.rs` imports from a file.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
-
-/// Folders whose files still form a cycle, with the cycle the check reports.
-const KNOWN: &[(&str, &str)] = &[];
 
 /// The text with `//` comments (and doc comments) removed.
 fn strip_comments(text: &str) -> String {
@@ -309,29 +305,15 @@ fn the_files_of_each_folder_use_one_another_one_way() {
         &mut all,
     );
     assert!(all.len() > 20, "{} folders", all.len());
-    let found: BTreeMap<String, String> = all
+    let cycles: Vec<String> = all
         .iter()
-        .filter_map(|f| find_cycle(&edges(f)).map(|c| (f.path.clone(), c)))
+        .filter_map(|f| find_cycle(&edges(f)).map(|c| format!("{}: {c}", f.path)))
         .collect();
-    let known: BTreeMap<String, String> = KNOWN
-        .iter()
-        .map(|(f, c)| ((*f).to_owned(), (*c).to_owned()))
-        .collect();
-    let new: Vec<String> = found
-        .iter()
-        .filter(|(f, _)| !known.contains_key(*f))
-        .map(|(f, c)| format!("{f}: {c}"))
-        .collect();
-    let gone: Vec<&String> = known.keys().filter(|f| !found.contains_key(*f)).collect();
     assert!(
-        new.is_empty(),
+        cycles.is_empty(),
         "files that use one another (break the cycle, e.g. by moving what both use into a \
          file of its own):\n{}",
-        new.join("\n")
-    );
-    assert!(
-        gone.is_empty(),
-        "no cycle left in {gone:?}: remove it from KNOWN"
+        cycles.join("\n")
     );
 }
 
