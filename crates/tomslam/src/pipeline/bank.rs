@@ -266,7 +266,7 @@ fn fit_and_solve(
     let fitted = fit::fit_stage(fit_rules, &data, config.w0_rule, no_bootstrap)
         .map_err(|e| stage(e.into()))?;
     let matching = fit::fit_matching_model(fit_rules, &data).map_err(|e| stage(e.into()))?;
-    let law = solve::solve_variant(&fitted.model, target, config);
+    let law = solve::solve_law(&fitted.model, target, config);
     let fit = MemberFit {
         name: name.to_owned(),
         collection_runs,

@@ -32,4 +32,4 @@ pub use fit::{FittedAction, FittedModel, MapKind};
 pub use plan::{DecisionTiming, OpenLoopPlan};
 pub use reproduce::{has_law_with_floor, planner_skip_reason, planner_skipped, reproduce};
 pub use results::{ReproduceArtefacts, ReproduceResults, Timings};
-pub use solve::{DpSummary, SolvedLaws, Variant};
+pub use solve::{DpSummary, SolvedLaw, SolvedLaws};

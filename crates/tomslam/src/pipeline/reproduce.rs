@@ -3,7 +3,7 @@
 use super::evaluate::{self, ControllerKey, ControllerResult, SweepEntry};
 use super::fit::{self, FittedModel};
 use super::plan::{self, OpenLoopPlan};
-use super::solve::{self, DpSummary, SolvedLaws, Variant};
+use super::solve::{self, DpSummary, SolvedLaw, SolvedLaws};
 use super::{LOW_FLOOR, PAPER_DP_TIME_S, PAPER_HEURISTIC_TIME_S, findings};
 use super::{ReproduceArtefacts, ReproduceConfig, ReproduceError, ReproduceResults, Timings};
 use crate::collect::{Transition, collect, run_count};
@@ -93,7 +93,7 @@ pub fn reproduce(
     results.open_loop_infeasible = open_loop.as_ref().err().cloned();
     results.open_loop = open_loop.ok();
     results.findings = findings_of(&results);
-    let variants = [
+    let solved = [
         (ControllerKey::Dp, laws.fitted),
         (ControllerKey::DpPaperModel, laws.published),
     ]
@@ -104,7 +104,7 @@ pub fn reproduce(
         results,
         ReproduceArtefacts {
             fitted,
-            variants,
+            laws: solved,
             data,
             runs: recorded,
             timings,
@@ -174,11 +174,11 @@ pub fn has_law_with_floor(
     p_floor: f64,
 ) -> Result<bool, FitError> {
     let (low, _) = fit::fit_scenario_model_with_floor(scenario, data, config.w0_rule, p_floor)?;
-    Ok(solve::solve_variant(&low, scenario, config).is_ok())
+    Ok(solve::solve_law(&low, scenario, config).is_ok())
 }
 
 /// The Section V option's models and laws (see [`fit::fit_regimes`], [`solve::solve_regimes`]).
-type Regimes = Result<(fit::RegimeModels, (Variant, Option<DpSummary>, Variant)), String>;
+type Regimes = Result<(fit::RegimeModels, (SolvedLaw, Option<DpSummary>, SolvedLaw)), String>;
 
 /// The two-model controller, right after the DP law on the pooled model.
 fn insert_regime_entry(

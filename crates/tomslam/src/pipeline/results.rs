@@ -5,7 +5,7 @@ use super::evaluate::{self, ControllerKey, ControllerResult, Skipped, SweepEntry
 use super::findings;
 use super::fit::{FittedAction, FittedModel};
 use super::plan::{DecisionTiming, OpenLoopPlan};
-use super::solve::{self, DpSummary, Variant};
+use super::solve::{self, DpSummary, SolvedLaw};
 use crate::collect::Transition;
 use crate::mission::MissionLog;
 use serde::Serialize;
@@ -20,7 +20,7 @@ pub struct ReproduceResults {
     /// `δ`.
     pub delta: f64,
     /// `d0` of the DP (m): the longest leg's length, the path's without waypoints (the laws
-    /// are solved for it, [`solve::solve_variant`]).
+    /// are solved for it, [`solve::solve_law`]).
     pub d0_m: f64,
     /// Transitions collected.
     pub transitions: usize,
@@ -112,7 +112,7 @@ pub struct ReproduceArtefacts {
     /// The fitted model, its fit report and table.
     pub fitted: FittedModel,
     /// The DP laws that have a value from the start.
-    pub variants: Vec<(ControllerKey, Variant)>,
+    pub laws: Vec<(ControllerKey, SolvedLaw)>,
     /// The collected transitions.
     pub data: Vec<Transition>,
     /// A recorded run (base seed) of the planner, the best DP law, the paper's heuristic and

@@ -50,9 +50,9 @@ pub struct PaperSolverSummary {
     pub rollout_time_s: Option<f64>,
 }
 
-/// A solved DP variant.
+/// A DP law solved on one model, with its numbers from the start.
 #[derive(Clone)]
-pub struct Variant {
+pub struct SolvedLaw {
     /// Its law.
     pub law: Arc<ControlLaw>,
     /// Numbers from the start state.
@@ -63,9 +63,9 @@ pub struct Variant {
 #[derive(Clone)]
 pub struct SolvedLaws {
     /// The DP on the fitted model.
-    pub fitted: Result<Variant, String>,
+    pub fitted: Result<SolvedLaw, String>,
     /// The DP on the paper's published model.
-    pub published: Result<Variant, String>,
+    pub published: Result<SolvedLaw, String>,
     /// The paper's own solver on its published model.
     pub paper_solver: Result<PaperSolverSummary, String>,
 }
@@ -81,7 +81,7 @@ pub fn solve_stage(scenario: &Scenario, fitted: &Model, config: &ReproduceConfig
         "the scenario's actions are not the paper's nine, so the published model does not apply";
     let (published, paper_solver) = if applies {
         (
-            solve_variant(&paper_model(), scenario, config)
+            solve_law(&paper_model(), scenario, config)
                 .map_err(|e| format!("dynamic programming: {e}")),
             paper_solver_summary().map_err(|e| format!("paper solver: {e}")),
         )
@@ -89,7 +89,7 @@ pub fn solve_stage(scenario: &Scenario, fitted: &Model, config: &ReproduceConfig
         (Err(not_paper.to_owned()), Err(not_paper.to_owned()))
     };
     SolvedLaws {
-        fitted: solve_variant(fitted, scenario, config)
+        fitted: solve_law(fitted, scenario, config)
             .map_err(|e| format!("dynamic programming: {e}")),
         published,
         paper_solver,
@@ -117,11 +117,11 @@ pub fn paper_solver_summary() -> Result<PaperSolverSummary, DpError> {
 /// Solves the certified DP on `model` from `(p0 = 0, d0)`, with the law's rollout on the model;
 /// `d0` is the longest leg's length ([`Scenario::longest_leg_m`], the path's without
 /// waypoints), so that the law covers every leg.
-pub fn solve_variant(
+pub fn solve_law(
     model: &Model,
     scenario: &Scenario,
     config: &ReproduceConfig,
-) -> Result<Variant, DpError> {
+) -> Result<SolvedLaw, DpError> {
     let problem = Problem::from_model(
         model.clone(),
         Some(scenario.task.delta),
@@ -146,11 +146,11 @@ fn summarise(
     law: Arc<ControlLaw>,
     config: &ReproduceConfig,
     (v_lower_s, v_upper_s): (f64, f64),
-) -> Variant {
+) -> SolvedLaw {
     let problem = problem.clone();
     let zero = rollout(&problem, &law, problem.start(), Noise::Zero, 10_000);
     let worst = rollout(&problem, &law, problem.start(), Noise::WorstCase, 10_000);
-    Variant {
+    SolvedLaw {
         summary: DpSummary {
             n_p: config.n_p,
             n_d: law.d_nodes().len(),
@@ -172,11 +172,11 @@ pub fn solve_regimes(
     scenario: &Scenario,
     models: &super::fit::RegimeModels,
     config: &ReproduceConfig,
-) -> Result<(Variant, Option<DpSummary>, Variant), String> {
+) -> Result<(SolvedLaw, Option<DpSummary>, SolvedLaw), String> {
     fn what(what: &'static str) -> impl Fn(DpError) -> String {
         move |e| format!("dynamic programming on the {what} model: {e}")
     }
-    let revisit = solve_variant(&models.revisit, scenario, config).map_err(what("revisit"))?;
+    let revisit = solve_law(&models.revisit, scenario, config).map_err(what("revisit"))?;
     let problem = Problem::from_model(
         models.new_ground.clone(),
         Some(scenario.task.delta),

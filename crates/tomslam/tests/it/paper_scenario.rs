@@ -107,7 +107,7 @@ fn the_forward_margin_covers_its_quantile_and_leaves_a_law_from_the_start() {
     use tomslam::model::fit::{BoundShape, W0Rule};
     use tomslam::model::reach::progress_ratio;
     use tomslam::pipeline::fit::{BootstrapConfig, fit_stage};
-    use tomslam::pipeline::{LOW_FLOOR, ReproduceConfig, has_law_with_floor, solve::solve_variant};
+    use tomslam::pipeline::{LOW_FLOOR, ReproduceConfig, has_law_with_floor, solve::solve_law};
     use tomslam::progress::Silent;
     let s = Scenario::paper();
     assert_eq!(s.fit.bound, BoundShape::ForwardMargin);
@@ -173,7 +173,7 @@ fn the_forward_margin_covers_its_quantile_and_leaves_a_law_from_the_start() {
             );
         }
     }
-    assert!(solve_variant(&fitted.model, &s, &config).is_ok());
+    assert!(solve_law(&fitted.model, &s, &config).is_ok());
     assert!(has_law_with_floor(&s, &data, &config, LOW_FLOOR).unwrap());
     config.w0_rule = W0Rule::Quantile(0.0);
     let bare = fit_stage(&s, &data, config.w0_rule, boot).unwrap();
@@ -184,5 +184,5 @@ fn the_forward_margin_covers_its_quantile_and_leaves_a_law_from_the_start() {
             .all(|a| a.w0 == 0.0 && a.margin == 0.0)
     );
     assert!(progress_ratio(&bare.model, s.task.delta).unwrap() > 1.0);
-    assert!(solve_variant(&bare.model, &s, &config).is_ok());
+    assert!(solve_law(&bare.model, &s, &config).is_ok());
 }

@@ -49,7 +49,7 @@ pub type Candidate = Result<ControllerEntry, Skipped>;
 /// A DP law's entry, or why it cannot run (no law, or a law that does not fit the scenario).
 pub fn law_entry(
     key: ControllerKey,
-    law: &Result<solve::Variant, String>,
+    law: &Result<solve::SolvedLaw, String>,
     scenario: &Scenario,
     predictor: &Predictor,
     description: &str,
@@ -74,14 +74,14 @@ pub fn law_entry(
 
 /// The two-model controller on the laws solved on the new-ground and the revisit model.
 pub fn regime_entry(
-    laws: &Result<(solve::Variant, solve::Variant), String>,
+    laws: &Result<(solve::SolvedLaw, solve::SolvedLaw), String>,
     scenario: &Scenario,
     predictor: &Predictor,
 ) -> Candidate {
     let key = ControllerKey::DpTwoModels;
     let skipped = |reason: String| Skipped { key, reason };
     let (new_ground, revisit) = laws.as_ref().map_err(|e| skipped(e.clone()))?;
-    let law = |v: &solve::Variant, what: &str| {
+    let law = |v: &solve::SolvedLaw, what: &str| {
         LawController::new(v.law.clone(), &scenario.actions, predictor.clone(), what)
             .map_err(|e| skipped(e.to_string()))
     };

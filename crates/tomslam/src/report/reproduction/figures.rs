@@ -114,7 +114,7 @@ pub(super) fn write_figures(
         "Fitted error-growth models",
     );
     files.extend(plot::save(&fit, &dir.join("fit"))?);
-    for (key, variant) in &artefacts.variants {
+    for (key, variant) in &artefacts.laws {
         let (suffix, what) = if *key == ControllerKey::Dp {
             ("", "fitted model")
         } else {

@@ -33,7 +33,7 @@ pub fn robustness(
 
 /// One collection's fit and its law at a perturbed scenario `s`.
 struct Fitted {
-    law: Result<solve::Variant, String>,
+    law: Result<solve::SolvedLaw, String>,
     law_with_low_floor: Option<bool>,
     predictor: Predictor,
 }
@@ -58,8 +58,8 @@ fn fit_one(
         seed,
     };
     let fitted = fit::fit_stage(s, &data, config.w0_rule, boot)?;
-    let law = solve::solve_variant(&fitted.model, s, config)
-        .map_err(|e| format!("dynamic programming: {e}"));
+    let law =
+        solve::solve_law(&fitted.model, s, config).map_err(|e| format!("dynamic programming: {e}"));
     let law_with_low_floor = match sweep.floor_check {
         Some(floor) => Some(crate::pipeline::has_law_with_floor(
             s, &data, config, floor,
