@@ -34,14 +34,9 @@ pub fn is_fin_length(length_m: f64) -> bool {
     length_m < FIN_MAX_LENGTH_M
 }
 
-/// Whether a wall is a fin ([`is_fin_length`] of its [`Segment::length`]).
-pub fn is_fin(wall: &Segment) -> bool {
-    is_fin_length(wall.length())
-}
-
-/// Whether any of the walls is a fin.
+/// Whether any of the walls is a fin ([`is_fin_length`] of its [`Segment::length`]).
 pub fn has_fins(walls: &[Segment]) -> bool {
-    walls.iter().any(is_fin)
+    walls.iter().any(|w| is_fin_length(w.length()))
 }
 
 /// A fin scaled in depth by `factor` about its foot `a`.

@@ -19,25 +19,26 @@ fn is_ident(c: char) -> bool {
     c.is_ascii_alphanumeric() || c == '_'
 }
 
+/// `s` without a leading visibility (`pub`, `pub(crate)`, `pub(super)`, …).
+fn without_visibility(s: &str) -> &str {
+    let Some(rest) = s.strip_prefix("pub") else {
+        return s;
+    };
+    let rest = match rest.strip_prefix('(') {
+        Some(r) => r.split_once(')').map_or(rest, |(_, after)| after),
+        None => rest,
+    };
+    rest.trim_start()
+}
+
 /// Whether `s` starts a `use` statement (any visibility).
 fn is_use(s: &str) -> bool {
-    let s = s.strip_prefix("pub").map_or(s, |rest| {
-        let rest = rest.trim_start();
-        match rest.strip_prefix('(') {
-            Some(r) => r.split_once(')').map_or(rest, |(_, after)| after),
-            None => rest,
-        }
-    });
-    s.trim_start().starts_with("use ")
+    without_visibility(s).starts_with("use ")
 }
 
 /// Whether `s` declares a module (any visibility).
 fn is_mod(s: &str) -> bool {
-    let t = s
-        .trim_start_matches("pub(crate) ")
-        .trim_start_matches("pub(super) ");
-    let t = t.trim_start_matches("pub ");
-    t.starts_with("mod ")
+    without_visibility(s).starts_with("mod ")
 }
 
 /// The `use` statements of `code` (joined over lines) and the rest of it (without `mod`

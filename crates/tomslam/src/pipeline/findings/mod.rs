@@ -339,7 +339,7 @@ pub fn of(r: Sources<'_>) -> Vec<Finding> {
     let mut out = planner_findings(r.controllers, r.open_loop);
     out.extend(findings(r.controllers, r.sweep, r.dp, r.delta));
     out.extend(r.excursion_margin.cloned().map(Finding::Margin));
-    out.extend(two_model_findings(r.controllers));
+    out.extend(two_model_finding(r.controllers));
     out.extend(
         r.law_only_through_floor
             .map(|low_floor| Finding::LawOnlyThroughFloor { low_floor }),
@@ -566,7 +566,7 @@ fn planner_findings(c: &[ControllerResult], open_loop: Option<&OpenLoopPlan>) ->
 }
 
 /// The two-model controller (Section V) against the DP law on the pooled model, same seeds.
-fn two_model_findings(c: &[ControllerResult]) -> Option<Finding> {
+fn two_model_finding(c: &[ControllerResult]) -> Option<Finding> {
     let get = |k| c.iter().find(|r| r.key == k);
     let (two, pooled) = (get(ControllerKey::DpTwoModels)?, get(ControllerKey::Dp)?);
     let law = |r: &ControllerResult| LawRuns {
