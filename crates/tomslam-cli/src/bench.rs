@@ -7,7 +7,7 @@ use std::time::Instant;
 use tomslam::control::Hysteresis;
 use tomslam::ekf::EkfSlam;
 use tomslam::mission::{RunOptions, run_mission};
-use tomslam::plan::{PlanState, PriorMap};
+use tomslam::plan::{PlanState, PriorMap, Recursion};
 use tomslam::scenario::{Backend, Scenario};
 use tomslam::sim::{TrueRobot, scan};
 
@@ -76,10 +76,11 @@ fn time_mission(
     Ok((median(times), sim_time))
 }
 
-/// Median wall time (µs) of one predicted `fwd15` action (15 s) from halfway down the
-/// corridor (six `fwd15` from the start, prior map), with [`PlanState::after`] and with the
-/// plain per-tick recursion [`PlanState::after_per_tick`], alternating; and the state size.
-fn time_prediction(scenario: &Scenario, rounds: usize) -> Result<(f64, f64, usize)> {
+/// Median wall times (µs) of one predicted `fwd15` action (15 s) from halfway down the
+/// corridor (six `fwd15` from the start, prior map): with [`PlanState::after`] (the
+/// information form), in covariance form and with the plain per-tick recursion
+/// [`PlanState::after_per_tick`], in turn; and the state size.
+fn time_prediction(scenario: &Scenario, rounds: usize) -> Result<([f64; 3], usize)> {
     let fwd15 = scenario
         .action_index("fwd15")
         .ok_or_else(|| anyhow::anyhow!("scenario {} has no fwd15", scenario.name))?;
@@ -87,16 +88,28 @@ fn time_prediction(scenario: &Scenario, rounds: usize) -> Result<(f64, f64, usiz
     for _ in 0..6 {
         mid = mid.after(scenario, fwd15, PriorMap::Scenario)?;
     }
-    let (mut fast, mut plain) = (Vec::new(), Vec::new());
+    let mut times: [Vec<f64>; 3] = Default::default();
     for _ in 0..rounds {
         let t0 = Instant::now();
         std::hint::black_box(mid.after(scenario, fwd15, PriorMap::Scenario)?);
-        fast.push(t0.elapsed().as_secs_f64() * 1e6);
+        times[0].push(t0.elapsed().as_secs_f64() * 1e6);
+        let t0 = Instant::now();
+        std::hint::black_box(mid.after_in(
+            scenario,
+            fwd15,
+            PriorMap::Scenario,
+            Recursion::Covariance,
+        )?);
+        times[1].push(t0.elapsed().as_secs_f64() * 1e6);
         let t0 = Instant::now();
         std::hint::black_box(mid.after_per_tick(scenario, fwd15, PriorMap::Scenario)?);
-        plain.push(t0.elapsed().as_secs_f64() * 1e6);
+        times[2].push(t0.elapsed().as_secs_f64() * 1e6);
     }
-    Ok((median(fast), median(plain), mid.filter.covariance().nrows()))
+    let [a, b, c] = times;
+    Ok((
+        [median(a), median(b), median(c)],
+        mid.filter.covariance().nrows(),
+    ))
 }
 
 /// Runs `tomslam bench`.
@@ -140,10 +153,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         ekf.landmark_count()
     );
     for scenario in [Scenario::paper(), Scenario::corridor()] {
-        let (fast, plain, n) = time_prediction(&scenario, 400)?;
+        let ([fast, covariance, plain], n) = time_prediction(&scenario, 400)?;
         say!(
-            "planner prediction on {}: {fast:.0} µs per predicted 15 s action from midway (state of {n}; the per-tick recursion {plain:.0} µs, {:.2}× slower)",
+            "planner prediction on {}: {fast:.0} µs per predicted 15 s action from midway (state of {n}; in covariance form {covariance:.0} µs, {:.2}× slower; the per-tick recursion {plain:.0} µs, {:.2}× slower)",
             scenario.name,
+            covariance / fast,
             plain / fast
         );
     }

@@ -1,10 +1,11 @@
 //! The covariance planner: one predicted action from the corridor start (prior map), one
-//! from halfway down the corridor on `corridor` and on `paper` (with the plain per-tick
-//! recursion beside it), and the open-loop plan from the start with the default budget.
+//! from halfway down the corridor on `corridor` and on `paper` (with the covariance form and
+//! the plain per-tick recursion beside it), and the open-loop plan from the start with the
+//! default budget.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use tomslam::plan::{PlanOptions, PlanState, PriorMap, plan};
+use tomslam::plan::{PlanOptions, PlanState, PriorMap, Recursion, plan};
 use tomslam::scenario::Scenario;
 
 /// Six `fwd15` actions (13.5 m) from the start: halfway down the corridor, about a dozen
@@ -35,6 +36,16 @@ fn bench(c: &mut Criterion) {
     let paper_fwd15 = paper.action_index("fwd15").expect("fwd15");
     g.bench_function("paper_predict_fwd15_midway", |b| {
         b.iter(|| black_box(&paper_mid).after(&paper, paper_fwd15, PriorMap::Scenario))
+    });
+    g.bench_function("paper_predict_fwd15_midway_covariance_form", |b| {
+        b.iter(|| {
+            black_box(&paper_mid).after_in(
+                &paper,
+                paper_fwd15,
+                PriorMap::Scenario,
+                Recursion::Covariance,
+            )
+        })
     });
     g.bench_function("paper_predict_fwd15_midway_per_tick", |b| {
         b.iter(|| black_box(&paper_mid).after_per_tick(&paper, paper_fwd15, PriorMap::Scenario))

@@ -95,11 +95,13 @@ mod augment;
 mod from_estimate;
 pub mod gate;
 mod ideal;
+mod information;
 mod predict;
 mod update;
 pub(crate) use update::CovarianceForm;
 
 pub use from_estimate::EstimateError;
+pub(crate) use information::Information;
 pub use predict::first_estimates_motion_jacobian;
 
 use crate::geometry::Pose2;

@@ -60,7 +60,37 @@ impl EkfSlam {
             return;
         }
         // Read through the upper triangle: the lower one may be stale (see `mirror`).
-        let mut p_rr = Matrix3::from_fn(|a, b| upper(&self.p, a, b));
+        let p_rr = Matrix3::from_fn(|a, b| upper(&self.p, a, b));
+        let (p_rr, f_c) = self.propagate(count, noise, &mut control, p_rr);
+        self.p.fixed_view_mut::<3, 3>(0, 0).copy_from(&p_rr);
+        let Some(f_c) = f_c else { return };
+
+        let n = self.p.nrows();
+        for j in 3..n {
+            let col: Vector3<f64> = self.p.fixed_view::<3, 1>(0, j).into_owned();
+            let new_col = f_c * col;
+            self.p.fixed_view_mut::<3, 1>(0, j).copy_from(&new_col);
+            if mirror {
+                for i in 0..3 {
+                    self.p[(j, i)] = new_col[i];
+                }
+            }
+        }
+    }
+
+    /// The mean and the robot block over `count` steps chosen by `control`: per step the
+    /// mean moves by the unicycle, the Jacobians `F_k`, `F_u,k` are taken as
+    /// [`EkfSlam::predict`] says, and `p_rr ← F_k·p_rr·F_kᵀ + F_u,k·Σ_k·F_u,kᵀ`. Returns the
+    /// robot block and the product `F_c = F_k⋯F_1` (`None` for no step). From `p_rr = P_rr`
+    /// this is the robot block of the prediction; from zero it is the noise `Q_c` that the
+    /// steps add, `P_rr ← F_c·P_rr·F_cᵀ + Q_c` (the information form's prediction).
+    pub(super) fn propagate(
+        &mut self,
+        count: usize,
+        noise: &MotionNoise,
+        control: &mut impl FnMut(&Pose2) -> (f64, f64, f64),
+        mut p_rr: Matrix3<f64>,
+    ) -> (Matrix3<f64>, Option<Matrix3<f64>>) {
         let mut f_c: Option<Matrix3<f64>> = None;
         for _ in 0..count {
             let pose = self.pose();
@@ -92,20 +122,7 @@ impl EkfSlam {
             // the textbook prediction.
             f_c = Some(f_c.map_or(f, |c| f * c));
         }
-        self.p.fixed_view_mut::<3, 3>(0, 0).copy_from(&p_rr);
-        let Some(f_c) = f_c else { return };
-
-        let n = self.p.nrows();
-        for j in 3..n {
-            let col: Vector3<f64> = self.p.fixed_view::<3, 1>(0, j).into_owned();
-            let new_col = f_c * col;
-            self.p.fixed_view_mut::<3, 1>(0, j).copy_from(&new_col);
-            if mirror {
-                for i in 0..3 {
-                    self.p[(j, i)] = new_col[i];
-                }
-            }
-        }
+        (p_rr, f_c)
     }
 }
 

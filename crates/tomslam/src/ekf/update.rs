@@ -95,29 +95,8 @@ impl EkfSlam {
         association: Association,
         form: CovarianceForm,
     ) -> Result<ScanReport, EkfError> {
-        for o in obs {
-            if !o.range_m.is_finite() || !o.bearing_rad.is_finite() {
-                return Err(EkfError::NonFiniteMeasurement {
-                    beacon: o.beacon,
-                    range_m: o.range_m,
-                    bearing_rad: o.bearing_rad,
-                });
-            }
-            if o.range_m < MIN_RANGE_M {
-                return Err(EkfError::RangeTooSmall {
-                    beacon: o.beacon,
-                    range_m: o.range_m,
-                    min_range_m: MIN_RANGE_M,
-                });
-            }
-        }
-        let r = Matrix2::new(
-            sensor.sigma_range_m * sensor.sigma_range_m,
-            0.0,
-            0.0,
-            sensor.sigma_bearing_rad * sensor.sigma_bearing_rad,
-        );
-        self.sequential(obs, &r, association, form)
+        check_observations(obs)?;
+        self.sequential(obs, &measurement_noise(sensor), association, form)
     }
 
     /// Copies the upper triangle of `P` onto the lower one, after
@@ -225,17 +204,7 @@ impl EkfSlam {
         r: &Matrix2<f64>,
     ) -> Result<Innovation, EkfError> {
         let l = 3 + 2 * j;
-        let pose = self.pose();
-        let lm = Point2::new(self.x[l], self.x[l + 1]);
-        let zhat = observation(&pose, &lm);
-        if zhat[0].is_nan() || zhat[0] < MIN_RANGE_M {
-            return Err(EkfError::PredictedRangeTooSmall {
-                beacon,
-                landmark: j,
-                range_m: zhat[0],
-                min_range_m: MIN_RANGE_M,
-            });
-        }
+        let (pose, lm, zhat) = self.predicted_observation(beacon, j)?;
         let (h_p, h_l) = self.observation_jacobians_of(beacon, j, &pose, &lm)?;
         let nu = Vector2::new(z[0] - zhat[0], wrap_angle(z[1] - zhat[1]));
         let p_rr = Matrix3::from_fn(|a, b| upper(&self.p, a, b));
@@ -247,6 +216,39 @@ impl EkfSlam {
             + h_l * p_ll * h_l.transpose();
         let s = 0.5 * (hph + hph.transpose()) + r;
         Ok(Innovation { nu, h_p, h_l, s })
+    }
+
+    /// The robot's mean pose, landmark `j`'s mean and the observation `h` predicted from
+    /// them, or the error if the predicted range is below [`MIN_RANGE_M`].
+    pub(super) fn predicted_observation(
+        &self,
+        beacon: usize,
+        j: usize,
+    ) -> Result<(Pose2, Point2<f64>, Vector2<f64>), EkfError> {
+        let l = 3 + 2 * j;
+        let pose = self.pose();
+        let lm = Point2::new(self.x[l], self.x[l + 1]);
+        let zhat = observation(&pose, &lm);
+        if zhat[0].is_nan() || zhat[0] < MIN_RANGE_M {
+            return Err(EkfError::PredictedRangeTooSmall {
+                beacon,
+                landmark: j,
+                range_m: zhat[0],
+                min_range_m: MIN_RANGE_M,
+            });
+        }
+        Ok((pose, lm, zhat))
+    }
+
+    /// The observation Jacobians of landmark `j` at the current state, as
+    /// [`EkfSlam::update`] takes them, with the same errors.
+    pub(super) fn observation_block(
+        &self,
+        beacon: usize,
+        j: usize,
+    ) -> Result<(Matrix2x3<f64>, Matrix2<f64>), EkfError> {
+        let (pose, lm, _) = self.predicted_observation(beacon, j)?;
+        self.observation_jacobians_of(beacon, j, &pose, &lm)
     }
 
     /// The observation Jacobians for landmark `j`: at the current `pose` and landmark `lm`
@@ -422,6 +424,38 @@ impl EkfSlam {
     }
 }
 
+/// Every observation of a scan checked before any is applied: finite, and a range of at
+/// least [`MIN_RANGE_M`].
+pub(super) fn check_observations(obs: &[Observation]) -> Result<(), EkfError> {
+    for o in obs {
+        if !o.range_m.is_finite() || !o.bearing_rad.is_finite() {
+            return Err(EkfError::NonFiniteMeasurement {
+                beacon: o.beacon,
+                range_m: o.range_m,
+                bearing_rad: o.bearing_rad,
+            });
+        }
+        if o.range_m < MIN_RANGE_M {
+            return Err(EkfError::RangeTooSmall {
+                beacon: o.beacon,
+                range_m: o.range_m,
+                min_range_m: MIN_RANGE_M,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The measurement noise `R = diag(σ_r², σ_b²)` of `sensor`.
+pub(super) fn measurement_noise(sensor: &SensorParams) -> Matrix2<f64> {
+    Matrix2::new(
+        sensor.sigma_range_m * sensor.sigma_range_m,
+        0.0,
+        0.0,
+        sensor.sigma_bearing_rad * sensor.sigma_bearing_rad,
+    )
+}
+
 /// The Cholesky factor of the innovation covariance `S` of `inn`, or the error naming the
 /// beacon and the landmark.
 fn factor(
@@ -456,7 +490,7 @@ fn is_symmetric(p: &DMatrix<f64>) -> bool {
     (0..n).all(|j| (0..j).all(|i| (p[(i, j)] - p[(j, i)]).abs() <= tol))
 }
 
-fn mirror_upper(p: &mut DMatrix<f64>) {
+pub(super) fn mirror_upper(p: &mut DMatrix<f64>) {
     let n = p.nrows();
     let data = p.as_mut_slice();
     for j in 0..n {

@@ -177,8 +177,8 @@ pub mod turn_back;
 
 pub use controller::{FALLBACK, Planner, PlannerStats};
 pub use predict::{
-    PlanState, PriorMap, action_ticks, detect, nominal_pose, predict_sequence, predicted_scan,
-    scan_every,
+    PlanState, PriorMap, Recursion, action_ticks, detect, nominal_pose, predict_sequence,
+    predicted_scan, scan_every,
 };
 pub use realise::{Realisation, realise};
 pub use search::{

@@ -3,11 +3,11 @@
 
 use crate::action::Heading;
 use crate::ekf::gate::{FusionGate, GateThreshold};
-use crate::ekf::{CovarianceForm, EkfError, EkfSlam};
+use crate::ekf::{CovarianceForm, EkfError, EkfSlam, Information};
 use crate::geometry::Pose2;
 use crate::mission::steer;
 use crate::scenario::Scenario;
-use crate::world::{Observation, SensorParams, World};
+use crate::world::{Association, Observation, SensorParams, World};
 use nalgebra::{Matrix3, Point2};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -36,6 +36,21 @@ impl PriorMap {
             PriorMap::Scenario => "scenario",
         }
     }
+}
+
+/// Which form of the filter's recursion [`PlanState::after_in`] evaluates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Recursion {
+    /// On the covariance `P`, as the filter runs.
+    Covariance,
+    /// On the information matrix `Y = P⁻¹`, where that applies.
+    Information,
+}
+
+/// The form a prediction runs in, with the information matrix when it has one.
+enum Form {
+    Covariance,
+    Information(Information),
 }
 
 /// The state at a decision node of the prediction: the filter (mean, covariance, map), the
@@ -270,20 +285,82 @@ impl PlanState {
     /// predict allowed actions.
     ///
     /// This is [`PlanState::after_per_tick`]'s recursion evaluated with fewer passes over
-    /// `P`: the predictions between two scans are composed ([`EkfSlam::predict_steps`]:
-    /// the robot block per tick as always, the robot–map block once per scan), the lower
-    /// triangle of `P` is mirrored once per action instead of once per scan and per tick,
-    /// each observation's covariance update is written in the optimal-gain form
-    /// `P − a·S⁻¹·aᵀ` (to which the filter's Joseph form reduces with the gain it uses, in
-    /// half the arithmetic), and the predicted scans reuse their buffers. The mean, the steering, the gate and
-    /// every observation are the same; the covariance equals the per-tick one up to rounding
-    /// (`tests/it/plan_predict.rs` holds it to 1e-12 relative).
+    /// the covariance, in information form ([`Recursion::Information`]) where that applies
+    /// and in covariance form ([`Recursion::Covariance`]) otherwise; see
+    /// [`PlanState::after_in`]. The mean, the steering, the gate and every observation are
+    /// the same; the covariance equals the per-tick one up to rounding
+    /// (`tests/it/plan_predict.rs`).
     pub fn after(
         &self,
         scenario: &Scenario,
         action: usize,
         prior: PriorMap,
     ) -> Result<PlanState, EkfError> {
+        let mut form = self.information_form(scenario).unwrap_or(Form::Covariance);
+        loop {
+            // Only the information form gives up (`None`), and then the covariance form,
+            // which always ends, predicts the action from the start.
+            match self.run(scenario, action, prior, form)? {
+                Some(next) => return Ok(next),
+                None => form = Form::Covariance,
+            }
+        }
+    }
+
+    /// The information form of this state's filter, if it applies (see
+    /// [`PlanState::after_in`]).
+    fn information_form(&self, scenario: &Scenario) -> Option<Form> {
+        if scenario.association != Association::KnownIdentity {
+            return None;
+        }
+        self.filter.information().map(Form::Information)
+    }
+
+    /// [`PlanState::after`] in the form `recursion` says; `Ok(None)` if the information form
+    /// does not apply: with nearest-neighbour association (which reads the covariance to
+    /// associate), from a covariance that is not positive definite (the mission's start,
+    /// where the pose is known exactly), or if an inversion on the way fails.
+    ///
+    /// * [`Recursion::Covariance`]: the predictions between two scans are composed
+    ///   ([`EkfSlam::predict_steps`]: the robot block per tick as always, the robot–map block
+    ///   once per scan), the lower triangle of `P` is mirrored once per action instead of once
+    ///   per scan and per tick, each observation's covariance update is written in the
+    ///   optimal-gain form `P − a·S⁻¹·aᵀ` (to which the filter's Joseph form reduces with the
+    ///   gain it uses, in half the arithmetic). Equal to the per-tick recursion to about 1e-12
+    ///   relative.
+    /// * [`Recursion::Information`]: the same recursion on `Y = P⁻¹` (see
+    ///   `crate::ekf`'s information form): an observation adds to a few entries of `Y`
+    ///   instead of updating all of `P`, the prediction of a scan period is one rank-3
+    ///   correction, and `P` is inverted once at each end of the action. Equal to the
+    ///   per-tick recursion up to rounding amplified by the covariance's condition number
+    ///   (held to 1e-9 relative).
+    ///
+    /// Both reuse the predicted scans' buffers.
+    pub fn after_in(
+        &self,
+        scenario: &Scenario,
+        action: usize,
+        prior: PriorMap,
+        recursion: Recursion,
+    ) -> Result<Option<PlanState>, EkfError> {
+        let form = match recursion {
+            Recursion::Covariance => Form::Covariance,
+            Recursion::Information => match self.information_form(scenario) {
+                Some(form) => form,
+                None => return Ok(None),
+            },
+        };
+        self.run(scenario, action, prior, form)
+    }
+
+    /// The loop of [`PlanState::after_in`] in `form`.
+    fn run(
+        &self,
+        scenario: &Scenario,
+        action: usize,
+        prior: PriorMap,
+        mut form: Form,
+    ) -> Result<Option<PlanState>, EkfError> {
         let a = &scenario.actions[action];
         let dt = scenario.robot.dt_s;
         let every = scan_every(scenario);
@@ -297,44 +374,67 @@ impl PlanState {
         let mut predictor = ScanPredictor::new(scenario, prior);
         let mut scan = Vec::new();
         let mut left = action_ticks(scenario, action);
+        let noise = &scenario.robot.noise;
         let result = loop {
             if left == 0 {
                 break Ok(());
             }
             // Ticks up to the next scan (or the end of the action).
             let k = (every - tick % every).min(left);
-            filter.predict_steps_with(
-                k as usize,
-                &scenario.robot.noise,
-                |pose| {
-                    let w = if rotation {
-                        w_nominal
-                    } else {
-                        steer(scenario, pose, heading)
-                    };
-                    gate.advance(&threshold, v, w, dt);
-                    (v, w, dt)
-                },
-                false,
-            );
+            let control = |pose: &Pose2| {
+                let w = if rotation {
+                    w_nominal
+                } else {
+                    steer(scenario, pose, heading)
+                };
+                gate.advance(&threshold, v, w, dt);
+                (v, w, dt)
+            };
+            match &mut form {
+                Form::Covariance => filter.predict_steps_with(k as usize, noise, control, false),
+                Form::Information(info) => {
+                    if !filter.predict_information(info, k as usize, noise, control) {
+                        return Ok(None);
+                    }
+                }
+            }
             tick += k;
             left -= k;
             if tick.is_multiple_of(every) {
                 predictor.scan(scenario, &filter, &mut scan);
                 gate.retain_fused(&threshold, &mut scan);
-                if let Err(e) = filter.update_upper(
-                    &scan,
-                    &scenario.sensor,
-                    scenario.association,
-                    CovarianceForm::OptimalGain,
-                ) {
-                    break Err(e);
+                let fused = match &mut form {
+                    Form::Covariance => filter
+                        .update_upper(
+                            &scan,
+                            &scenario.sensor,
+                            scenario.association,
+                            CovarianceForm::OptimalGain,
+                        )
+                        .map(|_| true),
+                    Form::Information(info) => {
+                        filter.update_information(info, &scan, &scenario.sensor)
+                    }
+                };
+                match fused {
+                    Ok(true) => {}
+                    Ok(false) => return Ok(None),
+                    Err(e) => break Err(e),
                 }
             }
         };
-        filter.mirror_covariance();
+        match form {
+            Form::Covariance => filter.mirror_covariance(),
+            Form::Information(info) => {
+                result?;
+                if !filter.set_information(info) {
+                    return Ok(None);
+                }
+                return Ok(Some(self.arrived(scenario, a, filter, tick, gate)));
+            }
+        }
         result?;
-        Ok(self.arrived(scenario, a, filter, tick, gate))
+        Ok(Some(self.arrived(scenario, a, filter, tick, gate)))
     }
 
     /// The state at the end of `a` from this one: `d` and the heading moved on, and the mean

@@ -1,14 +1,15 @@
 //! The planner's fast prediction is the filter's own recursion: `EkfSlam::predict_steps`
 //! against per-tick `EkfSlam::predict` (standard, first-estimates and ideal Jacobians),
-//! `PlanState::after` against the plain per-tick `PlanState::after_per_tick` (standard and
-//! first-estimates Jacobians, with and without the viewpoint gate, with landmarks initialised
-//! part way through an action), and the predicted scan against the sensor's predicate
-//! applied to every candidate.
+//! `PlanState::after` in covariance and in information form against the plain per-tick
+//! `PlanState::after_per_tick` (standard and first-estimates Jacobians, with and without the
+//! viewpoint gate, with landmarks initialised part way through an action), where the
+//! information form declines, and the predicted scan against the sensor's predicate applied
+//! to every candidate.
 
 use nalgebra::{DMatrix, Matrix3, Point2};
 use tomslam::ekf::EkfSlam;
 use tomslam::geometry::Pose2;
-use tomslam::plan::{PlanState, PriorMap, detect, predicted_scan};
+use tomslam::plan::{PlanState, PriorMap, Recursion, detect, predicted_scan};
 use tomslam::scenario::{Jacobians, Scenario};
 use tomslam::world::{Observation, observation};
 
@@ -97,36 +98,52 @@ fn predict_steps_is_the_per_tick_prediction() {
     }
 }
 
-/// `after` against `after_per_tick` from the same state at every step of `spec`: the same
-/// mean (bit for bit), map, gate and tick, the whole covariance to 1e-12 relative. Returns
-/// how many landmarks were initialised inside the actions.
-fn check_after(s: &Scenario, spec: &str, prior: PriorMap) -> usize {
+/// `after` in both forms against `after_per_tick` from the same state at every step of
+/// `spec`: the same mean (bit for bit), map, gate and tick; the whole covariance to 1e-12
+/// relative in covariance form and to 1e-9 in information form (two inversions of `P` on the
+/// way, whose rounding the condition number amplifies); `after` is one of the two. Returns
+/// how many landmarks were initialised inside the actions and how many actions the
+/// information form predicted.
+fn check_after(s: &Scenario, spec: &str, prior: PriorMap) -> (usize, usize) {
     let mut state = PlanState::start(s).unwrap();
-    let mut initialised = 0;
+    let (mut initialised, mut informed) = (0, 0);
     for a in names(s, spec) {
-        let fast = state.after(s, a, prior).unwrap();
         let plain = state.after_per_tick(s, a, prior).unwrap();
         let what = format!(
             "{} {:?} {prior:?} {}",
             s.name, s.filter.jacobians, s.actions[a].name
         );
-        assert_eq!(fast.filter.state(), plain.filter.state(), "{what}");
+        let covariance = state.after_in(s, a, prior, Recursion::Covariance).unwrap();
+        let information = state.after_in(s, a, prior, Recursion::Information).unwrap();
+        let after = state.after(s, a, prior).unwrap();
+        let covariance = covariance.expect("the covariance form always predicts");
+        for (fast, tol) in [(Some(&covariance), 1e-12), (information.as_ref(), 1e-9)] {
+            let Some(fast) = fast else { continue };
+            assert_eq!(fast.filter.state(), plain.filter.state(), "{what}");
+            assert_eq!(
+                fast.filter.landmark_labels(),
+                plain.filter.landmark_labels(),
+                "{what}"
+            );
+            assert_eq!(fast.gate, plain.gate, "{what}");
+            assert_eq!((fast.tick, fast.d_m), (plain.tick, plain.d_m), "{what}");
+            assert_eq!(fast.heading, plain.heading, "{what}");
+            let (p, q) = (fast.filter.covariance(), plain.filter.covariance());
+            assert_eq!(p, &p.transpose(), "{what}: symmetric");
+            let d = rel_diff(p, q);
+            assert!(d <= tol, "{what}: {d:e} > {tol:e}");
+        }
+        let chosen = information.as_ref().unwrap_or(&covariance);
         assert_eq!(
-            fast.filter.landmark_labels(),
-            plain.filter.landmark_labels(),
+            after.filter.covariance(),
+            chosen.filter.covariance(),
             "{what}"
         );
-        assert_eq!(fast.gate, plain.gate, "{what}");
-        assert_eq!((fast.tick, fast.d_m), (plain.tick, plain.d_m), "{what}");
-        assert_eq!(fast.heading, plain.heading, "{what}");
-        let (p, q) = (fast.filter.covariance(), plain.filter.covariance());
-        assert_eq!(p, &p.transpose(), "{what}: symmetric");
-        let d = rel_diff(p, q);
-        assert!(d <= 1e-12, "{what}: {d:e}");
+        informed += usize::from(information.is_some());
         initialised += plain.filter.landmark_count() - state.filter.landmark_count();
         state = plain;
     }
-    initialised
+    (initialised, informed)
 }
 
 #[test]
@@ -136,10 +153,15 @@ fn after_is_the_per_tick_recursion() {
     for jacobians in [Jacobians::Standard, Jacobians::FirstEstimates] {
         for mut s in [Scenario::paper(), Scenario::corridor()] {
             s.filter.jacobians = jacobians;
-            let new = check_after(&s, spec, PriorMap::Scenario);
+            let actions = names(&s, spec).len();
+            let (new, informed) = check_after(&s, spec, PriorMap::Scenario);
             // The prior map initialises beacons mid-action through the update.
             assert!(new >= 3, "{} {jacobians:?}: {new}", s.name);
-            check_after(&s, spec, PriorMap::Mapped);
+            // The information form predicted every action but the first (from the start,
+            // where the pose is known exactly and the covariance is singular).
+            assert_eq!(informed, actions - 1, "{} {jacobians:?}", s.name);
+            let (_, informed) = check_after(&s, spec, PriorMap::Mapped);
+            assert_eq!(informed, actions - 1, "{} {jacobians:?}", s.name);
         }
     }
     // The paper scenario's viewpoint gate is on: it recorded fused beacons.
@@ -150,6 +172,44 @@ fn after_is_the_per_tick_recursion() {
         .after(&s, names(&s, "fwd5")[0], PriorMap::Scenario)
         .unwrap();
     assert!(st.gate.last_fused.iter().flatten().count() >= 3);
+}
+
+/// The information form declines where it does not apply, and `after` then predicts in
+/// covariance form: from the start (the pose known exactly, a singular covariance), with
+/// nearest-neighbour association (which reads the covariance to associate) and from a
+/// covariance past its condition limit.
+#[test]
+fn the_information_form_declines_where_it_does_not_apply() {
+    let s = Scenario::paper();
+    let fwd = names(&s, "fwd15")[0];
+    let start = PlanState::start(&s).unwrap();
+    let informed = |s: &Scenario, st: &PlanState| {
+        st.after_in(s, fwd, PriorMap::Scenario, Recursion::Information)
+            .unwrap()
+            .is_some()
+    };
+    assert!(!informed(&s, &start));
+    let next = start.after(&s, fwd, PriorMap::Scenario).unwrap();
+    assert!(informed(&s, &next));
+    let mut nn = s.clone();
+    nn.association = tomslam::world::Association::NearestNeighbour { gate_chi2: 13.8 };
+    assert!(!informed(&nn, &next));
+    let after = next.after(&nn, fwd, PriorMap::Scenario).unwrap();
+    let covariance = next
+        .after_in(&nn, fwd, PriorMap::Scenario, Recursion::Covariance)
+        .unwrap()
+        .unwrap();
+    assert_eq!(after.filter.covariance(), covariance.filter.covariance());
+    // Past its condition limit the information form declines too: a heading variance 1e-10
+    // against position variances 1e-2 (condition 1e8), where 1e-3 (condition 10) is used.
+    let with_pose_cov = |heading_var: f64| {
+        let mut st = next.clone();
+        let cov = Matrix3::from_diagonal(&nalgebra::Vector3::new(1e-2, 1e-2, heading_var));
+        st.filter = EkfSlam::with_jacobians(next.filter.pose(), cov, s.filter.jacobians);
+        st
+    };
+    assert!(informed(&s, &with_pose_cov(1e-3)));
+    assert!(!informed(&s, &with_pose_cov(1e-10)));
 }
 
 /// The predicted scan is `detect` applied to every mapped landmark and (prior map) every
