@@ -6,7 +6,7 @@ use crate::common::{Bar, controller_prototype, load_scenario, progress};
 use anyhow::{Result, bail};
 use clap::Args;
 use std::path::PathBuf;
-use tomslam::study::consistency::{Estimator, NeesOptions, compare_variants};
+use tomslam::study::consistency::{Estimator, NeesOptions, compare_estimators};
 
 /// Options of `tomslam consistency`.
 #[derive(Args)]
@@ -23,7 +23,7 @@ pub struct ConsistencyArgs {
     /// runs make the share of scans in band depend on which seeds they are.
     #[arg(long, default_value_t = 200)]
     pub runs: usize,
-    /// Base seed: run i uses seed + i, the same for every variant.
+    /// Base seed: run i uses seed + i, the same for every estimator.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Output folder for nees.csv, nees.json and nees.{png,svg}.
@@ -52,7 +52,7 @@ pub fn run(args: &ConsistencyArgs) -> Result<()> {
         (Estimator::ALL.len() * args.runs) as u64,
         "NEES runs",
     ));
-    let report = compare_variants(&scenario, || prototype.make(), &options, &bar)?;
+    let report = compare_estimators(&scenario, || prototype.make(), &options, &bar)?;
     bar.0.finish_and_clear();
     let files: Vec<PathBuf> = tomslam::report::consistency::write_consistency(&report, out.path())?
         .iter()
@@ -60,12 +60,12 @@ pub fn run(args: &ConsistencyArgs) -> Result<()> {
         .collect();
     out.commit()?;
     say!(
-        "{} — {}, {} runs per variant; share of epochs in the 95 % band (time-mean NEES):",
+        "{} — {}, {} runs per estimator; share of epochs in the 95 % band (time-mean NEES):",
         report.scenario,
         report.controller,
         args.runs
     );
-    for v in &report.variants {
+    for v in &report.estimators {
         let cells: Vec<String> = v
             .verdicts()
             .iter()

@@ -62,13 +62,13 @@ fn consistency_writes_table_summary_and_figure_reproducibly() {
     assert_eq!(rows, 271, "epochs");
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("nees.json")).unwrap()).unwrap();
-    let variants = json["variants"].as_array().unwrap();
-    assert_eq!(variants.len(), 4);
-    assert_eq!(variants[0]["variant"], "standard");
-    assert_eq!(variants[1]["variant"], "first_estimates");
-    assert_eq!(variants[2]["variant"], "ideal");
-    assert_eq!(variants[3]["variant"], "smoother");
-    let pose = &variants[0]["quantities"][0];
+    let estimators = json["estimators"].as_array().unwrap();
+    assert_eq!(estimators.len(), 4);
+    assert_eq!(estimators[0]["estimator"], "standard");
+    assert_eq!(estimators[1]["estimator"], "first_estimates");
+    assert_eq!(estimators[2]["estimator"], "ideal");
+    assert_eq!(estimators[3]["estimator"], "smoother");
+    let pose = &estimators[0]["quantities"][0];
     assert_eq!(pose["quantity"], "pose");
     assert!(pose["share_in_band"].as_f64().unwrap() > 0.5);
     assert_eq!(json["options"]["runs"], 4);

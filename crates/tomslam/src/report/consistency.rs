@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 /// Excursions listed per quantity in the summary.
 pub const EXCURSIONS_LISTED: usize = 5;
 
-/// The summary of one quantity of one variant.
+/// The summary of one quantity of one estimator.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct QuantitySummary {
     /// The quantity's short name.
@@ -64,11 +64,11 @@ impl From<&NeesVerdict> for VerdictSummary {
     }
 }
 
-/// The summary of one variant.
+/// The summary of one estimator.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct VariantSummary {
+pub struct EstimatorSummary {
     /// The estimator.
-    pub variant: Estimator,
+    pub estimator: Estimator,
     /// Runs that reached the destination.
     pub reached: usize,
     /// Whether every quantity is consistent.
@@ -86,8 +86,8 @@ pub struct ConsistencySummary {
     pub controller: String,
     /// The settings.
     pub options: NeesOptions,
-    /// One entry per variant.
-    pub variants: Vec<VariantSummary>,
+    /// One entry per estimator.
+    pub estimators: Vec<EstimatorSummary>,
 }
 
 /// The summary of a report.
@@ -96,11 +96,11 @@ pub fn summary(report: &ConsistencyReport) -> ConsistencySummary {
         scenario: report.scenario.clone(),
         controller: report.controller.clone(),
         options: report.options.clone(),
-        variants: report
-            .variants
+        estimators: report
+            .estimators
             .iter()
-            .map(|v| VariantSummary {
-                variant: v.estimator,
+            .map(|v| EstimatorSummary {
+                estimator: v.estimator,
                 reached: v.reached,
                 consistent: v.consistent(),
                 quantities: v
@@ -117,22 +117,22 @@ pub fn summary(report: &ConsistencyReport) -> ConsistencySummary {
     }
 }
 
-/// The quantities of a report, in the order of its first variant.
+/// The quantities of a report, in the order of its first estimator.
 fn quantities(report: &ConsistencyReport) -> Vec<Quantity> {
     report
-        .variants
+        .estimators
         .first()
         .map(|v| v.series.iter().map(|s| s.quantity).collect())
         .unwrap_or_default()
 }
 
-/// The CSV header: `time_s`, then per quantity and variant the mean, the runs averaged and
+/// The CSV header: `time_s`, then per quantity and estimator the mean, the runs averaged and
 /// the band, e.g. `pose_standard`, `pose_standard_runs`, `pose_standard_band_low`,
 /// `pose_standard_band_high`.
 pub fn nees_csv_header(report: &ConsistencyReport) -> Vec<String> {
     let mut h = vec!["time_s".to_owned()];
     for q in quantities(report) {
-        for v in &report.variants {
+        for v in &report.estimators {
             let stem = format!("{}_{}", q.label(), v.estimator);
             h.push(stem.clone());
             h.push(format!("{stem}_runs"));
@@ -148,11 +148,11 @@ pub fn nees_csv_header(report: &ConsistencyReport) -> Vec<String> {
 fn epochs_by_time(report: &ConsistencyReport) -> BTreeMap<u64, Vec<Option<NeesEpoch>>> {
     let blocks: Vec<(usize, Quantity)> = quantities(report)
         .into_iter()
-        .flat_map(|q| (0..report.variants.len()).map(move |v| (v, q)))
+        .flat_map(|q| (0..report.estimators.len()).map(move |v| (v, q)))
         .collect();
     let mut rows: BTreeMap<u64, Vec<Option<NeesEpoch>>> = BTreeMap::new();
     for (b, (v, q)) in blocks.iter().enumerate() {
-        let Some(series) = report.variants[*v].series_of(*q) else {
+        let Some(series) = report.estimators[*v].series_of(*q) else {
             continue;
         };
         for e in &series.epochs {
@@ -191,13 +191,13 @@ pub fn nees_csv(report: &ConsistencyReport) -> Result<Vec<u8>, ReportError> {
         .map_err(|e| ReportError::Format(e.to_string()))
 }
 
-/// The figure: one panel per quantity, one curve and band per variant.
+/// The figure: one panel per quantity, one curve and band per estimator.
 pub fn nees_figure(report: &ConsistencyReport) -> NeesFigure {
     let panels = quantities(report)
         .into_iter()
         .map(|q| {
             let series: Vec<_> = report
-                .variants
+                .estimators
                 .iter()
                 .filter_map(|v| Some((v.estimator, v.series_of(q)?)))
                 .collect();
@@ -235,8 +235,8 @@ pub fn nees_figure(report: &ConsistencyReport) -> NeesFigure {
             "Mean NEES over {} runs: {} — {}",
             report.options.runs, report.scenario, report.controller
         ),
-        variants: report
-            .variants
+        estimators: report
+            .estimators
             .iter()
             .map(|v| v.estimator.to_string())
             .collect(),

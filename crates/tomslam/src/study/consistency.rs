@@ -417,7 +417,7 @@ impl NeesSeries {
 
 /// The NEES series of every quantity of one estimator.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct VariantNees {
+pub struct EstimatorNees {
     /// The estimator.
     pub estimator: Estimator,
     /// Runs that reached the destination.
@@ -426,7 +426,7 @@ pub struct VariantNees {
     pub series: Vec<NeesSeries>,
 }
 
-impl VariantNees {
+impl EstimatorNees {
     /// The verdicts of all series.
     pub fn verdicts(&self) -> Vec<NeesVerdict> {
         self.series.iter().map(NeesSeries::verdict).collect()
@@ -496,7 +496,7 @@ fn band_cached(bands: &mut BTreeMap<usize, Band>, runs: usize, dof: usize) -> Op
 }
 
 /// Runs `options.runs` missions of `make()`'s controller in `scenario` with the estimator
-/// `estimator` (an EKF variant, given as [`Jacobians`] or [`Estimator`], or the smoother;
+/// `estimator` (an EKF linearisation, given as [`Jacobians`] or [`Estimator`], or the smoother;
 /// replacing the scenario's `[filter]` choice), in parallel and with results independent of
 /// the thread count, and averages the NEES per epoch. `progress` ticks once per run.
 pub fn nees_monte_carlo<F>(
@@ -505,7 +505,7 @@ pub fn nees_monte_carlo<F>(
     estimator: impl Into<Estimator>,
     options: &NeesOptions,
     progress: &dyn Progress,
-) -> Result<VariantNees, MissionError>
+) -> Result<EstimatorNees, MissionError>
 where
     F: Fn() -> Box<dyn Controller> + Sync,
 {
@@ -534,7 +534,7 @@ where
     let reached = runs.iter().filter(|(_, r)| *r).count();
     let runs: Vec<RunNees> = runs.into_iter().map(|(r, _)| r).collect();
     let min_runs = (options.min_runs_share.clamp(0.0, 1.0) * options.runs as f64).ceil() as usize;
-    Ok(VariantNees {
+    Ok(EstimatorNees {
         estimator,
         reached,
         series: quantities
@@ -555,12 +555,12 @@ pub struct ConsistencyReport {
     /// The settings.
     pub options: NeesOptions,
     /// One entry per estimator, in the order of [`Estimator::ALL`].
-    pub variants: Vec<VariantNees>,
+    pub estimators: Vec<EstimatorNees>,
 }
 
 /// [`nees_monte_carlo`] for every estimator of [`Estimator::ALL`]: the standard and the
 /// first-estimates EKF, the ideal EKF as the reference, and the smoother.
-pub fn compare_variants<F>(
+pub fn compare_estimators<F>(
     scenario: &Scenario,
     make: F,
     options: &NeesOptions,
@@ -570,7 +570,7 @@ where
     F: Fn() -> Box<dyn Controller> + Sync,
 {
     progress.stage("NEES runs", (Estimator::ALL.len() * options.runs) as u64);
-    let variants = Estimator::ALL
+    let estimators = Estimator::ALL
         .iter()
         .map(|&e| nees_monte_carlo(scenario, &make, e, options, progress))
         .collect::<Result<Vec<_>, _>>()?;
@@ -578,6 +578,6 @@ where
         scenario: scenario.name.clone(),
         controller: make().name(),
         options: options.clone(),
-        variants,
+        estimators,
     })
 }

@@ -3,7 +3,7 @@
 //! the per-epoch 95 % χ² band, for the pose (3 dof), position (2), heading (1) and three
 //! landmarks (2), on three mission shapes — the default mission (the paper's heuristic), a
 //! long slow exploration and a mission with several turn-backs — and for both filter
-//! variants, plus an open corridor with coarse bearings where heading uncertainty is large. Power checks in both directions: a filter with process noise or sensor noise
+//! linearisations, plus an open corridor with coarse bearings where heading uncertainty is large. Power checks in both directions: a filter with process noise or sensor noise
 //! ×0.5 or ×2 (in the filter only) must fail.
 //!
 //! Measured (seeds 1..=50; share of epochs in band and time mean, pose / position / heading;
@@ -30,7 +30,7 @@ use tomslam::control::{Controller, Hysteresis, Script};
 use tomslam::progress::Silent;
 use tomslam::scenario::{Jacobians, Scenario};
 use tomslam::study::consistency::{
-    Band, NeesEpoch, NeesOptions, NeesSeries, Quantity, Side, VariantNees, nees_band,
+    Band, EstimatorNees, NeesEpoch, NeesOptions, NeesSeries, Quantity, Side, nees_band,
     nees_monte_carlo,
 };
 use tomslam::world::MotionNoise;
@@ -59,7 +59,7 @@ fn measure(
     script: Option<&str>,
     jacobians: Jacobians,
     options: &NeesOptions,
-) -> VariantNees {
+) -> EstimatorNees {
     let make = || -> Box<dyn Controller> {
         match script {
             Some(spec) => Box::new(Script::parse(spec, &scenario.actions).unwrap()),
@@ -101,7 +101,7 @@ fn measure(
     v
 }
 
-fn assert_consistent(v: &VariantNees, what: &str) {
+fn assert_consistent(v: &EstimatorNees, what: &str) {
     for verdict in v.verdicts() {
         assert!(
             verdict.consistent,
@@ -116,7 +116,7 @@ fn assert_consistent(v: &VariantNees, what: &str) {
     }
 }
 
-fn pose(v: &VariantNees) -> tomslam::study::consistency::NeesVerdict {
+fn pose(v: &EstimatorNees) -> tomslam::study::consistency::NeesVerdict {
     v.series_of(Quantity::Pose).unwrap().verdict()
 }
 
@@ -190,7 +190,7 @@ fn default_mission_is_consistent_with_the_standard_filter() {
     assert_consistent(&v, "default mission, standard");
 }
 
-/// Several turn-backs: consistent with both variants.
+/// Several turn-backs: consistent with both linearisations.
 #[test]
 fn turn_backs_are_consistent_with_both_filters() {
     let s = Scenario::corridor();
@@ -224,7 +224,7 @@ fn the_ideal_filter_is_consistent_on_the_turn_backs_and_fails_its_power_checks()
 /// ×0.5, ×2 (variances, filter only).
 const MISTUNED: [(f64, f64); 4] = [(0.5, 1.0), (2.0, 1.0), (1.0, 0.5), (1.0, 2.0)];
 
-/// Power check on the turn-backs mission, both variants: every mis-tuned filter fails the
+/// Power check on the turn-backs mission, both linearisations: every mis-tuned filter fails the
 /// pose test that the matched one passes.
 #[test]
 fn power_checks_fail_in_both_directions_on_the_turn_backs() {

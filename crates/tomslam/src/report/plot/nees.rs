@@ -1,11 +1,11 @@
-//! The consistency figure: the run-averaged NEES over time for each filter variant, with its
+//! The consistency figure: the run-averaged NEES over time for each estimator, with its
 //! 95 % χ² band, one panel per quantity (pose, position, heading, landmarks).
 
 use super::{Figure, de, padded};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-/// One variant's curve in a panel.
+/// One estimator's curve in a panel.
 #[derive(Clone, Debug)]
 pub struct NeesCurve {
     /// `(t, mean NEES)`.
@@ -17,13 +17,13 @@ pub struct NeesCurve {
 /// One panel: the curves of one quantity.
 #[derive(Clone, Debug)]
 pub struct NeesPanel {
-    /// Caption above the panel (the quantity and each variant's verdict).
+    /// Caption above the panel (the quantity and each estimator's verdict).
     pub caption: String,
     /// y-axis label.
     pub y_label: String,
     /// Degrees of freedom (the expected NEES, drawn as a dashed line).
     pub dof: usize,
-    /// One curve per variant, in the order of [`NeesFigure::variants`].
+    /// One curve per estimator, in the order of [`NeesFigure::estimators`].
     pub curves: Vec<NeesCurve>,
 }
 
@@ -32,8 +32,8 @@ pub struct NeesPanel {
 pub struct NeesFigure {
     /// Title.
     pub title: String,
-    /// Variant names, in the legend and curve order.
-    pub variants: Vec<String>,
+    /// Estimator names, in the legend and curve order.
+    pub estimators: Vec<String>,
     /// The panels.
     pub panels: Vec<NeesPanel>,
 }
@@ -67,7 +67,7 @@ impl Figure for NeesFigure {
 }
 
 impl NeesFigure {
-    /// The legend, once for all panels: a line per variant, the band and `E[NEES] = d`.
+    /// The legend, once for all panels: a line per estimator, the band and `E[NEES] = d`.
     fn draw_legend_row<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
@@ -75,7 +75,7 @@ impl NeesFigure {
         let font = ("sans-serif", 15).into_font();
         let y = 15;
         let mut x = 90;
-        for (i, name) in self.variants.iter().enumerate() {
+        for (i, name) in self.estimators.iter().enumerate() {
             let c = COLOURS[i % COLOURS.len()];
             area.draw(&PathElement::new(
                 vec![(x, y), (x + 30, y)],
@@ -146,7 +146,7 @@ fn draw_panel<DB: DrawingBackend>(
         mesh.x_desc("time (s)");
     }
     mesh.draw().map_err(de)?;
-    // One band per variant: they coincide unless the variants' runs end at different times.
+    // One band per estimator: they coincide unless the estimators' runs end at different times.
     for c in &panel.curves {
         let outline: Vec<(f64, f64)> = c
             .band
@@ -166,7 +166,7 @@ fn draw_panel<DB: DrawingBackend>(
             BLACK.stroke_width(1),
         ))
         .map_err(de)?;
-    // Drawn last to first, so that the first variant (the reference) lies on top.
+    // Drawn last to first, so that the first estimator (the reference) lies on top.
     for (i, c) in panel.curves.iter().enumerate().rev() {
         let colour = COLOURS[i % COLOURS.len()];
         chart
