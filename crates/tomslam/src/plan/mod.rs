@@ -177,7 +177,7 @@ pub mod turn_back;
 
 pub use controller::{FALLBACK, Planner, PlannerStats};
 pub use predict::{
-    PlanState, PriorMap, Recursion, action_ticks, detect, nominal_pose, predict_sequence,
+    PlanState, Prepared, PriorMap, Recursion, action_ticks, detect, nominal_pose, predict_sequence,
     predicted_scan, scan_every,
 };
 pub use realise::{Realisation, realise};

@@ -47,6 +47,26 @@ pub enum Recursion {
     Information,
 }
 
+/// A [`PlanState`] with its information form computed once ([`PlanState::prepare`]).
+#[derive(Clone, Debug)]
+pub struct Prepared<'a> {
+    state: &'a PlanState,
+    information: Option<Information>,
+}
+
+impl Prepared<'_> {
+    /// [`PlanState::after`] from the prepared state: the same prediction.
+    pub fn after(
+        &self,
+        scenario: &Scenario,
+        action: usize,
+        prior: PriorMap,
+    ) -> Result<PlanState, EkfError> {
+        self.state
+            .after_from(scenario, action, prior, self.information.clone())
+    }
+}
+
 /// The form a prediction runs in, with the information matrix when it has one.
 enum Form {
     Covariance,
@@ -296,7 +316,28 @@ impl PlanState {
         action: usize,
         prior: PriorMap,
     ) -> Result<PlanState, EkfError> {
-        let mut form = self.information_form(scenario).unwrap_or(Form::Covariance);
+        self.after_from(scenario, action, prior, self.information(scenario))
+    }
+
+    /// This state with its information form computed once (where it applies), for
+    /// predicting several actions from it: [`Prepared::after`] is [`PlanState::after`]
+    /// without the inversion of `P` that each call would repeat.
+    pub fn prepare(&self, scenario: &Scenario) -> Prepared<'_> {
+        Prepared {
+            state: self,
+            information: self.information(scenario),
+        }
+    }
+
+    /// [`PlanState::after`] from the information form `information` of this state, if any.
+    fn after_from(
+        &self,
+        scenario: &Scenario,
+        action: usize,
+        prior: PriorMap,
+        information: Option<Information>,
+    ) -> Result<PlanState, EkfError> {
+        let mut form = information.map_or(Form::Covariance, Form::Information);
         loop {
             // Only the information form gives up (`None`), and then the covariance form,
             // which always ends, predicts the action from the start.
@@ -309,17 +350,18 @@ impl PlanState {
 
     /// The information form of this state's filter, if it applies (see
     /// [`PlanState::after_in`]).
-    fn information_form(&self, scenario: &Scenario) -> Option<Form> {
+    fn information(&self, scenario: &Scenario) -> Option<Information> {
         if scenario.association != Association::KnownIdentity {
             return None;
         }
-        self.filter.information().map(Form::Information)
+        self.filter.information()
     }
 
     /// [`PlanState::after`] in the form `recursion` says; `Ok(None)` if the information form
     /// does not apply: with nearest-neighbour association (which reads the covariance to
     /// associate), from a covariance that is not positive definite (the mission's start,
-    /// where the pose is known exactly), or if an inversion on the way fails.
+    /// where the pose is known exactly) or is badly conditioned (condition number past
+    /// 1e7), or if an inversion on the way fails.
     ///
     /// * [`Recursion::Covariance`]: the predictions between two scans are composed
     ///   ([`EkfSlam::predict_steps`]: the robot block per tick as always, the robot–map block
@@ -345,8 +387,8 @@ impl PlanState {
     ) -> Result<Option<PlanState>, EkfError> {
         let form = match recursion {
             Recursion::Covariance => Form::Covariance,
-            Recursion::Information => match self.information_form(scenario) {
-                Some(form) => form,
+            Recursion::Information => match self.information(scenario) {
+                Some(info) => Form::Information(info),
                 None => return Ok(None),
             },
         };

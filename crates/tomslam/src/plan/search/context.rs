@@ -217,9 +217,10 @@ pub(super) fn predict_children(
     state: &PlanState,
     actions: &[usize],
 ) -> Vec<Option<PlanState>> {
+    let prepared = state.prepare(ctx.scenario);
     actions
         .par_iter()
-        .map(|&a| state.after(ctx.scenario, a, ctx.prior).ok())
+        .map(|&a| prepared.after(ctx.scenario, a, ctx.prior).ok())
         .collect()
 }
 
