@@ -18,7 +18,11 @@
 //!   information form that is `Y ← F⁻ᵀ·Y·F⁻¹` on the robot rows and columns, then the
 //!   matrix inversion lemma `Y ← Y − U·C·Uᵀ` with `U = Y·E` (the robot columns) and
 //!   `C = Q_c·(I + U_r·Q_c)⁻¹` (`U_r` the robot block; this form holds for a singular `Q_c`,
-//!   as while rotating on the spot): one rank-3 correction per scan.
+//!   as while rotating on the spot): one rank-3 correction per scan that fuses an
+//!   observation. The steps up to such a scan are composed first (`P ← F₂·(F₁·P·F₁ᵀ +
+//!   Q₁)·F₂ᵀ + Q₂` is `F·P·Fᵀ + Q` with `F = F₂·F₁`, `Q = F₂·Q₁·F₂ᵀ + Q₂`), so that the scans
+//!   that fuse nothing (a rotation on the spot behind the viewpoint gate) cost no pass over
+//!   `Y`, as they cost the covariance form only its robot rows.
 //!
 //! Only the upper triangle of `Y` is kept; the covariance is `Y⁻¹` at the end. The result is
 //! the covariance form's up to rounding, which the two inversions amplify by the condition
@@ -41,7 +45,15 @@ const MAX_CONDITION: f64 = 1e7;
 /// [`EkfSlam::set_information`]).
 #[derive(Clone, Debug)]
 pub(crate) struct Information {
-    y: DMatrix<f64>,
+    /// `Y` (its upper triangle); `None` until the first scan that fuses an observation
+    /// needs it (an action that fuses nothing, such as a rotation on the spot behind the
+    /// viewpoint gate, then ends without an inversion).
+    y: Option<DMatrix<f64>>,
+    /// The prediction not yet applied to `Y`, `P ← F·P·Fᵀ + E·Q·Eᵀ` as `(F, Q)` on the robot
+    /// block: the steps since the last scan that fused an observation, composed (a scan
+    /// period without observations, as while rotating on the spot behind the viewpoint
+    /// gate, then costs no pass over `Y`).
+    pending: Option<(Matrix3<f64>, Matrix3<f64>)>,
     /// `Y·E` (the robot columns of `Y`), column after column: reused work space of the
     /// prediction.
     u: Vec<f64>,
@@ -53,14 +65,44 @@ impl EkfSlam {
     /// exactly) or too badly conditioned ([`MAX_CONDITION`]).
     pub(crate) fn information(&self) -> Option<Information> {
         let y = spd_inverse(&self.p)?;
-        Some(Information { y, u: Vec::new() })
+        Some(Information {
+            y: Some(y),
+            pending: None,
+            u: Vec::new(),
+        })
+    }
+
+    /// [`EkfSlam::information`] computed only when first needed: the checks then fail at
+    /// the first scan that fuses an observation ([`EkfSlam::update_information`] returns
+    /// `Ok(false)`).
+    pub(crate) fn information_when_needed(&self) -> Information {
+        Information {
+            y: None,
+            pending: None,
+            u: Vec::new(),
+        }
     }
 
     /// The covariance back from its information form, `P = Y⁻¹` (made exactly symmetric);
     /// `false`, leaving the filter's covariance stale, if `Y` is not positive definite or too
     /// badly conditioned.
-    pub(crate) fn set_information(&mut self, info: Information) -> bool {
-        match spd_inverse(&info.y) {
+    pub(crate) fn set_information(&mut self, mut info: Information) -> bool {
+        if info.y.is_none() {
+            // Nothing fused: the pending prediction on the covariance itself, in `O(n)`.
+            if let Some((f_c, q_c)) = info.pending {
+                let p_rr = self.p.fixed_view::<3, 3>(0, 0).into_owned();
+                let p_rr = f_c * p_rr * f_c.transpose() + q_c;
+                let p_rr = 0.5 * (p_rr + p_rr.transpose());
+                self.p.fixed_view_mut::<3, 3>(0, 0).copy_from(&p_rr);
+                self.apply_to_robot_rows(&f_c, true);
+            }
+            return true;
+        }
+        if !self.flush_information(&mut info) {
+            return false;
+        }
+        let Some(y) = &info.y else { return false };
+        match spd_inverse(y) {
             Some(p) => {
                 self.p = p;
                 true
@@ -70,21 +112,135 @@ impl EkfSlam {
     }
 
     /// [`EkfSlam::predict_steps_with`] on the information form: the same mean, Jacobians and
-    /// composed step. `false` (the information form no longer current) if the composed
-    /// motion Jacobian is singular, which the unicycle's never is.
+    /// composed step, kept pending until the next scan that fuses an observation (or the end)
+    /// applies it to `Y`.
     pub(crate) fn predict_information(
         &mut self,
         info: &mut Information,
         count: usize,
         noise: &MotionNoise,
         mut control: impl FnMut(&Pose2) -> (f64, f64, f64),
-    ) -> bool {
+    ) {
         let (q_c, f_c) = self.propagate(count, noise, &mut control, Matrix3::zeros());
-        let Some(f_c) = f_c else { return true };
+        let Some(f_c) = f_c else { return };
+        info.pending = Some(match info.pending {
+            None => (f_c, q_c),
+            Some((f, q)) => {
+                let q = f_c * q * f_c.transpose() + q_c;
+                (f_c * f, 0.5 * (q + q.transpose()))
+            }
+        });
+    }
+    /// [`EkfSlam::update`] with known identities on the information form, for observations
+    /// with zero innovation: the same checks and errors, each mapped landmark updated at most
+    /// once (further observations of it rejected), a beacon not yet mapped initialised. The
+    /// mean stays where it is (the innovation is zero); its heading is wrapped as after any
+    /// update. `Ok(false)` (the information form no longer current) if a new landmark's
+    /// measurement covariance `G_z·R·G_zᵀ` is singular (a zero sensor noise).
+    pub(crate) fn update_information(
+        &mut self,
+        info: &mut Information,
+        obs: &[Observation],
+        sensor: &SensorParams,
+    ) -> Result<bool, EkfError> {
+        check_observations(obs)?;
+        if obs.is_empty() {
+            return Ok(true);
+        }
+        if !self.flush_information(info) {
+            return Ok(false);
+        }
+        let Some(y) = info.y.as_mut() else {
+            return Ok(false);
+        };
+        let r = measurement_noise(sensor);
+        let r_inv = Matrix2::new(1.0 / r[(0, 0)], 0.0, 0.0, 1.0 / r[(1, 1)]);
+        let mut used = vec![false; self.landmark_count()];
+        let mut updated = false;
+        for o in obs {
+            match self.by_beacon.get(&o.beacon) {
+                None => {
+                    let z = Vector2::new(o.range_m, o.bearing_rad);
+                    if !self.augment_information(y, &z, &r, o.beacon) {
+                        return Ok(false);
+                    }
+                    used.push(true);
+                }
+                Some(&j) if used[j] => {}
+                Some(&j) => {
+                    let (h_p, h_l) = self.observation_block(o.beacon, j)?;
+                    add_observation(y, 3 + 2 * j, &h_p, &h_l, &r_inv);
+                    used[j] = true;
+                    updated = true;
+                }
+            }
+        }
+        if updated {
+            self.x[2] = wrap_angle(self.x[2]);
+        }
+        Ok(true)
+    }
+
+    /// [`EkfSlam::augment`] on the information form; `false` if `G_z·R·G_zᵀ` is singular.
+    fn augment_information(
+        &mut self,
+        info_y: &mut DMatrix<f64>,
+        z: &Vector2<f64>,
+        r: &Matrix2<f64>,
+        beacon: usize,
+    ) -> bool {
+        let (lm, g_v, g_z) = self.augmentation(z, Some(beacon));
+        let gzrgz = g_z * r * g_z.transpose();
+        let w = 0.5 * (gzrgz + gzrgz.transpose());
+        let Some(w) = w.try_inverse() else {
+            return false;
+        };
+        let n = info_y.nrows();
+        let old = std::mem::replace(info_y, DMatrix::zeros(0, 0));
+        let mut y = old.resize(n + 2, n + 2, 0.0);
+        let rr = g_v.transpose() * w * g_v;
+        for a in 0..3 {
+            for b in a..3 {
+                y[(a, b)] += rr[(a, b)];
+            }
+        }
+        let rl = -(g_v.transpose() * w);
+        for a in 0..3 {
+            for b in 0..2 {
+                y[(a, n + b)] = rl[(a, b)];
+            }
+        }
+        y[(n, n)] = w[(0, 0)];
+        y[(n, n + 1)] = w[(0, 1)];
+        y[(n + 1, n + 1)] = w[(1, 1)];
+        *info_y = y;
+        self.push_landmark(lm, Some(beacon));
+        self.by_beacon.insert(beacon, self.landmark_count() - 1);
+        true
+    }
+}
+
+impl EkfSlam {
+    /// Applies the pending prediction to `Y`, inverting the filter's covariance first if `Y`
+    /// is not there yet; `false` (the form no longer current) if that covariance is not
+    /// positive definite or badly conditioned, or if the composed motion Jacobian is
+    /// singular, which the unicycle's never is.
+    fn flush_information(&self, info: &mut Information) -> bool {
+        if info.y.is_none() {
+            match spd_inverse(&self.p) {
+                Some(y) => info.y = Some(y),
+                None => return false,
+            }
+        }
+        let Some((f_c, q_c)) = info.pending.take() else {
+            return true;
+        };
         let Some(g) = f_c.try_inverse() else {
             return false;
         };
-        let y = &mut info.y;
+        let Some(y) = info.y.as_mut() else {
+            return false;
+        };
         let n = y.nrows();
         // Y ← F⁻ᵀ·Y·F⁻¹ on the robot block and the robot rows of the robot–map block, and
         // U = Y·E (row i of U: Y's robot entries of row i) kept as three columns, so that
@@ -123,85 +279,6 @@ impl EkfSlam {
                 *yij -= a * v0 + b * v1 + c * v2;
             }
         }
-        true
-    }
-
-    /// [`EkfSlam::update`] with known identities on the information form, for observations
-    /// with zero innovation: the same checks and errors, each mapped landmark updated at most
-    /// once (further observations of it rejected), a beacon not yet mapped initialised. The
-    /// mean stays where it is (the innovation is zero); its heading is wrapped as after any
-    /// update. `Ok(false)` (the information form no longer current) if a new landmark's
-    /// measurement covariance `G_z·R·G_zᵀ` is singular (a zero sensor noise).
-    pub(crate) fn update_information(
-        &mut self,
-        info: &mut Information,
-        obs: &[Observation],
-        sensor: &SensorParams,
-    ) -> Result<bool, EkfError> {
-        check_observations(obs)?;
-        let r = measurement_noise(sensor);
-        let r_inv = Matrix2::new(1.0 / r[(0, 0)], 0.0, 0.0, 1.0 / r[(1, 1)]);
-        let mut used = vec![false; self.landmark_count()];
-        let mut updated = false;
-        for o in obs {
-            match self.by_beacon.get(&o.beacon) {
-                None => {
-                    let z = Vector2::new(o.range_m, o.bearing_rad);
-                    if !self.augment_information(info, &z, &r, o.beacon) {
-                        return Ok(false);
-                    }
-                    used.push(true);
-                }
-                Some(&j) if used[j] => {}
-                Some(&j) => {
-                    let (h_p, h_l) = self.observation_block(o.beacon, j)?;
-                    add_observation(&mut info.y, 3 + 2 * j, &h_p, &h_l, &r_inv);
-                    used[j] = true;
-                    updated = true;
-                }
-            }
-        }
-        if updated {
-            self.x[2] = wrap_angle(self.x[2]);
-        }
-        Ok(true)
-    }
-
-    /// [`EkfSlam::augment`] on the information form; `false` if `G_z·R·G_zᵀ` is singular.
-    fn augment_information(
-        &mut self,
-        info: &mut Information,
-        z: &Vector2<f64>,
-        r: &Matrix2<f64>,
-        beacon: usize,
-    ) -> bool {
-        let (lm, g_v, g_z) = self.augmentation(z, Some(beacon));
-        let gzrgz = g_z * r * g_z.transpose();
-        let w = 0.5 * (gzrgz + gzrgz.transpose());
-        let Some(w) = w.try_inverse() else {
-            return false;
-        };
-        let n = info.y.nrows();
-        let old = std::mem::replace(&mut info.y, DMatrix::zeros(0, 0));
-        let mut y = old.resize(n + 2, n + 2, 0.0);
-        let rr = g_v.transpose() * w * g_v;
-        for a in 0..3 {
-            for b in a..3 {
-                y[(a, b)] += rr[(a, b)];
-            }
-        }
-        let rl = -(g_v.transpose() * w);
-        for a in 0..3 {
-            for b in 0..2 {
-                y[(a, n + b)] = rl[(a, b)];
-            }
-        }
-        y[(n, n)] = w[(0, 0)];
-        y[(n, n + 1)] = w[(0, 1)];
-        y[(n + 1, n + 1)] = w[(1, 1)];
-        info.y = y;
-        self.push_landmark(lm, Some(beacon));
-        self.by_beacon.insert(beacon, self.landmark_count() - 1);
         true
     }
 }

@@ -63,8 +63,14 @@ impl EkfSlam {
         let p_rr = Matrix3::from_fn(|a, b| upper(&self.p, a, b));
         let (p_rr, f_c) = self.propagate(count, noise, &mut control, p_rr);
         self.p.fixed_view_mut::<3, 3>(0, 0).copy_from(&p_rr);
-        let Some(f_c) = f_c else { return };
+        if let Some(f_c) = f_c {
+            self.apply_to_robot_rows(&f_c, mirror);
+        }
+    }
 
+    /// `P_rm ← F_c·P_rm` on the robot rows of the robot–map block (and its mirror, with
+    /// `mirror`): the composed prediction's action on the cross-covariances.
+    pub(super) fn apply_to_robot_rows(&mut self, f_c: &Matrix3<f64>, mirror: bool) {
         let n = self.p.nrows();
         for j in 3..n {
             let col: Vector3<f64> = self.p.fixed_view::<3, 1>(0, j).into_owned();

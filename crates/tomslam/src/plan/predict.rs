@@ -70,7 +70,7 @@ impl Prepared<'_> {
 /// The form a prediction runs in, with the information matrix when it has one.
 enum Form {
     Covariance,
-    Information(Information),
+    Information(Box<Information>),
 }
 
 /// The state at a decision node of the prediction: the filter (mean, covariance, map), the
@@ -316,7 +316,12 @@ impl PlanState {
         action: usize,
         prior: PriorMap,
     ) -> Result<PlanState, EkfError> {
-        self.after_from(scenario, action, prior, self.information(scenario))
+        self.after_from(
+            scenario,
+            action,
+            prior,
+            self.information_when_needed(scenario),
+        )
     }
 
     /// This state with its information form computed once (where it applies), for
@@ -337,7 +342,8 @@ impl PlanState {
         prior: PriorMap,
         information: Option<Information>,
     ) -> Result<PlanState, EkfError> {
-        let mut form = information.map_or(Form::Covariance, Form::Information);
+        let mut form =
+            information.map_or(Form::Covariance, |info| Form::Information(Box::new(info)));
         loop {
             // Only the information form gives up (`None`), and then the covariance form,
             // which always ends, predicts the action from the start.
@@ -355,6 +361,13 @@ impl PlanState {
             return None;
         }
         self.filter.information()
+    }
+
+    /// [`PlanState::information`], the inversion left until the first scan that fuses an
+    /// observation needs it (one action: a rotation that fuses nothing needs none).
+    fn information_when_needed(&self, scenario: &Scenario) -> Option<Information> {
+        (scenario.association == Association::KnownIdentity)
+            .then(|| self.filter.information_when_needed())
     }
 
     /// [`PlanState::after`] in the form `recursion` says; `Ok(None)` if the information form
@@ -387,8 +400,8 @@ impl PlanState {
     ) -> Result<Option<PlanState>, EkfError> {
         let form = match recursion {
             Recursion::Covariance => Form::Covariance,
-            Recursion::Information => match self.information(scenario) {
-                Some(info) => Form::Information(info),
+            Recursion::Information => match self.information_when_needed(scenario) {
+                Some(info) => Form::Information(Box::new(info)),
                 None => return Ok(None),
             },
         };
@@ -435,9 +448,7 @@ impl PlanState {
             match &mut form {
                 Form::Covariance => filter.predict_steps_with(k as usize, noise, control, false),
                 Form::Information(info) => {
-                    if !filter.predict_information(info, k as usize, noise, control) {
-                        return Ok(None);
-                    }
+                    filter.predict_information(info, k as usize, noise, control);
                 }
             }
             tick += k;
@@ -469,7 +480,7 @@ impl PlanState {
             Form::Covariance => filter.mirror_covariance(),
             Form::Information(info) => {
                 result?;
-                if !filter.set_information(info) {
+                if !filter.set_information(*info) {
                     return Ok(None);
                 }
                 return Ok(Some(self.arrived(scenario, a, filter, tick, gate)));
