@@ -44,7 +44,11 @@ proptest! {
         let predicted = a.p_map.eval(p);
         let got = transition_log_likelihood(a, p, predicted + e).unwrap();
         let b = w / std::f64::consts::LN_2;
-        let want = statrs::distribution::Laplace::new(0.0, b).unwrap().ln_pdf(e);
+        let laplace = statrs::distribution::Laplace::new(0.0, b).unwrap();
+        // statrs takes the logarithm of the density, which loses digits once the density is
+        // subnormal (|e|/b past about 708): the reference holds where it is a normal number.
+        prop_assume!(laplace.pdf(e) >= f64::MIN_POSITIVE);
+        let want = laplace.ln_pdf(e);
         prop_assert!((got - want).abs() <= 1e-9 * want.abs().max(1.0), "{got} vs {want}");
     }
 
