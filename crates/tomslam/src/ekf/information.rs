@@ -64,12 +64,9 @@ impl EkfSlam {
     /// positive definite (as at the start of a mission, where the robot pose is known
     /// exactly) or too badly conditioned ([`MAX_CONDITION`]).
     pub(crate) fn information(&self) -> Option<Information> {
-        let y = spd_inverse(&self.p)?;
-        Some(Information {
-            y: Some(y),
-            pending: None,
-            u: Vec::new(),
-        })
+        let mut info = self.information_when_needed();
+        info.y = Some(spd_inverse(&self.p)?);
+        Some(info)
     }
 
     /// [`EkfSlam::information`] computed only when first needed: the checks then fail at

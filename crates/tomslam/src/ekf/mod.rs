@@ -103,6 +103,7 @@ pub(crate) use update::CovarianceForm;
 pub use from_estimate::EstimateError;
 pub(crate) use information::Information;
 pub use predict::first_estimates_motion_jacobian;
+pub(crate) use update::{InvalidObservation, check_observations};
 
 use crate::geometry::Pose2;
 pub use crate::scenario::Jacobians;

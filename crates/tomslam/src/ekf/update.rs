@@ -424,26 +424,61 @@ impl EkfSlam {
     }
 }
 
+/// Why a measured observation cannot be fused: a check both SLAM back ends make on a whole
+/// scan before they apply any of it ([`check_observations`]); each turns it into its own
+/// error.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum InvalidObservation {
+    /// A measurement is NaN or infinite.
+    NonFinite {
+        beacon: usize,
+        range_m: f64,
+        bearing_rad: f64,
+    },
+    /// A measured range is below [`MIN_RANGE_M`].
+    RangeTooSmall { beacon: usize, range_m: f64 },
+}
+
 /// Every observation of a scan checked before any is applied: finite, and a range of at
 /// least [`MIN_RANGE_M`].
-pub(super) fn check_observations(obs: &[Observation]) -> Result<(), EkfError> {
+pub(crate) fn check_observations(obs: &[Observation]) -> Result<(), InvalidObservation> {
     for o in obs {
         if !o.range_m.is_finite() || !o.bearing_rad.is_finite() {
-            return Err(EkfError::NonFiniteMeasurement {
+            return Err(InvalidObservation::NonFinite {
                 beacon: o.beacon,
                 range_m: o.range_m,
                 bearing_rad: o.bearing_rad,
             });
         }
         if o.range_m < MIN_RANGE_M {
-            return Err(EkfError::RangeTooSmall {
+            return Err(InvalidObservation::RangeTooSmall {
                 beacon: o.beacon,
                 range_m: o.range_m,
-                min_range_m: MIN_RANGE_M,
             });
         }
     }
     Ok(())
+}
+
+impl From<InvalidObservation> for EkfError {
+    fn from(e: InvalidObservation) -> Self {
+        match e {
+            InvalidObservation::NonFinite {
+                beacon,
+                range_m,
+                bearing_rad,
+            } => EkfError::NonFiniteMeasurement {
+                beacon,
+                range_m,
+                bearing_rad,
+            },
+            InvalidObservation::RangeTooSmall { beacon, range_m } => EkfError::RangeTooSmall {
+                beacon,
+                range_m,
+                min_range_m: MIN_RANGE_M,
+            },
+        }
+    }
 }
 
 /// The measurement noise `R = diag(σ_r², σ_b²)` of `sensor`.

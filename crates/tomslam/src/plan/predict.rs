@@ -316,12 +316,7 @@ impl PlanState {
         action: usize,
         prior: PriorMap,
     ) -> Result<PlanState, EkfError> {
-        self.after_from(
-            scenario,
-            action,
-            prior,
-            self.information_when_needed(scenario),
-        )
+        self.after_from(scenario, action, prior, self.information(scenario, false))
     }
 
     /// This state with its information form computed once (where it applies), for
@@ -330,7 +325,7 @@ impl PlanState {
     pub fn prepare(&self, scenario: &Scenario) -> Prepared<'_> {
         Prepared {
             state: self,
-            information: self.information(scenario),
+            information: self.information(scenario, true),
         }
     }
 
@@ -354,20 +349,18 @@ impl PlanState {
         }
     }
 
-    /// The information form of this state's filter, if it applies (see
-    /// [`PlanState::after_in`]).
-    fn information(&self, scenario: &Scenario) -> Option<Information> {
+    /// The information form of this state's filter where it applies (see
+    /// [`PlanState::after_in`]): inverted now with `now`, else when first needed (one
+    /// action: a rotation that fuses nothing needs no inversion).
+    fn information(&self, scenario: &Scenario, now: bool) -> Option<Information> {
         if scenario.association != Association::KnownIdentity {
             return None;
         }
-        self.filter.information()
-    }
-
-    /// [`PlanState::information`], the inversion left until the first scan that fuses an
-    /// observation needs it (one action: a rotation that fuses nothing needs none).
-    fn information_when_needed(&self, scenario: &Scenario) -> Option<Information> {
-        (scenario.association == Association::KnownIdentity)
-            .then(|| self.filter.information_when_needed())
+        if now {
+            self.filter.information()
+        } else {
+            Some(self.filter.information_when_needed())
+        }
     }
 
     /// [`PlanState::after`] in the form `recursion` says; `Ok(None)` if the information form
@@ -400,7 +393,7 @@ impl PlanState {
     ) -> Result<Option<PlanState>, EkfError> {
         let form = match recursion {
             Recursion::Covariance => Form::Covariance,
-            Recursion::Information => match self.information_when_needed(scenario) {
+            Recursion::Information => match self.information(scenario, false) {
                 Some(info) => Form::Information(Box::new(info)),
                 None => return Ok(None),
             },
@@ -476,17 +469,16 @@ impl PlanState {
                 }
             }
         };
+        // On an error the predicted filter is dropped, in either form.
+        result?;
         match form {
             Form::Covariance => filter.mirror_covariance(),
             Form::Information(info) => {
-                result?;
                 if !filter.set_information(*info) {
                     return Ok(None);
                 }
-                return Ok(Some(self.arrived(scenario, a, filter, tick, gate)));
             }
         }
-        result?;
         Ok(Some(self.arrived(scenario, a, filter, tick, gate)))
     }
 

@@ -66,3 +66,25 @@ pub enum SmootherError {
     #[error("building an EKF from the smoother's estimate: {0}")]
     Estimate(#[from] EstimateError),
 }
+
+impl From<crate::ekf::InvalidObservation> for SmootherError {
+    fn from(e: crate::ekf::InvalidObservation) -> Self {
+        use crate::ekf::{InvalidObservation, MIN_RANGE_M};
+        match e {
+            InvalidObservation::NonFinite {
+                beacon,
+                range_m,
+                bearing_rad,
+            } => SmootherError::NonFiniteMeasurement {
+                beacon,
+                range_m,
+                bearing_rad,
+            },
+            InvalidObservation::RangeTooSmall { beacon, range_m } => SmootherError::RangeTooSmall {
+                beacon,
+                range_m,
+                min_range_m: MIN_RANGE_M,
+            },
+        }
+    }
+}

@@ -3,7 +3,7 @@
 use super::elimination::Block;
 use super::factors;
 use super::{Keyframe, Landmark, Measured, Smoother, SmootherError};
-use crate::ekf::{MIN_RANGE_M, ScanReport};
+use crate::ekf::{ScanReport, check_observations};
 use crate::geometry::Pose2;
 use crate::world::{Association, MotionNoise, Observation, SensorParams, inverse_observation};
 use nalgebra::{Matrix2, Vector2, Vector3};
@@ -47,22 +47,7 @@ impl Smoother {
         if association != Association::KnownIdentity {
             return Err(SmootherError::UnsupportedAssociation);
         }
-        for o in obs {
-            if !o.range_m.is_finite() || !o.bearing_rad.is_finite() {
-                return Err(SmootherError::NonFiniteMeasurement {
-                    beacon: o.beacon,
-                    range_m: o.range_m,
-                    bearing_rad: o.bearing_rad,
-                });
-            }
-            if o.range_m < MIN_RANGE_M {
-                return Err(SmootherError::RangeTooSmall {
-                    beacon: o.beacon,
-                    range_m: o.range_m,
-                    min_range_m: MIN_RANGE_M,
-                });
-            }
-        }
+        check_observations(obs)?;
         let mut report = ScanReport {
             observed: obs.len(),
             initialised: 0,
